@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.20)
+project(tubecert VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(TUBECERT_BUILD_TESTS "Build the unit tests" ON)
+option(TUBECERT_BUILD_BENCHMARKS "Build the benchmarks under tests/bench" ON)
+
+include(GNUInstallDirs)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+# ---- dependencies (Debian packages; scripts/setup.sh installs them) ----------------------
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(PkgConfig REQUIRED)
+find_package(Tubecert_GMP REQUIRED)      # cmake/FindTubecert_GMP.cmake: gmp + gmpxx
+find_package(Tubecert_cddgmp REQUIRED)   # cmake/FindTubecert_cddgmp.cmake: libcddgmp only
+pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
+
+# ---- the library: every .cpp under src/ except the CLI ----------------------------------
+file(GLOB_RECURSE TUBECERT_SOURCES CONFIGURE_DEPENDS
+     "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+list(FILTER TUBECERT_SOURCES EXCLUDE REGEX "/src/cli/")
+file(GLOB_RECURSE TUBECERT_PROOFS_SOURCES CONFIGURE_DEPENDS
+     "${CMAKE_CURRENT_SOURCE_DIR}/proofs_check/*.cpp")
+list(APPEND TUBECERT_SOURCES ${TUBECERT_PROOFS_SOURCES})
+
+add_library(tubecert ${TUBECERT_SOURCES})
+add_library(tubecert::tubecert ALIAS tubecert)
+target_include_directories(tubecert PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+# Eigen and GMP appear in public headers (double and exact-rational matrices).
+target_link_libraries(tubecert
+  PUBLIC Eigen3::Eigen Tubecert::GMP
+  PRIVATE Tubecert::cddgmp yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
+if(IPOPT_FOUND)
+  target_link_libraries(tubecert PRIVATE PkgConfig::IPOPT)
+  target_compile_definitions(tubecert PRIVATE TUBECERT_HAVE_IPOPT=1)
+endif()
+target_compile_options(tubecert PRIVATE -Wall -Wextra)
+set_target_properties(tubecert PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---- the command-line program ----------------------------------------------------------
+file(GLOB TUBECERT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp")
+add_executable(tubecert_cli ${TUBECERT_CLI_SOURCES})
+set_target_properties(tubecert_cli PROPERTIES OUTPUT_NAME tubecert)
+target_include_directories(tubecert_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(tubecert_cli PRIVATE tubecert CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_options(tubecert_cli PRIVATE -Wall -Wextra)
+
+# ---- tests: one Boost.Test executable per tests/test_*.cpp ------------------------------
+if(TUBECERT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---- install + exported package config ---------------------------------------------------
+include(CMakePackageConfigHelpers)
+install(TARGETS tubecert EXPORT tubecertTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS tubecert_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/tubecert DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES cmake/FindTubecert_GMP.cmake cmake/FindTubecert_cddgmp.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tubecert)
+install(EXPORT tubecertTargets NAMESPACE tubecert::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tubecert)
+configure_package_config_file(cmake/tubecertConfig.cmake.in
+  "${CMAKE_CURRENT_BINARY_DIR}/tubecertConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tubecert)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/tubecertConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/tubecertConfig.cmake"
+              "${CMAKE_CURRENT_BINARY_DIR}/tubecertConfigVersion.cmake"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tubecert)

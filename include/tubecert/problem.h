@@ -1,0 +1,119 @@
+// The problem a user describes in a problem file (docs/problem-file.md), as exact data.
+//
+// Everything here is exact (Rational): problem files are read from their decimal text, so
+// "0.2" is 1/5. Stages that work in double convert with to_double() at their boundary.
+// A Problem that came out of io::load_problem() has passed validate_problem(): dimensions
+// agree, sets are non-empty and bounded, A_m = A - b k_mᵀ is Schur stable, (A, b) is
+// controllable, the filter is stable with C(1) = 1, the true parameters lie in Θ×Ξ.
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tubecert/geometry/rational.h"
+
+namespace tubecert {
+
+/// Bad input: names the file, the key path inside it, what was expected and what came.
+/// The CLI maps it to exit status 2. what() is the full one-line message.
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string file, std::string key, std::string expected, std::string got);
+  const std::string& file() const { return file_; }
+  const std::string& key() const { return key_; }
+  const std::string& expected() const { return expected_; }
+  const std::string& got() const { return got_; }
+
+ private:
+  std::string file_, key_, expected_, got_;
+};
+
+/// A closed interval [lo, hi], lo <= hi.
+struct Interval {
+  Rational lo, hi;
+  Rational max_abs() const;  // max(|lo|, |hi|)
+};
+
+/// A polytope {x : A x <= b} in exact data (rows of A are the facet normals).
+/// `box_lo/box_hi` are set when the user gave the set as a box (then A = [I; -I]).
+struct HalfspaceSet {
+  QMatrix A;
+  QVector b;
+  std::optional<QVector> box_lo, box_hi;
+  Eigen::Index dim() const { return A.cols(); }
+  static HalfspaceSet from_box(const QVector& lo, const QVector& hi);
+};
+
+/// The ℓ1 filter C(z) as a state-space realisation (A_c, b_c, c_c, d_c):
+///   s(k+1) = A_c s(k) + b_c v(k),   u_a(k) = c_cᵀ s(k) + d_c v(k),   s(0) = 0.
+/// A first-order filter (M7) C(z) = ω / (1 + (ω−1) z⁻¹) is realised with s(k) = u_a(k−1):
+///   A_c = [1−ω], b_c = [ω], c_c = [1−ω], d_c = ω.
+struct FilterSpec {
+  enum class Kind { FirstOrder, StateSpace };
+  Kind kind = Kind::FirstOrder;
+  Rational omega;  // only for FirstOrder
+  QMatrix Ac;
+  QVector bc;
+  QVector cc;
+  Rational dc;
+  static FilterSpec first_order(const Rational& omega);
+  Eigen::Index order() const { return Ac.rows(); }
+  bool strictly_proper() const { return dc == 0; }
+};
+
+struct Problem {
+  std::string name;         // problem.name, or the file stem
+  std::string source_file;  // path it was read from ("" when built in code)
+
+  // Plant (M1) and ℓ1 static feedback (M3).
+  QMatrix A;     // n×n
+  QVector b;     // n
+  QVector c;     // n (output y = cᵀx, used by k_g (M4))
+  QVector k_m;   // n, u = −k_mᵀx + u_a
+  Eigen::Index n() const { return A.rows(); }
+  QMatrix A_m() const;  // A − b k_mᵀ
+
+  // Constraints.
+  HalfspaceSet X;  // states
+  Interval U;      // plant input u
+  Interval V;      // bound on the outer controller's signal v (defaults to U)
+
+  // Uncertainty (M2) and the values used in simulations.
+  QVector theta_lo, theta_hi;  // Θ box, n each
+  Interval Xi;                 // Ξ
+  QVector theta_true;
+  Rational xi_true;
+
+  // ℓ1 layer.
+  FilterSpec filter;
+  QVector rho_hat0;  // n+1, [θ̂0; ξ̂0]
+  QMatrix lyap_R;    // R in P = A_mᵀPA_m + R + I (default I)
+  QVector cbar;      // monic c̄ of degree n−1, coefficients highest degree first (length n,
+                     // cbar(0) = 1); default z^{n−1} = [1, 0, …, 0]
+
+  // MPC / LQR layer and evaluation.
+  QMatrix Q;           // n×n stage weight
+  Rational R;          // input weight
+  int N = 15;          // simulation length
+  int H = 9;           // prediction horizon
+  Rational grid_step;  // δ
+  std::vector<Rational> sublevels;  // ζ values (M23)
+  Rational mrpi_epsilon;            // ε of (M20)
+  int ball_sides = 32;              // polygon used for B(δ) in (M22)
+  std::optional<QVector> trajectory_x0;
+  Rational r_max;  // reference step size for (M21b); defaults to U.max_abs()
+
+  // Disturbance sets given explicitly by the user (otherwise computed by the toolkit).
+  std::optional<HalfspaceSet> W_given, W_l1_given;
+
+  Rational L_theta() const;  // (M2)
+  Rational L_xi() const;     // (M2)
+};
+
+/// Checks the semantic conditions listed in the header comment. Throws InputError with
+/// the key path (e.g. "plant.k_m") of the offending entry. `file` goes into the message.
+void validate_problem(const Problem& p);
+
+}  // namespace tubecert

@@ -1,0 +1,44 @@
+// How a tubecert subcommand plugs into the program. Each src/cli/cmd_*.cpp defines one
+// command and registers it with TUBECERT_REGISTER_COMMAND; main.cpp knows none of them by
+// name. Exit statuses (DESIGN.md): 0 all certificates hold, 1 a certificate failed,
+// 2 bad input or usage, 3 internal or numerical failure.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace tubecert::cli {
+
+enum ExitStatus : int { kOk = 0, kCertificateFailed = 1, kBadInput = 2, kInternal = 3 };
+
+/// Options every command shares. Filled by main.cpp before the command runs.
+struct GlobalOptions {
+  bool json = false;        // --json: one JSON object on stdout instead of the text report
+  std::string out_dir;      // --out DIR: where result files go ("" = none)
+  int threads = 0;          // --threads: 0 = all cores
+};
+
+/// A command: `setup` adds its subcommand and options to the app and returns the function
+/// that runs it (called only when that subcommand was chosen). Its return is the exit status.
+/// Errors: throw tubecert::InputError for bad input (exit 2); anything else escaping is 3.
+struct Command {
+  std::string name;
+  std::function<std::function<int(const GlobalOptions&)>(CLI::App& app)> setup;
+};
+
+std::vector<Command>& registry();
+
+struct Registrar {
+  explicit Registrar(Command c) { registry().push_back(std::move(c)); }
+};
+
+}  // namespace tubecert::cli
+
+#define TUBECERT_CONCAT_INNER(a, b) a##b
+#define TUBECERT_CONCAT(a, b) TUBECERT_CONCAT_INNER(a, b)
+#define TUBECERT_REGISTER_COMMAND(NAME, SETUP) \
+  static ::tubecert::cli::Registrar TUBECERT_CONCAT(tubecert_registrar_, __LINE__){{NAME, SETUP}}

@@ -1,0 +1,63 @@
+// The tubecert program: wires io and the library stages; each subcommand is a cmd_*.cpp.
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <exception>
+#include <iostream>
+
+#include "cli/command.h"
+#include "tubecert/problem.h"
+
+namespace tubecert::cli {
+std::vector<Command>& registry() {
+  static std::vector<Command> commands;
+  return commands;
+}
+}  // namespace tubecert::cli
+
+int main(int argc, char** argv) {
+  using namespace tubecert::cli;
+  CLI::App app{
+      "tubecert — offline bounds, sets and certificates for tube MPC over an l1 adaptive loop.\n"
+      "Each command reads a problem file (YAML, see docs/problem-file.md; the reference\n"
+      "example is examples/reference.yaml).\n"
+      "Exit status: 0 all certificates hold, 1 a certificate failed, 2 bad input or usage,\n"
+      "3 internal or numerical failure.",
+      "tubecert"};
+  app.require_subcommand(1);
+  app.fallthrough();  // global options may also follow the subcommand
+  GlobalOptions global;
+  app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
+  app.add_option("--out", global.out_dir, "Directory for result files (written atomically)");
+  app.add_option("--threads", global.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.set_version_flag("--version", "tubecert 0.1.0");
+
+  auto& commands = registry();
+  std::sort(commands.begin(), commands.end(),
+            [](const Command& a, const Command& b) { return a.name < b.name; });
+  std::vector<std::pair<CLI::App*, std::function<int(const GlobalOptions&)>>> runners;
+  for (auto& c : commands) {
+    auto run = c.setup(app);
+    runners.emplace_back(app.get_subcommand(c.name), std::move(run));
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int rc = app.exit(e);
+    return rc == 0 ? kOk : kBadInput;
+  }
+
+  try {
+    for (auto& [sub, run] : runners)
+      if (sub && sub->parsed()) return run(global);
+    std::cerr << "tubecert: no command given (see --help)\n";
+    return kBadInput;
+  } catch (const tubecert::InputError& e) {
+    std::cerr << "tubecert: error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "tubecert: internal error: " << e.what() << "\n";
+    return kInternal;
+  }
+}

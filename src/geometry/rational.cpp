@@ -1,0 +1,136 @@
+#include "tubecert/geometry/rational.h"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace tubecert {
+
+namespace {
+bool all_digits(std::string_view s) {
+  if (s.empty()) return false;
+  for (char ch : s)
+    if (ch < '0' || ch > '9') return false;
+  return true;
+}
+}  // namespace
+
+std::optional<Rational> parse_decimal(std::string_view text) {
+  // Trim blanks.
+  while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) text.remove_prefix(1);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t')) text.remove_suffix(1);
+  if (text.empty()) return std::nullopt;
+
+  bool negative = false;
+  std::string_view s = text;
+  if (s.front() == '+' || s.front() == '-') {
+    negative = s.front() == '-';
+    s.remove_prefix(1);
+  }
+  if (s.empty()) return std::nullopt;
+
+  // Fraction p/q.
+  if (auto slash = s.find('/'); slash != std::string_view::npos) {
+    std::string_view p = s.substr(0, slash), q = s.substr(slash + 1);
+    if (!all_digits(p) || !all_digits(q)) return std::nullopt;
+    mpz_class num{std::string(p)}, den{std::string(q)};
+    if (den == 0) return std::nullopt;
+    Rational r(num, den);
+    r.canonicalize();
+    return negative ? Rational(-r) : r;
+  }
+
+  // Mantissa [digits][.digits] and optional exponent.
+  std::string_view mant = s, expo;
+  if (auto e = s.find_first_of("eE"); e != std::string_view::npos) {
+    mant = s.substr(0, e);
+    expo = s.substr(e + 1);
+    if (expo.empty()) return std::nullopt;
+  }
+  std::string_view ip = mant, fp;
+  if (auto dot = mant.find('.'); dot != std::string_view::npos) {
+    ip = mant.substr(0, dot);
+    fp = mant.substr(dot + 1);
+    if (!fp.empty() && !all_digits(fp)) return std::nullopt;
+  }
+  if (!ip.empty() && !all_digits(ip)) return std::nullopt;
+  if (ip.empty() && fp.empty()) return std::nullopt;
+
+  long exponent = 0;
+  if (!expo.empty()) {
+    bool eneg = false;
+    if (expo.front() == '+' || expo.front() == '-') {
+      eneg = expo.front() == '-';
+      expo.remove_prefix(1);
+    }
+    if (!all_digits(expo) || expo.size() > 6) return std::nullopt;
+    exponent = std::stol(std::string(expo));
+    if (eneg) exponent = -exponent;
+  }
+  std::string digits = std::string(ip) + std::string(fp);
+  exponent -= static_cast<long>(fp.size());
+  mpz_class num(digits.empty() ? std::string("0") : digits);
+  mpz_class scale;
+  mpz_ui_pow_ui(scale.get_mpz_t(), 10, static_cast<unsigned long>(exponent < 0 ? -exponent : exponent));
+  Rational r = exponent >= 0 ? Rational(num * scale) : Rational(num, scale);
+  r.canonicalize();
+  return negative ? Rational(-r) : r;
+}
+
+Rational from_double(double x) {
+  if (!std::isfinite(x)) throw std::invalid_argument("from_double: value is not finite");
+  Rational r(x);  // mpq_set_d is exact
+  r.canonicalize();
+  return r;
+}
+
+double to_double(const Rational& q) {
+  // mpq_get_d truncates; correct to nearest by comparing with the neighbours.
+  double d = q.get_d();
+  if (!std::isfinite(d)) return d;
+  double lo = std::nextafter(d, -INFINITY), hi = std::nextafter(d, INFINITY);
+  Rational best = abs(Rational(d) - q);
+  double out = d;
+  for (double c : {lo, hi}) {
+    if (!std::isfinite(c)) continue;
+    Rational err = abs(Rational(c) - q);
+    if (err < best) {
+      best = err;
+      out = c;
+    }
+  }
+  return out;
+}
+
+std::string to_decimal_string(const Rational& q, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, to_double(q));
+  return buf;
+}
+
+std::string to_exact_string(const Rational& q) { return q.get_str(); }
+
+Eigen::MatrixXd to_double(const QMatrix& m) {
+  Eigen::MatrixXd out(m.rows(), m.cols());
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) out(i, j) = to_double(m(i, j));
+  return out;
+}
+Eigen::VectorXd to_double(const QVector& v) {
+  Eigen::VectorXd out(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) out(i) = to_double(v(i));
+  return out;
+}
+QMatrix from_double(const Eigen::MatrixXd& m) {
+  QMatrix out(m.rows(), m.cols());
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) out(i, j) = from_double(m(i, j));
+  return out;
+}
+QVector from_double(const Eigen::VectorXd& v) {
+  QVector out(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) out(i) = from_double(v(i));
+  return out;
+}
+
+}  // namespace tubecert

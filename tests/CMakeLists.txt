@@ -1,0 +1,30 @@
+find_package(Boost 1.74 REQUIRED COMPONENTS unit_test_framework)
+
+# Shared main for all test executables (Boost.Test, dynamic library).
+add_library(tubecert_test_main STATIC test_main.cc)
+target_link_libraries(tubecert_test_main PUBLIC Boost::unit_test_framework)
+target_compile_definitions(tubecert_test_main PUBLIC BOOST_TEST_DYN_LINK)
+
+file(GLOB TUBECERT_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
+foreach(src ${TUBECERT_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE tubecert tubecert_test_main fmt::fmt
+                        nlohmann_json::nlohmann_json yaml-cpp)
+  target_compile_definitions(${name} PRIVATE
+    TUBECERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TUBECERT_CLI="$<TARGET_FILE:tubecert_cli>")
+  add_test(NAME ${name} COMMAND ${name})
+endforeach()
+
+if(TUBECERT_BUILD_BENCHMARKS)
+  file(GLOB TUBECERT_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_*.cpp")
+  foreach(src ${TUBECERT_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+    target_link_libraries(${name} PRIVATE tubecert fmt::fmt)
+    target_compile_definitions(${name} PRIVATE TUBECERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()
