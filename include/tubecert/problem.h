@@ -95,12 +95,12 @@ struct Problem {
 
   // MPC / LQR layer and evaluation.
   QMatrix Q;           // n×n stage weight
-  Rational R;          // input weight
+  Rational R = 1;      // input weight
   int N = 15;          // simulation length
   int H = 9;           // prediction horizon
-  Rational grid_step;  // δ
-  std::vector<Rational> sublevels;  // ζ values (M23)
-  Rational mrpi_epsilon;            // ε of (M20)
+  Rational grid_step = Rational(1, 20);  // δ
+  std::vector<Rational> sublevels = {10, 20, 30, 40, 50, 60};  // ζ values (M23)
+  Rational mrpi_epsilon = Rational(1, 20000);  // ε of (M20)
   int ball_sides = 32;              // polygon used for B(δ) in (M22)
   std::optional<QVector> trajectory_x0;
   Rational r_max;  // reference step size for (M21b); defaults to U.max_abs()
@@ -111,6 +111,15 @@ struct Problem {
   Rational L_theta() const;  // (M2)
   Rational L_xi() const;     // (M2)
 };
+
+/// Fills the defaults of docs/problem-file.md into the fields a caller left unset, so a
+/// Problem built in code gets the same defaults as one read from a file (n = A.rows()):
+///   c = e1, k_m = 0, rho_hat0 = 0, Q = I, lyap_R = I, cbar = z^{n−1}   when of size 0;
+///   V = U                  when V is [0, 0] (never valid: 0 must be interior to V);
+///   r_max = U.max_abs()    when r_max is 0 (never valid: r_max must be positive).
+/// The scalar defaults (R, N, H, grid_step, sublevels, mrpi_epsilon, ball_sides) are the
+/// member initialisers above. Fields already set are left alone.
+void fill_defaults(Problem& p);
 
 /// Checks the semantic conditions listed in the header comment. Throws InputError with
 /// the key path (e.g. "plant.k_m") of the offending entry. `file` goes into the message.
