@@ -1,0 +1,69 @@
+#include "tubecert/geometry/exact_poly.h"
+
+#include <Eigen/Eigenvalues>
+#include <stdexcept>
+
+namespace tubecert {
+
+QVector characteristic_polynomial(const QMatrix& A) {
+  if (A.rows() != A.cols())
+    throw std::invalid_argument("characteristic_polynomial: matrix is not square");
+  const Eigen::Index n = A.rows();
+  // Faddeev–LeVerrier: M_1 = I; for k = 1..n: c_k = −tr(A M_k)/k, M_{k+1} = A M_k + c_k I.
+  // Then det(zI − A) = z^n + c_1 z^{n−1} + … + c_n.
+  QVector coef(n + 1);
+  coef(0) = 1;
+  QMatrix M = QMatrix::Identity(n, n);
+  for (Eigen::Index k = 1; k <= n; ++k) {
+    QMatrix AM = A * M;
+    Rational tr = 0;
+    for (Eigen::Index i = 0; i < n; ++i) tr += AM(i, i);
+    coef(k) = -tr / Rational(static_cast<long>(k));
+    if (k < n) {
+      M = AM;
+      for (Eigen::Index i = 0; i < n; ++i) M(i, i) += coef(k);
+    }
+  }
+  return coef;
+}
+
+bool is_schur_polynomial(const QVector& p_in) {
+  if (p_in.size() == 0) throw std::invalid_argument("is_schur_polynomial: empty polynomial");
+  if (p_in(0) == 0) throw std::invalid_argument("is_schur_polynomial: leading coefficient is zero");
+  // Schur–Cohn: with p(z) = a_0 z^d + … + a_d, all roots lie in |z| < 1 iff |a_d| < |a_0| and
+  // the degree-(d−1) polynomial q with q_i = a_0 a_i − a_d a_{d−i} (i = 0..d−1) has all its
+  // roots in |z| < 1. Here q(z) = (a_0 p(z) − a_d p*(z))/z with p*(z) = z^d p(1/z): on
+  // |z| = 1, |p*| = |p| (real coefficients), so if p has no root there Rouché gives q the
+  // same number of roots inside as p minus none lost; a root of p on the circle is also a
+  // root of p* and so of q, and the recursion ends in |a_d| = |a_0|. q_0 = a_0² − a_d² > 0.
+  QVector p = p_in;
+  while (p.size() > 1) {
+    const Eigen::Index d = p.size() - 1;
+    if (abs(p(d)) >= abs(p(0))) return false;
+    QVector q(d);
+    for (Eigen::Index i = 0; i < d; ++i) q(i) = p(0) * p(i) - p(d) * p(d - i);
+    // Scale to monic to keep the numbers small; roots are unchanged (q(0) > 0).
+    const Rational lead = q(0);
+    for (Eigen::Index i = 0; i < d; ++i) q(i) /= lead;
+    p = q;
+  }
+  return true;
+}
+
+bool is_schur_stable(const QMatrix& A) { return is_schur_polynomial(characteristic_polynomial(A)); }
+
+Rational evaluate_polynomial(const QVector& p, const Rational& x) {
+  Rational acc = 0;
+  for (Eigen::Index i = 0; i < p.size(); ++i) acc = acc * x + p(i);
+  return acc;
+}
+
+double spectral_radius_double(const QMatrix& A) {
+  if (A.rows() != A.cols())
+    throw std::invalid_argument("spectral_radius_double: matrix is not square");
+  if (A.rows() == 0) return 0.0;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(to_double(A), /*computeEigenvectors=*/false);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+
+}  // namespace tubecert
