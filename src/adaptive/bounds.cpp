@@ -1,0 +1,391 @@
+// Theorem bounds of METHOD §2.5; see include/tubecert/adaptive/bounds.h.
+#include "tubecert/adaptive/bounds.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "tubecert/geometry/polytope.h"
+#include "tubecert/lti/l1_norm.h"
+#include "tubecert/lti/riccati.h"
+#include "tubecert/lti/state_space.h"
+#include "tubecert/lti/transfer_function.h"
+
+namespace tubecert {
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+MaybeValue present(double v) { return {v, ""}; }
+MaybeValue absent(std::string why) { return {std::nullopt, std::move(why)}; }
+
+NormEntry norm_of(const lti::StateSpace& g, const BoundsOptions& opt, double scale = 1.0) {
+  lti::L1NormOptions o;
+  o.tolerance = opt.l1_tolerance / std::max(1.0, std::abs(scale));
+  lti::L1NormResult r = lti::l1_norm(g, o);
+  NormEntry e;
+  e.value = std::abs(scale) * r.value;
+  e.error = std::abs(scale) * r.error_bound;
+  e.terms = r.terms;
+  e.tail_bound = r.tail_bound;
+  return e;
+}
+
+lti::StateSpace filter_system(const FilterSpec& f) {
+  MatrixXd Ac = to_double(f.Ac);
+  MatrixXd bc = to_double(QVector(f.bc));
+  MatrixXd cc = to_double(QVector(f.cc)).transpose();
+  MatrixXd dc(1, 1);
+  dc(0, 0) = to_double(f.dc);
+  return lti::StateSpace(Ac, bc, cc, dc);
+}
+
+// Coefficients of a polynomial given highest degree first, as an lti::Polynomial.
+lti::Polynomial poly_from(const std::vector<double>& c) {
+  lti::Polynomial p;
+  p.coeffs = c;
+  return p;
+}
+
+// ℓ1 norm of a SISO rational function that may be improper: the two-sided impulse
+// response of num/den equals that of z^{-d}·num/den shifted d steps, where d = −relative
+// degree > 0 is the number of non-causal taps. The ℓ1 norm is shift invariant.
+NormEntry two_sided_norm(lti::TransferFunction tf, const BoundsOptions& opt, double scale) {
+  int d = std::max(0, -tf.relative_degree());
+  for (int i = 0; i < d; ++i) tf.den.coeffs.push_back(0.0);  // den·z^d
+  NormEntry e = norm_of(lti::realize(tf), opt, scale);
+  e.noncausal_taps = d;
+  return e;
+}
+
+double infinity_norm(const VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
+// sup_k ‖A^k x0‖∞ for one x0, with a proof of where to stop: with P = dlyap(A, I),
+// V(x) = xᵀPx decreases along x+ = Ax and ‖x‖∞ ≤ ‖x‖₂ ≤ sqrt(V(x)/λ_min(P)), so once that
+// bound falls below the running maximum no later step can exceed it.
+std::pair<double, int> free_response_sup(const MatrixXd& A, const MatrixXd& P, double lmin,
+                                         const VectorXd& x0) {
+  double best = infinity_norm(x0);
+  int best_k = 0;
+  VectorXd x = x0;
+  constexpr int kMaxSteps = 1'000'000;  // unreachable for Schur A; guards a broken P
+  for (int k = 1; k <= kMaxSteps; ++k) {
+    x = A * x;
+    double v = infinity_norm(x);
+    if (v > best) {
+      best = v;
+      best_k = k;
+    }
+    double tail = std::sqrt(std::max(0.0, x.dot(P * x)) / lmin);
+    if (tail <= best) return {best, best_k};
+  }
+  throw std::domain_error("free response: sup_k ||A_m^k x0|| not certified within 1e6 steps");
+}
+
+struct LyapunovPart {
+  MatrixXd P;
+  double residual, sigma2, lmin, bPb, tau;
+};
+
+LyapunovPart lyapunov_part(const MatrixXd& Am, const VectorXd& b, const MatrixXd& R) {
+  LyapunovPart L;
+  MatrixXd Qlyap = R + MatrixXd::Identity(Am.rows(), Am.rows());
+  L.P = lti::dlyap(Am, Qlyap);
+  L.residual = lti::dlyap_residual(Am, Qlyap, L.P);
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es_p(L.P);
+  L.lmin = es_p.eigenvalues().minCoeff();
+  MatrixXd S = Am.transpose() * L.P * Am;
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es_s(0.5 * (S + S.transpose()));
+  L.sigma2 = es_s.eigenvalues().maxCoeff();
+  L.bPb = b.dot(L.P * b);
+  L.tau = 2.0 * (L.sigma2 + 1.0) * L.bPb / L.lmin;  // (M11)
+  return L;
+}
+
+struct GammaPart {
+  MaybeValue a, lhs, gamma0_star;
+  bool a2 = false;
+};
+
+// (M13) with overflow handled: a = (e^{τρ} − 1)/2 overflows double for τρ > ~709.
+GammaPart gamma_part(double tau, double rho_max, int n, const MaybeValue& c1, const MaybeValue& c2) {
+  GammaPart g;
+  double t = tau * rho_max;
+  if (!c1.value || !c2.value) {
+    std::string why = !c1.value ? c1.reason : c2.reason;
+    g.a = t < 700 ? present(0.5 * std::expm1(t)) : absent("e^(tau*rho_max) overflows");
+    g.lhs = absent(why);
+    g.gamma0_star = absent(why);
+    return g;
+  }
+  if (t >= 700) {
+    g.a = absent("a = (e^(tau*rho_max) - 1)/2 overflows double (tau*rho_max = " + std::to_string(t) + ")");
+    g.a2 = *c1.value == 0.0;
+    g.lhs = g.a2 ? present(0.0) : absent(g.a.reason);
+    g.gamma0_star = absent(g.a.reason);
+    return g;
+  }
+  double a = 0.5 * std::expm1(t);
+  g.a = present(a);
+  double c1v = *c1.value, c2v = *c2.value;
+  double lhs = 4.0 * n * a * c1v * c1v;
+  g.lhs = present(lhs);
+  g.a2 = lhs < 1.0;
+  if (!g.a2) {
+    g.gamma0_star = absent("Assumption A2 fails: 4 n a c1^2 = " + std::to_string(lhs) + " >= 1");
+    return g;
+  }
+  g.gamma0_star = present(std::sqrt(a * (1.0 + 4.0 * n * c2v * c2v) / (1.0 - lhs)));
+  return g;
+}
+
+// (M15) at a given γ0; requires λθ < 1.
+double xhat_bound_at(const TheoremBounds& B, double g0) {
+  return (B.lambda_theta * g0 + B.G.value * B.L_xi + B.kgHC.value * B.r_inf + B.x_in) /
+         (1.0 - B.lambda_theta);
+}
+
+// (M18) total at a given γ0; requires λθ < 1.
+double modeling_error_total_at(const TheoremBounds& B, double g0) {
+  return B.H_kg_C_minus_1.value * B.r_inf + B.H_H1.value * g0 +
+         B.lambda_theta * (xhat_bound_at(B, g0) + g0) + B.lambda_xi;
+}
+
+}  // namespace
+
+QMatrix h1_numerator_matrix(const QMatrix& A_m, const QVector& b) {
+  const Eigen::Index n = A_m.rows();
+  if (A_m.cols() != n || b.size() != n)
+    throw std::invalid_argument("h1_numerator_matrix: A_m must be n×n and b of length n");
+  // Faddeev–LeVerrier: adj(zI − A) = Σ_{k=0}^{n−1} z^{n−1−k} B_k, B_0 = I,
+  // a_k = −tr(A B_{k−1}) / k, B_k = A B_{k−1} + a_k I.
+  QMatrix N(n, n);
+  QMatrix Bk = QMatrix::Identity(n, n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    N.col(k) = Bk * b;
+    if (k + 1 < n) {
+      QMatrix AB = A_m * Bk;
+      Rational a = -Rational(AB.trace()) / Rational(static_cast<long>(k + 1));
+      Bk = AB + a * QMatrix::Identity(n, n);
+    }
+  }
+  return N;
+}
+
+QVector h1_c0(const QMatrix& A_m, const QVector& b, const QVector& cbar) {
+  const Eigen::Index n = A_m.rows();
+  if (cbar.size() != n)
+    throw std::invalid_argument("h1_c0: cbar must have n coefficients (monic, degree n-1)");
+  QMatrix N = h1_numerator_matrix(A_m, b);
+  Eigen::FullPivLU<QMatrix> lu(N.transpose());
+  if (lu.rank() < n)
+    throw std::invalid_argument("h1_c0: (A_m, b) is not controllable, N is singular");
+  return lu.solve(cbar);  // Nᵀ c0 = c̄  ⇔  c0ᵀ N = c̄ᵀ
+}
+
+TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
+  if (opt.gamma0 && !(*opt.gamma0 > 0))
+    throw std::invalid_argument("BoundsOptions::gamma0 must be positive");
+  if (opt.r_inf && !(*opt.r_inf >= 0))
+    throw std::invalid_argument("BoundsOptions::r_inf must be non-negative");
+  TheoremBounds B;
+  const int n = static_cast<int>(p.n());
+  const QMatrix Am_q = p.A_m();
+  const MatrixXd Am = to_double(Am_q);
+  const VectorXd b = to_double(p.b);
+  B.A_m = Am;
+
+  // (M4) exactly: k_g = 1 / (cᵀ (I − A_m)⁻¹ b).
+  {
+    QMatrix IminusA = QMatrix::Identity(n, n) - Am_q;
+    QVector sol = Eigen::FullPivLU<QMatrix>(IminusA).solve(p.b);
+    Rational dc = p.c.dot(sol);
+    if (dc == 0) throw std::domain_error("k_g undefined: c^T (I - A_m)^{-1} b = 0");
+    B.k_g_exact = Rational(1) / dc;
+    B.k_g = to_double(B.k_g_exact);
+    B.b_l1 = to_double(QVector(B.k_g_exact * p.b));
+  }
+
+  // Transfer functions, as state-space systems.
+  const lti::StateSpace H(Am, b, MatrixXd::Identity(n, n), MatrixXd::Zero(n, 1));  // (M4)
+  const lti::StateSpace C = filter_system(p.filter);
+  const lti::StateSpace one = lti::StateSpace::gain(MatrixXd::Ones(1, 1));
+  const lti::StateSpace one_minus_C = lti::parallel(one, C, -1.0);
+  const lti::StateSpace G = lti::series(one_minus_C, H);  // (M10): H (1 − C)
+  B.G = norm_of(G, opt);
+  B.C = norm_of(C, opt);
+  B.kgHC = norm_of(lti::series(C, H), opt, B.k_g);
+  // H k_g (C − 1) = −k_g G, computed through its own composition (C − 1) then H.
+  B.H_kg_C_minus_1 = norm_of(lti::series(lti::parallel(C, one, -1.0), H), opt, B.k_g);
+  {
+    MatrixXd kg(1, 1);
+    kg(0, 0) = B.k_g;
+    lti::StateSpace Ckg = lti::scale_output(C, kg);
+    B.H_one_minus_C_kg = norm_of(lti::series(lti::parallel(one, Ckg, -1.0), H), opt);
+  }
+
+  // (M16): c0 = N⁻ᵀ c̄ makes c0ᵀH(z) = c̄(z)/D(z); then
+  //   H H1 = C(z) · [N_i(z)/c̄(z)]_i · c0ᵀ  and  H1 = C(z) D(z)/c̄(z) · c0ᵀ,
+  // so each ℓ1 norm factors as ‖c0‖₁ times the norm of a column (resp. scalar) system.
+  {
+    QMatrix N = h1_numerator_matrix(Am_q, p.b);
+    QVector c0 = h1_c0(Am_q, p.b, p.cbar);
+    B.c0 = to_double(c0);
+    B.cbar = to_double(p.cbar);
+    const double c0_l1 = B.c0.lpNorm<1>();
+    std::vector<double> cbar_c(B.cbar.data(), B.cbar.data() + n);
+    lti::TransferFunction Ctf = lti::to_transfer_function(C);
+    // Column system F(z) = C(z) N(z)/c̄(z), realised in one state space: 1/c̄ in controllable
+    // form with outputs N_i, then the filter in front.
+    NormEntry worst;
+    worst.value = -1;
+    for (int i = 0; i < n; ++i) {
+      std::vector<double> num(n);
+      for (int k = 0; k < n; ++k) num[k] = to_double(N(i, k));
+      lti::TransferFunction Ni{poly_from(num), poly_from(cbar_c)};
+      lti::TransferFunction Fi{Ctf.num * Ni.num, Ctf.den * Ni.den};
+      NormEntry e = two_sided_norm(Fi, opt, c0_l1);
+      if (e.value > worst.value) worst = e;
+    }
+    B.H_H1 = worst;  // proper by construction: noncausal_taps must be 0
+    lti::Polynomial D = lti::characteristic_polynomial(Am);
+    lti::TransferFunction H1tf{Ctf.num * D, Ctf.den * poly_from(cbar_c)};
+    B.H1 = two_sided_norm(H1tf, opt, c0_l1);
+  }
+
+  // (M2), (M10) — with the certified upper bound of ‖G‖.
+  B.L_theta = to_double(p.L_theta());
+  B.L_xi = to_double(p.L_xi());
+  B.lambda_theta = B.G.value * B.L_theta;
+  B.lambda_xi = B.G.value * B.L_xi;
+  B.lambda_condition_holds = B.lambda_theta < 1.0;
+
+  // (M11)
+  const MatrixXd Rl = to_double(p.lyap_R);
+  LyapunovPart L = lyapunov_part(Am, b, Rl);
+  B.P = L.P;
+  B.lyapunov_residual = L.residual;
+  B.sigma2 = L.sigma2;
+  B.lambda_min_P = L.lmin;
+  B.bPb = L.bPb;
+  B.tau = L.tau;
+  {
+    Rational rho = 0;
+    for (int i = 0; i < n; ++i) {
+      Rational m = std::max(abs(p.theta_lo(i)), abs(p.theta_hi(i)));
+      rho += m * m;
+    }
+    Rational m = p.Xi.max_abs();
+    rho += m * m;
+    B.rho_max = to_double(Rational(4 * rho));
+  }
+
+  // (M12): ‖x_in‖ over the vertices of X, and ‖r‖.
+  B.r_inf = opt.r_inf ? *opt.r_inf : to_double(p.V.max_abs());
+  {
+    const MatrixXd Pf = lti::dlyap(Am, MatrixXd::Identity(n, n));
+    Eigen::SelfAdjointEigenSolver<MatrixXd> es(Pf);
+    const double lmin = es.eigenvalues().minCoeff();
+    const MatrixXd V = Polytope::from_halfspaces(p.X.A, p.X.b).vertices_double();
+    B.x_in = -1;
+    for (Eigen::Index v = 0; v < V.rows(); ++v) {
+      auto [s, k] = free_response_sup(Am, Pf, lmin, V.row(v).transpose());
+      if (s > B.x_in) {
+        B.x_in = s;
+        B.x_in_step = k;
+        B.x_in_argmax = V.row(v).transpose();
+      }
+    }
+  }
+  const std::string lambda_fail =
+      "lambda_theta = " + std::to_string(B.lambda_theta) + " >= 1: condition (M10) fails";
+  if (B.lambda_condition_holds) {
+    const double d = 1.0 - B.lambda_theta;
+    B.c1 = present(B.lambda_theta / d);
+    B.c2 = present((B.lambda_xi + B.kgHC.value * B.r_inf + B.x_in) / d);
+  } else {
+    B.c1 = absent(lambda_fail);
+    B.c2 = absent(lambda_fail);
+  }
+
+  // (M13)
+  GammaPart g = gamma_part(B.tau, B.rho_max, n, B.c1, B.c2);
+  B.a = g.a;
+  B.assumption2_lhs = g.lhs;
+  B.assumption2_holds = g.a2 && B.lambda_condition_holds;
+  B.gamma0_star = g.gamma0_star;
+  if (opt.gamma0) {
+    if (B.gamma0_star.value && *opt.gamma0 <= *B.gamma0_star.value)
+      B.gamma0 = absent("the requested gamma0 is not above gamma0* = " +
+                        std::to_string(*B.gamma0_star.value));
+    else if (!B.lambda_condition_holds)
+      B.gamma0 = absent(lambda_fail);
+    else
+      B.gamma0 = present(*opt.gamma0);
+  } else {
+    B.gamma0 = B.gamma0_star;
+  }
+
+  // (M15), (M17), (M18)
+  auto& M = B.modeling_error;
+  M.reference_term = present(B.H_kg_C_minus_1.value * B.r_inf);
+  M.alternative_reference_term = present(B.H_one_minus_C_kg.value * B.r_inf);
+  M.xi_term = present(B.lambda_xi);
+  if (B.gamma0.value && B.lambda_condition_holds) {
+    const double g0 = *B.gamma0.value, d = 1.0 - B.lambda_theta;
+    const double xhat = xhat_bound_at(B, g0);
+    B.xhat_bound = present(xhat);
+    const double g1 = B.C.value * g0 / d;
+    B.gamma1 = present(g1);
+    B.gamma2 = present(B.H1.value * g0 + B.C.value * B.L_theta * g1);
+    if (B.H1.noncausal_taps > 0)
+      B.gamma2.reason = "rests on the non-causal operator H1 (" + std::to_string(B.H1.noncausal_taps) +
+                        " tap(s) before k = 0): C has direct feedthrough";
+    M.h_h1_term = present(B.H_H1.value * g0);
+    M.lambda_term = present(B.lambda_theta * (xhat + g0));
+    M.total = present(modeling_error_total_at(B, g0));
+  } else {
+    std::string why = B.gamma0.reason.empty() ? lambda_fail : B.gamma0.reason;
+    B.xhat_bound = absent(why);
+    B.gamma1 = absent(why);
+    B.gamma2 = absent(why);
+    M.h_h1_term = absent(why);
+    M.lambda_term = absent(why);
+    M.total = absent(why);
+  }
+
+  // LQR gains and Riccati matrices for (A_m, b) and (A_m, b_ℓ1).
+  {
+    const MatrixXd Q = to_double(p.Q);
+    MatrixXd R(1, 1);
+    R(0, 0) = to_double(p.R);
+    auto lqr = [&](const VectorXd& Bv) {
+      lti::LqrResult r = lti::dlqr(Am, Bv, Q, R);
+      return LqrSummary{r.K, r.P, r.residual};
+    };
+    B.lqr = lqr(b);
+    B.lqr_l1 = lqr(B.b_l1);
+  }
+
+  // Sensitivity of γ0* and the (M18) total to the Lyapunov design matrix R.
+  for (double s : opt.lyapunov_scales) {
+    if (!(s > 0)) throw std::invalid_argument("BoundsOptions::lyapunov_scales must be positive");
+    LyapunovPart Ls = lyapunov_part(Am, b, s * Rl);
+    GammaPart gs = gamma_part(Ls.tau, B.rho_max, n, B.c1, B.c2);
+    SensitivityRow row{s, Ls.sigma2, Ls.tau, gs.gamma0_star, {}};
+    if (gs.gamma0_star.value && B.lambda_condition_holds) {
+      row.modeling_error_total = present(modeling_error_total_at(B, *gs.gamma0_star.value));
+    } else {
+      row.modeling_error_total = absent(gs.gamma0_star.reason);
+    }
+    B.sensitivity.push_back(row);
+  }
+  return B;
+}
+
+}  // namespace tubecert

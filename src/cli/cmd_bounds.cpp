@@ -1,0 +1,56 @@
+// tubecert bounds FILE: the theorem-bounds report (METHOD §2.5).
+#include <iostream>
+#include <memory>
+
+#include "cli/command.h"
+#include "tubecert/adaptive/bounds.h"
+#include "tubecert/io/bounds_report.h"
+#include "tubecert/io/problem_file.h"
+
+namespace tubecert::cli {
+namespace {
+
+struct BoundsArgs {
+  std::string file;
+  double gamma0 = 0;
+  double r_inf = -1;
+  double l1_tolerance = BoundsOptions{}.l1_tolerance;
+};
+
+std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
+  auto args = std::make_shared<BoundsArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "bounds",
+      "Theorem bounds of the l1 adaptive layer (METHOD §2.5): certified l1 norms, lambda_theta, tau, "
+      "gamma0*, (M15), gamma1, gamma2 and the modeling-error bound (M18) term by term");
+  sub->add_option("file", args->file, "Problem file (YAML)")->required();
+  sub->add_option("--gamma0", args->gamma0,
+                  "Evaluate (M14)-(M18) at this gamma0 (must exceed gamma0*; default: gamma0*)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--r-inf", args->r_inf, "||r|| used in c2, (M15), (M18) (default: max |v| over V)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--l1-tol", args->l1_tolerance, "Certified accuracy of every l1 norm")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  return [args](const GlobalOptions& g) {
+    Problem p = io::load_problem(args->file);
+    BoundsOptions opt;
+    opt.l1_tolerance = args->l1_tolerance;
+    if (args->gamma0 > 0) opt.gamma0 = args->gamma0;
+    if (args->r_inf >= 0) opt.r_inf = args->r_inf;
+    TheoremBounds b = compute_bounds(p, opt);
+    std::cout << (g.json ? io::bounds_report_json(p, b) + "\n" : io::bounds_report_text(p, b));
+    if (!b.lambda_condition_holds) {
+      std::cerr << "tubecert: error: " << args->file
+                << ": uncertainty.theta / l1.filter: expected lambda_theta = ||G|| L_theta < 1 (M10), got "
+                << b.lambda_theta << "; the l1 design condition fails (widen the filter bandwidth or "
+                << "shrink Theta)\n";
+      return kBadInput;
+    }
+    return kOk;
+  };
+}
+
+}  // namespace
+TUBECERT_REGISTER_COMMAND("bounds", setup_bounds);
+}  // namespace tubecert::cli

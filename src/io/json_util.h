@@ -1,0 +1,42 @@
+// Private helpers for writing results as JSON (nlohmann::json); used by src/io and src/cli.
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "tubecert/geometry/rational.h"
+
+namespace tubecert::io {
+
+/// A vector as a JSON array of numbers.
+inline nlohmann::json to_json_vector(const Eigen::VectorXd& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v(i));
+  return a;
+}
+
+/// A matrix as a JSON array of rows.
+inline nlohmann::json to_json_matrix(const Eigen::MatrixXd& m) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < m.rows(); ++i) {
+    nlohmann::json row = nlohmann::json::array();
+    for (Eigen::Index j = 0; j < m.cols(); ++j) row.push_back(m(i, j));
+    a.push_back(row);
+  }
+  return a;
+}
+
+/// Sets obj[key] to the value, or to null with obj[key + "_reason"] explaining why.
+inline void put_maybe(nlohmann::json& obj, const std::string& key, const std::optional<double>& v,
+                      const std::string& reason) {
+  if (v) {
+    obj[key] = *v;
+  } else {
+    obj[key] = nullptr;
+    obj[key + "_reason"] = reason;
+  }
+}
+
+}  // namespace tubecert::io
