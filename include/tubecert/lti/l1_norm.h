@@ -1,0 +1,78 @@
+// Certified ℓ1 norms (the ℓ∞-induced gain, METHOD §0) of stable discrete-time LTI systems.
+//
+// ‖G‖ℓ1 = max over output rows i of Σ_j Σ_{k>=0} |G_ij(k)|, G(0) = D, G(k) = C A^{k−1} B.
+//
+// The result is an interval [lower, value] that is PROVEN to contain the exact norm of the
+// system whose matrices are the given doubles:
+//   - the taps are generated in extended precision (long double) and summed;
+//   - the remaining tail after K taps is bounded by a contraction certificate
+//     ‖A x‖_P <= ρ‖x‖_P (contraction.h): Σ_{k>=K} |c_iᵀA^k b_j| <= ‖c_i‖_{P⁻¹} ‖A^K b_j‖_P / (1 − ρ);
+//   - every rounding error is bounded: the propagation error e_k of A^k b_j obeys
+//     ‖e_{k+1}‖_P <= ρ‖e_k‖_P + γ_n ‖A‖_F √λmax(P) ‖x̂_k‖₂, each computed tap carries
+//     γ_n ‖c_i‖₂‖x̂_k‖₂, the sums of N nonnegative terms carry γ_N (Higham), all in the
+//     precision of long double, and a final relative slack covers the arithmetic of the bounds.
+// A nilpotent A (A^n = 0, checked in exact rational arithmetic) is a finite impulse response;
+// its taps are then computed and summed exactly and the interval is [round-down, round-up] of
+// the exact value. docs/lti.md explains the method.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "tubecert/lti/errors.h"
+#include "tubecert/lti/state_space.h"
+#include "tubecert/lti/transfer_function.h"
+
+namespace tubecert::lti {
+
+struct L1NormOptions {
+  /// Certified when error_bound = value − lower <= max(tolerance, relative_tolerance · value).
+  double tolerance = 1e-9;
+  /// See tolerance; it matters only for norms above tolerance / relative_tolerance (= 1000 with
+  /// the defaults), where an absolute 1e-9 would be below what double data can resolve.
+  double relative_tolerance = 1e-12;
+  /// Cap on impulse-response taps; exceeding it is an error (CertificationError), never a truncation.
+  int max_terms = 10'000'000;
+  /// Nilpotent A with at most this many states is detected and summed exactly (rationals).
+  int exact_fir_max_states = 64;
+  /// Passed to certify_contraction().
+  double contraction_slack = 1e-3;
+
+  /// Throws std::invalid_argument naming the first invalid field.
+  void validate() const;
+};
+
+struct L1NormResult {
+  double value = 0;              // the reported norm (the certified upper bound)
+  double lower = 0;              // a proven lower bound (the partial sum, minus rounding)
+  double error_bound = 0;        // value − lower (rounded up): the certified accuracy
+  std::vector<double> row_norms; // per output row: Σ_j Σ_k |h_ij(k)| (upper bounds)
+  int terms = 0;                 // taps summed (including h(0) = D)
+  std::string tail_bound;        // human-readable description of the tail bound used
+  bool exact = false;            // true when the value was computed exactly (gain or FIR)
+  double rho = 0;                // certified contraction factor used (0 for gain/FIR)
+  double tail = 0;               // the proven bound on the tail beyond `terms` taps (max over rows)
+  double rounding = 0;           // the bound on all rounding errors (max over rows)
+};
+
+/// ‖G‖ℓ1 = max over output rows i of Σ_j Σ_{k≥0} |G_ij(k)| (METHOD §0, the ℓ∞-induced gain).
+/// Sums the impulse response until a PROVEN bound on the remaining tail is below the tolerance.
+/// Throws UnstableError (derived from std::domain_error) when A is not Schur stable, and
+/// CertificationError when the norm cannot be certified (max_terms reached, rounding bound above
+/// the tolerance, no contraction certificate); it never returns a silently truncated sum.
+/// p = 0 or m = 0 gives 0. std::invalid_argument for bad options.
+L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt = {});
+
+/// ℓ1 norm of a proper SISO transfer function (through realize(); ImproperError if improper).
+L1NormResult l1_norm(const TransferFunction& tf, const L1NormOptions& opt = {});
+
+/// sup_{k>=0} ‖A^k x0‖∞, the free-response peak of (M12), certified the same way: the
+/// iteration stops once the proven bound on ‖A^k x0‖∞ for all later k is below the maximum
+/// found. value is a proven upper bound, lower a proven lower bound; `terms` = steps examined,
+/// `row_norms` holds the per-component peaks (upper bounds), `tail_bound` describes the proof.
+/// Throws as l1_norm().
+L1NormResult free_response_peak(const Eigen::MatrixXd& A, const Eigen::VectorXd& x0,
+                                const L1NormOptions& opt = {});
+
+}  // namespace tubecert::lti
