@@ -1,0 +1,89 @@
+// Certificates (METHOD §6): exact checks that a computed set is what it claims to be.
+//
+// Every check is a containment "inner ⊆ outer" evaluated in exact rational arithmetic on the
+// canonical H-representation of the outer set (rows scaled to max-norm 1, see polytope.h):
+//
+//   margin = min over the rows (f_i, g_i) of outer of  g_i − h_inner(f_i),
+//
+// with h the support function. holds ⇔ margin >= 0. The margin is in the units of the
+// state: for an axis-aligned facet ±x_j <= c it is the distance of the inner set from that
+// facet; a negative margin is the amount by which the inner set sticks out. When the inner
+// set is a Minkowski sum of linear images Σ_k M_k P_k it is never formed: its support
+// function is Σ_k h_{P_k}(M_kᵀ f). An empty inner set is contained in everything
+// (holds, margin 0, where says "vacuous"); a non-empty inner set in an empty outer set fails
+// with margin −1.
+//
+// `where` names the outer row attaining the worst margin and the point of the inner set
+// attaining it, in decimals, e.g. "row 2 of Z: [1, -0.25]·x <= 0.75; worst point [0.5, 0.1]".
+//
+// Points: point_margin(P, x) = min_i (g_i − f_iᵀx); a double x is taken exactly as the
+// rational it is (from_double), so trajectory checks are exact about the stored numbers.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/rational.h"
+
+namespace tubecert {
+
+struct Certificate {
+  std::string name;   // what is claimed, e.g. "A_K Z ⊕ W ⊆ Z"
+  bool holds = false;
+  Rational margin;    // worst slack (see file comment); >= 0 iff holds
+  std::string where;  // where the worst slack occurs
+};
+
+/// True iff every certificate holds (true for an empty list).
+bool all_hold(const std::vector<Certificate>& certificates);
+
+/// One term M·P of a Minkowski sum; an empty M (0×0) means the identity.
+struct MappedPolytope {
+  QMatrix M;
+  Polytope P;
+};
+
+/// inner ⊆ outer. `outer_label` is used in `where`.
+Certificate certify_subset(std::string name, const Polytope& inner, const Polytope& outer,
+                           const std::string& outer_label);
+
+/// Σ_k M_k P_k ⊆ outer (the sum is not formed). All images must live in outer's space.
+Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
+                               const Polytope& outer, const std::string& outer_label);
+
+/// min_i (g_i − f_iᵀx) over the canonical rows of P (>= 0 iff x ∈ P); `worst_row` receives
+/// the row index attaining it (−1 if P is empty, where the margin is −1).
+Rational point_margin(const Polytope& P, const QVector& x, Eigen::Index* worst_row = nullptr);
+
+/// x ∈ P, exact.
+Certificate certify_point(std::string name, const QVector& x, const Polytope& P,
+                          const std::string& set_label);
+/// x ∈ P for a double x taken exactly (from_double of each entry).
+Certificate certify_point(std::string name, const Eigen::VectorXd& x, const Polytope& P,
+                          const std::string& set_label);
+
+/// K ⊆ Pre(S) ∩ within for x+ = A x + B u, u ∈ U: K ⊆ within, and for every vertex v of K
+/// the exact LP  max t  s.t.  f_iᵀ(A v + B u) + t <= g_i (rows of S), c_kᵀu + t <= d_k
+/// (rows of U)  has t* >= 0. The margin is the minimum of the two parts (same units as
+/// above: how far the best input keeps A v + B u inside S and u inside U).
+/// Independent of the elimination used by pre_set().
+Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Polytope& S,
+                                  const QMatrix& A, const QMatrix& B, const Polytope& U,
+                                  const Polytope& within);
+
+/// Pre(S) ∩ within ⊆ K: for every row (f, g) of K the exact LP max fᵀx over the lifted
+/// polytope {(x, u) : A x + B u ∈ S, u ∈ U, x ∈ within} is at most g. Independent of
+/// pre_set().
+Certificate certify_pre_subset_of(std::string name, const Polytope& S, const QMatrix& A,
+                                  const QMatrix& B, const Polytope& U, const Polytope& within,
+                                  const Polytope& K);
+
+/// P ⊆ Q1 ⊕ Q2 without forming the sum: for every vertex v of P the exact LP
+///   max t  s.t.  f_iᵀ q + t <= g_i (rows of Q1),  c_kᵀ (v − q) + t <= d_k (rows of Q2)
+/// has t* >= 0 (v = q + (v − q) with q ∈ Q1, v − q ∈ Q2). margin = min_v t*.
+Certificate certify_subset_of_sum(std::string name, const Polytope& P, const Polytope& Q1,
+                                  const Polytope& Q2);
+
+}  // namespace tubecert

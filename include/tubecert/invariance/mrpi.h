@@ -1,0 +1,60 @@
+// The ε-outer approximation of the minimal robust positively invariant (mRPI) set (M20),
+// after Raković, Kerrigan, Kouramas and Mayne, IEEE TAC 50(3), 2005.
+//
+// System x+ = A_K x + w, w ∈ W, with A_K Schur stable and W a polytope containing the origin
+// in its interior, W = {w : f_iᵀ w <= g_i} (g_i > 0; the canonical H-representation of W is
+// used, i.e. rows scaled to max-norm 1 — α° does not depend on that scaling). With
+//   α°(s) = max_i h_W((A_K^s)ᵀ f_i) / g_i,
+//   M(s)  = max_j max( Σ_{i<s} h_W((A_K^i)ᵀ e_j), Σ_{i<s} h_W(−(A_K^i)ᵀ e_j) ),
+// s is the smallest integer >= 1 with α°(s) <= ε / (ε + M(s)), α = α°(s) and
+//   Z = (1 − α)⁻¹ ⊕_{i=0}^{s−1} A_K^i W.
+// Then Z is RPI (A_K Z ⊕ W ⊆ Z) and F∞ ⊆ Z ⊆ F∞ ⊕ ε·B∞ with F∞ = ⊕_{i>=0} A_K^i W the mRPI
+// set and B∞ the unit max-norm ball. The precision actually achieved is
+//   δ = α M(s) / (1 − α)  (<= ε):  Z ⊆ F∞ ⊕ δ·B∞,
+// because F_s = ⊕_{i<s} A_K^i W ⊆ F∞, F_s ⊆ M(s)·B∞ and Z = F_s ⊕ α/(1−α)·F_s.
+//
+// Everything is exact (Rational); A_K typically holds a double LQR gain taken exactly
+// (from_double), so the entries of A_K^i grow in bit length with i. The partial sums F_i are
+// reduced to their irredundant form after each Minkowski addition to keep them small.
+#pragma once
+
+#include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/rational.h"
+#include "tubecert/invariance/errors.h"
+
+namespace tubecert {
+
+struct MrpiOptions {
+  /// Largest s tried. Reaching it throws IterationLimitError (A_K close to the unit circle
+  /// or a very small ε need more terms). The test it bounds: α°(s) <= ε / (ε + M(s)).
+  int max_terms = 1000;
+  /// Reduce each partial sum F_i to its canonical irredundant form before adding the next
+  /// term (keeps vertex lists and bit sizes small; turning it off only makes it slower).
+  bool reduce_partial_sums = true;
+};
+
+struct MrpiResult {
+  int s = 0;                   // number of terms (the smallest admissible s of (M20))
+  Rational alpha;              // α = α°(s) (>= 0; 0 when A_K is nilpotent of index <= s)
+  Rational M;                  // M(s)
+  Rational epsilon;            // the requested ε
+  Rational achieved_precision; // δ = α M(s) / (1 − α) <= ε
+  Polytope F_s;                // ⊕_{i<s} A_K^i W (an inner approximation of F∞)
+  Polytope Z;                  // (1 − α)⁻¹ F_s
+};
+
+/// (M20). Throws std::invalid_argument if A_K is not square, its size differs from W's
+/// dimension, A_K is not Schur stable (exact test), ε <= 0, or W is empty, lower-dimensional
+/// or does not contain the origin in its interior. Throws IterationLimitError when no
+/// s <= opt.max_terms satisfies the test.
+MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W, const Rational& epsilon,
+                                    const MrpiOptions& opt = {});
+
+/// α°(s) and M(s) of (M20) for one s >= 1 (for reports and tests; the search above computes
+/// them incrementally). Same preconditions as mrpi_outer_approximation.
+std::pair<Rational, Rational> mrpi_alpha_and_M(const QMatrix& A_K, const Polytope& W, int s);
+
+/// A_K^i W for i = 0..s−1 summed, without the scaling: F_s (exact, reduced after each sum).
+Polytope mrpi_partial_sum(const QMatrix& A_K, const Polytope& W, int s, bool reduce = true);
+
+}  // namespace tubecert

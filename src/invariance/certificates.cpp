@@ -1,0 +1,244 @@
+// Exact certificates (METHOD §6). See include/tubecert/invariance/certificates.h.
+#include "tubecert/invariance/certificates.h"
+
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "invariance/elimination.h"
+#include "tubecert/geometry/lp.h"
+
+namespace tubecert {
+namespace {
+
+constexpr int kWhereDigits = 6;  // significant digits of the numbers quoted in `where`
+
+std::string vec_text(const QVector& v) {
+  std::ostringstream o;
+  o << "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) o << (i ? ", " : "") << to_decimal_string(v(i), kWhereDigits);
+  o << "]";
+  return o.str();
+}
+
+std::string row_text(const Polytope& P, Eigen::Index i, const std::string& label) {
+  std::ostringstream o;
+  o << "row " << i << " of " << label << ": " << vec_text(P.A().row(i).transpose())
+    << "·x <= " << to_decimal_string(P.b()(i), kWhereDigits);
+  return o.str();
+}
+
+Certificate vacuous(std::string name) {
+  return {std::move(name), true, Rational(0), "inner set empty (vacuous)"};
+}
+
+Certificate outer_empty(std::string name, const std::string& label) {
+  return {std::move(name), false, Rational(-1), label + " is empty but the inner set is not"};
+}
+
+}  // namespace
+
+bool all_hold(const std::vector<Certificate>& certificates) {
+  for (const Certificate& c : certificates)
+    if (!c.holds) return false;
+  return true;
+}
+
+Certificate certify_subset(std::string name, const Polytope& inner, const Polytope& outer,
+                           const std::string& outer_label) {
+  if (inner.dim() != outer.dim())
+    throw std::invalid_argument("certify_subset(" + name + "): inner is in R^" + std::to_string(inner.dim()) +
+                                ", outer in R^" + std::to_string(outer.dim()));
+  if (inner.is_empty()) return vacuous(std::move(name));
+  if (outer.is_empty()) return outer_empty(std::move(name), outer_label);
+  const ContainmentMargin m = outer.containment_margin(inner);
+  Certificate c{std::move(name), m.margin >= 0, m.margin, ""};
+  c.where = row_text(outer, m.row, outer_label) + "; worst point " + vec_text(m.witness);
+  return c;
+}
+
+Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
+                               const Polytope& outer, const std::string& outer_label) {
+  const Eigen::Index n = outer.dim();
+  if (terms.empty()) throw std::invalid_argument("certify_sum_subset(" + name + "): no terms");
+  for (const MappedPolytope& t : terms) {
+    const bool identity = t.M.size() == 0;
+    const Eigen::Index rows = identity ? t.P.dim() : t.M.rows();
+    if (rows != n || (!identity && t.M.cols() != t.P.dim()))
+      throw std::invalid_argument("certify_sum_subset(" + name + "): a term does not map into R^" +
+                                  std::to_string(n));
+  }
+  for (const MappedPolytope& t : terms)
+    if (t.P.is_empty()) return vacuous(std::move(name));
+  if (outer.is_empty()) return outer_empty(std::move(name), outer_label);
+  const QMatrix& F = outer.A();
+  const QVector& g = outer.b();
+  Certificate c{std::move(name), true, Rational(0), ""};
+  Eigen::Index worst = -1;
+  QVector worst_point;
+  for (Eigen::Index i = 0; i < F.rows(); ++i) {
+    const QVector f = F.row(i).transpose();
+    Rational slack = g(i);
+    QVector point = QVector::Zero(n);
+    for (const MappedPolytope& t : terms) {
+      const bool identity = t.M.size() == 0;
+      const QVector dir = identity ? f : QVector(t.M.transpose() * f);  // h_{MP}(f) = h_P(Mᵀf)
+      const QVector v = t.P.support_vertex(dir);
+      slack -= dir.dot(v);
+      point += identity ? v : QVector(t.M * v);
+    }
+    if (worst < 0 || slack < c.margin) {
+      c.margin = slack;
+      worst = i;
+      worst_point = point;
+    }
+  }
+  c.holds = c.margin >= 0;
+  c.where = row_text(outer, worst, outer_label) + "; worst point " + vec_text(worst_point);
+  return c;
+}
+
+Rational point_margin(const Polytope& P, const QVector& x, Eigen::Index* worst_row) {
+  if (x.size() != P.dim())
+    throw std::invalid_argument("point_margin: x has " + std::to_string(x.size()) +
+                                " entries, the set is in R^" + std::to_string(P.dim()));
+  if (P.is_empty()) {
+    if (worst_row) *worst_row = -1;
+    return Rational(-1);
+  }
+  const QMatrix& F = P.A();
+  const QVector& g = P.b();
+  Rational best;
+  Eigen::Index arg = -1;
+  for (Eigen::Index i = 0; i < F.rows(); ++i) {
+    Rational s = g(i) - F.row(i).dot(x.transpose());
+    if (arg < 0 || s < best) {
+      best = s;
+      arg = i;
+    }
+  }
+  if (worst_row) *worst_row = arg;
+  return best;
+}
+
+Certificate certify_point(std::string name, const QVector& x, const Polytope& P,
+                          const std::string& set_label) {
+  Eigen::Index row = -1;
+  Rational m = point_margin(P, x, &row);
+  Certificate c{std::move(name), m >= 0, m, ""};
+  c.where = (row < 0 ? set_label + " is empty" : row_text(P, row, set_label)) + "; point " + vec_text(x);
+  return c;
+}
+
+Certificate certify_point(std::string name, const Eigen::VectorXd& x, const Polytope& P,
+                          const std::string& set_label) {
+  return certify_point(std::move(name), from_double(x), P, set_label);
+}
+
+Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Polytope& S,
+                                  const QMatrix& A, const QMatrix& B, const Polytope& U,
+                                  const Polytope& within) {
+  invariance_detail::check_pre_dimensions("certify_subset_of_pre", S, A, B, U, &within);
+  if (K.dim() != A.rows()) throw std::invalid_argument("certify_subset_of_pre: K has the wrong dimension");
+  if (K.is_empty()) return vacuous(std::move(name));
+  Certificate c = certify_subset(name, K, within, "the bounding set");
+  const Eigen::Index m = B.cols();
+  const QMatrix& F = S.A();
+  const QMatrix& G = U.A();
+  // Variables (u, t): F B u + t·1 <= g − F A v,  G u + t·1 <= h.
+  QMatrix L = QMatrix::Zero(F.rows() + G.rows(), m + 1);
+  L.block(0, 0, F.rows(), m) = F * B;
+  L.block(F.rows(), 0, G.rows(), m) = G;
+  L.col(m).setConstant(Rational(1));
+  QVector c_obj = QVector::Zero(m + 1);
+  c_obj(m) = 1;
+  const QMatrix FA = F * A;
+  const QMatrix& V = K.vertices();
+  for (Eigen::Index k = 0; k < V.rows(); ++k) {
+    const QVector v = V.row(k).transpose();
+    QVector rhs(F.rows() + G.rows());
+    rhs.head(F.rows()) = S.b() - FA * v;
+    rhs.tail(G.rows()) = U.b();
+    LpResult r = lp_maximize(L, rhs, c_obj);
+    if (r.status != LpResult::Status::Optimal)  // cannot happen for non-empty bounded S, U
+      throw std::logic_error("certify_subset_of_pre: margin LP not optimal");
+    if (r.value < c.margin) {
+      c.margin = r.value;
+      c.where = "vertex " + vec_text(v) + " of the inner set: the best input " +
+                vec_text(QVector(r.x.head(m))) + " keeps A x + B u in S and u in U with slack " +
+                to_decimal_string(r.value, kWhereDigits);
+    }
+  }
+  c.holds = c.margin >= 0;
+  return c;
+}
+
+Certificate certify_pre_subset_of(std::string name, const Polytope& S, const QMatrix& A,
+                                  const QMatrix& B, const Polytope& U, const Polytope& within,
+                                  const Polytope& K) {
+  invariance_detail::check_pre_dimensions("certify_pre_subset_of", S, A, B, U, &within);
+  if (K.dim() != A.rows()) throw std::invalid_argument("certify_pre_subset_of: K has the wrong dimension");
+  const Eigen::Index n = A.rows(), m = B.cols();
+  const invariance_detail::HSystem L = invariance_detail::lifted_pre_system(S, A, B, U, &within);
+  if (S.is_empty() || U.is_empty() || within.is_empty() || !lp_feasible(L.A, L.b))
+    return vacuous(std::move(name));
+  if (K.is_empty()) return outer_empty(std::move(name), "the claimed set");
+  Certificate c{std::move(name), true, Rational(0), ""};
+  Eigen::Index worst = -1;
+  for (Eigen::Index i = 0; i < K.A().rows(); ++i) {
+    QVector obj = QVector::Zero(n + m);
+    obj.head(n) = K.A().row(i).transpose();
+    LpResult r = lp_maximize(L.A, L.b, obj);
+    if (r.status != LpResult::Status::Optimal)  // bounded because `within` is bounded
+      throw std::logic_error("certify_pre_subset_of: LP over the lifted polytope not optimal");
+    const Rational slack = K.b()(i) - r.value;
+    if (worst < 0 || slack < c.margin) {
+      c.margin = slack;
+      worst = i;
+      c.where = row_text(K, i, "the claimed set") + "; worst point " + vec_text(QVector(r.x.head(n))) +
+                " with input " + vec_text(QVector(r.x.tail(m)));
+    }
+  }
+  c.holds = c.margin >= 0;
+  return c;
+}
+
+Certificate certify_subset_of_sum(std::string name, const Polytope& P, const Polytope& Q1,
+                                  const Polytope& Q2) {
+  const Eigen::Index n = P.dim();
+  if (Q1.dim() != n || Q2.dim() != n)
+    throw std::invalid_argument("certify_subset_of_sum(" + name + "): the sets live in different spaces");
+  if (P.is_empty()) return vacuous(std::move(name));
+  if (Q1.is_empty() || Q2.is_empty()) return outer_empty(std::move(name), "the sum");
+  const QMatrix& F1 = Q1.A();
+  const QMatrix& F2 = Q2.A();
+  // Variables (q, t): F1 q + t <= g1,  −F2 q + t <= g2 − F2 v.
+  QMatrix L(F1.rows() + F2.rows(), n + 1);
+  L.block(0, 0, F1.rows(), n) = F1;
+  L.block(F1.rows(), 0, F2.rows(), n) = -F2;
+  L.col(n).setConstant(Rational(1));
+  QVector obj = QVector::Zero(n + 1);
+  obj(n) = 1;
+  Certificate c{std::move(name), true, Rational(0), ""};
+  bool first = true;
+  const QMatrix& V = P.vertices();
+  for (Eigen::Index k = 0; k < V.rows(); ++k) {
+    const QVector v = V.row(k).transpose();
+    QVector rhs(F1.rows() + F2.rows());
+    rhs.head(F1.rows()) = Q1.b();
+    rhs.tail(F2.rows()) = Q2.b() - F2 * v;
+    LpResult r = lp_maximize(L, rhs, obj);
+    if (r.status != LpResult::Status::Optimal)
+      throw std::logic_error("certify_subset_of_sum: margin LP not optimal");
+    if (first || r.value < c.margin) {
+      first = false;
+      c.margin = r.value;
+      c.where = "vertex " + vec_text(v) + " of the inner set, split as " + vec_text(QVector(r.x.head(n))) +
+                " + the rest, slack " + to_decimal_string(r.value, kWhereDigits);
+    }
+  }
+  c.holds = c.margin >= 0;
+  return c;
+}
+
+}  // namespace tubecert

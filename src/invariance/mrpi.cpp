@@ -1,0 +1,144 @@
+// ε-outer approximation of the minimal RPI set, (M20). See include/tubecert/invariance/mrpi.h.
+#include "tubecert/invariance/mrpi.h"
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tubecert/geometry/exact_poly.h"
+
+namespace tubecert {
+namespace {
+
+void check_inputs(const QMatrix& A_K, const Polytope& W) {
+  if (A_K.rows() != A_K.cols())
+    throw std::invalid_argument("mrpi: A_K must be square, got " + std::to_string(A_K.rows()) + "x" +
+                                std::to_string(A_K.cols()));
+  if (A_K.rows() == 0) throw std::invalid_argument("mrpi: A_K is empty (n = 0)");
+  if (W.dim() != A_K.rows())
+    throw std::invalid_argument("mrpi: W lives in R^" + std::to_string(W.dim()) + " but A_K is " +
+                                std::to_string(A_K.rows()) + "x" + std::to_string(A_K.rows()));
+  if (W.is_empty()) throw std::invalid_argument("mrpi: W is empty");
+  if (!W.is_full_dimensional())
+    throw std::invalid_argument(
+        "mrpi: W is lower-dimensional (affine dimension " + std::to_string(W.affine_dim()) +
+        " in R^" + std::to_string(W.dim()) +
+        "); (M20) needs the origin in the interior of W (it divides by the offsets g_i > 0)");
+  const QVector& g = W.b();
+  for (Eigen::Index i = 0; i < g.size(); ++i)
+    if (g(i) <= 0)
+      throw std::invalid_argument("mrpi: the origin is not in the interior of W (row " +
+                                  std::to_string(i) + " of W has offset " + to_decimal_string(g(i)) +
+                                  " <= 0); (M20) needs g_i > 0");
+  if (!is_schur_stable(A_K))
+    throw std::invalid_argument("mrpi: A_K = A + B K is not Schur stable (spectral radius about " +
+                                std::to_string(spectral_radius_double(A_K)) +
+                                "); no bounded RPI set exists");
+}
+
+// α°(s) = max_i h_W((A_K^s)ᵀ f_i) / g_i for P = A_K^s.
+Rational alpha_of_power(const QMatrix& P, const Polytope& W) {
+  const QMatrix& F = W.A();
+  const QVector& g = W.b();
+  Rational alpha = 0;  // h_W >= 0 because 0 ∈ W
+  const QMatrix Pt = P.transpose();
+  for (Eigen::Index i = 0; i < F.rows(); ++i) {
+    QVector a = Pt * F.row(i).transpose();
+    Rational v = W.support(a) / g(i);
+    if (v > alpha) alpha = v;
+  }
+  return alpha;
+}
+
+}  // namespace
+
+std::pair<Rational, Rational> mrpi_alpha_and_M(const QMatrix& A_K, const Polytope& W, int s) {
+  check_inputs(A_K, W);
+  if (s < 1) throw std::invalid_argument("mrpi_alpha_and_M: s must be >= 1, got " + std::to_string(s));
+  const Eigen::Index n = A_K.rows();
+  QMatrix P = QMatrix::Identity(n, n);
+  QVector plus = QVector::Zero(n), minus = QVector::Zero(n);
+  for (int i = 0; i < s; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      QVector r = P.row(j).transpose();  // (A_K^i)ᵀ e_j
+      plus(j) += W.support(r);
+      minus(j) += W.support(QVector(-r));
+    }
+    P = (A_K * P).eval();
+  }
+  Rational M = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    if (plus(j) > M) M = plus(j);
+    if (minus(j) > M) M = minus(j);
+  }
+  return {alpha_of_power(P, W), M};
+}
+
+Polytope mrpi_partial_sum(const QMatrix& A_K, const Polytope& W, int s, bool reduce) {
+  if (s < 1) throw std::invalid_argument("mrpi_partial_sum: s must be >= 1, got " + std::to_string(s));
+  if (A_K.rows() != A_K.cols() || A_K.rows() != W.dim())
+    throw std::invalid_argument("mrpi_partial_sum: A_K must be square of W's dimension");
+  Polytope F = reduce ? W.remove_redundancy() : W;
+  QMatrix P = QMatrix::Identity(A_K.rows(), A_K.rows());
+  for (int i = 1; i < s; ++i) {
+    P = (A_K * P).eval();
+    F = F.minkowski_sum(W.linear_map(P));
+    if (reduce) F = F.remove_redundancy();
+  }
+  return F;
+}
+
+MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W_in, const Rational& epsilon,
+                                    const MrpiOptions& opt) {
+  check_inputs(A_K, W_in);
+  if (epsilon <= 0)
+    throw std::invalid_argument("mrpi: epsilon must be > 0, got " + to_decimal_string(epsilon));
+  if (opt.max_terms < 1)
+    throw std::invalid_argument("MrpiOptions::max_terms must be >= 1, got " +
+                                std::to_string(opt.max_terms));
+  const Polytope W = W_in.remove_redundancy();
+  const Eigen::Index n = A_K.rows();
+
+  // Incremental search: after processing term i = s−1, P = A_K^s and plus/minus hold the
+  // sums over i < s of h_W(±(A_K^i)ᵀ e_j).
+  QMatrix P = QMatrix::Identity(n, n);
+  QVector plus = QVector::Zero(n), minus = QVector::Zero(n);
+  Rational last_alpha, last_M;
+  for (int s = 1; s <= opt.max_terms; ++s) {
+    for (Eigen::Index j = 0; j < n; ++j) {
+      QVector r = P.row(j).transpose();
+      plus(j) += W.support(r);
+      minus(j) += W.support(QVector(-r));
+    }
+    P = (A_K * P).eval();
+    Rational M = 0;
+    for (Eigen::Index j = 0; j < n; ++j) {
+      if (plus(j) > M) M = plus(j);
+      if (minus(j) > M) M = minus(j);
+    }
+    const Rational alpha = alpha_of_power(P, W);
+    last_alpha = alpha;
+    last_M = M;
+    // α°(s) <= ε / (ε + M(s))  ⇔  α°(s) (ε + M(s)) <= ε   (ε + M > 0)
+    if (alpha * (epsilon + M) <= epsilon) {
+      MrpiResult r;
+      r.s = s;
+      r.alpha = alpha;
+      r.M = M;
+      r.epsilon = epsilon;
+      r.achieved_precision = alpha * M / (1 - alpha);
+      r.F_s = mrpi_partial_sum(A_K, W, s, opt.reduce_partial_sums);
+      r.Z = (alpha == 0 ? r.F_s : r.F_s.scale(Rational(1) / (1 - alpha))).remove_redundancy();
+      return r;
+    }
+  }
+  throw IterationLimitError(
+      "mrpi: no s <= MrpiOptions::max_terms = " + std::to_string(opt.max_terms) +
+      " satisfies alpha(s) <= eps/(eps + M(s)) (M20); at s = " + std::to_string(opt.max_terms) +
+      ": alpha = " + to_decimal_string(last_alpha, 6) + ", M = " + to_decimal_string(last_M, 6) +
+      ", eps = " + to_decimal_string(epsilon, 6) +
+      "; raise max_terms or epsilon (A_K has spectral radius about " +
+      std::to_string(spectral_radius_double(A_K)) + ")");
+}
+
+}  // namespace tubecert

@@ -1,0 +1,123 @@
+// Predecessor sets Pre(S) and the robust controllable sets of (M24). See pre.h.
+#include "tubecert/invariance/pre.h"
+
+#include <Eigen/LU>
+#include <stdexcept>
+#include <string>
+
+#include "invariance/elimination.h"
+
+namespace tubecert {
+
+using invariance_detail::check_pre_dimensions;
+using invariance_detail::fourier_motzkin;
+using invariance_detail::HSystem;
+using invariance_detail::is_trivially_infeasible;
+using invariance_detail::lifted_pre_system;
+
+HalfspaceSet pre_set_halfspaces(const Polytope& S, const QMatrix& A, const QMatrix& B,
+                                const Polytope& U) {
+  check_pre_dimensions("pre_set_halfspaces", S, A, B, U, nullptr);
+  const Eigen::Index n = A.rows();
+  HalfspaceSet out;
+  if (S.is_empty() || U.is_empty()) {
+    out.A = QMatrix::Zero(1, n);
+    out.b = QVector::Constant(1, Rational(-1));
+    return out;
+  }
+  HSystem r = fourier_motzkin(lifted_pre_system(S, A, B, U, nullptr), B.cols(), /*bounded=*/false);
+  out.A = std::move(r.A);
+  out.b = std::move(r.b);
+  return out;
+}
+
+Polytope pre_set(const Polytope& S, const QMatrix& A, const QMatrix& B, const Polytope& U,
+                 const Polytope& within) {
+  check_pre_dimensions("pre_set", S, A, B, U, &within);
+  const Eigen::Index n = A.rows();
+  if (S.is_empty() || U.is_empty() || within.is_empty()) return Polytope::empty(n);
+  // The lifted polytope is bounded (x ∈ within, u ∈ U), so every elimination stays bounded.
+  HSystem r = fourier_motzkin(lifted_pre_system(S, A, B, U, &within), B.cols(), /*bounded=*/true);
+  if (is_trivially_infeasible(r)) return Polytope::empty(n);
+  return Polytope::from_halfspaces(r.A, r.b).remove_redundancy();
+}
+
+Polytope pre_set(const Polytope& S, const QMatrix& A, const QMatrix& B, const Polytope& U) {
+  check_pre_dimensions("pre_set", S, A, B, U, nullptr);
+  HalfspaceSet h = pre_set_halfspaces(S, A, B, U);
+  if (h.A.rows() == 1 && h.A.row(0).isZero() && h.b(0) < 0) return Polytope::empty(A.rows());
+  try {
+    return Polytope::from_halfspaces(h.A, h.b).remove_redundancy();
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument(
+        "pre_set: Pre(S) is unbounded (A is singular and its kernel is not constrained); pass a "
+        "bounded set to intersect with, or use pre_set_halfspaces");
+  }
+}
+
+namespace {
+
+Polytope project_vertices(const QMatrix& V, Eigen::Index n) {
+  return Polytope::from_vertices(QMatrix(V.leftCols(n))).remove_redundancy();
+}
+
+Polytope pre_by_vertices_impl(const Polytope& S, const QMatrix& A, const QMatrix& B,
+                              const Polytope& U, const Polytope* within) {
+  const Eigen::Index n = A.rows();
+  if (S.is_empty() || U.is_empty() || (within && within->is_empty())) return Polytope::empty(n);
+  HSystem L = lifted_pre_system(S, A, B, U, within);
+  Polytope lifted;
+  try {
+    lifted = Polytope::from_halfspaces(L.A, L.b);
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument(
+        "pre_set_by_vertices: the lifted polytope {(x, u) : A x + B u ∈ S, u ∈ U} is unbounded "
+        "(A singular); pass a bounded set to intersect with");
+  }
+  if (lifted.is_empty()) return Polytope::empty(n);
+  return project_vertices(lifted.vertices(), n);
+}
+
+}  // namespace
+
+Polytope pre_set_by_vertices(const Polytope& S, const QMatrix& A, const QMatrix& B,
+                             const Polytope& U, const Polytope& within) {
+  check_pre_dimensions("pre_set_by_vertices", S, A, B, U, &within);
+  return pre_by_vertices_impl(S, A, B, U, &within);
+}
+
+Polytope pre_set_by_vertices(const Polytope& S, const QMatrix& A, const QMatrix& B,
+                             const Polytope& U) {
+  check_pre_dimensions("pre_set_by_vertices", S, A, B, U, nullptr);
+  return pre_by_vertices_impl(S, A, B, U, nullptr);
+}
+
+Polytope pre_set_by_inverse(const Polytope& S, const QMatrix& A, const QMatrix& B,
+                            const Polytope& U) {
+  check_pre_dimensions("pre_set_by_inverse", S, A, B, U, nullptr);
+  const Eigen::Index n = A.rows();
+  Eigen::FullPivLU<QMatrix> lu(A);
+  if (!lu.isInvertible())
+    throw std::invalid_argument("pre_set_by_inverse: A is singular (rank " +
+                                std::to_string(lu.rank()) + " < " + std::to_string(n) + ")");
+  if (S.is_empty() || U.is_empty()) return Polytope::empty(n);
+  const QMatrix Ainv = lu.inverse();
+  // A x + B u ∈ S  ⇔  A x ∈ S ⊕ (−B U)  ⇔  x ∈ A⁻¹ (S ⊕ (−B U)).
+  Polytope T = S.minkowski_sum(U.linear_map(QMatrix(-B)));
+  return T.linear_map(Ainv).remove_redundancy();
+}
+
+std::vector<Polytope> robust_controllable_sets(const Polytope& Xf_bar, const QMatrix& A,
+                                               const QMatrix& B, const Polytope& U_bar,
+                                               const Polytope& X_bar, int H) {
+  if (H < 0) throw std::invalid_argument("robust_controllable_sets: H must be >= 0, got " + std::to_string(H));
+  check_pre_dimensions("robust_controllable_sets", Xf_bar, A, B, U_bar, &X_bar);
+  std::vector<Polytope> K;
+  K.reserve(static_cast<std::size_t>(H) + 1);
+  K.push_back(Xf_bar.remove_redundancy());  // K̄_0 = X̄f
+  for (int j = 1; j <= H; ++j)                // K̄_j = Pre(K̄_{j−1}) ∩ X̄   (M24)
+    K.push_back(pre_set(K.back(), A, B, U_bar, X_bar));
+  return K;
+}
+
+}  // namespace tubecert
