@@ -24,6 +24,12 @@ struct RiccatiOptions {
   int refinement_steps = 2;
   /// Q and R must be symmetric: ‖M − Mᵀ‖_F <= symmetry_tolerance · ‖M‖_F, else invalid_argument.
   double symmetry_tolerance = 1e-12;
+  /// Q counts as positive semidefinite when λ_min(Q) >= −definiteness_tolerance · ‖Q‖_F, and R
+  /// as positive definite when λ_min(R) > definiteness_tolerance · ‖R‖_F.
+  double definiteness_tolerance = 1e-12;
+
+  /// Throws std::invalid_argument naming the first invalid field.
+  void validate() const;
 };
 
 /// DARE P = AᵀPA − AᵀPB (R + BᵀPB)⁻¹ BᵀPA + Q, stabilising solution. LQR gain in the MPC sign

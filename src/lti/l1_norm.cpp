@@ -1,0 +1,426 @@
+// Certified ℓ1 norms and free-response peaks (include/tubecert/lti/l1_norm.h, docs/lti.md).
+#include "tubecert/lti/l1_norm.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <optional>
+#include <sstream>
+
+#include "lti/rounding.h"
+#include "tubecert/geometry/rational.h"
+#include "tubecert/lti/contraction.h"
+
+namespace tubecert::lti {
+namespace {
+
+using LD = long double;
+using MatrixL = Eigen::Matrix<LD, Eigen::Dynamic, Eigen::Dynamic>;
+using VectorL = Eigen::Matrix<LD, Eigen::Dynamic, 1>;
+using detail::gamma;
+using detail::round_down;
+using detail::round_up;
+constexpr LD kUL = detail::unit_roundoff<LD>();
+
+// Relative enlargement of the final bounds, covering the rounding of the few dozen long-double
+// operations that combine partial sums, error bounds and tail bounds into upper/lower.
+LD bound_slack() { return gamma<LD>(64); }
+
+std::string fmt(double x, int digits = 6) {
+  std::ostringstream s;
+  s << std::setprecision(digits) << x;
+  return s.str();
+}
+
+// ---- exact finite impulse responses -------------------------------------------------------
+
+// Nilpotency index ν (A^ν = 0, ν <= n) proven in exact rational arithmetic, or nullopt when A
+// is not nilpotent or n exceeds the limit. A floating-point pre-check skips the exact work for
+// matrices whose computed A^n is not consistent with zero: |fl(A^n) − A^n| <= γ_{(n−1)n}|A|^n.
+std::optional<int> exact_nilpotency_index(const Eigen::MatrixXd& A, int max_states) {
+  const Eigen::Index n = A.rows();
+  if (n == 0) return 0;
+  if (n > max_states) return std::nullopt;
+  Eigen::MatrixXd Pw = A, Pabs = A.cwiseAbs();
+  for (Eigen::Index k = 1; k < n; ++k) {
+    Pw = A * Pw;
+    Pabs = A.cwiseAbs() * Pabs;
+  }
+  const double g = gamma<double>(static_cast<double>(n * n) + 1.0);
+  if ((Pw.cwiseAbs().array() > 2.0 * g * Pabs.array()).any()) return std::nullopt;
+  const QMatrix Aq = from_double(A);
+  QMatrix Pq = Aq;
+  for (Eigen::Index k = 1; k <= n; ++k) {
+    bool zero = true;
+    for (Eigen::Index i = 0; i < Pq.size() && zero; ++i) zero = (Pq.data()[i] == 0);
+    if (zero) return static_cast<int>(k);
+    if (k == n) break;
+    Pq = Aq * Pq;
+  }
+  return std::nullopt;
+}
+
+// Rational value -> proven double interval [lo, hi] around it.
+void rational_interval(const Rational& q, double& lo, double& hi) {
+  const double d = to_double(q);
+  const Rational dq = from_double(d);
+  lo = dq <= q ? d : std::nextafter(d, -INFINITY);
+  hi = dq >= q ? d : std::nextafter(d, INFINITY);
+}
+
+L1NormResult exact_fir(const StateSpace& g, int nu) {
+  const Eigen::Index p = g.outputs(), m = g.inputs();
+  const QMatrix Aq = from_double(g.A), Cq = from_double(g.C);
+  std::vector<Rational> rows(static_cast<std::size_t>(p), Rational(0));
+  const QMatrix Dq = from_double(g.D);
+  for (Eigen::Index i = 0; i < p; ++i)
+    for (Eigen::Index j = 0; j < m; ++j) rows[static_cast<std::size_t>(i)] += abs(Dq(i, j));
+  QMatrix X = from_double(g.B);  // A^k B
+  for (int k = 0; k < nu; ++k) {
+    const QMatrix T = Cq * X;
+    for (Eigen::Index i = 0; i < p; ++i)
+      for (Eigen::Index j = 0; j < m; ++j) rows[static_cast<std::size_t>(i)] += abs(T(i, j));
+    if (k + 1 < nu) X = Aq * X;
+  }
+  L1NormResult res;
+  res.exact = true;
+  res.terms = nu + 1;
+  Rational best(0);
+  for (Eigen::Index i = 0; i < p; ++i) {
+    double lo, hi;
+    rational_interval(rows[static_cast<std::size_t>(i)], lo, hi);
+    res.row_norms.push_back(hi);
+    if (rows[static_cast<std::size_t>(i)] > best) best = rows[static_cast<std::size_t>(i)];
+  }
+  rational_interval(best, res.lower, res.value);
+  res.error_bound = round_up(static_cast<LD>(res.value) - static_cast<LD>(res.lower));
+  if (res.error_bound > 0) res.error_bound = std::nextafter(res.error_bound, INFINITY);
+  res.tail_bound = g.states() == 0
+                       ? std::string("static gain: Σ|D_ij| summed exactly in rationals")
+                       : "A is nilpotent (A^" + std::to_string(nu) +
+                             " = 0 verified in exact rational arithmetic): finite impulse "
+                             "response of " + std::to_string(nu + 1) +
+                             " taps summed exactly in rationals; no tail";
+  return res;
+}
+
+// ---- the contraction certificate used for a given (B, C) ----------------------------------
+
+struct Chosen {
+  ContractionCertificate cert;
+  std::vector<double> dual;  // ‖c_i‖_{P⁻¹} upper bounds
+  double predicted = 0;      // predicted taps
+};
+
+// Tries the plain Lyapunov certificate and several scaled ones (radius between the spectral
+// radius and 1) and keeps the one whose geometric tail bound predicts the fewest taps.
+std::optional<Chosen> choose_certificate(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
+                                         const Eigen::MatrixXd& C, double radius, double target,
+                                         double slack) {
+  std::vector<double> radii{1.0};
+  for (double f : {0.5, 0.2, 0.05, 0.01}) {
+    const double r = radius + f * (1.0 - radius);
+    if (r > radius && r < 1.0) radii.push_back(r);
+  }
+  std::optional<Chosen> best;
+  for (double r : radii) {
+    const auto cert = certify_contraction(A, r, ContractionOptions{slack});
+    if (!cert) continue;
+    Chosen c{*cert, {}, 0};
+    double bsum = 0;
+    for (Eigen::Index j = 0; j < B.cols(); ++j) bsum += p_norm_upper(*cert, B.col(j));
+    double worst = 0;
+    for (Eigen::Index i = 0; i < C.rows(); ++i) {
+      c.dual.push_back(dual_norm_upper(*cert, C.row(i).transpose()));
+      worst = std::max(worst, c.dual.back() * bsum);
+    }
+    const double rho = cert->rho;
+    const double need = target * (1.0 - rho) / 4.0;
+    c.predicted = (worst <= need || rho == 0) ? 1.0 : std::log(need / worst) / std::log(rho);
+    if (!std::isfinite(c.predicted)) continue;
+    if (!best || c.predicted < best->predicted) best = std::move(c);
+  }
+  return best;
+}
+
+std::string describe(const ContractionCertificate& c) {
+  std::string s = "‖A^k x‖_P <= rho^k ‖x‖_P with rho = " + fmt(c.rho, 10) +
+                  ", proven by Cholesky of rho²P − AᵀPA and of P with rounding margins; P from the "
+                  "Lyapunov equation P = (A/r)ᵀP(A/r) + I, r = " + fmt(c.lyapunov_radius, 10);
+  return s;
+}
+
+void check_schur(const Eigen::MatrixXd& A, const char* who) {
+  const double r = spectral_radius(A);
+  if (!(r < 1.0)) {
+    std::ostringstream s;
+    s << who << ": A is not Schur stable (spectral radius " << std::setprecision(17) << r
+      << " >= 1); the norm is infinite or undefined";
+    throw UnstableError(s.str());
+  }
+}
+
+}  // namespace
+
+void L1NormOptions::validate() const {
+  auto bad = [](const char* what) { throw std::invalid_argument(std::string("L1NormOptions::") + what); };
+  if (!(tolerance > 0 && std::isfinite(tolerance))) bad("tolerance must be positive and finite");
+  if (!(relative_tolerance >= 0 && relative_tolerance < 1)) bad("relative_tolerance must be in [0, 1)");
+  if (max_terms < 1) bad("max_terms must be >= 1");
+  if (exact_fir_max_states < 0) bad("exact_fir_max_states must be >= 0");
+  if (!(contraction_slack > 0 && contraction_slack < 1)) bad("contraction_slack must be in (0, 1)");
+}
+
+L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
+  opt.validate();
+  const Eigen::Index n = g.states(), m = g.inputs(), p = g.outputs();
+  if (p == 0 || m == 0) {
+    L1NormResult res;
+    res.exact = true;
+    res.terms = 0;
+    res.row_norms.assign(static_cast<std::size_t>(p), 0.0);
+    res.tail_bound = "empty system (no inputs or no outputs): norm 0";
+    return res;
+  }
+  if (n == 0) return exact_fir(g, 0);
+  check_schur(g.A, "l1_norm");
+  if (const auto nu = exact_nilpotency_index(g.A, opt.exact_fir_max_states)) return exact_fir(g, *nu);
+
+  const double radius = spectral_radius(g.A);
+  const auto chosen = choose_certificate(g.A, g.B, g.C, radius, opt.tolerance, opt.contraction_slack);
+  if (!chosen) {
+    std::ostringstream s;
+    s << "l1_norm: could not certify a contraction ‖A x‖_P <= rho ‖x‖_P with rho < 1 (spectral "
+         "radius " << std::setprecision(17) << radius << "); A is too close to instability or too "
+         "ill-conditioned for a double-precision certificate";
+    throw CertificationError(s.str());
+  }
+  const ContractionCertificate& cert = chosen->cert;
+
+  // ---- the summation, in long double ----
+  const MatrixL AL = g.A.cast<LD>(), CL = g.C.cast<LD>();
+  MatrixL X = g.B.cast<LD>();  // X̂_k ≈ A^k B; exact for k = 0
+  const MatrixL PL = cert.P.cast<LD>();
+  const LD rho = cert.rho;
+  const LD one_minus_rho = (1.0L - rho) * (1.0L - 2 * kUL);  // lower bound on 1 − ρ
+  const LD gn = gamma<LD>(static_cast<LD>(n) + 1);         // dot products of length n
+  const LD gnorm = gamma<LD>(static_cast<LD>(n) + 2);      // Euclidean norms of n-vectors
+  const LD g2n = gamma<LD>(2 * static_cast<LD>(n) + 1);    // quadratic forms xᵀPx
+  // β_k = γ_n ‖A‖_F √λmax(P) ‖x̂_k‖₂ bounds ‖fl(A x̂_k) − A x̂_k‖_P (plus the underflow floor).
+  const LD a_fro = static_cast<LD>(g.A.norm()) * (1 + 2 * gamma<LD>(static_cast<LD>(n * n) + 2));
+  const LD sqrt_pmax = std::sqrt(static_cast<LD>(cert.lambda_max_upper)) * (1 + 4 * kUL);
+  const LD beta_coef = gn * a_fro * sqrt_pmax;
+  const LD underflow = static_cast<LD>(n) * static_cast<LD>(n + 1) *
+                       std::numeric_limits<LD>::denorm_min() * sqrt_pmax;
+  auto p_norm = [&](const VectorL& x) {  // proven upper bound on ‖x‖_P
+    const LD q = x.dot(PL * x);
+    const LD x2 = x.squaredNorm() * (1 + gnorm);
+    return std::sqrt(std::max(q, LD(0)) + 2 * g2n * static_cast<LD>(cert.p_abs_frobenius) * x2) *
+           (1 + 4 * kUL);
+  };
+  std::vector<LD> dual(chosen->dual.begin(), chosen->dual.end()), c2(static_cast<std::size_t>(p));
+  for (Eigen::Index i = 0; i < p; ++i)
+    c2[static_cast<std::size_t>(i)] = static_cast<LD>(g.C.row(i).norm()) * (1 + 2 * gnorm);
+
+  VectorL S(p);  // Σ over summed taps of |computed tap entries|
+  for (Eigen::Index i = 0; i < p; ++i) {
+    S(i) = 0;
+    for (Eigen::Index j = 0; j < m; ++j) S(i) += std::abs(static_cast<LD>(g.D(i, j)));
+  }
+  VectorL eps = VectorL::Zero(m);  // ‖X̂_k e_j − A^k b_j‖_P <= eps_j
+  LD e_sum = 0;                    // Σ_k Σ_j eps_j(k) over the summed taps
+  LD xn_sum = 0;                   // Σ_k Σ_j ‖x̂_k^{(j)}‖₂ over the summed taps
+  const LD slack = bound_slack();
+
+  long long k = 0;  // powers consumed: taps h(0..k) are in S
+  long long next_check = 0;
+  const long long last = static_cast<long long>(opt.max_terms) - 1;
+  std::vector<LD> upper(static_cast<std::size_t>(p)), lower(static_cast<std::size_t>(p)),
+      tail(static_cast<std::size_t>(p));
+  for (;;) {
+    if (k >= next_check || k >= last) {
+      LD tail_x = 0;  // Σ_j (‖x̂_k^{(j)}‖_P + eps_j) >= Σ_j ‖A^k b_j‖_P
+      for (Eigen::Index j = 0; j < m; ++j) tail_x += p_norm(X.col(j)) + eps(j);
+      const LD summands = static_cast<LD>(m) * static_cast<LD>(k + 1);
+      const LD gs = gamma<LD>(summands + 1);
+      LD up_max = 0, lo_max = 0, floor_max = 0, rounding_max = 0;
+      for (Eigen::Index i = 0; i < p; ++i) {
+        const auto ii = static_cast<std::size_t>(i);
+        const LD R = dual[ii] * e_sum + gn * c2[ii] * xn_sum;  // propagation + tap rounding
+        tail[ii] = dual[ii] * tail_x / one_minus_rho;
+        const LD hi_sum = S(i) / (1 - gs), lo_sum = S(i) / (1 + gs);
+        upper[ii] = (hi_sum + R + tail[ii]) * (1 + slack);
+        lower[ii] = std::max(LD(0), (lo_sum - R) * (1 - slack));
+        up_max = std::max(up_max, upper[ii]);
+        lo_max = std::max(lo_max, lower[ii]);
+        floor_max = std::max(floor_max, (hi_sum + R) * (1 + slack));
+        rounding_max = std::max(rounding_max, R + hi_sum - lo_sum);
+      }
+      const double value = round_up(up_max), low = round_down(lo_max);
+      const double err = round_up((static_cast<LD>(value) - static_cast<LD>(low)) * (1 + 2 * kUL));
+      const double target = std::max(opt.tolerance, opt.relative_tolerance * value);
+      if (err <= target) {
+        L1NormResult res;
+        res.value = value;
+        res.lower = low;
+        res.error_bound = err;
+        for (Eigen::Index i = 0; i < p; ++i) res.row_norms.push_back(round_up(upper[static_cast<std::size_t>(i)]));
+        res.terms = static_cast<int>(k + 1);
+        res.rho = cert.rho;
+        res.tail = round_up(*std::max_element(tail.begin(), tail.end()));
+        res.rounding = round_up(rounding_max);
+        res.tail_bound = describe(cert) + "; tail after " + std::to_string(k + 1) +
+                         " taps <= ‖c_i‖_{P^-1} Σ_j ‖A^K b_j‖_P / (1 − rho) = " + fmt(res.tail, 3) +
+                         "; rounding bound " + fmt(res.rounding, 3);
+        return res;
+      }
+      if (static_cast<LD>(round_down(floor_max)) - lo_max > static_cast<LD>(target)) {
+        std::ostringstream s;
+        s << "l1_norm: cannot certify to the tolerance " << target << ": the rounding-error bound "
+          << "alone is " << round_up(floor_max - lo_max) << " after " << (k + 1)
+          << " taps (rho = " << cert.rho << "); loosen L1NormOptions::tolerance";
+        throw CertificationError(s.str());
+      }
+      if (k >= last) {
+        std::ostringstream s;
+        s << "l1_norm: not certified within max_terms = " << opt.max_terms << " taps: partial sum "
+          << static_cast<double>(lo_max) << ", tail bound " << static_cast<double>(up_max - lo_max)
+          << " > tolerance " << target << " (rho = " << std::setprecision(12) << cert.rho
+          << "); raise L1NormOptions::max_terms";
+        throw CertificationError(s.str());
+      }
+      // Next check: where the geometric tail bound is predicted to meet the tolerance, but at
+      // most 1/8 of the taps so far ahead (the actual decay is often faster than rho^k).
+      const LD tmax = *std::max_element(tail.begin(), tail.end());
+      const LD room = std::max(LD(target) - (up_max - lo_max - tmax), LD(target) / 2);
+      long long step = 1;
+      if (tmax > room && rho > 0) {
+        const LD s = std::ceil(std::log(room / tmax) / std::log(rho));
+        if (std::isfinite(static_cast<double>(s)) && s > 1) step = static_cast<long long>(std::min<LD>(s, 1e12L));
+      }
+      step = std::min(step, 1 + k / 8);
+      next_check = std::min(k + step, last);
+    }
+    // Sum the taps h(k+1) = C X̂_k and account for their rounding, then propagate.
+    const MatrixL T = CL * X;
+    for (Eigen::Index i = 0; i < p; ++i)
+      for (Eigen::Index j = 0; j < m; ++j) S(i) += std::abs(T(i, j));
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const LD nx = X.col(j).norm() * (1 + gnorm);
+      xn_sum += nx;
+      e_sum += eps(j);
+      eps(j) = rho * eps(j) + beta_coef * nx + underflow;
+    }
+    X = AL * X;
+    ++k;
+  }
+}
+
+L1NormResult l1_norm(const TransferFunction& tf, const L1NormOptions& opt) {
+  return l1_norm(realize(tf), opt);
+}
+
+L1NormResult free_response_peak(const Eigen::MatrixXd& A, const Eigen::VectorXd& x0,
+                                const L1NormOptions& opt) {
+  opt.validate();
+  const Eigen::Index n = A.rows();
+  if (A.cols() != n || x0.size() != n)
+    throw std::invalid_argument("free_response_peak: A must be n x n and x0 of size n");
+  if (!A.allFinite() || !x0.allFinite())
+    throw std::invalid_argument("free_response_peak: entries must be finite");
+  L1NormResult res;
+  if (n == 0) {
+    res.exact = true;
+    res.tail_bound = "no states";
+    return res;
+  }
+  check_schur(A, "free_response_peak");
+  if (const auto nu = exact_nilpotency_index(A, opt.exact_fir_max_states)) {
+    // x_k = A^k x0 vanishes for k >= ν: the peak is a maximum over k < ν, exactly.
+    const QMatrix Aq = from_double(A);
+    QVector x = from_double(x0);
+    std::vector<Rational> peak(static_cast<std::size_t>(n), Rational(0));
+    for (int k = 0; k < *nu; ++k) {
+      for (Eigen::Index i = 0; i < n; ++i)
+        if (abs(x(i)) > peak[static_cast<std::size_t>(i)]) peak[static_cast<std::size_t>(i)] = abs(x(i));
+      x = Aq * x;
+    }
+    Rational best(0);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double lo, hi;
+      rational_interval(peak[static_cast<std::size_t>(i)], lo, hi);
+      res.row_norms.push_back(hi);
+      if (peak[static_cast<std::size_t>(i)] > best) best = peak[static_cast<std::size_t>(i)];
+    }
+    rational_interval(best, res.lower, res.value);
+    res.error_bound = round_up(static_cast<LD>(res.value) - static_cast<LD>(res.lower));
+    res.exact = true;
+    res.terms = *nu;
+    res.tail_bound = "A is nilpotent (A^" + std::to_string(*nu) +
+                     " = 0 verified in exact rational arithmetic): maximum over the first " +
+                     std::to_string(*nu) + " states, exactly";
+    return res;
+  }
+  const double radius = spectral_radius(A);
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  const auto chosen = choose_certificate(A, x0, I, radius, opt.tolerance, opt.contraction_slack);
+  if (!chosen) throw CertificationError("free_response_peak: could not certify a contraction of A");
+  const ContractionCertificate& cert = chosen->cert;
+  const MatrixL AL = A.cast<LD>(), PL = cert.P.cast<LD>();
+  const LD rho = cert.rho;
+  const LD gnorm = gamma<LD>(static_cast<LD>(n) + 2), g2n = gamma<LD>(2 * static_cast<LD>(n) + 1);
+  const LD a_fro = static_cast<LD>(A.norm()) * (1 + 2 * gamma<LD>(static_cast<LD>(n * n) + 2));
+  const LD sqrt_pmax = std::sqrt(static_cast<LD>(cert.lambda_max_upper)) * (1 + 4 * kUL);
+  const LD beta_coef = gamma<LD>(static_cast<LD>(n) + 1) * a_fro * sqrt_pmax;
+  const LD underflow = static_cast<LD>(n) * static_cast<LD>(n + 1) *
+                       std::numeric_limits<LD>::denorm_min() * sqrt_pmax;
+  const LD slack = bound_slack();
+  VectorL x = x0.cast<LD>();
+  LD eps = 0;  // ‖x̂_k − A^k x0‖_P <= eps
+  std::vector<LD> up(static_cast<std::size_t>(n), 0), lo(static_cast<std::size_t>(n), 0);
+  for (long long k = 0;; ++k) {
+    LD up_max = 0, lo_max = 0, tail_max = 0;
+    const LD xP = std::sqrt(std::max(x.dot(PL * x), LD(0)) +
+                            2 * g2n * static_cast<LD>(cert.p_abs_frobenius) * x.squaredNorm() * (1 + gnorm)) *
+                  (1 + 4 * kUL);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      const LD d = static_cast<LD>(chosen->dual[ii]);
+      up[ii] = std::max(up[ii], std::abs(x(i)) + d * eps);
+      lo[ii] = std::max(lo[ii], std::abs(x(i)) - d * eps);
+      // For all k' >= k: |x_{k'},i| <= ‖e_i‖_{P⁻¹} ρ^{k'−k} ‖x_k‖_P <= d (xP + eps).
+      tail_max = std::max(tail_max, d * (xP + eps));
+      up_max = std::max(up_max, up[ii]);
+      lo_max = std::max(lo_max, lo[ii]);
+    }
+    const double value = round_up(std::max(up_max, tail_max) * (1 + slack));
+    const double low = round_down(lo_max * (1 - slack));
+    const double err = round_up((static_cast<LD>(value) - static_cast<LD>(low)) * (1 + 2 * kUL));
+    const double target = std::max(opt.tolerance, opt.relative_tolerance * value);
+    if (err <= target) {
+      res.value = value;
+      res.lower = low;
+      res.error_bound = err;
+      for (Eigen::Index i = 0; i < n; ++i)
+        res.row_norms.push_back(round_up(std::max(up[static_cast<std::size_t>(i)], tail_max) * (1 + slack)));
+      res.terms = static_cast<int>(k + 1);
+      res.rho = cert.rho;
+      res.tail = round_up(tail_max);
+      res.tail_bound = describe(cert) + "; for every later step ‖A^k x0‖∞ <= max_i ‖e_i‖_{P^-1} ‖x_K‖_P = " +
+                       fmt(res.tail, 6) + " after " + std::to_string(k + 1) + " steps";
+      return res;
+    }
+    if (k + 1 >= opt.max_terms) {
+      std::ostringstream s;
+      s << "free_response_peak: not certified within max_terms = " << opt.max_terms << " steps";
+      throw CertificationError(s.str());
+    }
+    const LD nx = x.norm() * (1 + gnorm);
+    eps = rho * eps + beta_coef * nx + underflow;
+    x = AL * x;
+  }
+}
+
+}  // namespace tubecert::lti
