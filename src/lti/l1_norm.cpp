@@ -43,6 +43,14 @@ std::optional<int> exact_nilpotency_index(const Eigen::MatrixXd& A, int max_stat
   const Eigen::Index n = A.rows();
   if (n == 0) return 0;
   if (n > max_states) return std::nullopt;
+  // Necessary conditions, exact and cheap: tr(A) = 0 and tr(A²) = Σ_ij A_ij A_ji = 0.
+  Rational tr(0), tr2(0);
+  for (Eigen::Index i = 0; i < n; ++i) tr += from_double(A(i, i));
+  if (tr != 0) return std::nullopt;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (A(i, j) != 0.0 && A(j, i) != 0.0) tr2 += from_double(A(i, j)) * from_double(A(j, i));
+  if (tr2 != 0) return std::nullopt;
   Eigen::MatrixXd Pw = A, Pabs = A.cwiseAbs();
   for (Eigen::Index k = 1; k < n; ++k) {
     Pw = A * Pw;
@@ -92,6 +100,7 @@ L1NormResult exact_fir(const StateSpace& g, int nu) {
     double lo, hi;
     rational_interval(rows[static_cast<std::size_t>(i)], lo, hi);
     res.row_norms.push_back(hi);
+    res.row_lower.push_back(lo);
     if (rows[static_cast<std::size_t>(i)] > best) best = rows[static_cast<std::size_t>(i)];
   }
   rational_interval(best, res.lower, res.value);
@@ -162,6 +171,83 @@ void check_schur(const Eigen::MatrixXd& A, const char* who) {
   }
 }
 
+// The long-double propagation x̂_{k+1} = fl(A x̂_k) and the certified P-norm of its iterates.
+struct Propagation {
+  MatrixL a, a_abs, p;
+  LD gn;             // γ_n for dot products of length n (one guard term)
+  LD one_minus_rho;  // proven lower bound on 1 − ρ
+  double p_abs_frobenius;
+  LD gnorm, g2n;
+  Propagation(const Eigen::MatrixXd& A, const ContractionCertificate& cert)
+      : a(A.cast<LD>()), a_abs(A.cwiseAbs().cast<LD>()), p(cert.P.cast<LD>()) {
+    const auto n = static_cast<LD>(A.rows());
+    gn = gamma<LD>(n + 1);
+    gnorm = gamma<LD>(n + 2);
+    g2n = gamma<LD>(2 * n + 1);
+    one_minus_rho = (1.0L - static_cast<LD>(cert.rho)) * (1.0L - 2 * kUL);
+    p_abs_frobenius = cert.p_abs_frobenius;
+  }
+  // Proven upper bound on ‖x‖_P: |fl(xᵀPx) − xᵀPx| <= γ_{2n} ‖P‖_F ‖x‖².
+  LD p_norm(const VectorL& x) const {
+    const LD q = x.dot(p * x);
+    const LD x2 = x.squaredNorm() * (1 + gnorm);
+    return std::sqrt(std::max(q, LD(0)) + 2 * g2n * static_cast<LD>(p_abs_frobenius) * x2) * (1 + 4 * kUL);
+  }
+};
+
+// Upper bounds N(i, s) >= Σ_{l>=0} |c_iᵀ A^l e_s|, the ℓ1 gain from a unit error in state s to
+// output i. Only multiplied by rounding constants, so a coarse bound is enough; the adjoint
+// iteration ŵ_{l+1} = fl(ŵ_l A), ŵ_0 = c_i, gives it: N_i <= Σ_{l<K} |ŵ_l| + (tail of the
+// continued ŵ_K, by ‖A^{j}e_s‖_P <= ρ^j‖e_s‖_P) + γ_n (Σ_l |ŵ_l|)|A| M, with the crude
+// state-to-state bound M(t, s) = ‖e_t‖_{P⁻¹}‖e_s‖_P / (1 − ρ) covering the adjoint's own rounding.
+MatrixL state_to_output_l1(const Eigen::MatrixXd& A, const Eigen::MatrixXd& C,
+                           const ContractionCertificate& cert, const Propagation& prop,
+                           long long max_steps) {
+  const Eigen::Index n = A.rows(), p = C.rows();
+  VectorL eP(n), eD(n);
+  for (Eigen::Index s = 0; s < n; ++s) {
+    const Eigen::VectorXd e = Eigen::VectorXd::Unit(n, s);
+    eP(s) = p_norm_upper(cert, e);
+    eD(s) = dual_norm_upper(cert, e);
+  }
+  const MatrixL M = (eD * eP.transpose()) / prop.one_minus_rho * (1 + 4 * kUL);
+  const LD sqrt_lmin = std::sqrt(static_cast<LD>(cert.lambda_min_lower));
+  MatrixL W = C.cast<LD>(), Wsum = MatrixL::Zero(p, n), tail(p, n);
+  long long next_check = 0;
+  for (long long k = 0;; ++k) {
+    if (k >= next_check || k >= max_steps) {
+      bool done = true;
+      for (Eigen::Index i = 0; i < p; ++i) {
+        // ‖ŵ‖_{P⁻¹} <= ‖w_d‖_{P⁻¹} + ‖ŵ − w_d‖₂/√λmin(P), w_d = ŵ rounded to double.
+        const Eigen::VectorXd wd = W.row(i).transpose().cast<double>();
+        const LD diff = (W.row(i).transpose() - wd.cast<LD>()).norm() * (1 + prop.gnorm);
+        const LD dual = (static_cast<LD>(dual_norm_upper(cert, wd)) + diff / sqrt_lmin) * (1 + 4 * kUL);
+        tail.row(i) = (dual / prop.one_minus_rho) * eP.transpose();
+        if (tail.row(i).sum() > 0.25L * Wsum.row(i).sum()) done = false;
+      }
+      if (done || k >= max_steps) break;
+      next_check = k + 1 + k / 4;
+    }
+    Wsum += W.cwiseAbs();
+    W = W * prop.a;
+  }
+  const LD ws = 1 + gamma<LD>(static_cast<LD>(next_check) + 2);
+  const MatrixL own = ((Wsum * ws) * prop.a_abs * (1 + prop.gn)) * M * (prop.gn * (1 + prop.gn));
+  return (Wsum * ws + tail + own) * (1 + bound_slack());
+}
+
+// Next tail check: where the geometric bound `tail` * rho^s is predicted to drop below `room`,
+// but at most 1/8 of the steps so far ahead (the actual decay is often faster than rho^k).
+long long next_check_after(long long k, long long last, LD tail, LD room, double rho) {
+  long long step = 1;
+  if (tail > room && rho > 0 && room > 0) {
+    const LD s = std::ceil(std::log(room / tail) / std::log(static_cast<LD>(rho)));
+    if (std::isfinite(static_cast<double>(s)) && s > 1) step = static_cast<long long>(std::min<LD>(s, 1e12L));
+  }
+  step = std::min(step, 1 + k / 8);
+  return std::min(k + step, last);
+}
+
 }  // namespace
 
 void L1NormOptions::validate() const {
@@ -181,6 +267,7 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
     res.exact = true;
     res.terms = 0;
     res.row_norms.assign(static_cast<std::size_t>(p), 0.0);
+    res.row_lower.assign(static_cast<std::size_t>(p), 0.0);
     res.tail_bound = "empty system (no inputs or no outputs): norm 0";
     return res;
   }
@@ -198,40 +285,19 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
     throw CertificationError(s.str());
   }
   const ContractionCertificate& cert = chosen->cert;
+  const Propagation prop(g.A, cert);
+  const MatrixL N = state_to_output_l1(g.A, g.C, cert, prop, opt.max_terms);
 
   // ---- the summation, in long double ----
-  const MatrixL AL = g.A.cast<LD>(), CL = g.C.cast<LD>();
-  MatrixL X = g.B.cast<LD>();  // X̂_k ≈ A^k B; exact for k = 0
-  const MatrixL PL = cert.P.cast<LD>();
-  const LD rho = cert.rho;
-  const LD one_minus_rho = (1.0L - rho) * (1.0L - 2 * kUL);  // lower bound on 1 − ρ
-  const LD gn = gamma<LD>(static_cast<LD>(n) + 1);         // dot products of length n
-  const LD gnorm = gamma<LD>(static_cast<LD>(n) + 2);      // Euclidean norms of n-vectors
-  const LD g2n = gamma<LD>(2 * static_cast<LD>(n) + 1);    // quadratic forms xᵀPx
-  // β_k = γ_n ‖A‖_F √λmax(P) ‖x̂_k‖₂ bounds ‖fl(A x̂_k) − A x̂_k‖_P (plus the underflow floor).
-  const LD a_fro = static_cast<LD>(g.A.norm()) * (1 + 2 * gamma<LD>(static_cast<LD>(n * n) + 2));
-  const LD sqrt_pmax = std::sqrt(static_cast<LD>(cert.lambda_max_upper)) * (1 + 4 * kUL);
-  const LD beta_coef = gn * a_fro * sqrt_pmax;
-  const LD underflow = static_cast<LD>(n) * static_cast<LD>(n + 1) *
-                       std::numeric_limits<LD>::denorm_min() * sqrt_pmax;
-  auto p_norm = [&](const VectorL& x) {  // proven upper bound on ‖x‖_P
-    const LD q = x.dot(PL * x);
-    const LD x2 = x.squaredNorm() * (1 + gnorm);
-    return std::sqrt(std::max(q, LD(0)) + 2 * g2n * static_cast<LD>(cert.p_abs_frobenius) * x2) *
-           (1 + 4 * kUL);
-  };
-  std::vector<LD> dual(chosen->dual.begin(), chosen->dual.end()), c2(static_cast<std::size_t>(p));
-  for (Eigen::Index i = 0; i < p; ++i)
-    c2[static_cast<std::size_t>(i)] = static_cast<LD>(g.C.row(i).norm()) * (1 + 2 * gnorm);
-
-  VectorL S(p);  // Σ over summed taps of |computed tap entries|
+  const MatrixL CL = g.C.cast<LD>(), CabsL = g.C.cwiseAbs().cast<LD>();
+  MatrixL X = g.B.cast<LD>();         // X̂_k ≈ A^k B; exact for k = 0
+  MatrixL V = MatrixL::Zero(n, m);    // Σ_{l<k} |X̂_l| (entrywise)
+  VectorL S(p);                       // Σ over summed taps of |computed tap entries|
   for (Eigen::Index i = 0; i < p; ++i) {
     S(i) = 0;
     for (Eigen::Index j = 0; j < m; ++j) S(i) += std::abs(static_cast<LD>(g.D(i, j)));
   }
-  VectorL eps = VectorL::Zero(m);  // ‖X̂_k e_j − A^k b_j‖_P <= eps_j
-  LD e_sum = 0;                    // Σ_k Σ_j eps_j(k) over the summed taps
-  LD xn_sum = 0;                   // Σ_k Σ_j ‖x̂_k^{(j)}‖₂ over the summed taps
+  std::vector<LD> dual(chosen->dual.begin(), chosen->dual.end());
   const LD slack = bound_slack();
 
   long long k = 0;  // powers consumed: taps h(0..k) are in S
@@ -241,32 +307,48 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
       tail(static_cast<std::size_t>(p));
   for (;;) {
     if (k >= next_check || k >= last) {
-      LD tail_x = 0;  // Σ_j (‖x̂_k^{(j)}‖_P + eps_j) >= Σ_j ‖A^k b_j‖_P
-      for (Eigen::Index j = 0; j < m; ++j) tail_x += p_norm(X.col(j)) + eps(j);
+      // Tail of the computed trajectory continued exactly: Σ_{l>=k} |c_i A^{l−k} x̂_k| <=
+      // ‖c_i‖_{P⁻¹} ‖x̂_k‖_P / (1 − ρ). Rounding (see the header): the propagation errors δ_q
+      // of all k steps add at most γ_n (|A| V)ᵀ N_i over ALL taps (partial sum and tail), and the
+      // taps' dot products γ_n |c_i|ᵀ V.
+      LD tail_x = 0;
+      for (Eigen::Index j = 0; j < m; ++j) tail_x += prop.p_norm(X.col(j));
+      const LD vk = 1 + gamma<LD>(static_cast<LD>(k) + 1);  // V's own summation rounding
+      const MatrixL AV = (prop.a_abs * V) * (vk * (1 + prop.gn));
+      const MatrixL cV = (CabsL * V) * (vk * (1 + prop.gn));
+      const MatrixL NAV = (N * AV) * (1 + prop.gn);
       const LD summands = static_cast<LD>(m) * static_cast<LD>(k + 1);
       const LD gs = gamma<LD>(summands + 1);
-      LD up_max = 0, lo_max = 0, floor_max = 0, rounding_max = 0;
+      LD up_max = 0, lo_max = 0, floor_max = 0, rounding_max = 0, row_gap = 0;
       for (Eigen::Index i = 0; i < p; ++i) {
         const auto ii = static_cast<std::size_t>(i);
-        const LD R = dual[ii] * e_sum + gn * c2[ii] * xn_sum;  // propagation + tap rounding
-        tail[ii] = dual[ii] * tail_x / one_minus_rho;
+        // Underflow: each computed entry may also be off by the smallest subnormal.
+        const LD uf = static_cast<LD>(k + 1) * static_cast<LD>(n + 1) * static_cast<LD>(m) *
+                      std::numeric_limits<LD>::denorm_min() * (N.row(i).sum() + 1);
+        const LD R = prop.gn * (cV.row(i).sum() + NAV.row(i).sum()) + uf;
+        tail[ii] = dual[ii] * tail_x / prop.one_minus_rho;
         const LD hi_sum = S(i) / (1 - gs), lo_sum = S(i) / (1 + gs);
         upper[ii] = (hi_sum + R + tail[ii]) * (1 + slack);
         lower[ii] = std::max(LD(0), (lo_sum - R) * (1 - slack));
         up_max = std::max(up_max, upper[ii]);
         lo_max = std::max(lo_max, lower[ii]);
-        floor_max = std::max(floor_max, (hi_sum + R) * (1 + slack));
+        floor_max = std::max(floor_max, (hi_sum + R) * (1 + slack) - lower[ii]);
         rounding_max = std::max(rounding_max, R + hi_sum - lo_sum);
+        row_gap = std::max(row_gap, upper[ii] - lower[ii]);
       }
       const double value = round_up(up_max), low = round_down(lo_max);
       const double err = round_up((static_cast<LD>(value) - static_cast<LD>(low)) * (1 + 2 * kUL));
       const double target = std::max(opt.tolerance, opt.relative_tolerance * value);
-      if (err <= target) {
+      // Every row is certified to the target (so row_norms are as accurate as the norm).
+      if (err <= target && static_cast<double>(row_gap * (1 + 4 * kUL)) <= target) {
         L1NormResult res;
         res.value = value;
         res.lower = low;
         res.error_bound = err;
-        for (Eigen::Index i = 0; i < p; ++i) res.row_norms.push_back(round_up(upper[static_cast<std::size_t>(i)]));
+        for (Eigen::Index i = 0; i < p; ++i) {
+          res.row_norms.push_back(round_up(upper[static_cast<std::size_t>(i)]));
+          res.row_lower.push_back(round_down(lower[static_cast<std::size_t>(i)]));
+        }
         res.terms = static_cast<int>(k + 1);
         res.rho = cert.rho;
         res.tail = round_up(*std::max_element(tail.begin(), tail.end()));
@@ -276,10 +358,10 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
                          "; rounding bound " + fmt(res.rounding, 3);
         return res;
       }
-      if (static_cast<LD>(round_down(floor_max)) - lo_max > static_cast<LD>(target)) {
+      if (floor_max > static_cast<LD>(target)) {
         std::ostringstream s;
         s << "l1_norm: cannot certify to the tolerance " << target << ": the rounding-error bound "
-          << "alone is " << round_up(floor_max - lo_max) << " after " << (k + 1)
+          << "alone is " << round_down(floor_max) << " after " << (k + 1)
           << " taps (rho = " << cert.rho << "); loosen L1NormOptions::tolerance";
         throw CertificationError(s.str());
       }
@@ -291,29 +373,15 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
           << "); raise L1NormOptions::max_terms";
         throw CertificationError(s.str());
       }
-      // Next check: where the geometric tail bound is predicted to meet the tolerance, but at
-      // most 1/8 of the taps so far ahead (the actual decay is often faster than rho^k).
-      const LD tmax = *std::max_element(tail.begin(), tail.end());
-      const LD room = std::max(LD(target) - (up_max - lo_max - tmax), LD(target) / 2);
-      long long step = 1;
-      if (tmax > room && rho > 0) {
-        const LD s = std::ceil(std::log(room / tmax) / std::log(rho));
-        if (std::isfinite(static_cast<double>(s)) && s > 1) step = static_cast<long long>(std::min<LD>(s, 1e12L));
-      }
-      step = std::min(step, 1 + k / 8);
-      next_check = std::min(k + step, last);
+      next_check = next_check_after(k, last, *std::max_element(tail.begin(), tail.end()),
+                                    std::max(LD(target) - floor_max, LD(target) / 2), cert.rho);
     }
-    // Sum the taps h(k+1) = C X̂_k and account for their rounding, then propagate.
+    // Sum the taps h(k+1) = C X̂_k, then propagate.
     const MatrixL T = CL * X;
     for (Eigen::Index i = 0; i < p; ++i)
       for (Eigen::Index j = 0; j < m; ++j) S(i) += std::abs(T(i, j));
-    for (Eigen::Index j = 0; j < m; ++j) {
-      const LD nx = X.col(j).norm() * (1 + gnorm);
-      xn_sum += nx;
-      e_sum += eps(j);
-      eps(j) = rho * eps(j) + beta_coef * nx + underflow;
-    }
-    X = AL * X;
+    V += X.cwiseAbs();
+    X = prop.a * X;
     ++k;
   }
 }
@@ -352,6 +420,7 @@ L1NormResult free_response_peak(const Eigen::MatrixXd& A, const Eigen::VectorXd&
       double lo, hi;
       rational_interval(peak[static_cast<std::size_t>(i)], lo, hi);
       res.row_norms.push_back(hi);
+      res.row_lower.push_back(lo);
       if (peak[static_cast<std::size_t>(i)] > best) best = peak[static_cast<std::size_t>(i)];
     }
     rational_interval(best, res.lower, res.value);
@@ -368,58 +437,70 @@ L1NormResult free_response_peak(const Eigen::MatrixXd& A, const Eigen::VectorXd&
   const auto chosen = choose_certificate(A, x0, I, radius, opt.tolerance, opt.contraction_slack);
   if (!chosen) throw CertificationError("free_response_peak: could not certify a contraction of A");
   const ContractionCertificate& cert = chosen->cert;
-  const MatrixL AL = A.cast<LD>(), PL = cert.P.cast<LD>();
-  const LD rho = cert.rho;
-  const LD gnorm = gamma<LD>(static_cast<LD>(n) + 2), g2n = gamma<LD>(2 * static_cast<LD>(n) + 1);
-  const LD a_fro = static_cast<LD>(A.norm()) * (1 + 2 * gamma<LD>(static_cast<LD>(n * n) + 2));
-  const LD sqrt_pmax = std::sqrt(static_cast<LD>(cert.lambda_max_upper)) * (1 + 4 * kUL);
-  const LD beta_coef = gamma<LD>(static_cast<LD>(n) + 1) * a_fro * sqrt_pmax;
-  const LD underflow = static_cast<LD>(n) * static_cast<LD>(n + 1) *
-                       std::numeric_limits<LD>::denorm_min() * sqrt_pmax;
+  const Propagation prop(A, cert);
+  const MatrixL N = state_to_output_l1(A, I, cert, prop, opt.max_terms);  // n×n
   const LD slack = bound_slack();
   VectorL x = x0.cast<LD>();
-  LD eps = 0;  // ‖x̂_k − A^k x0‖_P <= eps
-  std::vector<LD> up(static_cast<std::size_t>(n), 0), lo(static_cast<std::size_t>(n), 0);
+  VectorL V = VectorL::Zero(n);  // Σ_{q<k} |x̂_q|
+  std::vector<LD> peak(static_cast<std::size_t>(n), 0), row_up(static_cast<std::size_t>(n)),
+      row_lo(static_cast<std::size_t>(n));
+  long long next_check = 0;
+  const long long last = static_cast<long long>(opt.max_terms) - 1;
   for (long long k = 0;; ++k) {
-    LD up_max = 0, lo_max = 0, tail_max = 0;
-    const LD xP = std::sqrt(std::max(x.dot(PL * x), LD(0)) +
-                            2 * g2n * static_cast<LD>(cert.p_abs_frobenius) * x.squaredNorm() * (1 + gnorm)) *
-                  (1 + 4 * kUL);
+    for (Eigen::Index i = 0; i < n; ++i)
+      peak[static_cast<std::size_t>(i)] = std::max(peak[static_cast<std::size_t>(i)], std::abs(x(i)));
+    if (k < next_check && k < last) {
+      V += x.cwiseAbs();
+      x = prop.a * x;
+      continue;
+    }
+    // |x_l,s − x̂_l,s| <= γ_n (N (|A| V))_s for every l <= k and for the exact continuation
+    // beyond k of the computed x̂_k; for l >= k, |e_sᵀA^{l−k}x̂_k| <= ‖e_s‖_{P⁻¹}‖x̂_k‖_P.
+    const LD vk = 1 + gamma<LD>(static_cast<LD>(k) + 1);
+    const LD uf = static_cast<LD>(k + 1) * static_cast<LD>(n + 1) * std::numeric_limits<LD>::denorm_min();
+    const VectorL err = (N * ((prop.a_abs * V) * (vk * (1 + prop.gn)))) * (prop.gn * (1 + prop.gn)) +
+                        (N.rowwise().sum().array() + 1).matrix() * uf;
+    const LD xP = prop.p_norm(x);
+    LD up_max = 0, lo_max = 0, tail_max = 0, row_gap = 0;
     for (Eigen::Index i = 0; i < n; ++i) {
       const auto ii = static_cast<std::size_t>(i);
-      const LD d = static_cast<LD>(chosen->dual[ii]);
-      up[ii] = std::max(up[ii], std::abs(x(i)) + d * eps);
-      lo[ii] = std::max(lo[ii], std::abs(x(i)) - d * eps);
-      // For all k' >= k: |x_{k'},i| <= ‖e_i‖_{P⁻¹} ρ^{k'−k} ‖x_k‖_P <= d (xP + eps).
-      tail_max = std::max(tail_max, d * (xP + eps));
-      up_max = std::max(up_max, up[ii]);
-      lo_max = std::max(lo_max, lo[ii]);
+      const LD tail_i = static_cast<LD>(chosen->dual[ii]) * xP + err(i);
+      tail_max = std::max(tail_max, tail_i);
+      row_up[ii] = std::max(peak[ii] + err(i), tail_i) * (1 + slack);
+      row_lo[ii] = std::max(LD(0), (peak[ii] - err(i)) * (1 - slack));
+      up_max = std::max(up_max, row_up[ii]);
+      lo_max = std::max(lo_max, row_lo[ii]);
+      row_gap = std::max(row_gap, row_up[ii] - row_lo[ii]);
     }
-    const double value = round_up(std::max(up_max, tail_max) * (1 + slack));
-    const double low = round_down(lo_max * (1 - slack));
-    const double err = round_up((static_cast<LD>(value) - static_cast<LD>(low)) * (1 + 2 * kUL));
+    const double value = round_up(up_max);
+    const double low = round_down(lo_max);
+    const double errb = round_up((static_cast<LD>(value) - static_cast<LD>(low)) * (1 + 2 * kUL));
     const double target = std::max(opt.tolerance, opt.relative_tolerance * value);
-    if (err <= target) {
+    if (errb <= target && static_cast<double>(row_gap * (1 + 4 * kUL)) <= target) {
       res.value = value;
       res.lower = low;
-      res.error_bound = err;
-      for (Eigen::Index i = 0; i < n; ++i)
-        res.row_norms.push_back(round_up(std::max(up[static_cast<std::size_t>(i)], tail_max) * (1 + slack)));
+      res.error_bound = errb;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        res.row_norms.push_back(round_up(row_up[static_cast<std::size_t>(i)]));
+        res.row_lower.push_back(round_down(row_lo[static_cast<std::size_t>(i)]));
+      }
       res.terms = static_cast<int>(k + 1);
       res.rho = cert.rho;
       res.tail = round_up(tail_max);
+      res.rounding = round_up(err.maxCoeff());
       res.tail_bound = describe(cert) + "; for every later step ‖A^k x0‖∞ <= max_i ‖e_i‖_{P^-1} ‖x_K‖_P = " +
                        fmt(res.tail, 6) + " after " + std::to_string(k + 1) + " steps";
       return res;
     }
-    if (k + 1 >= opt.max_terms) {
+    if (k >= last) {
       std::ostringstream s;
       s << "free_response_peak: not certified within max_terms = " << opt.max_terms << " steps";
       throw CertificationError(s.str());
     }
-    const LD nx = x.norm() * (1 + gnorm);
-    eps = rho * eps + beta_coef * nx + underflow;
-    x = AL * x;
+    // Wait until the tail bound is predicted to fall below the peak found so far.
+    next_check = next_check_after(k, last, tail_max, std::max(lo_max, LD(target)), cert.rho);
+    V += x.cwiseAbs();
+    x = prop.a * x;
   }
 }
 

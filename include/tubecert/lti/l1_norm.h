@@ -27,7 +27,8 @@
 namespace tubecert::lti {
 
 struct L1NormOptions {
-  /// Certified when error_bound = value − lower <= max(tolerance, relative_tolerance · value).
+  /// Certified when error_bound = value − lower <= max(tolerance, relative_tolerance · value),
+  /// and the same holds for every row (row_norms[i] − row_lower[i]).
   double tolerance = 1e-9;
   /// See tolerance; it matters only for norms above tolerance / relative_tolerance (= 1000 with
   /// the defaults), where an absolute 1e-9 would be below what double data can resolve.
@@ -48,6 +49,8 @@ struct L1NormResult {
   double lower = 0;              // a proven lower bound (the partial sum, minus rounding)
   double error_bound = 0;        // value − lower (rounded up): the certified accuracy
   std::vector<double> row_norms; // per output row: Σ_j Σ_k |h_ij(k)| (upper bounds)
+  std::vector<double> row_lower; // per output row: proven lower bounds; every row is certified
+                                 // to the same tolerance as the norm (row_norms − row_lower)
   int terms = 0;                 // taps summed (including h(0) = D)
   std::string tail_bound;        // human-readable description of the tail bound used
   bool exact = false;            // true when the value was computed exactly (gain or FIR)
