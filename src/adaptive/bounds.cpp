@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "tubecert/adaptive/l1_controller.h"
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/lti/l1_norm.h"
 #include "tubecert/lti/riccati.h"
@@ -201,15 +202,9 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
   B.A_m = Am;
 
   // (M4) exactly: k_g = 1 / (cᵀ (I − A_m)⁻¹ b).
-  {
-    QMatrix IminusA = QMatrix::Identity(n, n) - Am_q;
-    QVector sol = Eigen::FullPivLU<QMatrix>(IminusA).solve(p.b);
-    Rational dc = p.c.dot(sol);
-    if (dc == 0) throw std::domain_error("k_g undefined: c^T (I - A_m)^{-1} b = 0");
-    B.k_g_exact = Rational(1) / dc;
-    B.k_g = to_double(B.k_g_exact);
-    B.b_l1 = to_double(QVector(B.k_g_exact * p.b));
-  }
+  B.k_g_exact = adaptive::exact_k_g(p);
+  B.k_g = to_double(B.k_g_exact);
+  B.b_l1 = to_double(adaptive::exact_b_l1(p));
 
   // Transfer functions, as state-space systems.
   const lti::StateSpace H(Am, b, MatrixXd::Identity(n, n), MatrixXd::Zero(n, 1));  // (M4)
