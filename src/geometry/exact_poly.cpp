@@ -32,10 +32,11 @@ bool is_schur_polynomial(const QVector& p_in) {
   if (p_in(0) == 0) throw std::invalid_argument("is_schur_polynomial: leading coefficient is zero");
   // Schur–Cohn: with p(z) = a_0 z^d + … + a_d, all roots lie in |z| < 1 iff |a_d| < |a_0| and
   // the degree-(d−1) polynomial q with q_i = a_0 a_i − a_d a_{d−i} (i = 0..d−1) has all its
-  // roots in |z| < 1. Here q(z) = (a_0 p(z) − a_d p*(z))/z with p*(z) = z^d p(1/z): on
-  // |z| = 1, |p*| = |p| (real coefficients), so if p has no root there Rouché gives q the
-  // same number of roots inside as p minus none lost; a root of p on the circle is also a
-  // root of p* and so of q, and the recursion ends in |a_d| = |a_0|. q_0 = a_0² − a_d² > 0.
+  // roots in |z| < 1. Here q(z) = (a_0 p(z) − a_d p*(z))/z with p*(z) = z^d p(1/z). On
+  // |z| = 1, |p*(z)| = |p(z)| (real coefficients), so where p ≠ 0 there |a_0 p| > |a_d p*|
+  // and by Rouché z·q has as many roots in the disk as p; z·q has the root 0, so q has all
+  // d−1 roots inside iff p has all d. A root of p on the circle is a root of p* and hence
+  // of q, so it is never lost and the recursion ends with |a_d| = |a_0|. q_0 = a_0² − a_d² > 0.
   QVector p = p_in;
   while (p.size() > 1) {
     const Eigen::Index d = p.size() - 1;
