@@ -2,13 +2,11 @@
 #include "tubecert/problem.h"
 
 #include <fmt/format.h>
-#include <setoper.h>
-#include <cdd.h>
 
-#include <mutex>
 #include <stdexcept>
 
 #include "tubecert/geometry/exact_poly.h"
+#include "tubecert/geometry/lp.h"
 
 namespace tubecert {
 
@@ -187,56 +185,7 @@ bool is_positive_semidefinite(QMatrix M, bool strict) {
   return true;
 }
 
-// ---- exact LPs through cddlib (GMP rationals) -----------------------------------------
-
-void ensure_cdd() {
-  static std::once_flag once;
-  std::call_once(once, [] { dd_set_global_constants(); });
-}
-
-/// Status of the feasibility LP {x : rows ≥ 0} where each row is [b_i, −a_iᵀ] (cddlib's
-/// "b − A x ≥ 0" H-format). True iff feasible.
-bool cdd_feasible(const QMatrix& A, const QVector& b) {
-  ensure_cdd();
-  const Eigen::Index m = A.rows(), n = A.cols();
-  if (m == 0) return true;
-  dd_MatrixPtr M = dd_CreateMatrix(static_cast<dd_rowrange>(m), static_cast<dd_colrange>(n + 1));
-  M->representation = dd_Inequality;
-  M->numbtype = dd_Rational;
-  M->objective = dd_LPmax;  // zero objective: a pure feasibility question
-  for (Eigen::Index i = 0; i < m; ++i) {
-    mpq_set(M->matrix[i][0], b(i).get_mpq_t());
-    for (Eigen::Index j = 0; j < n; ++j) {
-      Rational neg = -A(i, j);
-      mpq_set(M->matrix[i][j + 1], neg.get_mpq_t());
-    }
-  }
-  dd_ErrorType err = dd_NoError;
-  dd_LPPtr lp = dd_Matrix2LP(M, &err);
-  if (lp == nullptr || err != dd_NoError) {
-    if (lp) dd_FreeLPData(lp);
-    dd_FreeMatrix(M);
-    throw std::runtime_error("validate_problem: cddlib could not set up an LP");
-  }
-  dd_LPSolve(lp, dd_DualSimplex, &err);
-  const dd_LPStatusType status = lp->LPS;
-  dd_FreeLPData(lp);
-  dd_FreeMatrix(M);
-  if (err != dd_NoError) throw std::runtime_error("validate_problem: cddlib LP failed");
-  switch (status) {
-    case dd_Optimal:
-    case dd_DualInconsistent:
-    case dd_StrucDualInconsistent:
-    case dd_Unbounded:
-      return true;
-    case dd_Inconsistent:
-    case dd_StrucInconsistent:
-    case dd_DualUnbounded:
-      return false;
-    default:
-      throw std::runtime_error("validate_problem: cddlib LP ended undecided");
-  }
-}
+// ---- exact LPs (tubecert::lp_feasible: cddlib's GMP-rational simplex, serialised) -----
 
 /// True iff the rows of A positively span R^n, i.e. {d : A d ≤ 0} = {0}, i.e. every
 /// non-empty {x : A x ≤ b} is bounded. Criterion: rank A = n and some λ > 0 has Aᵀλ = 0
@@ -256,7 +205,7 @@ bool positively_spanning(const QMatrix& A) {
       G(m + j, i) = A(i, j);
       G(m + n + j, i) = -A(i, j);
     }
-  return cdd_feasible(G, h);
+  return lp_feasible(G, h);
 }
 
 // ---- the checks ------------------------------------------------------------------------
@@ -300,7 +249,7 @@ class Checker {
       if (all_zero(S.A.row(i)) && S.b(i) < 0)
         fail(key, "a non-empty set", fmt::format("row {} reads 0 <= {}", i, num(S.b(i))));
     }
-    if (!cdd_feasible(S.A, S.b)) fail(key, "a non-empty set", "an empty set (the inequalities A x <= b are infeasible; exact LP)");
+    if (!lp_feasible(S.A, S.b)) fail(key, "a non-empty set", "an empty set (the inequalities A x <= b are infeasible; exact LP)");
     if (!positively_spanning(S.A))
       fail(key, "a bounded set", "an unbounded set (the rows of A do not positively span the space; exact LP)");
     for (Eigen::Index i = 0; i < S.A.rows(); ++i) {
