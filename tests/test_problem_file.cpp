@@ -2,6 +2,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <Eigen/Eigenvalues>
+#include <filesystem>
 #include <random>
 #include <string>
 
@@ -172,6 +173,24 @@ BOOST_AUTO_TEST_CASE(reference_example_loads_exactly) {
   BOOST_CHECK(p.L_theta() == q(1, 10));  // (M2): 0.05 + 0.05
   BOOST_CHECK(p.L_xi() == q(1, 5));
   BOOST_CHECK(p.source_file == kSource + "/examples/reference.yaml");
+}
+
+BOOST_AUTO_TEST_CASE(every_shipped_example_loads) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kSource + "/examples")) {
+    if (entry.path().extension() != ".yaml") continue;
+    BOOST_TEST_INFO("example: " << entry.path());
+    BOOST_CHECK_NO_THROW(io::load_problem(entry.path().string()));
+    ++count;
+  }
+  BOOST_CHECK_GE(count, 2);
+  // The second example: k_m stabilises an unstable A; A_m has the poles 0.5 and 0.6.
+  const Problem p = io::load_problem(kSource + "/examples/stabilised_km.yaml");
+  BOOST_CHECK(!is_schur_stable(p.A));
+  BOOST_CHECK(characteristic_polynomial(p.A_m()) == qvec({1, q(-11, 10), q(3, 10)}));
+  BOOST_CHECK(p.V.lo == -2 && p.U.lo == -3);
+  BOOST_CHECK(p.filter.strictly_proper());
+  BOOST_CHECK(p.r_max == 3);  // default: U.max_abs()
 }
 
 BOOST_AUTO_TEST_CASE(defaults_of_a_minimal_file) {
