@@ -26,6 +26,39 @@ Eigen::MatrixXd lqr_gain(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   return -S.ldlt().solve(B.transpose() * P * A);
 }
 
+// Relative size of the δ in Q + δI used to find a first stabilising gain when the doubling
+// converges to a non-stabilising solution (only the starting gain depends on it).
+constexpr double kRegularisation = 1e-6;
+
+// Structure-preserving doubling for X = AᵀX(I + GX)⁻¹A + H, G = B R⁻¹ Bᵀ, H_0 = Q; H_k → X:
+//   A_{k+1} = A_k W⁻¹ A_k,  G_{k+1} = G_k + A_k W⁻¹ G_k A_kᵀ,  H_{k+1} = H_k + A_kᵀ H_k W⁻¹ A_k,
+// W = I + G_k H_k. Quadratic convergence when a stabilising solution exists and (A, Q) is
+// detectable.
+Eigen::MatrixXd sda(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::MatrixXd& Q,
+                    const Eigen::MatrixXd& R, const RiccatiOptions& opt, int& iterations,
+                    bool& converged) {
+  const Eigen::Index n = A.rows();
+  const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
+  Eigen::MatrixXd Ak = A, G = sym(B * sym(R).ldlt().solve(B.transpose())), H = Q;
+  converged = false;
+  for (iterations = 0; iterations < opt.max_iterations; ++iterations) {
+    const Eigen::PartialPivLU<Eigen::MatrixXd> W(I + G * H);
+    const Eigen::MatrixXd WA = W.solve(Ak), WG = W.solve(G);
+    Eigen::MatrixXd H_new = sym(H + Ak.transpose() * H * WA);
+    G = sym(G + Ak * WG * Ak.transpose());
+    Ak = Ak * WA;
+    if (!H_new.allFinite() || !G.allFinite() || !Ak.allFinite()) return H_new;
+    const double change = (H_new - H).norm();
+    H = std::move(H_new);
+    if (change <= opt.convergence_tolerance * H.norm()) {
+      converged = true;
+      ++iterations;
+      break;
+    }
+  }
+  return H;
+}
+
 void check_symmetric(const Eigen::MatrixXd& M, const char* name, double tol) {
   const double norm = M.norm();
   require((M - M.transpose()).norm() <= tol * norm,
@@ -86,33 +119,39 @@ LqrResult dlqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::
     return res;
   }
 
-  // Structure-preserving doubling for X = AᵀX(I + GX)⁻¹A + H, G = B R⁻¹ Bᵀ, H = Q; H_k → X.
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  Eigen::MatrixXd Ak = A, G = sym(B * sym(R).ldlt().solve(B.transpose())), H = sym(Q);
   int it = 0;
   bool converged = false;
-  for (; it < opt.max_iterations; ++it) {
-    const Eigen::PartialPivLU<Eigen::MatrixXd> W(I + G * H);
-    const Eigen::MatrixXd WA = W.solve(Ak), WG = W.solve(G);
-    Eigen::MatrixXd H_new = sym(H + Ak.transpose() * H * WA);
-    G = sym(G + Ak * WG * Ak.transpose());
-    Ak = Ak * WA;
-    if (!H_new.allFinite() || !G.allFinite() || !Ak.allFinite()) break;
-    const double change = (H_new - H).norm();
-    H = std::move(H_new);
-    if (change <= opt.convergence_tolerance * H.norm()) {
-      converged = true;
-      ++it;
-      break;
-    }
-  }
-  if (!H.allFinite())
+  Eigen::MatrixXd P = sda(A, B, sym(Q), R, opt, it, converged);
+  if (!P.allFinite())
     throw RiccatiError("dlqr: the doubling iteration diverged; (A, B) is probably not stabilisable");
-
-  Eigen::MatrixXd P = H;
   double residual = dare_residual(A, B, Q, R, P);
+  int newton_steps = opt.refinement_steps;
+  if (!is_schur(A + B * lqr_gain(A, B, R, P))) {
+    // Doubling found a non-stabilising solution ((A, Q) has undetectable unstable modes, e.g.
+    // Q = 0): take a stabilising gain from the regularised Q + δI and run Newton from it, which
+    // converges monotonically to the stabilising solution when one exists.
+    const double delta = kRegularisation * std::max(1.0, Q.norm());
+    int it2 = 0;
+    bool conv2 = false;
+    P = sda(A, B, sym(Q) + delta * I, R, opt, it2, conv2);
+    if (!P.allFinite() || !is_schur(A + B * lqr_gain(A, B, R, P)))
+      throw RiccatiError("dlqr: no stabilising gain found; (A, B) is probably not stabilisable");
+    it += it2;
+    // Full Newton from the stabilising gain (every iterate stays stabilising, P decreases).
+    for (int s = 0; s < opt.max_iterations; ++s) {
+      const Eigen::MatrixXd K = lqr_gain(A, B, R, P);
+      const Eigen::MatrixXd AK = A + B * K;
+      if (!is_schur(AK)) break;
+      Eigen::MatrixXd Pn = sym(dlyap(AK, sym(Q + K.transpose() * R * K)));
+      const double change = (Pn - P).norm();
+      P = std::move(Pn);
+      if (change <= opt.convergence_tolerance * P.norm()) break;
+    }
+    residual = dare_residual(A, B, Q, R, P);
+  }
   // Newton (Hewer) refinement: P ← solution of P = A_KᵀPA_K + Q + KᵀRK for the current K.
-  for (int s = 0; s < opt.refinement_steps; ++s) {
+  for (int s = 0; s < newton_steps; ++s) {
     const Eigen::MatrixXd K = lqr_gain(A, B, R, P);
     const Eigen::MatrixXd AK = A + B * K;
     if (!is_schur(AK)) break;
