@@ -28,7 +28,12 @@ Filter Filter::first_order(double omega) {
 }
 
 Filter Filter::from_spec(const FilterSpec& spec) {
-  if (spec.kind == FilterSpec::Kind::FirstOrder) return first_order(to_double(spec.omega));
+  if (spec.kind == FilterSpec::Kind::FirstOrder) {
+    // (M7) from the exact ω: 1 − ω is formed exactly and then rounded once.
+    const double w = to_double(spec.omega), one_minus_w = to_double(Rational(1) - spec.omega);
+    return Filter(Eigen::MatrixXd::Constant(1, 1, one_minus_w), Eigen::VectorXd::Constant(1, w),
+                  Eigen::VectorXd::Constant(1, one_minus_w), w);
+  }
   return Filter(to_double(spec.Ac), to_double(spec.bc), to_double(spec.cc), to_double(spec.dc));
 }
 

@@ -28,7 +28,7 @@ class Filter {
   /// A_c = 1 − ω, b_c = ω, c_c = 1 − ω, d_c = ω.
   static Filter first_order(double omega);
   /// The double realisation of a problem's filter (a FirstOrder spec is realised as above
-  /// from its ω; a StateSpace spec is converted entry by entry).
+  /// with 1 − ω formed exactly and rounded once; a StateSpace spec is rounded entry by entry).
   static Filter from_spec(const FilterSpec& spec);
 
   /// y(k) for input v(k) (computed from s(k) first, then s ← A_c s + b_c v).
