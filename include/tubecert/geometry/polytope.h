@@ -11,6 +11,8 @@
 
 namespace tubecert {
 
+struct PolytopeAccess;  // internal (src/geometry)
+
 /// Result of a containment test inner ⊆ outer, with the worst margin and where it occurs.
 ///
 /// margin = min over the rows i of outer.A() of ( b_i − h_inner(a_i) ); the rows are the
@@ -166,6 +168,7 @@ class Polytope {
   struct Impl;  // internal (src/geometry/polytope_impl.h)
 
  private:
+  friend struct PolytopeAccess;
   explicit Polytope(std::shared_ptr<Impl> impl);
   std::shared_ptr<Impl> impl_;
 };

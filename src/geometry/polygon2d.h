@@ -1,0 +1,60 @@
+// Internal: exact planar kernel used by Polytope when n = 2.
+//
+// A Polygon is a canonical convex polygon: its vertices in counter-clockwise order, starting
+// at the lowest vertex (smallest y, then smallest x), with no repeated and no collinear
+// consecutive points. Size 0 is the empty set, 1 a point, 2 a segment (start = lower end),
+// >= 3 a polygon with non-empty interior. In canonical form the edge vectors
+// e_i = v_{i+1} − v_i have strictly increasing polar angles in [0, 2π), which is what the
+// O(log k) support query and the O(k + l) Minkowski sum rely on.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "tubecert/geometry/rational.h"
+
+namespace tubecert::geometry_detail::planar {
+
+struct Pt {
+  Rational x, y;
+  bool operator==(const Pt& o) const { return x == o.x && y == o.y; }
+};
+using Polygon = std::vector<Pt>;
+
+/// Andrew's monotone chain: canonical hull of any finite point set.
+Polygon convex_hull(std::vector<Pt> pts);
+
+/// {x : A x <= b} for A m×2. std::nullopt if the row normals do not positively span R²
+/// (then the set is empty or unbounded, and the caller decides with a general method).
+std::optional<Polygon> halfplane_intersection(const QMatrix& A, const QVector& b);
+
+/// P ∩ {x : A x <= b} for a canonical P (rows processed in order; redundant rows are
+/// detected by an O(log k) support query and skipped).
+Polygon clip_all(Polygon P, const QMatrix& A, const QVector& b);
+
+/// P ∩ {x : ax x + ay y <= c}.
+Polygon clip(const Polygon& P, const Rational& ax, const Rational& ay, const Rational& c);
+
+/// Index of a vertex of the non-empty canonical P maximising ax x + ay y.
+std::size_t support_index(const Polygon& P, const Rational& ax, const Rational& ay);
+
+/// P ⊕ Q by merging the edge sequences (both canonical, non-empty or empty).
+Polygon minkowski_sum(const Polygon& P, const Polygon& Q);
+
+/// Twice the signed area (>= 0 for canonical polygons).
+Rational twice_area(const Polygon& P);
+
+/// Canonical H-representation (see Polytope's class comment): equality pairs first
+/// (n_eq of them), then facets in counter-clockwise edge order with max-norm-1 normals.
+void facets(const Polygon& P, QMatrix& A, QVector& b, Eigen::Index& n_eq);
+
+/// Rotates a counter-clockwise cycle so that it starts at its lowest point.
+void rotate_to_lowest(Polygon& P);
+
+/// Removes consecutive duplicates (cyclically).
+void dedupe_cyclic(Polygon& P);
+
+Polygon from_rows(const QMatrix& V);   // V k×2, rows taken in order
+QMatrix to_rows(const Polygon& P);
+
+}  // namespace tubecert::geometry_detail::planar

@@ -1,0 +1,125 @@
+// Shared helpers for the Polytope tests (not a test file itself).
+#pragma once
+
+#include <initializer_list>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/rational.h"
+
+namespace tubecert::test {
+
+inline Rational q(const char* s) { return Rational(s); }  // "3/4", "-2"
+inline Rational q(long v) { return Rational(v); }
+inline Rational q(int v) { return Rational(v); }
+/// p/d in canonical form (mpq_class(p, d) does not reduce, and GMP needs reduced operands).
+inline Rational qq(long p, long d) {
+  Rational r(p, d);
+  r.canonicalize();
+  return r;
+}
+
+inline QVector vec(std::initializer_list<Rational> xs) {
+  QVector v(static_cast<Eigen::Index>(xs.size()));
+  Eigen::Index i = 0;
+  for (const auto& x : xs) v(i++) = x;
+  return v;
+}
+
+inline QMatrix mat(std::initializer_list<std::initializer_list<Rational>> rows) {
+  const auto m = static_cast<Eigen::Index>(rows.size());
+  const auto n = static_cast<Eigen::Index>(rows.begin()->size());
+  QMatrix M(m, n);
+  Eigen::Index i = 0;
+  for (const auto& r : rows) {
+    Eigen::Index j = 0;
+    for (const auto& x : r) M(i, j++) = x;
+    ++i;
+  }
+  return M;
+}
+
+/// Exact equality of two matrices or vectors of any sizes (false if the sizes differ).
+template <class X, class Y>
+bool same(const Eigen::MatrixBase<X>& a, const Eigen::MatrixBase<Y>& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() && a.cwiseEqual(b).all();
+}
+
+/// A random rational p/d with |p| <= range*d, d in [1, den].
+inline Rational rand_q(std::mt19937& g, long range, long den) {
+  std::uniform_int_distribution<long> dd(1, den);
+  const long d = dd(g);
+  std::uniform_int_distribution<long> pd(-range * d, range * d);
+  Rational r(pd(g), d);
+  r.canonicalize();
+  return r;
+}
+
+/// conv of k random points in [-range, range]^n with denominators up to den.
+inline Polytope random_vpoly(std::mt19937& g, Eigen::Index n, int k, long range = 10, long den = 3) {
+  QMatrix V(k, n);
+  for (int i = 0; i < k; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) V(i, j) = rand_q(g, range, den);
+  return Polytope::from_vertices(V);
+}
+
+/// Random H-polytope containing the origin in its interior: m random rows with b_i > 0 plus
+/// the box [-range, range]^n (so it is bounded).
+inline Polytope random_hpoly(std::mt19937& g, Eigen::Index n, int m, long range = 10) {
+  QMatrix A(m + 2 * n, n);
+  QVector b(m + 2 * n);
+  std::uniform_int_distribution<long> pos(1, 4 * range);
+  for (int i = 0; i < m; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) A(i, j) = rand_q(g, 3, 2);
+    b(i) = qq(pos(g), 4);
+  }
+  for (Eigen::Index j = 0; j < n; ++j) {
+    A.row(m + 2 * j).setZero();
+    A.row(m + 2 * j + 1).setZero();
+    A(m + 2 * j, j) = 1;
+    A(m + 2 * j + 1, j) = -1;
+    b(m + 2 * j) = range;
+    b(m + 2 * j + 1) = range;
+  }
+  return Polytope::from_halfspaces(A, b);
+}
+
+inline QVector random_vec(std::mt19937& g, Eigen::Index n, long range = 5, long den = 4) {
+  QVector a(n);
+  for (Eigen::Index j = 0; j < n; ++j) a(j) = rand_q(g, range, den);
+  return a;
+}
+
+/// Product P × [0, 1] (a prism in one dimension more), built from vertices.
+inline Polytope prism(const Polytope& P) {
+  const QMatrix& V = P.vertices();
+  QMatrix W(2 * V.rows(), V.cols() + 1);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    W.row(2 * i).head(V.cols()) = V.row(i);
+    W(2 * i, V.cols()) = 0;
+    W.row(2 * i + 1).head(V.cols()) = V.row(i);
+    W(2 * i + 1, V.cols()) = 1;
+  }
+  return Polytope::from_vertices(W);
+}
+
+/// Independent support function: max over the vertex list (no fast path).
+inline Rational brute_support(const QMatrix& V, const QVector& a) {
+  Rational best = (V.row(0) * a)(0);
+  for (Eigen::Index i = 1; i < V.rows(); ++i) {
+    Rational v = (V.row(i) * a)(0);
+    if (v > best) best = v;
+  }
+  return best;
+}
+
+/// Independent membership: every row of (A, b).
+inline bool satisfies(const QMatrix& A, const QVector& b, const QVector& x) {
+  for (Eigen::Index i = 0; i < A.rows(); ++i)
+    if ((A.row(i) * x)(0) > b(i)) return false;
+  return true;
+}
+
+}  // namespace tubecert::test
