@@ -33,7 +33,8 @@ std::optional<Rational> parse_decimal(std::string_view text) {
   if (auto slash = s.find('/'); slash != std::string_view::npos) {
     std::string_view p = s.substr(0, slash), q = s.substr(slash + 1);
     if (!all_digits(p) || !all_digits(q)) return std::nullopt;
-    mpz_class num{std::string(p)}, den{std::string(q)};
+    // Base 10 explicitly: GMP's default base 0 would read "010" as octal.
+    mpz_class num(std::string(p), 10), den(std::string(q), 10);
     if (den == 0) return std::nullopt;
     Rational r(num, den);
     r.canonicalize();
@@ -69,7 +70,7 @@ std::optional<Rational> parse_decimal(std::string_view text) {
   }
   std::string digits = std::string(ip) + std::string(fp);
   exponent -= static_cast<long>(fp.size());
-  mpz_class num(digits.empty() ? std::string("0") : digits);
+  mpz_class num(digits.empty() ? std::string("0") : digits, 10);
   mpz_class scale;
   mpz_ui_pow_ui(scale.get_mpz_t(), 10, static_cast<unsigned long>(exponent < 0 ? -exponent : exponent));
   Rational r = exponent >= 0 ? Rational(num * scale) : Rational(num, scale);
