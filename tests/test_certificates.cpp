@@ -13,7 +13,13 @@ using namespace tubecert;
 
 namespace {
 
-Rational q(long p, long d = 1) { return Rational(p, d); }
+// p/d in canonical form (mpq_class(p, d) does NOT reduce the fraction, and GMP's equality
+// test assumes reduced operands).
+Rational q(long p, long d = 1) {
+  Rational r(p, d);
+  r.canonicalize();
+  return r;
+}
 
 QVector vec(std::initializer_list<Rational> v) {
   QVector r(static_cast<Eigen::Index>(v.size()));

@@ -17,7 +17,13 @@ using namespace tubecert;
 
 namespace {
 
-Rational q(long p, long d = 1) { return Rational(p, d); }
+// p/d in canonical form (mpq_class(p, d) does NOT reduce the fraction, and GMP's equality
+// test assumes reduced operands).
+Rational q(long p, long d = 1) {
+  Rational r(p, d);
+  r.canonicalize();
+  return r;
+}
 
 QVector vec(std::initializer_list<Rational> v) {
   QVector r(static_cast<Eigen::Index>(v.size()));
@@ -56,8 +62,8 @@ Polytope random_polygon(std::mt19937& rng, int k, int r, const QVector& c) {
   std::uniform_int_distribution<int> d(-8 * r, 8 * r);
   QMatrix V(k, 2);
   for (int i = 0; i < k; ++i) {
-    V(i, 0) = c(0) + Rational(d(rng), 8);
-    V(i, 1) = c(1) + Rational(d(rng), 8);
+    V(i, 0) = c(0) + q(d(rng), 8);
+    V(i, 1) = c(1) + q(d(rng), 8);
   }
   return Polytope::from_vertices(V);
 }
@@ -66,7 +72,7 @@ Polytope random_polytope(std::mt19937& rng, int n, int k, int r) {
   std::uniform_int_distribution<int> d(-8 * r, 8 * r);
   QMatrix V(k, n);
   for (int i = 0; i < k; ++i)
-    for (int j = 0; j < n; ++j) V(i, j) = Rational(d(rng), 8);
+    for (int j = 0; j < n; ++j) V(i, j) = q(d(rng), 8);
   return Polytope::from_vertices(V);
 }
 
@@ -353,15 +359,15 @@ BOOST_AUTO_TEST_CASE(three_methods_agree_on_random_instances) {
     const int m = (trial % 4 == 3) ? 2 : 1;
     QMatrix A(n, n), B(n, m);
     for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) A(i, j) = Rational(d(rng), 8);
-      for (int j = 0; j < m; ++j) B(i, j) = Rational(d(rng), 6);
+      for (int j = 0; j < n; ++j) A(i, j) = q(d(rng), 8);
+      for (int j = 0; j < m; ++j) B(i, j) = q(d(rng), 6);
     }
     if (Eigen::FullPivLU<QMatrix>(A).rank() < n) continue;
     const Polytope S = n == 2 ? random_polygon(rng, 7, 3, vec({q(1, 4), q(-1, 3)})) : random_polytope(rng, 3, 9, 3);
     QVector lo(m), hi(m);
     for (int j = 0; j < m; ++j) {
-      lo(j) = Rational(-1 - (d(rng) + 12) % 5, 2);
-      hi(j) = Rational(1 + (d(rng) + 12) % 4, 3);
+      lo(j) = q(-1 - (d(rng) + 12) % 5, 2);
+      hi(j) = q(1 + (d(rng) + 12) % 4, 3);
     }
     const Polytope U = Polytope::box(lo, hi);
     const Polytope p1 = pre_set(S, A, B, U);
@@ -387,10 +393,10 @@ BOOST_AUTO_TEST_CASE(singular_dynamics_with_bounding_set) {
   for (int trial = 0; trial < 10; ++trial) {
     std::uniform_int_distribution<int> d(-9, 9);
     QVector u1(2), v1(2);
-    u1 << Rational(d(rng), 4), Rational(d(rng), 4);
-    v1 << Rational(d(rng), 5), Rational(1 + (d(rng) + 9) % 3, 5);
+    u1 << q(d(rng), 4), q(d(rng), 4);
+    v1 << q(d(rng), 5), q(1 + (d(rng) + 9) % 3, 5);
     const QMatrix A = u1 * v1.transpose();  // rank <= 1
-    const QMatrix B = mat(2, 1, {Rational(d(rng), 3), Rational(1, 2)});
+    const QMatrix B = mat(2, 1, {q(d(rng), 3), q(1, 2)});
     const Polytope S = random_polygon(rng, 6, 2, vec({0, 0}));
     const Polytope X = box({-4, -3}, {3, 4});
     const Polytope U = interval(q(-3, 2), q(1, 1));

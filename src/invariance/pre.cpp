@@ -58,12 +58,7 @@ Polytope pre_set(const Polytope& S, const QMatrix& A, const QMatrix& B, const Po
 namespace {
 
 Polytope project_vertices(const QMatrix& V, Eigen::Index n) {
-  QMatrix P = V.leftCols(n);
-  // Defensive: vertex lists coming out of the double-description backend have been seen with
-  // non-canonical fractions (e.g. 12/3), which break exact equality tests downstream.
-  for (Eigen::Index i = 0; i < P.rows(); ++i)
-    for (Eigen::Index j = 0; j < P.cols(); ++j) P(i, j).canonicalize();
-  return Polytope::from_vertices(std::move(P)).remove_redundancy();
+  return Polytope::from_vertices(QMatrix(V.leftCols(n))).remove_redundancy();
 }
 
 Polytope pre_by_vertices_impl(const Polytope& S, const QMatrix& A, const QMatrix& B,
