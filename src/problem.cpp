@@ -256,9 +256,10 @@ class Checker {
       const bool zero_row = all_zero(S.A.row(i));
       if (origin == Origin::Interior && !zero_row && S.b(i) <= 0)
         fail(key, "the origin in the interior of the set (METHOD §1)",
-             fmt::format("row {} has b = {} <= 0", i, num(S.b(i))));
+             fmt::format("inequality {} of A x <= b has b[{}] = {} <= 0 (0 is not interior)", i, i, num(S.b(i))));
       if (origin == Origin::Member && S.b(i) < 0)
-        fail(key, "a set containing the origin (METHOD §3)", fmt::format("row {} has b = {} < 0", i, num(S.b(i))));
+        fail(key, "a set containing the origin (METHOD §3)",
+             fmt::format("inequality {} of A x <= b has b[{}] = {} < 0 (0 is outside)", i, i, num(S.b(i))));
     }
   }
 

@@ -77,6 +77,7 @@ void expect_error(const std::string& text, const std::string& key, const std::st
     BOOST_ERROR("no error; expected one at " + key + " (" + word + ")");
   } catch (const InputError& e) {
     const std::string msg = e.what();
+    BOOST_TEST_MESSAGE(msg);
     BOOST_TEST_INFO("message: " << msg);
     BOOST_CHECK_EQUAL(e.key(), key);
     BOOST_CHECK_EQUAL(e.file(), "test.yaml");

@@ -40,8 +40,9 @@ class Reader {
   static std::string describe(const YAML::Node& node) {
     if (!node.IsDefined() || node.IsNull()) return "nothing (null)";
     if (node.IsScalar()) return "\"" + node.Scalar() + "\"";
-    if (node.IsSequence()) return "a list of " + std::to_string(node.size()) + " items";
-    if (node.IsMap()) return "a mapping with " + std::to_string(node.size()) + " keys";
+    const std::size_t k = node.size();
+    if (node.IsSequence()) return "a list of " + std::to_string(k) + (k == 1 ? " item" : " items");
+    if (node.IsMap()) return "a mapping with " + std::to_string(k) + (k == 1 ? " key" : " keys");
     return "an unrecognised YAML node";
   }
 
