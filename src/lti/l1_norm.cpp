@@ -292,11 +292,16 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
   const MatrixL CL = g.C.cast<LD>(), CabsL = g.C.cwiseAbs().cast<LD>();
   MatrixL X = g.B.cast<LD>();         // X̂_k ≈ A^k B; exact for k = 0
   MatrixL V = MatrixL::Zero(n, m);    // Σ_{l<k} |X̂_l| (entrywise)
-  VectorL S(p);                       // Σ over summed taps of |computed tap entries|
+  // Σ over summed taps of |computed tap entries|, summed in blocks of kBlock taps (S_block)
+  // that are then added to S_total: the rounding is γ_{kBlock·m + m} + γ_{blocks + 2}
+  // instead of γ_{K·m}.
+  constexpr long long kBlock = 1024;
+  VectorL S_total = VectorL::Zero(p), S_block(p);
   for (Eigen::Index i = 0; i < p; ++i) {
-    S(i) = 0;
-    for (Eigen::Index j = 0; j < m; ++j) S(i) += std::abs(static_cast<LD>(g.D(i, j)));
+    S_block(i) = 0;
+    for (Eigen::Index j = 0; j < m; ++j) S_block(i) += std::abs(static_cast<LD>(g.D(i, j)));
   }
+  long long blocks = 0;
   std::vector<LD> dual(chosen->dual.begin(), chosen->dual.end());
   const LD slack = bound_slack();
 
@@ -317,8 +322,9 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
       const MatrixL AV = (prop.a_abs * V) * (vk * (1 + prop.gn));
       const MatrixL cV = (CabsL * V) * (vk * (1 + prop.gn));
       const MatrixL NAV = (N * AV) * (1 + prop.gn);
-      const LD summands = static_cast<LD>(m) * static_cast<LD>(k + 1);
-      const LD gs = gamma<LD>(summands + 1);
+      const LD g_in = gamma<LD>(static_cast<LD>(kBlock + 1) * static_cast<LD>(m) + 1);
+      const LD gs = g_in + gamma<LD>(static_cast<LD>(blocks) + 2) * (1 + g_in);
+      const VectorL S = S_total + S_block;
       LD up_max = 0, lo_max = 0, floor_max = 0, rounding_max = 0, row_gap = 0;
       for (Eigen::Index i = 0; i < p; ++i) {
         const auto ii = static_cast<std::size_t>(i);
@@ -379,10 +385,15 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
     // Sum the taps h(k+1) = C X̂_k, then propagate.
     const MatrixL T = CL * X;
     for (Eigen::Index i = 0; i < p; ++i)
-      for (Eigen::Index j = 0; j < m; ++j) S(i) += std::abs(T(i, j));
+      for (Eigen::Index j = 0; j < m; ++j) S_block(i) += std::abs(T(i, j));
     V += X.cwiseAbs();
     X = prop.a * X;
     ++k;
+    if (k % kBlock == 0) {
+      S_total += S_block;
+      S_block.setZero();
+      ++blocks;
+    }
   }
 }
 
