@@ -121,8 +121,12 @@ struct Problem {
 /// member initialisers above. Fields already set are left alone.
 void fill_defaults(Problem& p);
 
-/// Checks the semantic conditions listed in the header comment. Throws InputError with
-/// the key path (e.g. "plant.k_m") of the offending entry. `file` goes into the message.
+/// Checks the semantic conditions listed in the header comment (the full list, with the
+/// key path each one reports, is in docs/problem-file.md "Validation"). Throws InputError
+/// with the key path (e.g. "plant.k_m") of the offending entry; p.source_file is the file
+/// part of the message (omitted when empty). Exact wherever the question is exact: Schur
+/// stability by Schur–Cohn on the exact characteristic polynomial, emptiness/boundedness
+/// of polytopes by exact LP, definiteness by exact LDLᵀ.
 void validate_problem(const Problem& p);
 
 }  // namespace tubecert
