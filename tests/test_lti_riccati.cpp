@@ -130,6 +130,13 @@ BOOST_AUTO_TEST_CASE(unstabilisable_throws) {
   BOOST_CHECK_THROW(dlqr(A, MatrixXd(3, 1), MatrixXd::Identity(2, 2), m1(1.0)), std::invalid_argument);
 }
 
+BOOST_AUTO_TEST_CASE(no_inputs_reduces_to_lyapunov) {
+  const LqrResult res = dlqr(m1(0.5), MatrixXd(1, 0), m1(3.0), MatrixXd(0, 0));
+  BOOST_TEST(res.K.rows() == 0);
+  BOOST_TEST(std::abs(res.P(0, 0) - 3.0 / 0.75) <= 1e-12);
+  BOOST_CHECK_THROW(dlqr(m1(1.5), MatrixXd(1, 0), m1(3.0), MatrixXd(0, 0)), RiccatiError);
+}
+
 BOOST_AUTO_TEST_CASE(lyapunov_scalar_closed_form) {
   for (double a : {0.0, 0.5, -0.9, 0.999}) {
     for (double q : {1.0, 0.3}) {

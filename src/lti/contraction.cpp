@@ -22,7 +22,7 @@ constexpr double kU = detail::unit_roundoff<double>();
 // evaluating the bound itself (a handful of operations, each off by at most u: 2 is ample).
 constexpr double kBoundSafety = 2.0;
 
-// Plain right-looking-free Cholesky (inner-product form). True iff every pivot was positive,
+// Unblocked inner-product Cholesky of the upper triangle. True iff every pivot was positive,
 // i.e. the factorisation ran to completion; Demmel's bound (Higham Thm 10.3) then holds:
 // R̂ᵀR̂ = H + ΔH with |ΔH| <= γ_{n+1}|R̂ᵀ||R̂|.
 bool cholesky_completes(const Eigen::MatrixXd& H) {

@@ -401,6 +401,24 @@ L1NormResult l1_norm(const TransferFunction& tf, const L1NormOptions& opt) {
   return l1_norm(realize(tf), opt);
 }
 
+TwoSidedL1Result l1_norm_two_sided(const TransferFunction& tf, const L1NormOptions& opt) {
+  if (tf.den.degree() < 0) throw std::invalid_argument("l1_norm_two_sided: zero denominator");
+  TwoSidedL1Result res;
+  res.non_causal_taps = std::max(0, -tf.relative_degree());
+  if (res.non_causal_taps == 0) {
+    res.norm = l1_norm(tf, opt);
+    return res;
+  }
+  // z^{−d} num/den = num / (den · z^d): append d zero coefficients to den (exact).
+  Polynomial den = tf.den.trim();
+  den.coeffs.insert(den.coeffs.end(), static_cast<std::size_t>(res.non_causal_taps), 0.0);
+  res.norm = l1_norm(TransferFunction(tf.num, den), opt);
+  res.norm.tail_bound = std::to_string(res.non_causal_taps) +
+                        " non-causal taps (two-sided response, computed as the norm of z^-" +
+                        std::to_string(res.non_causal_taps) + "·H); " + res.norm.tail_bound;
+  return res;
+}
+
 L1NormResult free_response_peak(const Eigen::MatrixXd& A, const Eigen::VectorXd& x0,
                                 const L1NormOptions& opt) {
   opt.validate();

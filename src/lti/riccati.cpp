@@ -110,6 +110,16 @@ LqrResult dlqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::
     require(rmin > opt.definiteness_tolerance * R.norm(), "dlqr: R must be positive definite");
   }
   LqrResult res;
+  if (m == 0 && n > 0) {
+    // No inputs: the DARE is the Lyapunov equation P = AᵀPA + Q (needs A Schur), K is empty.
+    if (!is_schur(A)) throw RiccatiError("dlqr: no inputs and A is not Schur stable");
+    res.P = sym(dlyap(A, sym(Q)));
+    res.K = Eigen::MatrixXd(0, n);
+    res.residual = dare_residual(A, B, Q, R, res.P);
+    res.closed_loop_radius = spectral_radius(A);
+    res.iterations = 0;
+    return res;
+  }
   if (n == 0) {
     res.K = Eigen::MatrixXd(m, 0);
     res.P = Eigen::MatrixXd(0, 0);

@@ -68,7 +68,20 @@ struct L1NormResult {
 L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt = {});
 
 /// ℓ1 norm of a proper SISO transfer function (through realize(); ImproperError if improper).
+/// The certificate is for the realisation; for a denominator that is not monic, realize()
+/// divides by its leading coefficient, an O(u) relative change of the data it does not cover.
 L1NormResult l1_norm(const TransferFunction& tf, const L1NormOptions& opt = {});
+
+/// The ℓ1 norm of the two-sided impulse response of a possibly improper SISO transfer function
+/// (METHOD (M16)–(M17): H1 is improper when the filter has direct feedthrough). With
+/// d = max(0, −relative degree), the response has d non-causal taps (at times −d..−1) and the
+/// causal ones; the sum of all their absolute values equals the ℓ1 norm of the proper
+/// z^{−d}·tf, which is what is certified (same options, same guarantees as l1_norm()).
+struct TwoSidedL1Result {
+  L1NormResult norm;
+  int non_causal_taps = 0;  // d; 0 for a proper tf
+};
+TwoSidedL1Result l1_norm_two_sided(const TransferFunction& tf, const L1NormOptions& opt = {});
 
 /// sup_{k>=0} ‖A^k x0‖∞, the free-response peak of (M12), certified the same way: the
 /// iteration stops once the proven bound on ‖A^k x0‖∞ for all later k is below the maximum
