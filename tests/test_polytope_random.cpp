@@ -65,7 +65,9 @@ BOOST_AUTO_TEST_CASE(support_of_sum_is_sum_of_supports) {
   for (Eigen::Index n : dims_to_test())
     for (int t = 0; t < trials_for(n); ++t) {
       Polytope P = random_vpoly(g, n, points_for(n));
-      Polytope Q = random_hpoly(g, n, 6, 4);
+      // (In 4-D an H-polytope with ~20 vertices makes the exact facet enumeration of the
+      // sum slow; a small V-polytope keeps the test quick.)
+      Polytope Q = n <= 3 ? random_hpoly(g, n, 6, 4) : random_vpoly(g, n, 6, 3, 2);
       Polytope S = P.minkowski_sum(Q);
       for (int k = 0; k < 10; ++k) {
         QVector a = random_vec(g, n);

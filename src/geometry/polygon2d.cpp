@@ -93,6 +93,58 @@ std::size_t support_index(const Polygon& P, const Rational& ax, const Rational& 
   return lo == k ? 0 : lo;
 }
 
+EdgeDirections edge_directions(const Polygon& P) {
+  EdgeDirections E;
+  const std::size_t k = P.size();
+  E.x.resize(k);
+  E.y.resize(k);
+  Rational ex, ey;
+  mpz_class d;
+  for (std::size_t i = 0; i < k; ++i) {
+    const Pt& p = P[i];
+    const Pt& q = P[i + 1 == k ? 0 : i + 1];
+    ex = q.x - p.x;
+    ey = q.y - p.y;
+    mpz_lcm(d.get_mpz_t(), ex.get_den_mpz_t(), ey.get_den_mpz_t());
+    E.x[i] = ex.get_num() * (d / ex.get_den());
+    E.y[i] = ey.get_num() * (d / ey.get_den());
+  }
+  return E;
+}
+
+std::size_t support_index(const Polygon& P, const EdgeDirections& E, const Rational& ax, const Rational& ay) {
+  const std::size_t k = P.size();
+  if (k == 0) throw std::invalid_argument("support_index: empty polygon");
+  if (k == 1 || (sgn(ax) == 0 && sgn(ay) == 0)) return 0;
+  // t = a rotated by +90°, as integers: (−a_y, a_x) · lcm(den).
+  mpz_class d;
+  mpz_lcm(d.get_mpz_t(), ax.get_den_mpz_t(), ay.get_den_mpz_t());
+  const mpz_class tx = -(ay.get_num() * (d / ay.get_den()));
+  const mpz_class ty = ax.get_num() * (d / ax.get_den());
+  const int ht = (sgn(ty) < 0 || (sgn(ty) == 0 && sgn(tx) < 0)) ? 1 : 0;
+  mpz_class c1, c2;
+  std::size_t lo = 0, hi = k;
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi) / 2;
+    const mpz_class& ex = E.x[mid];
+    const mpz_class& ey = E.y[mid];
+    const int he = (sgn(ey) < 0 || (sgn(ey) == 0 && sgn(ex) < 0)) ? 1 : 0;
+    bool le;  // angle(e) <= angle(t)
+    if (he != ht) {
+      le = he < ht;
+    } else {
+      c1 = ex * ty;
+      c2 = ey * tx;
+      le = c1 >= c2;  // cross(e, t) >= 0
+    }
+    if (le)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo == k ? 0 : lo;
+}
+
 Polygon clip(const Polygon& P, const Rational& ax, const Rational& ay, const Rational& c) {
   const std::size_t k = P.size();
   if (k == 0) return {};
@@ -137,32 +189,44 @@ Polygon clip_all(Polygon P, const QMatrix& A, const QVector& b) {
   return P;
 }
 
+Polygon clip_lines(Polygon P, const std::vector<Line>& L) {
+  for (const Line& l : L) {
+    if (P.empty()) break;
+    const Pt& v = P[support_index(P, l.ax, l.ay)];
+    if (l.ax * v.x + l.ay * v.y <= l.b) continue;
+    P = clip(P, l.ax, l.ay, l.b);
+  }
+  return P;
+}
+
 namespace {
 
-/// Upper bound on d·x over {A x <= b} for an axis direction d, from the two row normals
+/// Upper bound on d·x over the lines' set for an axis direction d, from the two normals
 /// that bracket d in angle (d = λ a_i + μ a_j with λ, μ >= 0 gives d·x <= λ b_i + μ b_j).
-/// `rx(i)`, `ry(i)` give row i's normal in the frame where d points along +x.
+/// `rot(l, x, y)` gives line l's normal in the frame where d points along +x.
 /// Returns false if no such pair exists (the normals miss an open half-plane around d).
-template <class RX, class RY>
-bool axis_bound(const QMatrix& A, const QVector& b, RX rx, RY ry, Rational& bound) {
+template <class Rot>
+bool axis_bound(const std::vector<Line>& L, Rot rot, Rational& bound) {
   std::ptrdiff_t parallel = -1, after = -1, before = -1;
-  Rational best_parallel;
-  for (Eigen::Index i = 0; i < A.rows(); ++i) {
-    const Rational x = rx(i), y = ry(i);
+  Rational best_parallel, x, y, ax_, ay_, bx_, by_;
+  for (std::size_t i = 0; i < L.size(); ++i) {
+    rot(L[i], x, y);
     const int sx = sgn(x), sy = sgn(y);
     if (sx == 0 && sy == 0) continue;
     if (sy == 0 && sx > 0) {  // along d
-      Rational v = b(i) / x;
+      Rational v = L[i].b / x;
       if (parallel < 0 || v < best_parallel) {
-        parallel = i;
+        parallel = static_cast<std::ptrdiff_t>(i);
         best_parallel = v;
       }
       continue;
     }
     if (sy > 0) {  // angle in (0, π): keep the smallest angle
-      if (after < 0 || compare_angle(x, y, rx(after), ry(after)) < 0) after = i;
-    } else {       // angle in [π, 2π): keep the largest angle
-      if (before < 0 || compare_angle(x, y, rx(before), ry(before)) > 0) before = i;
+      if (after >= 0) rot(L[static_cast<std::size_t>(after)], ax_, ay_);
+      if (after < 0 || compare_angle(x, y, ax_, ay_) < 0) after = static_cast<std::ptrdiff_t>(i);
+    } else {  // angle in [π, 2π): keep the largest angle
+      if (before >= 0) rot(L[static_cast<std::size_t>(before)], bx_, by_);
+      if (before < 0 || compare_angle(x, y, bx_, by_) > 0) before = static_cast<std::ptrdiff_t>(i);
     }
   }
   if (parallel >= 0) {
@@ -170,33 +234,265 @@ bool axis_bound(const QMatrix& A, const QVector& b, RX rx, RY ry, Rational& boun
     return true;
   }
   if (after < 0 || before < 0) return false;
-  const Rational r1x = rx(after), r1y = ry(after), r2x = rx(before), r2y = ry(before);
+  const Line& la = L[static_cast<std::size_t>(after)];
+  const Line& lb = L[static_cast<std::size_t>(before)];
+  Rational r1x, r1y, r2x, r2y;
+  rot(la, r1x, r1y);
+  rot(lb, r2x, r2y);
   const Rational det = r1x * r2y - r1y * r2x;
   if (sgn(det) >= 0) return false;  // the cone from `before` to `after` through d is >= π
   const Rational lambda = r2y / det, mu = -r1y / det;
-  bound = lambda * b(after) + mu * b(before);
+  bound = lambda * la.b + mu * lb.b;
   return true;
 }
 
-}  // namespace
-
-std::optional<Polygon> halfplane_intersection(const QMatrix& A, const QVector& b) {
-  if (A.cols() != 2) throw std::invalid_argument("halfplane_intersection: A must have 2 columns");
-  for (Eigen::Index i = 0; i < A.rows(); ++i)
-    if (sgn(A(i, 0)) == 0 && sgn(A(i, 1)) == 0 && sgn(b(i)) < 0) return Polygon{};
+/// The robust path: a bounding box of the lines' set (or `container`), clipped by every line.
+/// std::nullopt if no bounding box exists (normals not positively spanning).
+std::optional<Polygon> clip_path(const std::vector<Line>& L, const Polygon* container) {
+  if (container) return clip_lines(*container, L);
   Rational xmax, xmin_neg, ymax, ymin_neg;
   // Frames: +x: (a_x, a_y); −x: (−a_x, −a_y); +y: (a_y, −a_x); −y: (−a_y, a_x).
-  const bool ok = axis_bound(A, b, [&](Eigen::Index i) { return A(i, 0); }, [&](Eigen::Index i) { return A(i, 1); }, xmax) &&
-                  axis_bound(A, b, [&](Eigen::Index i) { return Rational(-A(i, 0)); },
-                             [&](Eigen::Index i) { return Rational(-A(i, 1)); }, xmin_neg) &&
-                  axis_bound(A, b, [&](Eigen::Index i) { return A(i, 1); }, [&](Eigen::Index i) { return Rational(-A(i, 0)); }, ymax) &&
-                  axis_bound(A, b, [&](Eigen::Index i) { return Rational(-A(i, 1)); }, [&](Eigen::Index i) { return A(i, 0); },
-                             ymin_neg);
+  const bool ok =
+      axis_bound(L, [](const Line& l, Rational& x, Rational& y) { x = l.ax; y = l.ay; }, xmax) &&
+      axis_bound(L, [](const Line& l, Rational& x, Rational& y) { x = -l.ax; y = -l.ay; }, xmin_neg) &&
+      axis_bound(L, [](const Line& l, Rational& x, Rational& y) { x = l.ay; y = -l.ax; }, ymax) &&
+      axis_bound(L, [](const Line& l, Rational& x, Rational& y) { x = -l.ay; y = l.ax; }, ymin_neg);
   if (!ok) return std::nullopt;
   const Rational xmin = -xmin_neg, ymin = -ymin_neg;
   if (xmin > xmax || ymin > ymax) return Polygon{};
   Polygon box = convex_hull({Pt{xmin, ymin}, Pt{xmax, ymin}, Pt{xmax, ymax}, Pt{xmin, ymax}});
-  return clip_all(std::move(box), A, b);
+  return clip_lines(std::move(box), L);
+}
+
+inline bool strictly_out(const Line& l, const Pt& p) { return l.ax * p.x + l.ay * p.y > l.b; }
+
+/// Sign of cross(a_u, a_w): > 0 iff w's normal is less than π counter-clockwise from u's.
+inline int turn(const Line& u, const Line& w) { return sgn(u.ax * w.ay - u.ay * w.ax); }
+
+// ---- integer homogeneous arithmetic for the sorted-deque pass ---------------------------
+// Rational arithmetic reduces every intermediate by a gcd, which dominates the cost. The
+// deque pass instead works with integer lines A x + B y <= C (the rational line times the
+// lcm of its denominators) and homogeneous integer points (X, Y, W), W > 0, where every
+// predicate is a sign of an integer polynomial (no division, no gcd). Only the final
+// vertices are converted back to reduced rationals.
+
+struct ILine {
+  mpz_class A, B, C;
+};
+struct IPt {
+  mpz_class X, Y, W;  // the point (X/W, Y/W), W > 0
+};
+
+ILine to_integer(const Line& l) {
+  mpz_class d;
+  mpz_lcm(d.get_mpz_t(), l.ax.get_den_mpz_t(), l.ay.get_den_mpz_t());
+  mpz_lcm(d.get_mpz_t(), d.get_mpz_t(), l.b.get_den_mpz_t());
+  ILine out;
+  out.A = l.ax.get_num() * (d / l.ax.get_den());
+  out.B = l.ay.get_num() * (d / l.ay.get_den());
+  out.C = l.b.get_num() * (d / l.b.get_den());
+  mpz_class g;
+  mpz_gcd(g.get_mpz_t(), out.A.get_mpz_t(), out.B.get_mpz_t());
+  mpz_gcd(g.get_mpz_t(), g.get_mpz_t(), out.C.get_mpz_t());
+  if (g > 1) {
+    mpz_divexact(out.A.get_mpz_t(), out.A.get_mpz_t(), g.get_mpz_t());
+    mpz_divexact(out.B.get_mpz_t(), out.B.get_mpz_t(), g.get_mpz_t());
+    mpz_divexact(out.C.get_mpz_t(), out.C.get_mpz_t(), g.get_mpz_t());
+  }
+  return out;
+}
+
+struct Scratch {
+  mpz_class t1, t2;
+};
+
+/// A X + B Y > C W.
+inline bool strictly_out(const ILine& l, const IPt& p, Scratch& s) {
+  s.t1 = l.A * p.X;
+  s.t1 += l.B * p.Y;
+  s.t2 = l.C * p.W;
+  return s.t1 > s.t2;
+}
+
+inline int turn(const ILine& u, const ILine& w, Scratch& s) {
+  s.t1 = u.A * w.B;
+  s.t2 = u.B * w.A;
+  return cmp(s.t1, s.t2);
+}
+
+/// Intersection point of two lines with turn(l1, l2) > 0 (so W > 0).
+inline void meet(const ILine& l1, const ILine& l2, IPt& out) {
+  out.W = l1.A * l2.B - l1.B * l2.A;
+  out.X = l1.C * l2.B - l2.C * l1.B;
+  out.Y = l1.A * l2.C - l2.A * l1.C;
+}
+
+/// The sorted-deque half-plane intersection with a certificate check of its output.
+/// std::nullopt when it cannot produce a certified full-dimensional polygon.
+std::optional<Polygon> deque_path(const std::vector<Line>& Lq) {
+  const std::size_t m = Lq.size();
+  if (m < 3) return std::nullopt;
+  std::vector<ILine> L;
+  L.reserve(m);
+  for (const Line& l : Lq) L.push_back(to_integer(l));
+  Scratch s;
+  std::vector<std::size_t> dq(m);
+  std::vector<IPt> pt(m);  // pt[j] = line dq[j−1] ∩ line dq[j], valid for head < j < tail
+  std::size_t head = 0, tail = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    while (tail - head >= 2 && strictly_out(L[i], pt[tail - 1], s)) --tail;
+    while (tail - head >= 2 && strictly_out(L[i], pt[head + 1], s)) ++head;
+    if (tail - head >= 1) {
+      if (turn(L[dq[tail - 1]], L[i], s) <= 0) return std::nullopt;
+      meet(L[dq[tail - 1]], L[i], pt[tail]);
+    }
+    dq[tail++] = i;
+  }
+  while (tail - head >= 3 && strictly_out(L[dq[head]], pt[tail - 1], s)) --tail;
+  while (tail - head >= 3 && strictly_out(L[dq[tail - 1]], pt[head + 1], s)) ++head;
+  if (tail - head < 3) return std::nullopt;
+  if (turn(L[dq[tail - 1]], L[dq[head]], s) <= 0) return std::nullopt;
+  // Vertex j starts the edge on line edge[j].
+  std::vector<IPt> V;
+  std::vector<std::size_t> edge;
+  V.reserve(tail - head);
+  edge.reserve(tail - head);
+  V.emplace_back();
+  meet(L[dq[tail - 1]], L[dq[head]], V.back());
+  edge.push_back(dq[head]);
+  for (std::size_t j = head + 1; j < tail; ++j) {
+    V.push_back(std::move(pt[j]));
+    edge.push_back(dq[j]);
+  }
+  // Edge vectors (scaled by W_p W_q > 0); zero vectors are edges of zero length (a line
+  // through a vertex): drop them, their lines are checked below like dropped lines.
+  const std::size_t k0 = V.size();
+  std::vector<mpz_class> dx(k0), dy(k0);
+  std::vector<std::size_t> keep;
+  keep.reserve(k0);
+  for (std::size_t j = 0; j < k0; ++j) {
+    const IPt& p = V[j];
+    const IPt& q = V[j + 1 == k0 ? 0 : j + 1];
+    dx[j] = q.X * p.W - p.X * q.W;
+    dy[j] = q.Y * p.W - p.Y * q.W;
+    if (sgn(dx[j]) != 0 || sgn(dy[j]) != 0) keep.push_back(j);
+  }
+  const std::size_t k = keep.size();
+  if (k < 3) return std::nullopt;
+  // Certificate: (1) each edge runs along its line's direction d = (−B, A) (the feasible
+  // side on its left): A·dy − B·dx > 0; (2) strictly convex: consecutive edges turn left.
+  // After dropping zero edges the kept edges still join up (a zero edge has equal ends).
+  for (std::size_t t = 0; t < k; ++t) {
+    const std::size_t j = keep[t], j2 = keep[t + 1 == k ? 0 : t + 1];
+    const ILine& l = L[edge[j]];
+    s.t1 = l.A * dy[j];
+    s.t2 = l.B * dx[j];
+    if (s.t1 <= s.t2) return std::nullopt;
+    s.t1 = dx[j] * dy[j2];
+    s.t2 = dy[j] * dx[j2];
+    if (s.t1 <= s.t2) return std::nullopt;
+  }
+  Polygon P;
+  P.reserve(k);
+  for (std::size_t t = 0; t < k; ++t) {
+    const IPt& p = V[keep[t]];
+    Pt r{Rational(p.X, p.W), Rational(p.Y, p.W)};
+    r.x.canonicalize();
+    r.y.canonicalize();
+    P.push_back(std::move(r));
+  }
+  rotate_to_lowest(P);
+  // (3) every line that is not an edge of positive length holds on P, so the intersection of
+  // all lines is P exactly.
+  std::vector<char> is_edge(m, 0);
+  for (std::size_t j : keep) is_edge[edge[j]] = 1;
+  for (std::size_t i = 0; i < m; ++i) {
+    if (is_edge[i]) continue;
+    const Pt& v = P[support_index(P, Lq[i].ax, Lq[i].ay)];
+    if (strictly_out(Lq[i], v)) return std::nullopt;
+  }
+  return P;
+}
+
+}  // namespace
+
+Polygon sorted_halfplane_intersection(const std::vector<Line>& lines, const Polygon* container) {
+  if (auto fast = deque_path(lines)) return std::move(*fast);
+  auto slow = clip_path(lines, container);
+  if (!slow) throw std::logic_error("sorted_halfplane_intersection: the lines do not bound a region");
+  return std::move(*slow);
+}
+
+std::optional<Polygon> halfplane_intersection(const QMatrix& A, const QVector& b) {
+  if (A.cols() != 2) throw std::invalid_argument("halfplane_intersection: A must have 2 columns");
+  std::vector<Line> L;
+  L.reserve(static_cast<std::size_t>(A.rows()));
+  for (Eigen::Index i = 0; i < A.rows(); ++i) {
+    if (sgn(A(i, 0)) == 0 && sgn(A(i, 1)) == 0) {
+      if (sgn(b(i)) < 0) return Polygon{};
+      continue;
+    }
+    L.push_back(Line{A(i, 0), A(i, 1), b(i)});
+  }
+  std::sort(L.begin(), L.end(),
+            [](const Line& u, const Line& w) { return compare_angle(u.ax, u.ay, w.ax, w.ay) < 0; });
+  // Same direction: keep the tighter line. w = t·u (t > 0): w·x <= b_w ⇔ u·x <= b_w / t.
+  std::vector<Line> U;
+  U.reserve(L.size());
+  for (auto& l : L) {
+    if (!U.empty() && compare_angle(U.back().ax, U.back().ay, l.ax, l.ay) == 0) {
+      const Line& u = U.back();
+      const Rational t = sgn(u.ax) != 0 ? l.ax / u.ax : l.ay / u.ay;
+      if (l.b / t < u.b) U.back() = std::move(l);
+      continue;
+    }
+    U.push_back(std::move(l));
+  }
+  // Bounded iff the normals positively span R²: every cyclic gap between consecutive
+  // normal directions is < π.
+  if (U.size() < 3) return std::nullopt;
+  for (std::size_t i = 0; i < U.size(); ++i)
+    if (turn(U[i], U[i + 1 == U.size() ? 0 : i + 1]) <= 0) return std::nullopt;
+  return sorted_halfplane_intersection(U, nullptr);
+}
+
+std::vector<Line> facet_lines(const Polygon& P) {
+  if (P.size() < 3) throw std::invalid_argument("facet_lines: the polygon is not full-dimensional");
+  QMatrix A;
+  QVector b;
+  Eigen::Index neq = 0;
+  facets(P, A, b, neq);
+  std::vector<Line> L;
+  L.reserve(P.size());
+  for (Eigen::Index i = 0; i < A.rows(); ++i) L.push_back(Line{A(i, 0), A(i, 1), b(i)});
+  return L;
+}
+
+std::vector<Line> merge_lines(const std::vector<Line>& L1, const std::vector<Line>& L2) {
+  // Facet lines of canonical polygons have edge directions (−a_y, a_x) with increasing
+  // angles in [0, 2π); merge on that key. Equal directions have equal (max-norm-1) normals.
+  std::vector<Line> out;
+  out.reserve(L1.size() + L2.size());
+  std::size_t i = 0, j = 0;
+  while (i < L1.size() || j < L2.size()) {
+    int c;
+    if (i == L1.size())
+      c = 1;
+    else if (j == L2.size())
+      c = -1;
+    else
+      c = compare_angle(Rational(-L1[i].ay), L1[i].ax, Rational(-L2[j].ay), L2[j].ax);
+    if (c < 0) {
+      out.push_back(L1[i++]);
+    } else if (c > 0) {
+      out.push_back(L2[j++]);
+    } else {
+      out.push_back(L1[i].b <= L2[j].b ? L1[i] : L2[j]);
+      ++i;
+      ++j;
+    }
+  }
+  return out;
 }
 
 Polygon minkowski_sum(const Polygon& P, const Polygon& Q) {

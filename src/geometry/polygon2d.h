@@ -24,19 +24,54 @@ using Polygon = std::vector<Pt>;
 /// Andrew's monotone chain: canonical hull of any finite point set.
 Polygon convex_hull(std::vector<Pt> pts);
 
+/// A half-plane ax·x + ay·y <= b.
+struct Line {
+  Rational ax, ay, b;
+};
+
 /// {x : A x <= b} for A m×2. std::nullopt if the row normals do not positively span R²
 /// (then the set is empty or unbounded, and the caller decides with a general method).
+/// Sorts the rows by normal angle and runs sorted_halfplane_intersection().
 std::optional<Polygon> halfplane_intersection(const QMatrix& A, const QVector& b);
+
+/// Intersection of half-planes whose normals are non-zero, in strictly increasing angular
+/// order (cyclically: one turn) and positively spanning R², so the result is bounded.
+/// Fast path: the sorted-deque algorithm, O(m), whose output is then certified (convex,
+/// edges on their lines with the right orientation, every dropped line satisfied by an
+/// O(log k) support query). If the fast path fails or cannot certify its output (empty or
+/// lower-dimensional results), the exact clipping path runs instead: `container` (a polygon
+/// known to contain the result) or, if null, a bounding box derived from the lines.
+Polygon sorted_halfplane_intersection(const std::vector<Line>& lines, const Polygon* container);
+
+/// The facet lines of a canonical full-dimensional polygon, in counter-clockwise order.
+std::vector<Line> facet_lines(const Polygon& P);
+
+/// Merges two counter-clockwise facet-line lists (each from facet_lines()) into one sorted
+/// list, keeping the tighter of two lines with the same normal.
+std::vector<Line> merge_lines(const std::vector<Line>& L1, const std::vector<Line>& L2);
 
 /// P ∩ {x : A x <= b} for a canonical P (rows processed in order; redundant rows are
 /// detected by an O(log k) support query and skipped).
 Polygon clip_all(Polygon P, const QMatrix& A, const QVector& b);
+
+/// P ∩ (every line), same method as clip_all.
+Polygon clip_lines(Polygon P, const std::vector<Line>& L);
 
 /// P ∩ {x : ax x + ay y <= c}.
 Polygon clip(const Polygon& P, const Rational& ax, const Rational& ay, const Rational& c);
 
 /// Index of a vertex of the non-empty canonical P maximising ax x + ay y.
 std::size_t support_index(const Polygon& P, const Rational& ax, const Rational& ay);
+
+/// The edge vectors of a canonical polygon as integer pairs (each edge v_{i+1} − v_i times a
+/// positive integer), for repeated O(log k) support queries without rational arithmetic.
+struct EdgeDirections {
+  std::vector<mpz_class> x, y;
+};
+EdgeDirections edge_directions(const Polygon& P);
+
+/// support_index() using precomputed edge directions of P.
+std::size_t support_index(const Polygon& P, const EdgeDirections& E, const Rational& ax, const Rational& ay);
 
 /// P ⊕ Q by merging the edge sequences (both canonical, non-empty or empty).
 Polygon minkowski_sum(const Polygon& P, const Polygon& Q);

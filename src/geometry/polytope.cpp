@@ -434,9 +434,10 @@ int Polytope::affine_dim() const {
 namespace {
 
 /// (h_P(a), index of a maximising vertex) for a non-empty P.
-std::pair<Rational, Eigen::Index> support_of(const Polytope::Impl& P, const QVector& a) {
+std::pair<Rational, Eigen::Index> support_of(Polytope::Impl& P, const QVector& a) {
   if (P.n == 2) {
-    const std::size_t i = pl::support_index(P.poly, a(0), a(1));
+    const std::size_t i = P.poly.size() < 4 ? pl::support_index(P.poly, a(0), a(1))
+                                            : pl::support_index(P.poly, P.edge_dirs(), a(0), a(1));
     return {a(0) * P.poly[i].x + a(1) * P.poly[i].y, static_cast<Eigen::Index>(i)};
   }
   Eigen::Index best = 0;
@@ -635,6 +636,11 @@ Polytope Polytope::intersect(const Polytope& other) const {
   require_dim(other.dim(), dim(), "intersect");
   if (is_empty() || other.is_empty()) return empty(dim());
   if (dim() == 2) {
+    if (impl_->poly.size() >= 3 && other.impl_->poly.size() >= 3) {
+      // Both full-dimensional: merge the two sorted facet sequences, then one sorted pass.
+      const auto lines = pl::merge_lines(pl::facet_lines(impl_->poly), pl::facet_lines(other.impl_->poly));
+      return from_polygon(pl::sorted_halfplane_intersection(lines, &impl_->poly));
+    }
     // Clip the polygon with more vertices by the other's facets.
     const bool this_larger = impl_->poly.size() >= other.impl_->poly.size();
     const Polytope& big = this_larger ? *this : other;
@@ -706,7 +712,14 @@ Polytope Polytope::pontryagin_difference(const Polytope& other) const {
     bq(i) = b(i) - support_of(*other.impl_, a).first;
   }
   if (dim() == 2) {
-    // P ⊖ Q ⊆ P − q for any q ∈ Q: start from that polygon and clip.
+    if (impl_->poly.size() >= 3) {
+      // P's facets are already sorted by angle: one O(m) sorted pass.
+      std::vector<pl::Line> lines;
+      lines.reserve(static_cast<std::size_t>(A.rows()));
+      for (Eigen::Index i = 0; i < A.rows(); ++i) lines.push_back(pl::Line{A(i, 0), A(i, 1), bq(i)});
+      return from_polygon(pl::sorted_halfplane_intersection(lines, nullptr));
+    }
+    // Lower-dimensional P: P ⊖ Q ⊆ P − q for any q ∈ Q; clip that by the shifted rows.
     const pl::Pt& q = other.impl_->poly[0];
     pl::Polygon start = impl_->poly;
     for (auto& v : start) {

@@ -29,6 +29,14 @@ struct Polytope::Impl {
   int aff = -1;                               // affine dimension
   geometry_detail::planar::Polygon poly;     // n == 2 only
 
+  // n == 2: integer edge directions of `poly`, for fast repeated support queries.
+  std::once_flag e_once;
+  geometry_detail::planar::EdgeDirections edges;
+  const geometry_detail::planar::EdgeDirections& edge_dirs() {
+    std::call_once(e_once, [this] { edges = geometry_detail::planar::edge_directions(poly); });
+    return edges;
+  }
+
   std::once_flag h_once;
   std::atomic<bool> h_ready{false};
   QMatrix A;
