@@ -7,7 +7,10 @@
 // differences of the plain-double simulation: the map z ↦ w(k) is only piecewise smooth
 // (the projection Π of (M5) and std::clamp are kinks), so forward-mode derivatives would be
 // no more exact across a kink and finite differences keep one simulation code path.
-// Without Ipopt (or on request) a derivative-free compass search does the local step.
+// Each Ipopt result is finished by a short polish (snap near-bound variables onto their
+// bounds, then a small compass search), since the maximisers are often at vertices that an
+// interior-point method only approaches. Without Ipopt (or on request) a derivative-free
+// compass search does the local step.
 //
 // What is reported is never an optimiser's own number: every local-search outcome (the
 // solver's final point, projected into the sets, and the best feasible point it evaluated)
@@ -234,6 +237,43 @@ std::vector<double> pattern_search(Target& T, std::vector<double> z, const Adver
   return z;
 }
 
+// Snap near-bound variables onto their bounds (all at once, then one by one), then a short
+// compass search: the finish for an interior-point result.
+std::vector<double> polish(Target& T, std::vector<double> z, const AdversarialOptions& opt) {
+  if (opt.polish_max_evaluations <= 0) return z;
+  const Eigen::Index d = T.layout().dim();
+  z = T.project(std::move(z));
+  double f = T.value_and_record(z);
+  auto snapped = [&](std::vector<double> y, Eigen::Index j) {
+    const double width = T.hi()[j] - T.lo()[j], tol = opt.polish_snap_fraction * width;
+    if (y[j] - T.lo()[j] <= tol) y[j] = T.lo()[j];
+    else if (T.hi()[j] - y[j] <= tol) y[j] = T.hi()[j];
+    return y;
+  };
+  std::vector<double> all = z;
+  for (Eigen::Index j = 0; j < d; ++j) all = snapped(all, j);
+  if (all != z && T.feasible(all)) {
+    const double fa = T.value_and_record(all);
+    if (fa > f) {
+      z = all;
+      f = fa;
+    }
+  }
+  for (Eigen::Index j = 0; j < d; ++j) {
+    std::vector<double> y = snapped(z, j);
+    if (y == z || !T.feasible(y)) continue;
+    const double fy = T.value_and_record(y);
+    if (fy > f) {
+      z = std::move(y);
+      f = fy;
+    }
+  }
+  AdversarialOptions local = opt;
+  local.pattern_initial_step = opt.polish_initial_step;
+  local.pattern_max_evaluations = opt.polish_max_evaluations;
+  return pattern_search(T, z, local);
+}
+
 // ---- Ipopt ----------------------------------------------------------------------------------------
 
 #ifdef TUBECERT_HAVE_IPOPT
@@ -356,8 +396,13 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
   const int steps = opt.steps > 0 ? opt.steps : setup.steps;
   if (steps <= 0) throw std::invalid_argument("run_adversarial: the number of steps must be positive");
 
+  if (opt.screen_samples == 0 && opt.warm_starts.empty())
+    throw std::invalid_argument("AdversarialOptions: no candidates (screen_samples = 0 and no warm starts)");
+  if (!(opt.polish_snap_fraction >= 0) || !(opt.polish_initial_step > 0))
+    throw std::invalid_argument("AdversarialOptions: polish_snap_fraction must be >= 0 and polish_initial_step > 0");
   AdversarialResult res;
   res.method = use_ipopt ? "ipopt" : "pattern-search";
+  res.max_inf_per_step = Eigen::VectorXd::Zero(steps);
   detail::ErrorStats stats(n);
 
 #ifdef TUBECERT_HAVE_IPOPT
@@ -412,7 +457,7 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
               ++res.solver_converged;
             else
               ++res.solver_other;
-            final_z = nlp->final_point();
+            final_z = polish(T, nlp->final_point(), opt);
 #endif
           } else {
             final_z = pattern_search(T, start, opt);
@@ -426,6 +471,8 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
             const sim::L1Run run = simulate_scenario(setup, s);
             ++res.evaluations;
             stats.add(run, s);
+            for (std::size_t j = 0; j < run.w.size(); ++j)
+              res.max_inf_per_step(j) = std::max(res.max_inf_per_step(j), run.w[j].lpNorm<Eigen::Infinity>());
           }
         }
         ++target_index;

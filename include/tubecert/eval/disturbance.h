@@ -166,7 +166,7 @@ struct AdversarialOptions {
   /// their own seed stream) plus the warm starts are evaluated, and local searches start
   /// from the best `starts` of them.
   int screen_samples = 32;
-  int starts = 3;
+  int starts = 2;
   std::uint64_t seed = 1;
   /// Scenarios to add to every target's candidates (their reference is cut or extended with
   /// its last value to length k+1), e.g. the experiment's and the random estimate's argmax.
@@ -186,6 +186,13 @@ struct AdversarialOptions {
   double pattern_initial_step = 0.25;
   double pattern_min_step = 1e-7;
   int pattern_max_evaluations = 3000;
+  /// After each Ipopt solve: variables within polish_snap_fraction × width of a bound are
+  /// tried on the bound (the maximisers are often vertices, which an interior-point method
+  /// only approaches), then a compass search from polish_initial_step × width with
+  /// polish_max_evaluations evaluations. 0 evaluations switches the polish off.
+  double polish_snap_fraction = 1e-3;
+  double polish_initial_step = 1e-3;
+  int polish_max_evaluations = 200;
 };
 
 struct AdversarialResult {
@@ -195,6 +202,8 @@ struct AdversarialResult {
   double max_inf = 0;
   WorstCase worst;
   Eigen::VectorXd per_component, lo, hi;  // over all re-simulated local-search results
+  /// max_inf_per_step(k): the largest ‖w(k)‖∞ among the re-simulated results (all targets).
+  Eigen::VectorXd max_inf_per_step;
   int targets = 0, local_searches = 0;
   long evaluations = 0;   // simulations run (including finite differences)
   int solver_converged = 0, solver_other = 0;  // Ipopt: solves ending Solve_Succeeded/Acceptable vs otherwise
