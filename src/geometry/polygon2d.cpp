@@ -327,14 +327,20 @@ inline void meet(const ILine& l1, const ILine& l2, IPt& out) {
   out.Y = l1.A * l2.C - l2.A * l1.C;
 }
 
+/// Integer angle comparison of normals (A, B): sign of angle(u) − angle(w) in [0, 2π).
+inline int compare_angle_int(const ILine& u, const ILine& w, Scratch& s) {
+  const int hu = (sgn(u.B) < 0 || (sgn(u.B) == 0 && sgn(u.A) < 0)) ? 1 : 0;
+  const int hw = (sgn(w.B) < 0 || (sgn(w.B) == 0 && sgn(w.A) < 0)) ? 1 : 0;
+  if (hu != hw) return hu < hw ? -1 : 1;
+  return -turn(u, w, s);
+}
+
 /// The sorted-deque half-plane intersection with a certificate check of its output.
-/// std::nullopt when it cannot produce a certified full-dimensional polygon.
-std::optional<Polygon> deque_path(const std::vector<Line>& Lq) {
+/// L are the integer forms of the rational lines Lq (same order). std::nullopt when it
+/// cannot produce a certified full-dimensional polygon.
+std::optional<Polygon> deque_path(const std::vector<ILine>& L, const std::vector<Line>& Lq) {
   const std::size_t m = Lq.size();
   if (m < 3) return std::nullopt;
-  std::vector<ILine> L;
-  L.reserve(m);
-  for (const Line& l : Lq) L.push_back(to_integer(l));
   Scratch s;
   std::vector<std::size_t> dq(m);
   std::vector<IPt> pt(m);  // pt[j] = line dq[j−1] ∩ line dq[j], valid for head < j < tail
@@ -401,15 +407,31 @@ std::optional<Polygon> deque_path(const std::vector<Line>& Lq) {
     r.y.canonicalize();
     P.push_back(std::move(r));
   }
-  rotate_to_lowest(P);
+  // Rotate to the lowest vertex, with the edge directions alongside.
+  std::size_t low = 0;
+  for (std::size_t t = 1; t < k; ++t)
+    if (P[t].y < P[low].y || (P[t].y == P[low].y && P[t].x < P[low].x)) low = t;
+  std::rotate(P.begin(), P.begin() + static_cast<std::ptrdiff_t>(low), P.end());
   // (3) every line that is not an edge of positive length holds on P, so the intersection of
   // all lines is P exactly.
   std::vector<char> is_edge(m, 0);
   for (std::size_t j : keep) is_edge[edge[j]] = 1;
-  for (std::size_t i = 0; i < m; ++i) {
-    if (is_edge[i]) continue;
-    const Pt& v = P[support_index(P, Lq[i].ax, Lq[i].ay)];
-    if (strictly_out(Lq[i], v)) return std::nullopt;
+  bool all_edges = true;
+  for (std::size_t i = 0; i < m && all_edges; ++i) all_edges = is_edge[i] != 0;
+  if (!all_edges) {
+    EdgeDirections E;
+    E.x.resize(k);
+    E.y.resize(k);
+    for (std::size_t t = 0; t < k; ++t) {
+      const std::size_t j = keep[(t + low) % k];
+      E.x[t] = std::move(dx[j]);
+      E.y[t] = std::move(dy[j]);
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      if (is_edge[i]) continue;
+      const Pt& v = P[support_index(P, E, Lq[i].ax, Lq[i].ay)];
+      if (strictly_out(Lq[i], v)) return std::nullopt;
+    }
   }
   return P;
 }
@@ -417,7 +439,10 @@ std::optional<Polygon> deque_path(const std::vector<Line>& Lq) {
 }  // namespace
 
 Polygon sorted_halfplane_intersection(const std::vector<Line>& lines, const Polygon* container) {
-  if (auto fast = deque_path(lines)) return std::move(*fast);
+  std::vector<ILine> L;
+  L.reserve(lines.size());
+  for (const Line& l : lines) L.push_back(to_integer(l));
+  if (auto fast = deque_path(L, lines)) return std::move(*fast);
   auto slow = clip_path(lines, container);
   if (!slow) throw std::logic_error("sorted_halfplane_intersection: the lines do not bound a region");
   return std::move(*slow);
@@ -425,52 +450,73 @@ Polygon sorted_halfplane_intersection(const std::vector<Line>& lines, const Poly
 
 std::optional<Polygon> halfplane_intersection(const QMatrix& A, const QVector& b) {
   if (A.cols() != 2) throw std::invalid_argument("halfplane_intersection: A must have 2 columns");
-  std::vector<Line> L;
-  L.reserve(static_cast<std::size_t>(A.rows()));
+  std::vector<Line> Lq;
+  std::vector<ILine> Li;
+  Lq.reserve(static_cast<std::size_t>(A.rows()));
+  Li.reserve(static_cast<std::size_t>(A.rows()));
   for (Eigen::Index i = 0; i < A.rows(); ++i) {
     if (sgn(A(i, 0)) == 0 && sgn(A(i, 1)) == 0) {
       if (sgn(b(i)) < 0) return Polygon{};
       continue;
     }
-    L.push_back(Line{A(i, 0), A(i, 1), b(i)});
+    Lq.push_back(Line{A(i, 0), A(i, 1), b(i)});
+    Li.push_back(to_integer(Lq.back()));
   }
-  std::sort(L.begin(), L.end(),
-            [](const Line& u, const Line& w) { return compare_angle(u.ax, u.ay, w.ax, w.ay) < 0; });
-  // Same direction: keep the tighter line. w = t·u (t > 0): w·x <= b_w ⇔ u·x <= b_w / t.
-  std::vector<Line> U;
-  U.reserve(L.size());
-  for (auto& l : L) {
-    if (!U.empty() && compare_angle(U.back().ax, U.back().ay, l.ax, l.ay) == 0) {
-      const Line& u = U.back();
-      const Rational t = sgn(u.ax) != 0 ? l.ax / u.ax : l.ay / u.ay;
-      if (l.b / t < u.b) U.back() = std::move(l);
+  Scratch s;
+  std::vector<std::size_t> order(Lq.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t u, std::size_t w) { return compare_angle_int(Li[u], Li[w], s) < 0; });
+  // Same direction: keep the tighter line. With (A2, B2) = t (A1, B1), t > 0, line 2 is
+  // A1 x + B1 y <= C2 / t, so compare C2 |A1| with C1 |A2| (or with B when A = 0).
+  std::vector<std::size_t> U;
+  U.reserve(order.size());
+  mpz_class l1, l2;
+  for (std::size_t i : order) {
+    if (!U.empty() && compare_angle_int(Li[U.back()], Li[i], s) == 0) {
+      const ILine& u = Li[U.back()];
+      const ILine& w = Li[i];
+      const bool use_a = sgn(u.A) != 0;
+      l1 = w.C * abs(use_a ? u.A : u.B);
+      l2 = u.C * abs(use_a ? w.A : w.B);
+      if (l1 < l2) U.back() = i;
       continue;
     }
-    U.push_back(std::move(l));
+    U.push_back(i);
   }
-  // Bounded iff the normals positively span R²: every cyclic gap between consecutive
-  // normal directions is < π.
+  // Bounded iff the normals positively span R²: every cyclic gap between consecutive normal
+  // directions is < π.
   if (U.size() < 3) return std::nullopt;
-  for (std::size_t i = 0; i < U.size(); ++i)
-    if (turn(U[i], U[i + 1 == U.size() ? 0 : i + 1]) <= 0) return std::nullopt;
-  return sorted_halfplane_intersection(U, nullptr);
+  for (std::size_t t = 0; t < U.size(); ++t)
+    if (turn(Li[U[t]], Li[U[t + 1 == U.size() ? 0 : t + 1]], s) <= 0) return std::nullopt;
+  std::vector<Line> Sq;
+  std::vector<ILine> Si;
+  Sq.reserve(U.size());
+  Si.reserve(U.size());
+  for (std::size_t i : U) {
+    Sq.push_back(std::move(Lq[i]));
+    Si.push_back(std::move(Li[i]));
+  }
+  if (auto fast = deque_path(Si, Sq)) return fast;
+  return clip_path(Sq, nullptr);
 }
 
-std::vector<Line> facet_lines(const Polygon& P) {
-  if (P.size() < 3) throw std::invalid_argument("facet_lines: the polygon is not full-dimensional");
-  QMatrix A;
-  QVector b;
-  Eigen::Index neq = 0;
-  facets(P, A, b, neq);
+std::vector<Line> edge_lines(const Polygon& P, const EdgeDirections& E) {
+  const std::size_t k = P.size();
+  if (k < 3) throw std::invalid_argument("edge_lines: the polygon is not full-dimensional");
   std::vector<Line> L;
-  L.reserve(P.size());
-  for (Eigen::Index i = 0; i < A.rows(); ++i) L.push_back(Line{A(i, 0), A(i, 1), b(i)});
+  L.reserve(k);
+  for (std::size_t i = 0; i < k; ++i) {
+    Line l{Rational(E.y[i]), Rational(-E.x[i]), Rational()};
+    l.b = l.ax * P[i].x + l.ay * P[i].y;
+    L.push_back(std::move(l));
+  }
   return L;
 }
 
-std::vector<Line> merge_lines(const std::vector<Line>& L1, const std::vector<Line>& L2) {
-  // Facet lines of canonical polygons have edge directions (−a_y, a_x) with increasing
-  // angles in [0, 2π); merge on that key. Equal directions have equal (max-norm-1) normals.
+std::vector<Line> merge_edge_lines(const std::vector<Line>& L1, const std::vector<Line>& L2) {
+  // Edge lines of canonical polygons: normals (A, B) with edge directions (−B, A) at
+  // increasing angles in [0, 2π). Merge on that key; equal directions keep the tighter line.
   std::vector<Line> out;
   out.reserve(L1.size() + L2.size());
   std::size_t i = 0, j = 0;
@@ -487,7 +533,11 @@ std::vector<Line> merge_lines(const std::vector<Line>& L1, const std::vector<Lin
     } else if (c > 0) {
       out.push_back(L2[j++]);
     } else {
-      out.push_back(L1[i].b <= L2[j].b ? L1[i] : L2[j]);
+      // Same direction: (A2, B2) = t (A1, B1), t > 0; line 2 reads A1 x + B1 y <= b2 / t.
+      const Line& u = L1[i];
+      const Line& w = L2[j];
+      const Rational t = sgn(u.ax) != 0 ? w.ax / u.ax : w.ay / u.ay;
+      out.push_back(w.b / t < u.b ? w : u);
       ++i;
       ++j;
     }
@@ -497,6 +547,17 @@ std::vector<Line> merge_lines(const std::vector<Line>& L1, const std::vector<Lin
 
 Polygon minkowski_sum(const Polygon& P, const Polygon& Q) {
   if (P.empty() || Q.empty()) return {};
+  if (P.size() == 1 || Q.size() == 1) return minkowski_sum(P, EdgeDirections{}, Q, EdgeDirections{}, nullptr);
+  return minkowski_sum(P, edge_directions(P), Q, edge_directions(Q), nullptr);
+}
+
+Polygon minkowski_sum(const Polygon& P, const EdgeDirections& EP, const Polygon& Q, const EdgeDirections& EQ,
+                      EdgeDirections* out_edges) {
+  if (out_edges) {
+    out_edges->x.clear();
+    out_edges->y.clear();
+  }
+  if (P.empty() || Q.empty()) return {};
   const std::size_t kp = P.size(), kq = Q.size();
   if (kp == 1 || kq == 1) {
     const Polygon& big = kp == 1 ? Q : P;
@@ -504,48 +565,43 @@ Polygon minkowski_sum(const Polygon& P, const Polygon& Q) {
     Polygon out;
     out.reserve(big.size());
     for (const Pt& p : big) out.push_back(Pt{p.x + t.x, p.y + t.y});
+    if (out_edges) *out_edges = kp == 1 ? EQ : EP;
     return out;
   }
+  // Walk both edge sequences in angular order (integer edge directions); each output vertex
+  // is a sum P[i] + Q[j] of the current vertices (one rational addition per coordinate).
   Polygon out;
   out.reserve(kp + kq);
-  Pt cur{P[0].x + Q[0].x, P[0].y + Q[0].y};
   std::size_t i = 0, j = 0;
-  Rational px, py, qx, qy;
+  mpz_class c1, c2;
   while (i < kp || j < kq) {
-    out.push_back(cur);
-    if (i < kp) {
-      const Pt& a = P[i];
-      const Pt& c = P[i + 1 == kp ? 0 : i + 1];
-      px = c.x - a.x;
-      py = c.y - a.y;
-    }
-    if (j < kq) {
-      const Pt& a = Q[j];
-      const Pt& c = Q[j + 1 == kq ? 0 : j + 1];
-      qx = c.x - a.x;
-      qy = c.y - a.y;
-    }
+    const Pt& p = P[i == kp ? 0 : i];
+    const Pt& q = Q[j == kq ? 0 : j];
+    out.push_back(Pt{p.x + q.x, p.y + q.y});
     int cmp;
-    if (i == kp)
+    if (i == kp) {
       cmp = 1;
-    else if (j == kq)
+    } else if (j == kq) {
       cmp = -1;
-    else
-      cmp = compare_angle(px, py, qx, qy);
-    if (cmp < 0) {
-      cur.x += px;
-      cur.y += py;
-      ++i;
-    } else if (cmp > 0) {
-      cur.x += qx;
-      cur.y += qy;
-      ++j;
     } else {
-      cur.x += px + qx;
-      cur.y += py + qy;
-      ++i;
-      ++j;
+      const mpz_class &ux = EP.x[i], &uy = EP.y[i], &wx = EQ.x[j], &wy = EQ.y[j];
+      const int hu = (sgn(uy) < 0 || (sgn(uy) == 0 && sgn(ux) < 0)) ? 1 : 0;
+      const int hw = (sgn(wy) < 0 || (sgn(wy) == 0 && sgn(wx) < 0)) ? 1 : 0;
+      if (hu != hw) {
+        cmp = hu < hw ? -1 : 1;
+      } else {
+        c1 = ux * wy;
+        c2 = uy * wx;
+        cmp = c1 > c2 ? -1 : (c1 < c2 ? 1 : 0);
+      }
     }
+    if (out_edges) {
+      // The result's edge has the direction of the edge taken (a positive multiple suffices).
+      out_edges->x.push_back(cmp <= 0 ? EP.x[i] : EQ.x[j]);
+      out_edges->y.push_back(cmp <= 0 ? EP.y[i] : EQ.y[j]);
+    }
+    if (cmp <= 0) ++i;
+    if (cmp >= 0) ++j;
   }
   return out;
 }
@@ -558,15 +614,6 @@ Rational twice_area(const Polygon& P) {
     s += (P[i].x - P[0].x) * (P[i + 1].y - P[0].y) - (P[i].y - P[0].y) * (P[i + 1].x - P[0].x);
   return s;
 }
-
-namespace {
-
-inline Rational max_abs(const Rational& a, const Rational& b) {
-  Rational x = abs(a), y = abs(b);
-  return x < y ? y : x;
-}
-
-}  // namespace
 
 void facets(const Polygon& P, QMatrix& A, QVector& b, Eigen::Index& n_eq) {
   const std::size_t k = P.size();
@@ -628,15 +675,25 @@ void facets(const Polygon& P, QMatrix& A, QVector& b, Eigen::Index& n_eq) {
   A.resize(static_cast<Eigen::Index>(k), 2);
   b.resize(static_cast<Eigen::Index>(k));
   n_eq = 0;
+  Rational ex, ey, m;
   for (std::size_t i = 0; i < k; ++i) {
     const Pt& p = P[i];
     const Pt& q = P[i + 1 == k ? 0 : i + 1];
-    const Rational ex = q.x - p.x, ey = q.y - p.y;
-    const Rational m = max_abs(ex, ey);
+    ex = q.x - p.x;
+    ey = q.y - p.y;
+    // Outward normal of a counter-clockwise edge: (e_y, −e_x), scaled to max-norm 1 (one
+    // component is then ±1 exactly, so only the other one and b need a division).
     const auto r = static_cast<Eigen::Index>(i);
-    A(r, 0) = ey / m;  // outward normal of a counter-clockwise edge: (e_y, −e_x)
-    A(r, 1) = -ex / m;
-    b(r) = A(r, 0) * p.x + A(r, 1) * p.y;
+    if (abs(ey) >= abs(ex)) {
+      m = abs(ey);
+      A(r, 0) = sgn(ey);
+      A(r, 1) = -ex / m;
+    } else {
+      m = abs(ex);
+      A(r, 0) = ey / m;
+      A(r, 1) = -sgn(ex);
+    }
+    b(r) = (ey * p.x - ex * p.y) / m;
   }
 }
 

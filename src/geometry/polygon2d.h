@@ -24,6 +24,12 @@ using Polygon = std::vector<Pt>;
 /// Andrew's monotone chain: canonical hull of any finite point set.
 Polygon convex_hull(std::vector<Pt> pts);
 
+/// The edge vectors of a canonical polygon as integer pairs (each edge v_{i+1} − v_i times a
+/// positive integer), for repeated O(log k) support queries without rational arithmetic.
+struct EdgeDirections {
+  std::vector<mpz_class> x, y;
+};
+
 /// A half-plane ax·x + ay·y <= b.
 struct Line {
   Rational ax, ay, b;
@@ -43,12 +49,13 @@ std::optional<Polygon> halfplane_intersection(const QMatrix& A, const QVector& b
 /// known to contain the result) or, if null, a bounding box derived from the lines.
 Polygon sorted_halfplane_intersection(const std::vector<Line>& lines, const Polygon* container);
 
-/// The facet lines of a canonical full-dimensional polygon, in counter-clockwise order.
-std::vector<Line> facet_lines(const Polygon& P);
+/// The edge lines of a canonical full-dimensional polygon in counter-clockwise order, with
+/// the unnormalised outward normals (e_y, −e_x) of the integer edge directions E.
+std::vector<Line> edge_lines(const Polygon& P, const EdgeDirections& E);
 
-/// Merges two counter-clockwise facet-line lists (each from facet_lines()) into one sorted
-/// list, keeping the tighter of two lines with the same normal.
-std::vector<Line> merge_lines(const std::vector<Line>& L1, const std::vector<Line>& L2);
+/// Merges two counter-clockwise edge-line lists (each from edge_lines()) into one sorted list,
+/// keeping the tighter of two lines with the same normal direction.
+std::vector<Line> merge_edge_lines(const std::vector<Line>& L1, const std::vector<Line>& L2);
 
 /// P ∩ {x : A x <= b} for a canonical P (rows processed in order; redundant rows are
 /// detected by an O(log k) support query and skipped).
@@ -63,11 +70,6 @@ Polygon clip(const Polygon& P, const Rational& ax, const Rational& ay, const Rat
 /// Index of a vertex of the non-empty canonical P maximising ax x + ay y.
 std::size_t support_index(const Polygon& P, const Rational& ax, const Rational& ay);
 
-/// The edge vectors of a canonical polygon as integer pairs (each edge v_{i+1} − v_i times a
-/// positive integer), for repeated O(log k) support queries without rational arithmetic.
-struct EdgeDirections {
-  std::vector<mpz_class> x, y;
-};
 EdgeDirections edge_directions(const Polygon& P);
 
 /// support_index() using precomputed edge directions of P.
@@ -75,6 +77,10 @@ std::size_t support_index(const Polygon& P, const EdgeDirections& E, const Ratio
 
 /// P ⊕ Q by merging the edge sequences (both canonical, non-empty or empty).
 Polygon minkowski_sum(const Polygon& P, const Polygon& Q);
+/// The same with precomputed edge directions (ignored for points); if `out_edges` is given it
+/// receives edge directions of the result (as positive multiples of its edges).
+Polygon minkowski_sum(const Polygon& P, const EdgeDirections& EP, const Polygon& Q, const EdgeDirections& EQ,
+                      EdgeDirections* out_edges);
 
 /// Twice the signed area (>= 0 for canonical polygons).
 Rational twice_area(const Polygon& P);

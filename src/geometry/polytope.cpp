@@ -638,7 +638,8 @@ Polytope Polytope::intersect(const Polytope& other) const {
   if (dim() == 2) {
     if (impl_->poly.size() >= 3 && other.impl_->poly.size() >= 3) {
       // Both full-dimensional: merge the two sorted facet sequences, then one sorted pass.
-      const auto lines = pl::merge_lines(pl::facet_lines(impl_->poly), pl::facet_lines(other.impl_->poly));
+      const auto lines = pl::merge_edge_lines(pl::edge_lines(impl_->poly, impl_->edge_dirs()),
+                                              pl::edge_lines(other.impl_->poly, other.impl_->edge_dirs()));
       return from_polygon(pl::sorted_halfplane_intersection(lines, &impl_->poly));
     }
     // Clip the polygon with more vertices by the other's facets.
@@ -688,7 +689,17 @@ Polytope Polytope::hull(const Polytope& other) const {
 Polytope Polytope::minkowski_sum(const Polytope& other) const {
   require_dim(other.dim(), dim(), "minkowski_sum");
   if (is_empty() || other.is_empty()) return empty(dim());
-  if (dim() == 2) return from_polygon(pl::minkowski_sum(impl_->poly, other.impl_->poly));
+  if (dim() == 2) {
+    if (impl_->poly.size() == 1 || other.impl_->poly.size() == 1)
+      return from_polygon(pl::minkowski_sum(impl_->poly, other.impl_->poly));
+    pl::EdgeDirections E;
+    pl::Polygon sum = pl::minkowski_sum(impl_->poly, impl_->edge_dirs(), other.impl_->poly, other.impl_->edge_dirs(), &E);
+    auto p = new_impl(2);
+    const bool full = sum.size() >= 3;
+    p->install_poly(std::move(sum));
+    if (full) p->install_edges(std::move(E));
+    return Polytope(std::move(p));
+  }
   const QMatrix& V1 = vertices();
   const QMatrix& V2 = other.vertices();
   if (dim() == 1) return from_interval(true, V1(0, 0) + V2(0, 0), V1(V1.rows() - 1, 0) + V2(V2.rows() - 1, 0));
@@ -703,6 +714,17 @@ Polytope Polytope::pontryagin_difference(const Polytope& other) const {
   require_dim(other.dim(), dim(), "pontryagin_difference");
   if (other.is_empty()) misuse("Polytope::pontryagin_difference: P ⊖ ∅ is the whole space (unbounded)");
   if (is_empty()) return empty(dim());
+  if (dim() == 2 && impl_->poly.size() >= 3) {
+    // P's edge lines are sorted by angle: b_i − h_Q(a_i), then one O(m) sorted pass.
+    std::vector<pl::Line> lines = pl::edge_lines(impl_->poly, impl_->edge_dirs());
+    QVector a(2);
+    for (auto& l : lines) {
+      a(0) = l.ax;
+      a(1) = l.ay;
+      l.b -= support_of(*other.impl_, a).first;
+    }
+    return from_polygon(pl::sorted_halfplane_intersection(lines, nullptr));
+  }
   const QMatrix& A = this->A();
   const QVector& b = this->b();
   QVector bq(b.size());
@@ -712,13 +734,6 @@ Polytope Polytope::pontryagin_difference(const Polytope& other) const {
     bq(i) = b(i) - support_of(*other.impl_, a).first;
   }
   if (dim() == 2) {
-    if (impl_->poly.size() >= 3) {
-      // P's facets are already sorted by angle: one O(m) sorted pass.
-      std::vector<pl::Line> lines;
-      lines.reserve(static_cast<std::size_t>(A.rows()));
-      for (Eigen::Index i = 0; i < A.rows(); ++i) lines.push_back(pl::Line{A(i, 0), A(i, 1), bq(i)});
-      return from_polygon(pl::sorted_halfplane_intersection(lines, nullptr));
-    }
     // Lower-dimensional P: P ⊖ Q ⊆ P − q for any q ∈ Q; clip that by the shifted rows.
     const pl::Pt& q = other.impl_->poly[0];
     pl::Polygon start = impl_->poly;

@@ -48,6 +48,11 @@ struct Polytope::Impl {
   /// Installs canonical vertices at construction time (no other thread sees *this yet).
   void install_v(QMatrix vertices, int affine_dim);
   void install_poly(geometry_detail::planar::Polygon p);
+  /// Installs known edge directions of `poly` (construction time only).
+  void install_edges(geometry_detail::planar::EdgeDirections e) {
+    edges = std::move(e);
+    std::call_once(e_once, [] {});
+  }
   void install_h(QMatrix A_, QVector b_, Eigen::Index n_eq_);
 
  private:
