@@ -285,7 +285,8 @@ Evaluation composite_decrease(const AnalysisQuantities& q, const StepData& s) {
   const double vr1 = q.tau * (s.rho_hat_next - s.rho).squaredNorm();
   Evaluation e;
   e.value = (vx1 - vx0) + (vr1 - vr0);
-  e.bound = -q.mu * xt.dot(q.R * xt) / (1.0 + q.mu * xt.dot(q.P * xt));
+  // Both claims at once: ΔV ≤ −μ x̃ᵀRx̃/(1 + μ x̃ᵀPx̃) and ΔV ≤ 0.
+  e.bound = std::min(-q.mu * xt.dot(q.R * xt) / (1.0 + q.mu * xt.dot(q.P * xt)), 0.0);
   const double pn = q.mu * q.P.cwiseAbs().maxCoeff() * q.n;  // ≥ μ‖P‖₂
   const double dr0 = (s.rho_hat - s.rho).norm(), dr1 = (s.rho_hat_next - s.rho).norm();
   e.scale = std::max({vx0, vx1, vr0, vr1, std::abs(e.bound), pn * (xt.norm() + xt_next.norm()) * recursion_magnitude(q, s),

@@ -173,7 +173,7 @@ Evaluation lemma1(const AnalysisQuantities& q, const StepData& s);
 /// Lemma 2 at time k: 1 + xᵀx ≤ (1 + α)(1 + μ x̃ᵀP x̃); needs q.alpha; scale = the bound.
 Evaluation lemma2(const AnalysisQuantities& q, const Eigen::VectorXd& x, const Eigen::VectorXd& x_hat);
 
-/// Composite decrease: ΔV_x + τ ΔV_ρ ≤ −μ x̃ᵀR x̃/(1 + μ x̃ᵀP x̃) (≤ 0), with τ = q.tau and
+/// Composite decrease: ΔV_x + τ ΔV_ρ ≤ min(−μ x̃ᵀR x̃/(1 + μ x̃ᵀP x̃), 0), with τ = q.tau and
 /// the projected ρ̂(k+1); scale = max(V_x(k), V_x(k+1), τV_ρ(k), τV_ρ(k+1), |bound|, and the
 /// rounding terms of lemma1 and estimator_decrease_unprojected).
 Evaluation composite_decrease(const AnalysisQuantities& q, const StepData& s);

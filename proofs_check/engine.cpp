@@ -69,6 +69,16 @@ RunRecord simulate_scenario(const Problem& p, const Scenario& sc, int steps) {
   adaptive::L1Controller ctrl(design);
   adaptive::Filter c_ref = adaptive::Filter::from_spec(p.filter);  // C of the reference system
   const double vlo = to_double(p.V.lo), vhi = to_double(p.V.hi);
+  // The analysis assumes ρ ∈ Θ×Ξ and r ∈ V; a scenario outside them is API misuse.
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!(sc.theta(i) >= design.rho_lo(i) && sc.theta(i) <= design.rho_hi(i)))
+      throw std::invalid_argument("simulate_scenario: theta outside Theta");
+  if (!(sc.xi >= design.rho_lo(n) && sc.xi <= design.rho_hi(n)))
+    throw std::invalid_argument("simulate_scenario: xi outside Xi");
+  if (!sc.policy)
+    for (int k = 0; k <= steps; ++k)
+      if (!(sc.r[k] >= vlo && sc.r[k] <= vhi))
+        throw std::invalid_argument("simulate_scenario: r(" + std::to_string(k) + ") outside V");
 
   RunRecord run;
   run.rho.resize(n + 1);
@@ -160,8 +170,22 @@ ProofsCheckReport run_proofs_check(const Problem& p, const ProofsCheckOptions& o
   opt.checks.validate();
   opt.scenarios.validate();
   const TheoremBounds bounds = compute_bounds(p, opt.bounds);
-  const AnalysisQuantities q = analysis_quantities(p, bounds, opt.gamma0);
+  AnalysisQuantities q = analysis_quantities(p, bounds, opt.gamma0);
   std::vector<Scenario> scenarios = make_scenarios(p, opt.scenarios);
+  if (!q.gamma0 && q.c1 && q.c2 && opt.observed_gamma0_fallback) {
+    // No γ0* exists: evaluate the rest of the chain at the smallest γ0 the runs allow.
+    double sup = 0.0;
+    for (const Scenario& sc : scenarios) {
+      const RunRecord run = simulate_scenario(p, sc, opt.scenarios.steps);
+      for (std::size_t k = 0; k < run.x_hat.size(); ++k)
+        sup = std::max(sup, (run.x_hat[k] - run.x[k]).cwiseAbs().maxCoeff());
+    }
+    if (sup > 0.0 && std::isfinite(sup)) {
+      const std::string why = q.gamma0_source;
+      set_gamma0(q, sup);
+      q.gamma0_source = "observed sup ||x~|| over all scenarios (" + why + ")";
+    }
+  }
   return run_proofs_check(p, q, scenarios, opt);
 }
 

@@ -46,7 +46,8 @@ Eigen::VectorXd m5_unprojected(const Eigen::MatrixXd& A_m, const Eigen::VectorXd
                                double u_a, const Eigen::VectorXd& x_next, const Eigen::VectorXd& rho_hat);
 
 /// Simulates one scenario for `steps` transitions (see the file comment). Throws
-/// std::invalid_argument when a policy reference leaves [V.lo, V.hi] or sizes disagree.
+/// std::invalid_argument when θ, ξ lie outside Θ×Ξ, a reference (open-loop or from a
+/// policy) leaves [V.lo, V.hi], or sizes disagree.
 RunRecord simulate_scenario(const Problem& problem, const Scenario& scenario, int steps);
 
 /// Evaluates every evaluable check on one run into `results` (from make_check_results).
@@ -59,6 +60,11 @@ struct ProofsCheckOptions {
   BoundsOptions bounds;
   /// γ0 at which the γ0-dependent checks run; unset: γ0* (see analysis_quantities).
   std::optional<double> gamma0;
+  /// When there is no γ0* (A2 fails; λθ < 1 so c1, c2 exist) and no `gamma0` is given, run
+  /// the γ0-dependent checks at the observed sup ‖x̃‖∞ over the whole scenario set (the
+  /// smallest γ0 these runs are consistent with; the premise stays flagged as failing, and
+  /// (M14) then holds with tightness 1 by construction). false: those checks are not evaluated.
+  bool observed_gamma0_fallback = true;
   /// Run only this scenario id (reproduces a reported violation with the same seed).
   std::optional<int> only_scenario;
 };

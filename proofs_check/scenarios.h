@@ -44,14 +44,14 @@ struct NamedPolicy {
 struct ScenarioOptions {
   std::uint64_t seed = 20240501;
   /// Transitions analysed per run (k = 0..steps−1; pointwise bounds at k = 0..steps).
-  int steps = 60;
+  int steps = 100;
   bool vertex_parameters = true;   // all 2^(n+1) vertices of Θ×Ξ
-  int random_parameters = 6;       // interior points of Θ×Ξ
+  int random_parameters = 8;       // interior points of Θ×Ξ
   bool vertex_initial_states = true;  // all vertices of X
-  int random_initial_states = 6;   // points of X
+  int random_initial_states = 8;   // points of X
   bool step_references = true;     // r ≡ V.hi and r ≡ V.lo
   bool zero_reference = true;      // r ≡ 0
-  int random_references = 3;       // random piecewise-constant sequences in V
+  int random_references = 4;       // random piecewise-constant sequences in V
   int max_hold = 10;               // hold times of the random references: 1..max_hold
   std::vector<NamedPolicy> policies;  // closed-loop references (hook for RMPC-ℓ1)
   /// Throws std::invalid_argument on negative counts, steps < 1, max_hold < 1.

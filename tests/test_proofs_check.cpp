@@ -178,6 +178,40 @@ BOOST_AUTO_TEST_CASE(the_default_run_of_the_reference_example_is_clean) {
   require_clean(r);
 }
 
+BOOST_AUTO_TEST_CASE(when_assumption_a2_fails_the_chain_is_evaluated_at_the_observed_gamma0) {
+  // unstable_km with Θ = ±0.05², Ξ = ±0.1: λθ < 1 but 4 n a c1² ≈ 10 ≥ 1, so no γ0* exists.
+  Problem p = load("unstable_km.yaml");
+  p.theta_lo = QVector::Constant(2, Rational(-1, 20));
+  p.theta_hi = QVector::Constant(2, Rational(1, 20));
+  p.Xi = Interval{Rational(-1, 10), Rational(1, 10)};
+  const ProofsCheckOptions o = small_options();
+  const ProofsCheckReport r = run_proofs_check(p, o);
+  const AnalysisQuantities& q = r.quantities;
+  BOOST_TEST(q.premises.lambda_condition);
+  BOOST_TEST(!q.premises.assumption2);
+  BOOST_TEST(!q.gamma0_star.has_value());
+  BOOST_REQUIRE(q.gamma0.has_value());
+  BOOST_TEST(q.gamma0_source.find("observed") != std::string::npos);
+  // γ0 is the observed sup of ‖x̃‖∞, so (M14) is met with equality somewhere.
+  BOOST_TEST(*check(r, CheckId::kPredictorErrorBound).tightness == 1.0);
+  for (const CheckResult& c : r.checks) {
+    BOOST_TEST_INFO("check " << c.name);
+    BOOST_TEST(c.evaluations > 0);
+    if (c.premise_holds) BOOST_TEST(c.violations == 0);
+  }
+  BOOST_TEST(!check(r, CheckId::kModelingError).premise_holds);
+  BOOST_TEST(check(r, CheckId::kLemma1).premise_holds);
+  BOOST_TEST(check(r, CheckId::kReferenceStateBound).premise_holds);  // needs λθ < 1 only
+  // Without the fallback the γ0-dependent checks are not evaluated, with the reason.
+  ProofsCheckOptions off = o;
+  off.observed_gamma0_fallback = false;
+  const ProofsCheckReport r2 = run_proofs_check(p, off);
+  BOOST_TEST(!check(r2, CheckId::kPredictorErrorBound).evaluable);
+  BOOST_TEST(check(r2, CheckId::kPredictorErrorBound).evaluations == 0);
+  BOOST_TEST(check(r2, CheckId::kPredictorErrorBound).not_evaluated.find("A2") != std::string::npos);
+  BOOST_TEST(check(r2, CheckId::kLemma1).evaluations > 0);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 // ---- each check fed a wrong quantity reports a violation --------------------------------
@@ -467,6 +501,13 @@ BOOST_AUTO_TEST_CASE(policy_hook_reproduces_an_open_loop_step_and_rejects_refere
   for (int k = 0; k <= 20; ++k) BOOST_TEST((a.x[k] == b.x[k]));
   closed.policy = [](int k, const VectorXd&) { return k < 5 ? 1.0 : 6.0; };  // V = [−5, 5]
   BOOST_CHECK_THROW(simulate_scenario(p, closed, 20), std::invalid_argument);
+  // Scenarios outside the analysis' assumptions are rejected too.
+  Scenario outside = open;
+  outside.xi = 0.3;  // Ξ = [−0.2, 0.2]
+  BOOST_CHECK_THROW(simulate_scenario(p, outside, 20), std::invalid_argument);
+  outside = open;
+  outside.r[3] = -5.5;
+  BOOST_CHECK_THROW(simulate_scenario(p, outside, 20), std::invalid_argument);
   // Policies enter the scenario set as extra references.
   ScenarioOptions o;
   o.random_parameters = 0;
