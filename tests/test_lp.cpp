@@ -33,7 +33,7 @@ BOOST_AUTO_TEST_CASE(planted_optimum) {
       BOOST_TEST(satisfies(A, b, r.x));
       LpResult rm = lp_minimize(A, b, QVector(-c));
       BOOST_TEST_REQUIRE(rm.optimal());
-      BOOST_TEST(rm.value == -(c.transpose() * xs)(0));
+      BOOST_TEST(rm.value == Rational(-(c.transpose() * xs)(0)));
     }
   }
 }

@@ -54,7 +54,7 @@ BOOST_AUTO_TEST_CASE(box_support) {
   // h(a) = Σ_j max(a_j lo_j, a_j hi_j).
   BOOST_TEST(P.support(vec({q(1), q(0), q(0)})) == q(4));
   BOOST_TEST(P.support(vec({q(-1), q(0), q(0)})) == q(1));
-  BOOST_TEST(P.support(vec({q(2), q(-1), q(3)})) == q(8) - q(2) + q("3/2"));
+  BOOST_TEST(P.support(vec({q(2), q(-1), q(3)})) == Rational(q(8) - q(2) + q("3/2")));
   BOOST_TEST(P.support(vec({q(0), q(0), q(0)})) == q(0));
   Polytope R = B({q(-1), q(2)}, {q(4), q(5)});
   BOOST_TEST(R.support(vec({q(1), q(1)})) == q(9));
@@ -77,14 +77,14 @@ BOOST_AUTO_TEST_CASE(volumes) {
   BOOST_TEST(S3.volume() == q("1/6"));
   QMatrix V4 = QMatrix::Zero(5, 4);
   for (int i = 0; i < 4; ++i) V4(i + 1, i) = 2;
-  BOOST_TEST(Polytope::from_vertices(V4).volume() == q(16) / q(24));
+  BOOST_TEST(Polytope::from_vertices(V4).volume() == q("2/3"));
   // Octahedron |x|+|y|+|z| <= 1: volume 4/3.
   QMatrix O = QMatrix::Zero(6, 3);
   for (int i = 0; i < 3; ++i) {
     O(2 * i, i) = 1;
     O(2 * i + 1, i) = -1;
   }
-  BOOST_TEST(Polytope::from_vertices(O).volume() == q(4) / q(3));
+  BOOST_TEST(Polytope::from_vertices(O).volume() == q("4/3"));
 }
 
 BOOST_AUTO_TEST_CASE(linear_map_rotation_scaling) {

@@ -71,7 +71,7 @@ BOOST_AUTO_TEST_CASE(support_of_sum_is_sum_of_supports) {
       Polytope S = P.minkowski_sum(Q);
       for (int k = 0; k < 10; ++k) {
         QVector a = random_vec(g, n);
-        BOOST_TEST(S.support(a) == P.support(a) + Q.support(a));
+        BOOST_TEST(S.support(a) == Rational(P.support(a) + Q.support(a)));
         BOOST_TEST(P.support(a) == brute_support(P.vertices(), a));
         BOOST_TEST(S.support(a) == brute_support(S.vertices(), a));
       }
@@ -142,7 +142,7 @@ BOOST_AUTO_TEST_CASE(mixed_area_formula_2d) {
     const Rational vpq = mixed_area(P, Q);
     BOOST_TEST(vpq == mixed_area(Q, P));  // symmetry of the mixed area
     BOOST_TEST(mixed_area(P, P) == P.volume());
-    BOOST_TEST(P.minkowski_sum(Q).volume() == P.volume() + 2 * vpq + Q.volume());
+    BOOST_TEST(P.minkowski_sum(Q).volume() == Rational(P.volume() + 2 * vpq + Q.volume()));
     BOOST_TEST(P.volume() == area_shoelace(P.vertices()));
   }
 }
@@ -227,7 +227,7 @@ BOOST_AUTO_TEST_CASE(operations_in_3d_and_4d) {
     }
     // Volume: inclusion–exclusion bound and scaling.
     BOOST_TEST(H.volume() >= P.volume());
-    BOOST_TEST(P.scale(Rational(1, 2)).volume() * Rational(1 << n) == P.volume());
+    BOOST_TEST(Rational(P.scale(Rational(1, 2)).volume() * Rational(1 << n)) == P.volume());
     BOOST_TEST(P.translate(random_vec(g, n)).volume() == P.volume());
     // Linear map: volume scales with |det M|.
     QMatrix M = QMatrix::Identity(n, n) * Rational(2);
@@ -246,7 +246,7 @@ BOOST_AUTO_TEST_CASE(operations_in_3d_and_4d) {
         }
       }
     }
-    BOOST_TEST(MP.volume() == abs(det) * P.volume());
+    BOOST_TEST(MP.volume() == Rational(abs(det) * P.volume()));
     BOOST_TEST((MP.preimage(M) == P));
     // Chebyshev centre: the cube fits, and a slightly larger one does not.
     auto [c, r] = Q.chebyshev_center();
