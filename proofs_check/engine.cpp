@@ -197,6 +197,8 @@ ProofsCheckReport run_proofs_check(const Problem& p, const AnalysisQuantities& q
   rep.problem_file = p.source_file;
   rep.seed = opt.scenarios.seed;
   rep.steps = opt.scenarios.steps;
+  rep.scenario_options = opt.scenarios;
+  rep.gamma0_given = opt.gamma0;
   rep.scenarios_total = static_cast<int>(scenarios.size());
   rep.quantities = q;
   rep.checks = make_check_results(q, opt.checks);

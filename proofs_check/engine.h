@@ -73,6 +73,8 @@ struct ProofsCheckReport {
   std::string problem_name, problem_file;
   std::uint64_t seed = 0;
   int steps = 0;
+  ScenarioOptions scenario_options;  // as run (policies included), for the reproduce line
+  std::optional<double> gamma0_given;  // ProofsCheckOptions::gamma0
   int scenarios_run = 0;
   int scenarios_total = 0;
   int nonfinite_runs = 0;

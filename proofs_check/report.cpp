@@ -33,9 +33,17 @@ std::string where(const ProofsCheckReport& r, int scenario, int step) {
   return fmt::format("scenario {} ({}), k = {}", scenario, label, step);
 }
 
+// The command line that reruns one scenario: every option that changes the scenario set or
+// the quantities is spelled out (scenario ids are positions in the product set).
 std::string reproduce(const ProofsCheckReport& r, int scenario) {
-  return fmt::format("tubecert proofs-check {} --seed {} --steps {} --scenario {}",
-                     r.problem_file.empty() ? "<problem>" : r.problem_file, r.seed, r.steps, scenario);
+  const ScenarioOptions& o = r.scenario_options;
+  std::string s = fmt::format("tubecert proofs-check {} --seed {} --steps {} --random-parameters {} --random-x0 {} "
+                              "--random-references {} --max-hold {}",
+                              r.problem_file.empty() ? "<problem>" : r.problem_file, r.seed, r.steps,
+                              o.random_parameters, o.random_initial_states, o.random_references, o.max_hold);
+  if (r.gamma0_given) s += fmt::format(" --gamma0 {:.17g}", *r.gamma0_given);
+  if (!o.policies.empty()) s += " (with the same reference policies)";
+  return s + fmt::format(" --scenario {}", scenario);
 }
 
 }  // namespace
@@ -178,7 +186,8 @@ std::string proofs_report_json(const ProofsCheckReport& r) {
                     {"value", finite_or_null(v.value)},
                     {"bound", finite_or_null(v.bound)},
                     {"slack", finite_or_null(v.slack)},
-                    {"rel_slack", finite_or_null(v.rel_slack)}});
+                    {"rel_slack", finite_or_null(v.rel_slack)},
+                    {"reproduce", v.scenario >= 0 ? reproduce(r, v.scenario) : std::string()}});
     o["recorded_violations"] = vs;
     o["worst"] = {{"min_rel_slack_scenario", c.min_rel_slack_scenario},
                   {"min_rel_slack_step", c.min_rel_slack_step},

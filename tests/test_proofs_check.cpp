@@ -546,6 +546,25 @@ BOOST_AUTO_TEST_CASE(cli_prints_the_table_and_json_and_sets_the_exit_status) {
   BOOST_TEST(run_cli("--json proofs-check " + file + small + " --identity-rel-tol 0", out) == 1);
   const nlohmann::json k = nlohmann::json::parse(out);
   BOOST_TEST(k.at("violations").get<long>() > 0);
+  // A γ0 far below γ0* (premise flagged, so exit 0) gives (M14) violations whose printed
+  // reproduce line reruns exactly that scenario and finds the same value at the same step.
+  BOOST_TEST(run_cli("--json proofs-check " + file + small + " --gamma0 0.05", out) == 0);
+  const nlohmann::json g = nlohmann::json::parse(out);
+  const auto& m14 = g.at("checks").at(static_cast<int>(CheckId::kPredictorErrorBound));
+  BOOST_TEST(m14.at("premise_holds").get<bool>() == false);
+  BOOST_REQUIRE(m14.at("violations").get<long>() > 0);
+  const auto& v = m14.at("recorded_violations").at(0);
+  std::string cmd = v.at("reproduce").get<std::string>();
+  BOOST_REQUIRE(cmd.rfind("tubecert ", 0) == 0);
+  cmd = "--json " + cmd.substr(std::string("tubecert ").size());
+  BOOST_TEST(run_cli(cmd, out) == 0);
+  const nlohmann::json again = nlohmann::json::parse(out);
+  BOOST_TEST(again.at("scenarios").at("run").get<int>() == 1);
+  bool found = false;
+  for (const auto& w : again.at("checks").at(static_cast<int>(CheckId::kPredictorErrorBound)).at("recorded_violations"))
+    found = found || (w.at("scenario") == v.at("scenario") && w.at("step") == v.at("step") &&
+                      w.at("value").get<double>() == v.at("value").get<double>());
+  BOOST_TEST(found);
   // A scenario id that does not exist is bad input.
   BOOST_TEST(run_cli("proofs-check " + file + small + " --scenario 100000", out) == 2);
 }
