@@ -155,6 +155,7 @@ json report_json(const Problem& p, const eval::DisturbanceSetup& s, const eval::
     A["per_component"] = io::to_json_vector(ar.per_component);
     A["lo"] = io::to_json_vector(ar.lo);
     A["hi"] = io::to_json_vector(ar.hi);
+    A["max_inf_per_step"] = io::to_json_vector(ar.max_inf_per_step);
     A["targets"] = ar.targets;
     A["local_searches"] = ar.local_searches;
     A["evaluations"] = ar.evaluations;
@@ -236,6 +237,9 @@ std::string report_text(const Problem& p, const eval::DisturbanceSetup& s, const
     os << fmt::format("  max ||w(k)||_inf = {:.12g} (re-simulated in double from the inputs below); per component ",
                       ar.max_inf);
     for (Eigen::Index i = 0; i < n; ++i) os << fmt::format("{}{:.12g}", i ? ", " : "", ar.per_component(i));
+    os << "\n  largest ||w(k)||_inf found per step k = 0, 1, ...: ";
+    for (Eigen::Index k = 0; k < ar.max_inf_per_step.size(); ++k)
+      os << fmt::format("{}{:.4g}", k ? " " : "", ar.max_inf_per_step(k));
     os << "\n  inputs:\n";
     print_worst(os, ar.worst, "    ");
     os << "\n";
