@@ -239,7 +239,7 @@ std::vector<double> pattern_search(Target& T, std::vector<double> z, const Adver
 
 // Snap near-bound variables onto their bounds (all at once, then one by one), then a short
 // compass search: the finish for an interior-point result.
-std::vector<double> polish(Target& T, std::vector<double> z, const AdversarialOptions& opt) {
+[[maybe_unused]] std::vector<double> polish(Target& T, std::vector<double> z, const AdversarialOptions& opt) {
   if (opt.polish_max_evaluations <= 0) return z;
   const Eigen::Index d = T.layout().dim();
   z = T.project(std::move(z));
