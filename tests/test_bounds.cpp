@@ -2,6 +2,8 @@
 // direct simulation of the difference equations, and the absent-quantity logic.
 #include <boost/test/unit_test.hpp>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <cmath>
 #include <random>
 
@@ -11,6 +13,13 @@
 using namespace tubecert;
 
 namespace {
+
+// p/q reduced: mpq_class(p, q) does not canonicalise, and GMP's equality needs canonical operands.
+Rational frac(long p, long q) {
+  Rational r(p, q);
+  r.canonicalize();
+  return r;
+}
 
 Problem reference() { return io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml"); }
 
@@ -49,8 +58,8 @@ BOOST_AUTO_TEST_CASE(c0_puts_the_zeros_of_c0H_where_cbar_puts_them) {
     QMatrix A(n, n);
     QVector b(n);
     for (int i = 0; i < n; ++i) {
-      b(i) = Rational(d(rng), 4);
-      for (int j = 0; j < n; ++j) A(i, j) = Rational(d(rng), 10);
+      b(i) = frac(d(rng), 4);
+      for (int j = 0; j < n; ++j) A(i, j) = frac(d(rng), 10);
     }
     // c̄ with roots 1/2, −1/3, 1/5 (first n−1 of them): monic, highest degree first.
     const Rational roots[] = {Rational(1, 2), Rational(-1, 3), Rational(1, 5)};
@@ -81,7 +90,7 @@ BOOST_AUTO_TEST_CASE(c0_puts_the_zeros_of_c0H_where_cbar_puts_them) {
     // Away from the roots, c0ᵀH(z) = c̄(z)/det(zI − A): check at z = 3.
     Rational z = 3, cbar_z = 0, det = Eigen::FullPivLU<QMatrix>(QMatrix(z * QMatrix::Identity(n, n) - A)).determinant();
     for (int k = 0; k < n; ++k) cbar_z = cbar_z * z + cbar(k);
-    BOOST_CHECK(c0_H_at(A, b, c0, z) == cbar_z / det);
+    BOOST_CHECK_MESSAGE(c0_H_at(A, b, c0, z) == cbar_z / det, "n=" << n << " lhs=" << c0_H_at(A, b, c0, z) << " rhs=" << cbar_z / det << " det=" << det);
   }
 }
 
@@ -156,10 +165,17 @@ BOOST_AUTO_TEST_CASE(strictly_proper_filter_keeps_H1_causal) {
   p.filter.bc = QVector::Constant(1, w);
   p.filter.cc = QVector::Constant(1, 1);
   p.filter.dc = 0;
-  TheoremBounds B = compute_bounds(p);
+  // This filter makes Assumption A2 fail on the reference plant, so γ0* does not exist;
+  // evaluate at a given γ0 (flagged as not guaranteed) to reach γ2.
+  BoundsOptions o;
+  o.gamma0 = 100;
+  TheoremBounds B = compute_bounds(p, o);
+  BOOST_CHECK(!B.assumption2_holds);
+  BOOST_CHECK(!B.gamma0_star.value);
+  BOOST_CHECK(B.gamma0.value && !B.gamma0.reason.empty());
   BOOST_CHECK_EQUAL(B.H1.noncausal_taps, 0);
-  BOOST_CHECK(B.gamma2.value);
-  BOOST_CHECK(B.gamma2.reason.empty());
+  BOOST_CHECK_MESSAGE(B.gamma2.value, B.gamma2.reason);
+  BOOST_CHECK_MESSAGE(B.gamma2.reason.empty(), B.gamma2.reason);
 }
 
 BOOST_AUTO_TEST_CASE(lambda_theta_at_least_one_leaves_later_bounds_undefined) {

@@ -25,16 +25,25 @@ using Eigen::VectorXd;
 MaybeValue present(double v) { return {v, ""}; }
 MaybeValue absent(std::string why) { return {std::nullopt, std::move(why)}; }
 
-NormEntry norm_of(const lti::StateSpace& g, const BoundsOptions& opt, double scale = 1.0) {
+// Options asking for l1_tolerance on the scaled norm |scale|·‖·‖.
+lti::L1NormOptions scaled_options(const BoundsOptions& opt, double scale) {
   lti::L1NormOptions o;
   o.tolerance = opt.l1_tolerance / std::max(1.0, std::abs(scale));
-  lti::L1NormResult r = lti::l1_norm(g, o);
+  return o;
+}
+
+NormEntry entry_from(const lti::L1NormResult& r, double scale, int noncausal_taps = 0) {
   NormEntry e;
   e.value = std::abs(scale) * r.value;
   e.error = std::abs(scale) * r.error_bound;
   e.terms = r.terms;
   e.tail_bound = r.tail_bound;
+  e.noncausal_taps = noncausal_taps;
   return e;
+}
+
+NormEntry norm_of(const lti::StateSpace& g, const BoundsOptions& opt, double scale = 1.0) {
+  return entry_from(lti::l1_norm(g, scaled_options(opt, scale)), scale);
 }
 
 lti::StateSpace filter_system(const FilterSpec& f) {
@@ -53,39 +62,11 @@ lti::Polynomial poly_from(const std::vector<double>& c) {
   return p;
 }
 
-// ℓ1 norm of a SISO rational function that may be improper: the two-sided impulse
-// response of num/den equals that of z^{-d}·num/den shifted d steps, where d = −relative
-// degree > 0 is the number of non-causal taps. The ℓ1 norm is shift invariant.
-NormEntry two_sided_norm(lti::TransferFunction tf, const BoundsOptions& opt, double scale) {
-  int d = std::max(0, -tf.relative_degree());
-  for (int i = 0; i < d; ++i) tf.den.coeffs.push_back(0.0);  // den·z^d
-  NormEntry e = norm_of(lti::realize(tf), opt, scale);
-  e.noncausal_taps = d;
-  return e;
-}
-
-double infinity_norm(const VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
-
-// sup_k ‖A^k x0‖∞ for one x0, with a proof of where to stop: with P = dlyap(A, I),
-// V(x) = xᵀPx decreases along x+ = Ax and ‖x‖∞ ≤ ‖x‖₂ ≤ sqrt(V(x)/λ_min(P)), so once that
-// bound falls below the running maximum no later step can exceed it.
-std::pair<double, int> free_response_sup(const MatrixXd& A, const MatrixXd& P, double lmin,
-                                         const VectorXd& x0) {
-  double best = infinity_norm(x0);
-  int best_k = 0;
-  VectorXd x = x0;
-  constexpr int kMaxSteps = 1'000'000;  // unreachable for Schur A; guards a broken P
-  for (int k = 1; k <= kMaxSteps; ++k) {
-    x = A * x;
-    double v = infinity_norm(x);
-    if (v > best) {
-      best = v;
-      best_k = k;
-    }
-    double tail = std::sqrt(std::max(0.0, x.dot(P * x)) / lmin);
-    if (tail <= best) return {best, best_k};
-  }
-  throw std::domain_error("free response: sup_k ||A_m^k x0|| not certified within 1e6 steps");
+// ℓ1 norm of a SISO rational function that may be improper, over its two-sided impulse
+// response (lti::l1_norm_two_sided), scaled by |scale|.
+NormEntry two_sided_norm(const lti::TransferFunction& tf, const BoundsOptions& opt, double scale) {
+  lti::TwoSidedL1Result r = lti::l1_norm_two_sided(tf, scaled_options(opt, scale));
+  return entry_from(r.norm, scale, r.non_causal_taps);
 }
 
 struct LyapunovPart {
@@ -283,16 +264,16 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
   // (M12): ‖x_in‖ over the vertices of X, and ‖r‖.
   B.r_inf = opt.r_inf ? *opt.r_inf : to_double(p.V.max_abs());
   {
-    const MatrixXd Pf = lti::dlyap(Am, MatrixXd::Identity(n, n));
-    Eigen::SelfAdjointEigenSolver<MatrixXd> es(Pf);
-    const double lmin = es.eigenvalues().minCoeff();
+    // sup_k ‖A_m^k x0‖∞ is certified by lti::free_response_peak; over a polytope of initial
+    // states the maximum is attained at a vertex (METHOD (M12)).
     const MatrixXd V = Polytope::from_halfspaces(p.X.A, p.X.b).vertices_double();
+    lti::L1NormOptions o;
+    o.tolerance = opt.l1_tolerance;
     B.x_in = -1;
     for (Eigen::Index v = 0; v < V.rows(); ++v) {
-      auto [s, k] = free_response_sup(Am, Pf, lmin, V.row(v).transpose());
-      if (s > B.x_in) {
-        B.x_in = s;
-        B.x_in_step = k;
+      const double peak = lti::free_response_peak(Am, V.row(v).transpose(), o).value;
+      if (peak > B.x_in) {
+        B.x_in = peak;
         B.x_in_argmax = V.row(v).transpose();
       }
     }
@@ -322,6 +303,8 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
       B.gamma0 = absent(lambda_fail);
     else
       B.gamma0 = present(*opt.gamma0);
+    if (B.gamma0.value && !B.assumption2_holds)
+      B.gamma0.reason = "Assumption A2 fails: the bounds at this gamma0 are evaluated, not guaranteed";
   } else {
     B.gamma0 = B.gamma0_star;
   }

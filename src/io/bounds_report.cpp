@@ -84,15 +84,15 @@ std::string bounds_report_text(const Problem& p, const TheoremBounds& B) {
   line("");
   line("Constants (M12, M13)");
   line(fmt::format("  ||r||               {:.10g}   (bound on the outer signal V)", B.r_inf));
-  line(fmt::format("  ||x_in||            {:.10g}   (from vertex {} at step {})", B.x_in, vec(B.x_in_argmax),
-                   B.x_in_step));
+  line(fmt::format("  ||x_in||            {:.10g}   (from vertex {} of X)", B.x_in, vec(B.x_in_argmax)));
   line(fmt::format("  c1                  {}", maybe(B.c1)));
   line(fmt::format("  c2                  {}", maybe(B.c2)));
   line(fmt::format("  a                   {}", maybe(B.a)));
   line(fmt::format("  4 n a c1^2          {}   Assumption A2 {}", maybe(B.assumption2_lhs),
                    B.assumption2_holds ? "holds" : "FAILS"));
   line(fmt::format("  gamma0*             {}", maybe(B.gamma0_star)));
-  line(fmt::format("  gamma0 (used)       {}", maybe(B.gamma0)));
+  line(fmt::format("  gamma0 (used)       {}{}", maybe(B.gamma0),
+                   B.gamma0.value && !B.gamma0.reason.empty() ? "   NOTE: " + B.gamma0.reason : ""));
   line("");
   line("Bounds (M14, M15, M17)");
   line(fmt::format("  ||x~|| <= gamma0    {}   (M14)", maybe(B.gamma0)));

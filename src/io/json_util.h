@@ -28,11 +28,13 @@ inline nlohmann::json to_json_matrix(const Eigen::MatrixXd& m) {
   return a;
 }
 
-/// Sets obj[key] to the value, or to null with obj[key + "_reason"] explaining why.
+/// Sets obj[key] to the value, or to null with obj[key + "_reason"] explaining why. A present
+/// value with a non-empty reason gets it as obj[key + "_note"] (a caveat, e.g. non-causal H1).
 inline void put_maybe(nlohmann::json& obj, const std::string& key, const std::optional<double>& v,
                       const std::string& reason) {
   if (v) {
     obj[key] = *v;
+    if (!reason.empty()) obj[key + "_note"] = reason;
   } else {
     obj[key] = nullptr;
     obj[key + "_reason"] = reason;

@@ -77,8 +77,7 @@ struct TheoremBounds {
   // (M12)
   double r_inf = 0;
   double x_in = 0;       // sup_k ‖A_m^k x0‖∞ over the vertices x0 of X
-  Eigen::VectorXd x_in_argmax;
-  int x_in_step = 0;
+  Eigen::VectorXd x_in_argmax;  // the vertex of X attaining it
   MaybeValue c1, c2;
   // (M13)
   MaybeValue a, assumption2_lhs;  // a = (e^{τρmax} − 1)/2, 4 n a c1²
