@@ -54,7 +54,7 @@ set_target_properties(tubecert PROPERTIES POSITION_INDEPENDENT_CODE ON)
 file(GLOB TUBECERT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp")
 add_executable(tubecert_cli ${TUBECERT_CLI_SOURCES})
 set_target_properties(tubecert_cli PROPERTIES OUTPUT_NAME tubecert)
-target_include_directories(tubecert_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_include_directories(tubecert_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tubecert_cli PRIVATE tubecert CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(tubecert_cli PRIVATE -Wall -Wextra)
 
