@@ -1,7 +1,22 @@
 #!/usr/bin/env bash
-# Set up (scripts/setup.sh) and run the main job on the reference example.
+# Set up (scripts/setup.sh) and run the main job on the reference example: the bounds
+# report, the disturbance sets, the exact sets with their certificates, and the proof
+# checker. Reports go to stdout; JSON results to ./out (override with TUBECERT_OUT).
+# Exit status: non-zero when any step fails or any certificate fails.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$here/scripts/setup.sh"
 build="${TUBECERT_BUILD_DIR:-$here/build}"
-exec "$build/tubecert" bounds "$here/examples/reference.yaml" "$@"
+problem="${1:-$here/examples/reference.yaml}"
+out="${TUBECERT_OUT:-$here/out}"
+mkdir -p "$out"
+tc="$build/tubecert"
+
+for cmd in bounds disturbance sets proofs-check; do
+  echo "==================== tubecert $cmd $(basename "$problem") ===================="
+  extra=()
+  [ "$cmd" = sets ] && extra=(--svg "$out")
+  "$tc" "$cmd" "$problem" "${extra[@]}"
+  "$tc" "$cmd" "$problem" --json > "$out/$cmd.json.tmp" && mv "$out/$cmd.json.tmp" "$out/$cmd.json"
+done
+echo "JSON results and figures in $out"
