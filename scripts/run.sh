@@ -16,7 +16,6 @@ for cmd in bounds disturbance sets proofs-check; do
   echo "==================== tubecert $cmd $(basename "$problem") ===================="
   extra=()
   [ "$cmd" = sets ] && extra=(--svg "$out")
-  "$tc" "$cmd" "$problem" "${extra[@]}"
-  "$tc" "$cmd" "$problem" --json > "$out/$cmd.json.tmp" && mv "$out/$cmd.json.tmp" "$out/$cmd.json"
+  "$tc" --out "$out" "$cmd" "$problem" "${extra[@]}"
 done
 echo "JSON results and figures in $out"

@@ -39,7 +39,9 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
     if (args->gamma0 > 0) opt.gamma0 = args->gamma0;
     if (args->r_inf >= 0) opt.r_inf = args->r_inf;
     TheoremBounds b = compute_bounds(p, opt);
-    std::cout << (g.json ? io::bounds_report_json(p, b) + "\n" : io::bounds_report_text(p, b));
+    const std::string json = io::bounds_report_json(p, b) + "\n";
+    write_result(g, "bounds.json", json);
+    std::cout << (g.json ? json : io::bounds_report_text(p, b));
     if (!b.lambda_condition_holds) {
       std::cerr << "tubecert: error: " << args->file
                 << ": uncertainty.theta / l1.filter: expected lambda_theta = ||G|| L_theta < 1 (M10), got "

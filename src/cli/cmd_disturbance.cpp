@@ -269,18 +269,6 @@ std::string report_text(const Problem& p, const eval::DisturbanceSetup& s, const
   return os.str();
 }
 
-void write_atomically(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::create_directories(path.parent_path());
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-    f << text;
-    if (!f.flush()) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
   auto a = std::make_shared<DisturbanceArgs>();
   CLI::App* sub = app.add_subcommand(
@@ -342,7 +330,7 @@ std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
     const eval::DisturbanceSetup setup = eval::DisturbanceSetup::from_problem(p);
     const eval::DisturbanceReport rep = eval::estimate_disturbances(p, opt);
     const json j = report_json(p, setup, rep);
-    if (!g.out_dir.empty()) write_atomically(std::filesystem::path(g.out_dir) / "disturbance.json", j.dump(2) + "\n");
+    write_result(g, "disturbance.json", j.dump(2) + "\n");
     std::cout << (g.json ? j.dump(2) + "\n" : report_text(p, setup, rep));
     const bool finding = rep.random_outside_experiment() || rep.adversarial_outside_experiment();
     return (a->strict && finding) ? kCertificateFailed : kOk;

@@ -76,7 +76,9 @@ std::function<int(const GlobalOptions&)> setup_proofs_check(CLI::App& app) {
     }
     proofs::ProofsCheckReport rep = proofs::run_proofs_check(p, opt);
     rep.problem_file = a->file;
-    std::cout << (g.json ? proofs::proofs_report_json(rep) + "\n" : proofs::proofs_report_text(rep));
+    const std::string json = proofs::proofs_report_json(rep) + "\n";
+    write_result(g, "proofs-check.json", json);
+    std::cout << (g.json ? json : proofs::proofs_report_text(rep));
     return rep.violations_premise_holds > 0 ? kCertificateFailed : kOk;
   };
 }

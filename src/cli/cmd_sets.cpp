@@ -439,17 +439,18 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
     bool all = true;
     for (const ModelRun& r : runs) all = all && r.sets.all_certificates_hold();
 
+    nlohmann::json j;
+    j["problem"] = p.name;
+    j["file"] = args->file;
+    j["numbers"] = "sets computed and certified in exact rational arithmetic; decimals are the nearest doubles; "
+                   "K is a double LQR gain taken exactly";
+    j["input_constraint"] = {{"V", {to_double(p.V.lo), to_double(p.V.hi)}},
+                             {"note", "the MPC layer constrains its own signal v to V (METHOD §4)"}};
+    for (const ModelRun& r : runs) j[r.key] = model_json(r, args->exact);
+    j["all_certificates_hold"] = all;
+    j["seconds"] = total;
+    write_result(g, "sets.json", j.dump(2) + "\n");
     if (g.json) {
-      nlohmann::json j;
-      j["problem"] = p.name;
-      j["file"] = args->file;
-      j["numbers"] = "sets computed and certified in exact rational arithmetic; decimals are the nearest doubles; "
-                     "K is a double LQR gain taken exactly";
-      j["input_constraint"] = {{"V", {to_double(p.V.lo), to_double(p.V.hi)}},
-                               {"note", "the MPC layer constrains its own signal v to V (METHOD §4)"}};
-      for (const ModelRun& r : runs) j[r.key] = model_json(r, args->exact);
-      j["all_certificates_hold"] = all;
-      j["seconds"] = total;
       std::cout << j.dump(2) << "\n";
     } else {
       std::cout << fmt::format("tubecert sets: {} ({})\n", p.name, args->file);

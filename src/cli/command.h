@@ -18,8 +18,7 @@ enum ExitStatus : int { kOk = 0, kCertificateFailed = 1, kBadInput = 2, kInterna
 /// Options every command shares. Filled by main.cpp before the command runs.
 struct GlobalOptions {
   bool json = false;        // --json: one JSON object on stdout instead of the text report
-  std::string out_dir;      // --out DIR: where result files go ("" = none)
-  int threads = 0;          // --threads: 0 = all cores
+  std::string out_dir;      // --out DIR: where result files go ("" = none), see write_result
 };
 
 /// A command: `setup` adds its subcommand and options to the app and returns the function
@@ -31,6 +30,11 @@ struct Command {
 };
 
 std::vector<Command>& registry();
+
+/// Writes `text` to DIR/<file_name> when --out DIR was given (nothing otherwise), atomically:
+/// a temporary file beside it, then a rename, so an interrupted run leaves no half-written
+/// result. Throws std::runtime_error when the file cannot be written.
+void write_result(const GlobalOptions& g, const std::string& file_name, const std::string& text);
 
 struct Registrar {
   explicit Registrar(Command c) { registry().push_back(std::move(c)); }

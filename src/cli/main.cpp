@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <exception>
+#include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <stdexcept>
 
 #include "cli/command.h"
 #include "tubecert/problem.h"
@@ -12,6 +15,20 @@ namespace tubecert::cli {
 std::vector<Command>& registry() {
   static std::vector<Command> commands;
   return commands;
+}
+
+void write_result(const GlobalOptions& g, const std::string& file_name, const std::string& text) {
+  if (g.out_dir.empty()) return;
+  const std::filesystem::path path = std::filesystem::path(g.out_dir) / file_name;
+  std::filesystem::create_directories(path.parent_path());
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+    f << text;
+    if (!f.flush()) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  std::filesystem::rename(tmp, path);
 }
 }  // namespace tubecert::cli
 
@@ -28,8 +45,7 @@ int main(int argc, char** argv) {
   app.fallthrough();  // global options may also follow the subcommand
   GlobalOptions global;
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
-  app.add_option("--out", global.out_dir, "Directory for result files (written atomically)");
-  app.add_option("--threads", global.threads, "Worker threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json (atomically)");
   app.set_version_flag("--version", "tubecert 0.1.0");
 
   auto& commands = registry();
