@@ -1,23 +1,26 @@
-# A 4-state example for the set benchmark (tests/bench/bench_sets.cpp): a chain of four
-# integrators (x1' = x2, x2' = x3, x3' = x4, x4' = u) sampled exactly with T = 1/2, so
-# A = exp(T·J) and b = [T⁴/24, T³/6, T²/2, T]ᵀ. The chain is not stable; the ℓ1 layer's
-# static feedback k_m (Ackermann's formula, exact) puts all four poles of A_m = A − b k_mᵀ
-# at 2/5 (M3). Every value below is read exactly; see docs/problem-file.md for each key.
+# A 4-state example for the set benchmark (tests/bench/bench_sets.cpp; docs/sets.md): a
+# damped integrator chain in discrete time, each state a leaky integrator of the next one,
+#   x_i(k+1) = 0.3 x_i(k) + 0.1 x_{i+1}(k)  (i = 1..3),   x_4(k+1) = 0.3 x_4(k) + (input),
+# with the input reaching every state directly as well (b = [0.1, 0.2, 0.5, 1]).
+# A is Schur stable (all four eigenvalues at 0.3), so k_m = 0 and A_m = A (M3).
+# W is given explicitly as a box (disturbance.W, |w_i| <= 0.02); W_ℓ1 is estimated by the
+# experiment (M21b). ε = 10⁻³ keeps the mRPI sum at a few terms: in 4-D every term adds four
+# zonotope generators, and the facet count of Z grows like the cube of their number.
+# Every value below is read exactly; see docs/problem-file.md for each key.
 name: double_integrator4
 
 plant:
-  A: [[1, 0.5, 0.125, 1/48],
-      [0, 1,   0.5,   0.125],
-      [0, 0,   1,     0.5],
-      [0, 0,   0,     1]]
-  b: [1/384, 1/48, 1/8, 1/2]
+  A: [[0.3, 0.1, 0,   0  ],
+      [0,   0.3, 0.1, 0  ],
+      [0,   0,   0.3, 0.1],
+      [0,   0,   0,   0.3]]
+  b: [0.1, 0.2, 0.5, 1]
   c: [1, 0, 0, 0]
-  k_m: [2.0736, 5.3568, 5.6592, 3.1512]   # det(zI − A_m) = (z − 2/5)⁴
+  k_m: [0, 0, 0, 0]
 
 constraints:
   X: {box: {lo: [-4, -3, -3, -3], hi: [4, 3, 3, 3]}}
-  U: {lo: -40, hi: 40}         # plant input u = −k_mᵀx + u_a (k_m is large)
-  V: {lo: -5, hi: 5}           # the MPC layer's own signal v = r (METHOD §4)
+  U: {lo: -5, hi: 5}
 
 uncertainty:
   theta: {lo: [-0.02, -0.02, -0.02, -0.02], hi: [0.02, 0.02, 0.02, 0.02]}
@@ -41,3 +44,4 @@ evaluation:
 
 disturbance:
   r_max: 5
+  W: {box: {lo: [-0.02, -0.02, -0.02, -0.02], hi: [0.02, 0.02, 0.02, 0.02]}}
