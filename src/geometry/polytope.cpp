@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cdd_backend.h"
+#include "hull_nd.h"
 #include "polygon2d.h"
 #include "polytope_impl.h"
 #include "polytope_nd.h"
@@ -192,6 +193,11 @@ void Polytope::Impl::compute_v() {
       return;
     }
     ensure_h();
+    if (has_hull_vertices) {
+      V = hull_vertices;  // sorted (a subset of the sorted unique points)
+      aff = static_cast<int>(n);
+      return;
+    }
     const QMatrix U = sorted_unique_rows(src_V);
     // A point is a vertex iff the equalities and the facets tight at it have rank n.
     std::vector<Eigen::Index> keep;
@@ -207,6 +213,8 @@ void Polytope::Impl::compute_v() {
     }
     V.resize(static_cast<Eigen::Index>(keep.size()), n);
     for (std::size_t k = 0; k < keep.size(); ++k) V.row(static_cast<Eigen::Index>(k)) = U.row(keep[k]);
+  } else if (auto cert = geometry_detail::certified_vertices(src_A, src_b)) {
+    V = sorted_unique_rows(*cert);  // floating-point proposal, proven exactly
   } else {
     auto cv = geometry_detail::cdd_h_to_v(src_A, src_b);
     if (cv.unbounded) misuse("Polytope::from_halfspaces: the set {A x <= b} is unbounded (only bounded polytopes are supported)");
@@ -248,7 +256,8 @@ void Polytope::Impl::compute_h() {
     return;
   }
   QMatrix pts;
-  if (has_src_v && !v_ready.load(std::memory_order_acquire)) {
+  const bool from_source = has_src_v && !v_ready.load(std::memory_order_acquire);
+  if (from_source) {
     pts = sorted_unique_rows(src_V);
   } else {
     ensure_v();
@@ -256,6 +265,17 @@ void Polytope::Impl::compute_h() {
   }
   if (pts.rows() == 0) {
     empty_row();
+    return;
+  }
+  if (auto cert = geometry_detail::certified_hull(pts)) {
+    // Full-dimensional: floating-point proposal, proven exactly (hull_nd.h).
+    canonical_h(cert->A, cert->b, QMatrix(0, n), QVector(0), A, b, n_eq);
+    if (from_source) {
+      hull_vertices.resize(static_cast<Eigen::Index>(cert->vertex_rows.size()), n);
+      for (std::size_t r = 0; r < cert->vertex_rows.size(); ++r)
+        hull_vertices.row(static_cast<Eigen::Index>(r)) = pts.row(cert->vertex_rows[r]);
+      has_hull_vertices = true;
+    }
     return;
   }
   auto f = geometry_detail::cdd_v_to_h(pts);

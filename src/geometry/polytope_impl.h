@@ -42,6 +42,9 @@ struct Polytope::Impl {
   QMatrix A;
   QVector b;
   Eigen::Index n_eq = 0;
+  // n >= 3 from points: the extreme points found by the certified hull (set by compute_h).
+  bool has_hull_vertices = false;
+  QMatrix hull_vertices;
 
   void ensure_v();
   void ensure_h();
