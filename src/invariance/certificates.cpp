@@ -222,8 +222,30 @@ Certificate certify_subset_of_sum(std::string name, const Polytope& P, const Pol
   Certificate c{std::move(name), true, Rational(0), ""};
   bool first = true;
   const QMatrix& V = P.vertices();
+  const QMatrix& PA = P.A();
+  const QVector& Pb = P.b();
   for (Eigen::Index k = 0; k < V.rows(); ++k) {
     const QVector v = V.row(k).transpose();
+    // Fast path: with c the sum of P's normals tight at v (a direction in the normal cone
+    // of v), v = argmax_{Q1} cᵀx + argmax_{Q2} cᵀx proves v ∈ Q1 ⊕ Q2 on its boundary, where
+    // the LP below would give exactly t* = 0 (every split of a boundary point of the sum
+    // has its parts on the boundaries of Q1 and Q2). Otherwise the LP decides.
+    QVector dir = QVector::Zero(n);
+    for (Eigen::Index i = 0; i < PA.rows(); ++i)
+      if (PA.row(i).dot(v.transpose()) == Pb(i)) dir += PA.row(i).transpose();
+    if (!dir.isZero()) {
+      const QVector q1 = Q1.support_vertex(dir);
+      const QVector q2 = Q2.support_vertex(dir);
+      if (q1 + q2 == v) {
+        if (first || c.margin > 0) {
+          first = false;
+          c.margin = 0;
+          c.where = "vertex " + vec_text(v) + " of the inner set = " + vec_text(q1) + " + " + vec_text(q2) +
+                    " (vertices of the two summands), on the boundary of the sum";
+        }
+        continue;
+      }
+    }
     QVector rhs(F1.rows() + F2.rows());
     rhs.head(F1.rows()) = Q1.b();
     rhs.tail(F2.rows()) = Q2.b() - F2 * v;
