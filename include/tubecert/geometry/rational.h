@@ -1,5 +1,9 @@
 // Exact rational numbers and matrices over them.
 //
+// Trap: mpq_class(p, q) does NOT reduce the fraction, and GMP's equality test assumes reduced
+// operands (mpq_class(50, 130) == mpq_class(5, 13) is false). Call canonicalize() after
+// constructing from a numerator and a denominator; parse_decimal and from_double already do.
+//
 // tubecert computes and certifies sets in exact arithmetic. The scalar is GMP's mpq_class
 // (always canonical: reduced fraction, positive denominator). Matrices are Eigen matrices
 // of that scalar; Eigen's dense products, sums and LU work on them exactly (no pivoting
