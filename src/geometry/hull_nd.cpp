@@ -137,12 +137,30 @@ struct FaceChecker {
   bool complete(long d, const std::vector<Bits>& facets) {
     if (d <= 0) return true;
     if (d == 1) return facets.size() == 2;  // a segment has its two end points
-    for (const Bits& R : facets) {
+    // Point → facets through it, so that only facets sharing >= d−1 points are paired.
+    const std::size_t F = facets.size();
+    std::vector<std::vector<std::size_t>> pts(F);
+    std::unordered_map<std::size_t, std::vector<std::size_t>> through;
+    for (std::size_t a = 0; a < F; ++a)
+      for (std::size_t w = 0; w < facets[a].size(); ++w)
+        for (std::uint64_t word = facets[a][w]; word != 0; word &= word - 1) {
+          const std::size_t i = w * 64 + static_cast<std::size_t>(__builtin_ctzll(word));
+          pts[a].push_back(i);
+          through[i].push_back(a);
+        }
+    std::vector<std::size_t> shared(F, 0), touched;
+    for (std::size_t a = 0; a < F; ++a) {
+      const Bits& R = facets[a];
+      touched.clear();
+      for (std::size_t i : pts[a])
+        for (std::size_t b : through[i])
+          if (b != a && shared[b]++ == 0) touched.push_back(b);
       std::vector<Bits> sub;
-      for (const Bits& R2 : facets) {
-        if (&R2 == &R) continue;
-        Bits X = meet(R, R2);
-        if (count(X) < static_cast<std::size_t>(d - 1)) continue;  // a (d−2)-face has >= d−1 points
+      for (std::size_t b : touched) {
+        const bool enough = shared[b] >= static_cast<std::size_t>(d - 1);  // a (d−2)-face has >= d−1 points
+        shared[b] = 0;
+        if (!enough) continue;
+        Bits X = meet(R, facets[b]);
         if (std::find(sub.begin(), sub.end(), X) != sub.end()) continue;
         if (affine_dim(X) != d - 2) continue;
         sub.push_back(std::move(X));

@@ -1,10 +1,15 @@
-// Exact LP front end (lp.h) over cddlib's GMP-rational simplex.
+// Exact LP front end (lp.h): a floating-point simplex proposes an optimal basis that is then
+// proven optimal in rational arithmetic; otherwise cddlib's GMP-rational simplex decides.
 #include "tubecert/geometry/lp.h"
 
+#include <cmath>
 #include <stdexcept>
+#include <vector>
 #include <string>
 
 #include "cdd_backend.h"
+#include "cdd_float.h"
+#include "polytope_nd.h"
 
 namespace tubecert {
 
@@ -42,6 +47,111 @@ M canon(M m) {
   return m;
 }
 
+/// Solves the square system M z = r exactly; false if M is singular.
+bool solve_square(QMatrix M, QVector r, QVector& z) {
+  const Eigen::Index n = M.rows();
+  for (Eigen::Index c = 0; c < n; ++c) {
+    Eigen::Index p = c;
+    while (p < n && sgn(M(p, c)) == 0) ++p;
+    if (p == n) return false;
+    if (p != c) {
+      M.row(p).swap(M.row(c));
+      std::swap(r(p), r(c));
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (i == c || sgn(M(i, c)) == 0) continue;
+      const Rational f = M(i, c) / M(c, c);
+      for (Eigen::Index j = c; j < n; ++j) M(i, j) -= f * M(c, j);
+      r(i) -= f * r(c);
+    }
+  }
+  z.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) z(i) = r(i) / M(i, i);
+  return true;
+}
+
+/// A floating-point filter for "a_iᵀx <= b_i" that is never wrong when it says yes.
+///
+/// With u = 2⁻⁵², â, x̂, b̂ the doubles mpq_get_d gives (truncation: relative errors < u for
+/// values in the normal range), ŝ = fl(Σ â_j x̂_j) and Ŝ = fl(Σ |â_j x̂_j|) by recursive
+/// summation, the standard bounds give |ŝ − aᵀx| <= ((n + 3) u + O(u²)) Ŝ + n·2⁻¹⁰⁷⁴
+/// (underflow) and |b̂ − b| <= u |b̂| (1 + O(u)). So b̂ − ŝ > 4 (n + 4) u (Ŝ + |b̂|) + n·2⁻¹⁰⁰⁰
+/// proves b − aᵀx > 0. Inputs outside [2⁻¹⁰⁰⁰, 2¹⁰⁰⁰] in magnitude (other than 0) are not
+/// filtered.
+class RowFilter {
+ public:
+  explicit RowFilter(const QVector& x) : xd_(static_cast<std::size_t>(x.size())) {
+    ok_ = true;
+    for (Eigen::Index j = 0; j < x.size(); ++j) ok_ = ok_ && convert(x(j), xd_[static_cast<std::size_t>(j)]);
+  }
+  bool clearly_satisfied(const QMatrix& A, const QVector& b, Eigen::Index i) const {
+    if (!ok_) return false;
+    const std::size_t n = xd_.size();
+    double bd, s = 0, S = 0;
+    if (!convert(b(i), bd)) return false;
+    for (std::size_t j = 0; j < n; ++j) {
+      double a;
+      if (!convert(A(i, static_cast<Eigen::Index>(j)), a)) return false;
+      const double p = a * xd_[j];
+      s += p;
+      S += std::fabs(p);
+    }
+    if (!std::isfinite(s) || !std::isfinite(S) || S > kBig) return false;
+    const double u = std::ldexp(1.0, -52);
+    const double margin = 4.0 * static_cast<double>(n + 4) * u * (S + std::fabs(bd)) + static_cast<double>(n) * std::ldexp(1.0, -1000);
+    return bd - s > margin;
+  }
+
+ private:
+  static constexpr double kBig = 0x1p1000;
+  static bool convert(const Rational& q, double& out) {
+    if (sgn(q) == 0) {
+      out = 0;
+      return true;
+    }
+    out = mpq_get_d(q.get_mpq_t());
+    const double m = std::fabs(out);
+    return std::isfinite(out) && m >= 0x1p-1000 && m <= kBig;
+  }
+  std::vector<double> xd_;
+  bool ok_ = true;
+};
+
+/// Fast path: a floating-point LP proposes an optimal basis; it is accepted only if it is
+/// proven optimal exactly: x = A_B⁻¹ b_B satisfies every row (primal feasible) and
+/// y = A_B⁻ᵀ c >= 0 (dual feasible), so cᵀx = b_Bᵀy is the optimum (weak duality).
+bool certified_optimum(const QMatrix& A, const QVector& b, const QVector& c, LpResult& out) {
+  const Eigen::Index n = A.cols();
+  std::vector<Eigen::Index> tight;
+  if (!geometry_detail::float_lp_basis(A, b, c, tight)) return false;
+  if (static_cast<Eigen::Index>(tight.size()) != n) return false;
+  QMatrix AB(n, n);
+  QVector bB(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    AB.row(k) = A.row(tight[static_cast<std::size_t>(k)]);
+    bB(k) = b(tight[static_cast<std::size_t>(k)]);
+  }
+  QVector x, y;
+  if (!solve_square(AB, bB, x)) return false;
+  if (!solve_square(AB.transpose(), c, y)) return false;
+  for (Eigen::Index k = 0; k < n; ++k)
+    if (sgn(y(k)) < 0) return false;
+  // Primal feasibility of every row; rows that a rigorous floating-point filter proves
+  // satisfied skip the rational arithmetic.
+  const RowFilter filter(x);
+  for (Eigen::Index i = 0; i < A.rows(); ++i) {
+    if (filter.clearly_satisfied(A, b, i)) continue;
+    Rational s = 0;
+    for (Eigen::Index j = 0; j < n; ++j) s += A(i, j) * x(j);
+    if (s > b(i)) return false;
+  }
+  out.status = LpResult::Status::Optimal;
+  out.x = std::move(x);
+  out.value = 0;
+  for (Eigen::Index j = 0; j < n; ++j) out.value += c(j) * out.x(j);
+  return true;
+}
+
 }  // namespace
 
 LpResult lp_maximize(const QMatrix& A_in, const QVector& b_in, const QVector& c_in) {
@@ -57,6 +167,8 @@ LpResult lp_maximize(const QMatrix& A_in, const QVector& b_in, const QVector& c_
     r.value = 0;
     return r;
   }
+  LpResult fast;
+  if (certified_optimum(A, b, c, fast)) return fast;
   LpResult r = geometry_detail::cdd_lp_maximize(A, b, c);
   if (r.status == LpResult::Status::Unbounded) {
     // Dual infeasibility alone does not prove primal feasibility: decide it separately.

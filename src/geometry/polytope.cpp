@@ -139,6 +139,21 @@ void Polytope::Impl::ensure_h() {
   });
 }
 
+void Polytope::Impl::ensure_homogeneous_vertices() {
+  ensure_v();
+  std::call_once(hv_once, [this] {
+    const Eigen::Index k = V.rows();
+    hv_X.resize(static_cast<std::size_t>(k * n));
+    hv_W.resize(static_cast<std::size_t>(k));
+    for (Eigen::Index i = 0; i < k; ++i) {
+      mpz_class W = 1;
+      for (Eigen::Index j = 0; j < n; ++j) mpz_lcm(W.get_mpz_t(), W.get_mpz_t(), V(i, j).get_den_mpz_t());
+      for (Eigen::Index j = 0; j < n; ++j) hv_X[static_cast<std::size_t>(i * n + j)] = V(i, j).get_num() * (W / V(i, j).get_den());
+      hv_W[static_cast<std::size_t>(i)] = std::move(W);
+    }
+  });
+}
+
 void Polytope::Impl::compute_v() {
   if (n == 0) {
     V.resize(0, 0);
@@ -459,6 +474,33 @@ std::pair<Rational, Eigen::Index> support_of(Polytope::Impl& P, const QVector& a
     const std::size_t i = P.poly.size() < 4 ? pl::support_index(P.poly, a(0), a(1))
                                             : pl::support_index(P.poly, P.edge_dirs(), a(0), a(1));
     return {a(0) * P.poly[i].x + a(1) * P.poly[i].y, static_cast<Eigen::Index>(i)};
+  }
+  if (P.n >= 3 && P.V.rows() > 1) {
+    // Integer arithmetic: with a = a' / L (a' integer) and v_i = X_i / W_i, compare
+    // (a'·X_i) / W_i across vertices by cross-multiplication; no gcd until the result.
+    P.ensure_homogeneous_vertices();
+    const Eigen::Index n = P.n, k = P.V.rows();
+    mpz_class L = 1;
+    for (Eigen::Index j = 0; j < n; ++j) mpz_lcm(L.get_mpz_t(), L.get_mpz_t(), a(j).get_den_mpz_t());
+    std::vector<mpz_class> ai(static_cast<std::size_t>(n));
+    for (Eigen::Index j = 0; j < n; ++j) ai[static_cast<std::size_t>(j)] = a(j).get_num() * (L / a(j).get_den());
+    mpz_class best_num, num, t, l, r;
+    Eigen::Index best = -1;
+    for (Eigen::Index i = 0; i < k; ++i) {
+      num = 0;
+      for (Eigen::Index j = 0; j < n; ++j) {
+        t = ai[static_cast<std::size_t>(j)] * P.hv_X[static_cast<std::size_t>(i * n + j)];
+        num += t;
+      }
+      if (best >= 0) {
+        l = num * P.hv_W[static_cast<std::size_t>(best)];
+        r = best_num * P.hv_W[static_cast<std::size_t>(i)];
+        if (l <= r) continue;
+      }
+      best = i;
+      best_num = num;
+    }
+    return {dot_row(P.V, best, a), best};
   }
   Eigen::Index best = 0;
   Rational bestv = dot_row(P.V, 0, a);

@@ -42,6 +42,12 @@ struct Polytope::Impl {
   QMatrix A;
   QVector b;
   Eigen::Index n_eq = 0;
+  // n >= 3: the vertices in homogeneous integer form (row i = X_i / W_i), for support queries
+  // without rational arithmetic; filled on first use.
+  std::once_flag hv_once;
+  std::vector<mpz_class> hv_X, hv_W;
+  void ensure_homogeneous_vertices();
+
   // n >= 3 from points: the extreme points found by the certified hull (set by compute_h).
   bool has_hull_vertices = false;
   QMatrix hull_vertices;
