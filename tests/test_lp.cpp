@@ -54,6 +54,33 @@ BOOST_AUTO_TEST_CASE(small_known) {
   BOOST_TEST(lp_maximize(A2, b2, vec({q(1), q(1)})).value == q("14/5"));
 }
 
+BOOST_AUTO_TEST_CASE(differences_below_double_precision) {
+  // Two rows that doubles cannot tell apart: x <= 1 and x <= 1 − 10⁻³⁰ (and 0 <= y <= 1).
+  // A floating-point basis may pick either; only the exact one is optimal.
+  Rational tiny(1);
+  for (int i = 0; i < 30; ++i) tiny /= 10;
+  QMatrix A = mat({{q(1), q(0)}, {q(1), q(0)}, {q(0), q(1)}, {q(0), q(-1)}, {q(-1), q(0)}});
+  for (int order = 0; order < 2; ++order) {
+    QVector b = vec({q(1), Rational(1 - tiny), q(1), q(0), q(0)});
+    if (order == 1) std::swap(b(0), b(1));
+    LpResult r = lp_maximize(A, b, vec({q(1), q(0)}));
+    BOOST_TEST_REQUIRE(r.optimal());
+    BOOST_TEST(r.value == Rational(1 - tiny));
+    BOOST_TEST(satisfies(A, b, r.x));
+  }
+  // A direction that differs from a facet normal by 10⁻³⁰: the optimum moves to the other
+  // end of that facet.
+  QMatrix B = mat({{q(1), q(1)}, {q(-1), q(0)}, {q(0), q(-1)}});
+  QVector bb = vec({q(1), q(0), q(0)});
+  LpResult r1 = lp_maximize(B, bb, vec({Rational(1 + tiny), q(1)}));
+  LpResult r2 = lp_maximize(B, bb, vec({q(1), Rational(1 + tiny)}));
+  BOOST_TEST_REQUIRE(r1.optimal());
+  BOOST_TEST_REQUIRE(r2.optimal());
+  BOOST_TEST(same(r1.x, vec({q(1), q(0)})));
+  BOOST_TEST(same(r2.x, vec({q(0), q(1)})));
+  BOOST_TEST(r1.value == Rational(1 + tiny));
+}
+
 BOOST_AUTO_TEST_CASE(infeasible_and_unbounded) {
   // x <= 0 and x >= 1.
   LpResult r = lp_maximize(mat({{q(1)}, {q(-1)}}), vec({q(0), q(-1)}), vec({q(1)}));

@@ -2,8 +2,11 @@
 //
 //   maximise cᵀx  subject to  A x <= b,   x ∈ Rⁿ free.
 //
-// Solved exactly (cddlib's dual simplex in GMP rational arithmetic, falling back to its
-// criss-cross method): no tolerance is involved, the reported value is the true optimum.
+// Solved exactly: a floating-point simplex (cddlib, double) proposes an optimal basis, which
+// is accepted only when proven optimal in rational arithmetic (the basic solution satisfies
+// every row and its dual multipliers are >= 0); otherwise cddlib's dual simplex in GMP
+// rationals (criss-cross as a second resort) decides. No tolerance affects the result: the
+// reported value is the true optimum.
 // The outcome is a status, never an exception; only malformed input (mismatched sizes,
 // n = 0) throws std::invalid_argument.
 #pragma once

@@ -59,10 +59,12 @@ struct ContainmentMargin {
 /// bounding_box(), interior_point() and chebyshev_center() on the empty set.
 ///
 /// Exactness. Every operation is exact; there is no tolerance anywhere (no Options struct is
-/// needed). 1-D and 2-D sets use specialised exact algorithms (interval arithmetic; polygon
-/// clipping, Andrew's monotone chain, edge-merge Minkowski sums, O(log n) support by
-/// binary search on the edge angles); dimensions >= 3 use cddlib's double description
-/// method and LP in GMP rationals.
+/// needed). 1-D and 2-D sets use specialised exact algorithms (interval arithmetic; a sorted
+/// half-plane pass with a certified result and polygon clipping as fallback, Andrew's
+/// monotone chain, edge-merge Minkowski sums, O(log n) support by binary search on the edge
+/// angles); dimensions >= 3 use an exact quickhull in integer arithmetic (facets; vertices
+/// through the polar set), with cddlib's double description in GMP rationals as fallback for
+/// lower-dimensional sets.
 ///
 /// Thread safety. A Polytope is an immutable value; copies share their cache. The lazy
 /// cache is filled under std::call_once, so const methods may be called concurrently on the
