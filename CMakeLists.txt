@@ -57,6 +57,7 @@ set_target_properties(tubecert_cli PROPERTIES OUTPUT_NAME tubecert)
 target_include_directories(tubecert_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tubecert_cli PRIVATE tubecert CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(tubecert_cli PRIVATE -Wall -Wextra)
+target_compile_definitions(tubecert_cli PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
 
 # ---- tests: one Boost.Test executable per tests/test_*.cpp ------------------------------
 if(TUBECERT_BUILD_TESTS)

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "tubecert/io/output_files.h"
+
 namespace tubecert::cli {
 
 enum ExitStatus : int { kOk = 0, kCertificateFailed = 1, kBadInput = 2, kInternal = 3 };
@@ -19,6 +21,9 @@ enum ExitStatus : int { kOk = 0, kCertificateFailed = 1, kBadInput = 2, kInterna
 struct GlobalOptions {
   bool json = false;        // --json: one JSON object on stdout instead of the text report
   std::string out_dir;      // --out DIR: where result files go ("" = none), see write_result
+  /// Every file of the run is staged here; main.cpp publishes them all when the command
+  /// returns kOk or kCertificateFailed, and none when it throws (io/output_files.h).
+  io::OutputFiles* outputs = nullptr;
 };
 
 /// A command: `setup` adds its subcommand and options to the app and returns the function
@@ -31,9 +36,9 @@ struct Command {
 
 std::vector<Command>& registry();
 
-/// Writes `text` to DIR/<file_name> when --out DIR was given (nothing otherwise), atomically:
-/// a temporary file beside it, then a rename, so an interrupted run leaves no half-written
-/// result. Throws std::runtime_error when the file cannot be written.
+/// Stages `text` as DIR/<file_name> when --out DIR was given (nothing otherwise); it is
+/// published with the run's other outputs when the command succeeds (g.outputs). Throws
+/// io::OutputError (exit 2) when the file cannot be written.
 void write_result(const GlobalOptions& g, const std::string& file_name, const std::string& text);
 
 struct Registrar {

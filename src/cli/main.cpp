@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <stdexcept>
 
@@ -19,16 +18,7 @@ std::vector<Command>& registry() {
 
 void write_result(const GlobalOptions& g, const std::string& file_name, const std::string& text) {
   if (g.out_dir.empty()) return;
-  const std::filesystem::path path = std::filesystem::path(g.out_dir) / file_name;
-  std::filesystem::create_directories(path.parent_path());
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
-    f << text;
-    if (!f.flush()) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  std::filesystem::rename(tmp, path);
+  g.outputs->stage(std::filesystem::path(g.out_dir) / file_name, text, "--out");
 }
 }  // namespace tubecert::cli
 
@@ -44,9 +34,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();  // global options may also follow the subcommand
   GlobalOptions global;
+  tubecert::io::OutputFiles outputs;  // published only when the command finishes
+  global.outputs = &outputs;
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
   app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json (atomically)");
-  app.set_version_flag("--version", "tubecert 0.1.0");
+  app.set_version_flag("--version", "tubecert " TUBECERT_VERSION);
 
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(),
@@ -66,7 +58,11 @@ int main(int argc, char** argv) {
 
   try {
     for (auto& [sub, run] : runners)
-      if (sub && sub->parsed()) return run(global);
+      if (sub && sub->parsed()) {
+        const int status = run(global);
+        if (status == kOk || status == kCertificateFailed) outputs.commit();  // a finding is a result too
+        return status;
+      }
     std::cerr << "tubecert: no command given (see --help)\n";
     return kBadInput;
   } catch (const tubecert::InputError& e) {

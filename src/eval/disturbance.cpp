@@ -315,9 +315,13 @@ bool DisturbanceReport::adversarial_outside_experiment() const {
 }
 
 DisturbanceReport estimate_disturbances(const Problem& p, const DisturbanceOptions& opt) {
+  return estimate_disturbances(p, DisturbanceSetup::from_problem(p), opt);
+}
+
+DisturbanceReport estimate_disturbances(const Problem& p, const DisturbanceSetup& setup,
+                                        const DisturbanceOptions& opt) {
   DisturbanceReport rep;
   rep.W = compute_W(p);
-  const DisturbanceSetup setup = DisturbanceSetup::from_problem(p);
   auto t0 = std::chrono::steady_clock::now();
   rep.experiment = run_experiment(setup, opt.experiment);
   rep.seconds_experiment = seconds_since(t0);

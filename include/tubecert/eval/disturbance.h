@@ -238,5 +238,8 @@ struct DisturbanceReport {
   bool adversarial_outside_experiment() const;
 };
 DisturbanceReport estimate_disturbances(const Problem& p, const DisturbanceOptions& opt = {});
+/// The same with the ℓ1 loop already derived (design::Design::loop), so it is derived once.
+DisturbanceReport estimate_disturbances(const Problem& p, const DisturbanceSetup& setup,
+                                        const DisturbanceOptions& opt = {});
 
 }  // namespace tubecert::eval

@@ -1,0 +1,58 @@
+// Result files written all-or-nothing (DESIGN.md "Outputs are written atomically").
+//
+// A run stages every file it produces; nothing appears under its final name until commit().
+// Each staged file is a fresh temporary in the target's own directory, created exclusively
+// (mkstemp: O_CREAT | O_EXCL, so a name planted there — a file or a symbolic link — is never
+// opened or followed), written, flushed and fsync'ed. commit() renames each onto its target
+// (rename(2) is atomic and replaces a link at the target, never its referent). An OutputFiles
+// destroyed before commit() — a failing run, an exception — removes its temporaries, so a
+// failed run leaves neither partial results nor stray files. Concurrent runs writing the
+// same target each publish a whole file; the last rename wins.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "tubecert/problem.h"
+
+namespace tubecert::io {
+
+/// An output that cannot be written: the path, the option that chose it, the reason.
+/// It is bad usage (the CLI exits 2), like any other InputError.
+class OutputError : public InputError {
+ public:
+  OutputError(const std::filesystem::path& path, const std::string& option, const std::string& reason);
+};
+
+class OutputFiles {
+ public:
+  OutputFiles() = default;
+  OutputFiles(const OutputFiles&) = delete;
+  OutputFiles& operator=(const OutputFiles&) = delete;
+  ~OutputFiles();
+
+  /// Stages `text` for `path` (its parent directories are created). `option` names what
+  /// chose the path (e.g. "--out"), for the error message. Throws OutputError when the
+  /// directory cannot be created or the temporary cannot be written; staging the same
+  /// path twice replaces the earlier text.
+  void stage(const std::filesystem::path& path, const std::string& text, const std::string& option);
+
+  /// Publishes every staged file under its name. Throws OutputError if a rename fails
+  /// (the files renamed before it stay published).
+  void commit();
+
+  /// Removes the temporaries of every file not yet committed (also done by the destructor).
+  void discard() noexcept;
+
+  std::size_t size() const { return staged_.size(); }
+
+ private:
+  struct Staged {
+    std::filesystem::path target, temporary;
+    std::string option;
+  };
+  std::vector<Staged> staged_;
+};
+
+}  // namespace tubecert::io
