@@ -1,0 +1,96 @@
+// The seven controllers of METHOD §4, each built from a Design and its tube sets:
+//
+//   name      outer         inner   model B   W       sets (model's SetBundle)
+//   LQR       LQR  v = K x  none    b         W       —
+//   MPC       nominal MPC   none    b         —       X, V, Xf (Xf_nominal)
+//   RMPC      tube RMPC     none    b         W       X̄, V̄, X̄f, Z
+//   L1AC      none (v ≡ 0)  ℓ1      b_ℓ1      —       —
+//   LQR-L1    LQR  v = K x  ℓ1      b_ℓ1      W_ℓ1    —
+//   MPC-L1    nominal MPC   ℓ1      b_ℓ1      —       X, V, Xf (Xf_nominal)
+//   RMPC-L1   tube RMPC     ℓ1      b_ℓ1      W_ℓ1    X̄, V̄, X̄f, Z
+//
+// K is the model's LQR gain (u = K x), the terminal cost its Riccati solution P_f, the stage
+// cost (Q, R) the problem's. The QPs see the exact sets as double rows, each moved inwards by
+// ControllerOptions::constraint_backoff, so that a solution the QP solver accepts (to its
+// feasibility tolerance) lies inside the exact sets and the solver checks of the run
+// certificates (x − x̄0* ∈ Z, x̄0* ∈ X̄) are not failed by rounding (docs/controllers.md).
+//
+// An infeasible QP ends the run. Before it does, the infeasibility is verified in exact
+// arithmetic (mpc::verify_infeasibility: an exact LP on the QP's rows); an "infeasible" the
+// exact LP does not confirm is retried cold and then with Ipopt, and reported as a numerical
+// failure if it persists.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tubecert/design/tube_sets.h"
+#include "tubecert/mpc/mpc_problem.h"
+#include "tubecert/mpc/solve_qp.h"
+#include "tubecert/sim/closed_loop.h"
+
+namespace tubecert::control {
+
+enum class ControllerKind { Lqr, Mpc, Rmpc, L1ac, LqrL1, MpcL1, RmpcL1 };
+
+inline constexpr std::array<ControllerKind, 7> kAllControllers{
+    ControllerKind::Lqr,  ControllerKind::Mpc,   ControllerKind::Rmpc,  ControllerKind::L1ac,
+    ControllerKind::LqrL1, ControllerKind::MpcL1, ControllerKind::RmpcL1};
+
+/// "LQR", "MPC", "RMPC", "L1AC", "LQR-L1", "MPC-L1", "RMPC-L1".
+const char* name(ControllerKind kind);
+/// The kind of a name, case-insensitive, '_' read as '-' ("rmpc_l1", "RMPC-L1"); nullopt otherwise.
+std::optional<ControllerKind> parse_controller(std::string_view text);
+bool has_l1_layer(ControllerKind kind);
+bool is_tube(ControllerKind kind);
+
+struct ControllerOptions {
+  /// QP backend of MPC and RMPC (the active-set solver is the fast path; Ipopt the reference).
+  mpc::Backend backend = mpc::Backend::ActiveSet;
+  mpc::QpSolveOptions qp;
+  mpc::MpcProblemOptions problem;
+  /// Start each QP from the previous step's active set (changes iterations, not answers).
+  bool warm_start = true;
+  /// Every inequality row a x <= b of a QP set becomes a x <= b − backoff·‖a‖₂ (a distance),
+  /// and the input interval shrinks by backoff at each end. Must exceed the QP solver's
+  /// feasibility tolerance (ActiveSetOptions::feasibility_tolerance, in the decision space)
+  /// by a margin; it makes the controllers conservative by that distance.
+  double constraint_backoff = 1e-7;
+  /// What a run keeps (per-step plans or only the verdicts).
+  sim::RecordLevel record = sim::RecordLevel::Full;
+
+  /// Throws std::invalid_argument naming the first invalid field.
+  void validate() const;
+};
+
+/// The seven controllers of one design. Building it condenses the MPC problems once; each
+/// run gets its own QP solver state (make_outer), so runs are independent and may run in
+/// parallel threads.
+class ControllerSuite {
+ public:
+  /// `sets` are design::compute_tube_sets(design): [rmpc, rmpc_l1].
+  ControllerSuite(const design::Design& design, const std::vector<design::TubeSets>& sets,
+                  const ControllerOptions& options = {});
+
+  /// The closed-loop data of a controller (plant, constraints, model, W and tube sets).
+  const sim::ClosedLoopSpec& spec(ControllerKind kind) const;
+  /// A fresh outer controller (nullptr for L1AC, whose outer signal is v ≡ 0).
+  std::unique_ptr<sim::OuterController> make_outer(ControllerKind kind) const;
+  /// The condensed MPC problem of MPC, RMPC, MPC-L1 or RMPC-L1 (nullptr for the others).
+  const mpc::MpcProblem* problem(ControllerKind kind) const;
+  /// One closed-loop run from x0 (a fresh outer controller).
+  sim::ClosedLoopRun run(ControllerKind kind, const Eigen::VectorXd& x0) const;
+  const ControllerOptions& options() const { return options_; }
+
+ private:
+  ControllerOptions options_;
+  std::vector<sim::ClosedLoopSpec> specs_;  // indexed by ControllerKind
+  std::array<std::shared_ptr<const mpc::MpcProblem>, 7> problems_;
+  std::array<Eigen::MatrixXd, 7> gains_;
+};
+
+}  // namespace tubecert::control

@@ -1,0 +1,30 @@
+// The report of closed-loop runs (tubecert simulate): a table per controller, one JSON
+// object, and for 2-D problems an SVG figure of the trajectories with the tube.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tubecert/control/controllers.h"
+#include "tubecert/design/tube_sets.h"
+#include "tubecert/sim/closed_loop.h"
+
+namespace tubecert::io {
+
+using NamedRun = std::pair<control::ControllerKind, sim::ClosedLoopRun>;
+
+/// One controller's run as the JSON object of docs/controllers.md.
+std::string simulate_run_json(control::ControllerKind kind, const sim::ClosedLoopRun& run, int indent = 2);
+/// {"controllers": {NAME: {…}, …}} for several runs.
+std::string simulate_runs_json(const std::vector<NamedRun>& runs, int indent = 2);
+
+/// The text report: per controller the verdicts, final error, cost, certificates.
+std::string simulate_report_text(const design::Design& design, const std::vector<NamedRun>& runs);
+
+/// The figure (2-D): X, X̄ of each tube model, the trajectories, and the tube x̄0*(k) ⊕ Z
+/// of the tube controllers, with a zoomed panel near the origin.
+std::string simulate_figure_svg(const design::Design& design, const std::vector<design::TubeSets>& sets,
+                                const std::vector<NamedRun>& runs);
+
+}  // namespace tubecert::io

@@ -1,0 +1,111 @@
+// tubecert simulate FILE --controller NAME|all [--x0 …]: closed-loop runs of the seven
+// controllers of METHOD §4 with the trajectory certificates of §6 (docs/controllers.md).
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli/command.h"
+#include "tubecert/control/controllers.h"
+#include "tubecert/design/tube_sets.h"
+#include "tubecert/io/problem_file.h"
+#include "tubecert/io/simulate_report.h"
+
+namespace tubecert::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string file;
+  std::string controller = "all";
+  std::vector<double> x0;
+  std::string backend = "active-set";
+  bool cold = false;
+  std::string svg_dir;
+};
+
+std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "simulate",
+      "Closed-loop runs of LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1 and RMPC-L1 (METHOD §4) on the plant with the true "
+      "theta, xi: feasibility both ways (plant input in U, outer signal in V), final error, cost, and for RMPC and "
+      "RMPC-L1 the trajectory certificates of §6 in exact arithmetic. Exit 1 if a certificate fails.");
+  sub->add_option("file", a->file, "Problem file (YAML)")->required();
+  sub->add_option("--controller", a->controller,
+                  "LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1, RMPC-L1 or all (case-insensitive)")
+      ->capture_default_str();
+  sub->add_option("--x0", a->x0, "Initial state, comma-separated (default: evaluation.trajectory_x0)")
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  sub->add_option("--backend", a->backend, "QP solver of the MPC layers: active-set or ipopt")
+      ->check(CLI::IsMember({"active-set", "ipopt"}))
+      ->capture_default_str();
+  sub->add_flag("--cold", a->cold, "Solve every QP from scratch (no warm start from the previous step)");
+  sub->add_option("--svg", a->svg_dir, "Write the trajectory figure simulate.svg into DIR (2-D problems)");
+  return [a](const GlobalOptions& g) {
+    const Problem p = io::load_problem(a->file);
+    std::vector<control::ControllerKind> kinds;
+    if (a->controller == "all" || a->controller == "ALL") {
+      kinds.assign(control::kAllControllers.begin(), control::kAllControllers.end());
+    } else if (auto k = control::parse_controller(a->controller)) {
+      kinds.push_back(*k);
+    } else {
+      throw InputError("", "--controller", "one of LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1, RMPC-L1, all", a->controller);
+    }
+    Eigen::VectorXd x0;
+    if (!a->x0.empty()) {
+      if (static_cast<Eigen::Index>(a->x0.size()) != p.n())
+        throw InputError("", "--x0", std::to_string(p.n()) + " comma-separated numbers",
+                         std::to_string(a->x0.size()) + " numbers");
+      x0 = Eigen::Map<const Eigen::VectorXd>(a->x0.data(), p.n());
+      if (!x0.allFinite()) throw InputError("", "--x0", "finite numbers", "a non-finite value");
+    } else if (p.trajectory_x0) {
+      x0 = to_double(*p.trajectory_x0);
+    } else {
+      throw InputError(p.source_file, "--x0", "an initial state (the problem has no evaluation.trajectory_x0)", "none");
+    }
+    if (a->backend == "ipopt" && !mpc::ipopt_qp_available())
+      throw InputError("", "--backend", "active-set (this tubecert was built without Ipopt)", "ipopt");
+
+    const design::Design d = design::make_design(p);
+    std::vector<design::TubeSets> sets;
+    try {
+      sets = design::compute_tube_sets(d);
+    } catch (const IterationLimitError&) {
+      throw;
+    } catch (const InvarianceError& e) {
+      std::cerr << "tubecert: finding: " << a->file << ": " << e.what() << " (no tube controllers without it)\n";
+      return int(kCertificateFailed);
+    }
+    control::ControllerOptions opt;
+    opt.backend = a->backend == "ipopt" ? mpc::Backend::Ipopt : mpc::Backend::ActiveSet;
+    opt.warm_start = !a->cold;
+    const control::ControllerSuite suite(d, sets, opt);
+    std::vector<io::NamedRun> runs;
+    bool all_hold = true;
+    for (control::ControllerKind k : kinds) {
+      runs.emplace_back(k, suite.run(k, x0));
+      all_hold = all_hold && runs.back().second.all_certificates_hold();
+    }
+    const std::string json = (kinds.size() == 1 ? io::simulate_run_json(kinds[0], runs[0].second)
+                                                : io::simulate_runs_json(runs)) + "\n";
+    write_result(g, "simulate.json", json);
+    std::filesystem::path figure;
+    if (!a->svg_dir.empty()) {
+      if (p.n() != 2) {
+        std::cerr << "tubecert: note: --svg draws 2-D problems only (this one has n = " << p.n() << ")\n";
+      } else {
+        figure = std::filesystem::path(a->svg_dir) / "simulate.svg";
+        g.outputs->stage(figure, io::simulate_figure_svg(d, sets, runs), "--svg");
+      }
+    }
+    std::cout << (g.json ? json : io::simulate_report_text(d, runs));
+    if (!g.json && !figure.empty()) std::cout << "wrote " << figure.string() << "\n";
+    return all_hold ? int(kOk) : int(kCertificateFailed);
+  };
+}
+
+}  // namespace
+TUBECERT_REGISTER_COMMAND("simulate", setup_simulate);
+}  // namespace tubecert::cli

@@ -1,0 +1,231 @@
+// The seven controllers of METHOD §4 (include/tubecert/control/controllers.h).
+#include "tubecert/control/controllers.h"
+
+#include <cctype>
+#include <cmath>
+#include <stdexcept>
+
+#include "tubecert/sim/plant.h"
+
+namespace tubecert::control {
+
+const char* name(ControllerKind kind) {
+  switch (kind) {
+    case ControllerKind::Lqr: return "LQR";
+    case ControllerKind::Mpc: return "MPC";
+    case ControllerKind::Rmpc: return "RMPC";
+    case ControllerKind::L1ac: return "L1AC";
+    case ControllerKind::LqrL1: return "LQR-L1";
+    case ControllerKind::MpcL1: return "MPC-L1";
+    case ControllerKind::RmpcL1: return "RMPC-L1";
+  }
+  return "?";
+}
+
+std::optional<ControllerKind> parse_controller(std::string_view text) {
+  std::string t;
+  for (char c : text) t += c == '_' ? '-' : static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  for (ControllerKind k : kAllControllers)
+    if (t == name(k)) return k;
+  return std::nullopt;
+}
+
+bool has_l1_layer(ControllerKind k) {
+  return k == ControllerKind::L1ac || k == ControllerKind::LqrL1 || k == ControllerKind::MpcL1 ||
+         k == ControllerKind::RmpcL1;
+}
+
+bool is_tube(ControllerKind k) { return k == ControllerKind::Rmpc || k == ControllerKind::RmpcL1; }
+
+namespace {
+
+bool is_mpc(ControllerKind k) { return k == ControllerKind::Mpc || k == ControllerKind::MpcL1; }
+bool is_lqr(ControllerKind k) { return k == ControllerKind::Lqr || k == ControllerKind::LqrL1; }
+std::size_t slot(ControllerKind k) { return static_cast<std::size_t>(k); }
+
+// The rows of an exact polytope in double, each moved inwards by `backoff` (a distance).
+mpc::HRows backed_off_rows(const Polytope& P, double backoff) {
+  mpc::HRows r{P.A_double(), P.b_double()};
+  for (Eigen::Index i = 0; i < r.A.rows(); ++i) r.b(i) -= backoff * r.A.row(i).norm();
+  return r;
+}
+
+// v = K x.
+class LqrOuter final : public sim::OuterController {
+ public:
+  explicit LqrOuter(Eigen::RowVectorXd K) : K_(std::move(K)) {}
+  sim::OuterDecision decide(const Eigen::VectorXd& x) override {
+    sim::OuterDecision d;
+    d.v = K_.dot(x);
+    return d;
+  }
+
+ private:
+  Eigen::RowVectorXd K_;
+};
+
+// Nominal MPC or tube RMPC: one condensed problem, its own solver state and warm start.
+class MpcOuter final : public sim::OuterController {
+ public:
+  MpcOuter(std::shared_ptr<const mpc::MpcProblem> problem, const ControllerOptions& options)
+      : problem_(std::move(problem)), options_(options), solver_(options.qp.active_set) {
+    if (options_.backend == mpc::Backend::ActiveSet)
+      solver_.setup(problem_->hessian(), problem_->constraint_matrix(), problem_->equality_matrix(),
+                    problem_->lower_bounds(), problem_->upper_bounds());
+    g_.setZero(problem_->num_variables());
+    d_.setZero(problem_->num_rows());
+    f_.setZero(problem_->num_equalities());
+  }
+
+  void reset() override { warm_.clear(); }
+
+  sim::OuterDecision decide(const Eigen::VectorXd& x) override {
+    sim::OuterDecision dec;
+    problem_->fill(x, g_, d_, f_);
+    mpc::QpResult res = solve(x, options_.warm_start);
+    int iterations = res.iterations;
+    if (res.status == mpc::QpStatus::Infeasible) {
+      const mpc::Qp qp = problem_->make_qp(x);
+      mpc::Farkas none{Eigen::VectorXd::Zero(qp.num_rows()), Eigen::VectorXd::Zero(qp.num_variables()),
+                       Eigen::VectorXd::Zero(qp.num_variables()), Eigen::VectorXd::Zero(qp.num_equalities())};
+      const mpc::InfeasibilityVerdict verdict = mpc::verify_infeasibility(qp, res.has_farkas ? res.farkas : none);
+      if (verdict.infeasible) {
+        dec.solved = false;
+        dec.qp_status = "infeasible";
+        dec.qp_iterations = iterations;
+        dec.infeasibility_verified = true;
+        dec.detail = res.has_farkas && verdict.certificate_proves
+                         ? "the exact LP and the solver's Farkas certificate both prove it"
+                         : "the exact LP proves it";
+        warm_.clear();
+        return dec;
+      }
+      res = retry(x);  // the exact LP found a point: the solver was wrong
+      iterations += res.iterations;
+    } else if (res.status != mpc::QpStatus::Solved) {
+      res = retry(x);
+      iterations += res.iterations;
+    }
+    dec.qp_iterations = iterations;
+    dec.qp_status = res.status == mpc::QpStatus::Solved ? "solved" : mpc::to_string(res.status);
+    if (res.status != mpc::QpStatus::Solved) {
+      dec.solved = false;
+      dec.detail = std::string("the QP solvers gave no solution (") + res.detail + ")";
+      warm_.clear();
+      return dec;
+    }
+    problem_->decode(res.z, x, sol_);
+    dec.v = sol_.applied_input;
+    dec.has_plan = true;
+    dec.x0_star = sol_.xbar0;
+    dec.v0_star = sol_.v(0);
+    if (options_.record == sim::RecordLevel::Full) {
+      dec.predicted.reserve(sol_.trajectory.cols());
+      for (Eigen::Index i = 0; i < sol_.trajectory.cols(); ++i) dec.predicted.push_back(sol_.trajectory.col(i));
+    }
+    warm_ = res.active_set;
+    return dec;
+  }
+
+ private:
+  mpc::QpResult solve(const Eigen::VectorXd& x, bool warm) {
+    if (options_.backend == mpc::Backend::Ipopt) return mpc::solve_qp(problem_->make_qp(x), mpc::Backend::Ipopt, options_.qp);
+    return solver_.solve(g_, d_, f_, warm ? std::span<const mpc::ActiveConstraint>(warm_)
+                                          : std::span<const mpc::ActiveConstraint>());
+  }
+  // A cold active-set solve, then Ipopt (when available).
+  mpc::QpResult retry(const Eigen::VectorXd& x) {
+    mpc::QpResult res = solve(x, false);
+    if (res.status != mpc::QpStatus::Solved && mpc::ipopt_qp_available())
+      res = mpc::solve_qp(problem_->make_qp(x), mpc::Backend::Ipopt, options_.qp);
+    return res;
+  }
+
+  std::shared_ptr<const mpc::MpcProblem> problem_;
+  ControllerOptions options_;
+  mpc::ActiveSetSolver solver_;
+  Eigen::VectorXd g_, d_, f_;
+  std::vector<mpc::ActiveConstraint> warm_;
+  mpc::MpcSolution sol_;
+};
+
+}  // namespace
+
+void ControllerOptions::validate() const {
+  if (!(std::isfinite(constraint_backoff) && constraint_backoff >= 0))
+    throw std::invalid_argument("ControllerOptions::constraint_backoff: expected a finite number >= 0, got " +
+                                std::to_string(constraint_backoff));
+  problem.validate();
+  qp.active_set.validate();
+}
+
+ControllerSuite::ControllerSuite(const design::Design& design, const std::vector<design::TubeSets>& sets,
+                                 const ControllerOptions& options)
+    : options_(options) {
+  options_.validate();
+  if (!design.has_tube_models || sets.size() != 2)
+    throw std::invalid_argument("ControllerSuite: needs a design with its tube models and their two set bundles");
+  const Problem& p = design.problem;
+  const sim::Plant plant = sim::Plant::from_problem(p);
+  const double bo = options_.constraint_backoff;
+  for (ControllerKind k : kAllControllers) {
+    const design::TubeSets& ts = has_l1_layer(k) ? sets[1] : sets[0];
+    const design::TubeModel& m = ts.model;
+    sim::ClosedLoopSpec s{plant};
+    s.k_m = to_double(p.k_m);
+    if (has_l1_layer(k)) s.l1 = design.loop.design;
+    s.X = m.X;
+    s.U = p.U;
+    s.V = p.V;
+    s.Q = to_double(p.Q);
+    s.R = to_double(p.R);
+    s.N = p.N;
+    s.A = m.A;
+    s.B = m.B;
+    s.record = options_.record;
+    if (is_tube(k)) {
+      s.W = m.W;
+      s.tube = sim::TubeSpec{ts.sets.Z, ts.sets.X_bar};
+    }
+    specs_.push_back(std::move(s));  // kAllControllers is in enum order
+    gains_[slot(k)] = m.K_double;
+
+    if (is_mpc(k) || is_tube(k)) {
+      mpc::PredictionModel pm{m.A_double, m.B_double, to_double(p.Q), to_double(p.R), m.P_f, m.H};
+      mpc::MpcSets ms;
+      if (is_tube(k)) {
+        auto [lo, hi] = ts.sets.U_bar.bounding_box();
+        ms.state = backed_off_rows(ts.sets.X_bar, bo);
+        ms.v_lo = to_double(lo(0)) + bo;
+        ms.v_hi = to_double(hi(0)) - bo;
+        ms.terminal = backed_off_rows(ts.sets.Xf_bar, bo);
+        const mpc::TubeSet Z = mpc::TubeSet::from_rows(backed_off_rows(ts.sets.Z, bo));
+        problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(
+            mpc::MpcProblem::tube(pm, ms, Z, m.K_double, options_.problem));
+      } else {
+        ms.state = backed_off_rows(m.X, bo);
+        ms.v_lo = to_double(p.V.lo) + bo;
+        ms.v_hi = to_double(p.V.hi) - bo;
+        ms.terminal = backed_off_rows(ts.sets.Xf_nominal, bo);
+        problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(mpc::MpcProblem::nominal(pm, ms, options_.problem));
+      }
+    }
+  }
+}
+
+const sim::ClosedLoopSpec& ControllerSuite::spec(ControllerKind kind) const { return specs_[slot(kind)]; }
+
+const mpc::MpcProblem* ControllerSuite::problem(ControllerKind kind) const { return problems_[slot(kind)].get(); }
+
+std::unique_ptr<sim::OuterController> ControllerSuite::make_outer(ControllerKind kind) const {
+  if (is_lqr(kind)) return std::make_unique<LqrOuter>(gains_[slot(kind)].row(0));
+  if (problems_[slot(kind)]) return std::make_unique<MpcOuter>(problems_[slot(kind)], options_);
+  return nullptr;
+}
+
+sim::ClosedLoopRun ControllerSuite::run(ControllerKind kind, const Eigen::VectorXd& x0) const {
+  std::unique_ptr<sim::OuterController> outer = make_outer(kind);
+  return sim::run_closed_loop(specs_[slot(kind)], outer.get(), x0);
+}
+
+}  // namespace tubecert::control
