@@ -7,6 +7,7 @@
 #include <string>
 #include <unordered_map>
 #include <map>
+#include <stdexcept>
 #include <unordered_set>
 
 #include "polytope_nd.h"
@@ -258,6 +259,84 @@ int compare_beyond(const IntRow& h, const IntRow& p, const IntRow& q) {
 
 }  // namespace
 
+namespace {
+
+/// The check of a claimed hull (hull_nd.h, certify_hull): P the homogeneous points, `used` the
+/// indices (into P) of the points checked, N the dimension.
+std::optional<CertifiedHull> certify(const IntMatrix& P, const std::vector<IntRow>& facets,
+                                     const std::vector<std::size_t>& used, std::size_t N) {
+  const auto n = static_cast<Eigen::Index>(N);
+  mpz_class t1, t2;
+  // Incidences over the checked points.
+  IntMatrix PU;
+  for (std::size_t i : used) PU.push_back(P[i]);
+  const std::size_t words = (used.size() + 63) / 64;
+  std::vector<Bits> bits(facets.size(), Bits(words, 0));
+  for (std::size_t f = 0; f < facets.size(); ++f)
+    for (std::size_t i = 0; i < used.size(); ++i) {
+      const int sd = side(facets[f], PU[i], t1, t2);
+      if (sd > 0) return std::nullopt;  // a point beyond a facet
+      if (sd == 0) set_bit(bits[f], i);
+    }
+  // Independent consistency check of the face structure (hull_nd.h).
+  FaceChecker checker{PU, {}};
+  if (!checker.complete(n, bits)) return std::nullopt;
+  CertifiedHull H;
+  const auto m = static_cast<Eigen::Index>(facets.size());
+  H.A.resize(m, n);
+  H.b.resize(m);
+  for (Eigen::Index f = 0; f < m; ++f) {
+    for (Eigen::Index j = 0; j < n; ++j) H.A(f, j) = Rational(facets[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)]);
+    H.b(f) = Rational(facets[static_cast<std::size_t>(f)][N]);
+  }
+  // Extreme points: the facets through the point meet only in that point.
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    Bits X;
+    std::size_t through = 0;
+    for (std::size_t f = 0; f < facets.size(); ++f)
+      if (has_bit(bits[f], i)) {
+        X = through == 0 ? bits[f] : meet(X, bits[f]);
+        ++through;
+      }
+    if (through >= N && count(X) == 1) H.vertex_rows.push_back(static_cast<Eigen::Index>(used[i]));
+  }
+  return H;
+}
+
+}  // namespace
+
+std::optional<CertifiedHull> certify_hull(const QMatrix& V, const std::vector<IntFacet>& facets,
+                                          const std::vector<Eigen::Index>& points) {
+  const std::size_t N = static_cast<std::size_t>(V.cols());
+  if (N < 2) throw std::invalid_argument("certify_hull: dimension must be >= 2");
+  for (const IntFacet& f : facets)
+    if (f.size() != N + 1)
+      throw std::invalid_argument("certify_hull: a facet row has " + std::to_string(f.size()) +
+                                  " entries, expected n + 1 = " + std::to_string(N + 1));
+  std::vector<std::size_t> used;
+  for (Eigen::Index i : points) {
+    if (i < 0 || i >= V.rows()) throw std::invalid_argument("certify_hull: point index out of range");
+    used.push_back(static_cast<std::size_t>(i));
+  }
+  return certify(homogeneous_points(V), facets, used, N);
+}
+
+bool face_structure_closed(const QMatrix& V, const std::vector<std::vector<Eigen::Index>>& facets, long d) {
+  const IntMatrix P = homogeneous_points(V);
+  const std::size_t words = (P.size() + 63) / 64;
+  std::vector<Bits> bits;
+  for (const auto& f : facets) {
+    Bits s(words, 0);
+    for (Eigen::Index i : f) {
+      if (i < 0 || i >= V.rows()) throw std::invalid_argument("face_structure_closed: point index out of range");
+      set_bit(s, static_cast<std::size_t>(i));
+    }
+    bits.push_back(std::move(s));
+  }
+  FaceChecker checker{P, {}};
+  return checker.complete(d, bits);
+}
+
 std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
   const Eigen::Index k = V.rows(), n = V.cols();
   if (n < 2 || k < n + 1) return std::nullopt;
@@ -440,40 +519,9 @@ std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
     for (std::size_t i = 0; i < K; ++i)
       if (u[i]) used.push_back(i);
   }
-  // Incidences over the points used by the triangulation (every extreme point is among them).
-  IntMatrix PU;
-  for (std::size_t i : used) PU.push_back(P[i]);
-  const std::size_t words = (used.size() + 63) / 64;
-  std::vector<Bits> bits(facets.size(), Bits(words, 0));
-  for (std::size_t f = 0; f < facets.size(); ++f)
-    for (std::size_t i = 0; i < used.size(); ++i) {
-      const int sd = side(facets[f], PU[i], t1, t2);
-      if (sd > 0) return std::nullopt;  // a used point beyond a facet: inconsistent (cannot happen)
-      if (sd == 0) set_bit(bits[f], i);
-    }
-  // Independent consistency check of the face structure (hull_nd.h).
-  FaceChecker checker{PU, {}};
-  if (!checker.complete(n, bits)) return std::nullopt;
-  CertifiedHull H;
-  const auto m = static_cast<Eigen::Index>(facets.size());
-  H.A.resize(m, n);
-  H.b.resize(m);
-  for (Eigen::Index f = 0; f < m; ++f) {
-    for (Eigen::Index j = 0; j < n; ++j) H.A(f, j) = Rational(facets[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)]);
-    H.b(f) = Rational(facets[static_cast<std::size_t>(f)][N]);
-  }
-  // Extreme points: the facets through the point meet only in that point.
-  for (std::size_t i = 0; i < used.size(); ++i) {
-    Bits X;
-    std::size_t through = 0;
-    for (std::size_t f = 0; f < facets.size(); ++f)
-      if (has_bit(bits[f], i)) {
-        X = through == 0 ? bits[f] : meet(X, bits[f]);
-        ++through;
-      }
-    if (through >= N && count(X) == 1) H.vertex_rows.push_back(static_cast<Eigen::Index>(used[i]));
-  }
-  return H;
+  // The independent check, over the points used by the triangulation (every extreme point is
+  // among them).
+  return certify(P, facets, used, N);
 }
 
 std::optional<QMatrix> certified_vertices(const QMatrix& A, const QVector& b) {

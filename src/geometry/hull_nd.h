@@ -32,6 +32,33 @@ struct CertifiedHull {
 /// Facets of conv(rows of V) (distinct points, full-dimensional in Rⁿ, n >= 2).
 std::optional<CertifiedHull> certified_hull(const QMatrix& V);
 
+/// A claimed facet a·x <= c as the integer row [a_1, …, a_n, c].
+using IntFacet = std::vector<mpz_class>;
+
+/// The independent check that certified_hull runs on its quickhull output, exposed so that
+/// tests can hand it wrong answers. `facets` are claimed to be all the facets of the
+/// n-dimensional polytope conv(rows of V listed in `points`), n = V.cols() >= 2, given as
+/// distinct rows (certified_hull passes primitive, deduplicated rows, and as `points` the
+/// points of its triangulation, which include every extreme point). Checks (1) every listed
+/// point is on or below every facet, (2) the sets of listed points on the facets form a closed
+/// face structure (face_structure_closed with d = n). These reject a missing facet, a plane
+/// that is not a facet (slack, or touching a lower-dimensional face), and a listed point
+/// outside. On success: the hull, with vertex_rows the listed points that are extreme (rows
+/// of V). std::nullopt if a check fails; std::invalid_argument on malformed input.
+std::optional<CertifiedHull> certify_hull(const QMatrix& V, const std::vector<IntFacet>& facets,
+                                          const std::vector<Eigen::Index>& points);
+
+/// The face-structure check alone (the recursive ridge argument above): `facets[f]` lists the
+/// rows of V on the f-th claimed facet of a d-dimensional polytope whose points are the rows
+/// of V. True iff, recursively, every claimed facet's (d−2)-dimensional intersections with the
+/// others form a closed facet list of it, down to edges with exactly two end points. When
+/// every claimed set is a true face (certify_hull ensures it: each is the set of points on an
+/// inequality that all points satisfy), this holds iff the list is exactly the facets: a list
+/// missing a facet, or with a lower-dimensional face in it, leaves some ridge unmatched. On
+/// its own it is combinatorial: it rejects many wrong point sets (a vertex missing or added)
+/// but accepts, e.g., the crossed quadrilateral {0,2}, {2,1}, {1,3}, {3,0} of a square.
+bool face_structure_closed(const QMatrix& V, const std::vector<std::vector<Eigen::Index>>& facets, long d);
+
 /// Vertices of the bounded, full-dimensional set {x : A x <= b}, n >= 2.
 std::optional<QMatrix> certified_vertices(const QMatrix& A, const QVector& b);
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 namespace tubecert::geometry_detail::planar {
 
@@ -335,41 +336,15 @@ inline int compare_angle_int(const ILine& u, const ILine& w, Scratch& s) {
   return -turn(u, w, s);
 }
 
-/// The sorted-deque half-plane intersection with a certificate check of its output.
-/// L are the integer forms of the rational lines Lq (same order). std::nullopt when it
-/// cannot produce a certified full-dimensional polygon.
-std::optional<Polygon> deque_path(const std::vector<ILine>& L, const std::vector<Line>& Lq) {
+/// The certificate of a candidate polygon for ∩ lines (polygon2d.h, certify_halfplane_polygon):
+/// V[j] are its vertices in counter-clockwise order, the edge V[j] → V[j+1] lying on line
+/// edge[j] (as in the deque pass, where V[j] is the intersection of lines edge[j−1] and
+/// edge[j]). L are the integer forms of the rational lines Lq. Returns the canonical polygon
+/// if certified, std::nullopt otherwise.
+std::optional<Polygon> certify_candidate(const std::vector<ILine>& L, const std::vector<Line>& Lq,
+                                         const std::vector<IPt>& V, const std::vector<std::size_t>& edge,
+                                         Scratch& s) {
   const std::size_t m = Lq.size();
-  if (m < 3) return std::nullopt;
-  Scratch s;
-  std::vector<std::size_t> dq(m);
-  std::vector<IPt> pt(m);  // pt[j] = line dq[j−1] ∩ line dq[j], valid for head < j < tail
-  std::size_t head = 0, tail = 0;
-  for (std::size_t i = 0; i < m; ++i) {
-    while (tail - head >= 2 && strictly_out(L[i], pt[tail - 1], s)) --tail;
-    while (tail - head >= 2 && strictly_out(L[i], pt[head + 1], s)) ++head;
-    if (tail - head >= 1) {
-      if (turn(L[dq[tail - 1]], L[i], s) <= 0) return std::nullopt;
-      meet(L[dq[tail - 1]], L[i], pt[tail]);
-    }
-    dq[tail++] = i;
-  }
-  while (tail - head >= 3 && strictly_out(L[dq[head]], pt[tail - 1], s)) --tail;
-  while (tail - head >= 3 && strictly_out(L[dq[tail - 1]], pt[head + 1], s)) ++head;
-  if (tail - head < 3) return std::nullopt;
-  if (turn(L[dq[tail - 1]], L[dq[head]], s) <= 0) return std::nullopt;
-  // Vertex j starts the edge on line edge[j].
-  std::vector<IPt> V;
-  std::vector<std::size_t> edge;
-  V.reserve(tail - head);
-  edge.reserve(tail - head);
-  V.emplace_back();
-  meet(L[dq[tail - 1]], L[dq[head]], V.back());
-  edge.push_back(dq[head]);
-  for (std::size_t j = head + 1; j < tail; ++j) {
-    V.push_back(std::move(pt[j]));
-    edge.push_back(dq[j]);
-  }
   // Edge vectors (scaled by W_p W_q > 0); zero vectors are edges of zero length (a line
   // through a vertex): drop them, their lines are checked below like dropped lines.
   const std::size_t k0 = V.size();
@@ -386,8 +361,13 @@ std::optional<Polygon> deque_path(const std::vector<ILine>& L, const std::vector
   const std::size_t k = keep.size();
   if (k < 3) return std::nullopt;
   // Certificate: (1) each edge runs along its line's direction d = (−B, A) (the feasible
-  // side on its left): A·dy − B·dx > 0; (2) strictly convex: consecutive edges turn left.
+  // side on its left): A·dy − B·dx > 0; (2) strictly convex: consecutive edges turn left,
+  // and they go round once (the edge angle wraps from [π, 2π) to [0, π) exactly once; left
+  // turns alone also admit a star polygon winding twice, which the deque pass cannot produce
+  // from lines sorted over one turn, but a caller's unsorted lines could).
   // After dropping zero edges the kept edges still join up (a zero edge has equal ends).
+  const auto lower_half = [](const mpz_class& x, const mpz_class& y) { return sgn(y) > 0 || (sgn(y) == 0 && sgn(x) > 0); };
+  std::size_t wraps = 0;
   for (std::size_t t = 0; t < k; ++t) {
     const std::size_t j = keep[t], j2 = keep[t + 1 == k ? 0 : t + 1];
     const ILine& l = L[edge[j]];
@@ -397,7 +377,9 @@ std::optional<Polygon> deque_path(const std::vector<ILine>& L, const std::vector
     s.t1 = dx[j] * dy[j2];
     s.t2 = dy[j] * dx[j2];
     if (s.t1 <= s.t2) return std::nullopt;
+    if (!lower_half(dx[j], dy[j]) && lower_half(dx[j2], dy[j2])) ++wraps;
   }
+  if (wraps != 1) return std::nullopt;
   Polygon P;
   P.reserve(k);
   for (std::size_t t = 0; t < k; ++t) {
@@ -436,6 +418,44 @@ std::optional<Polygon> deque_path(const std::vector<ILine>& L, const std::vector
   return P;
 }
 
+/// The sorted-deque half-plane intersection with a certificate check of its output.
+/// L are the integer forms of the rational lines Lq (same order). std::nullopt when it
+/// cannot produce a certified full-dimensional polygon.
+std::optional<Polygon> deque_path(const std::vector<ILine>& L, const std::vector<Line>& Lq) {
+  const std::size_t m = Lq.size();
+  if (m < 3) return std::nullopt;
+  Scratch s;
+  std::vector<std::size_t> dq(m);
+  std::vector<IPt> pt(m);  // pt[j] = line dq[j−1] ∩ line dq[j], valid for head < j < tail
+  std::size_t head = 0, tail = 0;
+  for (std::size_t i = 0; i < m; ++i) {
+    while (tail - head >= 2 && strictly_out(L[i], pt[tail - 1], s)) --tail;
+    while (tail - head >= 2 && strictly_out(L[i], pt[head + 1], s)) ++head;
+    if (tail - head >= 1) {
+      if (turn(L[dq[tail - 1]], L[i], s) <= 0) return std::nullopt;
+      meet(L[dq[tail - 1]], L[i], pt[tail]);
+    }
+    dq[tail++] = i;
+  }
+  while (tail - head >= 3 && strictly_out(L[dq[head]], pt[tail - 1], s)) --tail;
+  while (tail - head >= 3 && strictly_out(L[dq[tail - 1]], pt[head + 1], s)) ++head;
+  if (tail - head < 3) return std::nullopt;
+  if (turn(L[dq[tail - 1]], L[dq[head]], s) <= 0) return std::nullopt;
+  // Vertex j starts the edge on line edge[j].
+  std::vector<IPt> V;
+  std::vector<std::size_t> edge;
+  V.reserve(tail - head);
+  edge.reserve(tail - head);
+  V.emplace_back();
+  meet(L[dq[tail - 1]], L[dq[head]], V.back());
+  edge.push_back(dq[head]);
+  for (std::size_t j = head + 1; j < tail; ++j) {
+    V.push_back(std::move(pt[j]));
+    edge.push_back(dq[j]);
+  }
+  return certify_candidate(L, Lq, V, edge, s);
+}
+
 }  // namespace
 
 Polygon sorted_halfplane_intersection(const std::vector<Line>& lines, const Polygon* container) {
@@ -446,6 +466,39 @@ Polygon sorted_halfplane_intersection(const std::vector<Line>& lines, const Poly
   auto slow = clip_path(lines, container);
   if (!slow) throw std::logic_error("sorted_halfplane_intersection: the lines do not bound a region");
   return std::move(*slow);
+}
+
+std::optional<Polygon> certify_halfplane_polygon(const std::vector<Line>& lines, const Polygon& vertices,
+                                                 const std::vector<std::size_t>& edge_line) {
+  if (vertices.size() != edge_line.size())
+    throw std::invalid_argument("certify_halfplane_polygon: " + std::to_string(vertices.size()) +
+                                " vertices but " + std::to_string(edge_line.size()) + " edge lines");
+  for (std::size_t i : edge_line)
+    if (i >= lines.size()) throw std::invalid_argument("certify_halfplane_polygon: edge line index out of range");
+  std::vector<ILine> L;
+  L.reserve(lines.size());
+  for (const Line& l : lines) L.push_back(to_integer(l));
+  const std::size_t k = vertices.size();
+  std::vector<IPt> V(k);
+  for (std::size_t j = 0; j < k; ++j) {
+    const Pt& p = vertices[j];
+    mpz_lcm(V[j].W.get_mpz_t(), p.x.get_den_mpz_t(), p.y.get_den_mpz_t());
+    V[j].X = p.x.get_num() * (V[j].W / p.x.get_den());
+    V[j].Y = p.y.get_num() * (V[j].W / p.y.get_den());
+  }
+  // Both end points of each edge on its line: true by construction in the deque pass, so it is
+  // checked only here.
+  Scratch s;
+  for (std::size_t j = 0; j < k; ++j) {
+    const ILine& l = L[edge_line[j]];
+    for (const IPt* p : {&V[j], &V[j + 1 == k ? 0 : j + 1]}) {
+      s.t1 = l.A * p->X;
+      s.t1 += l.B * p->Y;
+      s.t2 = l.C * p->W;
+      if (s.t1 != s.t2) return std::nullopt;
+    }
+  }
+  return certify_candidate(L, lines, V, edge_line, s);
 }
 
 std::optional<Polygon> halfplane_intersection(const QMatrix& A, const QVector& b) {

@@ -49,6 +49,18 @@ std::optional<Polygon> halfplane_intersection(const QMatrix& A, const QVector& b
 /// known to contain the result) or, if null, a bounding box derived from the lines.
 Polygon sorted_halfplane_intersection(const std::vector<Line>& lines, const Polygon* container);
 
+/// The certificate that sorted_halfplane_intersection's fast path checks on its output,
+/// exposed so that tests can hand it wrong polygons. `vertices` (in counter-clockwise order,
+/// any start) are claimed to be ∩ lines, the edge vertices[j] → vertices[j+1] lying on
+/// lines[edge_line[j]]. Checks: both end points of each edge on its line; (1) each edge runs
+/// along its line with the feasible side on its left; (2) strictly convex (consecutive edges
+/// turn left; zero-length edges are dropped first); (3) every line that carries no edge of
+/// positive length holds on the polygon (an O(log k) support query each). Together these give
+/// polygon = ∩ lines. Returns the canonical polygon if certified, std::nullopt otherwise (fewer
+/// than three edges of positive length included); std::invalid_argument on malformed input.
+std::optional<Polygon> certify_halfplane_polygon(const std::vector<Line>& lines, const Polygon& vertices,
+                                                 const std::vector<std::size_t>& edge_line);
+
 /// The edge lines of a canonical full-dimensional polygon in counter-clockwise order, with
 /// the unnormalised outward normals (e_y, −e_x) of the integer edge directions E.
 std::vector<Line> edge_lines(const Polygon& P, const EdgeDirections& E);

@@ -50,28 +50,59 @@ Rational alpha_of_power(const QMatrix& P, const Polytope& W) {
   return alpha;
 }
 
+/// The running sums of (M20), one term at a time (serves both the search and
+/// mrpi_alpha_and_M): after next() has been called s times, P = A_K^s and plus/minus hold
+/// Σ_{i<s} h_W(±(A_K^i)ᵀ e_j), so alpha() = α°(s) and M() = M(s).
+class AlphaMSums {
+ public:
+  AlphaMSums(const QMatrix& A_K, const Polytope& W)
+      : A_K_(A_K),
+        W_(W),
+        P_(QMatrix::Identity(A_K.rows(), A_K.rows())),
+        plus_(QVector::Zero(A_K.rows())),
+        minus_(QVector::Zero(A_K.rows())) {}
+
+  /// Adds the term i = s (the current P = A_K^s) to the sums; then P = A_K^{s+1}.
+  void next() {
+    for (Eigen::Index j = 0; j < P_.rows(); ++j) {
+      QVector r = P_.row(j).transpose();  // (A_K^i)ᵀ e_j
+      plus_(j) += W_.support(r);
+      minus_(j) += W_.support(QVector(-r));
+    }
+    P_ = (A_K_ * P_).eval();
+  }
+
+  Rational M() const {
+    Rational m = 0;
+    for (Eigen::Index j = 0; j < plus_.size(); ++j) {
+      if (plus_(j) > m) m = plus_(j);
+      if (minus_(j) > m) m = minus_(j);
+    }
+    return m;
+  }
+
+  Rational alpha() const { return alpha_of_power(P_, W_); }
+
+ private:
+  const QMatrix& A_K_;
+  const Polytope& W_;
+  QMatrix P_;
+  QVector plus_, minus_;
+};
+
 }  // namespace
+
+bool mrpi_stopping_rule_holds(const Rational& alpha, const Rational& M, const Rational& epsilon) {
+  // α°(s) <= ε / (ε + M(s))  ⇔  α°(s) (ε + M(s)) <= ε   (ε + M > 0)
+  return alpha * (epsilon + M) <= epsilon;
+}
 
 std::pair<Rational, Rational> mrpi_alpha_and_M(const QMatrix& A_K, const Polytope& W, int s) {
   check_inputs(A_K, W);
   if (s < 1) throw std::invalid_argument("mrpi_alpha_and_M: s must be >= 1, got " + std::to_string(s));
-  const Eigen::Index n = A_K.rows();
-  QMatrix P = QMatrix::Identity(n, n);
-  QVector plus = QVector::Zero(n), minus = QVector::Zero(n);
-  for (int i = 0; i < s; ++i) {
-    for (Eigen::Index j = 0; j < n; ++j) {
-      QVector r = P.row(j).transpose();  // (A_K^i)ᵀ e_j
-      plus(j) += W.support(r);
-      minus(j) += W.support(QVector(-r));
-    }
-    P = (A_K * P).eval();
-  }
-  Rational M = 0;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    if (plus(j) > M) M = plus(j);
-    if (minus(j) > M) M = minus(j);
-  }
-  return {alpha_of_power(P, W), M};
+  AlphaMSums sums(A_K, W);
+  for (int i = 0; i < s; ++i) sums.next();
+  return {sums.alpha(), sums.M()};
 }
 
 Polytope mrpi_partial_sum(const QMatrix& A_K, const Polytope& W, int s, bool reduce) {
@@ -97,30 +128,17 @@ MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W_in, co
     throw std::invalid_argument("MrpiOptions::max_terms must be >= 1, got " +
                                 std::to_string(opt.max_terms));
   const Polytope W = W_in.remove_redundancy();
-  const Eigen::Index n = A_K.rows();
 
-  // Incremental search: after processing term i = s−1, P = A_K^s and plus/minus hold the
-  // sums over i < s of h_W(±(A_K^i)ᵀ e_j).
-  QMatrix P = QMatrix::Identity(n, n);
-  QVector plus = QVector::Zero(n), minus = QVector::Zero(n);
+  // Incremental search: after the s-th call of next(), the sums hold α°(s) and M(s).
+  AlphaMSums sums(A_K, W);
   Rational last_alpha, last_M;
   for (int s = 1; s <= opt.max_terms; ++s) {
-    for (Eigen::Index j = 0; j < n; ++j) {
-      QVector r = P.row(j).transpose();
-      plus(j) += W.support(r);
-      minus(j) += W.support(QVector(-r));
-    }
-    P = (A_K * P).eval();
-    Rational M = 0;
-    for (Eigen::Index j = 0; j < n; ++j) {
-      if (plus(j) > M) M = plus(j);
-      if (minus(j) > M) M = minus(j);
-    }
-    const Rational alpha = alpha_of_power(P, W);
+    sums.next();
+    const Rational M = sums.M();
+    const Rational alpha = sums.alpha();
     last_alpha = alpha;
     last_M = M;
-    // α°(s) <= ε / (ε + M(s))  ⇔  α°(s) (ε + M(s)) <= ε   (ε + M > 0)
-    if (alpha * (epsilon + M) <= epsilon) {
+    if (mrpi_stopping_rule_holds(alpha, M, epsilon)) {
       MrpiResult r;
       r.s = s;
       r.alpha = alpha;

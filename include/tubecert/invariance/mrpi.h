@@ -54,6 +54,12 @@ MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W, const
 /// them incrementally). Same preconditions as mrpi_outer_approximation.
 std::pair<Rational, Rational> mrpi_alpha_and_M(const QMatrix& A_K, const Polytope& W, int s);
 
+/// The stopping test of (M20) at one s: α°(s) <= ε / (ε + M(s)), decided exactly as
+/// α (ε + M) <= ε (ε > 0 and M >= 0, so ε + M > 0). mrpi_outer_approximation stops at the
+/// smallest s where this holds. Note it is stronger than α M <= ε (which alone does not give
+/// δ = α M / (1 − α) <= ε): for α = 3/5, M = 1, ε = 1 the latter holds and this does not.
+bool mrpi_stopping_rule_holds(const Rational& alpha, const Rational& M, const Rational& epsilon);
+
 /// A_K^i W for i = 0..s−1 summed, without the scaling: F_s (exact, reduced after each sum).
 Polytope mrpi_partial_sum(const QMatrix& A_K, const Polytope& W, int s, bool reduce = true);
 
