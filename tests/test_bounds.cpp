@@ -48,6 +48,35 @@ Eigen::VectorXd G_l1_by_simulation(const Eigen::MatrixXd& Am, const Eigen::Vecto
   return sum;
 }
 
+// Assumption A2's left-hand side 4 n a c1² (M13) for the reference problem, derived without
+// compute_bounds: P from the Lyapunov equation P = A_mᵀ P A_m + 2 I (R = I) solved through the
+// Kronecker form, σ² = λ_max(A_mᵀ P A_m), τ = 2 (σ² + 1) bᵀPb / λ_min(P) (M11),
+// ρ_max = 4 (2 · 0.05² + 0.2²) = 0.18, a = (e^{τ ρ_max} − 1)/2, ‖G‖ by direct simulation,
+// Lθ = max ‖θ‖₁ over Θ = 0.1, λθ = ‖G‖ Lθ, c1 = λθ / (1 − λθ). Worked out: σ² ≈ 7.087,
+// τ ≈ 33.91, a ≈ 223.4, ‖G‖ ≈ 0.0825, c1 ≈ 0.00832, so 4 n a c1² ≈ 0.124 < 1: A2 holds.
+double reference_assumption2_lhs() {
+  Eigen::Matrix2d A;
+  A << 1.0, 0.5, -0.5, -0.2;
+  const Eigen::Vector2d b(0.5, 0.5);
+  // vec(Aᵀ P A) = (Aᵀ ⊗ Aᵀ) vec(P) (column-major vec).
+  Eigen::Matrix4d K;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) K.block<2, 2>(2 * i, 2 * j) = A(j, i) * A.transpose();
+  Eigen::Vector4d q;
+  q << 2, 0, 0, 2;
+  const Eigen::Vector4d p = (Eigen::Matrix4d::Identity() - K).fullPivLu().solve(q);
+  Eigen::Matrix2d P;
+  P << p(0), p(2), p(1), p(3);
+  const double sigma2 = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(A.transpose() * P * A).eigenvalues().maxCoeff();
+  const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(P).eigenvalues().minCoeff();
+  const double tau = 2 * (sigma2 + 1) * b.dot(P * b) / lmin;
+  const double a = (std::exp(tau * 0.18) - 1) / 2;
+  const double G = G_l1_by_simulation(A, b, 0.95, 5000).maxCoeff();
+  const double lambda_theta = G * 0.1;
+  const double c1 = lambda_theta / (1 - lambda_theta);
+  return 4 * 2 * a * c1 * c1;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(c0_puts_the_zeros_of_c0H_where_cbar_puts_them) {
@@ -134,20 +163,24 @@ BOOST_AUTO_TEST_CASE(reference_identities_between_terms) {
   BOOST_CHECK_CLOSE(B.rho_max, 4 * (0.05 * 0.05 * 2 + 0.2 * 0.2), 1e-9);
   // x_in: the free response of A_m from the vertices of X starts at ‖x0‖∞ = 5.
   BOOST_CHECK_GE(B.x_in, 5.0);
-  if (B.assumption2_holds) {
-    BOOST_REQUIRE(B.gamma0_star.value);
-    const double a = *B.a.value, c1 = *B.c1.value, c2 = *B.c2.value;
-    const double g = std::sqrt(a * (1 + 8 * c2 * c2) / (1 - 8 * a * c1 * c1));
-    BOOST_CHECK_CLOSE(*B.gamma0_star.value, g, 1e-9);
-    BOOST_REQUIRE(B.modeling_error.total.value);
-    const auto& M = B.modeling_error;
-    BOOST_CHECK_CLOSE(*M.total.value,
-                      *M.reference_term.value + *M.h_h1_term.value + *M.lambda_term.value + *M.xi_term.value,
-                      1e-9);
-  } else {
-    BOOST_CHECK(!B.gamma0_star.value);
-    BOOST_CHECK(!B.gamma0_star.reason.empty());
-  }
+  // Assumption A2 holds on the reference problem (derived independently above), so γ0*
+  // exists and the (M18) total is the sum of its terms. (A case where A2 fails:
+  // strictly_proper_filter_keeps_H1_causal.)
+  const double lhs = reference_assumption2_lhs();
+  BOOST_TEST(lhs < 1.0);
+  BOOST_TEST(B.assumption2_holds);
+  BOOST_REQUIRE(B.assumption2_lhs.value);
+  BOOST_CHECK_CLOSE(*B.assumption2_lhs.value, lhs, 1e-5);
+  BOOST_REQUIRE(B.gamma0_star.value);
+  BOOST_TEST(B.gamma0_star.reason.empty());
+  const double a = *B.a.value, c1 = *B.c1.value, c2 = *B.c2.value;
+  const double g = std::sqrt(a * (1 + 8 * c2 * c2) / (1 - 8 * a * c1 * c1));
+  BOOST_CHECK_CLOSE(*B.gamma0_star.value, g, 1e-9);
+  BOOST_REQUIRE(B.modeling_error.total.value);
+  const auto& M = B.modeling_error;
+  BOOST_CHECK_CLOSE(*M.total.value,
+                    *M.reference_term.value + *M.h_h1_term.value + *M.lambda_term.value + *M.xi_term.value,
+                    1e-9);
   // LQR gains stabilise both models (u = K x).
   for (const auto* L : {&B.lqr, &B.lqr_l1}) {
     Eigen::VectorXd bb = L == &B.lqr ? to_double(p.b) : B.b_l1;
@@ -172,6 +205,7 @@ BOOST_AUTO_TEST_CASE(strictly_proper_filter_keeps_H1_causal) {
   TheoremBounds B = compute_bounds(p, o);
   BOOST_CHECK(!B.assumption2_holds);
   BOOST_CHECK(!B.gamma0_star.value);
+  BOOST_CHECK(!B.gamma0_star.reason.empty());
   BOOST_CHECK(B.gamma0.value && !B.gamma0.reason.empty());
   BOOST_CHECK_EQUAL(B.H1.noncausal_taps, 0);
   BOOST_CHECK_MESSAGE(B.gamma2.value, B.gamma2.reason);
@@ -195,7 +229,9 @@ BOOST_AUTO_TEST_CASE(lambda_theta_at_least_one_leaves_later_bounds_undefined) {
 BOOST_AUTO_TEST_CASE(requested_gamma0_below_gamma0_star_is_refused) {
   Problem p = reference();
   TheoremBounds B0 = compute_bounds(p);
-  if (!B0.gamma0_star.value) return;  // nothing to compare against
+  // A2 holds on the reference problem (reference_assumption2_lhs() ≈ 0.124 < 1), so γ0* exists.
+  BOOST_REQUIRE(B0.gamma0_star.value);
+  BOOST_REQUIRE(B0.modeling_error.total.value);
   BoundsOptions o;
   o.gamma0 = 0.5 * *B0.gamma0_star.value;
   TheoremBounds B = compute_bounds(p, o);

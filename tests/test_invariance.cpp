@@ -174,12 +174,118 @@ BOOST_AUTO_TEST_CASE(nilpotent_system_gives_the_exact_mrpi) {
   const QMatrix A = mat(2, 2, {0, 1, 0, 0});
   const Polytope W = box({-1, -1}, {1, 1});
   MrpiResult r = mrpi_outer_approximation(A, W, q(1, 100));
-  BOOST_TEST(r.s <= 2);
-  if (r.s == 2) BOOST_TEST(r.alpha == 0);
-  const Polytope F_inf = W.minkowski_sum(W.linear_map(A));  // = [−2, 2] × [−1, 1]
-  BOOST_TEST((F_inf == box({-2, -1}, {2, 1})));
-  BOOST_TEST(r.Z.contains(F_inf));
-  BOOST_TEST(F_inf.minkowski_sum(box({q(-1, 100), q(-1, 100)}, {q(1, 100), q(1, 100)})).contains(r.Z));
+  // By hand: Aᵀ e1 = e2 and Aᵀ e2 = 0, so α°(1) = max(h_W(±e2), h_W(0)) / 1 = 1 and M(1) = 1:
+  // the test 1 · (ε + 1) <= ε fails at s = 1. A² = 0 gives α°(2) = 0, which passes, with
+  // M(2) = max(h_W(e1) + h_W(e2), h_W(e2) + h_W(0)) = 2. So s = 2, α = 0, δ = 0 and
+  // Z = F_2 = W ⊕ A W = [−2, 2] × [−1, 1] = F∞.
+  BOOST_TEST(r.s == 2);
+  BOOST_TEST(r.alpha == 0);
+  BOOST_TEST(r.M == 2);
+  BOOST_TEST(r.achieved_precision == 0);
+  const Polytope F_inf = box({-2, -1}, {2, 1});
+  BOOST_TEST((W.minkowski_sum(W.linear_map(A)) == F_inf));
+  BOOST_TEST((r.F_s == F_inf));
+  BOOST_TEST((r.Z == F_inf));
+  auto [a1, M1] = mrpi_alpha_and_M(A, W, 1);
+  BOOST_TEST(a1 == 1);
+  BOOST_TEST(M1 == 1);
+}
+
+// The stopping rule of (M20) with ε comparable to M(s), where it differs from the weaker
+// α M <= ε. A_K = a I in R², W = [−1, 1]²: by hand α°(s) = |a|^s and M(s) = Σ_{i<s} |a|^i,
+// and (1 − α)⁻¹ F_s is the box of half-width M(s) / (1 − |a|^s) = 1 / (1 − |a|) = F∞.
+// For |a| = 1/2: α° = 1/2, 1/4, 1/8 and M = 1, 3/2, 7/4 at s = 1, 2, 3, so
+//   ε = 2/5: α(ε + M) = 7/10, 19/40, 43/160 — first <= 2/5 at s = 3
+//            (α M = 1/2, 3/8: the weak rule would stop at s = 2);
+//   ε = 1/2: α(ε + M) = 3/4, 1/2 — s = 2, with equality (the weak rule: s = 1; a strict
+//            test: s = 3);
+//   ε = 1:   α(ε + M) = 1 — s = 1, with equality, δ = α M / (1 − α) = 1 = ε.
+BOOST_AUTO_TEST_CASE(stopping_rule_with_epsilon_comparable_to_M) {
+  struct Case {
+    Rational eps;
+    int s;
+    Rational alpha, M, delta;
+  };
+  const Case cases[] = {{q(2, 5), 3, q(1, 8), q(7, 4), q(1, 4)},
+                        {q(1, 2), 2, q(1, 4), q(3, 2), q(1, 2)},
+                        {q(1), 1, q(1, 2), q(1), q(1)}};
+  const Polytope W = box({-1, -1}, {1, 1});
+  for (const Rational& a : {q(1, 2), q(-1, 2)}) {
+    const QMatrix A = mat(2, 2, {a, 0, 0, a});
+    for (const Case& c : cases) {
+      BOOST_TEST_CONTEXT("a = " << a.get_str() << ", eps = " << c.eps.get_str()) {
+        MrpiResult r = mrpi_outer_approximation(A, W, c.eps);
+        BOOST_TEST(r.s == c.s);
+        BOOST_TEST(r.alpha == c.alpha);
+        BOOST_TEST(r.M == c.M);
+        BOOST_TEST(r.achieved_precision == c.delta);
+        BOOST_TEST((r.F_s == box({-c.M, -c.M}, {c.M, c.M})));
+        BOOST_TEST((r.Z == box({-2, -2}, {2, 2})));
+      }
+    }
+    // α°(s), M(s) for s = 1..6 in closed form.
+    Rational pw = 1, M = 0;
+    for (int s = 1; s <= 6; ++s) {
+      M += pw;
+      pw *= q(1, 2);
+      auto [al, Ms] = mrpi_alpha_and_M(A, W, s);
+      BOOST_TEST(al == pw, "s = " << s);
+      BOOST_TEST(Ms == M, "s = " << s);
+    }
+  }
+}
+
+// Unequal rates and widths, so that α° and M come from different coordinates: A_K =
+// diag(1/2, −1/3), W = [−1, 1] × [−2, 2]. By hand α°(s) = max(2^−s, 3^−s) = 2^−s (rows of x1)
+// and M(s) = max(Σ_{i<s} 2^−i, 2 Σ_{i<s} 3^−i) = max(2 − 2^{1−s}, 3 − 3^{1−s}) (row of x2):
+// M(1) = 2, M(2) = 8/3. With ε = 1: α(ε + M) = 3/2 at s = 1, 11/12 at s = 2, so s = 2 (the weak
+// rule: α M = 1 <= 1 at s = 1). F_2 = W ⊕ A W = [−3/2, 3/2] × [−8/3, 8/3], α = 1/4,
+// Z = (4/3) F_2 = [−2, 2] × [−32/9, 32/9], δ = (1/4)(8/3)/(3/4) = 8/9.
+BOOST_AUTO_TEST_CASE(stopping_rule_with_alpha_and_M_from_different_rows) {
+  const QMatrix A = mat(2, 2, {q(1, 2), 0, 0, q(-1, 3)});
+  const Polytope W = box({-1, -2}, {1, 2});
+  MrpiResult r = mrpi_outer_approximation(A, W, q(1));
+  BOOST_TEST(r.s == 2);
+  BOOST_TEST(r.alpha == q(1, 4));
+  BOOST_TEST(r.M == q(8, 3));
+  BOOST_TEST(r.achieved_precision == q(8, 9));
+  BOOST_TEST((r.F_s == box({q(-3, 2), q(-8, 3)}, {q(3, 2), q(8, 3)})));
+  BOOST_TEST((r.Z == box({-2, q(-32, 9)}, {2, q(32, 9)})));
+  auto [a1, M1] = mrpi_alpha_and_M(A, W, 1);
+  BOOST_TEST(a1 == q(1, 2));
+  BOOST_TEST(M1 == 2);
+}
+
+// An asymmetric W, so that M(s) comes from the sums of h_W(−(A_K^i)ᵀ e_j): x+ = x/2 + w,
+// W = [−3, 1]. By hand α°(s) = max(h_W(2^−s)/1, h_W(−2^−s)/3) = 2^−s and
+// M(s) = max(Σ_{i<s} 2^−i, 3 Σ_{i<s} 2^−i) = 3 (2 − 2^{1−s}): M = 3, 9/2, 21/4 at s = 1, 2, 3.
+// With ε = 1: α(ε + M) = 2, 11/8, 25/32, so s = 3 (with M taken from the upper side only,
+// α(ε + M) = (1/2)(1 + 1) = 1 would stop at s = 1). F_3 = (7/4) W = [−21/4, 7/4],
+// Z = (8/7) F_3 = [−6, 2] = F∞ = 2 W, δ = (1/8)(21/4)/(7/8) = 3/4.
+BOOST_AUTO_TEST_CASE(asymmetric_disturbance_takes_M_from_the_lower_side) {
+  const QMatrix A = mat(1, 1, {q(1, 2)});
+  const Polytope W = interval(-3, 1);
+  MrpiResult r = mrpi_outer_approximation(A, W, q(1));
+  BOOST_TEST(r.s == 3);
+  BOOST_TEST(r.alpha == q(1, 8));
+  BOOST_TEST(r.M == q(21, 4));
+  BOOST_TEST(r.achieved_precision == q(3, 4));
+  BOOST_TEST((r.F_s == interval(q(-21, 4), q(7, 4))));
+  BOOST_TEST((r.Z == interval(-6, 2)));
+  auto [a2, M2] = mrpi_alpha_and_M(A, W, 2);
+  BOOST_TEST(a2 == q(1, 4));
+  BOOST_TEST(M2 == q(9, 2));
+}
+
+// The predicate itself, on numbers where α°(s) <= ε / (ε + M(s)) and α M <= ε disagree.
+BOOST_AUTO_TEST_CASE(stopping_rule_predicate) {
+  BOOST_TEST(!mrpi_stopping_rule_holds(q(3, 5), 1, 1));      // 3/5 > 1/2, though α M = 3/5 <= 1
+  BOOST_TEST(mrpi_stopping_rule_holds(q(1, 2), 1, 1));       // equality: 1/2 = 1/(1 + 1)
+  BOOST_TEST(!mrpi_stopping_rule_holds(q(1, 2) + q(1, 1000000), 1, 1));
+  BOOST_TEST(mrpi_stopping_rule_holds(0, q(7), q(1, 1000)));  // α = 0 always stops
+  BOOST_TEST(!mrpi_stopping_rule_holds(1, 1, 1));             // α = 1 with M > 0 never does
+  BOOST_TEST(mrpi_stopping_rule_holds(q(1, 8), q(7, 4), q(2, 5)));
+  BOOST_TEST(!mrpi_stopping_rule_holds(q(1, 4), q(3, 2), q(2, 5)));  // α M = 3/8 <= 2/5 though
 }
 
 BOOST_AUTO_TEST_CASE(bad_inputs_are_rejected) {
@@ -229,6 +335,13 @@ BOOST_AUTO_TEST_CASE(quarter_turn_by_hand) {
   MaxInvariantResult r = max_invariant_set(A, box({-1, q(-1, 2)}, {1, q(1, 2)}));
   BOOST_TEST((r.set == box({q(-5, 8), q(-1, 2)}, {q(5, 8), q(1, 2)})));
   BOOST_TEST(r.iterations == 1);
+  // max_iterations = 1 is enough (step 1 only confirms that nothing new comes); 0 is not.
+  MaxInvariantOptions one;
+  one.max_iterations = 1;
+  BOOST_TEST((max_invariant_set(A, box({-1, q(-1, 2)}, {1, q(1, 2)}), one).set == r.set));
+  MaxInvariantOptions none;
+  none.max_iterations = 0;
+  BOOST_CHECK_THROW(max_invariant_set(A, box({-1, q(-1, 2)}, {1, q(1, 2)}), none), IterationLimitError);
 }
 
 // A generic rotation-scaled system: invariant, inside C, and maximal — every point just
@@ -280,6 +393,9 @@ BOOST_AUTO_TEST_CASE(box_invariant_under_diagonal_contraction) {
   MaxInvariantResult r = max_invariant_set(mat(3, 3, {q(1, 2), 0, 0, 0, q(-2, 3), 0, 0, 0, q(9, 10)}), C);
   BOOST_TEST((r.set == C));
   BOOST_TEST(r.iterations == 0);
+  MaxInvariantOptions none;
+  none.max_iterations = 0;  // C is invariant at once: no step is needed
+  BOOST_TEST((max_invariant_set(mat(3, 3, {q(1, 2), 0, 0, 0, q(-2, 3), 0, 0, 0, q(9, 10)}), C, none).set == C));
 }
 
 // A shear x+ = (x1 + x2, x2) is not stable: its maximal invariant set in a box is the segment
