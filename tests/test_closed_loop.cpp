@@ -1,0 +1,218 @@
+// Closed-loop runs of the seven controllers (control/controllers.h, sim/closed_loop.h) on the
+// reference example: closed-form fixed points, recursive feasibility from K_H, planted faults
+// caught by the trajectory certificates, warm start and the Ipopt backend change nothing.
+#include <boost/test/unit_test.hpp>
+
+#include <Eigen/Eigenvalues>
+#include <random>
+
+#include "tubecert/control/controllers.h"
+#include "tubecert/design/tube_sets.h"
+#include "tubecert/invariance/certificates.h"
+#include "tubecert/io/problem_file.h"
+#include "tubecert/mpc/ipopt_qp.h"
+
+using namespace tubecert;
+using control::ControllerKind;
+
+namespace {
+
+struct Fixture {
+  Problem p = io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml");
+  design::Design d = design::make_design(p);
+  std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
+};
+
+const Fixture& reference() {
+  static const Fixture f;
+  return f;
+}
+
+Eigen::VectorXd vec2(double a, double b) {
+  Eigen::VectorXd v(2);
+  v << a, b;
+  return v;
+}
+
+// Random points of a polytope: convex combinations of its vertices pulled towards its
+// Chebyshev centre by `shrink` (so that rounding to double keeps them inside).
+std::vector<Eigen::VectorXd> sample(const Polytope& P, int count, double shrink, unsigned seed) {
+  const Eigen::MatrixXd V = P.vertices_double();
+  const Eigen::VectorXd c = to_double(P.chebyshev_center().first);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Eigen::VectorXd> out;
+  for (int i = 0; i < count; ++i) {
+    Eigen::VectorXd w(V.rows());
+    for (Eigen::Index j = 0; j < w.size(); ++j) w(j) = -std::log(u(rng) + 1e-300);
+    w /= w.sum();
+    const Eigen::VectorXd x = V.transpose() * w;
+    out.push_back(c + shrink * (x - c));
+  }
+  return out;
+}
+
+double max_trajectory_gap(const sim::ClosedLoopRun& a, const sim::ClosedLoopRun& b) {
+  BOOST_REQUIRE_EQUAL(a.x.size(), b.x.size());
+  double gap = 0;
+  for (std::size_t k = 0; k < a.x.size(); ++k) gap = std::max(gap, (a.x[k] - b.x[k]).lpNorm<Eigen::Infinity>());
+  return gap;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(rmpc_settles_at_the_fixed_point_of_its_linear_loop) {
+  const Fixture& f = reference();
+  const control::ControllerSuite suite(f.d, f.sets);
+  const sim::ClosedLoopRun run = suite.run(ControllerKind::Rmpc, vec2(-3, -1));
+  BOOST_REQUIRE(run.feasible);
+  BOOST_TEST(run.all_certificates_hold());
+  // Near the origin x̄0* = 0 and ū0* = 0, so v = K x and (k_m = 0) u = K x: the plant is
+  // x+ = (A + bK + bθᵀ) x + b ξ with fixed point x* = (I − A_cl)⁻¹ b ξ (closed form).
+  const Eigen::MatrixXd A = to_double(f.p.A);
+  const Eigen::VectorXd b = to_double(f.p.b);
+  const Eigen::MatrixXd A_cl = A + b * (f.d.rmpc.K_double + to_double(f.p.theta_true).transpose());
+  const Eigen::VectorXd x_star = (Eigen::MatrixXd::Identity(2, 2) - A_cl).lu().solve(b * to_double(f.p.xi_true));
+  const double rho = A_cl.eigenvalues().cwiseAbs().maxCoeff();
+  BOOST_TEST(rho < 0.3);  // the loop contracts fast (about 0.26 here)
+  // From the first step after which the plan stays at the origin, the distance to x* obeys
+  // ‖x(N) − x*‖ ≤ ‖A_cl^(N−k0)‖₂ ‖x(k0) − x*‖ (up to the QP's solution accuracy).
+  int k0 = -1;
+  for (int k = static_cast<int>(run.steps.size()) - 1; k >= 0; --k) {
+    if (run.steps[k].x0_star.norm() > 1e-7) break;
+    k0 = k;
+  }
+  BOOST_REQUIRE(k0 >= 0);
+  BOOST_REQUIRE(k0 < f.p.N - 3);  // a few steps of the linear loop at least
+  Eigen::MatrixXd Ap = Eigen::MatrixXd::Identity(2, 2);
+  for (int i = k0; i < f.p.N; ++i) Ap = A_cl * Ap;
+  const double predicted = Ap.operatorNorm() * (run.x[k0] - x_star).norm();
+  BOOST_TEST((run.x.back() - x_star).norm() <= predicted + 1e-7);
+  BOOST_TEST((run.x.back() - x_star).norm() < 1e-3 * x_star.norm());
+  BOOST_TEST(run.final_error == x_star.norm(), boost::test_tools::tolerance(1e-3));
+}
+
+BOOST_AUTO_TEST_CASE(rmpc_l1_reaches_the_origin_far_closer_than_rmpc) {
+  const Fixture& f = reference();
+  const control::ControllerSuite suite(f.d, f.sets);
+  const sim::ClosedLoopRun rmpc = suite.run(ControllerKind::Rmpc, vec2(-3, -1));
+  const sim::ClosedLoopRun l1 = suite.run(ControllerKind::RmpcL1, vec2(-3, -1));
+  BOOST_REQUIRE(rmpc.feasible && l1.feasible);
+  BOOST_TEST(l1.all_certificates_hold());
+  BOOST_TEST(l1.final_error < 1e-2 * rmpc.final_error);
+}
+
+BOOST_AUTO_TEST_CASE(lqr_applies_its_gain_and_l1ac_sends_no_reference) {
+  const Fixture& f = reference();
+  const control::ControllerSuite suite(f.d, f.sets);
+  const sim::ClosedLoopRun lqr = suite.run(ControllerKind::Lqr, vec2(0.5, 0.2));
+  BOOST_REQUIRE(!lqr.u.empty());
+  for (std::size_t k = 0; k < lqr.u.size(); ++k)
+    BOOST_TEST(lqr.u[k] == (f.d.rmpc.K_double * lqr.x[k])(0), boost::test_tools::tolerance(1e-12));
+  const sim::ClosedLoopRun l1ac = suite.run(ControllerKind::L1ac, vec2(0.5, 0.2));
+  for (double v : l1ac.v) BOOST_TEST(v == 0.0);
+  BOOST_TEST(lqr.certificates.empty());  // only the tube controllers claim anything
+}
+
+BOOST_AUTO_TEST_CASE(runs_from_K_H_stay_feasible_and_keep_their_tube) {
+  const Fixture& f = reference();
+  control::ControllerOptions opt;
+  opt.record = sim::RecordLevel::Summary;
+  const control::ControllerSuite suite(f.d, f.sets, opt);
+  for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
+    const Polytope& K_H = f.sets[control::has_l1_layer(k) ? 1 : 0].sets.K_H;
+    int premise_failed = 0;
+    for (const Eigen::VectorXd& x0 : sample(K_H, 60, 0.999, 7)) {
+      const sim::ClosedLoopRun r = suite.run(k, x0);
+      BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
+        BOOST_TEST(r.completed);
+        BOOST_TEST(r.feasible_outer);
+        const sim::RunCertificate* w = r.certificate("w(k) ∈ W");
+        BOOST_REQUIRE(w);
+        for (const sim::RunCertificate& c : r.certificates)
+          if (c.name != "w(k) ∈ W") BOOST_TEST(c.holds, c.name << " margin " << c.margin);
+        if (!w->holds) ++premise_failed;
+        // Without the l1 layer w = b(θᵀx + ξ) ∈ W (M21a) whenever x ∈ X.
+        if (k == ControllerKind::Rmpc) BOOST_TEST(w->holds);
+      }
+    }
+    BOOST_TEST_MESSAGE(control::name(k) << ": runs with w(k) outside W: " << premise_failed);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_tube_smaller_than_the_rpi_set_is_caught) {
+  Fixture f = reference();
+  // Z shrunk tenfold: no longer robustly invariant (checked below); everything else as designed.
+  const Polytope small = f.sets[0].sets.Z.scale(Rational(1, 10));
+  const QMatrix A_K = f.d.rmpc.A + f.d.rmpc.B * f.d.rmpc.K;
+  BOOST_REQUIRE(!certify_sum_subset("A_K Z' ⊕ W ⊆ Z'", {{A_K, small}, {QMatrix(), f.d.rmpc.W}}, small, "Z'").holds);
+  f.sets[0].sets.Z = small;
+  const control::ControllerSuite suite(f.d, f.sets);
+  // From a point of K̄_H the nominal plan x̄0 = x0 is admissible whatever Z is.
+  const Eigen::VectorXd x0 = sample(f.sets[0].sets.K_bar.back(), 1, 0.9, 3).front();
+  const sim::ClosedLoopRun r = suite.run(ControllerKind::Rmpc, x0);
+  BOOST_REQUIRE(!r.steps.empty());
+  BOOST_REQUIRE(r.steps.front().has_plan);
+  const sim::RunCertificate* claim = r.certificate("x(k+1) − x̄1*(k) ∈ Z");
+  const sim::RunCertificate* w = r.certificate("w(k) ∈ W");
+  BOOST_REQUIRE(claim && w);
+  BOOST_TEST(w->holds);       // the premise holds ...
+  BOOST_TEST(!claim->holds);  // ... and still the next state leaves the (too small) tube
+  BOOST_TEST(claim->margin < 0);
+  BOOST_TEST(!r.all_certificates_hold());
+}
+
+BOOST_AUTO_TEST_CASE(a_disturbance_set_too_small_fails_its_certificate) {
+  Fixture f = reference();
+  // W_ℓ1 shrunk to a fifth (a design error): the sets are recomputed for it, so the tube is
+  // consistent with the wrong W_ℓ1 and only w(k) ∈ W_ℓ1 can tell.
+  const Rational w = from_double(f.d.W_l1_experiment->inf) / 5;
+  f.p.W_l1_given = HalfspaceSet::from_box(QVector::Constant(2, Rational(-w)), QVector::Constant(2, w));
+  f.d = design::make_design(f.p);
+  f.sets = design::compute_tube_sets(f.d);
+  const control::ControllerSuite suite(f.d, f.sets);
+  const sim::ClosedLoopRun r = suite.run(ControllerKind::RmpcL1, vec2(-3, -1));
+  const sim::RunCertificate* wc = r.certificate("w(k) ∈ W");
+  BOOST_REQUIRE(wc);
+  BOOST_TEST(!wc->holds);
+  BOOST_TEST(!r.all_certificates_hold());
+}
+
+BOOST_AUTO_TEST_CASE(warm_start_and_the_ipopt_backend_do_not_change_the_runs) {
+  const Fixture& f = reference();
+  control::ControllerOptions cold;
+  cold.warm_start = false;
+  const control::ControllerSuite warm_suite(f.d, f.sets), cold_suite(f.d, f.sets, cold);
+  for (ControllerKind k : {ControllerKind::Mpc, ControllerKind::Rmpc, ControllerKind::MpcL1, ControllerKind::RmpcL1}) {
+    for (const Eigen::VectorXd& x0 : {vec2(-3, -1), vec2(4, 1.5), vec2(-4.5, 1.9)}) {
+      const sim::ClosedLoopRun a = warm_suite.run(k, x0), b = cold_suite.run(k, x0);
+      BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
+        BOOST_TEST(a.feasible == b.feasible);
+        BOOST_TEST(a.x.size() == b.x.size());
+        if (a.x.size() == b.x.size()) BOOST_TEST(max_trajectory_gap(a, b) < 1e-9);
+      }
+    }
+  }
+  if (!mpc::ipopt_qp_available()) return;
+  control::ControllerOptions ip;
+  ip.backend = mpc::Backend::Ipopt;
+  const control::ControllerSuite ipopt_suite(f.d, f.sets, ip);
+  for (ControllerKind k : {ControllerKind::Mpc, ControllerKind::RmpcL1}) {
+    const sim::ClosedLoopRun a = warm_suite.run(k, vec2(-3, -1)), b = ipopt_suite.run(k, vec2(-3, -1));
+    BOOST_TEST(a.feasible == b.feasible);
+    if (a.x.size() == b.x.size()) BOOST_TEST(max_trajectory_gap(a, b) < 1e-4);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(an_infeasible_start_ends_the_run_with_a_verified_verdict) {
+  const Fixture& f = reference();
+  const control::ControllerSuite suite(f.d, f.sets);
+  // A corner of X: no input keeps the plant inside X̄ ⊕ Z from there.
+  const sim::ClosedLoopRun r = suite.run(ControllerKind::Rmpc, vec2(5, 2));
+  BOOST_TEST(!r.feasible);
+  BOOST_REQUIRE(r.violation.has_value());
+  BOOST_TEST(r.violation->constraint == "QP");
+  BOOST_TEST(r.violation->step == 0);
+  BOOST_TEST(r.violation->detail.find("verified exactly") != std::string::npos);
+  BOOST_TEST(!f.sets[0].sets.K_H.contains(from_double(vec2(5, 2))));  // consistent with K_H
+}
