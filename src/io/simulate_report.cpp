@@ -187,7 +187,7 @@ void polygon(std::ostringstream& o, const Frame& f, const Eigen::MatrixXd& V, co
 }
 
 void panel(std::ostringstream& o, const Frame& f, const design::Design& d, const std::vector<design::TubeSets>& sets,
-           const std::vector<NamedRun>& runs, const std::string& title) {
+           const std::vector<NamedRun>& runs, const std::string& title, bool tubes) {
   axes(o, f, title);
   o << fmt::format("<clipPath id=\"c{0:.0f}\"><rect x=\"{0:.1f}\" y=\"{1:.1f}\" width=\"{2:.1f}\" height=\"{3:.1f}\"/></clipPath>\n",
                    f.x0, f.y0, f.w, f.h);
@@ -200,7 +200,7 @@ void panel(std::ostringstream& o, const Frame& f, const design::Design& d, const
           "fill=\"none\" stroke=\"#2ca02c\" stroke-dasharray=\"6 3\" stroke-width=\"1\"");
   for (const auto& [k, r] : runs) {
     const std::string colour = kColours[static_cast<int>(k)];
-    if (control::is_tube(k)) {
+    if (tubes && control::is_tube(k)) {
       const Eigen::MatrixXd Z = sets[control::has_l1_layer(k) ? 1 : 0].sets.Z.vertices_double();
       for (const sim::StepRecord& s : r.steps)
         if (s.has_plan)
@@ -226,10 +226,11 @@ std::string simulate_figure_svg(const design::Design& d, const std::vector<desig
   const double px = 0.05 * (xhi - xlo), py = 0.05 * (yhi - ylo);
   const double main_w = 520, main_h = main_w * (yhi - ylo + 2 * py) / (xhi - xlo + 2 * px);
   const Frame big{60, 40, main_w, main_h, xlo - px, xhi + px, ylo - py, yhi + py};
-  // Zoom: the last third of every trajectory, around the origin.
+  // Zoom: the last third of every completed trajectory, around the origin.
   double r = 0;
   for (const auto& [k, run] : runs)
-    for (std::size_t i = run.x.size() * 2 / 3; i < run.x.size(); ++i) r = std::max(r, run.x[i].head<2>().lpNorm<Eigen::Infinity>());
+    if (run.completed)
+      for (std::size_t i = run.x.size() * 2 / 3; i < run.x.size(); ++i) r = std::max(r, run.x[i].head<2>().lpNorm<Eigen::Infinity>());
   r = std::clamp(1.3 * r, 1e-3, 0.25 * (xhi - xlo));
   const Frame zoom{big.x0 + big.w + 70, 40, 300, 300, -r, r, -r, r};
   const double W = zoom.x0 + zoom.w + 30, H = std::max(big.h, zoom.h) + 40 + 60 + 22.0 * 4;
@@ -237,8 +238,8 @@ std::string simulate_figure_svg(const design::Design& d, const std::vector<desig
   o << fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0:.0f}\" height=\"{1:.0f}\" viewBox=\"0 0 {0:.0f} "
                    "{1:.0f}\" font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n",
                    W, H);
-  panel(o, big, d, sets, runs, fmt::format("{}: closed-loop trajectories from x0", d.problem.name));
-  panel(o, zoom, d, sets, runs, "zoom near the origin");
+  panel(o, big, d, sets, runs, fmt::format("{}: closed-loop trajectories from x0", d.problem.name), true);
+  panel(o, zoom, d, sets, runs, "zoom near the origin (tubes not drawn)", false);
   // Legend and caption.
   double ly = std::max(big.h, zoom.h) + 40 + 50;
   double lx = 60;
@@ -247,8 +248,8 @@ std::string simulate_figure_svg(const design::Design& d, const std::vector<desig
                      ly, lx + 22, ly, kColours[static_cast<int>(k)]);
     o << fmt::format("<text x=\"{:.0f}\" y=\"{:.0f}\" font-size=\"12\">{}{}</text>\n", lx + 28, ly + 4, control::name(k),
                      run.feasible ? "" : " (infeasible)");
-    lx += 130;
-    if (lx > W - 130) lx = 60, ly += 20;
+    lx += 165;
+    if (lx > W - 165) lx = 60, ly += 20;
   }
   ly += 24;
   o << fmt::format("<text x=\"60\" y=\"{:.0f}\" font-size=\"11\">Black: X. Dashed: X̄ = X ⊖ Z (red: model (b, W); "
