@@ -9,6 +9,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <Eigen/LU>
+
 #include "tubecert/geometry/lp.h"
 #include "tubecert/geometry/rational.h"
 
@@ -36,6 +38,16 @@ double lo_of(const Qp& qp, Eigen::Index j) { return qp.lo.size() ? qp.lo(j) : -k
 double hi_of(const Qp& qp, Eigen::Index j) { return qp.hi.size() ? qp.hi(j) : kInf; }
 
 }  // namespace
+
+const char* to_string(CertificateProof proof) {
+  switch (proof) {
+    case CertificateProof::None: return "none";
+    case CertificateProof::AsGiven: return "as-given";
+    case CertificateProof::BoundRepair: return "bound-repair";
+    case CertificateProof::KernelProjection: return "kernel-projection";
+  }
+  return "unknown";
+}
 
 const char* to_string(QpStatus status) {
   switch (status) {
@@ -201,8 +213,8 @@ InfeasibilityVerdict verify_infeasibility(const Qp& qp, const Farkas& c) {
   }
   v.infeasible = !lp_feasible(A, b);
 
-  // ---- the certificate as an exact proof, after absorbing its residual into the bounds -------
-  v.repaired_gap = std::numeric_limits<double>::quiet_NaN();
+  // ---- the certificate itself as an exact proof -----------------------------------------------
+  v.exact_gap = std::numeric_limits<double>::quiet_NaN();
   if (v.residuals.min_multiplier < 0) {
     v.detail = "the certificate has a negative multiplier on an inequality row or bound";
     return v;
@@ -212,36 +224,101 @@ InfeasibilityVerdict verify_infeasibility(const Qp& qp, const Farkas& c) {
       v.detail = "the certificate puts a multiplier on an infinite bound";
       return v;
     }
-  QVector r = QVector::Zero(n);  // exact Cᵀy + y_upper - y_lower + Eᵀμ
-  Rational gap = 0;
-  for (Eigen::Index i = 0; i < m; ++i) {
-    if (c.y_rows(i) == 0) continue;
-    const Rational y = from_double(c.y_rows(i));
-    for (Eigen::Index j = 0; j < n; ++j) r(j) += y * from_double(qp.C(i, j));
-    gap += y * from_double(qp.d(i));
-  }
-  for (Eigen::Index i = 0; i < p; ++i) {
-    if (c.mu_eq(i) == 0) continue;
-    const Rational mu = from_double(c.mu_eq(i));
-    for (Eigen::Index j = 0; j < n; ++j) r(j) += mu * from_double(qp.E(i, j));
-    gap += mu * from_double(qp.f(i));
-  }
+  // The support: every row with a nonzero multiplier, as (normal, right-hand side, y, free).
+  struct Entry {
+    QVector a;
+    Rational b, y;
+    bool free;
+  };
+  std::vector<Entry> S;
+  auto unit = [n](Eigen::Index j, int sign) {
+    QVector e = QVector::Zero(n);
+    e(j) = sign;
+    return e;
+  };
+  for (Eigen::Index i = 0; i < m; ++i)
+    if (c.y_rows(i) != 0)
+      S.push_back({from_double(Eigen::VectorXd(qp.C.row(i).transpose())), from_double(qp.d(i)),
+                   from_double(c.y_rows(i)), false});
+  for (Eigen::Index i = 0; i < p; ++i)
+    if (c.mu_eq(i) != 0)
+      S.push_back({from_double(Eigen::VectorXd(qp.E.row(i).transpose())), from_double(qp.f(i)),
+                   from_double(c.mu_eq(i)), true});
   for (Eigen::Index j = 0; j < n; ++j) {
-    Rational yu = from_double(c.y_upper(j)), yl = from_double(c.y_lower(j));
-    Rational rj = r(j) + yu - yl;
-    // Make the j-th combination exactly 0 with the bound multipliers (both stay >= 0).
-    if (rj < 0) yu -= rj;
-    else if (rj > 0) yl += rj;
-    if ((yu != 0 && hi_of(qp, j) == kInf) || (yl != 0 && lo_of(qp, j) == -kInf)) {
-      v.detail = "the certificate's residual needs a multiplier on an infinite bound to be absorbed";
+    if (c.y_upper(j) != 0) S.push_back({unit(j, 1), from_double(hi_of(qp, j)), from_double(c.y_upper(j)), false});
+    if (c.y_lower(j) != 0) S.push_back({unit(j, -1), -from_double(lo_of(qp, j)), from_double(c.y_lower(j)), false});
+  }
+  QVector r = QVector::Zero(n);
+  Rational gap = 0;
+  for (const Entry& e : S) {
+    r += e.y * e.a;
+    gap += e.y * e.b;
+  }
+  // (0) As given.
+  if (r.isZero()) {
+    v.exact_gap = to_double(gap);
+    if (gap < 0) {
+      v.certificate_proves = true;
+      v.proof = CertificateProof::AsGiven;
+    } else {
+      v.detail = "the certificate's exact gap is not negative";
+    }
+    return v;
+  }
+  // (1) Absorb the residual into finite bounds.
+  bool repairable = true;
+  Rational repaired = gap;
+  for (Eigen::Index j = 0; j < n && repairable; ++j) {
+    if (r(j) < 0) {  // add −r_j to y_upper_j
+      if (hi_of(qp, j) == kInf) repairable = false;
+      else repaired -= r(j) * from_double(hi_of(qp, j));
+    } else if (r(j) > 0) {  // add r_j to y_lower_j
+      if (lo_of(qp, j) == -kInf) repairable = false;
+      else repaired -= r(j) * from_double(lo_of(qp, j));
+    }
+  }
+  if (repairable) {
+    v.exact_gap = to_double(repaired);
+    if (repaired < 0) {
+      v.certificate_proves = true;
+      v.proof = CertificateProof::BoundRepair;
       return v;
     }
-    if (yu != 0) gap += yu * from_double(hi_of(qp, j));
-    if (yl != 0) gap -= yl * from_double(lo_of(qp, j));
   }
-  v.repaired_gap = to_double(gap);
-  v.certificate_proves = gap < 0;
-  if (!v.certificate_proves) v.detail = "the certificate's exact gap (after repair) is not negative";
+  // (2) Project y onto the exact kernel of the support's normals: y' = K (KᵀK)⁻¹ Kᵀ y.
+  const Eigen::Index s = static_cast<Eigen::Index>(S.size());
+  QMatrix M(n, s);
+  QVector ys(s);
+  for (Eigen::Index k = 0; k < s; ++k) {
+    M.col(k) = S[static_cast<std::size_t>(k)].a;
+    ys(k) = S[static_cast<std::size_t>(k)].y;
+  }
+  Eigen::FullPivLU<QMatrix> lu(M);
+  if (lu.rank() == s) {
+    v.detail = repairable ? "the exact gap after absorbing the residual into the bounds is not negative"
+                          : "the residual needs infinite bounds to be absorbed, and the support's normals are "
+                            "exactly independent";
+    return v;
+  }
+  const QMatrix K = lu.kernel();
+  const QMatrix G = K.transpose() * K;
+  const QVector x = Eigen::FullPivLU<QMatrix>(G).solve(QVector(K.transpose() * ys));
+  const QVector yp = K * x;
+  Rational pgap = 0;
+  bool signs = true;
+  for (Eigen::Index k = 0; k < s; ++k) {
+    const Entry& e = S[static_cast<std::size_t>(k)];
+    if (!e.free && yp(k) < 0) signs = false;
+    pgap += yp(k) * e.b;
+  }
+  v.exact_gap = to_double(pgap);
+  if (signs && pgap < 0) {
+    v.certificate_proves = true;
+    v.proof = CertificateProof::KernelProjection;
+  } else {
+    v.detail = "neither absorbing the residual into the bounds nor projecting onto the exact kernel of the "
+               "support gives a valid certificate";
+  }
   return v;
 }
 

@@ -142,21 +142,35 @@ struct FarkasResiduals {
 };
 FarkasResiduals farkas_residuals(const Qp& qp, const Farkas& certificate);
 
+/// How the certificate itself was turned into an exact proof (InfeasibilityVerdict::proof).
+enum class CertificateProof {
+  None,              // it could not be (the LP verdict still stands on its own)
+  AsGiven,           // y, μ taken as exact rationals: the combination is exactly 0, the gap < 0
+  BoundRepair,       // the exact residual r = Cᵀy + y_upper − y_lower + Eᵀμ was absorbed into
+                     // finite bounds (y_upper_j += max(−r_j, 0), y_lower_j += max(r_j, 0))
+  KernelProjection,  // y restricted to its support, projected exactly onto the kernel of the
+                     // support's normals (the exact dependency the floating point only saw)
+};
+const char* to_string(CertificateProof proof);
+
 /// What verify_infeasibility() found.
 struct InfeasibilityVerdict {
   /// THE VERDICT: the exact LP feasibility test (geometry/lp.h, rationals) of
   /// {C z <= d, lo <= z <= hi, E z = f}, with every double taken as the rational it is, found
   /// the set empty. It does not depend on the certificate.
   bool infeasible = false;
-  /// An independent exact proof from the certificate itself: y and μ taken as exact
-  /// rationals, the residual r = Cᵀy + y_upper - y_lower + Eᵀμ computed exactly and absorbed
-  /// into the bound multipliers (y_upper_j += max(-r_j, 0), y_lower_j += max(r_j, 0), which
-  /// needs the bound on that side to be finite), after which the combination is exactly 0;
-  /// true iff then every multiplier is >= 0, none sits on an infinite bound and the exact
-  /// gap is < 0. When true, `infeasible` is true as well (two proofs of the same fact).
+  /// An independent exact proof from the certificate itself (after at most one of the
+  /// repairs of CertificateProof): multipliers >= 0 on inequality rows and bounds, none on an
+  /// infinite bound, the combination exactly 0 and the exact gap < 0. When true, `infeasible`
+  /// is true as well (two proofs of the same fact). A floating-point certificate often fails
+  /// AsGiven (its combination is 0 only to rounding); with finite bounds BoundRepair nearly
+  /// always succeeds; without bounds the rows may even be exactly feasible far away (then the
+  /// LP says feasible and no repair can succeed).
   bool certificate_proves = false;
-  /// The exact gap after that repair, rounded to double (NaN when the repair was impossible).
-  double repaired_gap = 0;
+  CertificateProof proof = CertificateProof::None;
+  /// The exact gap of the proof (or of the last attempt), rounded to double; NaN when no
+  /// attempt got as far as a gap.
+  double exact_gap = 0;
   /// The certificate's residuals in double, as given (no repair).
   FarkasResiduals residuals;
   /// A static explanation when certificate_proves is false (empty otherwise).
