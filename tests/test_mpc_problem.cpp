@@ -20,6 +20,33 @@
 #include "tubecert/mpc/mpc_problem.h"
 #include "tubecert/mpc/qp.h"
 
+// Allocation counter for the no-allocation test of the per-step calls: on glibc the program's
+// own malloc/calloc/realloc take precedence over the C library's for every caller (Eigen and
+// operator new included); these forward to glibc's allocator and count the calls.
+#if defined(__GLIBC__)
+#include <atomic>
+#include <cstddef>
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* __libc_calloc(std::size_t, std::size_t);
+extern "C" void* __libc_realloc(void*, std::size_t);
+namespace {
+std::atomic<long> g_allocations{0};
+}
+extern "C" void* malloc(std::size_t n) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(std::size_t k, std::size_t n) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(k, n);
+}
+extern "C" void* realloc(void* p, std::size_t n) noexcept {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+#define TUBECERT_TEST_COUNTS_ALLOCATIONS 1
+#endif
+
 using namespace tubecert::mpc;
 
 // Boost.Test prints the operands of a failed comparison.
@@ -116,9 +143,11 @@ VectorXd random_state_in_X(std::mt19937& gen) {
   return Eigen::Vector2d(u1(gen), u2(gen));
 }
 
-// A tube setting for the reference example: box Z with half-widths (0.3, 0.2), X̄ = X ⊖ Z,
+// A tube setting for the reference example: box Z with centre (0.05, -0.03) (off the origin,
+// so that the sign of the centre is tested) and half-widths (0.3, 0.2), X̄ roughly X ⊖ Z,
 // V̄ = [-4.5, 4.5] (an assumed K Z bound; these tests need consistent sizes, not the exact set).
 struct TubeSetting {
+  VectorXd centre = Eigen::Vector2d(0.05, -0.03);
   VectorXd half = Eigen::Vector2d(0.3, 0.2);
   MpcSets sets;
   TubeSetting() {
@@ -127,8 +156,14 @@ struct TubeSetting {
     sets.v_hi = 4.5;
     sets.terminal = box(Eigen::Vector2d(0.8, 0.8));
   }
-  TubeSet rows() const { return TubeSet::from_rows(box(half)); }
-  TubeSet zonotope() const { return TubeSet::from_zonotope(Zonotope{VectorXd::Zero(2), half.asDiagonal().toDenseMatrix()}); }
+  // The same box as rows {e : ±(e − centre) <= half} and as the zonotope centre + diag(half) λ.
+  TubeSet rows() const {
+    HRows Z = box(half);
+    Z.b.head(2) += centre;
+    Z.b.tail(2) -= centre;
+    return TubeSet::from_rows(Z);
+  }
+  TubeSet zonotope() const { return TubeSet::from_zonotope(Zonotope{centre, half.asDiagonal().toDenseMatrix()}); }
 };
 
 // Value of set row r of S at point x: a_rᵀ x − b_r.
@@ -321,6 +356,49 @@ BOOST_AUTO_TEST_CASE(fill_paths_agree_and_qp_validates) {
   BOOST_TEST(rel_diff(empty.g, qp.g) == 0);
 }
 
+#if defined(TUBECERT_TEST_COUNTS_ALLOCATIONS)
+BOOST_AUTO_TEST_CASE(per_step_calls_do_not_allocate) {
+  const Reference ref;
+  const TubeSetting ts;
+  std::mt19937 gen(17);
+  MpcProblemOptions zono_opt;
+  zono_opt.tube_form = TubeForm::Zonotope;
+  const MpcProblem problems[] = {MpcProblem::nominal(ref.model, ref.sets),
+                                 MpcProblem::tube(ref.model, ts.sets, ts.rows(), ref.K),
+                                 MpcProblem::tube(ref.model, ts.sets, ts.zonotope(), ref.K, zono_opt)};
+  for (const MpcProblem& p : problems) {
+    BOOST_TEST_CONTEXT(to_string(p.kind()) << "/" << to_string(p.tube_form())) {
+      std::vector<VectorXd> xs, zs;
+      for (int i = 0; i < 100; ++i) {
+        xs.push_back(random_state_in_X(gen));
+        zs.push_back(random_vector(gen, p.num_variables(), 1.0));
+      }
+      Qp qp = p.make_qp();
+      VectorXd g(p.num_variables()), d(p.num_rows()), f(p.num_equalities());
+      MatrixXd traj(2, p.horizon() + 1);
+      double sink = 0;
+      const long before = g_allocations.load();
+      for (int i = 0; i < 100; ++i) {
+        p.fill(xs[i], qp);
+        p.fill(xs[i], g, d, f);
+        sink += p.applied_input(zs[i], xs[i]);
+        p.trajectory(zs[i], xs[i], traj);
+        sink += traj(0, 0) + qp.d(0) + d(0);
+      }
+      const long during = g_allocations.load() - before;
+      BOOST_TEST(during == 0);
+      BOOST_TEST(std::isfinite(sink));
+      // The counter works: a vector of the same size does allocate.
+      const long before_alloc = g_allocations.load();
+      VectorXd probe(p.num_rows());
+      probe.setZero();
+      BOOST_TEST(g_allocations.load() - before_alloc >= 1);
+      BOOST_TEST(probe.size() == p.num_rows());
+    }
+  }
+}
+#endif
+
 BOOST_AUTO_TEST_CASE(lqr_is_the_unconstrained_mpc_with_riccati_terminal_cost) {
   const Reference ref;
   std::mt19937 gen(11);
@@ -427,7 +505,7 @@ BOOST_AUTO_TEST_CASE(rows_and_zonotope_forms_agree) {
     if (!rr.solved() || !rz.solved()) continue;
     ++compared;
     const MpcSolution a = pr.decode(rr.z, x), b = pz.decode(rz.z, x);
-    tube_active += ((x - a.xbar0).cwiseAbs().array() > 0.99 * ts.half.array()).any();
+    tube_active += ((x - a.xbar0 - ts.centre).cwiseAbs().array() > 0.99 * ts.half.array()).any();
     // y = (x̄0, v): the documented bound on the shift of the regularised optimum.
     VectorXd ya(2 + a.v.size()), yb(2 + b.v.size());
     ya << a.xbar0, a.v;
@@ -437,7 +515,7 @@ BOOST_AUTO_TEST_CASE(rows_and_zonotope_forms_agree) {
     BOOST_TEST(diff <= bound + 1e-9, "x = " << x.transpose());
     BOOST_TEST(std::abs(a.applied_input - b.applied_input) <= (1 + ref.K.norm()) * (bound + 1e-9));
     // Both x̄0 keep x − x̄0 in the box Z (to the solver's feasibility tolerance).
-    BOOST_TEST(((x - b.xbar0).cwiseAbs() - ts.half).maxCoeff() <= 1e-8);
+    BOOST_TEST(((x - b.xbar0 - ts.centre).cwiseAbs() - ts.half).maxCoeff() <= 1e-8);
   }
   BOOST_TEST_MESSAGE("largest ||y_rows - y_zonotope|| = " << worst);
   BOOST_TEST(compared >= 50);
@@ -554,6 +632,15 @@ BOOST_AUTO_TEST_CASE(reference_qp_at_many_states_kkt_and_ipopt) {
         } else {
           ++infeasible;
           warm.clear();
+          // The first few infeasible states: the solver's certificate, decided exactly.
+          if (infeasible <= 3) {
+            BOOST_TEST(r.has_farkas, "x = " << x.transpose() << ": " << r.detail);
+            if (r.has_farkas) {
+              const InfeasibilityVerdict v = verify_infeasibility(qp, r.farkas);
+              BOOST_TEST(v.infeasible, "x = " << x.transpose());
+              BOOST_TEST(v.certificate_proves, "x = " << x.transpose() << ": " << v.detail);
+            }
+          }
         }
         if (trial % 40 == 0 && ipopt_qp_available()) {
           ++ipopt_checked;
