@@ -6,6 +6,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <Eigen/Dense>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -607,17 +608,24 @@ BOOST_AUTO_TEST_CASE(reference_qp_at_many_states_kkt_and_ipopt) {
   std::mt19937 gen(99);
   const MpcProblem nom = MpcProblem::nominal(ref.model, ref.sets);
   const MpcProblem tube = MpcProblem::tube(ref.model, ts.sets, ts.rows(), ref.K);
-  for (const MpcProblem* p : {&nom, &tube}) {
-    BOOST_TEST_CONTEXT(to_string(p->kind())) {
+  MpcProblemOptions zono_opt;
+  zono_opt.tube_form = TubeForm::Zonotope;
+  const MpcProblem tube_z = MpcProblem::tube(ref.model, ts.sets, ts.zonotope(), ref.K, zono_opt);
+  for (const MpcProblem* p : {&nom, &tube, &tube_z}) {
+    const std::string name = std::string(to_string(p->kind())) + "/" + to_string(p->tube_form());
+    BOOST_TEST_CONTEXT(name) {
       Qp qp = p->make_qp();
       ActiveSetSolver solver;
       solver.setup(qp);
       std::vector<ActiveConstraint> warm;
       int solved = 0, infeasible = 0, ipopt_checked = 0;
+      double solve_seconds = 0;
       for (int trial = 0; trial < 400; ++trial) {
         const VectorXd x = random_state_in_X(gen);
+        const auto t0 = std::chrono::steady_clock::now();
         p->fill(x, qp);
         const QpResult& r = solver.solve(qp.g, qp.d, qp.f, warm);
+        solve_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         BOOST_TEST_REQUIRE((r.status == QpStatus::Solved || r.status == QpStatus::Infeasible),
                            "x = " << x.transpose() << ": " << to_string(r.status) << " " << r.detail);
         if (r.solved()) {
@@ -652,8 +660,9 @@ BOOST_AUTO_TEST_CASE(reference_qp_at_many_states_kkt_and_ipopt) {
           }
         }
       }
-      BOOST_TEST_MESSAGE(to_string(p->kind()) << ": " << solved << " solved, " << infeasible << " infeasible, "
-                                               << ipopt_checked << " compared with Ipopt");
+      BOOST_TEST_MESSAGE(name << ": " << solved << " solved, " << infeasible << " infeasible, " << ipopt_checked
+                              << " compared with Ipopt; fill + warm-started solve "
+                              << 1e6 * solve_seconds / 400 << " us per state on average");
       BOOST_TEST(solved >= 100);
       BOOST_TEST(infeasible >= 1);  // the sample reaches outside the feasible region
     }

@@ -37,7 +37,8 @@
 // problem is not misuse: it is the QP solver's outcome (QpStatus::Infeasible).
 //
 // Cost of the per-step calls: fill() is two matrix–vector products and a copy into
-// preallocated vectors (no allocation); applied_input() is a dot product.
+// preallocated vectors (no allocation); applied_input() is a dot product. An MpcProblem does
+// not change after construction: its const members may be called from several threads.
 #pragma once
 
 #include <Eigen/Core>
