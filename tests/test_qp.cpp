@@ -833,6 +833,13 @@ BOOST_AUTO_TEST_CASE(setup_reuse_and_set_bounds) {
     const QpResult& reused = solver.solve(q.g, q.d, q.f);
     BOOST_TEST_REQUIRE((fresh.status == reused.status));
     if (fresh.solved()) BOOST_TEST(rel_err(reused.z, fresh.z) <= 1e-12);
+    // The solver's own result as the warm start (the span aliases the result it overwrites).
+    const QpResult& again = solver.solve(q.g, q.d, q.f, reused.active_set);
+    BOOST_TEST_REQUIRE((again.status == fresh.status));
+    if (fresh.solved()) {
+      BOOST_TEST(rel_err(again.z, fresh.z) <= 1e-12);
+      BOOST_TEST(again.iterations == 0);
+    }
   }
   Qp q = P.qp;
   q.lo = VectorXd::Constant(7, -0.05);

@@ -1,6 +1,6 @@
 // Timings of the QP layer on MPC problems of the reference size (not a test; built, not run by
 // ctest).
-//   build-*/tests/bench_qp [initial_states=300] [steps=30] [ipopt_solves=300]
+//   build-*/tests/bench_qp [initial_states=300] [steps=30] [ipopt_solves=300] [repeats=5]
 //
 // The plant is the reference example's x+ = A x + b u with A = [[1, 0.5], [-0.5, -0.2]],
 // b = [0.5, 0.5], Q = diag(1, 0.1), R = 0.055, horizon 9, X = {|x1| <= 5, |x2| <= 2},
@@ -16,6 +16,7 @@
 // active set) by two ActiveSetSolver objects set up once, and the first `ipopt_solves` by Ipopt.
 // Wall time of each solve (steady_clock) on one thread; the machine may be shared, so the 99th
 // percentile includes preemption.
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -171,6 +172,27 @@ MpcQp build_rmpc(const Plant& P) {
   return M;
 }
 
+/// The previous step's active set moved one stage earlier (what a receding horizon does to
+/// it): state rows of stage k become those of stage k − 1 (stage-0/1 rows are dropped), the
+/// bound of u_k becomes that of u_{k−1}; the other rows (Z, terminal) are kept.
+std::vector<mpc::ActiveConstraint> shifted(const MpcQp& M, const std::vector<mpc::ActiveConstraint>& a) {
+  std::vector<mpc::ActiveConstraint> s;
+  const int first_stage_rows = 4;  // rows per stage
+  const int stage_rows = M.tube ? 4 * (kH + 1) : 4 * kH;
+  for (const auto& c : a) {
+    if (c.kind == mpc::ActiveConstraint::Kind::Row) {
+      if (c.index < stage_rows) {
+        if (c.index >= first_stage_rows) s.push_back({c.kind, c.index - first_stage_rows});
+      } else {
+        s.push_back(c);
+      }
+    } else if (c.index > M.applied) {
+      s.push_back({c.kind, c.index - 1});
+    }
+  }
+  return s;
+}
+
 struct Stats {
   std::vector<double> us;
   std::vector<int> it;
@@ -196,46 +218,77 @@ double now_us() {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-void run(const Plant& P, MpcQp M, int initial_states, int steps, int ipopt_solves) {
-  mpc::ActiveSetSolver cold, warm;
-  cold.setup(M.qp);
-  warm.setup(M.qp);
-  Stats sc, sw, si;
+// Time of one solve: the minimum over `repeats` back-to-back solves of the same QP (the machine
+// is shared: the minimum removes preemption; the data are in cache either way, as in a loop).
+template <class F>
+double time_min_us(int repeats, F&& f) {
+  double best = 1e300;
+  for (int r = 0; r < repeats; ++r) {
+    const double t0 = now_us();
+    f();
+    best = std::min(best, now_us() - t0);
+  }
+  return best;
+}
+
+void run(const Plant& P, MpcQp M, int initial_states, int steps, int ipopt_solves, int repeats) {
+  mpc::ActiveSetSolver cold, warm, warm_shift;
+  for (mpc::ActiveSetSolver* s : {&cold, &warm, &warm_shift}) s->setup(M.qp.H, M.qp.C, M.qp.E, M.qp.lo, M.qp.hi);
+  // All solves; and the solves whose answer has active constraints or is infeasible ("hard").
+  Stats sc, sw, ss, si, hc, hw, hs;
   std::mt19937 rng(2024);
   std::uniform_real_distribution<double> U(-1, 1);
-  std::vector<mpc::ActiveConstraint> last;
+  std::vector<mpc::ActiveConstraint> last, last_shifted;
   long infeasible = 0, constrained = 0, solves = 0;
   double max_diff = 0, max_ipopt_diff = 0;
   for (int s0 = 0; s0 < initial_states; ++s0) {
     VectorXd x = (VectorXd(2) << P.xmax(0) * U(rng), P.xmax(1) * U(rng)).finished();
     last.clear();
+    last_shifted.clear();
     for (int k = 0; k < steps; ++k) {
       M.at(x);
-      double t0 = now_us();
-      const mpc::QpResult& rc = cold.solve(M.qp.g, M.qp.d, M.qp.f);
-      double t1 = now_us();
-      sc.add(t1 - t0, rc.iterations);
-      const mpc::QpStatus cold_status = rc.status;
-      const VectorXd zc = rc.z;
-      t0 = now_us();
-      const mpc::QpResult& rw = warm.solve(M.qp.g, M.qp.d, M.qp.f, last);
-      t1 = now_us();
-      sw.add(t1 - t0, rw.iterations);
+      const mpc::QpResult* rc = nullptr;
+      const double tc = time_min_us(repeats, [&] { rc = &cold.solve(M.qp.g, M.qp.d, M.qp.f); });
+      const mpc::QpStatus cold_status = rc->status;
+      const VectorXd zc = rc->z;
+      const int cold_it = rc->iterations;
+      const mpc::QpResult* rs = nullptr;
+      const double ts = time_min_us(repeats, [&] { rs = &warm_shift.solve(M.qp.g, M.qp.d, M.qp.f, last_shifted); });
+      const VectorXd zs = rs->z;
+      const int shift_it = rs->iterations;
+      const mpc::QpStatus shift_status = rs->status;
+      last_shifted = shifted(M, rs->active_set);
+      const mpc::QpResult* rwp = nullptr;
+      const double tw = time_min_us(repeats, [&] { rwp = &warm.solve(M.qp.g, M.qp.d, M.qp.f, last); });
+      const mpc::QpResult& rw = *rwp;
+      sc.add(tc, cold_it);
+      sw.add(tw, rw.iterations);
+      ss.add(ts, shift_it);
+      const bool hard = !rw.solved() || !rw.active_set.empty();
+      if (hard) {
+        hc.add(tc, cold_it);
+        hw.add(tw, rw.iterations);
+        hs.add(ts, shift_it);
+      }
       ++solves;
-      if (rw.status != cold_status) std::printf("  !! status differs: cold %s, warm %s\n", mpc::to_string(cold_status), mpc::to_string(rw.status));
+      if (rw.status != cold_status || rw.status != shift_status)
+        std::printf("  !! status differs: cold %s, warm %s, shifted %s\n", mpc::to_string(cold_status),
+                    mpc::to_string(rw.status), mpc::to_string(shift_status));
       if (static_cast<int>(si.us.size()) < ipopt_solves && mpc::ipopt_qp_available()) {
-        t0 = now_us();
+        const double t0 = now_us();
         const mpc::QpResult ri = mpc::solve_qp_ipopt(M.qp);
-        t1 = now_us();
-        si.add(t1 - t0, ri.iterations);
-        if (ri.status != rw.status) std::printf("  !! status differs: active-set %s, ipopt %s\n", mpc::to_string(rw.status), mpc::to_string(ri.status));
-        else if (rw.solved()) max_ipopt_diff = std::max(max_ipopt_diff, (ri.z - rw.z).lpNorm<Eigen::Infinity>());
+        si.add(now_us() - t0, ri.iterations);
+        if (ri.status != rw.status)
+          std::printf("  !! status differs: active-set %s, ipopt %s\n", mpc::to_string(rw.status),
+                      mpc::to_string(ri.status));
+        else if (rw.solved())
+          max_ipopt_diff = std::max(max_ipopt_diff, (ri.z - rw.z).lpNorm<Eigen::Infinity>());
       }
       if (!rw.solved()) {
         ++infeasible;
         break;
       }
-      max_diff = std::max(max_diff, (zc - rw.z).lpNorm<Eigen::Infinity>());
+      max_diff = std::max({max_diff, (zc - rw.z).lpNorm<Eigen::Infinity>(), (zs - rw.z).lpNorm<Eigen::Infinity>()});
       constrained += !rw.active_set.empty();
       last = rw.active_set;
       double u = rw.z(M.applied);
@@ -244,17 +297,21 @@ void run(const Plant& P, MpcQp M, int initial_states, int steps, int ipopt_solve
       x = P.A * x + P.b * u + w;
     }
   }
-  std::printf("\n%s: %ld solves (%ld with active constraints), %ld trajectories ended infeasible\n", M.name.c_str(),
-              solves, constrained, infeasible);
+  std::printf("\n%s: %ld solves (%ld solved with active constraints, %ld infeasible = trajectory ends)\n",
+              M.name.c_str(), solves, constrained, infeasible);
   std::printf("  max |z_warm - z_cold| = %.2e, max |z_ipopt - z_active_set| = %.2e\n", max_diff, max_ipopt_diff);
-  std::printf("  %-22s %8s %10s %10s %9s %7s\n", "solver", "solves", "median us", "p99 us", "mean it", "max it");
+  std::printf("  %-34s %8s %10s %10s %9s %7s\n", "solver", "solves", "median us", "p99 us", "mean it", "max it");
   auto line = [](const char* name, const Stats& s) {
-    std::printf("  %-22s %8zu %10.2f %10.2f %9.2f %7d\n", name, s.us.size(), s.pct(0.5), s.pct(0.99), s.mean_it(),
+    std::printf("  %-34s %8zu %10.2f %10.2f %9.2f %7d\n", name, s.us.size(), s.pct(0.5), s.pct(0.99), s.mean_it(),
                 s.max_it());
   };
   line("active-set, cold", sc);
-  line("active-set, warm", sw);
-  if (!si.us.empty()) line("ipopt", si);
+  line("active-set, warm (previous set)", sw);
+  line("active-set, warm (shifted set)", ss);
+  line("  hard only: cold", hc);
+  line("  hard only: warm (previous set)", hw);
+  line("  hard only: warm (shifted set)", hs);
+  if (!si.us.empty()) line("ipopt (first solves, cold)", si);
 }
 
 }  // namespace
@@ -263,13 +320,15 @@ int main(int argc, char** argv) {
   const int initial_states = argc > 1 ? std::atoi(argv[1]) : 300;
   const int steps = argc > 2 ? std::atoi(argv[2]) : 30;
   const int ipopt_solves = argc > 3 ? std::atoi(argv[3]) : 300;
+  const int repeats = argc > 4 ? std::max(1, std::atoi(argv[4])) : 5;
   Plant P;
   const lti::LqrResult lqr = lti::dlqr(P.A, P.b, P.Q, MatrixXd::Constant(1, 1, P.R));
   P.Pf = lqr.P;
   P.K = lqr.K;
-  std::printf("bench_qp: %d initial states x %d steps, Ipopt on the first %d solves%s\n", initial_states, steps,
-              ipopt_solves, mpc::ipopt_qp_available() ? "" : " (Ipopt not available)");
-  run(P, build_rmpc(P), initial_states, steps, ipopt_solves);
-  run(P, build_mpc(P), initial_states, steps, ipopt_solves);
+  std::printf("bench_qp: %d initial states x %d steps, Ipopt on the first %d solves%s; active-set times are the\n"
+              "minimum of %d back-to-back solves of each QP (wall clock, one thread)\n",
+              initial_states, steps, ipopt_solves, mpc::ipopt_qp_available() ? "" : " (Ipopt not available)", repeats);
+  run(P, build_rmpc(P), initial_states, steps, ipopt_solves, repeats);
+  run(P, build_mpc(P), initial_states, steps, ipopt_solves, repeats);
   return 0;
 }

@@ -84,9 +84,9 @@ class ActiveSetSolver {
   /// matrices of the last setup(). warm_start: an active set (e.g. the previous result's
   /// active_set); entries out of range throw std::invalid_argument, duplicates, infinite
   /// bounds, dependent constraints and constraints with a negative multiplier at the
-  /// warm-start point are left out. The returned reference stays valid until the next call
-  /// of solve() or setup(). Does not allocate (beyond the first call after setup, which sizes
-  /// the result).
+  /// warm-start point are left out; it may be this solver's own previous result.active_set
+  /// (it is read before the result is overwritten). The returned reference stays valid until
+  /// the next call of solve() or setup(). Does not allocate (everything is sized in setup()).
   const QpResult& solve(const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::VectorXd>& d,
                         const Eigen::Ref<const Eigen::VectorXd>& f,
                         std::span<const ActiveConstraint> warm_start = {});
