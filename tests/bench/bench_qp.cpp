@@ -1,6 +1,6 @@
 // Timings of the QP layer on MPC problems of the reference size (not a test; built, not run by
 // ctest).
-//   build-*/tests/bench_qp [initial_states=300] [steps=30] [ipopt_solves=300] [repeats=5]
+//   build-*/tests/bench_qp [initial_states=300] [steps=30] [ipopt_solves=300] [repeats=20]
 //
 // The plant is the reference example's x+ = A x + b u with A = [[1, 0.5], [-0.5, -0.2]],
 // b = [0.5, 0.5], Q = diag(1, 0.1), R = 0.055, horizon 9, X = {|x1| <= 5, |x2| <= 2},
@@ -320,7 +320,7 @@ int main(int argc, char** argv) {
   const int initial_states = argc > 1 ? std::atoi(argv[1]) : 300;
   const int steps = argc > 2 ? std::atoi(argv[2]) : 30;
   const int ipopt_solves = argc > 3 ? std::atoi(argv[3]) : 300;
-  const int repeats = argc > 4 ? std::max(1, std::atoi(argv[4])) : 5;
+  const int repeats = argc > 4 ? std::max(1, std::atoi(argv[4])) : 20;
   Plant P;
   const lti::LqrResult lqr = lti::dlqr(P.A, P.b, P.Q, MatrixXd::Constant(1, 1, P.R));
   P.Pf = lqr.P;
