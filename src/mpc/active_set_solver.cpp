@@ -130,8 +130,6 @@ void ActiveSetSolver::setup(const Eigen::MatrixXd& H, const Eigen::MatrixXd& C, 
   Cz_.resize(m_);
   active_.assign(static_cast<std::size_t>(n), -1);
   is_active_.assign(static_cast<std::size_t>(p_ + m_ + 2 * n), 0);
-  dependent_eq_.clear();
-  dependent_eq_.reserve(static_cast<std::size_t>(p_));
 
   result_ = QpResult{};
   result_.z.setZero(n);

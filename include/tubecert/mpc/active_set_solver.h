@@ -107,7 +107,6 @@ class ActiveSetSolver {
   ActiveConstraint constraint_of(int id) const;
   double rhs(int id) const;
   double normal_dot(int id, const double* x) const;
-  double scale(int id) const;
   void compute_d(int id);                 // d_ = Jᵀ n_id
   bool dependent() const;                 // the test of dependence_tolerance on d_
   void add_active(int id, double multiplier);  // rotates d_ (from compute_d) into R
@@ -133,7 +132,6 @@ class ActiveSetSolver {
   const double* fvec_ = nullptr;
   std::vector<int> active_;          // ids of the active constraints, equalities first
   std::vector<unsigned char> is_active_;
-  std::vector<int> dependent_eq_;    // equalities left out as dependent
   int q_ = 0;                        // number of active constraints
   int q_eq_ = 0;                     // of which equalities
   double d2norm2_ = 0;
