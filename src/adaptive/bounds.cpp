@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "tubecert/adaptive/l1_controller.h"
+#include "tubecert/exact/charpoly.h"
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/lti/l1_norm.h"
 #include "tubecert/lti/riccati.h"
@@ -144,18 +145,11 @@ QMatrix h1_numerator_matrix(const QMatrix& A_m, const QVector& b) {
   const Eigen::Index n = A_m.rows();
   if (A_m.cols() != n || b.size() != n)
     throw std::invalid_argument("h1_numerator_matrix: A_m must be n×n and b of length n");
-  // Faddeev–LeVerrier: adj(zI − A) = Σ_{k=0}^{n−1} z^{n−1−k} B_k, B_0 = I,
-  // a_k = −tr(A B_{k−1}) / k, B_k = A B_{k−1} + a_k I.
+  // Faddeev–LeVerrier (exact/charpoly.h): adj(zI − A) = Σ_{k=0}^{n−1} z^{n−1−k} B_k, and
+  // column k of N is B_k b.
+  const exact::FaddeevLeVerrier fl = exact::faddeev_leverrier(A_m);
   QMatrix N(n, n);
-  QMatrix Bk = QMatrix::Identity(n, n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    N.col(k) = Bk * b;
-    if (k + 1 < n) {
-      QMatrix AB = A_m * Bk;
-      Rational a = -Rational(AB.trace()) / Rational(static_cast<long>(k + 1));
-      Bk = AB + a * QMatrix::Identity(n, n);
-    }
-  }
+  for (Eigen::Index k = 0; k < n; ++k) N.col(k) = fl.adjugate[static_cast<std::size_t>(k)] * b;
   return N;
 }
 

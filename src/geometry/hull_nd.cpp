@@ -11,64 +11,18 @@
 #include <unordered_set>
 
 #include "polytope_nd.h"
+#include "tubecert/exact/linear_algebra.h"
 #include "tubecert/geometry/lp.h"
 
 namespace tubecert::geometry_detail {
 
 namespace {
 
-using IntRow = std::vector<mpz_class>;
-using IntMatrix = std::vector<IntRow>;
-
-/// Rank by fraction-free (Bareiss) elimination; every division is exact.
-long int_rank(IntMatrix M) {
-  const std::size_t rows = M.size();
-  if (rows == 0) return 0;
-  const std::size_t cols = M[0].size();
-  mpz_class prev = 1, t;
-  std::size_t r = 0;
-  for (std::size_t c = 0; c < cols && r < rows; ++c) {
-    std::size_t p = r;
-    while (p < rows && sgn(M[p][c]) == 0) ++p;
-    if (p == rows) continue;
-    std::swap(M[p], M[r]);
-    for (std::size_t i = r + 1; i < rows; ++i) {
-      for (std::size_t j = c + 1; j < cols; ++j) {
-        t = M[i][j] * M[r][c];
-        t -= M[i][c] * M[r][j];
-        mpz_divexact(M[i][j].get_mpz_t(), t.get_mpz_t(), prev.get_mpz_t());
-      }
-      M[i][c] = 0;
-    }
-    prev = M[r][c];
-    ++r;
-  }
-  return static_cast<long>(r);
-}
-
-/// Determinant by Bareiss elimination.
-mpz_class int_det(IntMatrix M) {
-  const std::size_t n = M.size();
-  mpz_class prev = 1, t;
-  int sign = 1;
-  for (std::size_t k = 0; k < n; ++k) {
-    std::size_t p = k;
-    while (p < n && sgn(M[p][k]) == 0) ++p;
-    if (p == n) return 0;
-    if (p != k) {
-      std::swap(M[p], M[k]);
-      sign = -sign;
-    }
-    for (std::size_t i = k + 1; i < n; ++i)
-      for (std::size_t j = k + 1; j < n; ++j) {
-        t = M[i][j] * M[k][k];
-        t -= M[i][k] * M[k][j];
-        mpz_divexact(M[i][j].get_mpz_t(), t.get_mpz_t(), prev.get_mpz_t());
-      }
-    prev = M[k][k];
-  }
-  return sign > 0 ? mpz_class(M[n - 1][n - 1]) : mpz_class(-M[n - 1][n - 1]);
-}
+using exact::IntMatrix;
+using exact::IntRow;
+// Fraction-free (Bareiss) elimination: the one implementation in exact/linear_algebra.h.
+using exact::bareiss_determinant;
+using exact::bareiss_rank;
 
 /// Divides a vector by the gcd of its entries (content), keeping signs.
 void make_primitive(IntRow& v) {
@@ -132,7 +86,7 @@ struct FaceChecker {
     IntMatrix M;
     for (std::size_t i = 0; i < P.size(); ++i)
       if (has_bit(s, i)) M.push_back(P[i]);
-    return int_rank(std::move(M)) - 1;
+    return bareiss_rank(std::move(M)) - 1;
   }
 
   bool complete(long d, const std::vector<Bits>& facets) {
@@ -227,7 +181,7 @@ IntRow hyperplane(const IntMatrix& P, const std::vector<std::size_t>& idx, const
       for (std::size_t l = 0; l <= n; ++l)
         if (l != j) minor[i][c++] = P[idx[i]][l];
     }
-    h[j] = int_det(minor);
+    h[j] = bareiss_determinant(minor);
     if (j % 2 == 1) h[j] = -h[j];
   }
   // h·[X, W] = 0 on the points; as a x <= c: a = h[0..n), c = −h[n].
@@ -360,7 +314,7 @@ std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
   IntMatrix B;
   for (std::size_t i : order) {
     B.push_back(P[i]);
-    if (int_rank(B) == static_cast<long>(B.size()))
+    if (bareiss_rank(B) == static_cast<long>(B.size()))
       simplex.push_back(i);
     else
       B.pop_back();

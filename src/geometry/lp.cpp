@@ -3,13 +3,15 @@
 #include "tubecert/geometry/lp.h"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
-#include <vector>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "cdd_backend.h"
 #include "cdd_float.h"
-#include "polytope_nd.h"
+#include "tubecert/exact/linear_algebra.h"
 
 namespace tubecert {
 
@@ -38,36 +40,6 @@ void verify_point(const QMatrix& A, const QVector& b, const QVector& x) {
     for (Eigen::Index j = 0; j < A.cols(); ++j) s += A(i, j) * x(j);
     if (s > b(i)) throw std::logic_error("lp: cddlib returned an infeasible point");
   }
-}
-
-template <class M>
-M canon(M m) {
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) m(i, j).canonicalize();
-  return m;
-}
-
-/// Solves the square system M z = r exactly; false if M is singular.
-bool solve_square(QMatrix M, QVector r, QVector& z) {
-  const Eigen::Index n = M.rows();
-  for (Eigen::Index c = 0; c < n; ++c) {
-    Eigen::Index p = c;
-    while (p < n && sgn(M(p, c)) == 0) ++p;
-    if (p == n) return false;
-    if (p != c) {
-      M.row(p).swap(M.row(c));
-      std::swap(r(p), r(c));
-    }
-    for (Eigen::Index i = 0; i < n; ++i) {
-      if (i == c || sgn(M(i, c)) == 0) continue;
-      const Rational f = M(i, c) / M(c, c);
-      for (Eigen::Index j = c; j < n; ++j) M(i, j) -= f * M(c, j);
-      r(i) -= f * r(c);
-    }
-  }
-  z.resize(n);
-  for (Eigen::Index i = 0; i < n; ++i) z(i) = r(i) / M(i, i);
-  return true;
 }
 
 /// A floating-point filter for "a_iᵀx <= b_i" that is never wrong when it says yes.
@@ -131,9 +103,12 @@ bool certified_optimum(const QMatrix& A, const QVector& b, const QVector& c, LpR
     AB.row(k) = A.row(tight[static_cast<std::size_t>(k)]);
     bB(k) = b(tight[static_cast<std::size_t>(k)]);
   }
-  QVector x, y;
-  if (!solve_square(AB, bB, x)) return false;
-  if (!solve_square(AB.transpose(), c, y)) return false;
+  std::optional<QVector> xs = exact::solve_square(AB, bB);
+  if (!xs) return false;
+  std::optional<QVector> ys = exact::solve_square(AB.transpose(), c);
+  if (!ys) return false;
+  QVector x = std::move(*xs);
+  const QVector y = std::move(*ys);
   for (Eigen::Index k = 0; k < n; ++k)
     if (sgn(y(k)) < 0) return false;
   // Primal feasibility of every row; rows that a rigorous floating-point filter proves
@@ -157,8 +132,8 @@ bool certified_optimum(const QMatrix& A, const QVector& b, const QVector& c, LpR
 LpResult lp_maximize(const QMatrix& A_in, const QVector& b_in, const QVector& c_in) {
   check_sizes(A_in, b_in, c_in, "lp_maximize");
   // GMP needs canonical operands; mpq_class(p, q) does not reduce.
-  const QMatrix A = canon(A_in);
-  const QVector b = canon(b_in), c = canon(c_in);
+  const QMatrix A = exact::canonical(A_in);
+  const QVector b = exact::canonical(b_in), c = exact::canonical(c_in);
   const Eigen::Index n = A.cols();
   if (A.rows() == 0) {
     LpResult r;

@@ -14,6 +14,7 @@
 #include "polygon2d.h"
 #include "polytope_impl.h"
 #include "polytope_nd.h"
+#include "tubecert/exact/linear_algebra.h"
 #include "tubecert/geometry/lp.h"
 
 namespace tubecert {
@@ -35,17 +36,7 @@ void require_dim(Eigen::Index got, Eigen::Index want, const char* op) {
 
 // GMP's arithmetic requires canonical operands (reduced, positive denominator), and
 // mpq_class(p, q) does not reduce. Every number entering through the public API is
-// canonicalised once, so a caller's "2/4" cannot silently corrupt a result.
-template <class M>
-M canon(M m) {
-  for (Eigen::Index i = 0; i < m.rows(); ++i)
-    for (Eigen::Index j = 0; j < m.cols(); ++j) m(i, j).canonicalize();
-  return m;
-}
-Rational canon(Rational q) {
-  q.canonicalize();
-  return q;
-}
+// canonicalised once (exact::canonical), so a caller's "2/4" cannot silently corrupt a result.
 
 std::shared_ptr<Polytope::Impl> new_impl(Eigen::Index n) {
   auto p = std::make_shared<Polytope::Impl>();
@@ -312,8 +303,8 @@ Polytope Polytope::from_halfspaces(QMatrix A, QVector b) {
            std::to_string(A.rows()) + " rows");
   auto p = new_impl(A.cols());
   p->has_src_h = true;
-  p->src_A = canon(std::move(A));
-  p->src_b = canon(std::move(b));
+  p->src_A = exact::canonical(std::move(A));
+  p->src_b = exact::canonical(std::move(b));
   p->ensure_v();  // decides emptiness and boundedness now (throws if unbounded)
   return Polytope(std::move(p));
 }
@@ -322,7 +313,7 @@ Polytope Polytope::from_vertices(QMatrix V) {
   if (V.cols() < 1) misuse("Polytope::from_vertices: points need at least one coordinate");
   auto p = new_impl(V.cols());
   p->has_src_v = true;
-  p->src_V = canon(std::move(V));
+  p->src_V = exact::canonical(std::move(V));
   if (p->n <= 2) p->ensure_v();
   return Polytope(std::move(p));
 }
@@ -330,7 +321,7 @@ Polytope Polytope::from_vertices(QMatrix V) {
 Polytope Polytope::box(const QVector& lo_in, const QVector& hi_in) {
   if (lo_in.size() != hi_in.size() || lo_in.size() < 1)
     misuse("Polytope::box: lo and hi must have the same, positive, size");
-  const QVector lo = canon(lo_in), hi = canon(hi_in);
+  const QVector lo = exact::canonical(lo_in), hi = exact::canonical(hi_in);
   const Eigen::Index n = lo.size();
   for (Eigen::Index j = 0; j < n; ++j)
     if (lo(j) > hi(j)) return empty(n);
@@ -383,7 +374,7 @@ Polytope Polytope::empty(Eigen::Index n) {
 
 Polytope Polytope::point(const QVector& x_in) {
   if (x_in.size() < 1) misuse("Polytope::point: the point needs at least one coordinate");
-  const QVector x = canon(x_in);
+  const QVector x = exact::canonical(x_in);
   QMatrix V(1, x.size());
   V.row(0) = x.transpose();
   if (x.size() <= 2) return from_vertices(std::move(V));
@@ -527,19 +518,19 @@ HView h_view(Polytope::Impl& P) {
 Rational Polytope::support(const QVector& a) const {
   require_dim(a.size(), dim(), "support");
   if (is_empty()) misuse("Polytope::support: the support function of the empty set is -infinity");
-  return support_of(*impl_, canon(a)).first;
+  return support_of(*impl_, exact::canonical(a)).first;
 }
 
 QVector Polytope::support_vertex(const QVector& a) const {
   require_dim(a.size(), dim(), "support_vertex");
   if (is_empty()) misuse("Polytope::support_vertex: the empty set has no vertex");
-  return impl_->V.row(support_of(*impl_, canon(a)).second).transpose();
+  return impl_->V.row(support_of(*impl_, exact::canonical(a)).second).transpose();
 }
 
 bool Polytope::contains(const QVector& x_in) const {
   require_dim(x_in.size(), dim(), "contains");
   if (is_empty()) return false;
-  const QVector x = canon(x_in);
+  const QVector x = exact::canonical(x_in);
   const HView h = h_view(*impl_);
   for (Eigen::Index i = 0; i < h.A->rows(); ++i)
     if (dot_row(*h.A, i, x) > (*h.b)(i)) return false;
@@ -726,8 +717,8 @@ Polytope Polytope::intersect_halfspaces(const QMatrix& A_in, const QVector& b_in
   require_dim(A_in.cols(), dim(), "intersect_halfspaces");
   if (b_in.size() != A_in.rows()) misuse("Polytope::intersect_halfspaces: b and A have different numbers of rows");
   if (is_empty()) return empty(dim());
-  const QMatrix A = canon(A_in);
-  const QVector b = canon(b_in);
+  const QMatrix A = exact::canonical(A_in);
+  const QVector b = exact::canonical(b_in);
   if (dim() == 2) return from_polygon(pl::clip_all(impl_->poly, A, b));
   QMatrix S;
   QVector t;
@@ -818,7 +809,7 @@ Polytope Polytope::linear_map(const QMatrix& M_in) const {
            std::to_string(dim()));
   if (M_in.rows() < 1) misuse("Polytope::linear_map: M needs at least one row");
   if (is_empty()) return empty(M_in.rows());
-  const QMatrix M = canon(M_in);
+  const QMatrix M = exact::canonical(M_in);
   if (dim() == 2 && M.rows() == 2) {
     const Rational det = M(0, 0) * M(1, 1) - M(0, 1) * M(1, 0);
     if (sgn(det) != 0) {
@@ -843,7 +834,7 @@ Polytope Polytope::preimage(const QMatrix& M) const {
            std::to_string(dim()));
   if (M.cols() < 1) misuse("Polytope::preimage: M needs at least one column");
   if (is_empty()) return empty(M.cols());
-  QMatrix AM = A() * canon(M);
+  QMatrix AM = A() * exact::canonical(M);
   try {
     return from_halfspaces(std::move(AM), b());
   } catch (const std::invalid_argument&) {
@@ -916,7 +907,7 @@ Polytope Polytope::project(const std::vector<int>& coords) const {
 
 Polytope Polytope::scale(const Rational& s_in) const {
   const Eigen::Index n = dim();
-  const Rational s = canon(s_in);
+  const Rational s = exact::canonical(s_in);
   if (is_empty()) return empty(n);
   if (sgn(s) == 0) return point(QVector::Zero(n));
   if (n == 2) {
@@ -942,7 +933,7 @@ Polytope Polytope::scale(const Rational& s_in) const {
 Polytope Polytope::translate(const QVector& t_in) const {
   require_dim(t_in.size(), dim(), "translate");
   const Eigen::Index n = dim();
-  const QVector t = canon(t_in);
+  const QVector t = exact::canonical(t_in);
   if (is_empty()) return empty(n);
   if (n == 2) {
     pl::Polygon out = impl_->poly;

@@ -1,4 +1,4 @@
-// Exact linear algebra and canonical forms for Polytope (see polytope_nd.h).
+// Canonical forms, affine dimension and volume for Polytope (see polytope_nd.h).
 #include "polytope_nd.h"
 
 #include <algorithm>
@@ -6,55 +6,6 @@
 #include <stdexcept>
 
 namespace tubecert::geometry_detail {
-
-Eigen::Index exact_rank(QMatrix M) {
-  const Eigen::Index rows = M.rows(), cols = M.cols();
-  Eigen::Index r = 0;
-  for (Eigen::Index c = 0; c < cols && r < rows; ++c) {
-    Eigen::Index p = r;
-    while (p < rows && sgn(M(p, c)) == 0) ++p;
-    if (p == rows) continue;
-    if (p != r) M.row(p).swap(M.row(r));
-    for (Eigen::Index i = r + 1; i < rows; ++i) {
-      if (sgn(M(i, c)) == 0) continue;
-      const Rational factor = M(i, c) / M(r, c);
-      for (Eigen::Index j = c; j < cols; ++j) M(i, j) -= factor * M(r, j);
-    }
-    ++r;
-  }
-  return r;
-}
-
-std::vector<Eigen::Index> rref(QMatrix& E, QVector& f) {
-  const Eigen::Index rows = E.rows(), cols = E.cols();
-  std::vector<Eigen::Index> pivots;
-  Eigen::Index r = 0;
-  for (Eigen::Index c = 0; c < cols && r < rows; ++c) {
-    Eigen::Index p = r;
-    while (p < rows && sgn(E(p, c)) == 0) ++p;
-    if (p == rows) continue;
-    if (p != r) {
-      E.row(p).swap(E.row(r));
-      std::swap(f(p), f(r));
-    }
-    const Rational inv = 1 / E(r, c);
-    for (Eigen::Index j = c; j < cols; ++j) E(r, j) *= inv;
-    f(r) *= inv;
-    for (Eigen::Index i = 0; i < rows; ++i) {
-      if (i == r || sgn(E(i, c)) == 0) continue;
-      const Rational factor = E(i, c);
-      for (Eigen::Index j = c; j < cols; ++j) E(i, j) -= factor * E(r, j);
-      f(i) -= factor * f(r);
-    }
-    pivots.push_back(c);
-    ++r;
-  }
-  for (Eigen::Index i = r; i < rows; ++i)
-    if (sgn(f(i)) != 0) throw std::logic_error("rref: inconsistent affine hull equations");
-  E.conservativeResize(r, cols);
-  f.conservativeResize(r);
-  return pivots;
-}
 
 bool row_less(const QMatrix& M, Eigen::Index i, Eigen::Index j) {
   for (Eigen::Index c = 0; c < M.cols(); ++c) {
@@ -126,27 +77,6 @@ int affine_dimension(const QMatrix& V) {
 
 namespace {
 
-Rational exact_det(QMatrix M) {
-  const Eigen::Index n = M.rows();
-  Rational det = 1;
-  for (Eigen::Index c = 0; c < n; ++c) {
-    Eigen::Index p = c;
-    while (p < n && sgn(M(p, c)) == 0) ++p;
-    if (p == n) return 0;
-    if (p != c) {
-      M.row(p).swap(M.row(c));
-      det = -det;
-    }
-    det *= M(c, c);
-    for (Eigen::Index i = c + 1; i < n; ++i) {
-      if (sgn(M(i, c)) == 0) continue;
-      const Rational factor = M(i, c) / M(c, c);
-      for (Eigen::Index j = c; j < n; ++j) M(i, j) -= factor * M(c, j);
-    }
-  }
-  return det;
-}
-
 struct Triangulator {
   const QMatrix& V;
   std::vector<std::vector<Eigen::Index>> incidence;  // per facet: sorted vertex indices
@@ -204,7 +134,7 @@ Rational volume_nd(const QMatrix& V, const QMatrix& A, const QVector& b) {
   for (const auto& s : simplices) {
     QMatrix D(n, n);
     for (Eigen::Index i = 1; i <= n; ++i) D.row(i - 1) = V.row(s[static_cast<std::size_t>(i)]) - V.row(s[0]);
-    total += abs(exact_det(std::move(D)));
+    total += abs(exact::determinant(std::move(D)));
   }
   mpz_class fact = 1;
   for (Eigen::Index i = 2; i <= n; ++i) fact *= static_cast<unsigned long>(i);

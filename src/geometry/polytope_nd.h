@@ -1,19 +1,22 @@
-// Internal: exact linear algebra and canonical forms for Polytope in dimension >= 3 (and the
-// shared helpers used in every dimension).
+// Internal: canonical forms of polytopes (H-representations, sorted vertex lists), affine
+// dimension and exact volume, used in every dimension. The exact linear algebra they rest on
+// (rank, RREF, determinants, solves) lives in tubecert/exact/linear_algebra.h; exact_rank and
+// rref are re-exported here under their old names.
 #pragma once
 
+#include <utility>
 #include <vector>
 
+#include "tubecert/exact/linear_algebra.h"
 #include "tubecert/geometry/rational.h"
 
 namespace tubecert::geometry_detail {
 
-/// Rank of M, exactly (Gaussian elimination over Q).
-Eigen::Index exact_rank(QMatrix M);
+/// Rank of M, exactly: exact::rank.
+inline Eigen::Index exact_rank(QMatrix M) { return exact::rank(std::move(M)); }
 
-/// Brings the consistent system E x = f to reduced row echelon form in place, dropping zero
-/// rows; returns the pivot column of each remaining row.
-std::vector<Eigen::Index> rref(QMatrix& E, QVector& f);
+/// RREF of the consistent system E x = f in place, zero rows dropped: exact::rref.
+using exact::rref;
 
 /// Lexicographic order on rows (then on the right-hand side when given).
 bool row_less(const QMatrix& M, Eigen::Index i, Eigen::Index j);

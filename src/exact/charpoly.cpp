@@ -1,31 +1,38 @@
-#include "tubecert/geometry/exact_poly.h"
+// Characteristic polynomials and Schur–Cohn (see tubecert/exact/charpoly.h).
+#include "tubecert/exact/charpoly.h"
 
 #include <Eigen/Eigenvalues>
 #include <stdexcept>
+#include <utility>
 
-namespace tubecert {
+namespace tubecert::exact {
 
-QVector characteristic_polynomial(const QMatrix& A) {
+FaddeevLeVerrier faddeev_leverrier(const QMatrix& A) {
   if (A.rows() != A.cols())
     throw std::invalid_argument("characteristic_polynomial: matrix is not square");
   const Eigen::Index n = A.rows();
-  // Faddeev–LeVerrier: M_1 = I; for k = 1..n: c_k = −tr(A M_k)/k, M_{k+1} = A M_k + c_k I.
-  // Then det(zI − A) = z^n + c_1 z^{n−1} + … + c_n.
-  QVector coef(n + 1);
-  coef(0) = 1;
-  QMatrix M = QMatrix::Identity(n, n);
+  // B_0 = I; for k = 1..n: c_k = −tr(A B_{k−1})/k, B_k = A B_{k−1} + c_k I (B_n = 0 is not
+  // kept). Then det(zI − A) = z^n + c_1 z^{n−1} + … + c_n.
+  FaddeevLeVerrier r;
+  r.characteristic.resize(n + 1);
+  r.characteristic(0) = 1;
+  r.adjugate.reserve(static_cast<std::size_t>(n));
+  if (n == 0) return r;
+  r.adjugate.push_back(QMatrix::Identity(n, n));
   for (Eigen::Index k = 1; k <= n; ++k) {
-    QMatrix AM = A * M;
+    QMatrix AM = A * r.adjugate.back();
     Rational tr = 0;
     for (Eigen::Index i = 0; i < n; ++i) tr += AM(i, i);
-    coef(k) = -tr / Rational(static_cast<long>(k));
+    r.characteristic(k) = -tr / Rational(static_cast<long>(k));
     if (k < n) {
-      M = AM;
-      for (Eigen::Index i = 0; i < n; ++i) M(i, i) += coef(k);
+      for (Eigen::Index i = 0; i < n; ++i) AM(i, i) += r.characteristic(k);
+      r.adjugate.push_back(std::move(AM));
     }
   }
-  return coef;
+  return r;
 }
+
+QVector characteristic_polynomial(const QMatrix& A) { return faddeev_leverrier(A).characteristic; }
 
 bool is_schur_polynomial(const QVector& p_in) {
   if (p_in.size() == 0) throw std::invalid_argument("is_schur_polynomial: empty polynomial");
@@ -67,4 +74,4 @@ double spectral_radius_double(const QMatrix& A) {
   return es.eigenvalues().cwiseAbs().maxCoeff();
 }
 
-}  // namespace tubecert
+}  // namespace tubecert::exact
