@@ -29,9 +29,6 @@ pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
 file(GLOB_RECURSE TUBECERT_SOURCES CONFIGURE_DEPENDS
      "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 list(FILTER TUBECERT_SOURCES EXCLUDE REGEX "/src/cli/")
-file(GLOB_RECURSE TUBECERT_PROOFS_SOURCES CONFIGURE_DEPENDS
-     "${CMAKE_CURRENT_SOURCE_DIR}/proofs_check/*.cpp")
-list(APPEND TUBECERT_SOURCES ${TUBECERT_PROOFS_SOURCES})
 
 add_library(tubecert ${TUBECERT_SOURCES})
 add_library(tubecert::tubecert ALIAS tubecert)
@@ -50,12 +47,29 @@ endif()
 target_compile_options(tubecert PRIVATE -Wall -Wextra)
 set_target_properties(tubecert PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# ---- proofs_check: the analysis checker, its own library (tubecert::proofs_check) ----------
+# Its headers live in proofs_check/ and are used as <tubecert/proofs_check/...>: installed
+# there, and in the build tree through a link from the build directory.
+file(GLOB TUBECERT_PROOFS_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/proofs_check/*.cpp")
+add_library(tubecert_proofs_check ${TUBECERT_PROOFS_SOURCES})
+add_library(tubecert::proofs_check ALIAS tubecert_proofs_check)
+set(TUBECERT_PROOFS_INCLUDE "${CMAKE_CURRENT_BINARY_DIR}/proofs_check_include")
+file(MAKE_DIRECTORY "${TUBECERT_PROOFS_INCLUDE}/tubecert")
+file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/proofs_check" "${TUBECERT_PROOFS_INCLUDE}/tubecert/proofs_check" SYMBOLIC)
+target_include_directories(tubecert_proofs_check PUBLIC
+  $<BUILD_INTERFACE:${TUBECERT_PROOFS_INCLUDE}>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tubecert_proofs_check PUBLIC tubecert PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_options(tubecert_proofs_check PRIVATE -Wall -Wextra)
+set_target_properties(tubecert_proofs_check PROPERTIES EXPORT_NAME proofs_check POSITION_INDEPENDENT_CODE ON)
+
 # ---- the command-line program ----------------------------------------------------------
 file(GLOB TUBECERT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp")
 add_executable(tubecert_cli ${TUBECERT_CLI_SOURCES})
 set_target_properties(tubecert_cli PROPERTIES OUTPUT_NAME tubecert)
 target_include_directories(tubecert_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tubecert_cli PRIVATE tubecert CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(tubecert_cli PRIVATE tubecert tubecert_proofs_check CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(tubecert_cli PRIVATE -Wall -Wextra)
 target_compile_definitions(tubecert_cli PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
 
@@ -67,11 +81,13 @@ endif()
 
 # ---- install + exported package config ---------------------------------------------------
 include(CMakePackageConfigHelpers)
-install(TARGETS tubecert EXPORT tubecertTargets
+install(TARGETS tubecert tubecert_proofs_check EXPORT tubecertTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS tubecert_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/tubecert DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY proofs_check/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tubecert/proofs_check
+        FILES_MATCHING PATTERN "*.h")
 install(FILES cmake/FindTubecert_GMP.cmake cmake/FindTubecert_cddgmp.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tubecert)
 install(EXPORT tubecertTargets NAMESPACE tubecert::

@@ -10,7 +10,7 @@ foreach(src ${TUBECERT_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE tubecert tubecert_test_main fmt::fmt
+  target_link_libraries(${name} PRIVATE tubecert tubecert_proofs_check tubecert_test_main fmt::fmt
                         nlohmann_json::nlohmann_json yaml-cpp)
   target_compile_definitions(${name} PRIVATE
     TUBECERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -28,3 +28,7 @@ if(TUBECERT_BUILD_BENCHMARKS)
     target_compile_definitions(${name} PRIVATE TUBECERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
 endif()
+
+# A consumer project built against the installed package (find_package(tubecert)).
+add_test(NAME package_consumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -5,10 +5,8 @@
 
 #include "cli/command.h"
 #include "tubecert/io/problem_file.h"
-// proofs_check/ is compiled into the library; the CLI target has only src/ on its private
-// include path, hence the relative path.
-#include "../../proofs_check/engine.h"
-#include "../../proofs_check/report.h"
+#include "tubecert/proofs_check/engine.h"
+#include "tubecert/proofs_check/report.h"
 
 namespace tubecert::cli {
 namespace {
