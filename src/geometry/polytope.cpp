@@ -1,6 +1,8 @@
 // Polytope (polytope.h): canonical forms, queries and operations. Dimension 1 and 2 use the
-// exact specialised kernels (intervals; polygon2d.h); dimension >= 3 goes through cddlib's
-// double description method in GMP rationals (cdd_backend.h) and polytope_nd.h.
+// exact specialised kernels (intervals; polygon2d.h); dimension >= 3 uses the exact integer
+// quickhull with its independent check (hull_nd.h) and polar vertex enumeration, with cddlib's
+// double description in GMP rationals (cdd_backend.h) only as the fallback for lower-dimensional
+// sets and inputs the check declines (docs/geometry.md).
 #include "tubecert/geometry/polytope.h"
 
 #include <algorithm>

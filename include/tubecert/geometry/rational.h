@@ -4,8 +4,10 @@
 // operands (mpq_class(50, 130) == mpq_class(5, 13) is false). Call canonicalize() after
 // constructing from a numerator and a denominator; parse_decimal and from_double already do.
 //
-// tubecert computes and certifies sets in exact arithmetic. The scalar is GMP's mpq_class
-// (always canonical: reduced fraction, positive denominator). Matrices are Eigen matrices
+// tubecert computes and certifies sets in exact arithmetic. The scalar is GMP's mpq_class;
+// GMP's arithmetic returns canonical results (reduced fraction, positive denominator), and
+// every Rational the library hands out is canonical, but one built from a numerator and a
+// denominator is not until canonicalize() (the trap above). Matrices are Eigen matrices
 // of that scalar; Eigen's dense products, sums and LU work on them exactly (no pivoting
 // tolerance applies because NumTraits<Rational>::epsilon() is 0).
 //
