@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   tubecert::io::OutputFiles outputs;  // published only when the command finishes
   global.outputs = &outputs;
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
-  app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json (atomically)");
+  app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json. Every file of a run appears only when the run finishes (exit 0 or 1); a failed run writes nothing");
   app.set_version_flag("--version", "tubecert " TUBECERT_VERSION);
 
   auto& commands = registry();
