@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_run.h"
 #include "tubecert/eval/disturbance.h"
 #include "tubecert/invariance/set_bundle.h"
 #include "tubecert/io/problem_file.h"
@@ -25,30 +26,10 @@ namespace {
 const std::string kSource = TUBECERT_SOURCE_DIR;
 const std::string kReference = kSource + "/examples/reference.yaml";
 
-struct Run {
-  int status = -1;
-  std::string out;
-};
+using Run = tubecert_test::CliRun;
+using tubecert_test::read_file;
 
-Run run(const std::string& args) {
-  Run r;
-  const std::string cmd = std::string(TUBECERT_CLI) + " " + args + " 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  BOOST_REQUIRE(p != nullptr);
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+Run run(const std::string& args) { return tubecert_test::run_cli(args); }
 
 // The reference problem with extra lines under `disturbance:` (after r_max).
 std::string reference_with(const std::string& extra, const std::string& name) {

@@ -2,15 +2,11 @@
 // bad options giving exit 2 and changing nothing.
 #include <boost/test/unit_test.hpp>
 
-#include <sys/wait.h>
-
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
+#include "cli_run.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/problem_file.h"
@@ -22,29 +18,10 @@ namespace {
 
 const std::string kReference = std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml";
 
-struct Run {
-  int status = -1;
-  std::string out;
-};
+using Run = tubecert_test::CliRun;
+using tubecert_test::read_file;
 
-Run run(const std::string& args) {
-  Run r;
-  FILE* p = popen((std::string(TUBECERT_CLI) + " " + args + " 2>/dev/null").c_str(), "r");
-  BOOST_REQUIRE(p != nullptr);
-  std::array<char, 4096> buf{};
-  std::size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
+Run run(const std::string& args) { return tubecert_test::run_cli(args); }
 
 }  // namespace
 
