@@ -37,17 +37,13 @@ SetModel TubeModel::set_model() const {
 
 namespace {
 
-// (M20) divides by the offsets of W's rows: W must be full-dimensional with 0 in its interior.
+// The (M20) precondition on W (mrpi_disturbance_defect), as bad input naming the file's key.
 void check_disturbance_set(const Problem& p, const Polytope& W, const std::string& key, const std::string& source) {
-  bool ok = !W.is_empty() && W.is_full_dimensional();
-  if (ok)
-    for (Eigen::Index i = 0; i < W.b().size(); ++i)
-      if (W.b()(i) <= 0) ok = false;
-  if (!ok)
-    throw InputError(p.source_file, key,
-                     "a disturbance set with the origin in its interior ((M20) divides by its offsets)",
-                     source + " gives " + box_text(W) + (W.is_full_dimensional() ? "" : " (lower-dimensional)") +
-                         "; give " + key + " explicitly as a full-dimensional set around 0");
+  const std::string defect = mrpi_disturbance_defect(W);
+  if (!defect.empty())
+    throw InputError(p.source_file, key, "a disturbance set with the origin in its interior ((M20) divides by its offsets)",
+                     source + " gives " + box_text(W) + ": " + defect + "; give " + key +
+                         " explicitly as a full-dimensional set around 0");
 }
 
 TubeModel make_model(const Problem& p, std::string key, const QVector& B, const Polytope& W, std::string W_source,

@@ -8,6 +8,20 @@
 #include "tubecert/geometry/exact_poly.h"
 
 namespace tubecert {
+
+std::string mrpi_disturbance_defect(const Polytope& W) {
+  if (W.is_empty()) return "W is empty";
+  if (!W.is_full_dimensional())
+    return "W is lower-dimensional (affine dimension " + std::to_string(W.affine_dim()) + " in R^" +
+           std::to_string(W.dim()) + "); (M20) needs the origin in the interior of W (it divides by the offsets g_i > 0)";
+  const QVector& g = W.b();
+  for (Eigen::Index i = 0; i < g.size(); ++i)
+    if (g(i) <= 0)
+      return "the origin is not in the interior of W (row " + std::to_string(i) + " of W has offset " +
+             to_decimal_string(g(i)) + " <= 0); (M20) needs g_i > 0";
+  return "";
+}
+
 namespace {
 
 void check_inputs(const QMatrix& A_K, const Polytope& W) {
@@ -18,18 +32,8 @@ void check_inputs(const QMatrix& A_K, const Polytope& W) {
   if (W.dim() != A_K.rows())
     throw std::invalid_argument("mrpi: W lives in R^" + std::to_string(W.dim()) + " but A_K is " +
                                 std::to_string(A_K.rows()) + "x" + std::to_string(A_K.rows()));
-  if (W.is_empty()) throw std::invalid_argument("mrpi: W is empty");
-  if (!W.is_full_dimensional())
-    throw std::invalid_argument(
-        "mrpi: W is lower-dimensional (affine dimension " + std::to_string(W.affine_dim()) +
-        " in R^" + std::to_string(W.dim()) +
-        "); (M20) needs the origin in the interior of W (it divides by the offsets g_i > 0)");
-  const QVector& g = W.b();
-  for (Eigen::Index i = 0; i < g.size(); ++i)
-    if (g(i) <= 0)
-      throw std::invalid_argument("mrpi: the origin is not in the interior of W (row " +
-                                  std::to_string(i) + " of W has offset " + to_decimal_string(g(i)) +
-                                  " <= 0); (M20) needs g_i > 0");
+  if (const std::string defect = mrpi_disturbance_defect(W); !defect.empty())
+    throw std::invalid_argument("mrpi: " + defect);
   if (!is_schur_stable(A_K))
     throw std::invalid_argument("mrpi: A_K = A + B K is not Schur stable (spectral radius about " +
                                 std::to_string(spectral_radius_double(A_K)) +

@@ -18,6 +18,8 @@
 // reduced to their irredundant form after each Minkowski addition to keep them small.
 #pragma once
 
+#include <string>
+
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/rational.h"
 #include "tubecert/invariance/errors.h"
@@ -47,6 +49,12 @@ struct MrpiResult {
 /// dimension, A_K is not Schur stable (exact test), ε <= 0, or W is empty, lower-dimensional
 /// or does not contain the origin in its interior. Throws IterationLimitError when no
 /// s <= opt.max_terms satisfies the test.
+/// Why W cannot serve (M20), or "" when it can: (M20) divides by the offsets g_i of W's rows,
+/// so W must be non-empty and full-dimensional with the origin in its interior (every g_i > 0
+/// in the canonical H-form). The one statement of this precondition: mrpi_outer_approximation
+/// throws std::invalid_argument with it, the design stage an InputError naming the file's key.
+std::string mrpi_disturbance_defect(const Polytope& W);
+
 MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W, const Rational& epsilon,
                                     const MrpiOptions& opt = {});
 
