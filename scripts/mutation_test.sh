@@ -7,13 +7,16 @@
 # reports CAUGHT (some test failed), SURVIVED (every test passed), BUILD-FAILED (the mutant
 # does not compile) or STALE (the fragment is not found exactly once: the list needs updating).
 #
-#   scripts/mutation_test.sh [--rev REV] [--overlay FILE]... [--only ID[,ID...]] [--fast]
-#                            [--tree DIR] [--build DIR] [--jobs N] [--timeout S]
-#                            [--report FILE] [--fresh] [--list]
+#   scripts/mutation_test.sh [--rev REV] [--overlay FILE]... [--take REV:FILE]... [--drop FILE]...
+#                            [--only ID[,ID...]] [--fast] [--tree DIR] [--build DIR] [--jobs N]
+#                            [--timeout S] [--report FILE] [--fresh] [--list]
 #
 #   --rev REV       the commit to test (default HEAD), exported with `git archive` to --tree
 #   --overlay FILE  also copy FILE (a path relative to the repository) from the working tree
 #                   into the scratch tree, e.g. uncommitted work; repeatable
+#   --take REV:FILE take FILE as it is at revision REV instead (e.g. an older test file, to
+#                   see which mutations the tests of that time miss); repeatable
+#   --drop FILE     delete FILE from the scratch tree (e.g. a newer test file); repeatable
 #   --only IDS      run only these mutations (comma-separated ids; see --list)
 #   --fast          stop the test run at the first failure (CAUGHT is then known sooner, but
 #                   the report names only the first failing test)
@@ -224,10 +227,14 @@ REPORT=""
 FAST=0
 FRESH=0
 OVERLAY=()
+TAKE=()
+DROP=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --rev) REV=$2; shift 2 ;;
     --overlay) OVERLAY+=("$2"); shift 2 ;;
+    --take) TAKE+=("$2"); shift 2 ;;
+    --drop) DROP+=("$2"); shift 2 ;;
     --only) ONLY=$2; shift 2 ;;
     --fast) FAST=1; shift ;;
     --tree) TREE=$2; shift 2 ;;
@@ -246,28 +253,42 @@ case "$TREE" in
 esac
 
 SHA=$(git -C "$REPO" rev-parse --verify "$REV^{commit}") || { echo "mutation_test.sh: no such revision $REV" >&2; exit 2; }
+# The stamp names what the scratch tree holds: the revision, then one line per changed file.
 STAMP="$SHA"
-for f in "${OVERLAY[@]}"; do STAMP+=" $f:$(sha1sum "$REPO/$f" | cut -c1-12)"; done
+for f in "${OVERLAY[@]}"; do
+  [[ -f "$REPO/$f" ]] || { echo "mutation_test.sh: --overlay $f: no such file" >&2; exit 2; }
+  STAMP+=$'\n'"overlay $f $(sha1sum "$REPO/$f" | cut -c1-12)"
+done
+for t in "${TAKE[@]}"; do
+  r=${t%%:*} f=${t#*:}
+  tsha=$(git -C "$REPO" rev-parse --verify "$r^{commit}" 2>/dev/null) && git -C "$REPO" cat-file -e "$tsha:$f" 2>/dev/null \
+    || { echo "mutation_test.sh: --take $t: no such file at that revision" >&2; exit 2; }
+  STAMP+=$'\n'"take $f $tsha"
+done
+for f in "${DROP[@]}"; do STAMP+=$'\n'"drop $f -"; done
 
 # ---- the scratch tree ------------------------------------------------------------------------
 mutpy restore "$TREE" 2>/dev/null || true  # an interrupted earlier run
 apply_overlays() {
-  for f in "${OVERLAY[@]}"; do
-    mkdir -p "$TREE/$(dirname "$f")"
-    cp "$REPO/$f" "$TREE/$f"
-    echo "   overlay: $f"
-  done
+  local kind f x
+  while read -r kind f x; do
+    case "$kind" in
+      overlay) mkdir -p "$TREE/$(dirname "$f")"; cp "$REPO/$f" "$TREE/$f"; echo "   overlay: $f (working tree)" ;;
+      take) git -C "$REPO" archive "$x" -- "$f" | tar -x -m -C "$TREE"; echo "   take: $f at ${x:0:12}" ;;
+      drop) rm -f "$TREE/$f"; echo "   drop: $f" ;;
+    esac
+  done < <(tail -n +2 <<< "$STAMP")
 }
 OLD_STAMP=""
 [[ -f "$TREE/.mutation-stamp" ]] && OLD_STAMP=$(cat "$TREE/.mutation-stamp")
-OLD_SHA=${OLD_STAMP%% *}
+OLD_SHA=$(head -n 1 <<< "$OLD_STAMP")
 if [[ $FRESH == 0 && "$OLD_STAMP" == "$STAMP" ]]; then
   :  # the tree is the one asked for
 elif [[ $FRESH == 0 && -n "$OLD_SHA" ]] && git -C "$REPO" cat-file -e "$OLD_SHA^{commit}" 2>/dev/null; then
   # Update only what differs (files that did not change keep their times: incremental build).
   echo "== updating $TREE from ${OLD_SHA:0:12} to $REV ($SHA)"
   mapfile -t paths < <({ git -C "$REPO" diff --name-only --no-renames "$OLD_SHA" "$SHA"
-                         for w in ${OLD_STAMP#"$OLD_SHA"}; do echo "${w%:*}"; done; } | sort -u)
+                         tail -n +2 <<< "$OLD_STAMP" | cut -d' ' -f2; } | sort -u)
   present=()
   for f in "${paths[@]}"; do
     [[ -z "$f" ]] && continue
@@ -347,14 +368,15 @@ build "$LOGDIR/final-build.log" || true
 
 echo
 echo "== summary: ${#IDS[@]} mutations, $caught caught, $survived survived, $other stale or not compiling"
-echo "   revision $SHA${OVERLAY:+ with overlay ${OVERLAY[*]}}"
+echo "   revision $SHA"
+tail -n +2 <<< "$STAMP" | sed 's/^/   /'
 if [[ -n "$REPORT" ]]; then
   {
     echo "| id | file | mutation | result | failing tests |"
     echo "|---|---|---|---|---|"
     printf '%s\n' "${ROWS[@]}"
     echo
-    echo "${#IDS[@]} mutations: $caught caught, $survived survived, $other stale or not compiling (revision ${SHA:0:12})."
+    echo "${#IDS[@]} mutations: $caught caught, $survived survived, $other stale or not compiling (revision ${SHA:0:12}$(tail -n +2 <<< "$STAMP" | awk '{printf "; %s %s", $1, $2}'))."
   } > "$REPORT"
   echo "   report: $REPORT"
 fi
