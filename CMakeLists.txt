@@ -24,6 +24,12 @@ find_package(PkgConfig REQUIRED)
 find_package(Tubecert_GMP REQUIRED)      # cmake/FindTubecert_GMP.cmake: gmp + gmpxx
 find_package(Tubecert_cddgmp REQUIRED)   # cmake/FindTubecert_cddgmp.cmake: libcddgmp only
 pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
+find_package(OpenMP COMPONENTS CXX)      # parallel sweeps (g++'s libgomp); optional
+option(TUBECERT_WITH_MPI "Run sweeps under mpirun when MPI is found" ON)
+if(TUBECERT_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)            # the C API only
+  find_package(MPI COMPONENTS CXX)       # OpenMPI from Debian (libopenmpi-dev); optional
+endif()
 
 # ---- the library: every .cpp under src/ except the CLI ----------------------------------
 file(GLOB_RECURSE TUBECERT_SOURCES CONFIGURE_DEPENDS
@@ -43,6 +49,10 @@ target_link_libraries(tubecert
 if(IPOPT_FOUND)
   target_link_libraries(tubecert PRIVATE PkgConfig::IPOPT)
   target_compile_definitions(tubecert PRIVATE TUBECERT_HAVE_IPOPT=1)
+endif()
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(tubecert PRIVATE OpenMP::OpenMP_CXX)
+  target_compile_definitions(tubecert PRIVATE TUBECERT_HAVE_OPENMP=1)
 endif()
 target_compile_options(tubecert PRIVATE -Wall -Wextra)
 set_target_properties(tubecert PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -72,6 +82,10 @@ target_include_directories(tubecert_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src 
 target_link_libraries(tubecert_cli PRIVATE tubecert tubecert_proofs_check CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(tubecert_cli PRIVATE -Wall -Wextra)
 target_compile_definitions(tubecert_cli PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
+if(MPI_CXX_FOUND)
+  target_link_libraries(tubecert_cli PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(tubecert_cli PRIVATE TUBECERT_HAVE_MPI=1)
+endif()
 
 # ---- tests: one Boost.Test executable per tests/test_*.cpp ------------------------------
 if(TUBECERT_BUILD_TESTS)

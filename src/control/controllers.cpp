@@ -84,6 +84,16 @@ class MpcOuter final : public sim::OuterController {
     problem_->fill(x, g_, d_, f_);
     mpc::QpResult res = solve(x, options_.warm_start);
     int iterations = res.iterations;
+    if (res.status == mpc::QpStatus::Infeasible && res.has_farkas && options_.fast_infeasibility_proofs &&
+        mpc::farkas_proves_infeasible(problem_->make_qp(x), res.farkas)) {
+      dec.solved = false;
+      dec.qp_status = "infeasible";
+      dec.qp_iterations = iterations;
+      dec.infeasibility_verified = true;
+      dec.detail = "the solver's Farkas certificate proves it (floating point with bounded rounding)";
+      warm_.clear();
+      return dec;
+    }
     if (res.status == mpc::QpStatus::Infeasible) {
       const mpc::Qp qp = problem_->make_qp(x);
       mpc::Farkas none{Eigen::VectorXd::Zero(qp.num_rows()), Eigen::VectorXd::Zero(qp.num_variables()),
@@ -183,10 +193,12 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
     s.A = m.A;
     s.B = m.B;
     s.record = options_.record;
+    s.exact_margins = options_.exact_margins;
     if (is_tube(k)) {
       s.W = m.W;
       s.tube = sim::TubeSpec{ts.sets.Z, ts.sets.X_bar};
     }
+    s.filters = sim::prepare_filters(s);
     specs_.push_back(std::move(s));  // kAllControllers is in enum order
     gains_[slot(k)] = m.K_double;
 
@@ -199,6 +211,12 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
         ms.v_lo = to_double(lo(0)) + bo;
         ms.v_hi = to_double(hi(0)) - bo;
         ms.terminal = backed_off_rows(ts.sets.Xf_bar, bo);
+        // A box around X̄, twice as wide and never active, so that every variable is bounded.
+        auto [xlo, xhi] = ts.sets.X_bar.bounding_box();
+        const Eigen::VectorXd lo_d = to_double(xlo), hi_d = to_double(xhi);
+        const Eigen::VectorXd pad = (hi_d - lo_d).cwiseAbs() + Eigen::VectorXd::Ones(lo_d.size());
+        ms.box_lo = lo_d - pad;
+        ms.box_hi = hi_d + pad;
         const mpc::TubeSet Z = mpc::TubeSet::from_rows(backed_off_rows(ts.sets.Z, bo));
         problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(
             mpc::MpcProblem::tube(pm, ms, Z, m.K_double, options_.problem));

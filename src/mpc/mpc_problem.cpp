@@ -345,6 +345,13 @@ MpcProblem MpcProblem::tube(const PredictionModel& model, const MpcSets& sets, c
   p.hi_ = Eigen::VectorXd::Constant(nz, kInf);
   p.lo_.segment(n, H).setConstant(sets.v_lo);
   p.hi_.segment(n, H).setConstant(sets.v_hi);
+  if (sets.box_lo.size() != 0 || sets.box_hi.size() != 0) {
+    if (sets.box_lo.size() != n || sets.box_hi.size() != n || !sets.box_lo.allFinite() || !sets.box_hi.allFinite() ||
+        (sets.box_lo.array() > sets.box_hi.array()).any())
+      throw std::invalid_argument("MpcProblem::tube: box_lo, box_hi must be finite n-vectors with box_lo <= box_hi");
+    p.lo_.head(n) = sets.box_lo;
+    p.hi_.head(n) = sets.box_hi;
+  }
   if (form == TubeForm::Zonotope) {
     // x − x̄0 = c + G λ  ⇔  x̄0 + G λ = x − c,  −1 <= λ <= 1.
     p.lo_.tail(q).setConstant(-1.0);

@@ -151,6 +151,49 @@ void check_certificate(const Qp& qp, const Farkas& c) {
 
 }  // namespace
 
+bool farkas_proves_infeasible(const Qp& qp, const Farkas& c) {
+  const Eigen::Index n = qp.num_variables(), m = qp.num_rows(), p = qp.num_equalities();
+  if (c.y_rows.size() != m || c.mu_eq.size() != p || qp.lo.size() != n || qp.hi.size() != n) return false;
+  if (!qp.lo.allFinite() || !qp.hi.allFinite() || !c.y_rows.allFinite() || !c.mu_eq.allFinite()) return false;
+  constexpr double u = 0x1p-53, tiny = 0x1p-1022;
+  const double k = 2.0 * static_cast<double>(m + p + n + 4) * u;
+  const Eigen::VectorXd y = c.y_rows.cwiseMax(0.0);
+  // ρ̃ = Cᵀy + Eᵀμ and the rounding bound of each entry.
+  Eigen::VectorXd rho = Eigen::VectorXd::Zero(n), err = Eigen::VectorXd::Zero(n);
+  if (m > 0) {
+    rho += qp.C.transpose() * y;
+    err += qp.C.cwiseAbs().transpose() * y;
+  }
+  if (p > 0) {
+    rho += qp.E.transpose() * c.mu_eq;
+    err += qp.E.cwiseAbs().transpose() * c.mu_eq.cwiseAbs();
+  }
+  // (The last terms cover the rounding of the interval ends ρ̃ ± e below and underflow.)
+  err = err * k + rho.cwiseAbs() * (4 * u) + Eigen::VectorXd::Constant(n, static_cast<double>(m + p + 1) * tiny);
+  // Lower bound of Σ_j min over ρ_j ∈ [ρ̃_j − e_j, ρ̃_j + e_j] of min(ρ_j lo_j, ρ_j hi_j).
+  double lower = 0, lower_abs = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double best = INFINITY;
+    for (double r : {rho(j) - err(j), rho(j) + err(j)})
+      for (double b : {qp.lo(j), qp.hi(j)}) best = std::min(best, r * b);
+    lower += best;
+    lower_abs += std::abs(best);
+  }
+  lower -= k * lower_abs + static_cast<double>(n + 1) * tiny;
+  // Upper bound of dᵀy + fᵀμ.
+  double gap = 0, gap_abs = 0;
+  if (m > 0) {
+    gap += qp.d.dot(y);
+    gap_abs += qp.d.cwiseAbs().dot(y);
+  }
+  if (p > 0) {
+    gap += qp.f.dot(c.mu_eq);
+    gap_abs += qp.f.cwiseAbs().dot(c.mu_eq.cwiseAbs());
+  }
+  gap += k * gap_abs + static_cast<double>(m + p + 1) * tiny;
+  return std::isfinite(lower) && std::isfinite(gap) && lower > gap;
+}
+
 FarkasResiduals farkas_residuals(const Qp& qp, const Farkas& c) {
   qp.validate();
   check_certificate(qp, c);

@@ -2,7 +2,7 @@
 #include "tubecert/sim/closed_loop.h"
 
 #include <cmath>
-#include <map>
+#include <algorithm>
 #include <stdexcept>
 
 #include "tubecert/invariance/certificates.h"
@@ -25,53 +25,106 @@ namespace {
 
 QVector exact(const Eigen::VectorXd& x) { return from_double(x); }
 
+// One evaluation of a membership: its verdict, its margin (exact, or the filter's estimate)
+// and where the margin is attained.
+struct Eval {
+  bool holds = true;
+  double margin = 0;
+  std::optional<Rational> exact;  // the exact margin when it was computed
+  const char* label = "";
+  Eigen::Index row = -1;          // -1: an interval (side in `side`)
+  const char* side = "";
+  std::string where() const {
+    return row >= 0 ? std::string(label) + " row " + std::to_string(row) : std::string(side);
+  }
+};
+
 // The certificates of a run, in a fixed order, aggregated step by step.
 class CertificateLog {
  public:
-  void declare(const std::string& name) {
-    index_[name] = certs_.size();
-    certs_.push_back({name});
-  }
-  // Records one evaluation: `margin` (exact) at step k; a failing step counts only when
-  // `premise` holds (otherwise it is recorded in premise_failed_steps).
-  void add(const std::string& name, const Rational& margin, int k, const std::string& where, bool premise = true) {
-    RunCertificate& c = certs_[index_.at(name)];
+  void declare(const char* name) { certs_.push_back({name}), worst_.emplace_back(); }
+  // Records one evaluation at step k; a failing step counts only when `premise` holds
+  // (otherwise it is recorded in premise_failed_steps).
+  void add(std::size_t id, const Eval& e, int k, bool premise = true) {
+    RunCertificate& c = certs_[id];
     if (!premise) {
       ++c.premise_failed_steps;
       return;
     }
     const bool first = c.evaluations == 0;
     ++c.evaluations;
-    if (first || margin < worst_[name]) {
-      worst_[name] = margin;
-      c.margin = to_double(margin);
+    std::optional<Rational>& w = worst_[id];
+    // Compare exactly when both margins are exact, by the double values otherwise.
+    const bool worse = first || (e.exact && w ? *e.exact < *w : e.margin < c.margin);
+    if (worse) {
+      w = e.exact;
+      c.margin = e.margin;
+      c.margin_exact = e.exact.has_value();
       c.step = k;
-      c.where = where;
+      c.where = e.where();
     }
-    if (margin < 0) c.holds = false;
+    if (!e.holds) c.holds = false;
   }
   std::vector<RunCertificate> take() { return std::move(certs_); }
 
  private:
   std::vector<RunCertificate> certs_;
-  std::map<std::string, std::size_t> index_;
-  std::map<std::string, Rational> worst_;
+  std::vector<std::optional<Rational>> worst_;
 };
 
-// Margin of y in P with the row that attains it.
-Rational set_margin(const Polytope& P, const QVector& y, std::string* where, const std::string& label) {
+// y ∈ P: by the filter first when allowed (y known as ỹ ± r), exactly when it cannot decide
+// or when exact margins are asked for. `exact_y` gives the exact point.
+template <class ExactPoint>
+Eval member(const Polytope& P, const FilteredRows& F, const char* label, bool exact_margins,
+            const Eigen::VectorXd& y, const Eigen::VectorXd& r, ExactPoint exact_y) {
+  Eval e;
+  e.label = label;
+  if (!exact_margins && y.allFinite()) {
+    const FilteredRows::Margin m = F.margin(y, r);
+    if (m.decided()) {
+      e.holds = m.proves_inside();
+      e.margin = m.estimate;
+      e.row = m.row;
+      return e;
+    }
+  }
   Eigen::Index row = -1;
-  const Rational m = point_margin(P, y, &row);
-  *where = label + " row " + std::to_string(row);
-  return m;
+  const Rational q = point_margin(P, exact_y(), &row);
+  e.holds = q >= 0;
+  e.exact = q;
+  e.margin = to_double(q);
+  e.row = row;
+  return e;
 }
 
-// Margin of t in [lo, hi]: the distance to the nearer end (negative outside).
-Rational interval_margin(const Interval& I, const Rational& t, std::string* where) {
-  const Rational to_hi = I.hi - t, to_lo = t - I.lo;
-  *where = to_hi <= to_lo ? "upper bound" : "lower bound";
-  return to_hi <= to_lo ? to_hi : to_lo;
-}
+// An interval with its ends as doubles when they are exactly doubles (then a double t is
+// compared exactly in double); exact rational comparison otherwise.
+struct FastInterval {
+  const Interval* I;
+  double lo, hi;
+  bool exact_ends;
+  explicit FastInterval(const Interval& i) : I(&i), lo(to_double(i.lo)), hi(to_double(i.hi)) {
+    exact_ends = from_double(lo) == i.lo && from_double(hi) == i.hi;
+  }
+  // Margin of t in [lo, hi]: the distance to the nearer end (negative outside). The double
+  // differences below are rounded, their signs are exact (Sterbenz / monotonic rounding).
+  Eval margin(double t, bool exact_margins) const {
+    Eval e;
+    if (exact_ends && !exact_margins && std::isfinite(t)) {
+      const double to_hi = hi - t, to_lo = t - lo;
+      e.side = to_hi <= to_lo ? "upper bound" : "lower bound";
+      e.margin = std::min(to_hi, to_lo);
+      e.holds = t <= hi && t >= lo;
+      return e;
+    }
+    const Rational tq = from_double(t), to_hi = I->hi - tq, to_lo = tq - I->lo;
+    e.side = to_hi <= to_lo ? "upper bound" : "lower bound";
+    e.exact = to_hi <= to_lo ? to_hi : to_lo;
+    e.margin = to_double(*e.exact);
+    e.holds = *e.exact >= 0;
+    return e;
+  }
+};
 
 const char* kXinX = "x(k) ∈ X";
 const char* kUinU = "u(k) ∈ U";  // a verdict (feasible), not a certificate: the tube covers v
@@ -80,8 +133,34 @@ const char* kWinW = "w(k) ∈ W";
 const char* kTube0 = "x(k) − x̄0*(k) ∈ Z";
 const char* kNominalInXbar = "x̄0*(k) ∈ X̄";
 const char* kTubeClaim = "x(k+1) − x̄1*(k) ∈ Z";
+enum CertId : std::size_t { cX, cV, cW, cTube0, cNominal, cClaim };
+
+// y = x_next − (Ã x + B̃ v) in double with the radius of its rounding: per component j,
+// the n+2 terms |x_next_j|, |Ã_jk x_k|, |B̃_j v| summed (S_j) and r_j = 2(n+4)u S_j + floor
+// (n+1 products and sums, γ_{n+2}, plus u for rounding the exact A, B to double).
+void model_step(const RunFilters& f, const Eigen::VectorXd& x_next, const Eigen::VectorXd& x, double v,
+                Eigen::VectorXd& y, Eigen::VectorXd& r) {
+  const Eigen::Index n = x.size();
+  y = x_next - (f.A * x + f.B.col(0) * v);
+  r = x_next.cwiseAbs() + f.A.cwiseAbs() * x.cwiseAbs() + f.B.col(0).cwiseAbs() * std::abs(v);
+  r = r * (2.0 * static_cast<double>(n + 4) * kUnitRoundoff) +
+      Eigen::VectorXd::Constant(n, static_cast<double>(n + 2) * kUnderflowFloor);
+}
 
 }  // namespace
+
+std::shared_ptr<const RunFilters> prepare_filters(const ClosedLoopSpec& spec) {
+  auto f = std::make_shared<RunFilters>();
+  f->X = FilteredRows(spec.X);
+  if (spec.W) f->W = FilteredRows(*spec.W);
+  if (spec.tube) {
+    f->Z = FilteredRows(spec.tube->Z);
+    f->X_bar = FilteredRows(spec.tube->X_bar);
+  }
+  f->A = to_double(spec.A);
+  f->B = to_double(spec.B);
+  return f;
+}
 
 ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer, const Eigen::VectorXd& x0) {
   const Eigen::Index n = spec.plant.n();
@@ -103,24 +182,29 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
   if (certify)
     for (const char* c : {kXinX, kVinV, kWinW, kTube0, kNominalInXbar, kTubeClaim}) log.declare(c);
   if (certify && !spec.W) throw std::invalid_argument("run_closed_loop: a tube run needs its W");
+  const std::shared_ptr<const RunFilters> filters = spec.filters ? spec.filters : prepare_filters(spec);
+  const RunFilters& F = *filters;
+  const bool ex = spec.exact_margins;
+  const FastInterval U(spec.U), V(spec.V);
+  const Eigen::VectorXd none;
 
   std::optional<adaptive::L1Controller> inner;
   if (spec.l1) inner.emplace(*spec.l1);
   if (outer) outer->reset();
   const bool full = spec.record == RecordLevel::Full;
-  std::string where;
   bool u_ok = true, v_ok = true;
+  Eigen::VectorXd y, r;
 
-  QVector x_q = exact(x0);
-  if (certify) log.add(kXinX, set_margin(spec.X, x_q, &where, "X"), 0, where);
+  if (certify) log.add(cX, member(spec.X, F.X, "X", ex, x0, none, [&] { return exact(x0); }), 0);
   for (int k = 0; k < spec.N; ++k) {
     const Eigen::VectorXd x = run.x.back();
     OuterDecision dec;
     if (outer) {
       dec = outer->decide(x);
       if (!dec.solved) {
-        Violation viol{k, "QP", 0, dec.qp_status + (dec.infeasibility_verified ? " (verified exactly)" : "") +
-                                       (dec.detail.empty() ? "" : ": " + dec.detail)};
+        Violation viol{k, "QP", 0, dec.qp_status + (dec.infeasibility_verified ? " (proven)" : "") +
+                                       (dec.detail.empty() ? "" : ": " + dec.detail),
+                       dec.infeasibility_verified};
         run.violation = viol;
         run.violation_outer = viol;
         if (full) {
@@ -142,35 +226,39 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     run.cost += x.dot(spec.Q * x) + spec.R * u * u;
     run.cost_outer += x.dot(spec.Q * x) + spec.R * v * v;
 
-    // Exact quantities of the step.
-    const QVector xn_q = exact(x_next);
-    const Rational u_q = from_double(u), v_q = from_double(v);
-    const QVector w_q = xn_q - (spec.A * x_q + spec.B.col(0) * v_q);
+    // w(k) = x(k+1) − (A x(k) + B v(k)), exact on demand.
+    auto w_exact = [&] { return QVector(exact(x_next) - (spec.A * exact(x) + spec.B.col(0) * from_double(v))); };
 
-    const Rational mu = interval_margin(spec.U, u_q, &where);
-    if (mu < 0 && u_ok) {
+    const Eval mu = U.margin(u, ex);
+    if (!mu.holds && u_ok) {
       u_ok = false;
-      run.violation = Violation{k, kUinU, -to_double(mu), where};
+      run.violation = Violation{k, kUinU, -mu.margin, mu.where()};
     }
-    const Rational mv = interval_margin(spec.V, v_q, &where);
-    if (certify) log.add(kVinV, mv, k, where);
-    if (mv < 0 && v_ok) {
+    const Eval mv = V.margin(v, ex);
+    if (certify) log.add(cV, mv, k);
+    if (!mv.holds && v_ok) {
       v_ok = false;
-      run.violation_outer = Violation{k, kVinV, -to_double(mv), where};
+      run.violation_outer = Violation{k, kVinV, -mv.margin, mv.where()};
     }
     bool w_in_W = true;
-    if (spec.W) {
-      std::string w_where;
-      const Rational mw = set_margin(*spec.W, w_q, &w_where, "W");
-      if (certify) log.add(kWinW, mw, k, w_where);
-      w_in_W = mw >= 0;
+    if (spec.W && x_next.allFinite()) {
+      model_step(F, x_next, x, v, y, r);
+      const Eval mw = member(*spec.W, F.W, "W", ex, y, r, w_exact);
+      if (certify) log.add(cW, mw, k);
+      w_in_W = mw.holds;
     }
-    if (certify && dec.has_plan) {
-      const QVector x0s = exact(dec.x0_star);
-      log.add(kTube0, set_margin(spec.tube->Z, QVector(x_q - x0s), &where, "Z"), k, where);
-      log.add(kNominalInXbar, set_margin(spec.tube->X_bar, x0s, &where, "X̄"), k, where);
-      const QVector x1s = spec.A * x0s + spec.B.col(0) * from_double(dec.v0_star);
-      log.add(kTubeClaim, set_margin(spec.tube->Z, QVector(xn_q - x1s), &where, "Z"), k, where, w_in_W);
+    if (certify && dec.has_plan && x_next.allFinite()) {
+      const Eigen::VectorXd& x0s = dec.x0_star;
+      y = x - x0s;  // one rounding per component
+      r = y.cwiseAbs() * (2 * kUnitRoundoff) + Eigen::VectorXd::Constant(n, kUnderflowFloor);
+      log.add(cTube0, member(spec.tube->Z, F.Z, "Z", ex, y, r, [&] { return QVector(exact(x) - exact(x0s)); }), k);
+      log.add(cNominal, member(spec.tube->X_bar, F.X_bar, "X̄", ex, x0s, none, [&] { return exact(x0s); }), k);
+      // x(k+1) − x̄1*(k), x̄1* = A x̄0* + B ū0*: the same form as w(k).
+      model_step(F, x_next, x0s, dec.v0_star, y, r);
+      const Eval claim = member(spec.tube->Z, F.Z, "Z", ex, y, r, [&] {
+        return QVector(exact(x_next) - (spec.A * exact(x0s) + spec.B.col(0) * from_double(dec.v0_star)));
+      });
+      log.add(cClaim, claim, k, w_in_W);
     }
     if (full) {
       StepRecord s;
@@ -183,15 +271,20 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
       s.has_plan = dec.has_plan;
       s.x0_star = dec.x0_star;
       s.predicted = std::move(dec.predicted);
-      s.w = to_double(w_q);
+      if (x_next.allFinite()) s.w = to_double(w_exact());
       run.steps.push_back(std::move(s));
     }
     run.x.push_back(x_next);
-    x_q = xn_q;
-    const Rational mx = set_margin(spec.X, x_q, &where, "X");
-    if (certify) log.add(kXinX, mx, k + 1, where, w_in_W);  // x(k+1) ∈ X rests on w(k) ∈ W
-    if (mx < 0 || !x_next.allFinite()) {
-      const Violation viol{k, "x(k+1) ∈ X", -to_double(mx), where};
+    if (!x_next.allFinite()) {
+      const Violation viol{k, "x(k+1) ∈ X", INFINITY, "a non-finite state"};
+      if (!run.violation) run.violation = viol;
+      if (!run.violation_outer) run.violation_outer = viol;
+      break;
+    }
+    const Eval mx = member(spec.X, F.X, "X", ex, x_next, none, [&] { return exact(x_next); });
+    if (certify) log.add(cX, mx, k + 1, w_in_W);  // x(k+1) ∈ X rests on w(k) ∈ W
+    if (!mx.holds) {
+      const Violation viol{k, "x(k+1) ∈ X", -mx.margin, mx.where()};
       if (!run.violation) run.violation = viol;
       if (!run.violation_outer) run.violation_outer = viol;
       break;

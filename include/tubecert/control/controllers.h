@@ -15,8 +15,10 @@
 // feasibility tolerance) lies inside the exact sets and the solver checks of the run
 // certificates (x − x̄0* ∈ Z, x̄0* ∈ X̄) are not failed by rounding (docs/controllers.md).
 //
-// An infeasible QP ends the run. Before it does, the infeasibility is verified in exact
-// arithmetic (mpc::verify_infeasibility: an exact LP on the QP's rows); an "infeasible" the
+// An infeasible QP ends the run. Before it does, the infeasibility is proven: by the solver's
+// Farkas certificate checked in floating point with bounded rounding when that suffices
+// (mpc::farkas_proves_infeasible), else in exact arithmetic (mpc::verify_infeasibility: an
+// exact LP on the QP's rows); an "infeasible" the
 // exact LP does not confirm is retried cold and then with Ipopt, and reported as a numerical
 // failure if it persists.
 #pragma once
@@ -62,6 +64,13 @@ struct ControllerOptions {
   double constraint_backoff = 1e-7;
   /// What a run keeps (per-step plans or only the verdicts).
   sim::RecordLevel record = sim::RecordLevel::Full;
+  /// Accept an infeasible QP on the solver's Farkas certificate when it proves infeasibility in
+  /// floating point with bounded rounding (mpc::farkas_proves_infeasible); otherwise, and when
+  /// false, the exact LP of mpc::verify_infeasibility decides.
+  bool fast_infeasibility_proofs = true;
+  /// Exact margins for every membership (true), or the certified floating-point filter first
+  /// with the same verdicts and estimated margins (false; sim::ClosedLoopSpec::exact_margins).
+  bool exact_margins = true;
 
   /// Throws std::invalid_argument naming the first invalid field.
   void validate() const;

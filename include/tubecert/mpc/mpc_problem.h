@@ -80,6 +80,11 @@ struct MpcSets {
   double v_lo = -std::numeric_limits<double>::infinity();  // S_v = [v_lo, v_hi]; ±inf: no bound
   double v_hi = std::numeric_limits<double>::infinity();
   HRows terminal;  // S_f, n columns (0 rows: no terminal set)
+  /// Tube RMPC only, optional (empty: none): a box [box_lo, box_hi] that contains S_x. It
+  /// becomes simple bounds on x̄0, redundant with x̄0 ∈ S_x (choose it strictly larger, so
+  /// that it is never active); with it every variable is bounded, which lets an infeasibility
+  /// certificate be checked in floating point (qp.h, farkas_proves_infeasible).
+  Eigen::VectorXd box_lo, box_hi;
 };
 
 /// The tube set Z of the RMPC, in one form or both (the problem then picks one,

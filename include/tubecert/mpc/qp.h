@@ -177,6 +177,16 @@ struct InfeasibilityVerdict {
   const char* detail = "";
 };
 
+/// A floating-point proof of infeasibility from a certificate, with every rounding bounded
+/// (the QP's doubles are taken as the exact data). It needs every variable bounded (finite
+/// lo and hi): with ρ = Cᵀy + Eᵀμ (y >= 0 the row multipliers, negative entries read as 0),
+/// every feasible z satisfies ρᵀz <= dᵀy + fᵀμ, while over the box ρᵀz >= Σ_j min(ρ_j lo_j,
+/// ρ_j hi_j); so Σ_j min(ρ_j lo_j, ρ_j hi_j) > dᵀy + fᵀμ proves the rows have no common point
+/// in the box. ρ_j is known as ρ̃_j ± e_j (e_j = 2(m+p+4)u Σ_i |C_ij| y_i + |E_ij||μ_i|), the
+/// minimum is taken over both ends, and both sides carry their own rounding bound.
+/// True only when that proves it (false says nothing: use verify_infeasibility). O(mn).
+bool farkas_proves_infeasible(const Qp& qp, const Farkas& certificate);
+
 /// Checks a claimed infeasibility of qp exactly. The objective (H, g) plays no role. Throws
 /// std::invalid_argument when the certificate's sizes do not match the QP or an entry is not
 /// finite (and from qp.validate()). Cost: one exact LP of n variables and

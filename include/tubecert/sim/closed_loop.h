@@ -14,7 +14,9 @@
 //   feasible        every QP solved, x(k+1) ∈ X and the plant input u(k) ∈ U for all k < N;
 //   feasible_outer  every QP solved, x(k+1) ∈ X and the outer signal v(k) ∈ V for all k < N.
 // (With k_m = 0 and no ℓ1 layer, u = v and the two agree when U = V.)
-// Every membership is decided exactly: a double is the rational it is (from_double).
+// Every membership is decided exactly: a double is the rational it is (from_double); with
+// exact_margins = false a certified floating-point filter decides first and exact arithmetic
+// only the cases it cannot (geometry/filtered_rows.h), with the same verdicts.
 //
 // The model error of the run is w(k) = x(k+1) − (A x(k) + B v(k)) with the prediction model
 // (A, B) = (A_m, b) or (A_m, b_ℓ1) (M19), computed exactly from the doubles.
@@ -45,6 +47,7 @@
 #include <vector>
 
 #include "tubecert/adaptive/l1_controller.h"
+#include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/problem.h"
 #include "tubecert/sim/plant.h"
@@ -57,7 +60,7 @@ struct OuterDecision {
   bool solved = true;         ///< false: no admissible decision (QP infeasible or failed): the run ends
   std::string qp_status;      ///< "solved", "infeasible", "iteration_limit", ... ("" for no QP)
   int qp_iterations = 0;
-  bool infeasibility_verified = false;  ///< an "infeasible" status proven in exact arithmetic
+  bool infeasibility_verified = false;  ///< an "infeasible" status proven (exact LP or certified Farkas check)
   std::string detail;         ///< why not solved, in words
   // Tube controllers: the nominal plan of the step.
   bool has_plan = false;
@@ -87,6 +90,12 @@ enum class RecordLevel {
   Full      ///< also every step's plan, QP status and w(k)
 };
 
+/// The sets of a spec prepared for the certified floating-point filter (prepare_filters).
+struct RunFilters {
+  FilteredRows X, W, Z, X_bar;
+  Eigen::MatrixXd A, B;  ///< the prediction model, nearest doubles
+};
+
 struct ClosedLoopSpec {
   Plant plant;                   ///< the true plant (M1)
   Eigen::VectorXd k_m;           ///< static feedback of (M3), u = −k_mᵀx + …
@@ -101,7 +110,17 @@ struct ClosedLoopSpec {
   std::optional<Polytope> W;     ///< the disturbance set the design assumed (W or W_ℓ1); required with `tube`
   std::optional<TubeSpec> tube;  ///< tube RMPC: its sets
   RecordLevel record = RecordLevel::Full;
+  /// true: every membership is decided and every margin computed in exact arithmetic.
+  /// false: decided by the certified floating-point filter of geometry/filtered_rows.h first
+  /// and exactly only when the filter cannot decide; verdicts are the same, margins are then
+  /// the filter's estimates (RunCertificate::margin_exact = false) — what a sweep needs.
+  bool exact_margins = true;
+  /// The filter's data; run_closed_loop prepares it when absent (prepare_filters once saves that).
+  std::shared_ptr<const RunFilters> filters;
 };
+
+/// The filter data of a spec (its X, W, tube sets and model in double).
+std::shared_ptr<const RunFilters> prepare_filters(const ClosedLoopSpec& spec);
 
 /// One step of a run.
 struct StepRecord {
@@ -122,13 +141,15 @@ struct Violation {
   std::string constraint;  ///< "QP", "x(k+1) ∈ X", "u(k) ∈ U", "v(k) ∈ V"
   double amount = 0;       ///< by how much (the negated margin; 0 for a QP)
   std::string detail;
+  bool proven = false;     ///< "QP": the QP's infeasibility was proven (not a solver failure)
 };
 
 /// One certificate aggregated over the steps of a run.
 struct RunCertificate {
   std::string name;
   bool holds = true;
-  double margin = 0;   ///< worst margin over the steps (exact value rounded; >= 0 iff holds)
+  double margin = 0;   ///< worst margin over the steps (exact value rounded, or the filter's estimate; >= 0 iff holds)
+  bool margin_exact = true;  ///< margin is the exact value rounded (false: a floating-point estimate)
   int step = -1;       ///< where the worst margin was attained
   int evaluations = 0;
   int premise_failed_steps = 0;  ///< the tube claim and x(k+1) ∈ X: steps where w(k) ∉ W (not counted)

@@ -1,0 +1,88 @@
+// The metrics of METHOD §5 from a sweep: the controllable-set approximation (M22), the
+// cost sublevel sets (M23), the controllable-set comparison with K_H (M24), the validation
+// and the accuracy. The areas (M22), (M23) need a planar problem (n = 2); for other n the
+// counts, the accuracy, the K_H volumes and the validation are computed and `planar` is false.
+//
+// Everything geometric is exact: the feasible grid points are the rationals x_min + jδ, their
+// hull is computed on the integer lattice indices (no rounding), B(δ) is the regular polygon
+// with `ball_sides` vertices δ(cos 2πk/s, sin 2πk/s) each rounded to the double nearest and
+// taken as that rational, and (conv ⊕ B(δ)) ∩ X, its area, the sublevel hulls, their areas and
+// the subset relations are exact Polytope operations. Areas are reported rounded to double.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tubecert/design/tube_sets.h"
+#include "tubecert/eval/sweep.h"
+#include "tubecert/geometry/polytope.h"
+
+namespace tubecert::eval {
+
+/// The exact convex hull of the grid points `ids` (indices into a planar grid), as a Polytope
+/// (empty for no point; a point or a segment when the points are so).
+Polytope hull_of_points(const Grid& grid, const std::vector<std::int64_t>& ids);
+
+/// B(δ): the regular polygon with `sides` vertices on the circle of radius δ (vertex 0 on
+/// the positive x1 axis), vertices rounded to double and taken exactly.
+Polytope ball_polygon(const Rational& delta, int sides);
+
+/// (M22): (hull ⊕ B(δ)) ∩ X (empty when hull is).
+Polytope controllable_set_approximation(const Polytope& hull, const Rational& delta, int sides, const Polytope& X);
+
+struct ControllerMetrics {
+  control::ControllerKind kind = control::ControllerKind::Lqr;
+  std::int64_t n_feasible = 0, n_feasible_outer = 0;
+  Polytope hull;             ///< conv(feasible grid points)
+  Polytope approximation;    ///< K_{N,δ} of (M22)
+  double area = 0;           ///< area of K_{N,δ}
+  double area_pct_of_rmpc_l1 = 0;  ///< 100 · area / area(K_H of RMPC-L1)
+  std::optional<double> area_K_H, area_K_H_pct_of_rmpc_l1;  ///< RMPC and RMPC-L1: their K_H
+  std::optional<double> final_error_min, final_error_max, cost_max;  ///< over feasible points
+  std::int64_t reference_outside_U = 0;  ///< feasible points where v(k) left U at some step
+  std::int64_t certificate_failures = 0; ///< tube controllers: points with a failed certificate
+};
+
+struct SublevelMetrics {
+  Polytope set;   ///< V_δ(ζ) = conv{feasible x0 : V_N(x0) <= ζ}
+  std::int64_t n_points = 0;
+  double area = 0;
+  std::optional<double> pct;  ///< 100 · area / (RMPC-L1's area at ζ); none when that is 0
+  bool subset_of_rmpc_l1 = false;  ///< V_δ(ζ) ⊆ RMPC-L1's V_δ(ζ)
+  bool superset_of_rmpc_l1 = false;  ///< RMPC-L1's V_δ(ζ) ⊆ V_δ(ζ)
+};
+
+struct Validation {
+  control::ControllerKind kind = control::ControllerKind::Rmpc;
+  std::vector<std::int64_t> feasible_outside_K_H;  ///< grid ids: feasible but not in K_H (should be none)
+  std::vector<std::int64_t> in_K_H_infeasible;     ///< grid ids in K_H whose run was infeasible
+  std::int64_t n_in_K_H = 0;
+};
+
+struct Metrics {
+  bool planar = true;  ///< n = 2: the areas and sublevel sets were computed
+  int ball_sides = 32;
+  Rational delta;
+  double area_X = 0;
+  double area_K_H_rmpc = 0, area_K_H_rmpc_l1 = 0;
+  std::vector<ControllerMetrics> controllers;  ///< in the sweep's controller order
+  /// ζ (its decimal text, e.g. "10") → one entry per controller, in the sweep's order.
+  std::vector<std::pair<std::string, std::vector<SublevelMetrics>>> sublevel;
+  std::vector<Validation> validation;  ///< RMPC and RMPC-L1 when swept
+
+  const ControllerMetrics* find(control::ControllerKind kind) const;
+};
+
+/// The metrics of a complete (unsharded or merged) sweep of a planar problem. `sets` are
+/// the design's [rmpc, rmpc_l1] tube sets (for K_H). The sublevel ζ's and ball_sides come
+/// from the problem. Throws std::invalid_argument when the sweep is a single shard of
+/// several or the grid does not match the problem.
+Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::vector<design::TubeSets>& sets,
+                        const Problem& problem);
+
+/// The decimal text of ζ used as its JSON key ("10", "12.5", or "p/q" when not a finite decimal).
+std::string zeta_key(const Rational& zeta);
+
+}  // namespace tubecert::eval

@@ -1,0 +1,129 @@
+// The grid sweep of METHOD §5: for each controller and each point x0 of the grid X_δ a
+// closed-loop run of N steps (sim/closed_loop.h) with the true θ, ξ, reduced to what the
+// evaluation needs (feasibility both ways, costs, final error, certificate verdicts).
+//
+// Grid. X_δ = {x_min + jδ : j ∈ Zⁿ, j >= 0} ∩ X, x_min the lower corner of X's bounding
+// box; membership in X is decided exactly on the rational point x_min + jδ. The points are
+// ordered lexicographically in j (the first coordinate slowest). A run starts from the
+// double nearest to the rational point (what a controller can be given); the metrics
+// (eval/metrics.h) use the rational points.
+//
+// Determinism. Every point's run depends only on the point (each run has its own solver
+// state and a cold start), so the result is the same for any thread count, any shard split
+// and on every run; the JSON of io/sweep_report.h is byte-identical in all these cases.
+//
+// Shards. Shard i of N (0-based) takes the points whose index is ≡ i (mod N): interleaving
+// balances the cheap infeasible points at the border of X against the full runs inside.
+// merge_shards() puts the N partial results back into the unsplit one.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tubecert/control/controllers.h"
+#include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/rational.h"
+
+namespace tubecert::eval {
+
+/// The lattice points of X_δ.
+struct Grid {
+  QVector origin;  ///< x_min (the lower corner of X's bounding box)
+  Rational step;   ///< δ
+  /// Lattice index j of every point (rows = points, in the sweep's order).
+  Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic> index;
+  /// The points in double (the nearest double to each coordinate of origin + jδ).
+  Eigen::MatrixXd points;
+
+  Eigen::Index size() const { return index.rows(); }
+  Eigen::Index dim() const { return index.cols(); }
+  /// origin + jδ of point i, exact.
+  QVector exact_point(Eigen::Index i) const;
+};
+
+/// Limits of make_grid (a sweep over more points is refused with an InputError).
+struct GridOptions {
+  std::int64_t max_points = 20'000'000;
+};
+
+/// X_δ for a bounded, full-dimensional X and δ > 0. Throws InputError (key
+/// "evaluation.grid_step") when δ <= 0 or the lattice box has more than max_points points.
+Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& options = {});
+
+/// The outcome of one controller from one grid point.
+struct PointOutcome {
+  bool feasible = false;        ///< METHOD §5 with the plant input: u(k) ∈ U
+  bool feasible_outer = false;  ///< ... with the outer signal: v(k) ∈ V
+  /// The first violation that made the point infeasible ("" when feasible): "QP",
+  /// "x(k+1) ∈ X", "u(k) ∈ U", and its step k. For "QP", verified tells whether the QP's
+  /// infeasibility was proven exactly (otherwise the solvers failed to give an answer).
+  std::string failure;
+  int failure_step = -1;
+  bool verified = false;
+  std::string failure_outer;  ///< the same for feasible_outer ("v(k) ∈ V" instead of "u(k) ∈ U")
+  int failure_outer_step = -1;
+  double cost = 0;        ///< V_N with the plant input (a completed run; 0 otherwise)
+  double cost_outer = 0;  ///< V_N with the outer signal
+  double final_error = 0; ///< ‖x(N)‖ of a completed run
+  int reference_outside_U = 0;  ///< steps with v(k) ∉ U (the reference the ℓ1 layer got)
+  int qp_count = 0;             ///< QPs solved or attempted
+  /// Tube controllers: every trajectory certificate held (false also names it below).
+  bool certificates_hold = true;
+  std::string failed_certificate;  ///< the first failing certificate's name ("" when all hold)
+  int steps = 0;                   ///< steps taken
+};
+
+struct ControllerSweep {
+  control::ControllerKind kind = control::ControllerKind::Lqr;
+  std::vector<PointOutcome> points;  ///< one per swept grid point, in the grid's order
+};
+
+struct Shard {
+  int index = 0;  ///< 0-based
+  int count = 1;
+  bool operator==(const Shard&) const = default;
+};
+
+/// Parses "i/N" (1-based i, 1 <= i <= N): "2/3" is Shard{1, 3}. nullopt on anything else.
+std::optional<Shard> parse_shard(const std::string& text);
+
+struct SweepOptions {
+  std::vector<control::ControllerKind> controllers{control::kAllControllers.begin(), control::kAllControllers.end()};
+  int threads = 0;  ///< 0: all hardware threads (OpenMP's default)
+  Shard shard;
+  /// Called from the main thread with (points done, points of this shard) now and then.
+  std::function<void(std::int64_t, std::int64_t)> progress;
+};
+
+struct SweepResult {
+  Rational grid_step;
+  std::int64_t n_grid = 0;    ///< points of the whole grid
+  Shard shard;
+  std::vector<std::int64_t> point_ids;  ///< the grid indices swept (all of them, unless sharded)
+  std::vector<ControllerSweep> controllers;
+  std::int64_t qp_count = 0;
+  double seconds = 0;  ///< wall time (not part of the deterministic JSON)
+  int threads_used = 1;
+
+  const ControllerSweep* find(control::ControllerKind kind) const;
+};
+
+/// Runs the sweep of `options.controllers` over `grid` (its shard). Runs in parallel over
+/// grid points with OpenMP when built with it. Outcomes never throw; std::invalid_argument
+/// only on misuse (a grid of the wrong dimension, a bad shard).
+SweepResult run_sweep(const control::ControllerSuite& suite, const Grid& grid, const SweepOptions& options = {});
+
+/// The unsplit result from the partial results of shards 1..N of one sweep (any order).
+/// Throws std::invalid_argument naming what does not fit: different grids or controllers,
+/// a missing or repeated shard.
+SweepResult merge_shards(std::vector<SweepResult> parts);
+
+/// The outcome of one run, as the sweep records it.
+PointOutcome summarise_run(const sim::ClosedLoopRun& run, const sim::ClosedLoopSpec& spec);
+
+}  // namespace tubecert::eval

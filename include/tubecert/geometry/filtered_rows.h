@@ -1,0 +1,56 @@
+// Certified floating-point membership filter for an exact polytope (DESIGN.md "Numbers":
+// a certificate may be decided in floating point when its margin clears a proven rounding
+// bound, and falls back to exact otherwise; never a bare tolerance).
+//
+// For the rows a_iᵀx <= b_i of a Polytope (exact rationals) it keeps ã_i, b̃_i, the doubles
+// nearest to them. Given a point known only approximately, ỹ with |y_j − ỹ_j| <= r_j, it
+// computes s_i = fl(b̃_i − ã_iᵀỹ) and a bound E_i >= |s_i − (b_i − a_iᵀy)|:
+//
+//   E_i = 2(n+4)·u·(|b̃_i| + Σ_j |ã_ij||ỹ_j|) + (1 + 4u)·Σ_j |ã_ij| r_j + n·2⁻¹⁰²²,   u = 2⁻⁵³.
+//
+// Why it suffices (round-to-nearest, Higham's γ_k = ku/(1−ku)): evaluating b̃ − ã ᵀỹ with
+// n products and n sums errs by at most γ_{n+1}(|b̃| + |ã|ᵀ|ỹ|); rounding a and b to double
+// moves the value by at most u(|b| + |a|ᵀ|ỹ|) <= u(1+u)(|b̃| + |ã|ᵀ|ỹ|); the point's own
+// uncertainty adds at most |a|ᵀr <= (1+u)|ã|ᵀr. The factor 2 covers γ's denominator and the
+// rounding of E itself; the last term covers underflow (each of the ~2n operations loses at
+// most 2⁻¹⁰⁷⁴ absolutely). The margin min_i (b_i − a_iᵀy) then lies in [lo, hi] with
+// lo = min_i (s_i − E_i), hi = min_i (s_i + E_i): lo >= 0 proves y ∈ P, hi < 0 proves y ∉ P.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "tubecert/geometry/polytope.h"
+
+namespace tubecert {
+
+class FilteredRows {
+ public:
+  FilteredRows() = default;
+  explicit FilteredRows(const Polytope& P);
+
+  /// Bounds on the exact margin min_i (b_i − a_iᵀy) for a y with |y − ỹ| <= r componentwise
+  /// (r empty: ỹ is exact). `estimate` is min_i s_i, `row` the row attaining it.
+  struct Margin {
+    double lo = 0, hi = 0, estimate = 0;
+    Eigen::Index row = -1;
+    bool proves_inside() const { return lo >= 0; }
+    bool proves_outside() const { return hi < 0; }
+    bool decided() const { return proves_inside() || proves_outside(); }
+  };
+  Margin margin(const Eigen::VectorXd& y, const Eigen::VectorXd& r = Eigen::VectorXd()) const;
+
+  Eigen::Index dim() const { return A_.cols(); }
+  Eigen::Index rows() const { return A_.rows(); }
+
+ private:
+  Eigen::MatrixXd A_, absA_;
+  Eigen::VectorXd b_;
+};
+
+/// u = 2⁻⁵³, the unit roundoff of double (round to nearest).
+inline constexpr double kUnitRoundoff = 0x1p-53;
+/// An absolute floor for the rounding bounds: 2⁻¹⁰²² covers the underflow of one operation
+/// many times over.
+inline constexpr double kUnderflowFloor = 0x1p-1022;
+
+}  // namespace tubecert

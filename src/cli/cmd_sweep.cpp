@@ -1,0 +1,187 @@
+// tubecert sweep FILE [--grid-step δ] [--threads T] [--shard i/N] and tubecert merge FILE
+// PART…: the grid evaluation of METHOD §5 (docs/evaluation.md).
+#include <fmt/format.h>
+
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli/command.h"
+#include "cli/evaluation.h"
+#include "cli/mpi_sweep.h"
+#include "tubecert/io/sweep_report.h"
+
+namespace tubecert::cli {
+namespace {
+
+struct SweepCmdArgs {
+  std::string file;
+  SweepArgs sweep;
+  std::string shard = "1/1";
+  std::string controllers = "all";
+  bool points = false;
+};
+
+std::vector<control::ControllerKind> parse_controllers(const std::string& text) {
+  std::vector<control::ControllerKind> kinds;
+  if (text == "all" || text == "ALL") return {control::kAllControllers.begin(), control::kAllControllers.end()};
+  std::stringstream s(text);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    const auto k = control::parse_controller(item);
+    if (!k) throw InputError("", "--controllers", "comma-separated names of LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1, RMPC-L1, or all", item);
+    for (control::ControllerKind e : kinds)
+      if (e == *k) throw InputError("", "--controllers", "each controller once", item + " twice");
+    kinds.push_back(*k);
+  }
+  if (kinds.empty()) throw InputError("", "--controllers", "at least one controller", "none");
+  return kinds;
+}
+
+// The complete sweep's outputs: metrics, comparison JSON / text, checks. Returns the exit status.
+int report_complete(const GlobalOptions& g, const Prepared& P, const eval::SweepResult& r, bool points,
+                    StageTimer& timer) {
+  const eval::Metrics metrics = eval::compute_metrics(r, P.grid, P.sets, P.problem);
+  timer.mark("metrics");
+  io::Evaluation e;
+  e.design = P.design.get();
+  e.sets = &P.sets;
+  e.grid = &P.grid;
+  e.sweep = &r;
+  e.metrics = &metrics;
+  std::vector<control::ControllerKind> kinds;
+  for (const eval::ControllerSweep& c : r.controllers) kinds.push_back(c.kind);
+  e.checks = sweep_checks(r, P.grid, metrics, kinds);
+  const std::string json = io::comparison_json(e, false) + "\n";
+  write_result(g, "sweep.json", json);
+  if (points) write_result(g, "sweep-points.json", io::sweep_points_json(r, io::file_fingerprint(P.file_bytes)) + "\n");
+  bool all = true;
+  for (const io::CheckLine& c : e.checks) all = all && c.holds;
+  if (g.json) {
+    std::cout << json;
+  } else {
+    std::cout << io::comparison_text(e) << "\n";
+    for (const io::CheckLine& c : e.checks) std::cout << (c.holds ? "[ ok ] " : "[FAIL] ") << c.name << ": " << c.detail << "\n";
+    std::cout << "\ntimings:";
+    for (const auto& [stage, s] : timer.stages()) std::cout << fmt::format(" {} {:.3f} s;", stage, s);
+    std::cout << fmt::format(" ({} threads)\n", r.threads_used);
+  }
+  return all ? int(kOk) : int(kCertificateFailed);
+}
+
+std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
+  auto a = std::make_shared<SweepCmdArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "sweep",
+      "The grid evaluation of METHOD §5: a certified closed-loop run of every controller from every point of the grid "
+      "X_delta; feasibility, costs, final errors, certificate verdicts; the metrics (M22)-(M24) and the validation. "
+      "Deterministic: the same JSON for any --threads and any --shard split. Exit 1 if a certificate or the "
+      "validation fails.");
+  sub->add_option("file", a->file, "Problem file (YAML)")->required();
+  a->sweep.add_to(sub);
+  sub->add_option("--shard", a->shard,
+                  "Compute only shard i of N (1-based, points i-1, i-1+N, ...) and write the partial result "
+                  "sweep-shard-I-of-N.json (with --out; --json prints it); combine the N parts with `tubecert merge`")
+      ->capture_default_str();
+  sub->add_option("--controllers", a->controllers, "Comma-separated controllers to sweep (default all seven)")
+      ->capture_default_str();
+  sub->add_flag("--points", a->points, "Also write every point's outcome to sweep-points.json (with --out)");
+  return [a](const GlobalOptions& g) {
+    const auto shard = eval::parse_shard(a->shard);
+    if (!shard) throw InputError("", "--shard", "i/N with 1 <= i <= N (e.g. 2/4)", a->shard);
+    const std::vector<control::ControllerKind> kinds = parse_controllers(a->controllers);
+    StageTimer timer;
+    Prepared P;
+    try {
+      P = prepare(a->file, a->sweep, timer);
+    } catch (const IterationLimitError&) {
+      throw;
+    } catch (const InvarianceError& e) {
+      std::cerr << "tubecert: finding: " << a->file << ": " << e.what() << " (no tube controllers, no sweep)\n";
+      return int(kCertificateFailed);
+    }
+    eval::SweepOptions so;
+    so.controllers = kinds;
+    so.threads = a->sweep.threads;
+    so.shard = *shard;
+    so.progress = progress_bar("sweep");
+    // Under mpirun (when built with MPI) the ranks split the grid and rank 0 gets the whole.
+    std::optional<eval::SweepResult> r = mpi_sweep(*P.suite, P.grid, so);
+    if (!r) return int(kOk);  // a rank other than 0: rank 0 reports
+    timer.mark("sweep");
+    if (shard->count > 1) {
+      const std::string json = io::sweep_points_json(*r, io::file_fingerprint(P.file_bytes)) + "\n";
+      write_result(g, fmt::format("sweep-shard-{}-of-{}.json", shard->index + 1, shard->count), json);
+      if (g.json) std::cout << json;
+      else
+        std::cout << fmt::format("shard {}/{}: {} of {} grid points, {} QPs, {:.3f} s\n", shard->index + 1, shard->count,
+                                 r->point_ids.size(), r->n_grid, r->qp_count, r->seconds);
+      bool all = true;
+      for (const io::CheckLine& c : sweep_checks(*r, P.grid, std::nullopt, kinds)) all = all && c.holds;
+      return all ? int(kOk) : int(kCertificateFailed);
+    }
+    return report_complete(g, P, *r, a->points, timer);
+  };
+}
+
+struct MergeArgs {
+  std::string file;
+  std::vector<std::string> parts;
+  bool points = false;
+};
+
+std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
+  auto a = std::make_shared<MergeArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "merge",
+      "Combine the partial results of `tubecert sweep --shard i/N` (all N of them, any order) into the result of the "
+      "unsplit sweep, byte for byte, and report it like `tubecert sweep`");
+  sub->add_option("file", a->file, "The problem file the shards were computed from (YAML)")->required();
+  sub->add_option("parts", a->parts, "The N partial results (sweep-shard-I-of-N.json)")->required();
+  sub->add_flag("--points", a->points, "Also write every point's outcome to sweep-points.json (with --out)");
+  return [a](const GlobalOptions& g) {
+    std::vector<eval::SweepResult> parts;
+    std::string grid_step;
+    StageTimer timer;
+    SweepArgs args;
+    Prepared P;
+    try {
+      P = prepare(a->file, args, timer);
+    } catch (const IterationLimitError&) {
+      throw;
+    } catch (const InvarianceError& e) {
+      std::cerr << "tubecert: finding: " << a->file << ": " << e.what() << "\n";
+      return int(kCertificateFailed);
+    }
+    const std::string fp = io::file_fingerprint(P.file_bytes);
+    for (const std::string& f : a->parts) {
+      std::ifstream in(f, std::ios::binary);
+      if (!in) throw InputError(f, "", "a readable partial result", "cannot open the file");
+      std::ostringstream s;
+      s << in.rdbuf();
+      std::string part_fp;
+      parts.push_back(io::sweep_from_json(s.str(), f, &part_fp));
+      if (part_fp != fp)
+        throw InputError(f, "problem_fingerprint", "the fingerprint " + fp + " of " + a->file, part_fp);
+    }
+    timer.mark("read parts");
+    eval::SweepResult r;
+    try {
+      r = eval::merge_shards(std::move(parts));
+    } catch (const std::invalid_argument& e) {
+      throw InputError("", "parts", "the N partial results of one sweep", e.what());
+    }
+    // The grid of the problem at the parts' step (the parts carry it).
+    P.grid = eval::make_grid(P.design->rmpc.X, r.grid_step);
+    if (P.grid.size() != r.n_grid)
+      throw InputError("", "parts", fmt::format("a grid of {} points at this step", P.grid.size()),
+                       fmt::format("{} points", r.n_grid));
+    return report_complete(g, P, r, a->points, timer);
+  };
+}
+
+}  // namespace
+TUBECERT_REGISTER_COMMAND("sweep", setup_sweep);
+TUBECERT_REGISTER_COMMAND("merge", setup_merge);
+}  // namespace tubecert::cli

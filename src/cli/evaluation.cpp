@@ -1,0 +1,111 @@
+// Shared pieces of the evaluation commands (cli/evaluation.h).
+#include "cli/evaluation.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "tubecert/io/problem_file.h"
+
+namespace tubecert::cli {
+
+double StageTimer::mark(const std::string& stage) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - last_).count();
+  last_ = now;
+  stages_.emplace_back(stage, s);
+  return s;
+}
+
+void SweepArgs::add_to(CLI::App* sub) {
+  sub->add_option("--grid-step", grid_step,
+                  "Grid spacing delta of X_delta and of B(delta) (M22), e.g. 0.1 (default: the problem's "
+                  "evaluation.grid_step)");
+  sub->add_option("--threads", threads, "Threads of the sweep (0: all cores)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+}
+
+Rational SweepArgs::step(const Problem& p) const {
+  if (grid_step.empty()) return p.grid_step;
+  const std::optional<Rational> q = parse_decimal(grid_step);
+  if (!q || *q <= 0) throw InputError("", "--grid-step", "a number > 0 (e.g. 0.05)", grid_step);
+  return *q;
+}
+
+Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& timer,
+                 control::ControllerOptions controller_options) {
+  Prepared r;
+  r.file = file;
+  r.problem = io::load_problem(file);
+  {
+    std::ifstream in(file, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    r.file_bytes = s.str();
+  }
+  const Rational step = args.step(r.problem);
+  timer.mark("problem");
+  r.design = std::make_unique<design::Design>(design::make_design(r.problem));
+  timer.mark("design");
+  r.sets = design::compute_tube_sets(*r.design);
+  timer.mark("sets");
+  controller_options.record = sim::RecordLevel::Summary;
+  controller_options.exact_margins = false;  // the sweep needs verdicts; the filter decides them (certified)
+  r.suite = std::make_unique<control::ControllerSuite>(*r.design, r.sets, controller_options);
+  r.grid = eval::make_grid(r.design->rmpc.X, step);
+  timer.mark("controllers and grid");
+  return r;
+}
+
+std::function<void(std::int64_t, std::int64_t)> progress_bar(const std::string& label) {
+  if (!isatty(STDERR_FILENO)) return {};
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+  return [label, last](std::int64_t done, std::int64_t total) {
+    const auto now = std::chrono::steady_clock::now();
+    if (done < total && now - *last < std::chrono::milliseconds(100)) return;
+    *last = now;
+    const int width = 30;
+    const int filled = total > 0 ? static_cast<int>(width * done / total) : width;
+    std::fprintf(stderr, "\r%s [%s%s] %lld/%lld points", label.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, '.').c_str(), static_cast<long long>(done), static_cast<long long>(total));
+    if (done >= total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  };
+}
+
+std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const eval::Grid& grid,
+                                        const std::optional<eval::Metrics>& metrics,
+                                        const std::vector<control::ControllerKind>& kinds) {
+  std::vector<io::CheckLine> out;
+  for (control::ControllerKind k : kinds) {
+    const eval::ControllerSweep* cs = sweep.find(k);
+    if (!cs || !control::is_tube(k)) continue;
+    std::int64_t failed = 0, runs = 0;
+    std::string first;
+    for (std::size_t p = 0; p < cs->points.size(); ++p) {
+      ++runs;
+      if (cs->points[p].certificates_hold) continue;
+      if (failed++ == 0) {
+        const Eigen::VectorXd x = grid.points.row(sweep.point_ids[p]).transpose();
+        first = fmt::format("; first at grid point {} x0 = ({:.6g}, {:.6g}…): {}", sweep.point_ids[p], x(0),
+                            x.size() > 1 ? x(1) : 0.0, cs->points[p].failed_certificate);
+      }
+    }
+    out.push_back({fmt::format("sweep {}: trajectory certificates (METHOD §6) of every run", control::name(k)),
+                   failed == 0, false, fmt::format("{} runs, {} with a failed certificate{}", runs, failed, first)});
+  }
+  if (metrics)
+    for (const eval::Validation& v : metrics->validation)
+      out.push_back({fmt::format("sweep {}: every feasible grid point lies in K_H (validation, METHOD §5)",
+                                 control::name(v.kind)),
+                     v.feasible_outside_K_H.empty(), false,
+                     fmt::format("{} feasible points outside K_H; {} of {} grid points in K_H were infeasible",
+                                 v.feasible_outside_K_H.size(), v.in_K_H_infeasible.size(), v.n_in_K_H)});
+  return out;
+}
+
+}  // namespace tubecert::cli

@@ -1,0 +1,71 @@
+// What the evaluation commands (sweep, merge, certify, reproduce) share: the problem with
+// its design, sets, controllers and grid, built once per run with the wall time of each
+// stage; the --grid-step / --threads options; the progress bar on stderr.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tubecert/control/controllers.h"
+#include "tubecert/design/tube_sets.h"
+#include "tubecert/eval/metrics.h"
+#include "tubecert/eval/sweep.h"
+#include "tubecert/io/evaluation_report.h"
+
+namespace tubecert::cli {
+
+/// Wall time of named stages, in run order.
+class StageTimer {
+ public:
+  StageTimer() : last_(std::chrono::steady_clock::now()) {}
+  /// Records the time since the previous mark (or construction) under `stage`.
+  double mark(const std::string& stage);
+  const std::vector<std::pair<std::string, double>>& stages() const { return stages_; }
+
+ private:
+  std::chrono::steady_clock::time_point last_;
+  std::vector<std::pair<std::string, double>> stages_;
+};
+
+/// --grid-step and --threads, shared by the evaluation commands.
+struct SweepArgs {
+  std::string grid_step;  ///< "" = the problem's evaluation.grid_step
+  int threads = 0;
+  void add_to(CLI::App* sub);
+  /// The grid step: --grid-step (exact decimal) or the problem's. Throws InputError naming
+  /// --grid-step when it is not a positive number.
+  Rational step(const Problem& p) const;
+};
+
+/// The problem and every stage before the sweep.
+struct Prepared {
+  std::string file;
+  std::string file_bytes;  ///< for the fingerprint of partial results
+  Problem problem;
+  std::unique_ptr<design::Design> design;
+  std::vector<design::TubeSets> sets;
+  std::unique_ptr<control::ControllerSuite> suite;
+  eval::Grid grid;
+};
+
+/// Loads the problem and derives the design, the tube sets (an InvarianceError propagates:
+/// the caller reports it as a finding), the controllers and the grid.
+Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& timer,
+                 control::ControllerOptions controller_options = {});
+
+/// A progress callback that draws a bar on stderr when stderr is a terminal (else none).
+std::function<void(std::int64_t, std::int64_t)> progress_bar(const std::string& label);
+
+/// The sweep's check lines: one per tube controller ("sweep RMPC-L1: trajectory
+/// certificates at every feasible grid point") and the validation.
+std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const eval::Grid& grid,
+                                        const std::optional<eval::Metrics>& metrics,
+                                        const std::vector<control::ControllerKind>& kinds);
+
+}  // namespace tubecert::cli

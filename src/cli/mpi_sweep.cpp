@@ -1,0 +1,90 @@
+// The sweep under MPI (cli/mpi_sweep.h).
+#include "cli/mpi_sweep.h"
+
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "tubecert/io/sweep_report.h"
+#include "tubecert/problem.h"
+
+#ifdef TUBECERT_HAVE_MPI
+#include <mpi.h>
+#endif
+
+namespace tubecert::cli {
+
+#ifdef TUBECERT_HAVE_MPI
+
+bool mpi_built() { return true; }
+
+namespace {
+
+// Started by a launcher (mpirun / srun): only then is MPI initialised at all.
+bool under_launcher() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+}  // namespace
+
+std::optional<eval::SweepResult> mpi_sweep(const control::ControllerSuite& suite, const eval::Grid& grid,
+                                           eval::SweepOptions options) {
+  if (!under_launcher()) return eval::run_sweep(suite, grid, options);
+  int provided = 0;
+  MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided);
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  if (size == 1) {
+    MPI_Finalize();
+    return eval::run_sweep(suite, grid, options);
+  }
+  if (options.shard.count > 1) {
+    MPI_Finalize();
+    throw InputError("", "--shard", "no --shard under mpirun with several ranks (the ranks are the shards)",
+                     std::to_string(options.shard.index + 1) + "/" + std::to_string(options.shard.count));
+  }
+  options.shard = eval::Shard{rank, size};
+  if (rank != 0) options.progress = {};
+  const eval::SweepResult part = eval::run_sweep(suite, grid, options);
+  const std::string text = io::sweep_points_json(part, "");
+  // Rank 0 gathers the texts: their lengths first, then the bytes.
+  const int len = static_cast<int>(text.size());
+  std::vector<int> lens(rank == 0 ? size : 0), offsets(rank == 0 ? size : 0);
+  MPI_Gather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::string all;
+  if (rank == 0) {
+    long total = 0;
+    for (int r = 0; r < size; ++r) {
+      offsets[r] = static_cast<int>(total);
+      total += lens[r];
+    }
+    all.resize(static_cast<std::size_t>(total));
+  }
+  MPI_Gatherv(text.data(), len, MPI_CHAR, all.data(), lens.data(), offsets.data(), MPI_CHAR, 0, MPI_COMM_WORLD);
+  MPI_Finalize();
+  if (rank != 0) return std::nullopt;
+  std::vector<eval::SweepResult> parts;
+  for (int r = 0; r < size; ++r) {
+    std::string fp;
+    parts.push_back(io::sweep_from_json(all.substr(offsets[r], lens[r]), "rank " + std::to_string(r), &fp));
+  }
+  eval::SweepResult merged = eval::merge_shards(std::move(parts));
+  merged.seconds = part.seconds;
+  return merged;
+}
+
+#else
+
+bool mpi_built() { return false; }
+
+std::optional<eval::SweepResult> mpi_sweep(const control::ControllerSuite& suite, const eval::Grid& grid,
+                                           eval::SweepOptions options) {
+  return eval::run_sweep(suite, grid, options);
+}
+
+#endif
+
+}  // namespace tubecert::cli

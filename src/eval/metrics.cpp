@@ -1,0 +1,201 @@
+// The metrics of METHOD §5 (include/tubecert/eval/metrics.h).
+#include "tubecert/eval/metrics.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "tubecert/geometry/filtered_rows.h"
+#include "tubecert/geometry/rational.h"
+
+namespace tubecert::eval {
+
+namespace {
+
+using P2 = std::array<std::int64_t, 2>;
+
+// Cross product of (a − o) and (b − o) on the lattice; exact in 128 bits.
+__int128 cross(const P2& o, const P2& a, const P2& b) {
+  return static_cast<__int128>(a[0] - o[0]) * (b[1] - o[1]) - static_cast<__int128>(a[1] - o[1]) * (b[0] - o[0]);
+}
+
+// Andrew's monotone chain on integer points: the hull's vertices, no collinear ones.
+std::vector<P2> lattice_hull(std::vector<P2> pts) {
+  std::sort(pts.begin(), pts.end());
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  if (pts.size() < 3) return pts;
+  std::vector<P2> h(2 * pts.size());
+  std::size_t k = 0;
+  for (const P2& p : pts) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p) <= 0) --k;
+    h[k++] = p;
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+const Rational& volume_of(const Polytope& P, Rational& store) {
+  store = P.volume();
+  return store;
+}
+
+}  // namespace
+
+Polytope hull_of_points(const Grid& grid, const std::vector<std::int64_t>& ids) {
+  if (grid.dim() != 2) throw std::invalid_argument("hull_of_points: planar grids only");
+  if (ids.empty()) return Polytope::empty(2);
+  std::vector<P2> pts;
+  pts.reserve(ids.size());
+  for (std::int64_t i : ids) pts.push_back({grid.index(i, 0), grid.index(i, 1)});
+  const std::vector<P2> h = lattice_hull(std::move(pts));
+  QMatrix V(static_cast<Eigen::Index>(h.size()), 2);
+  for (std::size_t r = 0; r < h.size(); ++r)
+    for (int c = 0; c < 2; ++c) V(static_cast<Eigen::Index>(r), c) = grid.origin(c) + Rational(h[r][c]) * grid.step;
+  return Polytope::from_vertices(V);
+}
+
+Polytope ball_polygon(const Rational& delta, int sides) {
+  if (sides < 3) throw std::invalid_argument("ball_polygon: at least 3 sides");
+  if (delta <= 0) throw std::invalid_argument("ball_polygon: delta must be > 0");
+  QMatrix V(sides, 2);
+  for (int k = 0; k < sides; ++k) {
+    const double t = 2 * std::numbers::pi * k / sides;
+    V(k, 0) = delta * from_double(std::cos(t));
+    V(k, 1) = delta * from_double(std::sin(t));
+  }
+  return Polytope::from_vertices(V);
+}
+
+Polytope controllable_set_approximation(const Polytope& hull, const Rational& delta, int sides, const Polytope& X) {
+  if (hull.is_empty()) return Polytope::empty(X.dim());
+  return hull.minkowski_sum(ball_polygon(delta, sides)).intersect(X);
+}
+
+const ControllerMetrics* Metrics::find(control::ControllerKind kind) const {
+  for (const ControllerMetrics& c : controllers)
+    if (c.kind == kind) return &c;
+  return nullptr;
+}
+
+std::string zeta_key(const Rational& zeta) {
+  // A finite decimal when the denominator is 2^a 5^b; p/q otherwise.
+  mpz_class d = zeta.get_den();
+  while (d % 2 == 0) d /= 2;
+  while (d % 5 == 0) d /= 5;
+  if (d != 1) return zeta.get_str();
+  std::string s = to_decimal_string(zeta, 40);
+  if (s.find('.') != std::string::npos) {
+    while (!s.empty() && s.back() == '0') s.pop_back();
+    if (!s.empty() && s.back() == '.') s.pop_back();
+  }
+  return s;
+}
+
+Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::vector<design::TubeSets>& sets,
+                        const Problem& problem) {
+  if (grid.dim() != problem.n()) throw std::invalid_argument("compute_metrics: the grid's dimension is not the problem's");
+  if (sweep.shard.count != 1 || static_cast<std::int64_t>(sweep.point_ids.size()) != grid.size())
+    throw std::invalid_argument("compute_metrics: needs the complete sweep (merge the shards first)");
+  if (sets.size() != 2) throw std::invalid_argument("compute_metrics: needs the [rmpc, rmpc_l1] tube sets");
+  Metrics m;
+  m.planar = problem.n() == 2;
+  m.ball_sides = problem.ball_sides;
+  m.delta = sweep.grid_step;
+  const Polytope& X = sets[0].model.X;
+  Rational tmp;
+  m.area_X = to_double(volume_of(X, tmp));
+  const Polytope& K_H_rmpc = sets[0].sets.K_H;
+  const Polytope& K_H_l1 = sets[1].sets.K_H;
+  m.area_K_H_rmpc = to_double(volume_of(K_H_rmpc, tmp));
+  const Rational area_K_H_l1 = K_H_l1.volume();
+  m.area_K_H_rmpc_l1 = to_double(area_K_H_l1);
+  auto pct = [&](const Rational& a) { return area_K_H_l1 > 0 ? to_double(100 * a / area_K_H_l1) : 0.0; };
+
+  for (const ControllerSweep& cs : sweep.controllers) {
+    ControllerMetrics c;
+    c.kind = cs.kind;
+    std::vector<std::int64_t> ids;
+    for (std::size_t p = 0; p < cs.points.size(); ++p) {
+      const PointOutcome& o = cs.points[p];
+      if (!o.certificates_hold) ++c.certificate_failures;
+      c.n_feasible_outer += o.feasible_outer;
+      if (!o.feasible) continue;
+      ++c.n_feasible;
+      ids.push_back(sweep.point_ids[p]);
+      c.final_error_min = std::min(c.final_error_min.value_or(o.final_error), o.final_error);
+      c.final_error_max = std::max(c.final_error_max.value_or(o.final_error), o.final_error);
+      c.cost_max = std::max(c.cost_max.value_or(o.cost), o.cost);
+      c.reference_outside_U += o.reference_outside_U > 0;
+    }
+    if (m.planar) {
+      c.hull = hull_of_points(grid, ids);
+      c.approximation = controllable_set_approximation(c.hull, sweep.grid_step, problem.ball_sides, X);
+      const Rational area = c.approximation.volume();
+      c.area = to_double(area);
+      c.area_pct_of_rmpc_l1 = pct(area);
+    }
+    if (control::is_tube(cs.kind)) {
+      const Rational& a = cs.kind == control::ControllerKind::Rmpc ? volume_of(K_H_rmpc, tmp) : area_K_H_l1;
+      c.area_K_H = to_double(a);
+      c.area_K_H_pct_of_rmpc_l1 = pct(a);
+    }
+    m.controllers.push_back(std::move(c));
+  }
+
+  // (M23) sublevel sets, compared with RMPC-L1's at the same ζ.
+  const ControllerSweep* ref = sweep.find(control::ControllerKind::RmpcL1);
+  for (const Rational& zeta : m.planar ? problem.sublevels : std::vector<Rational>{}) {
+    std::vector<SublevelMetrics> row;
+    std::vector<Rational> areas;
+    for (const ControllerSweep& cs : sweep.controllers) {
+      std::vector<std::int64_t> ids;
+      for (std::size_t p = 0; p < cs.points.size(); ++p)
+        if (cs.points[p].feasible && from_double(cs.points[p].cost) <= zeta) ids.push_back(sweep.point_ids[p]);
+      SublevelMetrics s;
+      s.n_points = static_cast<std::int64_t>(ids.size());
+      s.set = hull_of_points(grid, ids);
+      areas.push_back(s.set.volume());
+      s.area = to_double(areas.back());
+      row.push_back(std::move(s));
+    }
+    if (ref) {
+      const std::size_t r = static_cast<std::size_t>(ref - sweep.controllers.data());
+      for (std::size_t c = 0; c < row.size(); ++c) {
+        if (areas[r] > 0) row[c].pct = to_double(100 * areas[c] / areas[r]);
+        row[c].subset_of_rmpc_l1 = row[r].set.contains(row[c].set);
+        row[c].superset_of_rmpc_l1 = row[c].set.contains(row[r].set);
+      }
+    }
+    m.sublevel.emplace_back(zeta_key(zeta), std::move(row));
+  }
+
+  // Validation: feasible ⟹ in K_H, and in K_H ⟹ feasible (both listed when they fail).
+  for (const ControllerSweep& cs : sweep.controllers) {
+    if (!control::is_tube(cs.kind)) continue;
+    const Polytope& K_H = cs.kind == control::ControllerKind::Rmpc ? K_H_rmpc : K_H_l1;
+    Validation v;
+    v.kind = cs.kind;
+    // Membership of the rational grid point: the certified filter on its nearest double
+    // (|y − ỹ| <= u|ỹ| per coordinate), exact when the filter cannot decide.
+    const FilteredRows filter(K_H);
+    for (std::size_t p = 0; p < cs.points.size(); ++p) {
+      const std::int64_t id = sweep.point_ids[p];
+      const Eigen::VectorXd y = grid.points.row(id).transpose();
+      const FilteredRows::Margin fm = filter.margin(y, y.cwiseAbs() * (2 * kUnitRoundoff));
+      const bool in = fm.decided() ? fm.proves_inside() : K_H.contains(grid.exact_point(id));
+      v.n_in_K_H += in;
+      if (cs.points[p].feasible && !in) v.feasible_outside_K_H.push_back(id);
+      if (!cs.points[p].feasible && in) v.in_K_H_infeasible.push_back(id);
+    }
+    m.validation.push_back(std::move(v));
+  }
+  return m;
+}
+
+}  // namespace tubecert::eval

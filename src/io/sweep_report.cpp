@@ -1,0 +1,153 @@
+// Per-point sweep results as JSON (include/tubecert/io/sweep_report.h).
+#include "tubecert/io/sweep_report.h"
+
+#include <fmt/format.h>
+
+#include <functional>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "tubecert/problem.h"
+
+namespace tubecert::io {
+
+using nlohmann::json;
+
+std::string file_fingerprint(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+namespace {
+
+constexpr const char* kFormat = "tubecert-sweep-points/1";
+
+// One column per field of PointOutcome: name, writer, reader.
+struct Column {
+  const char* name;
+  std::function<json(const eval::PointOutcome&)> get;
+  std::function<void(eval::PointOutcome&, const json&)> set;
+};
+
+const std::vector<Column>& columns() {
+  static const std::vector<Column> c{
+      {"feasible", [](const auto& o) { return json(o.feasible); }, [](auto& o, const json& v) { o.feasible = v.get<bool>(); }},
+      {"feasible_outer", [](const auto& o) { return json(o.feasible_outer); },
+       [](auto& o, const json& v) { o.feasible_outer = v.get<bool>(); }},
+      {"failure", [](const auto& o) { return json(o.failure); }, [](auto& o, const json& v) { o.failure = v.get<std::string>(); }},
+      {"failure_step", [](const auto& o) { return json(o.failure_step); },
+       [](auto& o, const json& v) { o.failure_step = v.get<int>(); }},
+      {"verified", [](const auto& o) { return json(o.verified); }, [](auto& o, const json& v) { o.verified = v.get<bool>(); }},
+      {"failure_outer", [](const auto& o) { return json(o.failure_outer); },
+       [](auto& o, const json& v) { o.failure_outer = v.get<std::string>(); }},
+      {"failure_outer_step", [](const auto& o) { return json(o.failure_outer_step); },
+       [](auto& o, const json& v) { o.failure_outer_step = v.get<int>(); }},
+      {"cost", [](const auto& o) { return json(o.cost); }, [](auto& o, const json& v) { o.cost = v.get<double>(); }},
+      {"cost_outer", [](const auto& o) { return json(o.cost_outer); }, [](auto& o, const json& v) { o.cost_outer = v.get<double>(); }},
+      {"final_error", [](const auto& o) { return json(o.final_error); },
+       [](auto& o, const json& v) { o.final_error = v.get<double>(); }},
+      {"reference_outside_U", [](const auto& o) { return json(o.reference_outside_U); },
+       [](auto& o, const json& v) { o.reference_outside_U = v.get<int>(); }},
+      {"qp_count", [](const auto& o) { return json(o.qp_count); }, [](auto& o, const json& v) { o.qp_count = v.get<int>(); }},
+      {"certificates_hold", [](const auto& o) { return json(o.certificates_hold); },
+       [](auto& o, const json& v) { o.certificates_hold = v.get<bool>(); }},
+      {"failed_certificate", [](const auto& o) { return json(o.failed_certificate); },
+       [](auto& o, const json& v) { o.failed_certificate = v.get<std::string>(); }},
+      {"steps", [](const auto& o) { return json(o.steps); }, [](auto& o, const json& v) { o.steps = v.get<int>(); }},
+  };
+  return c;
+}
+
+}  // namespace
+
+std::string sweep_points_json(const eval::SweepResult& s, const std::string& fingerprint, int indent) {
+  json j;
+  j["format"] = kFormat;
+  j["problem_fingerprint"] = fingerprint;
+  j["grid_step"] = s.grid_step.get_str();
+  j["n_grid"] = s.n_grid;
+  j["shard"] = {{"index", s.shard.index + 1}, {"count", s.shard.count}};
+  j["n_points"] = s.point_ids.size();
+  j["qp_count"] = s.qp_count;
+  json cs = json::array();
+  for (const eval::ControllerSweep& c : s.controllers) {
+    json o;
+    o["name"] = control::name(c.kind);
+    for (const Column& col : columns()) {
+      json a = json::array();
+      for (const eval::PointOutcome& p : c.points) a.push_back(col.get(p));
+      o[col.name] = std::move(a);
+    }
+    cs.push_back(std::move(o));
+  }
+  j["controllers"] = std::move(cs);
+  return j.dump(indent);
+}
+
+eval::SweepResult sweep_from_json(const std::string& text, const std::string& file, std::string* fingerprint) {
+  auto bad = [&](const std::string& key, const std::string& expected, const std::string& got) {
+    return InputError(file, key, expected, got);
+  };
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    throw bad("", "a JSON file written by tubecert sweep --shard", std::string("unparsable JSON (") + e.what() + ")");
+  }
+  if (!j.is_object() || !j.contains("format") || j["format"] != kFormat)
+    throw bad("format", std::string("\"") + kFormat + "\"", j.is_object() && j.contains("format") ? j["format"].dump() : "none");
+  eval::SweepResult s;
+  try {
+    *fingerprint = j.at("problem_fingerprint").get<std::string>();
+    const std::string step = j.at("grid_step").get<std::string>();
+    const std::optional<Rational> q = parse_decimal(step);
+    if (!q) throw bad("grid_step", "a rational p/q", step);
+    s.grid_step = *q;
+    if (s.grid_step <= 0) throw bad("grid_step", "a positive rational", step);
+    s.n_grid = j.at("n_grid").get<std::int64_t>();
+    if (s.n_grid < 0) throw bad("n_grid", "a count >= 0", std::to_string(s.n_grid));
+    const int index = j.at("shard").at("index").get<int>(), count = j.at("shard").at("count").get<int>();
+    if (count < 1 || index < 1 || index > count)
+      throw bad("shard", "index in 1..count, count >= 1", fmt::format("{}/{}", index, count));
+    s.shard = {index - 1, count};
+    for (std::int64_t i = s.shard.index; i < s.n_grid; i += count) s.point_ids.push_back(i);
+    const std::size_t n = j.at("n_points").get<std::size_t>();
+    if (n != s.point_ids.size())
+      throw bad("n_points", std::to_string(s.point_ids.size()) + " (the shard's points of a grid of " +
+                                std::to_string(s.n_grid) + ")",
+                std::to_string(n));
+    s.qp_count = j.at("qp_count").get<std::int64_t>();
+    const json& cs = j.at("controllers");
+    if (!cs.is_array()) throw bad("controllers", "an array", cs.type_name());
+    for (std::size_t c = 0; c < cs.size(); ++c) {
+      const std::string key = fmt::format("controllers[{}]", c);
+      const std::string name = cs[c].at("name").get<std::string>();
+      const auto kind = control::parse_controller(name);
+      if (!kind) throw bad(key + ".name", "a controller name (LQR, MPC, ...)", name);
+      eval::ControllerSweep sweep{*kind, std::vector<eval::PointOutcome>(n)};
+      for (const Column& col : columns()) {
+        const json& a = cs[c].at(col.name);
+        if (!a.is_array() || a.size() != n)
+          throw bad(key + "." + col.name, fmt::format("an array of {} entries", n),
+                    a.is_array() ? fmt::format("{} entries", a.size()) : a.type_name());
+        for (std::size_t p = 0; p < n; ++p) {
+          try {
+            col.set(sweep.points[p], a[p]);
+          } catch (const json::exception&) {
+            throw bad(fmt::format("{}.{}[{}]", key, col.name, p), "a value of the column's type", a[p].dump());
+          }
+        }
+      }
+      s.controllers.push_back(std::move(sweep));
+    }
+  } catch (const json::exception& e) {
+    throw bad("", "the keys of a tubecert sweep partial result", e.what());
+  }
+  return s;
+}
+
+}  // namespace tubecert::io
