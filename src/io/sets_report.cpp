@@ -5,9 +5,9 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "io/json_util.h"
+#include "io/svg_plot.h"
 #include "tubecert/geometry/polytope_text.h"
 
 namespace tubecert::io {
@@ -154,107 +154,55 @@ std::string model_text(const design::TubeSets& r) {
   return t;
 }
 
-double nice_step(double range) {
-  const double raw = range / 8;
-  const double p = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
-    if (m * p >= raw) return m * p;
-  return 10 * p;
-}
-
 std::string svg_figure_impl(const Problem& p, const design::TubeSets& r) {
   const SetBundle& s = r.sets;
   const Eigen::MatrixXd XV = r.model.X.vertices_double();
-  double xlo = XV.col(0).minCoeff(), xhi = XV.col(0).maxCoeff();
-  double ylo = XV.col(1).minCoeff(), yhi = XV.col(1).maxCoeff();
-  const double padx = 0.06 * (xhi - xlo), pady = 0.06 * (yhi - ylo);
-  xlo -= padx, xhi += padx, ylo -= pady, yhi += pady;
+  const auto [xlo, xhi] = svg::padded(XV.col(0).minCoeff(), XV.col(0).maxCoeff(), 0.06);
+  const auto [ylo, yhi] = svg::padded(XV.col(1).minCoeff(), XV.col(1).maxCoeff(), 0.06);
   const double W = 760, left = 70, right = 220, top = 50, bottom = 60;
-  const double plot_w = W - left - right;
-  const double scale = plot_w / (xhi - xlo);  // equal scale on both axes
-  const double plot_h = scale * (yhi - ylo);
-  const double Hh = top + plot_h + bottom;
-  auto px = [&](double x) { return left + (x - xlo) * scale; };
-  auto py = [&](double y) { return top + (yhi - y) * scale; };
-  std::ostringstream o;
-  o << fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{:.0f}\" height=\"{:.0f}\" "
-                   "viewBox=\"0 0 {:.0f} {:.0f}\" font-family=\"sans-serif\" font-size=\"13\">\n",
-                   W, Hh, W, Hh);
-  o << fmt::format("<rect width=\"{:.0f}\" height=\"{:.0f}\" fill=\"white\"/>\n", W, Hh);
-  o << fmt::format("<text x=\"{:.1f}\" y=\"24\" font-size=\"16\">{}: {} (exact sets)</text>\n", left,
-                   p.name, r.model.key == "rmpc" ? "RMPC" : "RMPC-l1");
-  // Grid and ticks.
-  const double sx = nice_step(xhi - xlo), sy = nice_step(yhi - ylo);
-  o << "<g stroke=\"#e4e4e4\" stroke-width=\"1\">\n";
-  for (double x = std::ceil(xlo / sx) * sx; x <= xhi + 1e-12; x += sx)
-    o << fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\"/>\n", px(x), py(ylo), px(x), py(yhi));
-  for (double y = std::ceil(ylo / sy) * sy; y <= yhi + 1e-12; y += sy)
-    o << fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\"/>\n", px(xlo), py(y), px(xhi), py(y));
-  o << "</g>\n";
-  o << fmt::format("<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"{:.2f}\" height=\"{:.2f}\" fill=\"none\" stroke=\"#444\"/>\n",
-                   left, top, plot_w, plot_h);
-  o << "<g fill=\"#333\" text-anchor=\"middle\">\n";
-  for (double x = std::ceil(xlo / sx) * sx; x <= xhi + 1e-12; x += sx)
-    o << fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\">{:g}</text>\n", px(x), top + plot_h + 18, std::abs(x) < 1e-12 ? 0.0 : x);
-  o << "</g>\n<g fill=\"#333\" text-anchor=\"end\">\n";
-  for (double y = std::ceil(ylo / sy) * sy; y <= yhi + 1e-12; y += sy)
-    o << fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\">{:g}</text>\n", left - 6, py(y) + 4, std::abs(y) < 1e-12 ? 0.0 : y);
-  o << "</g>\n";
-  o << fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" text-anchor=\"middle\">x1</text>\n", left + plot_w / 2, top + plot_h + 42);
-  o << fmt::format("<text x=\"20\" y=\"{:.2f}\" text-anchor=\"middle\" transform=\"rotate(-90 20 {:.2f})\">x2</text>\n",
-                   top + plot_h / 2, top + plot_h / 2);
-  // Axes through the origin.
-  if (xlo < 0 && xhi > 0)
-    o << fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"#999\" stroke-width=\"1\"/>\n",
-                     px(0), py(ylo), px(0), py(yhi));
-  if (ylo < 0 && yhi > 0)
-    o << fmt::format("<line x1=\"{:.2f}\" y1=\"{:.2f}\" x2=\"{:.2f}\" y2=\"{:.2f}\" stroke=\"#999\" stroke-width=\"1\"/>\n",
-                     px(xlo), py(0), px(xhi), py(0));
+  const svg::Frame f = svg::Frame::equal_scale(left, top, W - left - right, xlo, xhi, ylo, yhi);
+  svg::Document o(W, top + f.box.h + bottom, "sets-" + r.model.key);
+  o.text(left, 24, fmt::format("{}: {} (exact sets)", p.name, r.model.key == "rmpc" ? "RMPC" : "RMPC-l1"),
+         "font-size=\"16\"");
+  svg::AxisOptions axes;
+  axes.x_label = "state x1";
+  axes.y_label = "state x2";
+  axes.x_ticks = axes.y_ticks = 8;
+  axes.origin_axes = true;
+  axes.font_size = 12;
+  o.axes(f, axes);
   struct Layer {
     std::string label;
     const Polytope* P;
-    std::string fill, stroke, dash;
-    double opacity;
+    svg::Style style;
+  };
+  auto style = [](std::string fill, double opacity, std::string stroke, std::string dash) {
+    svg::Style st;
+    st.fill = std::move(fill), st.fill_opacity = opacity, st.stroke = std::move(stroke), st.stroke_width = 1.6;
+    st.dash = std::move(dash);
+    return st;
   };
   const std::vector<Layer> layers{
-      {"X (state constraints)", &r.model.X, "none", "#222222", "", 0},
-      {"X̄ = X ⊖ Z", &s.X_bar, "none", "#1f5fbf", "6 4", 0},
-      {"K_H = K̄_H ⊕ Z (H = " + std::to_string(r.model.H) + ")", &s.K_H, "#4caf50", "#2e7d32", "", 0.35},
-      {"X̄f (terminal set)", &s.Xf_bar, "#ff9800", "#e65100", "", 0.55},
-      {"Z (tube cross-section)", &s.Z, "#e53935", "#b71c1c", "", 0.6},
+      {"X (state constraints)", &r.model.X, style("none", 1, "#222222", "")},
+      {"X̄ = X ⊖ Z", &s.X_bar, style("none", 1, "#1f5fbf", "6 4")},
+      {"K_H = K̄_H ⊕ Z (H = " + std::to_string(r.model.H) + ")", &s.K_H, style("#4caf50", 0.35, "#2e7d32", "")},
+      {"X̄f (terminal set)", &s.Xf_bar, style("#ff9800", 0.55, "#e65100", "")},
+      {"Z (tube cross-section)", &s.Z, style("#e53935", 0.6, "#b71c1c", "")},
   };
+  std::vector<svg::LegendEntry> legend;
   for (const Layer& l : layers) {
+    legend.push_back({l.label, l.style, svg::LegendEntry::Kind::Swatch});
     if (l.P->is_empty() || l.P->num_vertices() < 3) continue;
-    const Eigen::MatrixXd V = l.P->vertices_double();  // counter-clockwise in 2-D
-    o << "<polygon points=\"";
-    for (Eigen::Index k = 0; k < V.rows(); ++k) o << fmt::format("{}{:.2f},{:.2f}", k ? " " : "", px(V(k, 0)), py(V(k, 1)));
-    o << fmt::format("\" fill=\"{}\" fill-opacity=\"{:.2f}\" stroke=\"{}\" stroke-width=\"1.6\"{}/>\n", l.fill,
-                     l.opacity, l.stroke, l.dash.empty() ? "" : " stroke-dasharray=\"" + l.dash + "\"");
+    o.polygon(f, l.P->vertices_double(), l.style);  // counter-clockwise in 2-D
   }
-  // Legend.
-  const double lx = left + plot_w + 16;
-  double ly = top + 10;
-  o << fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-weight=\"bold\">Legend</text>\n", lx, ly);
-  ly += 14;
-  for (const Layer& l : layers) {
-    o << fmt::format("<rect x=\"{:.2f}\" y=\"{:.2f}\" width=\"22\" height=\"12\" fill=\"{}\" fill-opacity=\"{:.2f}\" "
-                     "stroke=\"{}\" stroke-width=\"1.6\"{}/>\n",
-                     lx, ly, l.fill == "none" ? "white" : l.fill, l.fill == "none" ? 1.0 : l.opacity, l.stroke,
-                     l.dash.empty() ? "" : " stroke-dasharray=\"" + l.dash + "\"");
-    o << fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"11\">{}</text>\n", lx + 28, ly + 10, l.label);
-    ly += 22;
-  }
-  ly += 8;
-  o << fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"11\">area K_H = {:.4g}</text>\n", lx, ly,
-                   to_double(s.K_H.volume()));
-  o << fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"11\">mRPI: s = {}, α = {:.3g}</text>\n", lx, ly + 16,
-                   s.mrpi.s, to_double(s.mrpi.alpha));
-  o << fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" font-size=\"11\">certificates: {}</text>\n", lx, ly + 32,
-                   s.all_certificates_hold() ? "all hold" : "FAILED");
-  o << "</svg>\n";
+  const double lx = left + f.box.w + 16;
+  double ly = o.legend(lx, top, legend, 1, 0, "Legend") + 8;
+  o.text(lx, ly, fmt::format("area K_H = {:.4g}", to_double(s.K_H.volume())), "font-size=\"11\"");
+  o.text(lx, ly + 16, fmt::format("mRPI: s = {}, α = {:.3g}", s.mrpi.s, to_double(s.mrpi.alpha)), "font-size=\"11\"");
+  o.text(lx, ly + 32, fmt::format("certificates: {}", s.all_certificates_hold() ? "all hold" : "FAILED"),
+         "font-size=\"11\"");
   return o.str();
 }
-
 
 }  // namespace
 
