@@ -79,13 +79,15 @@ file(GLOB TUBECERT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/sr
 add_executable(tubecert_cli ${TUBECERT_CLI_SOURCES})
 set_target_properties(tubecert_cli PROPERTIES OUTPUT_NAME tubecert)
 target_include_directories(tubecert_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tubecert_cli PRIVATE tubecert tubecert_proofs_check CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
-target_compile_options(tubecert_cli PRIVATE -Wall -Wextra)
-target_compile_definitions(tubecert_cli PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
+# MPI first: Ipopt's sequential MUMPS exports a stub MPI_Comm_rank (always 0) that must not
+# shadow OpenMPI's, and the dynamic linker takes the first definition in link order.
 if(MPI_CXX_FOUND)
   target_link_libraries(tubecert_cli PRIVATE MPI::MPI_CXX)
   target_compile_definitions(tubecert_cli PRIVATE TUBECERT_HAVE_MPI=1)
 endif()
+target_link_libraries(tubecert_cli PRIVATE tubecert tubecert_proofs_check CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_options(tubecert_cli PRIVATE -Wall -Wextra)
+target_compile_definitions(tubecert_cli PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
 
 # ---- tests: one Boost.Test executable per tests/test_*.cpp ------------------------------
 if(TUBECERT_BUILD_TESTS)

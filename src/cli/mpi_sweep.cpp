@@ -1,6 +1,7 @@
 // The sweep under MPI (cli/mpi_sweep.h).
 #include "cli/mpi_sweep.h"
 
+#include <stdexcept>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -45,6 +46,13 @@ std::optional<eval::SweepResult> mpi_sweep(const control::ControllerSuite& suite
     MPI_Finalize();
     throw InputError("", "--shard", "no --shard under mpirun with several ranks (the ranks are the shards)",
                      std::to_string(options.shard.index + 1) + "/" + std::to_string(options.shard.count));
+  }
+  // A library that exports a stub MPI_Comm_rank (sequential MUMPS does) would make every
+  // rank 0; the launcher's own variable tells.
+  if (const char* env = std::getenv("OMPI_COMM_WORLD_RANK"); env && std::atoi(env) != rank) {
+    MPI_Finalize();
+    throw std::runtime_error("MPI_Comm_rank says " + std::to_string(rank) + " but OMPI_COMM_WORLD_RANK is " + env +
+                             ": another library's MPI_Comm_rank shadows OpenMPI's (check the link order)");
   }
   options.shard = eval::Shard{rank, size};
   if (rank != 0) options.progress = {};
