@@ -8,7 +8,9 @@
 #include <fstream>
 #include <sstream>
 
+#include "tubecert/invariance/certificates.h"
 #include "tubecert/io/problem_file.h"
+#include "tubecert/proofs_check/engine.h"
 
 namespace tubecert::cli {
 
@@ -106,6 +108,55 @@ std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const ev
                      fmt::format("{} feasible points outside K_H; {} of {} grid points in K_H were infeasible",
                                  v.feasible_outside_K_H.size(), v.in_K_H_infeasible.size(), v.n_in_K_H)});
   return out;
+}
+
+std::vector<io::CheckLine> set_checks(const std::vector<design::TubeSets>& sets) {
+  std::vector<io::CheckLine> out;
+  for (const design::TubeSets& t : sets)
+    for (const Certificate& c : t.sets.certificates)
+      out.push_back({"sets " + t.model.key + ": " + c.name, c.holds, false,
+                     "margin " + to_decimal_string(c.margin, 6) + (c.holds || c.where.empty() ? "" : " at " + c.where)});
+  return out;
+}
+
+namespace {
+
+// box(lo, hi) ⊆ W, exactly; the detail names the box.
+io::CheckLine box_in(const std::string& name, const Polytope& W, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                     bool finding_only) {
+  const Polytope box = Polytope::box(from_double(lo), from_double(hi));
+  const ContainmentMargin m = W.containment_margin(box);
+  return {name, m.holds, finding_only,
+          fmt::format("box [{}] x [{}], margin {}", fmt::format("{:.4g}, {:.4g}", lo(0), hi(0)),
+                      lo.size() > 1 ? fmt::format("{:.4g}, {:.4g}", lo(1), hi(1)) : std::string("-"),
+                      to_decimal_string(m.margin, 4))};
+}
+
+}  // namespace
+
+std::vector<io::CheckLine> disturbance_checks(const design::Design& d, const eval::DisturbanceReport& r) {
+  std::vector<io::CheckLine> out;
+  const Polytope& W_l1 = d.rmpc_l1.W;
+  out.push_back(box_in(std::string("W_l1 (") + (d.problem.W_l1_given ? "given" : "the experiment") +
+                           ") contains the (M21b) experiment's errors",
+                       W_l1, r.experiment.lo, r.experiment.hi, false));
+  if (d.problem.W_given)
+    out.push_back(box_in("W (given) contains the (M21a) box of b(theta^T x + xi)", d.rmpc.W, to_double(r.W.lo),
+                         to_double(r.W.hi), true));
+  if (r.has_random)
+    out.push_back(box_in(fmt::format("W_l1 contains the random estimate's errors ({} runs)", r.random.runs), W_l1,
+                         r.random.lo, r.random.hi, true));
+  if (r.has_adversarial && r.adversarial.lo.size() == W_l1.dim())
+    out.push_back(box_in("W_l1 contains the adversarial search's errors (" + r.adversarial.method + ")", W_l1,
+                         r.adversarial.lo, r.adversarial.hi, true));
+  return out;
+}
+
+std::vector<io::CheckLine> proofs_check_lines(const proofs::ProofsCheckReport& rep) {
+  return {{"proofs-check: every inequality of the l1 analysis (METHOD §2.5) on simulated runs",
+           rep.violations_premise_holds == 0, false,
+           fmt::format("{} scenarios, {} checks, {} violations where the premise holds ({} in all)", rep.scenarios_run,
+                       rep.checks.size(), rep.violations_premise_holds, rep.violations_total)}};
 }
 
 }  // namespace tubecert::cli

@@ -14,9 +14,14 @@
 
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
+#include "tubecert/eval/disturbance.h"
 #include "tubecert/eval/metrics.h"
 #include "tubecert/eval/sweep.h"
 #include "tubecert/io/evaluation_report.h"
+
+namespace tubecert::proofs {
+struct ProofsCheckReport;
+}
 
 namespace tubecert::cli {
 
@@ -67,5 +72,17 @@ std::function<void(std::int64_t, std::int64_t)> progress_bar(const std::string& 
 std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const eval::Grid& grid,
                                         const std::optional<eval::Metrics>& metrics,
                                         const std::vector<control::ControllerKind>& kinds);
+
+/// One line per set certificate of METHOD §6, for both tube models ("sets rmpc_l1: A_K Z ⊕ W ⊆ Z").
+std::vector<io::CheckLine> set_checks(const std::vector<design::TubeSets>& sets);
+
+/// The disturbance sets against the estimates (docs/evaluation.md, `certify`): W_ℓ1 contains
+/// the (M21b) experiment's box (a check: it fails when a given W_ℓ1 is too small); W contains
+/// the (M21a) box when W is given, and W_ℓ1 contains the random and adversarial estimates'
+/// boxes (findings: they fail `certify` only with --strict).
+std::vector<io::CheckLine> disturbance_checks(const design::Design& design, const eval::DisturbanceReport& report);
+
+/// The proofs-check verdict as one line: no violation of a check whose premise holds.
+std::vector<io::CheckLine> proofs_check_lines(const proofs::ProofsCheckReport& report);
 
 }  // namespace tubecert::cli

@@ -1,0 +1,120 @@
+// tubecert certify FILE: the CI entry point (docs/evaluation.md "certify"). One line per
+// check; exit 0 only if all hold (1 a check failed, 2 bad input, 3 internal error).
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.h"
+#include "cli/evaluation.h"
+#include "tubecert/io/problem_file.h"
+#include "tubecert/proofs_check/engine.h"
+
+namespace tubecert::cli {
+namespace {
+
+struct CertifyArgs {
+  std::string file;
+  SweepArgs sweep;
+  bool strict = false;
+  bool no_adversarial = false;
+  bool no_sweep = false;
+};
+
+std::string status_word(const io::CheckLine& c) { return c.holds ? "PASS" : c.finding_only ? "FINDING" : "FAIL"; }
+
+}  // namespace
+
+namespace {
+
+std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
+  auto a = std::make_shared<CertifyArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "certify",
+      "The CI entry point: the exact set certificates of both tube models, the disturbance sets against the (M21b) "
+      "experiment and the stronger estimators, proofs-check, and RMPC-L1's trajectory certificates and validation on "
+      "the problem's grid. One line per check; exit 0 only if every check holds (1 a check failed, 2 bad input, "
+      "3 internal error). The random and adversarial estimators are findings that fail only with --strict.");
+  sub->add_option("file", a->file, "Problem file (YAML)")->required();
+  a->sweep.add_to(sub);
+  sub->add_flag("--strict", a->strict, "Also fail when a stronger W_l1 estimator finds an error outside W_l1");
+  sub->add_flag("--no-adversarial", a->no_adversarial, "Skip the adversarial W_l1 search (the slowest check)");
+  sub->add_flag("--no-sweep", a->no_sweep, "Skip the grid sweep of RMPC-L1");
+  return [a](const GlobalOptions& g) {
+    StageTimer timer;
+    const Problem p = io::load_problem(a->file);
+    const Rational step = a->sweep.step(p);
+    std::vector<io::CheckLine> lines;
+    const design::Design d = design::make_design(p);
+    timer.mark("design");
+    std::vector<design::TubeSets> sets;
+    try {
+      sets = design::compute_tube_sets(d);
+      lines = set_checks(sets);
+    } catch (const IterationLimitError&) {
+      throw;
+    } catch (const InvarianceError& e) {
+      lines.push_back({"sets: the tube fits in the constraints and a terminal set exists", false, false, e.what()});
+    }
+    timer.mark("sets");
+
+    eval::DisturbanceOptions dopt;
+    dopt.run_adversarial = !a->no_adversarial;
+    const eval::DisturbanceReport dist = eval::estimate_disturbances(p, d.loop, dopt);
+    for (io::CheckLine& c : disturbance_checks(d, dist)) lines.push_back(std::move(c));
+    timer.mark("disturbance");
+
+    const proofs::ProofsCheckReport rep = proofs::run_proofs_check(p);
+    for (io::CheckLine& c : proofs_check_lines(rep)) lines.push_back(std::move(c));
+    timer.mark("proofs-check");
+
+    if (!a->no_sweep && !sets.empty()) {
+      control::ControllerOptions copt;
+      copt.record = sim::RecordLevel::Summary;
+      copt.exact_margins = false;
+      const control::ControllerSuite suite(d, sets, copt);
+      const eval::Grid grid = eval::make_grid(d.rmpc_l1.X, step);
+      eval::SweepOptions so;
+      so.controllers = {control::ControllerKind::RmpcL1};
+      so.threads = a->sweep.threads;
+      so.progress = progress_bar("certify: sweep RMPC-L1");
+      const eval::SweepResult r = eval::run_sweep(suite, grid, so);
+      const eval::Metrics m = eval::compute_metrics(r, grid, sets, p);
+      for (io::CheckLine& c : sweep_checks(r, grid, m, so.controllers)) lines.push_back(std::move(c));
+      timer.mark("sweep");
+    }
+
+    bool pass = true;
+    for (const io::CheckLine& c : lines) pass = pass && (c.holds || (c.finding_only && !a->strict));
+    nlohmann::json j;
+    j["problem_file"] = a->file;
+    j["strict"] = a->strict;
+    j["passed"] = pass;
+    nlohmann::json arr = nlohmann::json::array();
+    for (const io::CheckLine& c : lines)
+      arr.push_back({{"name", c.name}, {"holds", c.holds}, {"finding_only", c.finding_only}, {"detail", c.detail}});
+    j["checks"] = std::move(arr);
+    nlohmann::json t = nlohmann::json::object();
+    for (const auto& [stage, s] : timer.stages()) t[stage] = s;
+    j["timings"] = std::move(t);
+    const std::string json = j.dump(2) + "\n";
+    write_result(g, "certify.json", json);
+    if (g.json) {
+      std::cout << json;
+    } else {
+      for (const io::CheckLine& c : lines) std::cout << fmt::format("{:<8} {}: {}\n", status_word(c), c.name, c.detail);
+      std::size_t failed = 0, findings = 0;
+      for (const io::CheckLine& c : lines) (c.holds ? failed : c.finding_only ? findings : failed) += !c.holds;
+      std::cout << fmt::format("certify {}: {} checks, {} failed, {} findings{}; ", pass ? "PASSED" : "FAILED", lines.size(),
+                               failed, findings, a->strict ? " (--strict: findings fail)" : " (findings fail only with --strict)");
+      for (const auto& [stage, s] : timer.stages()) std::cout << fmt::format("{} {:.2f} s ", stage, s);
+      std::cout << "\n";
+    }
+    return pass ? int(kOk) : int(kCertificateFailed);
+  };
+}
+
+}  // namespace
+TUBECERT_REGISTER_COMMAND("certify", setup_certify);
+}  // namespace tubecert::cli

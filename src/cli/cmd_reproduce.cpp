@@ -1,0 +1,184 @@
+// tubecert reproduce FILE --out DIR: the whole evaluation of METHOD §5 with its report
+// (docs/evaluation.md): bounds, disturbance sets, sets with certificates, proofs-check, the
+// sweep, the metrics, the trajectories, the figures, DIR/report.{json,md,html}.
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli/command.h"
+#include "cli/evaluation.h"
+#include "tubecert/adaptive/bounds.h"
+#include "tubecert/io/bounds_report.h"
+#include "tubecert/io/disturbance_report.h"
+#include "tubecert/io/problem_file.h"
+#include "tubecert/io/sets_report.h"
+#include "tubecert/io/simulate_report.h"
+#include "tubecert/proofs_check/engine.h"
+#include "tubecert/proofs_check/report.h"
+
+namespace tubecert::cli {
+namespace {
+
+struct ReproduceArgs {
+  std::string file;
+  SweepArgs sweep;
+  bool no_adversarial = false;
+};
+
+std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
+  auto a = std::make_shared<ReproduceArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "reproduce",
+      "Everything, with the report: the bounds, the disturbance sets, the exact sets with their certificates, "
+      "proofs-check, the grid sweep of the seven controllers, the metrics (M22)-(M24), the trajectory comparison, the "
+      "figures, and DIR/report.json (every number), DIR/report.md, DIR/report.html (self-contained). Needs --out DIR. "
+      "Exit 1 if a check fails (the random/adversarial W_l1 estimators are findings and do not fail it).");
+  sub->add_option("file", a->file, "Problem file (YAML)")->required();
+  a->sweep.add_to(sub);
+  sub->add_flag("--no-adversarial", a->no_adversarial, "Skip the adversarial W_l1 search (the slowest stage)");
+  return [a](const GlobalOptions& g) {
+    if (g.out_dir.empty()) throw InputError("", "--out", "a directory for the report (reproduce writes files)", "none");
+    StageTimer timer;
+    using nlohmann::json;
+    json report;
+    report["tubecert_version"] = TUBECERT_VERSION;
+    report["problem_file"] = a->file;
+    const Problem p = io::load_problem(a->file);
+    report["problem"] = p.name;
+    const Rational step = a->sweep.step(p);
+    timer.mark("problem");
+    std::vector<io::CheckLine> lines;
+
+    const TheoremBounds bounds = compute_bounds(p, BoundsOptions{});
+    report["bounds"] = json::parse(io::bounds_report_json(p, bounds));
+    lines.push_back({"bounds: lambda_theta = ||G|| L_theta < 1 (M10)", bounds.lambda_condition_holds, false,
+                     fmt::format("lambda_theta = {:.6g}", bounds.lambda_theta)});
+    timer.mark("bounds");
+
+    const design::Design d = design::make_design(p);
+    timer.mark("design");
+    eval::DisturbanceOptions dopt;
+    dopt.run_adversarial = !a->no_adversarial;
+    const eval::DisturbanceReport dist = eval::estimate_disturbances(p, d.loop, dopt);
+    report["disturbance"] = json::parse(io::disturbance_report_json(p, d.loop, dist));
+    for (io::CheckLine& c : disturbance_checks(d, dist)) lines.push_back(std::move(c));
+    timer.mark("disturbance");
+
+    std::vector<design::TubeSets> sets;
+    try {
+      sets = design::compute_tube_sets(d);
+    } catch (const IterationLimitError&) {
+      throw;
+    } catch (const InvarianceError& e) {
+      // A finding: report what could be computed and stop before the controllers.
+      lines.push_back({"sets: the tube fits in the constraints and a terminal set exists", false, false, e.what()});
+      report["sets"] = nullptr;
+      report["sets_reason"] = e.what();
+    }
+    if (!sets.empty()) {
+      report["sets"] = json::parse(io::sets_report_json(d, sets, false, timer.mark("sets")));
+      for (io::CheckLine& c : set_checks(sets)) lines.push_back(std::move(c));
+    }
+
+    const proofs::ProofsCheckReport rep = proofs::run_proofs_check(p);
+    report["proofs_check"] = json::parse(proofs::proofs_report_json(rep));
+    for (io::CheckLine& c : proofs_check_lines(rep)) lines.push_back(std::move(c));
+    timer.mark("proofs-check");
+
+    io::Evaluation e;
+    e.design = &d;
+    e.problem_file = a->file;
+    e.version = TUBECERT_VERSION;
+    std::optional<eval::SweepResult> sweep;
+    std::optional<eval::Metrics> metrics;
+    eval::Grid grid;
+    std::vector<io::Figure> figures;
+    if (!sets.empty()) {
+      control::ControllerOptions copt;
+      copt.record = sim::RecordLevel::Summary;
+      copt.exact_margins = false;
+      const control::ControllerSuite suite(d, sets, copt);
+      grid = eval::make_grid(d.rmpc.X, step);
+      timer.mark("controllers and grid");
+      eval::SweepOptions so;
+      so.threads = a->sweep.threads;
+      so.progress = progress_bar("sweep");
+      sweep = eval::run_sweep(suite, grid, so);
+      timer.mark("sweep");
+      metrics = eval::compute_metrics(*sweep, grid, sets, p);
+      for (io::CheckLine& c : sweep_checks(*sweep, grid, metrics, so.controllers)) lines.push_back(std::move(c));
+      timer.mark("metrics");
+      if (p.trajectory_x0) {
+        const control::ControllerSuite exact_suite(d, sets);  // full records, exact margins
+        const Eigen::VectorXd x0 = to_double(*p.trajectory_x0);
+        for (control::ControllerKind k : {control::ControllerKind::Rmpc, control::ControllerKind::L1ac,
+                                          control::ControllerKind::RmpcL1})
+          e.trajectories.emplace_back(k, exact_suite.run(k, x0));
+        report["trajectories"] = json::parse(io::simulate_runs_json(e.trajectories));
+        for (const auto& [k, run] : e.trajectories)
+          if (control::is_tube(k))
+            lines.push_back({fmt::format("trajectory {} from trajectory_x0: its certificates (METHOD §6)", control::name(k)),
+                             run.all_certificates_hold(), false,
+                             fmt::format("{}, final error {:.4g}", run.feasible ? "feasible" : "infeasible", run.final_error)});
+        timer.mark("trajectories");
+      }
+      e.sets = &sets;
+      e.grid = &grid;
+      e.sweep = &*sweep;
+      e.metrics = &*metrics;
+    }
+    e.checks = lines;
+    if (e.metrics) figures = io::evaluation_figures(e);
+    timer.mark("figures");
+    e.timings = timer.stages();
+    if (e.metrics) report["comparison"] = json::parse(io::comparison_json(e, true));
+    json checks = json::array();
+    for (const io::CheckLine& c : lines)
+      checks.push_back({{"name", c.name}, {"holds", c.holds}, {"finding_only", c.finding_only}, {"detail", c.detail}});
+    report["checks"] = std::move(checks);
+    json t = json::object();
+    for (const auto& [stage, s] : e.timings) t[stage] = s;
+    report["timings"] = std::move(t);
+
+    for (const io::Figure& f : figures) write_result(g, f.file_name, f.svg);
+    write_result(g, "report.json", report.dump(2) + "\n");
+    if (e.metrics) {
+      write_result(g, "report.md", io::report_markdown(e, figures));
+      write_result(g, "report.html", io::report_html(e, figures));
+    }
+
+    bool pass = true;
+    std::size_t failed = 0, findings = 0;
+    for (const io::CheckLine& c : lines) {
+      pass = pass && (c.holds || c.finding_only);
+      failed += !c.holds && !c.finding_only;
+      findings += !c.holds && c.finding_only;
+    }
+    if (g.json) {
+      std::cout << report.dump(2) << "\n";
+    } else {
+      if (e.metrics) std::cout << io::comparison_text(e) << "\n";
+      for (const io::CheckLine& c : lines)
+        if (!c.holds) std::cout << (c.finding_only ? "FINDING  " : "FAIL     ") << c.name << ": " << c.detail << "\n";
+      std::cout << fmt::format("{} checks: {} failed, {} findings\n", lines.size(), failed, findings);
+      double total = 0;
+      std::cout << "wall time per stage:";
+      for (const auto& [stage, s] : e.timings) {
+        std::cout << fmt::format(" {} {:.2f} s;", stage, s);
+        total += s;
+      }
+      std::cout << fmt::format(" total {:.2f} s", total);
+      if (sweep) std::cout << fmt::format(" ({} QPs, {} threads)", sweep->qp_count, sweep->threads_used);
+      std::cout << "\nwrote " << (std::filesystem::path(g.out_dir) / "report.html").string() << ", report.md, report.json and "
+                << figures.size() << " figures\n";
+    }
+    return pass ? int(kOk) : int(kCertificateFailed);
+  };
+}
+
+}  // namespace
+TUBECERT_REGISTER_COMMAND("reproduce", setup_reproduce);
+}  // namespace tubecert::cli
