@@ -1,21 +1,20 @@
 #!/usr/bin/env bash
-# Set up (scripts/setup.sh) and run the main job on the reference example: the bounds
-# report, the disturbance sets, the exact sets with their certificates, the seven
-# controllers from the trajectory start with their run certificates, and the proof checker. Reports go to stdout; JSON results to ./out (override with TUBECERT_OUT).
-# Exit status: non-zero when any step fails or any certificate fails.
+# Set up (scripts/setup.sh) and run the main job on the reference example: `tubecert
+# reproduce`, the whole evaluation of METHOD §5 with its report (bounds, disturbance sets,
+# exact sets with certificates, proofs-check, the grid sweep of the seven controllers, the
+# metrics, the trajectory comparison, the figures). The report goes to ./out (override with
+# TUBECERT_OUT): report.html (open it in a browser), report.md, report.json, eval_*.svg.
+# Exit status: non-zero when a step fails or a check fails.
+#
+#   scripts/run.sh [problem.yaml] [extra reproduce options, e.g. --grid-step 0.1]
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$here/scripts/setup.sh"
 build="${TUBECERT_BUILD_DIR:-$here/build}"
 problem="${1:-$here/examples/reference.yaml}"
+shift || true
 out="${TUBECERT_OUT:-$here/out}"
 mkdir -p "$out"
-tc="$build/tubecert"
-
-for cmd in bounds disturbance sets simulate proofs-check; do
-  echo "==================== tubecert $cmd $(basename "$problem") ===================="
-  extra=()
-  case "$cmd" in sets | simulate) extra=(--svg "$out") ;; esac
-  "$tc" --out "$out" "$cmd" "$problem" "${extra[@]}"
-done
-echo "JSON results and figures in $out"
+echo "==================== tubecert reproduce $(basename "$problem") ===================="
+"$build/tubecert" --out "$out" reproduce "$problem" "$@"
+echo "report: $out/report.html (and report.md, report.json, the eval_*.svg figures)"

@@ -15,6 +15,7 @@ packages=(
   libeigen3-dev libgmp-dev libcdd-dev
   libboost-test-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   coinor-libipopt-dev
+  libopenmpi-dev openmpi-bin
 )
 
 if [ "${TUBECERT_SKIP_APT:-0}" != "1" ]; then
