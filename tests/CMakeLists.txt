@@ -15,6 +15,9 @@ foreach(src ${TUBECERT_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     TUBECERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TUBECERT_CLI="$<TARGET_FILE:tubecert_cli>")
+  if(MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+    target_compile_definitions(${name} PRIVATE TUBECERT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  endif()
   add_test(NAME ${name} COMMAND ${name})
 endforeach()
 

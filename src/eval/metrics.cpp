@@ -84,17 +84,25 @@ const ControllerMetrics* Metrics::find(control::ControllerKind kind) const {
 }
 
 std::string zeta_key(const Rational& zeta) {
-  // A finite decimal when the denominator is 2^a 5^b; p/q otherwise.
+  // A finite decimal when the denominator is 2^a 5^b (exact digits); p/q otherwise.
   mpz_class d = zeta.get_den();
-  while (d % 2 == 0) d /= 2;
-  while (d % 5 == 0) d /= 5;
+  int a = 0, b = 0;
+  while (d % 2 == 0) d /= 2, ++a;
+  while (d % 5 == 0) d /= 5, ++b;
   if (d != 1) return zeta.get_str();
-  std::string s = to_decimal_string(zeta, 40);
-  if (s.find('.') != std::string::npos) {
-    while (!s.empty() && s.back() == '0') s.pop_back();
-    if (!s.empty() && s.back() == '.') s.pop_back();
+  const int k = std::max(a, b);
+  mpz_class scale = 1;
+  for (int i = 0; i < k; ++i) scale *= 10;
+  const mpz_class N = zeta.get_num() * scale / zeta.get_den();  // exact: q·10^k is an integer
+  mpz_class mag = abs(N);
+  std::string digits = mag.get_str();
+  if (k > 0) {
+    if (static_cast<int>(digits.size()) <= k) digits.insert(0, static_cast<std::size_t>(k + 1) - digits.size(), '0');
+    digits.insert(digits.size() - static_cast<std::size_t>(k), ".");
+    while (digits.back() == '0') digits.pop_back();
+    if (digits.back() == '.') digits.pop_back();
   }
-  return s;
+  return (N < 0 ? "-" : "") + digits;
 }
 
 Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::vector<design::TubeSets>& sets,
