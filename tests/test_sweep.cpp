@@ -331,6 +331,7 @@ BOOST_AUTO_TEST_CASE(validation_lists_the_planted_exceptions) {
   for (std::int64_t id : m.validation[0].feasible_outside_K_H) BOOST_TEST((g.exact_point(id)(1) == Rational(5, 4)));
   BOOST_REQUIRE(m.validation[0].in_K_H_infeasible.size() == 1u);
   BOOST_TEST((g.exact_point(m.validation[0].in_K_H_infeasible[0]) == q2(1, 1)));
+  BOOST_TEST(m.validation[0].in_K_H_infeasible_on_boundary == 1);  // (1, 1) is a corner of K_H
   BOOST_TEST(m.validation[0].n_in_K_H == 81);
 }
 

@@ -105,8 +105,10 @@ std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const ev
       out.push_back({fmt::format("sweep {}: every feasible grid point lies in K_H (validation, METHOD §5)",
                                  control::name(v.kind)),
                      v.feasible_outside_K_H.empty(), false,
-                     fmt::format("{} feasible points outside K_H; {} of {} grid points in K_H were infeasible",
-                                 v.feasible_outside_K_H.size(), v.in_K_H_infeasible.size(), v.n_in_K_H)});
+                     fmt::format("{} feasible points outside K_H; {} of {} grid points in K_H were infeasible ({} on "
+                                 "its boundary)",
+                                 v.feasible_outside_K_H.size(), v.in_K_H_infeasible.size(), v.n_in_K_H,
+                                 v.in_K_H_infeasible_on_boundary)});
   return out;
 }
 

@@ -9,6 +9,7 @@
 
 #include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/geometry/rational.h"
+#include "tubecert/invariance/certificates.h"
 
 namespace tubecert::eval {
 
@@ -199,7 +200,10 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
       const bool in = fm.decided() ? fm.proves_inside() : K_H.contains(grid.exact_point(id));
       v.n_in_K_H += in;
       if (cs.points[p].feasible && !in) v.feasible_outside_K_H.push_back(id);
-      if (!cs.points[p].feasible && in) v.in_K_H_infeasible.push_back(id);
+      if (!cs.points[p].feasible && in) {
+        v.in_K_H_infeasible.push_back(id);
+        v.in_K_H_infeasible_on_boundary += point_margin(K_H, grid.exact_point(id)) == 0;
+      }
     }
     m.validation.push_back(std::move(v));
   }

@@ -73,7 +73,8 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
     val[control::name(v.kind)] = {{"holds", v.feasible_outside_K_H.empty()},
                                   {"n_in_K_H", v.n_in_K_H},
                                   {"feasible_outside_K_H", std::move(out)},
-                                  {"in_K_H_infeasible", std::move(in)}};
+                                  {"in_K_H_infeasible", std::move(in)},
+                                  {"in_K_H_infeasible_on_boundary", v.in_K_H_infeasible_on_boundary}};
   }
   j["validation"] = std::move(val);
   if (with_timings) {
@@ -122,8 +123,10 @@ std::string comparison_text(const Evaluation& e) {
   }
   t += "\nvalidation (METHOD §5)\n";
   for (const eval::Validation& v : m.validation)
-    t += fmt::format("  {:<8} feasible outside K_H: {}; in K_H but infeasible: {} (of {} grid points in K_H)\n",
-                     control::name(v.kind), v.feasible_outside_K_H.size(), v.in_K_H_infeasible.size(), v.n_in_K_H);
+    t += fmt::format("  {:<8} feasible outside K_H: {}; in K_H but infeasible: {} (of {} grid points in K_H; {} of them on "
+                     "the boundary of K_H)\n",
+                     control::name(v.kind), v.feasible_outside_K_H.size(), v.in_K_H_infeasible.size(), v.n_in_K_H,
+                     v.in_K_H_infeasible_on_boundary);
   return t;
 }
 

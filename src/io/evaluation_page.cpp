@@ -259,14 +259,20 @@ void write_validation(Writer& w, const Evaluation& ev, const eval::Metrics& m) {
     w.paragraph("No robust controller was swept.");
     return;
   }
-  Table t{{"Controller", "grid points in K_H", "feasible, outside K_H", "verdict", "in K_H, infeasible"}, {}};
+  Table t{{"Controller", "grid points in K_H", "feasible, outside K_H", "verdict", "in K_H, infeasible",
+           "… on the boundary of K_H"},
+          {}};
   for (const eval::Validation& v : m.validation) {
     const bool ok = v.feasible_outside_K_H.empty();
     t.rows.push_back({control::name(v.kind), num_cell(std::to_string(v.n_in_K_H)),
                       num_cell(std::to_string(v.feasible_outside_K_H.size())), ok ? Cell("PASS", "pass") : Cell("FAIL", "fail"),
-                      num_cell(std::to_string(v.in_K_H_infeasible.size()))});
+                      num_cell(std::to_string(v.in_K_H_infeasible.size())),
+                      num_cell(std::to_string(v.in_K_H_infeasible_on_boundary))});
   }
   w.table(t);
+  w.paragraph("The QPs see every set row moved inwards by a tiny distance (ControllerOptions::constraint_backoff), so "
+              "that what the solver accepts lies inside the exact sets; grid points on the boundary of K_H can therefore "
+              "be refused.");
   Table lists{{"Controller", "list", "grid points"}, {}};
   for (const eval::Validation& v : m.validation) {
     lists.rows.push_back({control::name(v.kind), "feasible, outside K_H", point_list(ev, v.feasible_outside_K_H)});

@@ -58,6 +58,9 @@ struct Validation {
   control::ControllerKind kind = control::ControllerKind::Rmpc;
   std::vector<std::int64_t> feasible_outside_K_H;  ///< grid ids: feasible but not in K_H (should be none)
   std::vector<std::int64_t> in_K_H_infeasible;     ///< grid ids in K_H whose run was infeasible
+  /// ... of which on the boundary of K_H (exact margin 0): the QPs' rows are moved inwards by
+  /// ControllerOptions::constraint_backoff, so boundary points may be refused.
+  std::int64_t in_K_H_infeasible_on_boundary = 0;
   std::int64_t n_in_K_H = 0;
 };
 
