@@ -197,12 +197,15 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
       const std::int64_t id = sweep.point_ids[p];
       const Eigen::VectorXd y = grid.points.row(id).transpose();
       const FilteredRows::Margin fm = filter.margin(y, y.cwiseAbs() * (2 * kUnitRoundoff));
-      const bool in = fm.decided() ? fm.proves_inside() : K_H.contains(grid.exact_point(id));
+      // Exact only when the filter cannot decide (then also whether the point is on the boundary).
+      std::optional<Rational> exact;
+      if (!fm.decided() || (fm.lo <= 0 && fm.proves_inside())) exact = point_margin(K_H, grid.exact_point(id));
+      const bool in = exact ? *exact >= 0 : fm.proves_inside();
       v.n_in_K_H += in;
       if (cs.points[p].feasible && !in) v.feasible_outside_K_H.push_back(id);
       if (!cs.points[p].feasible && in) {
         v.in_K_H_infeasible.push_back(id);
-        v.in_K_H_infeasible_on_boundary += point_margin(K_H, grid.exact_point(id)) == 0;
+        v.in_K_H_infeasible_on_boundary += exact && *exact == 0;
       }
     }
     m.validation.push_back(std::move(v));

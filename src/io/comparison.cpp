@@ -34,8 +34,13 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
     json o;
     o["n_feasible"] = c.n_feasible;
     o["n_feasible_outer"] = c.n_feasible_outer;
-    o["area"] = c.area;
-    o["area_pct_of_rmpc_l1"] = c.area_pct_of_rmpc_l1;
+    if (m.planar) {
+      o["area"] = c.area;
+      o["area_pct_of_rmpc_l1"] = c.area_pct_of_rmpc_l1;
+    } else {
+      o["area"] = o["area_pct_of_rmpc_l1"] = nullptr;
+      o["area_reason"] = "the areas (M22), (M23) are computed for planar problems (n = 2) only";
+    }
     if (c.area_K_H) {
       o["area_K_H"] = *c.area_K_H;
       o["area_K_H_pct_of_rmpc_l1"] = maybe(c.area_K_H_pct_of_rmpc_l1);
@@ -102,24 +107,33 @@ std::string comparison_text(const Evaluation& e) {
   const eval::Metrics& m = *e.metrics;
   std::string t = fmt::format("grid X_delta: delta = {}, {} points; {} QPs; B(delta) = regular {}-gon\n",
                               to_decimal_string(s.grid_step, 6), s.n_grid, s.qp_count, m.ball_sides);
-  t += fmt::format("area(X) = {:.6g}; K_H: RMPC {:.6g}, RMPC-L1 {:.6g}\n\n", m.area_X, m.area_K_H_rmpc,
+  t += fmt::format("{}(X) = {:.6g}; K_H: RMPC {:.6g}, RMPC-L1 {:.6g}\n\n", m.planar ? "area" : "volume", m.area_X,
+                   m.area_K_H_rmpc,
                    m.area_K_H_rmpc_l1);
   t += fmt::format("{:<8} {:>9} {:>9} {:>10} {:>9} {:>10} {:>9} {:>11} {:>11} {:>9} {:>6}\n", "", "feasible", "outer",
                    "area M22", "% RL1", "area K_H", "% RL1", "err min", "err max", "cost max", "r∉U");
+  auto planar = [&](double v, const char* f) {
+    return m.planar ? fmt::format(fmt::runtime(f), v) : std::string("-");
+  };
+  if (!m.planar) t += "(areas: planar problems only; K_H columns are volumes)\n";
   for (const eval::ControllerMetrics& c : m.controllers)
-    t += fmt::format("{:<8} {:>9} {:>9} {:>10.5g} {:>9.4g} {:>10} {:>9} {:>11} {:>11} {:>9} {:>6}\n",
-                     control::name(c.kind), c.n_feasible, c.n_feasible_outer, c.area, c.area_pct_of_rmpc_l1,
+    t += fmt::format("{:<8} {:>9} {:>9} {:>10} {:>9} {:>10} {:>9} {:>11} {:>11} {:>9} {:>6}\n",
+                     control::name(c.kind), c.n_feasible, c.n_feasible_outer, planar(c.area, "{:.5g}"),
+                     planar(c.area_pct_of_rmpc_l1, "{:.4g}"),
                      opt_num(c.area_K_H, "{:.5g}"), opt_num(c.area_K_H_pct_of_rmpc_l1), opt_num(c.final_error_min, "{:.3e}"),
                      opt_num(c.final_error_max, "{:.3e}"), opt_num(c.cost_max), c.reference_outside_U);
-  t += "\nsublevel sets V_delta(zeta) (M23): area, % of RMPC-L1's, ⊆ RMPC-L1's\n";
-  t += fmt::format("{:<6}", "zeta");
-  for (const eval::ControllerMetrics& c : m.controllers) t += fmt::format(" {:>20}", control::name(c.kind));
-  t += "\n";
-  for (const auto& [zeta, row] : m.sublevel) {
-    t += fmt::format("{:<6}", zeta);
-    for (const eval::SublevelMetrics& l : row)
-      t += fmt::format(" {:>20}", fmt::format("{:.4g} {}% {}", l.area, opt_num(l.pct, "{:.3g}"), l.subset_of_rmpc_l1 ? "⊆" : "⊄"));
+  if (m.planar) {
+    t += "\nsublevel sets V_delta(zeta) (M23): area, % of RMPC-L1's, ⊆ RMPC-L1's\n";
+    t += fmt::format("{:<6}", "zeta");
+    for (const eval::ControllerMetrics& c : m.controllers) t += fmt::format(" {:>20}", control::name(c.kind));
     t += "\n";
+    for (const auto& [zeta, row] : m.sublevel) {
+      t += fmt::format("{:<6}", zeta);
+      for (const eval::SublevelMetrics& l : row)
+        t += fmt::format(" {:>20}",
+                         fmt::format("{:.4g} {}% {}", l.area, opt_num(l.pct, "{:.3g}"), l.subset_of_rmpc_l1 ? "⊆" : "⊄"));
+      t += "\n";
+    }
   }
   t += "\nvalidation (METHOD §5)\n";
   for (const eval::Validation& v : m.validation)
