@@ -101,6 +101,20 @@ BOOST_AUTO_TEST_CASE(a_triangle_keeps_exactly_its_lattice_points) {
   for (Eigen::Index i = 0; i < g.size(); ++i) BOOST_TEST(g.index(i, 0) + g.index(i, 1) <= 10);
 }
 
+BOOST_AUTO_TEST_CASE(every_start_is_a_double_inside_X) {
+  // hi = 0.1 and 0.3 are not doubles; the nearest double of the lattice points 0.1 and 0.3
+  // lie above them. The starts are moved inside: every row of points is in X exactly.
+  const Polytope X = Polytope::box(q2(Rational(-3, 10), Rational(-1, 10)), q2(Rational(3, 10), Rational(1, 10)));
+  const eval::Grid g = eval::make_grid(X, Rational(1, 10));
+  BOOST_TEST(g.size() == 7 * 3);
+  int moved = 0;
+  for (Eigen::Index i = 0; i < g.size(); ++i) {
+    BOOST_TEST(X.contains(from_double(Eigen::VectorXd(g.points.row(i).transpose()))));
+    moved += g.points(i, 0) != to_double(g.exact_point(i)(0)) || g.points(i, 1) != to_double(g.exact_point(i)(1));
+  }
+  BOOST_TEST(moved > 0);  // the case arises (otherwise this test tests nothing)
+}
+
 BOOST_AUTO_TEST_CASE(bad_steps_are_input_errors) {
   const Polytope X = Polytope::box(q2(-5, -2), q2(5, 2));
   BOOST_CHECK_THROW(eval::make_grid(X, Rational(0)), InputError);
@@ -149,6 +163,59 @@ BOOST_AUTO_TEST_CASE(filtered_rows_never_contradict_exact_arithmetic) {
     }
   }
   BOOST_TEST(decided > total * 9 / 10);  // the filter is useful, not only safe
+}
+
+BOOST_AUTO_TEST_CASE(the_bounds_hold_an_ulp_from_the_facets_and_with_a_radius) {
+  // Points one to a few ulps from Z's vertices (in the rounding regime, where the filter
+  // must say "undecided" rather than guess), and points with a radius: for every point the
+  // exact margin lies in [lo, hi], and for a radius the exact margin of every point of the
+  // ball's corners does too.
+  const Polytope& Z = reference().sets[1].sets.Z;
+  const FilteredRows F(Z);
+  const Eigen::MatrixXd V = Z.vertices_double();
+  std::mt19937_64 rng(5);
+  std::uniform_int_distribution<int> ulps(-4, 4);
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::VectorXd y = V.row(k % V.rows()).transpose();
+    for (Eigen::Index c = 0; c < 2; ++c)
+      for (int u = ulps(rng); u != 0; u += u > 0 ? -1 : 1) y(c) = std::nextafter(y(c), u > 0 ? INFINITY : -INFINITY);
+    const FilteredRows::Margin m = F.margin(y);
+    const double exact = to_double(point_margin(Z, from_double(y)));
+    BOOST_TEST(m.lo <= exact);
+    BOOST_TEST(exact <= m.hi);
+    // A radius of a few ulps around the same point: every corner of the box ỹ ± r is a
+    // possible exact point, and its margin must lie in the interval too.
+    const Eigen::Vector2d r = y.cwiseAbs() * 1e-15;
+    const FilteredRows::Margin mr = F.margin(y, r);
+    for (double s0 : {-1.0, 1.0})
+      for (double s1 : {-1.0, 1.0}) {
+        QVector corner = from_double(y);
+        corner(0) += from_double(s0 * r(0));
+        corner(1) += from_double(s1 * r(1));
+        const Rational e = point_margin(Z, corner);
+        BOOST_TEST(mr.lo <= to_double(e));
+        BOOST_TEST(to_double(e) <= mr.hi);
+      }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_row_that_overflows_leaves_the_margin_undecided) {
+  // {3 x1 + 2 x2 <= −1} ∩ [−1.7e308, 1.7e308]² at y = (1e308, −1.5e308): exactly outside.
+  // (Canonical rows are scaled to max |a_ij| = 1, so single terms cannot overflow; huge
+  // magnitudes must still never give an inside verdict.) Then a non-finite radius, where
+  // 0·inf = NaN appears in the rounding bound of the rows with a zero coefficient.
+  const Rational big = from_double(1.7e308);
+  QMatrix A(5, 2);
+  A << 3, 2, 1, 0, -1, 0, 0, 1, 0, -1;
+  QVector b(5);
+  b << -1, big, big, big, big;
+  const Polytope P = Polytope::from_halfspaces(A, b);
+  const FilteredRows F(P);
+  const Eigen::VectorXd y = Eigen::Vector2d(1e308, -1.5e308);
+  BOOST_TEST(!(point_margin(P, from_double(y)) >= 0));  // exactly outside
+  BOOST_TEST(!F.margin(y).proves_inside());
+  const FilteredRows B(Polytope::box(q2(-1, -1), q2(1, 1)));
+  BOOST_TEST(!B.margin(Eigen::VectorXd::Zero(2), Eigen::Vector2d(INFINITY, 0)).decided());
 }
 
 BOOST_AUTO_TEST_CASE(a_point_on_the_boundary_is_never_proven_outside) {
@@ -366,7 +433,11 @@ BOOST_AUTO_TEST_CASE(threads_shards_and_the_exact_paths_give_the_same_outcomes) 
   eval::SweepOptions two;
   two.threads = 2;
   const std::string ref = points_text(a);
-  BOOST_TEST(points_text(eval::run_sweep(suite, g, two)) == ref);
+  const eval::SweepResult b = eval::run_sweep(suite, g, two);
+  BOOST_TEST(points_text(b) == ref);
+#ifdef _OPENMP
+  BOOST_TEST(b.threads_used == 2);  // the two-thread run really ran in two threads
+#endif
   std::vector<eval::SweepResult> parts;
   for (int s : {2, 0, 1}) {
     eval::SweepOptions o;
@@ -441,6 +512,9 @@ BOOST_AUTO_TEST_CASE(corrupt_partial_results_name_the_key) {
   t = good;
   t.replace(t.find("[]"), 2, R"([{"name":"PID"}])");
   BOOST_TEST(key_of(t) == "controllers[0].name");
+  t = good;
+  t.replace(t.find("\"n_grid\":3"), 10, "\"n_grid\":1000000000000000000");
+  BOOST_TEST(key_of(t) == "n_grid");  // refused before anything is allocated
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -60,6 +60,10 @@ BOOST_AUTO_TEST_CASE(the_sweep_json_is_the_same_for_threads_shards_and_mpi_ranks
   while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
   BOOST_TEST(pclose(p) == 0);
   BOOST_TEST(out == one.out);
+  // Ranks and --shard do not combine.
+  const std::string both = std::string(TUBECERT_MPIEXEC) + " -n 2 --oversubscribe " + TUBECERT_CLI + args +
+                           " --shard 1/2 >/dev/null 2>&1";
+  BOOST_TEST(WEXITSTATUS(std::system(both.c_str())) == 2);
 #else
   BOOST_TEST_MESSAGE("built without MPI: the mpirun case is not run");
 #endif
@@ -151,4 +155,9 @@ BOOST_AUTO_TEST_CASE(bad_options_and_parts_are_input_errors) {
   // A part of another problem file: the fingerprint differs.
   const std::string other = reference_with("# another file\n", "other");
   BOOST_TEST(run_cli("merge " + other + " " + p1).status == 2);
+  // Bad input writes nothing: --out stays as it was.
+  const auto out = temp_dir("untouched");
+  BOOST_TEST(run_cli("--out " + out.string() + " merge " + kRef + " " + p1).status == 2);
+  BOOST_TEST(run_cli("--out " + out.string() + " sweep " + kRef + " --grid-step 0").status == 2);
+  BOOST_TEST(std::filesystem::is_empty(out));
 }

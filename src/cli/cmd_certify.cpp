@@ -45,6 +45,8 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     StageTimer timer;
     const Problem p = io::load_problem(a->file);
     const Rational step = a->sweep.step(p);
+    // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
+    const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step);
     std::vector<io::CheckLine> lines;
     const design::Design d = design::make_design(p);
     timer.mark("design");
@@ -74,7 +76,6 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
       copt.record = sim::RecordLevel::Summary;
       copt.exact_margins = false;
       const control::ControllerSuite suite(d, sets, copt);
-      const eval::Grid grid = eval::make_grid(d.rmpc_l1.X, step);
       eval::SweepOptions so;
       so.controllers = {control::ControllerKind::RmpcL1};
       so.threads = a->sweep.threads;

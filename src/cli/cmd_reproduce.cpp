@@ -49,6 +49,8 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     const Problem p = io::load_problem(a->file);
     report["problem"] = p.name;
     const Rational step = a->sweep.step(p);
+    // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
+    const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step);
     timer.mark("problem");
     std::vector<io::CheckLine> lines;
 
@@ -94,14 +96,12 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     e.version = TUBECERT_VERSION;
     std::optional<eval::SweepResult> sweep;
     std::optional<eval::Metrics> metrics;
-    eval::Grid grid;
     std::vector<io::Figure> figures;
     if (!sets.empty()) {
       control::ControllerOptions copt;
       copt.record = sim::RecordLevel::Summary;
       copt.exact_margins = false;
       const control::ControllerSuite suite(d, sets, copt);
-      grid = eval::make_grid(d.rmpc.X, step);
       timer.mark("controllers and grid");
       eval::SweepOptions so;
       so.threads = a->sweep.threads;

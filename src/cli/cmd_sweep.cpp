@@ -141,10 +141,27 @@ std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
   sub->add_option("parts", a->parts, "The N partial results (sweep-shard-I-of-N.json)")->required();
   sub->add_flag("--points", a->points, "Also write every point's outcome to sweep-points.json (with --out)");
   return [a](const GlobalOptions& g) {
-    std::vector<eval::SweepResult> parts;
-    std::string grid_step;
+    // The parts first: they carry the grid step, so the grid is built once, at that step.
     StageTimer timer;
+    std::vector<eval::SweepResult> parts;
+    std::vector<std::string> fingerprints;
+    for (const std::string& f : a->parts) {
+      std::ifstream in(f, std::ios::binary);
+      if (!in) throw InputError(f, "", "a readable partial result", "cannot open the file");
+      std::ostringstream s;
+      s << in.rdbuf();
+      fingerprints.emplace_back();
+      parts.push_back(io::sweep_from_json(s.str(), f, &fingerprints.back()));
+    }
+    eval::SweepResult r;
+    try {
+      r = eval::merge_shards(std::move(parts));
+    } catch (const std::invalid_argument& e) {
+      throw InputError("", "parts", "the N partial results of one sweep", e.what());
+    }
+    timer.mark("read parts");
     SweepArgs args;
+    args.grid_step = r.grid_step.get_str();
     Prepared P;
     try {
       P = prepare(a->file, args, timer);
@@ -155,25 +172,9 @@ std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
       return int(kCertificateFailed);
     }
     const std::string fp = io::file_fingerprint(P.file_bytes);
-    for (const std::string& f : a->parts) {
-      std::ifstream in(f, std::ios::binary);
-      if (!in) throw InputError(f, "", "a readable partial result", "cannot open the file");
-      std::ostringstream s;
-      s << in.rdbuf();
-      std::string part_fp;
-      parts.push_back(io::sweep_from_json(s.str(), f, &part_fp));
-      if (part_fp != fp)
-        throw InputError(f, "problem_fingerprint", "the fingerprint " + fp + " of " + a->file, part_fp);
-    }
-    timer.mark("read parts");
-    eval::SweepResult r;
-    try {
-      r = eval::merge_shards(std::move(parts));
-    } catch (const std::invalid_argument& e) {
-      throw InputError("", "parts", "the N partial results of one sweep", e.what());
-    }
-    // The grid of the problem at the parts' step (the parts carry it).
-    P.grid = eval::make_grid(P.design->rmpc.X, r.grid_step);
+    for (std::size_t i = 0; i < fingerprints.size(); ++i)
+      if (fingerprints[i] != fp)
+        throw InputError(a->parts[i], "problem_fingerprint", "the fingerprint " + fp + " of " + a->file, fingerprints[i]);
     if (P.grid.size() != r.n_grid)
       throw InputError("", "parts", fmt::format("a grid of {} points at this step", P.grid.size()),
                        fmt::format("{} points", r.n_grid));

@@ -38,6 +38,16 @@ std::optional<eval::SweepResult> mpi_sweep(const control::ControllerSuite& suite
   int rank = 0, size = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
+  // A library that exports stub MPI functions (sequential MUMPS does: MPI_Comm_rank always 0)
+  // would make every rank sweep alone or as rank 0; the launcher's own variables tell.
+  const char* env_rank = std::getenv("OMPI_COMM_WORLD_RANK");
+  const char* env_size = std::getenv("OMPI_COMM_WORLD_SIZE");
+  if ((env_rank && std::atoi(env_rank) != rank) || (env_size && std::atoi(env_size) != size)) {
+    MPI_Finalize();
+    throw std::runtime_error("MPI says rank " + std::to_string(rank) + " of " + std::to_string(size) + ", the launcher " +
+                             (env_rank ? env_rank : "?") + " of " + (env_size ? env_size : "?") +
+                             ": another library's MPI functions shadow OpenMPI's (check the link order)");
+  }
   if (size == 1) {
     MPI_Finalize();
     return eval::run_sweep(suite, grid, options);
@@ -46,13 +56,6 @@ std::optional<eval::SweepResult> mpi_sweep(const control::ControllerSuite& suite
     MPI_Finalize();
     throw InputError("", "--shard", "no --shard under mpirun with several ranks (the ranks are the shards)",
                      std::to_string(options.shard.index + 1) + "/" + std::to_string(options.shard.count));
-  }
-  // A library that exports a stub MPI_Comm_rank (sequential MUMPS does) would make every
-  // rank 0; the launcher's own variable tells.
-  if (const char* env = std::getenv("OMPI_COMM_WORLD_RANK"); env && std::atoi(env) != rank) {
-    MPI_Finalize();
-    throw std::runtime_error("MPI_Comm_rank says " + std::to_string(rank) + " but OMPI_COMM_WORLD_RANK is " + env +
-                             ": another library's MPI_Comm_rank shadows OpenMPI's (check the link order)");
   }
   options.shard = eval::Shard{rank, size};
   if (rank != 0) options.progress = {};

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "eval/disturbance_internal.h"
+#include "mpc/ipopt_lock.h"
 #include "tubecert/eval/disturbance.h"
 
 #ifdef TUBECERT_HAVE_IPOPT
@@ -452,11 +453,13 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
           if (use_ipopt) {
 #ifdef TUBECERT_HAVE_IPOPT
             Ipopt::SmartPtr<AdversaryNlp> nlp = new AdversaryNlp(T, setup, start);
+            std::unique_lock<std::mutex> lock(mpc::ipopt_mutex());  // MUMPS is not thread-safe
             const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
             if (st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level)
               ++res.solver_converged;
             else
               ++res.solver_other;
+            lock.unlock();
             final_z = polish(T, nlp->final_point(), opt);
 #endif
           } else {

@@ -112,6 +112,8 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
   if (sweep.shard.count != 1 || static_cast<std::int64_t>(sweep.point_ids.size()) != grid.size())
     throw std::invalid_argument("compute_metrics: needs the complete sweep (merge the shards first)");
   if (sets.size() != 2) throw std::invalid_argument("compute_metrics: needs the [rmpc, rmpc_l1] tube sets");
+  if (sweep.grid_step != grid.step || sweep.n_grid != grid.size())
+    throw std::invalid_argument("compute_metrics: the sweep was computed on another grid");
   Metrics m;
   m.planar = problem.n() == 2;
   m.ball_sides = problem.ball_sides;

@@ -4,9 +4,12 @@
 #include <algorithm>
 #include <atomic>
 #include <charconv>
+#include <cmath>
 #include <chrono>
 #include <map>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 
 #ifdef TUBECERT_HAVE_OPENMP
@@ -15,6 +18,7 @@
 
 #include <fmt/format.h>
 
+#include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/problem.h"
 
 namespace tubecert::eval {
@@ -71,11 +75,25 @@ Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& optio
   const Eigen::Index m = static_cast<Eigen::Index>(kept.size()) / n;
   g.index.resize(m, n);
   g.points.resize(m, n);
-  for (Eigen::Index i = 0; i < m; ++i)
+  // The double nearest to a lattice point on the boundary of X may lie just outside X (0.1
+  // is not a double): such a start is moved an ulp at a time towards X's interior until the
+  // double point itself is in X (exactly), so that x(0) ∈ X holds for the run as started.
+  const FilteredRows filter(X);
+  const Eigen::VectorXd centre = to_double(X.interior_point());
+  Eigen::VectorXd y(n);
+  for (Eigen::Index i = 0; i < m; ++i) {
     for (Eigen::Index c = 0; c < n; ++c) {
       g.index(i, c) = kept[i * n + c];
-      g.points(i, c) = to_double(lo(c) + Rational(g.index(i, c)) * step);
+      y(c) = to_double(lo(c) + Rational(g.index(i, c)) * step);
     }
+    for (int moves = 0;; ++moves) {
+      const FilteredRows::Margin fm = filter.margin(y);
+      if (fm.proves_inside() || (!fm.decided() && X.contains(from_double(y)))) break;
+      if (moves == 64) throw std::logic_error("make_grid: cannot place a double start inside X near a grid point");
+      for (Eigen::Index c = 0; c < n; ++c) y(c) = std::nextafter(y(c), centre(c));
+    }
+    g.points.row(i) = y.transpose();
+  }
   return g;
 }
 
@@ -100,6 +118,7 @@ const ControllerSweep* SweepResult::find(control::ControllerKind kind) const {
 namespace {
 
 bool outside(const Interval& I, double t) {
+  if (!std::isfinite(t)) return true;
   const Rational q = from_double(t);
   return q < I.lo || q > I.hi;
 }
@@ -153,6 +172,10 @@ SweepResult run_sweep(const control::ControllerSuite& suite, const Grid& grid, c
   const std::size_t nc = r.controllers.size();
 
   std::atomic<std::int64_t> done{0};
+  std::atomic<bool> failed{false};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  std::int64_t error_point = -1;
   int threads_used = 1;
 #ifdef TUBECERT_HAVE_OPENMP
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
@@ -174,19 +197,29 @@ SweepResult run_sweep(const control::ControllerSuite& suite, const Grid& grid, c
 #pragma omp for schedule(dynamic, 8)
 #endif
     for (std::int64_t p = 0; p < m; ++p) {
-      const Eigen::VectorXd x0 = grid.points.row(r.point_ids[p]).transpose();
-      for (std::size_t c = 0; c < nc; ++c) {
-        const sim::ClosedLoopSpec& spec = suite.spec(r.controllers[c].kind);
-        const sim::ClosedLoopRun run = sim::run_closed_loop(spec, outers[c].get(), x0);
-        PointOutcome o = summarise_run(run, spec);
-        if (suite.problem(r.controllers[c].kind) != nullptr)  // an MPC layer: one QP per decision
-          o.qp_count = o.steps + (o.failure == "QP" ? 1 : 0);
-        r.controllers[c].points[p] = std::move(o);
+      if (failed.load(std::memory_order_relaxed)) continue;  // an exception ends the sweep
+      try {
+        const Eigen::VectorXd x0 = grid.points.row(r.point_ids[p]).transpose();
+        for (std::size_t c = 0; c < nc; ++c) {
+          const sim::ClosedLoopSpec& spec = suite.spec(r.controllers[c].kind);
+          const sim::ClosedLoopRun run = sim::run_closed_loop(spec, outers[c].get(), x0);
+          PointOutcome o = summarise_run(run, spec);
+          if (suite.problem(r.controllers[c].kind) != nullptr)  // an MPC layer: one QP per decision
+            o.qp_count = o.steps + (o.failure == "QP" ? 1 : 0);
+          r.controllers[c].points[p] = std::move(o);
+        }
+      } catch (...) {
+        // An exception must not leave the parallel region (std::terminate): keep the one of
+        // the lowest point index seen, stop, and rethrow it after the region.
+        const std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error || p < error_point) error = std::current_exception(), error_point = p;
+        failed = true;
       }
       const std::int64_t d = ++done;
       if (main_thread && options.progress) options.progress(d, m);
     }
   }
+  if (error) std::rethrow_exception(error);
   if (options.progress) options.progress(m, m);
   r.threads_used = threads_used;
   for (const ControllerSweep& c : r.controllers)

@@ -2,6 +2,7 @@
 #include "tubecert/geometry/filtered_rows.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace tubecert {
@@ -16,20 +17,33 @@ FilteredRows::Margin FilteredRows::margin(const Eigen::VectorXd& y, const Eigen:
   const double floor = static_cast<double>(n + 1) * kUnderflowFloor;
   const Eigen::VectorXd ay = y.cwiseAbs();
   Margin m;
+  if (A_.rows() == 0) {  // R^n
+    m.lo = m.hi = m.estimate = INFINITY;
+    return m;
+  }
+  m.lo = m.hi = m.estimate = INFINITY;
   for (Eigen::Index i = 0; i < A_.rows(); ++i) {
     const double s = b_(i) - A_.row(i).dot(y);
     double e = c * (std::abs(b_(i)) + absA_.row(i).dot(ay)) + floor;
-    if (r.size() != 0) e += (1 + 4 * kUnitRoundoff) * absA_.row(i).dot(r);
-    if (m.row < 0 || s < m.estimate) {
+    // The point's radius enters through |a|ᵀr, itself computed in floating point: (1 + c)
+    // covers that computation's own rounding on top of the (1 + u) of rounding a to ã.
+    if (r.size() != 0) e += (1 + c) * absA_.row(i).dot(r);
+    // Overflow or a non-finite radius (inf − inf, 0·inf give NaN): nothing can be decided,
+    // and a NaN row must not be skipped by the minima below.
+    if (!std::isfinite(s) || !std::isfinite(e)) {
+      m.lo = -INFINITY;
+      m.hi = INFINITY;
+      m.row = -1;
+      m.estimate = std::numeric_limits<double>::quiet_NaN();
+      return m;
+    }
+    if (s < m.estimate) {
       m.estimate = s;
       m.row = i;
     }
-    const double lo = s - e, hi = s + e;
-    if (i == 0 || lo < m.lo) m.lo = lo;
-    if (i == 0 || hi < m.hi) m.hi = hi;
+    m.lo = std::min(m.lo, s - e);
+    m.hi = std::min(m.hi, s + e);
   }
-  if (A_.rows() == 0) m.lo = m.hi = m.estimate = INFINITY;  // R^n
-  if (!std::isfinite(m.estimate) && A_.rows() != 0) m.lo = -INFINITY, m.hi = INFINITY;  // overflow: undecided
   return m;
 }
 

@@ -109,17 +109,20 @@ eval::SweepResult sweep_from_json(const std::string& text, const std::string& fi
     s.grid_step = *q;
     if (s.grid_step <= 0) throw bad("grid_step", "a positive rational", step);
     s.n_grid = j.at("n_grid").get<std::int64_t>();
-    if (s.n_grid < 0) throw bad("n_grid", "a count >= 0", std::to_string(s.n_grid));
+    const std::int64_t max_points = eval::GridOptions{}.max_points;
+    if (s.n_grid < 0 || s.n_grid > max_points)
+      throw bad("n_grid", "a count in 0.." + std::to_string(max_points), std::to_string(s.n_grid));
     const int index = j.at("shard").at("index").get<int>(), count = j.at("shard").at("count").get<int>();
     if (count < 1 || index < 1 || index > count)
       throw bad("shard", "index in 1..count, count >= 1", fmt::format("{}/{}", index, count));
     s.shard = {index - 1, count};
+    const std::int64_t expected = s.n_grid > s.shard.index ? (s.n_grid - s.shard.index + count - 1) / count : 0;
+    const std::int64_t n_given = j.at("n_points").get<std::int64_t>();
+    if (n_given != expected)
+      throw bad("n_points", std::to_string(expected) + " (the shard's points of a grid of " + std::to_string(s.n_grid) + ")",
+                std::to_string(n_given));
+    const auto n = static_cast<std::size_t>(expected);
     for (std::int64_t i = s.shard.index; i < s.n_grid; i += count) s.point_ids.push_back(i);
-    const std::size_t n = j.at("n_points").get<std::size_t>();
-    if (n != s.point_ids.size())
-      throw bad("n_points", std::to_string(s.point_ids.size()) + " (the shard's points of a grid of " +
-                                std::to_string(s.n_grid) + ")",
-                std::to_string(n));
     s.qp_count = j.at("qp_count").get<std::int64_t>();
     const json& cs = j.at("controllers");
     if (!cs.is_array()) throw bad("controllers", "an array", cs.type_name());
@@ -128,6 +131,8 @@ eval::SweepResult sweep_from_json(const std::string& text, const std::string& fi
       const std::string name = cs[c].at("name").get<std::string>();
       const auto kind = control::parse_controller(name);
       if (!kind) throw bad(key + ".name", "a controller name (LQR, MPC, ...)", name);
+      for (const eval::ControllerSweep& seen : s.controllers)
+        if (seen.kind == *kind) throw bad(key + ".name", "each controller once", name + " twice");
       eval::ControllerSweep sweep{*kind, std::vector<eval::PointOutcome>(n)};
       for (const Column& col : columns()) {
         const json& a = cs[c].at(col.name);

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "mpc/ipopt_lock.h"
+
 #ifdef TUBECERT_HAVE_IPOPT
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wunused-parameter"
@@ -183,6 +185,7 @@ QpResult solve_qp_ipopt(const Qp& qp, const IpoptQpOptions& options) {
 #ifndef TUBECERT_HAVE_IPOPT
   throw std::invalid_argument("solve_qp_ipopt: tubecert was built without Ipopt");
 #else
+  const std::lock_guard<std::mutex> lock(ipopt_mutex());  // MUMPS is not thread-safe (ipopt_lock.h)
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetStringValue("sb", "yes");
   app->Options()->SetIntegerValue("print_level", 0);

@@ -110,7 +110,13 @@ struct FastInterval {
   // differences below are rounded, their signs are exact (Sterbenz / monotonic rounding).
   Eval margin(double t, bool exact_margins) const {
     Eval e;
-    if (exact_ends && !exact_margins && std::isfinite(t)) {
+    if (!std::isfinite(t)) {  // a blown-up signal is in no bounded interval
+      e.holds = false;
+      e.margin = -INFINITY;
+      e.side = "a non-finite value";
+      return e;
+    }
+    if (exact_ends && !exact_margins) {
       const double to_hi = hi - t, to_lo = t - lo;
       e.side = to_hi <= to_lo ? "upper bound" : "lower bound";
       e.margin = std::min(to_hi, to_lo);
@@ -205,8 +211,8 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
         Violation viol{k, "QP", 0, dec.qp_status + (dec.infeasibility_verified ? " (proven)" : "") +
                                        (dec.detail.empty() ? "" : ": " + dec.detail),
                        dec.infeasibility_verified};
-        run.violation = viol;
-        run.violation_outer = viol;
+        if (!run.violation) run.violation = viol;  // an earlier u(k) ∉ U stays the first violation
+        if (!run.violation_outer) run.violation_outer = viol;
         if (full) {
           StepRecord s;
           s.k = k;
@@ -240,24 +246,37 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
       v_ok = false;
       run.violation_outer = Violation{k, kVinV, -mv.margin, mv.where()};
     }
+    // A non-finite state (the plant blew up): w(k) is not in any bounded W, and nothing about
+    // x(k+1) holds; the run ends below.
+    const bool finite_next = x_next.allFinite();
+    Eval not_finite;
+    not_finite.holds = false;
+    not_finite.margin = -INFINITY;
+    not_finite.side = "a non-finite x(k+1)";
     bool w_in_W = true;
-    if (spec.W && x_next.allFinite()) {
-      model_step(F, x_next, x, v, y, r);
-      const Eval mw = member(*spec.W, F.W, "W", ex, y, r, w_exact);
+    if (spec.W) {
+      Eval mw = not_finite;
+      if (finite_next) {
+        model_step(F, x_next, x, v, y, r);
+        mw = member(*spec.W, F.W, "W", ex, y, r, w_exact);
+      }
       if (certify) log.add(cW, mw, k);
       w_in_W = mw.holds;
     }
-    if (certify && dec.has_plan && x_next.allFinite()) {
+    if (certify && dec.has_plan) {
       const Eigen::VectorXd& x0s = dec.x0_star;
       y = x - x0s;  // one rounding per component
       r = y.cwiseAbs() * (2 * kUnitRoundoff) + Eigen::VectorXd::Constant(n, kUnderflowFloor);
       log.add(cTube0, member(spec.tube->Z, F.Z, "Z", ex, y, r, [&] { return QVector(exact(x) - exact(x0s)); }), k);
       log.add(cNominal, member(spec.tube->X_bar, F.X_bar, "X̄", ex, x0s, none, [&] { return exact(x0s); }), k);
       // x(k+1) − x̄1*(k), x̄1* = A x̄0* + B ū0*: the same form as w(k).
-      model_step(F, x_next, x0s, dec.v0_star, y, r);
-      const Eval claim = member(spec.tube->Z, F.Z, "Z", ex, y, r, [&] {
-        return QVector(exact(x_next) - (spec.A * exact(x0s) + spec.B.col(0) * from_double(dec.v0_star)));
-      });
+      Eval claim = not_finite;
+      if (finite_next) {
+        model_step(F, x_next, x0s, dec.v0_star, y, r);
+        claim = member(spec.tube->Z, F.Z, "Z", ex, y, r, [&] {
+          return QVector(exact(x_next) - (spec.A * exact(x0s) + spec.B.col(0) * from_double(dec.v0_star)));
+        });
+      }
       log.add(cClaim, claim, k, w_in_W);
     }
     if (full) {
@@ -271,11 +290,11 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
       s.has_plan = dec.has_plan;
       s.x0_star = dec.x0_star;
       s.predicted = std::move(dec.predicted);
-      if (x_next.allFinite()) s.w = to_double(w_exact());
+      if (finite_next) s.w = to_double(w_exact());
       run.steps.push_back(std::move(s));
     }
     run.x.push_back(x_next);
-    if (!x_next.allFinite()) {
+    if (!finite_next) {
       const Violation viol{k, "x(k+1) ∈ X", INFINITY, "a non-finite state"};
       if (!run.violation) run.violation = viol;
       if (!run.violation_outer) run.violation_outer = viol;

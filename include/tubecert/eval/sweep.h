@@ -5,7 +5,7 @@
 // Grid. X_δ = {x_min + jδ : j ∈ Zⁿ, j >= 0} ∩ X, x_min the lower corner of X's bounding
 // box; membership in X is decided exactly on the rational point x_min + jδ. The points are
 // ordered lexicographically in j (the first coordinate slowest). A run starts from the
-// double nearest to the rational point (what a controller can be given); the metrics
+// double nearest to the rational point, kept inside X (Grid::points); the metrics
 // (eval/metrics.h) use the rational points.
 //
 // Determinism. Every point's run depends only on the point (each run has its own solver
@@ -37,7 +37,9 @@ struct Grid {
   Rational step;   ///< δ
   /// Lattice index j of every point (rows = points, in the sweep's order).
   Eigen::Matrix<std::int64_t, Eigen::Dynamic, Eigen::Dynamic> index;
-  /// The points in double (the nearest double to each coordinate of origin + jδ).
+  /// The runs' starting points in double: the nearest double to each coordinate of
+  /// origin + jδ, moved by a few ulps towards X's interior when that double point would lie
+  /// outside X (a boundary point such as 0.1); every row is in X exactly.
   Eigen::MatrixXd points;
 
   Eigen::Index size() const { return index.rows(); }
@@ -114,8 +116,10 @@ struct SweepResult {
 };
 
 /// Runs the sweep of `options.controllers` over `grid` (its shard). Runs in parallel over
-/// grid points with OpenMP when built with it. Outcomes never throw; std::invalid_argument
-/// only on misuse (a grid of the wrong dimension, a bad shard).
+/// grid points with OpenMP when built with it. Outcomes (infeasible points, failed
+/// certificates) are results, not exceptions. std::invalid_argument on misuse (a grid of the
+/// wrong dimension, a bad shard); an exception from a run (a numerical failure) stops the
+/// sweep and is rethrown after the parallel region.
 SweepResult run_sweep(const control::ControllerSuite& suite, const Grid& grid, const SweepOptions& options = {});
 
 /// The unsplit result from the partial results of shards 1..N of one sweep (any order).

@@ -6,15 +6,19 @@
 // nearest to them. Given a point known only approximately, ỹ with |y_j − ỹ_j| <= r_j, it
 // computes s_i = fl(b̃_i − ã_iᵀỹ) and a bound E_i >= |s_i − (b_i − a_iᵀy)|:
 //
-//   E_i = 2(n+4)·u·(|b̃_i| + Σ_j |ã_ij||ỹ_j|) + (1 + 4u)·Σ_j |ã_ij| r_j + n·2⁻¹⁰²²,   u = 2⁻⁵³.
+//   E_i = c·(|b̃_i| + Σ_j |ã_ij||ỹ_j|) + (1 + c)·Σ_j |ã_ij| r_j + (n+1)·2⁻¹⁰²²,
+//   c = 2(n+4)·u,  u = 2⁻⁵³.
 //
 // Why it suffices (round-to-nearest, Higham's γ_k = ku/(1−ku)): evaluating b̃ − ã ᵀỹ with
 // n products and n sums errs by at most γ_{n+1}(|b̃| + |ã|ᵀ|ỹ|); rounding a and b to double
 // moves the value by at most u(|b| + |a|ᵀ|ỹ|) <= u(1+u)(|b̃| + |ã|ᵀ|ỹ|); the point's own
-// uncertainty adds at most |a|ᵀr <= (1+u)|ã|ᵀr. The factor 2 covers γ's denominator and the
-// rounding of E itself; the last term covers underflow (each of the ~2n operations loses at
-// most 2⁻¹⁰⁷⁴ absolutely). The margin min_i (b_i − a_iᵀy) then lies in [lo, hi] with
+// uncertainty adds at most |a|ᵀr <= (1+u)|ã|ᵀr, and computing |ã|ᵀr loses at most γ_n of
+// it: (1 + c) covers both. The factor 2 in c covers γ's denominator and the rounding of E
+// itself; the last term covers underflow (each of the ~2n operations loses at most 2⁻¹⁰⁷⁴
+// absolutely). The margin min_i (b_i − a_iᵀy) then lies in [lo, hi] with
 // lo = min_i (s_i − E_i), hi = min_i (s_i + E_i): lo >= 0 proves y ∈ P, hi < 0 proves y ∉ P.
+// A row whose s_i or E_i is not finite (overflow, an infinite radius) leaves the margin
+// undecided: lo = −∞, hi = +∞.
 #pragma once
 
 #include <Eigen/Core>
