@@ -2,6 +2,7 @@
 #include "cli/mpi_sweep.h"
 
 #include <stdexcept>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -59,7 +60,14 @@ std::optional<eval::SweepResult> mpi_sweep(const control::ControllerSuite& suite
   }
   options.shard = eval::Shard{rank, size};
   if (rank != 0) options.progress = {};
-  const eval::SweepResult part = eval::run_sweep(suite, grid, options);
+  // A rank that fails must not leave the others waiting in the gather below: abort them all.
+  eval::SweepResult part;
+  try {
+    part = eval::run_sweep(suite, grid, options);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tubecert: internal error on MPI rank %d: %s\n", rank, e.what());
+    MPI_Abort(MPI_COMM_WORLD, 3);
+  }
   const std::string text = io::sweep_points_json(part, "");
   // Rank 0 gathers the texts: their lengths first, then the bytes.
   const int len = static_cast<int>(text.size());
