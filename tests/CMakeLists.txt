@@ -35,3 +35,7 @@ endif()
 # A consumer project built against the installed package (find_package(tubecert)).
 add_test(NAME package_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+
+# docs/tutorial.md: every command it shows, with its exit status and key output.
+add_test(NAME tutorial
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tutorial/run_tutorial.sh $<TARGET_FILE:tubecert_cli> ${PROJECT_SOURCE_DIR})
