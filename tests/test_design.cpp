@@ -7,6 +7,7 @@
 
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/eval/disturbance.h"
+#include "tubecert/invariance/mrpi.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/lti/riccati.h"
 
@@ -98,6 +99,29 @@ BOOST_AUTO_TEST_CASE(a_disturbance_set_with_the_origin_on_its_boundary_is_bad_in
     BOOST_TEST(e.key() == "disturbance.W_l1");
     BOOST_TEST(e.file() == "reference_variant.yaml");
   }
+}
+
+BOOST_AUTO_TEST_CASE(a_flat_computed_W_is_widened_to_the_smallest_outer_box_that_serves) {
+  // stabilised_km: b = [0, 1], so w_1 = 0 exactly and the (M21a) box is flat. The design
+  // widens it to [−η, η] in that component, η = 1e-6 × the largest halfwidth, and nothing else.
+  const Problem p = io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/stabilised_km.yaml");
+  const eval::WBox wb = eval::compute_W(p);
+  const Polytope flat = Polytope::box(wb.lo, wb.hi);
+  BOOST_REQUIRE(!mrpi_disturbance_defect(flat).empty());  // as computed it cannot serve (M20)
+  const design::Design d = design::make_design(p);
+  const Rational eta = Rational(1, 1000000) * wb.inf;
+  BOOST_TEST((d.rmpc.W_margin == eta));
+  QVector lo = wb.lo, hi = wb.hi;
+  lo(0) = -eta;
+  hi(0) = eta;
+  BOOST_TEST((d.rmpc.W == Polytope::box(lo, hi)));
+  BOOST_TEST(d.rmpc.W.contains(flat));  // an outer box: the tube's claim stays sound
+  BOOST_TEST(mrpi_disturbance_defect(d.rmpc.W).empty());
+  BOOST_TEST(d.rmpc.W_source.find("widened") != std::string::npos);
+  // A box that already serves is left alone.
+  const design::Design ref = design::make_design(io::load_problem(kReference));
+  BOOST_TEST((ref.rmpc.W_margin == 0));
+  BOOST_TEST(ref.rmpc.W_source.find("widened") == std::string::npos);
 }
 
 BOOST_AUTO_TEST_CASE(loop_only_design_has_no_tube_models) {

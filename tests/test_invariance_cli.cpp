@@ -139,7 +139,21 @@ BOOST_AUTO_TEST_CASE(a_tube_that_does_not_fit_is_a_finding) {
   BOOST_TEST(run("sets " + f).status == 1);
 }
 
-BOOST_AUTO_TEST_CASE(a_flat_W_is_bad_input) {
+BOOST_AUTO_TEST_CASE(a_model_whose_tube_does_not_fit_does_not_hide_the_other) {
+  // stabilised_km: the (M21a) W is flat and gets widened; the RMPC model's sets exist and are
+  // certified, the RMPC-L1 model's tube is wider than X: a finding (exit 1) with the numbers.
+  Run r = run("sets " + kSource + "/examples/stabilised_km.yaml --json");
+  BOOST_TEST(r.status == 1);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  BOOST_TEST(j["rmpc"]["all_certificates_hold"].get<bool>());
+  BOOST_TEST(j["rmpc"].contains("K_H"));
+  const std::string why = j["rmpc_l1"]["finding"];
+  BOOST_TEST(why.find("X ⊖ Z is empty") != std::string::npos);
+  BOOST_TEST(why.find("h_Z(a) = ") != std::string::npos);
+  BOOST_TEST(j["all_certificates_hold"] == false);
+}
+
+BOOST_AUTO_TEST_CASE(a_flat_W_given_in_the_file_is_bad_input) {  // never changed, unlike a computed one
   const std::string f = reference_with("  W_l1: {A: [[1, 0], [-1, 0], [0, 1], [0, -1]], b: [0.1, 0.1, 0, 0]}\n",
                                        "flat_W");
   BOOST_TEST(run("sets " + f).status == 2);

@@ -8,6 +8,8 @@
 #include <memory>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/command.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/problem_file.h"
@@ -39,20 +41,31 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
     const Problem p = io::load_problem(args->file);
     const auto t_start = std::chrono::steady_clock::now();
     const design::Design d = design::make_design(p);
+    // Each model on its own (an IterationLimitError is a numerical failure, exit 3): a model
+    // whose tube does not fit is a finding about the design, reported with its numbers, and
+    // does not hide the other model's sets.
     std::vector<design::TubeSets> sets;
-    try {
-      sets = design::compute_tube_sets(d);
-    } catch (const IterationLimitError&) {
-      throw;  // an iteration cap is a numerical failure (exit 3), not a finding
-    } catch (const InvarianceError& e) {
-      std::cerr << "tubecert: finding: " << args->file << ": " << e.what() << "\n";
-      return int(kCertificateFailed);
+    std::vector<std::pair<std::string, std::string>> findings;  // model key, reason
+    for (design::TubeSetsOutcome& o : design::compute_tube_sets_each(d)) {
+      if (o.sets) {
+        sets.push_back(std::move(*o.sets));
+      } else {
+        findings.emplace_back(o.model.key, o.failure);
+        std::cerr << "tubecert: finding: " << args->file << ": " << o.failure << "\n";
+      }
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    bool all = true;
+    bool all = findings.empty();
     for (const design::TubeSets& t : sets) all = all && t.sets.all_certificates_hold();
 
-    const std::string json = io::sets_report_json(d, sets, args->exact, total) + "\n";
+    std::string json = io::sets_report_json(d, sets, args->exact, total);
+    if (!findings.empty()) {
+      nlohmann::json j = nlohmann::json::parse(json);
+      for (const auto& [key, reason] : findings) j[key] = {{"sets", nullptr}, {"finding", reason}};
+      j["all_certificates_hold"] = false;
+      json = j.dump(2);
+    }
+    json += "\n";
     write_result(g, "sets.json", json);
     std::vector<std::filesystem::path> figures;
     if (!args->svg_dir.empty()) {

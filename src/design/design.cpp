@@ -3,6 +3,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <utility>
 
@@ -75,6 +76,33 @@ TubeModel make_model(const Problem& p, std::string key, const QVector& B, const 
   return m;
 }
 
+// A computed box [lo, hi] that cannot serve (M20) (flat, or 0 not interior) widened to the
+// smallest outer box that can (DesignOptions::flat_box_margin). Returns η (0: unchanged) and
+// the box; `what` names the set for W_source.
+Rational widen_flat_box(QVector& lo, QVector& hi, const Rational& margin) {
+  bool interior = true;
+  Rational scale = 0;
+  for (Eigen::Index i = 0; i < lo.size(); ++i) {
+    interior = interior && lo(i) < 0 && hi(i) > 0;
+    const Rational a = abs(lo(i)), b = abs(hi(i));
+    if (a > scale) scale = a;
+    if (b > scale) scale = b;
+  }
+  if (interior) return Rational(0);
+  const Rational eta = scale > 0 ? margin * scale : margin;
+  for (Eigen::Index i = 0; i < lo.size(); ++i) {
+    if (lo(i) > -eta) lo(i) = -eta;
+    if (hi(i) < eta) hi(i) = eta;
+  }
+  return eta;
+}
+
+std::string widened_text(const Rational& eta, const QVector& lo, const QVector& hi) {
+  return fmt::format("; widened to the outer box {} so that (M20) applies (the box was flat or did not hold the origin "
+                     "in its interior; eta = {} = flat_box_margin x its largest halfwidth)",
+                     box_text(Polytope::box(lo, hi)), to_decimal_string(eta, 6));
+}
+
 }  // namespace
 
 Design make_design(const Problem& problem, const DesignOptions& options) {
@@ -89,13 +117,17 @@ Design make_design(const Problem& problem, const DesignOptions& options) {
   // W: given, or (M21a).
   Polytope W;
   std::string W_source;
+  Rational W_margin = 0, W_l1_margin = 0;
   if (p.W_given) {
     W = to_polytope(*p.W_given);
     W_source = "given in the problem file (disturbance.W)";
   } else {
     const eval::WBox wb = eval::compute_W(p);
-    W = Polytope::box(wb.lo, wb.hi);
+    QVector lo = wb.lo, hi = wb.hi;
     W_source = "(M21a): bounding box of b(theta^T x + xi) over the vertices of Theta, X, Xi (exact)";
+    W_margin = widen_flat_box(lo, hi, options.flat_box_margin);
+    if (W_margin > 0) W_source += ", " + box_text(Polytope::box(wb.lo, wb.hi)) + widened_text(W_margin, lo, hi);
+    W = Polytope::box(lo, hi);
   }
   // W_ℓ1: given, or the experiment (M21b).
   Polytope W_l1;
@@ -106,14 +138,19 @@ Design make_design(const Problem& problem, const DesignOptions& options) {
   } else {
     const eval::ExperimentResult& ex = d.W_l1_experiment.emplace(eval::run_experiment(d.loop, options.experiment));
     const Rational w = from_double(ex.inf);
-    W_l1 = Polytope::box(QVector::Constant(p.n(), Rational(-w)), QVector::Constant(p.n(), w));
+    QVector lo = QVector::Constant(p.n(), Rational(-w)), hi = QVector::Constant(p.n(), w);
     W_l1_source = fmt::format(
         "(M21b) experiment: {} simulated runs of {} steps (vertices of X and of Theta x Xi, r = +/-{:g}); "
         "max ||w(k)||_inf = {:.17g} taken exactly; an experiment, not a guarantee (see tubecert disturbance)",
         ex.runs, ex.steps, ex.r_max, ex.inf);
+    W_l1_margin = widen_flat_box(lo, hi, options.flat_box_margin);
+    if (W_l1_margin > 0) W_l1_source += widened_text(W_l1_margin, lo, hi);
+    W_l1 = Polytope::box(lo, hi);
   }
   d.rmpc = make_model(p, "rmpc", p.b, W, W_source, "disturbance.W");
+  d.rmpc.W_margin = W_margin;
   d.rmpc_l1 = make_model(p, "rmpc_l1", d.b_l1, W_l1, W_l1_source, "disturbance.W_l1");
+  d.rmpc_l1.W_margin = W_l1_margin;
   d.has_tube_models = true;
   return d;
 }

@@ -1,3 +1,4 @@
+// The sets of both tube models (include/tubecert/design/tube_sets.h).
 #include "tubecert/design/tube_sets.h"
 
 #include <chrono>
@@ -5,23 +6,35 @@
 
 namespace tubecert::design {
 
-std::vector<TubeSets> compute_tube_sets(const Design& design, const SetBundleOptions& options) {
+std::vector<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const SetBundleOptions& options) {
   if (!design.has_tube_models)
     throw std::invalid_argument("compute_tube_sets: the design was made without its tube models");
-  std::vector<TubeSets> out;
+  std::vector<TubeSetsOutcome> out;
   for (const TubeModel* m : {&design.rmpc, &design.rmpc_l1}) {
-    TubeSets t;
-    t.model = *m;
+    TubeSetsOutcome o;
+    o.model = *m;
     const auto t0 = std::chrono::steady_clock::now();
     try {
+      TubeSets t;
+      t.model = *m;
       t.sets = compute_set_bundle(m->set_model(), options);
+      t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      o.sets = std::move(t);
     } catch (const IterationLimitError& e) {
       throw IterationLimitError(m->key + ": " + e.what());
     } catch (const InvarianceError& e) {
-      throw InvarianceError(m->key + ": " + e.what());
+      o.failure = m->key + ": " + e.what();
     }
-    t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    out.push_back(std::move(t));
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::vector<TubeSets> compute_tube_sets(const Design& design, const SetBundleOptions& options) {
+  std::vector<TubeSets> out;
+  for (TubeSetsOutcome& o : compute_tube_sets_each(design, options)) {
+    if (!o.sets) throw InvarianceError(o.failure);
+    out.push_back(std::move(*o.sets));
   }
   return out;
 }

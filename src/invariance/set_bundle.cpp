@@ -36,10 +36,24 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
   s.Z = s.mrpi.Z;
   s.X_bar = tighten_state_constraints(model.X, s.Z);
   s.U_bar = tighten_input_constraints(model.U, model.K, s.Z);
-  if (s.X_bar.is_empty())
-    throw InvarianceError("X ⊖ Z is empty: the tube Z does not fit inside the state constraints X");
-  if (s.U_bar.is_empty())
-    throw InvarianceError("U ⊖ K Z is empty: the ancillary feedback K Z needs more input than U allows");
+  if (s.X_bar.is_empty()) {
+    // The numbers behind the verdict: per row a_iᵀx <= b_i of X, the support h_Z(a_i) that the
+    // tightening subtracts; X̄ is empty when the tightened rows b_i − h_Z(a_i) have no common point.
+    std::string rows;
+    for (Eigen::Index i = 0; i < model.X.A().rows(); ++i) {
+      const QVector a = model.X.A().row(i).transpose();
+      rows += "; row " + std::to_string(i) + ": b = " + to_decimal_string(model.X.b()(i), 6) +
+              ", h_Z(a) = " + to_decimal_string(s.Z.support(a), 6);
+    }
+    throw InvarianceError("X ⊖ Z is empty: the tube Z does not fit inside the state constraints X (mRPI with s = " +
+                          std::to_string(s.mrpi.s) + " terms" + rows + ")");
+  }
+  if (s.U_bar.is_empty()) {
+    const QVector k = model.K.row(0).transpose();
+    const Rational up = s.Z.support(k), down = s.Z.support(QVector(-k));
+    throw InvarianceError("U ⊖ K Z is empty: the ancillary feedback K Z needs more input than U allows (K Z spans [" +
+                          to_decimal_string(-down, 6) + ", " + to_decimal_string(up, 6) + "])");
+  }
 
   MaxInvariantResult xf = max_invariant_set(s.A_K, admissible_set(s.X_bar, model.K, s.U_bar), opt.max_invariant);
   if (xf.set.is_empty())

@@ -39,6 +39,7 @@ struct TubeModel {
   Polytope W;                  ///< disturbance set, irredundant, origin in its interior
   std::string W_source;        ///< where W came from, one sentence
   std::string W_key;           ///< the problem-file key that gives / would override W
+  Rational W_margin;           ///< η of DesignOptions::flat_box_margin when a computed box was widened (0: not)
   Polytope X;                  ///< state constraints
   Polytope V;                  ///< bound on the outer signal v (1-D), METHOD §4
   int H = 9;                   ///< prediction horizon
@@ -55,6 +56,13 @@ struct DesignOptions {
   bool tube_models = true;
   /// Options of the (M21b) experiment, when it sizes W_ℓ1.
   eval::ExperimentOptions experiment;
+  /// A computed W or W_ℓ1 box ((M21a), (M21b)) that is flat or does not hold the origin in its
+  /// interior (a zero entry of b makes the (M21a) box flat: that component of w is exactly 0)
+  /// cannot serve (M20). It is then replaced by the smallest outer box that can:
+  /// [min(lo_i, −η), max(hi_i, η)] per component, η = flat_box_margin · max_i max(|lo_i|, |hi_i|)
+  /// (η = flat_box_margin when the box is {0}). An outer box keeps the tube's claim sound
+  /// (w ∈ W ⊆ W_used). W_source says so, with η. A W given in the problem file is never changed.
+  Rational flat_box_margin = Rational(1, 1000000);
 
   /// Only the ℓ1 loop: tube_models off.
   static DesignOptions loop_only() {

@@ -2,6 +2,8 @@
 // (invariance/set_bundle.h) with their certificates and timings.
 #pragma once
 
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "tubecert/design/design.h"
@@ -15,6 +17,19 @@ struct TubeSets {
   SetBundle sets;
   double seconds = 0;  ///< wall time to compute and certify `sets`
 };
+
+/// One model's outcome: its sets, or why it has none (the tube does not fit, no terminal set:
+/// an InvarianceError's message with the numbers behind it).
+struct TubeSetsOutcome {
+  TubeModel model;
+  std::optional<TubeSets> sets;
+  std::string failure;  ///< "" when sets is present
+};
+
+/// Both models, each on its own: a model whose tube does not fit does not stop the other.
+/// Throws IterationLimitError (with the model key in front) and what compute_set_bundle
+/// throws for misuse.
+std::vector<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const SetBundleOptions& options = {});
 
 /// The sets of design.rmpc and design.rmpc_l1, in that order (the design must have its
 /// tube models). Throws what compute_set_bundle throws; an InvarianceError (the tube does not
