@@ -224,7 +224,7 @@ struct Violation {
 /// The outcome of one check over all evaluations.
 struct CheckResult {
   std::string name;       // e.g. "predictor_error_bound"
-  std::string tag;        // METHOD.md tag, e.g. "M14" or "Lemma 1 (M11)"
+  std::string tag;        // docs/method.md tag, e.g. "M14" or "Lemma 1 (M11)"
   std::string statement;  // the inequality in words
   bool identity = false;  // an identity (value = |residual|, bound 0)
   bool has_tightness = false;  // a bound with value ≥ 0, bound > 0: tightness = max value/bound

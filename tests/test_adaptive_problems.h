@@ -34,7 +34,7 @@ inline QVector qvec(std::initializer_list<const char*> xs) {
   return v;
 }
 
-/// spec/EXAMPLE.md's reference problem, exactly.
+/// docs/reference-example.md's reference problem, exactly.
 inline Problem reference_problem() {
   Problem p;
   p.name = "reference";

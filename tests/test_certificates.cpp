@@ -43,7 +43,7 @@ Polytope box(std::initializer_list<Rational> lo, std::initializer_list<Rational>
 }
 Polytope interval(const Rational& lo, const Rational& hi) { return Polytope::box(vec({lo}), vec({hi})); }
 
-// The reference plant (EXAMPLE.md) with a fixed stabilising rational gain (A_K has
+// The reference plant (docs/reference-example.md) with a fixed stabilising rational gain (A_K has
 // eigenvalues near 0.32 and −0.27) and W the box of (M21a) for the reference data.
 SetModel small_model() {
   SetModel m;

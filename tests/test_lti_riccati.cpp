@@ -70,7 +70,7 @@ BOOST_AUTO_TEST_CASE(scalar_dare_closed_form) {
 }
 
 BOOST_AUTO_TEST_CASE(reference_example_lqr) {
-  // EXAMPLE.md: A = [[1, .5], [−.5, −.2]], b = [.5, .5], Q = diag(1, .1), R = 0.055.
+  // Reference example (docs/reference-example.md): A = [[1, .5], [−.5, −.2]], b = [.5, .5], Q = diag(1, .1), R = 0.055.
   MatrixXd A(2, 2), B(2, 1), Q = MatrixXd::Zero(2, 2);
   A << 1, 0.5, -0.5, -0.2;
   B << 0.5, 0.5;

@@ -218,7 +218,7 @@ BOOST_AUTO_TEST_CASE(spectral_radius_and_schur) {
   J << 0.5, 1, 0, 0, 0.5, 1, 0, 0, -0.9;
   BOOST_TEST(std::abs(spectral_radius(J) - 0.9) <= 1e-14);
   BOOST_TEST(spectral_radius(MatrixXd(0, 0)) == 0.0);
-  // Reference example A (EXAMPLE.md) [[1, .5], [−.5, −.2]]: tr = 0.8, det = 0.05, so the
+  // Reference example A (docs/reference-example.md) [[1, .5], [−.5, −.2]]: tr = 0.8, det = 0.05, so the
   // eigenvalues are real, 0.4 ± sqrt(0.11), and the radius is 0.4 + sqrt(0.11) ≈ 0.7317.
   MatrixXd A(2, 2);
   A << 1, 0.5, -0.5, -0.2;

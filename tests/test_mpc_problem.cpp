@@ -92,7 +92,7 @@ HRows append_row(HRows S, const Eigen::RowVectorXd& a, double b) {
   return S;
 }
 
-// The reference example (spec/EXAMPLE.md): A, b, Q, R, H = 9, LQR gain and P_f by lti::dlqr.
+// The reference example (docs/reference-example.md): A, b, Q, R, H = 9, LQR gain and P_f by lti::dlqr.
 struct Reference {
   PredictionModel model;
   MatrixXd K;

@@ -64,7 +64,7 @@ int main() {
       run(name, StateSpace(A, B, C, MatrixXd::Zero(3, 2)));
     }
   {
-    // EXAMPLE.md: H(z) = (zI − A)⁻¹ b (state output), C(z) of (M7) with ω = 0.95.
+    // Reference example (docs/reference-example.md): H(z) = (zI − A)⁻¹ b (state output), C(z) of (M7) with ω = 0.95.
     MatrixXd A(2, 2), b(2, 1);
     A << 1, 0.5, -0.5, -0.2;
     b << 0.5, 0.5;

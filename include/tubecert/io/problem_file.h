@@ -1,7 +1,7 @@
 // Problem files: YAML text -> a validated, exact tubecert::Problem.
 //
 // The format is documented key by key in docs/problem-file.md; examples/reference.yaml is
-// the reference example of spec/EXAMPLE.md. Every number is read exactly from its scalar
+// the reference example of docs/reference-example.md. Every number is read exactly from its scalar
 // text with parse_decimal ("0.2" is 1/5, "5e-5" is 1/20000, "1/3" is 1/3); a scalar that
 // is not a number is an error, never a silent 0. Unknown and duplicate keys are errors.
 // Absent optional keys take the documented defaults (fill_defaults in problem.h and the
