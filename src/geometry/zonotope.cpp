@@ -1,0 +1,194 @@
+// Exact zonotopes (include/tubecert/geometry/zonotope.h).
+#include "tubecert/geometry/zonotope.h"
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tubecert/exact/linear_algebra.h"
+#include "tubecert/geometry/lp.h"
+
+namespace tubecert {
+
+namespace {
+
+void check_dim(Eigen::Index got, Eigen::Index n, const char* what) {
+  if (got != n)
+    throw std::invalid_argument(std::string("Zonotope::") + what + ": expected size " + std::to_string(n) + ", got " +
+                                std::to_string(got));
+}
+
+// Visits every k-subset of {0..m−1} in lexicographic order.
+template <class F>
+void for_each_subset(Eigen::Index m, Eigen::Index k, F f) {
+  if (k > m || k < 0) return;
+  std::vector<Eigen::Index> idx(static_cast<std::size_t>(k));
+  for (Eigen::Index i = 0; i < k; ++i) idx[i] = i;
+  for (;;) {
+    f(idx);
+    Eigen::Index i = k - 1;
+    while (i >= 0 && idx[i] == m - k + i) --i;
+    if (i < 0) return;
+    ++idx[i];
+    for (Eigen::Index j = i + 1; j < k; ++j) idx[j] = idx[j - 1] + 1;
+  }
+}
+
+QMatrix columns(const QMatrix& G, const std::vector<Eigen::Index>& idx) {
+  QMatrix S(G.rows(), static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t j = 0; j < idx.size(); ++j) S.col(static_cast<Eigen::Index>(j)) = G.col(idx[j]);
+  return S;
+}
+
+// The generalised cross product of the n−1 columns of S (n×(n−1)): a_j = (−1)^j det(S without
+// row j); aᵀs = 0 for every column s, and a ≠ 0 iff the columns are independent.
+QVector cross(const QMatrix& S) {
+  const Eigen::Index n = S.rows();
+  QVector a(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    QMatrix minor(n - 1, n - 1);
+    for (Eigen::Index r = 0, q = 0; r < n; ++r)
+      if (r != j) minor.row(q++) = S.row(r);
+    const Rational d = exact::determinant(minor);
+    a(j) = j % 2 == 0 ? d : Rational(-d);
+  }
+  return a;
+}
+
+}  // namespace
+
+Zonotope::Zonotope(QVector centre, QMatrix generators) : c_(std::move(centre)), G_(std::move(generators)) {
+  if (G_.cols() > 0) check_dim(G_.rows(), c_.size(), "Zonotope (generator rows)");
+  if (G_.cols() == 0) G_.resize(c_.size(), 0);
+  c_ = exact::canonical(c_);
+  G_ = exact::canonical(G_);
+}
+
+Zonotope Zonotope::box(const QVector& lo, const QVector& hi) {
+  check_dim(hi.size(), lo.size(), "box (hi)");
+  const Eigen::Index n = lo.size();
+  QVector c(n);
+  std::vector<Eigen::Index> sides;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (lo(i) > hi(i)) throw std::invalid_argument("Zonotope::box: lo > hi in coordinate " + std::to_string(i));
+    c(i) = (lo(i) + hi(i)) / 2;
+    if (lo(i) < hi(i)) sides.push_back(i);
+  }
+  QMatrix G = QMatrix::Zero(n, static_cast<Eigen::Index>(sides.size()));
+  for (std::size_t k = 0; k < sides.size(); ++k)
+    G(sides[k], static_cast<Eigen::Index>(k)) = (hi(sides[k]) - lo(sides[k])) / 2;
+  return Zonotope(c, G);
+}
+
+Rational Zonotope::support(const QVector& a) const {
+  check_dim(a.size(), dim(), "support");
+  Rational h = c_.dot(a);
+  for (Eigen::Index i = 0; i < G_.cols(); ++i) h += abs(Rational(G_.col(i).dot(a)));
+  return h;
+}
+
+Zonotope Zonotope::map(const QMatrix& M) const {
+  check_dim(M.cols(), dim(), "map (columns of M)");
+  return Zonotope(QVector(M * c_), QMatrix(M * G_));
+}
+
+Zonotope Zonotope::sum(const Zonotope& other) const {
+  check_dim(other.dim(), dim(), "sum");
+  QMatrix G(dim(), G_.cols() + other.G_.cols());
+  G << G_, other.G_;
+  return Zonotope(QVector(c_ + other.c_), G);
+}
+
+Zonotope Zonotope::scale(const Rational& t) const {
+  if (t < 0) throw std::invalid_argument("Zonotope::scale: t must be >= 0");
+  return Zonotope(QVector(t * c_), QMatrix(t * G_));
+}
+
+Zonotope Zonotope::reduced() const {
+  std::vector<QVector> kept;
+  for (Eigen::Index i = 0; i < G_.cols(); ++i) {
+    const QVector g = G_.col(i);
+    if (g.isZero()) continue;
+    // Parallel to a kept generator h: g = k h for the k fixed by the first non-zero entry of h.
+    bool merged = false;
+    for (QVector& h : kept) {
+      Eigen::Index p = 0;
+      while (h(p) == 0) ++p;
+      const Rational k = g(p) / h(p);
+      if (k != 0 && g == QVector(k * h)) {
+        h = QVector((1 + abs(k)) * h);
+        merged = true;
+        break;
+      }
+    }
+    if (!merged) kept.push_back(g);
+  }
+  QMatrix G(dim(), static_cast<Eigen::Index>(kept.size()));
+  for (std::size_t j = 0; j < kept.size(); ++j) G.col(static_cast<Eigen::Index>(j)) = kept[j];
+  return Zonotope(c_, G);
+}
+
+bool Zonotope::contains(const QVector& x) const {
+  check_dim(x.size(), dim(), "contains");
+  const Eigen::Index n = dim(), m = G_.cols();
+  if (m == 0) return x == c_;
+  // Rows: G λ <= x − c, −G λ <= −(x − c), λ <= 1, −λ <= 1.
+  QMatrix A(2 * n + 2 * m, m);
+  QVector b(2 * n + 2 * m);
+  const QVector d = x - c_;
+  A.topRows(n) = G_;
+  A.middleRows(n, n) = -G_;
+  b.head(n) = d;
+  b.segment(n, n) = -d;
+  A.bottomRows(2 * m).setZero();
+  for (Eigen::Index j = 0; j < m; ++j) {
+    A(2 * n + j, j) = 1;
+    A(2 * n + m + j, j) = -1;
+  }
+  b.tail(2 * m).setOnes();
+  return lp_feasible(A, b);
+}
+
+Rational Zonotope::volume() const {
+  const Eigen::Index n = dim();
+  if (n == 0) return Rational(1);
+  Rational sum = 0;
+  for_each_subset(G_.cols(), n, [&](const std::vector<Eigen::Index>& idx) { sum += abs(exact::determinant(columns(G_, idx))); });
+  Rational scale = 1;
+  for (Eigen::Index i = 0; i < n; ++i) scale *= 2;
+  return scale * sum;
+}
+
+Polytope Zonotope::to_polytope() const {
+  const Eigen::Index n = dim();
+  const Zonotope z = reduced();
+  if (n >= 2 && exact::rank(z.G_) == n) {
+    // One facet pair per (n−1)-subset of independent generators: a x <= h(a), −a x <= h(−a).
+    std::vector<QVector> normals;
+    for_each_subset(z.G_.cols(), n - 1, [&](const std::vector<Eigen::Index>& idx) {
+      QVector a = cross(columns(z.G_, idx));
+      if (!a.isZero()) normals.push_back(std::move(a));
+    });
+    QMatrix A(2 * static_cast<Eigen::Index>(normals.size()), n);
+    QVector b(A.rows());
+    for (std::size_t k = 0; k < normals.size(); ++k) {
+      const auto r = static_cast<Eigen::Index>(2 * k);
+      A.row(r) = normals[k].transpose();
+      b(r) = z.support(normals[k]);
+      A.row(r + 1) = -normals[k].transpose();
+      b(r + 1) = z.support(QVector(-normals[k]));
+    }
+    return Polytope::from_halfspaces(A, b);
+  }
+  // Low rank or n = 1: the Minkowski sum of the segments [c − g, c + g] in the Polytope engine.
+  Polytope P = Polytope::point(z.c_);
+  for (Eigen::Index i = 0; i < z.G_.cols(); ++i) {
+    QMatrix seg(2, n);
+    seg.row(0) = -z.G_.col(i).transpose();
+    seg.row(1) = z.G_.col(i).transpose();
+    P = P.minkowski_sum(Polytope::from_vertices(seg));
+  }
+  return P;
+}
+
+}  // namespace tubecert
