@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
+#include "reference_fixture.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/invariance/certificates.h"
@@ -17,16 +18,8 @@ using control::ControllerKind;
 
 namespace {
 
-struct Fixture {
-  Problem p = io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml");
-  design::Design d = design::make_design(p);
-  std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
-};
-
-const Fixture& reference() {
-  static const Fixture f;
-  return f;
-}
+using Fixture = tubecert_test::ReferenceFixture;
+using tubecert_test::reference;
 
 Eigen::VectorXd vec2(double a, double b) {
   Eigen::VectorXd v(2);

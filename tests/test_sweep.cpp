@@ -7,6 +7,7 @@
 #include <numbers>
 #include <random>
 
+#include "reference_fixture.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/eval/metrics.h"
@@ -23,16 +24,8 @@ using control::ControllerKind;
 
 namespace {
 
-struct Fixture {
-  Problem p = io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml");
-  design::Design d = design::make_design(p);
-  std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
-};
-
-const Fixture& reference() {
-  static const Fixture f;
-  return f;
-}
+using Fixture = tubecert_test::ReferenceFixture;
+using tubecert_test::reference;
 
 QVector q2(const Rational& a, const Rational& b) {
   QVector v(2);

@@ -92,13 +92,8 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     j["problem_file"] = a->file;
     j["strict"] = a->strict;
     j["passed"] = pass;
-    nlohmann::json arr = nlohmann::json::array();
-    for (const io::CheckLine& c : lines)
-      arr.push_back({{"name", c.name}, {"holds", c.holds}, {"finding_only", c.finding_only}, {"detail", c.detail}});
-    j["checks"] = std::move(arr);
-    nlohmann::json t = nlohmann::json::object();
-    for (const auto& [stage, s] : timer.stages()) t[stage] = s;
-    j["timings"] = std::move(t);
+    j["checks"] = nlohmann::json::parse(checks_json_text(lines));
+    j["timings"] = nlohmann::json::parse(timings_json_text(timer.stages()));
     const std::string json = j.dump(2) + "\n";
     write_result(g, "certify.json", json);
     if (g.json) {

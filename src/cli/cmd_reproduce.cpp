@@ -135,13 +135,8 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     timer.mark("figures");
     e.timings = timer.stages();
     if (e.metrics) report["comparison"] = json::parse(io::comparison_json(e, true));
-    json checks = json::array();
-    for (const io::CheckLine& c : lines)
-      checks.push_back({{"name", c.name}, {"holds", c.holds}, {"finding_only", c.finding_only}, {"detail", c.detail}});
-    report["checks"] = std::move(checks);
-    json t = json::object();
-    for (const auto& [stage, s] : e.timings) t[stage] = s;
-    report["timings"] = std::move(t);
+    report["checks"] = json::parse(checks_json_text(lines));
+    report["timings"] = json::parse(timings_json_text(e.timings));
 
     for (const io::Figure& f : figures) write_result(g, f.file_name, f.svg);
     write_result(g, "report.json", report.dump(2) + "\n");

@@ -2,6 +2,7 @@
 #include "cli/evaluation.h"
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <unistd.h>
 
 #include <cstdio>
@@ -152,6 +153,19 @@ std::vector<io::CheckLine> disturbance_checks(const design::Design& d, const eva
     out.push_back(box_in("W_l1 contains the adversarial search's errors (" + r.adversarial.method + ")", W_l1,
                          r.adversarial.lo, r.adversarial.hi, true));
   return out;
+}
+
+std::string checks_json_text(const std::vector<io::CheckLine>& lines) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (const io::CheckLine& c : lines)
+    arr.push_back({{"name", c.name}, {"holds", c.holds}, {"finding_only", c.finding_only}, {"detail", c.detail}});
+  return arr.dump();
+}
+
+std::string timings_json_text(const std::vector<std::pair<std::string, double>>& stages) {
+  nlohmann::json t = nlohmann::json::object();
+  for (const auto& [stage, s] : stages) t[stage] = s;
+  return t.dump();
 }
 
 std::vector<io::CheckLine> proofs_check_lines(const proofs::ProofsCheckReport& rep) {

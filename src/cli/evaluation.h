@@ -82,6 +82,11 @@ std::vector<io::CheckLine> set_checks(const std::vector<design::TubeSets>& sets)
 /// boxes (findings: they fail `certify` only with --strict).
 std::vector<io::CheckLine> disturbance_checks(const design::Design& design, const eval::DisturbanceReport& report);
 
+/// The check lines as the JSON array of certify and report.json ([{name, holds, finding_only,
+/// detail}]) and the stage timings as an object {stage: seconds}, both as JSON text.
+std::string checks_json_text(const std::vector<io::CheckLine>& lines);
+std::string timings_json_text(const std::vector<std::pair<std::string, double>>& stages);
+
 /// The proofs-check verdict as one line: no violation of a check whose premise holds.
 std::vector<io::CheckLine> proofs_check_lines(const proofs::ProofsCheckReport& report);
 
