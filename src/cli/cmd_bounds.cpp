@@ -42,14 +42,23 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
     const std::string json = io::bounds_report_json(p, b) + "\n";
     write_result(g, "bounds.json", json);
     std::cout << (g.json ? json : io::bounds_report_text(p, b));
+    // A premise of the theory that fails is a finding (exit 1), reported with everything that
+    // can still be computed; input is bad (exit 2) only when it cannot be evaluated.
+    int status = kOk;
     if (!b.lambda_condition_holds) {
-      std::cerr << "tubecert: error: " << args->file
-                << ": uncertainty.theta / l1.filter: expected lambda_theta = ||G|| L_theta < 1 (M10), got "
+      std::cerr << "tubecert: finding: " << args->file
+                << ": uncertainty.theta / l1.filter: lambda_theta = ||G|| L_theta < 1 (M10) fails, lambda_theta = "
                 << b.lambda_theta << "; the l1 design condition fails (widen the filter bandwidth or "
                 << "shrink Theta)\n";
-      return kBadInput;
+      status = kCertificateFailed;
     }
-    return kOk;
+    if (!b.assumption2_holds) {
+      std::cerr << "tubecert: finding: " << args->file
+                << ": Assumption A2 (M13) fails: gamma0* and the bounds (M14)-(M18) are undefined (see the report; "
+                << "a smaller Lyapunov matrix R or a smaller Theta can restore it)\n";
+      status = kCertificateFailed;
+    }
+    return status;
   };
 }
 

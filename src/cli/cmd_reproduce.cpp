@@ -58,6 +58,8 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     report["bounds"] = json::parse(io::bounds_report_json(p, bounds));
     lines.push_back({"bounds: lambda_theta = ||G|| L_theta < 1 (M10)", bounds.lambda_condition_holds, false,
                      fmt::format("lambda_theta = {:.6g}", bounds.lambda_theta)});
+    lines.push_back({"bounds: Assumption A2 (M13), so that gamma0* and (M14)-(M18) exist", bounds.assumption2_holds,
+                     false, bounds.assumption2_holds ? "holds" : "fails: the bounds (M14)-(M18) are undefined"});
     timer.mark("bounds");
 
     const design::Design d = design::make_design(p);

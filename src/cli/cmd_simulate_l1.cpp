@@ -47,7 +47,10 @@ std::function<int(const GlobalOptions&)> setup_simulate_l1(CLI::App& app) {
                   "is held (default 0)")
       ->delimiter(',')
       ->allow_extra_args(false);
-  sub->add_option("--steps", a->steps, "Number of steps (default: the problem's N)")->check(CLI::PositiveNumber);
+  // Every step is kept (x, u, rho_hat, w per step, about 1 KB of JSON): cap the count so that
+  // an absurd value is refused up front instead of exhausting memory.
+  sub->add_option("--steps", a->steps, "Number of steps (default: the problem's N; at most 200000)")
+      ->check(CLI::Range(1, 200000));
   sub->add_option("--theta", a->theta, "True theta, comma-separated (default: uncertainty.theta_true)")
       ->delimiter(',')
       ->allow_extra_args(false);

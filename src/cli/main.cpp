@@ -2,6 +2,8 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -20,6 +22,32 @@ void write_result(const GlobalOptions& g, const std::string& file_name, const st
   if (g.out_dir.empty()) return;
   g.outputs->stage(std::filesystem::path(g.out_dir) / file_name, text, "--out");
 }
+CLI::Validator finite_number() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0') return "expected a number, got '" + text + "'";
+        if (!std::isfinite(v)) return "expected a finite number, got '" + text + "'";
+        return "";
+      },
+      "FINITE");
+}
+
+CLI::Validator unsigned_64() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const std::string max = "18446744073709551615";
+        const bool digits = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+        if (!digits) return "expected an integer >= 0, got '" + text + "'";
+        std::string t = text.substr(std::min(text.find_first_not_of('0'), text.size() - 1));
+        if (t.size() > max.size() || (t.size() == max.size() && t > max))
+          return "expected an integer <= " + max + ", got '" + text + "'";
+        return "";
+      },
+      "UINT64");
+}
+
 }  // namespace tubecert::cli
 
 int main(int argc, char** argv) {
@@ -48,6 +76,15 @@ int main(int argc, char** argv) {
     auto run = c.setup(app);
     runners.emplace_back(app.get_subcommand(c.name), std::move(run));
   }
+  // Every number option of every command, in one place: a FLOAT must be a finite number
+  // (CLI11's PositiveNumber lets "nan" through, and "inf" converts), an unsigned integer must
+  // be written as one and fit (strtoull turns "-1" and 99999999999999999999 into 2^64 − 1).
+  for (const auto& [sub, run] : runners)
+    for (CLI::Option* o : sub->get_options()) {
+      const std::string type = o->get_type_name();
+      if (type.find("FLOAT") != std::string::npos) o->check(finite_number());
+      if (type.find("UINT") != std::string::npos) o->check(unsigned_64());
+    }
 
   try {
     app.parse(argc, argv);
@@ -60,6 +97,11 @@ int main(int argc, char** argv) {
     for (auto& [sub, run] : runners)
       if (sub && sub->parsed()) {
         const int status = run(global);
+        std::cout.flush();
+        if (!std::cout) {  // e.g. > /dev/full: the report was not delivered, so neither is anything else
+          std::cerr << "tubecert: error: cannot write to standard output (no file of this run was written)\n";
+          return kBadInput;
+        }
         if (status == kOk || status == kCertificateFailed) outputs.commit();  // a finding is a result too
         return status;
       }

@@ -411,11 +411,48 @@ class Reader {
 
 }  // namespace
 
+namespace {
+
+// The byte offset of the first byte that is not part of well-formed UTF-8 (RFC 3629: no
+// overlong forms, no surrogates, at most U+10FFFF), or npos.
+std::size_t first_invalid_utf8(const std::string& s) {
+  const auto* b = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned c = b[i];
+    std::size_t len = 0;
+    unsigned min = 0, cp = 0;
+    if (c < 0x80) { ++i; continue; }
+    if ((c & 0xE0) == 0xC0) len = 2, min = 0x80, cp = c & 0x1F;
+    else if ((c & 0xF0) == 0xE0) len = 3, min = 0x800, cp = c & 0x0F;
+    else if ((c & 0xF8) == 0xF0) len = 4, min = 0x10000, cp = c & 0x07;
+    else return i;
+    if (i + len > n) return i;
+    for (std::size_t k = 1; k < len; ++k) {
+      if ((b[i + k] & 0xC0) != 0x80) return i;
+      cp = (cp << 6) | (b[i + k] & 0x3F);
+    }
+    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return i;
+    i += len;
+  }
+  return std::string::npos;
+}
+
+}  // namespace
+
 Problem parse_problem(const std::string& yaml_text, const std::string& file_name) {
   Reader reader(file_name);
+  // Every byte is untrusted: the text must be UTF-8 (reports and JSON carry its strings) and
+  // hold one YAML document (a second one, even a broken one, would otherwise be ignored).
+  if (const std::size_t bad = first_invalid_utf8(yaml_text); bad != std::string::npos)
+    throw InputError(file_name, "(document)", "UTF-8 text",
+                     "a byte sequence that is not UTF-8 at byte offset " + std::to_string(bad));
   YAML::Node root;
   try {
-    root = YAML::Load(yaml_text);
+    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
+    if (docs.size() > 1)
+      throw InputError(file_name, "(document)", "one YAML document", std::to_string(docs.size()) + " documents");
+    if (!docs.empty()) root = docs.front();
   } catch (const YAML::Exception& e) {
     const std::string where = e.mark.is_null() ? std::string("(document)")
                                                : "line " + std::to_string(e.mark.line + 1) + ", column " +
@@ -426,12 +463,21 @@ Problem parse_problem(const std::string& yaml_text, const std::string& file_name
 }
 
 Problem load_problem(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path, "", "a readable problem file", "a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "a readable problem file", std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  // Read at most kMaxProblemFileBytes + 1 bytes: a device like /dev/zero or a huge file is
+  // refused without reading it all.
+  std::string text(kMaxProblemFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw InputError(path, "", "a readable problem file", "a read error");
-  return parse_problem(ss.str(), path);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxProblemFileBytes)
+    throw InputError(path, "", "a problem file of at most " + std::to_string(kMaxProblemFileBytes) + " bytes",
+                     "a larger file");
+  return parse_problem(text, path);
 }
 
 }  // namespace tubecert::io

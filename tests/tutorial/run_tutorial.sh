@@ -69,9 +69,9 @@ check() {
 # Step 2: bounds
 check 0 'tubecert bounds examples/tutorial.yaml' \
   'lambda_theta +0\.0199[0-9]* +< 1: holds' 'Assumption A2 holds' 'gamma0\* +15\.41'
-check 0 'tubecert bounds tests/tutorial/wide_uncertainty.yaml' \
+check 1 'tubecert bounds tests/tutorial/wide_uncertainty.yaml' \
   'Assumption A2 FAILS' '^ +0\.1 .* 74\.06'
-check 2 'tubecert bounds tests/tutorial/slow_filter.yaml' \
+check 1 'tubecert bounds tests/tutorial/slow_filter.yaml' \
   'lambda_theta +1\.11[0-9]* +>= 1: FAILS' 'widen the filter bandwidth or shrink Theta'
 
 # Step 3: disturbance

@@ -14,6 +14,7 @@
 // YAML syntax errors use the key path "line L, column C".
 #pragma once
 
+#include <cstddef>
 #include <string>
 
 #include "tubecert/problem.h"
@@ -23,6 +24,9 @@ namespace tubecert::io {
 /// Reads and validates a problem file. Throws tubecert::InputError (file, key path,
 /// expected, got); an unreadable file is an InputError with an empty key path.
 Problem load_problem(const std::string& path);
+
+/// load_problem refuses larger files (InputError): a problem file is a page of YAML.
+inline constexpr std::size_t kMaxProblemFileBytes = 4u << 20;
 
 /// Same from YAML text (file_name is used only in messages, in Problem::source_file and,
 /// when the file has no `name`, for Problem::name as its stem).

@@ -1,0 +1,122 @@
+// Regression tests for the hostile-input probe of issue 12: every option value and every byte
+// of a problem file is untrusted; a failed premise is a finding (exit 1), not bad input.
+#include <boost/test/unit_test.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "cli_run.h"
+
+using tubecert_test::read_file;
+using tubecert_test::run_cli;
+
+namespace {
+
+const std::string kSource = TUBECERT_SOURCE_DIR;
+const std::string kRef = kSource + "/examples/reference.yaml";
+
+std::filesystem::path temp_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("tubecert_test_cli_hardening_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+std::string write(const std::string& name, const std::string& bytes) {
+  const auto f = temp_dir(name) / "problem.yaml";
+  std::ofstream(f, std::ios::binary) << bytes;
+  return f.string();
+}
+
+// Exit status and stderr of `tubecert <args>` (stdout discarded).
+struct Outcome {
+  int status;
+  std::string err;
+};
+Outcome run_err(const std::string& args) {
+  const std::string cmd = std::string(TUBECERT_CLI) + " " + args + " 2>&1 >/dev/null";
+  FILE* p = popen(cmd.c_str(), "r");
+  BOOST_REQUIRE(p != nullptr);
+  Outcome o{-1, ""};
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) o.err.append(buf, n);
+  const int st = pclose(p);
+  o.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return o;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(non_finite_and_wrapped_numbers_are_usage_errors) {
+  for (const std::string& a : {"bounds " + kRef + " --gamma0 nan", "bounds " + kRef + " --r-inf inf",
+                               "bounds " + kRef + " --l1-tol nan", "proofs-check " + kRef + " --gamma0 nan",
+                               "simulate-l1 " + kRef + " --x0 nan,0", "simulate-l1 " + kRef + " --xi inf",
+                               "simulate-l1 " + kRef + " --r -inf", "disturbance " + kRef + " --seed -1",
+                               "disturbance " + kRef + " --seed 99999999999999999999",
+                               "simulate-l1 " + kRef + " --steps 5000000"}) {
+    const Outcome o = run_err(a);
+    BOOST_TEST(o.status == 2, a);
+    BOOST_TEST(o.err.find("internal") == std::string::npos, a);  // a usage error, said as one
+  }
+  // The largest seed that fits is accepted.
+  BOOST_TEST(run_cli("disturbance " + kRef + " --seed 18446744073709551615 --no-adversarial --runs 5").status == 0);
+}
+
+BOOST_AUTO_TEST_CASE(a_report_that_cannot_be_written_fails_the_run_and_writes_nothing) {
+  if (!std::filesystem::exists("/dev/full")) return;
+  const auto out = temp_dir("devfull");
+  const tubecert_test::CliRun r = run_cli("--out " + out.string() + " bounds " + kRef + " > /dev/full");
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(std::filesystem::is_empty(out));
+}
+
+BOOST_AUTO_TEST_CASE(a_failed_premise_is_a_finding_with_the_whole_report) {
+  // λθ >= 1 (the tutorial's slow filter) and Assumption A2 failing (the reference with a
+  // filter of ω = 0.01): the report is printed in full, the exit status is 1, stderr says why.
+  const std::string slow = kSource + "/tests/tutorial/slow_filter.yaml";
+  const tubecert_test::CliRun r = run_cli("bounds " + slow);
+  BOOST_TEST(r.status == 1);
+  BOOST_TEST(r.out.find(">= 1: FAILS") != std::string::npos);
+  BOOST_TEST(run_err("bounds " + slow).err.find("finding") != std::string::npos);
+  std::string text = read_file(kRef);
+  text.replace(text.find("omega: 0.95"), 11, "omega: 0.01");
+  const std::string a2 = write("a2_fails", text);
+  const tubecert_test::CliRun r2 = run_cli("bounds " + a2);
+  BOOST_TEST(r2.status == 1);
+  BOOST_TEST(r2.out.find("Assumption A2 FAILS") != std::string::npos);
+  BOOST_TEST(run_err("bounds " + a2).err.find("Assumption A2 (M13) fails") != std::string::npos);
+  BOOST_TEST(run_cli("bounds " + kRef).status == 0);
+}
+
+BOOST_AUTO_TEST_CASE(the_bytes_of_a_problem_file_are_checked_first) {
+  const std::string ref = read_file(kRef);
+  struct Case {
+    const char* name;
+    std::string bytes;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"second_document", ref + "---\nname: other\n", "one YAML document"},
+      {"broken_second_document", ref + "---\n[unclosed\n", "valid YAML"},
+      {"latin1", "name: caf\xe9\n" + ref, "not UTF-8"},
+      {"overlong", ref + "# \xc0\xaf\n", "not UTF-8"},
+      {"surrogate", ref + "# \xed\xa0\x80\n", "not UTF-8"},
+      {"huge", ref + std::string(5u << 20, '#'), "at most"},
+  };
+  for (const Case& c : cases) {
+    const auto out = temp_dir(std::string("out_") + c.name);
+    const Outcome o = run_err("--out " + out.string() + " bounds " + write(c.name, c.bytes));
+    BOOST_TEST(o.status == 2, c.name);
+    BOOST_TEST(o.err.find(c.message) != std::string::npos, c.name << ": " << o.err);
+    BOOST_TEST(std::filesystem::is_empty(out), c.name);
+  }
+  // Valid UTF-8 beyond ASCII (a comment in Greek, a BOM) is fine.
+  BOOST_TEST(run_cli("bounds " + write("greek", "\xef\xbb\xbf" + ref + "# θ ξ ℓ1\n")).status == 0);
+  // A directory is not a problem file.
+  BOOST_TEST(run_cli("bounds " + kSource + "/examples").status == 2);
+}
