@@ -120,3 +120,38 @@ BOOST_AUTO_TEST_CASE(the_bytes_of_a_problem_file_are_checked_first) {
   // A directory is not a problem file.
   BOOST_TEST(run_cli("bounds " + kSource + "/examples").status == 2);
 }
+
+BOOST_AUTO_TEST_CASE(numbers_double_cannot_hold_or_too_long_are_refused_by_key) {
+  const std::string ref = read_file(kRef);
+  const std::string anchor = "  r_max: 5 ";
+  BOOST_REQUIRE(ref.find(anchor) != std::string::npos);
+  for (const std::string& v : {std::string("1e-400"), std::string("1e400"), std::string("5e-324"),
+                               "0." + std::string(80, '3')}) {
+    std::string text = ref;
+    text.replace(text.find(anchor), anchor.size(), "  r_max: " + v + " ");
+    const Outcome o = run_err("bounds " + write("number", text));
+    BOOST_TEST(o.status == 2, v);
+    BOOST_TEST(o.err.find("disturbance.r_max") != std::string::npos, v << ": " << o.err);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(the_problem_name_is_escaped_in_every_figure) {
+  std::string text = read_file(kRef);
+  text.replace(text.find("name: reference"), 15, "name: \"R&D <plant>\"");
+  const std::string f = write("markup_name", text);
+  const auto dir = temp_dir("markup_svg");
+  BOOST_REQUIRE(run_cli("sets " + f + " --svg " + dir.string()).status == 0);
+  BOOST_REQUIRE(run_cli("simulate " + f + " --svg " + dir.string()).status == 0);
+  BOOST_REQUIRE(run_cli("--out " + dir.string() + " reproduce " + f + " --grid-step 0.5 --no-adversarial").status == 0);
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string ext = e.path().extension().string();
+    if (ext != ".svg" && ext != ".html") continue;
+    ++files;
+    const std::string s = read_file(e.path().string());
+    BOOST_TEST(s.find("R&D") == std::string::npos, e.path());      // the raw text never appears
+    BOOST_TEST(s.find("<plant>") == std::string::npos, e.path());
+    BOOST_TEST(s.find("R&amp;D &lt;plant&gt;") != std::string::npos, e.path());
+  }
+  BOOST_TEST(files >= 8);  // 2 sets + 1 simulate + 5 evaluation figures + report.html
+}

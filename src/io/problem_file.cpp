@@ -9,6 +9,7 @@
 
 #include <cerrno>
 #include <climits>
+#include <limits>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,11 @@
 #include <vector>
 
 namespace tubecert::io {
+
+namespace {
+/// Longest number text accepted in a problem file (a fraction p/q or a decimal with exponent).
+constexpr std::size_t kMaxNumberChars = 64;
+}  // namespace
 
 namespace {
 
@@ -88,8 +94,20 @@ class Reader {
 
   Rational number(const YAML::Node& node, const std::string& path) const {
     if (!node.IsScalar()) fail(path, "a number", describe(node));
+    // Exact rationals cost what their digits cost: a 10,000-digit entry would make every
+    // exact computation downstream crawl.
+    if (node.Scalar().size() > kMaxNumberChars)
+      fail(path, "a number of at most " + std::to_string(kMaxNumberChars) + " characters",
+           std::to_string(node.Scalar().size()) + " characters");
     auto q = parse_decimal(node.Scalar());
     if (!q) fail(path, "a number", describe(node));
+    // The simulations and QPs run in double: a non-zero value that double cannot hold (it
+    // would become 0 or inf, or lose its precision as a subnormal) is refused, not silently changed.
+    if (*q != 0) {
+      const Rational a = abs(*q);
+      if (a < from_double(std::numeric_limits<double>::min()) || a > from_double(std::numeric_limits<double>::max()))
+        fail(path, "a number that double can hold (0, or a magnitude between 2.2e-308 and 1.8e308)", describe(node));
+    }
     return *q;
   }
 
