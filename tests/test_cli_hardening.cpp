@@ -155,3 +155,20 @@ BOOST_AUTO_TEST_CASE(the_problem_name_is_escaped_in_every_figure) {
   }
   BOOST_TEST(files >= 8);  // 2 sets + 1 simulate + 5 evaluation figures + report.html
 }
+
+BOOST_AUTO_TEST_CASE(runaway_work_ends_at_the_time_limit_with_a_message) {
+  // ε = 1e-300 needs s = 344 terms whose exact sum takes many minutes: with a 2 s budget the
+  // run stops in the mRPI stage with exit 3, says where and what to change, and writes nothing.
+  std::string text = read_file(kRef);
+  text.replace(text.find("mrpi_epsilon: 5e-5"), 18, "mrpi_epsilon: 1e-300");
+  const std::string f = write("tiny_eps", text);
+  const auto out = temp_dir("tiny_eps_out");
+  const Outcome o = run_err("--time-limit 2 --out " + out.string() + " sets " + f);
+  BOOST_TEST(o.status == 3);
+  BOOST_TEST(o.err.find("time limit of 2 s") != std::string::npos, o.err);
+  BOOST_TEST(o.err.find("mRPI") != std::string::npos, o.err);
+  BOOST_TEST(o.err.find("mrpi_epsilon") != std::string::npos, o.err);
+  BOOST_TEST(std::filesystem::is_empty(out));
+  BOOST_TEST(run_cli("--time-limit nan sets " + kRef).status == 2);
+  BOOST_TEST(run_cli("--time-limit -1 sets " + kRef).status == 2);
+}

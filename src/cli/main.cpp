@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "cli/command.h"
+#include "tubecert/limits.h"
 #include "tubecert/problem.h"
 
 namespace tubecert::cli {
@@ -67,6 +68,13 @@ int main(int argc, char** argv) {
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
   app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json. Every file of a run appears only when the run finishes (exit 0 or 1); a failed run writes nothing");
   app.set_version_flag("--version", "tubecert " TUBECERT_VERSION);
+  double time_limit = 3600;
+  app.add_option("--time-limit", time_limit,
+                 "Wall-clock budget in seconds for the long exact computations (mRPI, terminal sets, Pre); "
+                 "when reached the run stops with exit status 3 and a message saying where (0: no limit)")
+      ->check(CLI::NonNegativeNumber)
+      ->check(finite_number())
+      ->capture_default_str();
 
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(),
@@ -93,6 +101,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? kOk : kBadInput;
   }
 
+  tubecert::set_time_limit(time_limit);
   try {
     for (auto& [sub, run] : runners)
       if (sub && sub->parsed()) {
@@ -107,6 +116,9 @@ int main(int argc, char** argv) {
       }
     std::cerr << "tubecert: no command given (see --help)\n";
     return kBadInput;
+  } catch (const tubecert::LimitError& e) {
+    std::cerr << "tubecert: limit: " << e.what() << "\n";
+    return kInternal;
   } catch (const tubecert::InputError& e) {
     std::cerr << "tubecert: error: " << e.what() << "\n";
     return kBadInput;

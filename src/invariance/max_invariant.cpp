@@ -1,5 +1,6 @@
 // Maximal positively invariant set, Gilbert–Tan iteration. See max_invariant.h.
 #include "tubecert/invariance/max_invariant.h"
+#include "tubecert/limits.h"
 
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,7 @@ MaxInvariantResult max_invariant_set(const QMatrix& A, const Polytope& C,
   Polytope O = C.remove_redundancy();  // O_0 = C
   std::size_t last_new = 0;
   for (int t = 0; t <= opt.max_iterations; ++t) {
+    if (time_limit_reached()) check_time_limit("Gilbert-Tan's maximal invariant set at step t = " + std::to_string(t));
     if (O.is_empty()) return {O, t};
     // Rows of A⁻¹(O_t) = {x : (F A) x <= g}; keep those not implied by O_t.
     const QMatrix FA = O.A() * A;

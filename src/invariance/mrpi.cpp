@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "tubecert/geometry/exact_poly.h"
+#include "tubecert/limits.h"
 
 namespace tubecert {
 
@@ -116,6 +117,7 @@ Polytope mrpi_partial_sum(const QMatrix& A_K, const Polytope& W, int s, bool red
   Polytope F = reduce ? W.remove_redundancy() : W;
   QMatrix P = QMatrix::Identity(A_K.rows(), A_K.rows());
   for (int i = 1; i < s; ++i) {
+    if (time_limit_reached()) check_time_limit("the mRPI sum (M20) at term " + std::to_string(i) + " of " + std::to_string(s));
     P = (A_K * P).eval();
     F = F.minkowski_sum(W.linear_map(P));
     if (reduce) F = F.remove_redundancy();
@@ -137,6 +139,7 @@ MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W_in, co
   AlphaMSums sums(A_K, W);
   Rational last_alpha, last_M;
   for (int s = 1; s <= opt.max_terms; ++s) {
+    if (time_limit_reached()) check_time_limit("the mRPI index search (M20) at s = " + std::to_string(s));
     sums.next();
     const Rational M = sums.M();
     const Rational alpha = sums.alpha();

@@ -1,5 +1,6 @@
 // Predecessor sets Pre(S) and the robust controllable sets of (M24). See pre.h.
 #include "tubecert/invariance/pre.h"
+#include "tubecert/limits.h"
 
 #include <Eigen/LU>
 #include <stdexcept>
@@ -115,8 +116,10 @@ std::vector<Polytope> robust_controllable_sets(const Polytope& Xf_bar, const QMa
   std::vector<Polytope> K;
   K.reserve(static_cast<std::size_t>(H) + 1);
   K.push_back(Xf_bar.remove_redundancy());  // K̄_0 = X̄f
-  for (int j = 1; j <= H; ++j)                // K̄_j = Pre(K̄_{j−1}) ∩ X̄   (M24)
+  for (int j = 1; j <= H; ++j) {  // K̄_j = Pre(K̄_{j−1}) ∩ X̄   (M24)
+    if (time_limit_reached()) check_time_limit("the Pre recursion (M24) at j = " + std::to_string(j));
     K.push_back(pre_set(K.back(), A, B, U_bar, X_bar));
+  }
   return K;
 }
 
