@@ -131,3 +131,33 @@ BOOST_AUTO_TEST_CASE(cli_concurrent_runs_into_one_directory_leave_whole_files) {
   const nlohmann::json j = nlohmann::json::parse(read_file(d / "bounds.json"));  // throws if spliced
   BOOST_TEST(j.at("k_g_exact").get<std::string>() == "5/17");
 }
+
+BOOST_AUTO_TEST_CASE(the_signal_cleanup_removes_staged_temporaries_and_spares_published_files) {
+  const fs::path d = fresh_dir("signal_cleanup");
+  io::OutputFiles published;
+  published.stage(d / "done.json", "{}\n", "--out");
+  published.commit();
+  io::OutputFiles pending;
+  pending.stage(d / "a.json", "{\"a\": 1}\n", "--out");
+  pending.stage(d / "b.svg", "<svg/>\n", "--svg");
+  BOOST_TEST(entries(d).size() == 3u);  // done.json and two temporaries
+  io::unlink_staged_temporaries();      // what the SIGINT/SIGTERM handler does first
+  BOOST_TEST(entries(d) == std::vector<std::string>{"done.json"});
+  BOOST_TEST(read_file(d / "done.json") == "{}\n");
+}
+
+BOOST_AUTO_TEST_CASE(cli_a_run_stopped_by_a_signal_exits_128_plus_the_signal_and_writes_nothing) {
+  // A long run (ε = 1e-300 takes minutes), stopped after a second by each signal.
+  const fs::path d = fresh_dir("signal_cli");
+  std::string text = read_file(kReference);
+  text.replace(text.find("mrpi_epsilon: 5e-5"), 18, "mrpi_epsilon: 1e-300");
+  std::ofstream(d / "slow.yaml") << text;
+  for (const auto& [sig, status] : {std::pair{"INT", 130}, std::pair{"TERM", 143}}) {
+    const fs::path out = d / (std::string("out_") + sig);
+    const std::string script = "sh -c '" + std::string(TUBECERT_CLI) + " --out " + out.string() + " sets " +
+                               (d / "slow.yaml").string() + " >/dev/null 2>&1 & p=$!; sleep 1; kill -" + sig +
+                               " $p; wait $p; exit $?'";
+    BOOST_TEST(status_of(script) == status, sig);
+    BOOST_TEST((!fs::exists(out) || fs::is_empty(out)), sig);
+  }
+}

@@ -102,6 +102,7 @@ int main(int argc, char** argv) {
   }
 
   tubecert::set_time_limit(time_limit);
+  tubecert::io::install_signal_cleanup();  // SIGINT / SIGTERM: no temporary left, exit 128 + signal
   try {
     for (auto& [sub, run] : runners)
       if (sub && sub->parsed()) {

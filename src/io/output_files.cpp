@@ -1,9 +1,12 @@
 #include "tubecert/io/output_files.h"
 
 #include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -16,6 +19,60 @@ OutputError::OutputError(const std::filesystem::path& path, const std::string& o
     : InputError(path.string(), option, "a writable output location", reason) {}
 
 namespace {
+
+// The staged temporaries of the process, in a form a signal handler may read: fixed slots,
+// each published (state 2) only after its path is fully written.
+constexpr int kSlots = 256;
+struct Slot {
+  std::atomic<int> state{0};  // 0 free, 1 being written, 2 holds a path
+  char path[4096];
+};
+Slot g_slots[kSlots];
+
+void register_temporary(const std::string& p) {
+  if (p.size() >= sizeof(Slot::path)) return;  // cannot be cleaned by a handler (still by discard)
+  for (Slot& s : g_slots) {
+    int expected = 0;
+    if (s.state.compare_exchange_strong(expected, 1)) {
+      std::memcpy(s.path, p.c_str(), p.size() + 1);
+      s.state.store(2);
+      return;
+    }
+  }
+}
+
+void unregister_temporary(const std::string& p) {
+  for (Slot& s : g_slots)
+    if (s.state.load() == 2 && std::strcmp(s.path, p.c_str()) == 0) {
+      s.state.store(0);
+      return;
+    }
+}
+
+void on_signal(int sig) {
+  unlink_staged_temporaries();
+  const char* msg = sig == SIGINT ? "tubecert: interrupted (SIGINT): nothing was written\n"
+                    : sig == SIGTERM ? "tubecert: terminated (SIGTERM): nothing was written\n"
+                                     : "tubecert: hung up (SIGHUP): nothing was written\n";
+  const ssize_t ignored = ::write(STDERR_FILENO, msg, std::strlen(msg));
+  (void)ignored;
+  ::_exit(128 + sig);
+}
+
+// Blocks the cleanup signals for the life of the object (the renames of commit()).
+class BlockSignals {
+ public:
+  BlockSignals() {
+    sigemptyset(&set_);
+    for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&set_, s);
+    pthread_sigmask(SIG_BLOCK, &set_, &old_);
+  }
+  ~BlockSignals() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+
+ private:
+  sigset_t set_, old_;
+};
+
 // The process's file-creation mask (umask has no read-only form: set and restore).
 mode_t current_umask() {
   const mode_t m = ::umask(022);
@@ -24,10 +81,25 @@ mode_t current_umask() {
 }
 }  // namespace
 
+void unlink_staged_temporaries() noexcept {
+  for (Slot& s : g_slots)
+    if (s.state.load() == 2) ::unlink(s.path);
+}
+
+void install_signal_cleanup() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(s, &sa, nullptr);
+}
+
 OutputFiles::~OutputFiles() { discard(); }
 
 void OutputFiles::discard() noexcept {
-  for (const Staged& s : staged_) ::unlink(s.temporary.c_str());
+  for (const Staged& s : staged_) {
+    ::unlink(s.temporary.c_str());
+    unregister_temporary(s.temporary.string());
+  }
   staged_.clear();
 }
 
@@ -42,6 +114,7 @@ void OutputFiles::stage(const std::filesystem::path& path, const std::string& te
   const int fd = ::mkstemp(pattern.data());
   if (fd < 0) throw OutputError(path, option, std::string("cannot create a temporary file: ") + std::strerror(errno));
   const std::filesystem::path temporary = pattern;
+  register_temporary(pattern);
   std::size_t done = 0;
   int err = 0;
   while (done < text.size()) {
@@ -58,11 +131,13 @@ void OutputFiles::stage(const std::filesystem::path& path, const std::string& te
   if (::close(fd) != 0 && err == 0) err = errno;
   if (err != 0) {
     ::unlink(temporary.c_str());
+    unregister_temporary(pattern);
     throw OutputError(path, option, std::string("cannot write: ") + std::strerror(err));
   }
   for (Staged& s : staged_)
     if (s.target == path) {
       ::unlink(s.temporary.c_str());
+      unregister_temporary(s.temporary.string());
       s.temporary = temporary;
       return;
     }
@@ -70,6 +145,7 @@ void OutputFiles::stage(const std::filesystem::path& path, const std::string& te
 }
 
 void OutputFiles::commit() {
+  const BlockSignals block;  // published whole or not at all
   while (!staged_.empty()) {
     const Staged s = staged_.front();
     if (std::rename(s.temporary.c_str(), s.target.c_str()) != 0) {
@@ -78,6 +154,7 @@ void OutputFiles::commit() {
       throw OutputError(s.target, s.option, std::string("cannot rename the finished file into place: ") +
                                                 std::strerror(err));
     }
+    unregister_temporary(s.temporary.string());
     staged_.erase(staged_.begin());
   }
 }

@@ -55,4 +55,15 @@ class OutputFiles {
   std::vector<Staged> staged_;
 };
 
+/// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the temporaries of every
+/// OutputFiles of the process (nothing half-written is left, nothing is published), print one
+/// line on stderr and end the process with status 128 + the signal (130 for SIGINT, 143 for
+/// SIGTERM). OutputFiles::commit blocks these signals while it renames, so a run is published
+/// whole or not at all.
+void install_signal_cleanup();
+
+/// What the handlers do first, callable directly (async-signal-safe): unlink every staged
+/// temporary of the process. For tests.
+void unlink_staged_temporaries() noexcept;
+
 }  // namespace tubecert::io
