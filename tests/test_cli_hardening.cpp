@@ -172,3 +172,17 @@ BOOST_AUTO_TEST_CASE(runaway_work_ends_at_the_time_limit_with_a_message) {
   BOOST_TEST(run_cli("--time-limit nan sets " + kRef).status == 2);
   BOOST_TEST(run_cli("--time-limit -1 sets " + kRef).status == 2);
 }
+
+BOOST_AUTO_TEST_CASE(an_unknown_key_gets_a_did_you_mean_hint_when_it_is_a_plausible_typo) {
+  std::string text = read_file(kRef);
+  text.replace(text.find("  grid_step: 0.05"), 17, "  grid_stpe: 0.05");
+  Outcome o = run_err("bounds " + write("typo", text));
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(o.err.find("evaluation.grid_stpe") != std::string::npos, o.err);
+  BOOST_TEST(o.err.find("did you mean \"grid_step\"") != std::string::npos, o.err);
+  text = read_file(kRef);
+  text.replace(text.find("  grid_step: 0.05"), 17, "  zzzzzzzzz: 0.05");
+  o = run_err("bounds " + write("nonsense", text));
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(o.err.find("did you mean") == std::string::npos, o.err);  // no hint for a far-off key
+}

@@ -7,6 +7,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <climits>
 #include <limits>
@@ -58,6 +60,34 @@ class Reader {
     return s;
   }
 
+  /// " (did you mean \"k\"?)" for the allowed key k nearest to `key` in edit distance, when
+  /// it is a plausible typo (at most 2 edits, or a third of the key's length); "" otherwise.
+  static std::string did_you_mean(const std::string& key, std::initializer_list<const char*> allowed) {
+    auto distance = [](const std::string& a, const std::string& b) {
+      std::vector<std::size_t> row(b.size() + 1);
+      for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+      for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diag = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+          const std::size_t up = row[j];
+          const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) == std::tolower(static_cast<unsigned char>(b[j - 1]));
+          row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (same ? 0 : 1)});
+          diag = up;
+        }
+      }
+      return row[b.size()];
+    };
+    const char* best = nullptr;
+    std::size_t best_d = 0;
+    for (const char* a : allowed) {
+      const std::size_t d = distance(key, a);
+      if (!best || d < best_d) best = a, best_d = d;
+    }
+    if (!best || best_d > std::max<std::size_t>(2, key.size() / 3)) return "";
+    return std::string(" (did you mean \"") + best + "\"?)";
+  }
+
   /// `node` must be a mapping whose keys are scalars from `allowed`, each once.
   void mapping(const YAML::Node& node, const std::string& path,
                std::initializer_list<const char*> allowed) const {
@@ -68,7 +98,9 @@ class Reader {
       const std::string key = it->first.Scalar();
       bool ok = false;
       for (const char* a : allowed) ok = ok || key == a;
-      if (!ok) fail(join(path, key), "one of the keys {" + list(allowed) + "}", "unknown key \"" + key + "\"");
+      if (!ok)
+        fail(join(path, key), "one of the keys {" + list(allowed) + "}",
+             "unknown key \"" + key + "\"" + did_you_mean(key, allowed));
       for (const auto& s : seen)
         if (s == key) fail(join(path, key), "each key at most once", "\"" + key + "\" twice");
       seen.push_back(key);
