@@ -186,3 +186,14 @@ BOOST_AUTO_TEST_CASE(an_unknown_key_gets_a_did_you_mean_hint_when_it_is_a_plausi
   BOOST_TEST(o.status == 2);
   BOOST_TEST(o.err.find("did you mean") == std::string::npos, o.err);  // no hint for a far-off key
 }
+
+BOOST_AUTO_TEST_CASE(running_out_of_memory_is_a_limit_with_a_message_not_a_crash) {
+  // 200000 steps of simulate-l1 as JSON need far more than 300 MiB of address space.
+  const auto out = temp_dir("oom");
+  const Outcome o =
+      run_err("--memory-limit 0.3 --out " + out.string() + " simulate-l1 " + kRef + " --steps 200000 --json");
+  BOOST_TEST(o.status == 3);
+  BOOST_TEST(o.err.find("out of memory (--memory-limit reached)") != std::string::npos, o.err);
+  BOOST_TEST(std::filesystem::is_empty(out));
+  BOOST_TEST(run_cli("--memory-limit 0.3 bounds " + kRef).status == 0);  // a small run fits
+}

@@ -1,7 +1,12 @@
 // The tubecert program: wires io and the library stages; each subcommand is a cmd_*.cpp.
 #include <fmt/core.h>
 
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <new>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -68,6 +73,12 @@ int main(int argc, char** argv) {
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
   app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json. Every file of a run appears only when the run finishes (exit 0 or 1); a failed run writes nothing");
   app.set_version_flag("--version", "tubecert " TUBECERT_VERSION);
+  double memory_limit_gib = 0;
+  app.add_option("--memory-limit", memory_limit_gib,
+                 "Address-space limit in GiB (0: none); an allocation past it ends the run with exit status 3")
+      ->check(CLI::NonNegativeNumber)
+      ->check(finite_number())
+      ->capture_default_str();
   double time_limit = 3600;
   app.add_option("--time-limit", time_limit,
                  "Wall-clock budget in seconds for the long exact computations (mRPI, terminal sets, Pre); "
@@ -101,6 +112,17 @@ int main(int argc, char** argv) {
     return rc == 0 ? kOk : kBadInput;
   }
 
+  if (memory_limit_gib > 0) {
+    // The address-space limit: past it every allocation fails with std::bad_alloc, which
+    // ends the run below (exit 3) instead of the machine swapping or the OOM killer.
+    const double bytes = memory_limit_gib * 1073741824.0;
+    struct rlimit rl {};
+    rl.rlim_cur = rl.rlim_max = bytes >= 1.8e19 ? RLIM_INFINITY : static_cast<rlim_t>(bytes);
+    if (::setrlimit(RLIMIT_AS, &rl) != 0) {
+      std::cerr << "tubecert: error: --memory-limit: cannot set the limit: " << std::strerror(errno) << "\n";
+      return kBadInput;
+    }
+  }
   tubecert::set_time_limit(time_limit);
   tubecert::io::install_signal_cleanup();  // SIGINT / SIGTERM: no temporary left, exit 128 + signal
   try {
@@ -119,6 +141,10 @@ int main(int argc, char** argv) {
     return kBadInput;
   } catch (const tubecert::LimitError& e) {
     std::cerr << "tubecert: limit: " << e.what() << "\n";
+    return kInternal;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "tubecert: limit: out of memory" << (memory_limit_gib > 0 ? " (--memory-limit reached)" : "")
+              << "; nothing was written (a coarser grid, fewer steps or a larger mrpi_epsilon need less)\n";
     return kInternal;
   } catch (const tubecert::InputError& e) {
     std::cerr << "tubecert: error: " << e.what() << "\n";
