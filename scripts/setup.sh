@@ -16,6 +16,7 @@ packages=(
   libboost-test-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   coinor-libipopt-dev
   libopenmpi-dev openmpi-bin
+  libcgal-dev
 )
 
 if [ "${TUBECERT_SKIP_APT:-0}" != "1" ]; then

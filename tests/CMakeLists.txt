@@ -5,10 +5,20 @@ add_library(tubecert_test_main STATIC test_main.cc)
 target_link_libraries(tubecert_test_main PUBLIC Boost::unit_test_framework)
 target_compile_definitions(tubecert_test_main PUBLIC BOOST_TEST_DYN_LINK)
 
+# CGAL is an independent oracle in one test only (header-heavy: keep it out of the library).
+find_package(CGAL QUIET)
+
 file(GLOB TUBECERT_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
 foreach(src ${TUBECERT_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  if(name STREQUAL "test_cgal_oracle" AND NOT CGAL_FOUND)
+    message(STATUS "CGAL not found: test_cgal_oracle is not built")
+    continue()
+  endif()
   add_executable(${name} ${src})
+  if(name STREQUAL "test_cgal_oracle")
+    target_link_libraries(${name} PRIVATE CGAL::CGAL)
+  endif()
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE tubecert tubecert_proofs_check tubecert_test_main fmt::fmt
                         nlohmann_json::nlohmann_json yaml-cpp)
