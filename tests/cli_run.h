@@ -18,10 +18,11 @@ struct CliRun {
   std::string out;   ///< its stdout (stderr is discarded)
 };
 
-/// Runs `tubecert <args>` through the shell.
-inline CliRun run_cli(const std::string& args) {
+/// Runs a shell command line and returns its exit status and stdout (redirect stderr in the
+/// command itself, e.g. "2>&1 >/dev/null" to read stderr instead).
+inline CliRun run_shell(const std::string& command) {
   CliRun r;
-  FILE* p = popen((std::string(TUBECERT_CLI) + " " + args + " 2>/dev/null").c_str(), "r");
+  FILE* p = popen(command.c_str(), "r");
   BOOST_REQUIRE(p != nullptr);
   std::array<char, 4096> buf{};
   std::size_t n;
@@ -30,6 +31,9 @@ inline CliRun run_cli(const std::string& args) {
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
+
+/// Runs `tubecert <args>` through the shell (stderr discarded).
+inline CliRun run_cli(const std::string& args) { return run_shell(std::string(TUBECERT_CLI) + " " + args + " 2>/dev/null"); }
 
 inline std::string read_file(const std::string& path) {
   std::ifstream f(path);

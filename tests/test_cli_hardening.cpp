@@ -38,16 +38,8 @@ struct Outcome {
   std::string err;
 };
 Outcome run_err(const std::string& args) {
-  const std::string cmd = std::string(TUBECERT_CLI) + " " + args + " 2>&1 >/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  BOOST_REQUIRE(p != nullptr);
-  Outcome o{-1, ""};
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) o.err.append(buf, n);
-  const int st = pclose(p);
-  o.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return o;
+  const tubecert_test::CliRun r = tubecert_test::run_shell(std::string(TUBECERT_CLI) + " " + args + " 2>&1 >/dev/null");
+  return {r.status, r.out};
 }
 
 }  // namespace

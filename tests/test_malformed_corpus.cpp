@@ -65,14 +65,9 @@ BOOST_AUTO_TEST_CASE(every_malformed_file_is_refused_by_name_and_writes_nothing)
     fs::create_directories(out);
     const std::string cmd = "timeout 60 " + std::string(TUBECERT_CLI) + " --out " + out.string() + " sets " +
                             file.string() + " 2>&1 >/dev/null";
-    FILE* p = popen(cmd.c_str(), "r");
-    BOOST_REQUIRE(p != nullptr);
-    std::string err;
-    char buf[4096];
-    std::size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) err.append(buf, n);
-    const int st = pclose(p);
-    const int status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    const tubecert_test::CliRun run = tubecert_test::run_shell(cmd);
+    const std::string& err = run.out;
+    const int status = run.status;
     BOOST_TEST_CONTEXT(e.file << " (stderr: " << err.substr(0, 300) << ")") {
       if (e.status >= 0) {
         BOOST_TEST(status == e.status);

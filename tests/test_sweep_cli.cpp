@@ -52,14 +52,9 @@ BOOST_AUTO_TEST_CASE(the_sweep_json_is_the_same_for_threads_shards_and_mpi_ranks
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
   const std::string cmd = std::string(TUBECERT_MPIEXEC) + " -n 2 --oversubscribe " + TUBECERT_CLI + args +
                           " --threads 1 2>/dev/null";
-  FILE* p = popen(cmd.c_str(), "r");
-  BOOST_REQUIRE(p != nullptr);
-  std::string out;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-  BOOST_TEST(pclose(p) == 0);
-  BOOST_TEST(out == one.out);
+  const tubecert_test::CliRun mpi = tubecert_test::run_shell(cmd);
+  BOOST_TEST(mpi.status == 0);
+  BOOST_TEST(mpi.out == one.out);
   // Ranks and --shard do not combine.
   const std::string both = std::string(TUBECERT_MPIEXEC) + " -n 2 --oversubscribe " + TUBECERT_CLI + args +
                            " --shard 1/2 >/dev/null 2>&1";
