@@ -17,6 +17,7 @@ packages=(
   coinor-libipopt-dev
   libopenmpi-dev openmpi-bin
   libcgal-dev
+  libsuitesparse-dev
 )
 
 if [ "${TUBECERT_SKIP_APT:-0}" != "1" ]; then

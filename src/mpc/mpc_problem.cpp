@@ -218,6 +218,10 @@ MpcProblem MpcProblem::nominal(const PredictionModel& model, const MpcSets& sets
   p.n_ = n;
   p.H_ = H;
   p.K_ = Eigen::RowVectorXd::Zero(n);
+  p.model_ = model;
+  p.model_.Q = c.Q;
+  p.model_.P_f = c.P_f;
+  p.sets_ = sets;
 
   Eigen::MatrixXd Phi, Gamma;
   prediction(c, Phi, Gamma);
@@ -288,6 +292,12 @@ MpcProblem MpcProblem::tube(const PredictionModel& model, const MpcSets& sets, c
   p.H_ = H;
   p.q_ = q;
   p.K_ = K;
+  p.model_ = model;
+  p.model_.Q = c.Q;
+  p.model_.P_f = c.P_f;
+  p.sets_ = sets;
+  if (form == TubeForm::Rows) p.tube_rows_ = *Z.rows;
+  else p.tube_zonotope_ = *Z.zonotope;
 
   Eigen::MatrixXd Phi, Gamma;
   prediction(c, Phi, Gamma);

@@ -9,6 +9,7 @@ const char* to_string(Backend backend) {
   switch (backend) {
     case Backend::ActiveSet: return "active-set";
     case Backend::Ipopt: return "ipopt";
+    case Backend::Sparse: return "sparse";
   }
   return "unknown";
 }
@@ -21,6 +22,8 @@ QpResult solve_qp(const Qp& qp, Backend backend, const QpSolveOptions& options) 
     }
     case Backend::Ipopt:
       return solve_qp_ipopt(qp, options.ipopt);
+    case Backend::Sparse:
+      return solve_sparse_qp(to_sparse(qp), options.sparse);
   }
   throw std::invalid_argument("solve_qp: unknown backend");
 }

@@ -193,6 +193,16 @@ class MpcProblem {
   /// The ancillary gain K (1×n; zero for nominal MPC).
   const Eigen::RowVectorXd& gain() const { return K_; }
 
+  // ---- the data the QP was built from (for other formulations, e.g. sparse_mpc.h) ----
+  /// The prediction model as used: Q and P_f symmetrised.
+  const PredictionModel& model() const { return model_; }
+  /// The constraint sets as given.
+  const MpcSets& sets() const { return sets_; }
+  /// Z in the resolved form: rows (TubeForm::Rows) or zonotope (TubeForm::Zonotope); the
+  /// other one (and both, for nominal MPC) empty.
+  const HRows& tube_rows() const { return tube_rows_; }
+  const Zonotope& tube_zonotope() const { return tube_zonotope_; }
+
   /// The absolute ε on the λ block (0 unless the zonotope form is used).
   double regularisation() const { return eps_; }
   /// sqrt(ε q / μ): the bound on ‖y_ε − y*‖₂ of MpcProblemOptions::zonotope_regularisation
@@ -248,6 +258,10 @@ class MpcProblem {
   Eigen::MatrixXd Phi_, Psi_;
   Eigen::MatrixXd M0_;  // Φᵀ Q̄ Φ (nominal), for objective_constant
   Eigen::RowVectorXd K_;
+  PredictionModel model_;
+  MpcSets sets_;
+  HRows tube_rows_;
+  Zonotope tube_zonotope_;
   std::vector<RowOrigin> origins_;
   Eigen::Index removed_ = 0;
   double eps_ = 0, reg_bound_ = 0;
