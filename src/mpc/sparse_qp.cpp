@@ -79,6 +79,10 @@ class Kkt {
     reg_ = Eigen::VectorXd::Zero(N);
     reg_.head(nw).setConstant(dp);
     reg_.tail(p).setConstant(-dd);
+    hdiag_ = Eigen::VectorXd::Zero(nw);
+    for (int c = 0; c < H.outerSize(); ++c)
+      for (SparseMatrixD::InnerIterator it(H, c); it; ++it)
+        if (it.row() == it.col()) hdiag_(c) += it.value();
 
     // AMD ordering and the symbolic factorisation (once per pattern).
     P_.resize(static_cast<std::size_t>(N));
@@ -102,19 +106,30 @@ class Kkt {
     Lx_.resize(Li_.size());
   }
 
-  // Sets the G block's diagonal to gamma (size mi) with exact part gamma − reg_rows, and
-  // factorises. False when a pivot is zero or not finite.
-  bool factor(const Eigen::VectorXd& gamma, const Eigen::VectorXd& reg_rows) {
-    for (int r = 0; r < mi; ++r) K_.valuePtr()[diag_[static_cast<std::size_t>(nw + r)]] = gamma(r);
-    reg_.segment(nw, mi) = reg_rows;
-    if (N == 0) return true;
-    const int d = ldl_numeric(N, K_.outerIndexPtr(), K_.innerIndexPtr(), K_.valuePtr(), Lp_.data(), Parent_.data(),
-                              Lnz_.data(), Li_.data(), Lx_.data(), D_.data(), Y_.data(), Pattern_.data(), Flag_.data(),
-                              P_.data(), Pinv_.data());
-    if (d != N) return false;
-    for (int k = 0; k < N; ++k)
-      if (!std::isfinite(D_[static_cast<std::size_t>(k)])) return false;
-    return true;
+  // Sets the G block's diagonal to gexact − δ_d·mask (gexact the exact value, mask 0 or 1:
+  // whether the row is regularised) and factorises. A zero or non-finite pivot (a
+  // quasi-definite matrix has none in exact arithmetic; rounding can make one when W spans
+  // many orders of magnitude) is retried with δ_p and δ_d multiplied by 100, up to three
+  // times; refinement then removes the larger regularisation. False when all attempts fail.
+  bool factor(const Eigen::VectorXd& gexact, const Eigen::VectorXd& mask) {
+    double dp = dp_, dd = dd_;
+    for (int attempt = 0; attempt < 4; ++attempt, dp *= 100, dd *= 100) {
+      for (int j = 0; j < nw; ++j) K_.valuePtr()[diag_[static_cast<std::size_t>(j)]] = hdiag_(j) + dp;
+      for (int r = 0; r < mi; ++r)
+        K_.valuePtr()[diag_[static_cast<std::size_t>(nw + r)]] = gexact(r) - dd * mask(r);
+      for (int r = 0; r < p; ++r) K_.valuePtr()[diag_[static_cast<std::size_t>(nw + mi + r)]] = -dd;
+      reg_.head(nw).setConstant(dp);
+      reg_.segment(nw, mi) = -dd * mask;
+      reg_.tail(p).setConstant(-dd);
+      if (N == 0) return true;
+      const int d = ldl_numeric(N, K_.outerIndexPtr(), K_.innerIndexPtr(), K_.valuePtr(), Lp_.data(), Parent_.data(),
+                                Lnz_.data(), Li_.data(), Lx_.data(), D_.data(), Y_.data(), Pattern_.data(),
+                                Flag_.data(), P_.data(), Pinv_.data());
+      bool ok = d == N;
+      for (int k = 0; ok && k < N; ++k) ok = std::isfinite(D_[static_cast<std::size_t>(k)]);
+      if (ok) return true;
+    }
+    return false;
   }
 
   // x = (factorised K)⁻¹ b, then refinement against the exact matrix (K − diag(reg)).
@@ -149,7 +164,7 @@ class Kkt {
 
   SparseMatrixD K_;
   std::vector<int> diag_;
-  Eigen::VectorXd reg_, res_, corr_;
+  Eigen::VectorXd reg_, res_, corr_, hdiag_;
   double dp_ = 0, dd_ = 0;
   std::vector<int> P_, Pinv_, Lp_, Parent_, Lnz_, Flag_, Pattern_, Li_;
   std::vector<double> Lx_, D_, Y_, work_;
@@ -186,6 +201,14 @@ struct IpmReport {
   double primal_scaled = kInf;  // the last primal residual over its scale
 };
 
+// max_i |r_i| / (1 + |a_i| + |b_i|): a residual r = a + … − b measured row by row against the
+// terms it is made of (a far-away bound does not loosen the test of the other rows).
+double row_relative(const Eigen::VectorXd& r, const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  double out = 0;
+  for (Eigen::Index i = 0; i < r.size(); ++i) out = std::max(out, std::abs(r(i)) / (1.0 + std::abs(a(i)) + std::abs(b(i))));
+  return out;
+}
+
 // Largest α in (0, 1] with v + α dv >= 0 (1 when no entry decreases).
 double max_step(const Eigen::VectorXd& v, const Eigen::VectorXd& dv) {
   double a = 1.0;
@@ -199,12 +222,11 @@ double max_step(const Eigen::VectorXd& v, const Eigen::VectorXd& dv) {
 IpmReport run_ipm(IpmProblem& P, const Eigen::VectorXd& q, const Eigen::VectorXd& h, const Eigen::VectorXd& f,
                   const SparseQpOptions& o, bool watch_infeasibility, Iterate& it) {
   const int nw = P.nw, mi = P.mi, p = P.p;
-  const double dd = o.dual_regularisation;
   Eigen::VectorXd b(nw + mi + p), x;
-  Eigen::VectorXd reg_rows = Eigen::VectorXd::Constant(mi, -dd);
+  const Eigen::VectorXd all_rows = Eigen::VectorXd::Ones(mi);
   IpmReport rep;
 
-  if (!P.kkt.factor(Eigen::VectorXd::Constant(mi, -1.0 - dd), reg_rows)) return rep;
+  if (!P.kkt.factor(Eigen::VectorXd::Constant(mi, -1.0), all_rows)) return rep;
   b << -q, h, f;
   P.kkt.solve(b, x, o.refinement_steps);
   it.w = x.head(nw);
@@ -233,9 +255,7 @@ IpmReport run_ipm(IpmProblem& P, const Eigen::VectorXd& q, const Eigen::VectorXd
     const double gap = mi > 0 ? it.s.dot(it.y) : 0.0;
     const double obj = 0.5 * it.w.dot(Hw) + q.dot(it.w);
     const double sd = 1.0 + std::max({inf_norm(Hw), inf_norm(q), inf_norm(Gty), inf_norm(Ety)});
-    const double sp = 1.0 + std::max({inf_norm(Gw), inf_norm(it.s), inf_norm(h)});
-    const double se = 1.0 + std::max(inf_norm(Ew), inf_norm(f));
-    const double pres = std::max(inf_norm(rp) / sp, inf_norm(re) / se);
+    const double pres = std::max(row_relative(rp, Gw, h), row_relative(re, Ew, f));
     rep.iterations = k;
     rep.primal_scaled = pres;
     if (!std::isfinite(obj) || !std::isfinite(gap) || !rd.allFinite() || !std::isfinite(pres)) {
@@ -265,8 +285,8 @@ IpmReport run_ipm(IpmProblem& P, const Eigen::VectorXd& q, const Eigen::VectorXd
     }
 
     const double mu_c = mi > 0 ? gap / mi : 0.0;
-    gamma = -(it.s.cwiseQuotient(it.y)).array() - dd;
-    if (!P.kkt.factor(gamma, reg_rows)) {
+    gamma = -it.s.cwiseQuotient(it.y);
+    if (!P.kkt.factor(gamma, all_rows)) {
       rep.end = IpmEnd::NumericalFailure;
       return rep;
     }
@@ -455,15 +475,14 @@ struct SparseQpSolver::Impl {
   // worse than the interior-point point (see the header).
   bool polish(const Eigen::VectorXd& q, const Eigen::VectorXd& f, std::vector<char>& active) {
     const int mg = mi(), nw = n;
-    const double dd = opt.dual_regularisation;
     active.assign(static_cast<std::size_t>(mg), 0);
     Eigen::VectorXd gamma(mg), reg_rows(mg), b(nw + mg + p), x;
     for (int r = 0; r < mg; ++r) {
       const bool a = it.y(r) > it.s(r);
       active[static_cast<std::size_t>(r)] = a;
       // Inactive rows: a huge negative pivot decouples y_r (≈ 1e-14 · g_rᵀw, then set to 0).
-      gamma(r) = a ? -dd : -1e14;
-      reg_rows(r) = a ? -dd : 0.0;
+      gamma(r) = a ? 0.0 : -1e14;
+      reg_rows(r) = a ? 1.0 : 0.0;
     }
     if (!main.kkt.factor(gamma, reg_rows)) return false;
     b.head(nw) = -q;
@@ -477,14 +496,13 @@ struct SparseQpSolver::Impl {
     const Eigen::VectorXd Gw = main.G * w, Hw = main.H * w, Gty = main.Gt * y, Ety = main.Et * mu;
     const Eigen::VectorXd rd = Hw + q + Gty + Ety;
     const double sd = 1.0 + std::max({inf_norm(Hw), inf_norm(q), inf_norm(Gty), inf_norm(Ety)});
-    const double sp = 1.0 + std::max(inf_norm(Gw), inf_norm(h));
-    const double viol = mg > 0 ? std::max(0.0, (Gw - h).maxCoeff()) : 0.0;
-    const double eviol = inf_norm(main.E * w - f);
+    double viol = 0;
+    for (int r = 0; r < mg; ++r) viol = std::max(viol, (Gw(r) - h(r)) / (1.0 + std::abs(h(r))));
+    const Eigen::VectorXd Ew = main.E * w;
+    const double eviol = row_relative(Ew - f, Ew, f);
     const double yneg = mg > 0 ? std::max(0.0, -y.minCoeff()) : 0.0;
     const double tol = 10 * opt.tolerance;
-    if (inf_norm(rd) > tol * sd || viol > tol * sp || eviol > tol * (1.0 + inf_norm(f)) ||
-        yneg > tol * (1.0 + inf_norm(y)))
-      return false;
+    if (inf_norm(rd) > tol * sd || viol > tol || eviol > tol || yneg > tol * (1.0 + inf_norm(y))) return false;
     it.w = w;
     it.y = y.cwiseMax(0.0);
     it.mu = mu;
@@ -504,10 +522,12 @@ struct SparseQpSolver::Impl {
     elastic_iterations = rep.iterations;
     if (rep.end != IpmEnd::Converged) return false;
     const double tstar = eit.w.tail(mh).sum();
-    const double scale = 1.0 + inf_norm(h_el);
-    if (!(tstar > opt.infeasibility_tolerance * scale)) return false;
     const Eigen::VectorXd y = eit.y.head(mg).cwiseMax(0.0);
     const Eigen::VectorXd mu = eit.y.segment(mg, p) - eit.y.segment(mg + p, p);
+    // The scale of the certificate's gap: the terms it sums (rows far from the certificate,
+    // e.g. a huge bound with y ≈ 0, do not count).
+    const double scale = 1.0 + h.cwiseAbs().dot(y) + f.cwiseAbs().dot(mu.cwiseAbs());
+    if (!(tstar > opt.infeasibility_tolerance * scale)) return false;
     const double gap = h.dot(y) + f.dot(mu);
     if (!(gap < -0.5 * opt.infeasibility_tolerance * scale)) return false;
     Farkas& F = result.farkas;

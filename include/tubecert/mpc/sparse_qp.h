@@ -32,8 +32,8 @@
 //          minimise 1ᵀt  s.t.  G z − t <= h,  E z − t⁺ <= f,  −E z − t⁻ <= −f,  t >= 0.
 //      Its optimal value t* is the least total violation; its dual multipliers y satisfy
 //      Gᵀy + Eᵀμ = 0 (to the solver's tolerance) with hᵀy + fᵀμ = −t*, i.e. they are a Farkas
-//      certificate. Infeasible is reported only when t* > infeasibility_tolerance·(1 + ‖h‖∞),
-//      and always with that certificate (has_farkas = true). Otherwise the status is
+//      certificate. Infeasible is reported only when t* clears infeasibility_tolerance (on
+//      the scale of the certificate's gap), and always with that certificate (has_farkas = true). Otherwise the status is
 //      IterationLimit or NumericalFailure (never a guess).
 #pragma once
 
@@ -72,9 +72,10 @@ SparseQp to_sparse(const Qp& qp);
 Qp to_dense(const SparseQp& qp);
 
 struct SparseQpOptions {
-  /// Stop when the scaled primal residual ‖Gz + s − h‖∞, ‖Ez − f‖∞, the dual residual
-  /// ‖Hz + g + Gᵀy + Eᵀμ‖∞ and the complementarity sᵀy are each below
-  /// tolerance · (1 + the largest term they are made of). > 0.
+  /// Stop when the primal residuals (Gz + s − h)_i and (Ez − f)_k are each below
+  /// tolerance · (1 + |(Gz)_i| + |h_i|) (resp. (1 + |(Ez)_k| + |f_k|)), the dual residual
+  /// ‖Hz + g + Gᵀy + Eᵀμ‖∞ below tolerance · (1 + the largest ∞-norm of its terms) and the
+  /// complementarity sᵀy below tolerance · (1 + |objective|). > 0.
   double tolerance = 1e-10;
   /// Static regularisation of the KKT matrix (δ_p on the primal block, δ_d on the dual
   /// blocks); iterative refinement removes its effect on the solution. > 0.
@@ -87,9 +88,11 @@ struct SparseQpOptions {
   int max_iterations = 100;
   /// Solve the active-set KKT system after convergence (see the file comment).
   bool polish = true;
-  /// Infeasible needs an elastic optimum t* > infeasibility_tolerance · (1 + ‖h‖∞), where
-  /// t* is the least sum of the violations of the unit-scaled rows, bounds and equalities.
-  /// Problems infeasible by less are reported as the main phase ended. > 0.
+  /// Infeasible needs an elastic optimum t* > infeasibility_tolerance · (1 + Σ|h_i| y_i +
+  /// Σ|f_k||μ_k|), where t* is the least sum of the violations of the unit-scaled rows, bounds
+  /// and equalities and (y, μ) the certificate (so the scale is that of the certificate's gap,
+  /// not of rows it does not use). Problems infeasible by less are reported as the main phase
+  /// ended. > 0.
   double infeasibility_tolerance = 1e-8;
 
   /// Throws std::invalid_argument naming the first invalid field.
