@@ -170,13 +170,190 @@ class Kkt {
   std::vector<double> Lx_, D_, Y_, work_;
 };
 
+// The same Newton systems with the inequality block eliminated: with W̃ = W + δ_d I,
+//     dy = W̃⁻¹ (G dw − r2),   [ H + δ_p I + Gᵀ W̃⁻¹ G   Eᵀ   ] [dw]   [ r1 + Gᵀ W̃⁻¹ r2 ]
+//                              [ E                     −δ_d I ] [dμ] = [ r3             ]
+// (exact block elimination of the regularised full system, so the two give the same step up
+// to rounding). Its dimension is nw + p instead of nw + mi + p; a row of G couples only the
+// variables it touches, so the pattern of GᵀG is that of the stage blocks. Refinement is
+// against the unregularised full system, as for Kkt. Used for the main interior point; the
+// polish (W = 0 on active rows) and the elastic LP use the full Kkt.
+class ReducedKkt {
+ public:
+  void build(const SparseMatrixD& H, const SparseMatrixD& G, const SparseMatrixD& E, double dp, double dd) {
+    nw_ = static_cast<int>(H.rows());
+    mi_ = static_cast<int>(G.rows());
+    p_ = static_cast<int>(E.rows());
+    N_ = nw_ + p_;
+    dp_ = dp;
+    dd_ = dd;
+    // Rows of G as (column, value) lists.
+    const SparseMatrixD Gr = G;  // column-major: gather by row
+    row_start_.assign(static_cast<std::size_t>(mi_) + 1, 0);
+    for (int c = 0; c < Gr.outerSize(); ++c)
+      for (SparseMatrixD::InnerIterator it(Gr, c); it; ++it) ++row_start_[static_cast<std::size_t>(it.row()) + 1];
+    for (int r = 0; r < mi_; ++r) row_start_[static_cast<std::size_t>(r) + 1] += row_start_[static_cast<std::size_t>(r)];
+    row_col_.resize(static_cast<std::size_t>(row_start_.back()));
+    row_val_.resize(row_col_.size());
+    std::vector<int> fillp(row_start_.begin(), row_start_.end() - 1);
+    for (int c = 0; c < Gr.outerSize(); ++c)
+      for (SparseMatrixD::InnerIterator it(Gr, c); it; ++it) {
+        const int k = fillp[static_cast<std::size_t>(it.row())]++;
+        row_col_[static_cast<std::size_t>(k)] = c;
+        row_val_[static_cast<std::size_t>(k)] = it.value();
+      }
+    std::vector<Eigen::Triplet<double, int>> t;
+    for (int c = 0; c < H.outerSize(); ++c)
+      for (SparseMatrixD::InnerIterator it(H, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value());
+    for (int j = 0; j < nw_; ++j) t.emplace_back(j, j, dp);
+    for (int c = 0; c < E.outerSize(); ++c)
+      for (SparseMatrixD::InnerIterator it(E, c); it; ++it) {
+        t.emplace_back(nw_ + it.row(), it.col(), it.value());
+        t.emplace_back(it.col(), nw_ + it.row(), it.value());
+      }
+    for (int r = 0; r < p_; ++r) t.emplace_back(nw_ + r, nw_ + r, -dd);
+    for (int r = 0; r < mi_; ++r)
+      for (int a = row_start_[static_cast<std::size_t>(r)]; a < row_start_[static_cast<std::size_t>(r) + 1]; ++a)
+        for (int b = row_start_[static_cast<std::size_t>(r)]; b < row_start_[static_cast<std::size_t>(r) + 1]; ++b)
+          t.emplace_back(row_col_[static_cast<std::size_t>(a)], row_col_[static_cast<std::size_t>(b)], 0.0);
+    K_.resize(N_, N_);
+    K_.setFromTriplets(t.begin(), t.end());
+    K_.makeCompressed();
+    base_.assign(K_.valuePtr(), K_.valuePtr() + K_.nonZeros());
+    auto position = [&](int i, int j) {
+      const int* begin = K_.innerIndexPtr() + K_.outerIndexPtr()[j];
+      const int* end = K_.innerIndexPtr() + K_.outerIndexPtr()[j + 1];
+      return static_cast<int>(std::lower_bound(begin, end, i) - K_.innerIndexPtr());
+    };
+    pair_pos_.clear();
+    for (int r = 0; r < mi_; ++r)
+      for (int a = row_start_[static_cast<std::size_t>(r)]; a < row_start_[static_cast<std::size_t>(r) + 1]; ++a)
+        for (int b = row_start_[static_cast<std::size_t>(r)]; b < row_start_[static_cast<std::size_t>(r) + 1]; ++b)
+          pair_pos_.push_back(position(row_col_[static_cast<std::size_t>(a)], row_col_[static_cast<std::size_t>(b)]));
+    diag_.resize(static_cast<std::size_t>(N_));
+    for (int j = 0; j < N_; ++j) diag_[static_cast<std::size_t>(j)] = position(j, j);
+    P_.resize(static_cast<std::size_t>(N_));
+    Pinv_.resize(static_cast<std::size_t>(N_));
+    if (N_ > 0) {
+      const int status = amd_order(N_, K_.outerIndexPtr(), K_.innerIndexPtr(), P_.data(), nullptr, nullptr);
+      if (status != AMD_OK) fail(fmt::format("AMD ordering failed (status {})", status));
+    }
+    Lp_.assign(static_cast<std::size_t>(N_) + 1, 0);
+    Parent_.resize(static_cast<std::size_t>(N_));
+    Lnz_.resize(static_cast<std::size_t>(N_));
+    Flag_.resize(static_cast<std::size_t>(N_));
+    Pattern_.resize(static_cast<std::size_t>(N_));
+    D_.resize(static_cast<std::size_t>(N_));
+    Y_.resize(static_cast<std::size_t>(N_));
+    work_.resize(static_cast<std::size_t>(N_));
+    if (N_ > 0)
+      ldl_symbolic(N_, K_.outerIndexPtr(), K_.innerIndexPtr(), Lp_.data(), Parent_.data(), Lnz_.data(), Flag_.data(),
+                   P_.data(), Pinv_.data());
+    Li_.resize(static_cast<std::size_t>(std::max(Lp_[static_cast<std::size_t>(N_)], 1)));
+    Lx_.resize(Li_.size());
+  }
+
+  // W: the exact (positive) diagonal of the inequality block. Retries like Kkt::factor.
+  bool factor(const Eigen::VectorXd& W) {
+    W_ = W;
+    double dp = dp_, dd = dd_;
+    for (int attempt = 0; attempt < 4; ++attempt, dp *= 100, dd *= 100) {
+      std::copy(base_.begin(), base_.end(), K_.valuePtr());
+      for (int j = 0; j < nw_; ++j) K_.valuePtr()[diag_[static_cast<std::size_t>(j)]] += dp - dp_;
+      for (int r = 0; r < p_; ++r) K_.valuePtr()[diag_[static_cast<std::size_t>(nw_ + r)]] = -dd;
+      theta_.resize(mi_);
+      std::size_t k = 0;
+      for (int r = 0; r < mi_; ++r) {
+        const double th = 1.0 / (W(r) + dd);
+        theta_(r) = th;
+        for (int a = row_start_[static_cast<std::size_t>(r)]; a < row_start_[static_cast<std::size_t>(r) + 1]; ++a)
+          for (int b = row_start_[static_cast<std::size_t>(r)]; b < row_start_[static_cast<std::size_t>(r) + 1]; ++b)
+            K_.valuePtr()[pair_pos_[k++]] += th * row_val_[static_cast<std::size_t>(a)] * row_val_[static_cast<std::size_t>(b)];
+      }
+      cur_dp_ = dp;
+      cur_dd_ = dd;
+      if (N_ == 0) return true;
+      const int d = ldl_numeric(N_, K_.outerIndexPtr(), K_.innerIndexPtr(), K_.valuePtr(), Lp_.data(), Parent_.data(),
+                                Lnz_.data(), Li_.data(), Lx_.data(), D_.data(), Y_.data(), Pattern_.data(),
+                                Flag_.data(), P_.data(), Pinv_.data());
+      bool ok = d == N_ && theta_.allFinite();
+      for (int j = 0; ok && j < N_; ++j) ok = std::isfinite(D_[static_cast<std::size_t>(j)]);
+      if (ok) return true;
+    }
+    return false;
+  }
+
+  // The full system's solution x = (dw, dy, dμ) for b = (r1, r2, r3), refined against the
+  // exact full matrix [H Gᵀ Eᵀ; G −W 0; E 0 0] (H, G, E as given here).
+  void solve(const SparseMatrixD& H, const SparseMatrixD& G, const SparseMatrixD& Gt, const SparseMatrixD& E,
+             const SparseMatrixD& Et, const Eigen::VectorXd& b, Eigen::VectorXd& x, int refinement_steps,
+             double stop) {
+    x.resize(nw_ + mi_ + p_);
+    eliminate_and_solve(G, Gt, b, x);
+    const double bnorm = inf_norm(b);
+    for (int step = 0; step < refinement_steps; ++step) {
+      res_.resize(b.size());
+      const auto xw = x.head(nw_);
+      const auto xy = x.segment(nw_, mi_);
+      const auto xm = x.tail(p_);
+      res_.head(nw_).noalias() = H * xw;
+      res_.head(nw_).noalias() += Gt * xy;
+      res_.head(nw_).noalias() += Et * xm;
+      res_.segment(nw_, mi_).noalias() = G * xw;
+      res_.segment(nw_, mi_) -= W_.cwiseProduct(xy);
+      res_.tail(p_).noalias() = E * xw;
+      res_ = b - res_;
+      if (inf_norm(res_) <= stop * (1.0 + bnorm)) break;
+      eliminate_and_solve(G, Gt, res_, corr_);
+      x += corr_;
+    }
+  }
+
+  Eigen::Index factor_nonzeros() const { return N_ > 0 ? Lp_[static_cast<std::size_t>(N_)] : 0; }
+  int dimension() const { return N_; }
+
+ private:
+  void eliminate_and_solve(const SparseMatrixD& G, const SparseMatrixD& Gt, const Eigen::VectorXd& b,
+                           Eigen::VectorXd& x) {
+    x.resize(nw_ + mi_ + p_);
+    rhs_.resize(N_);
+    tmp_ = theta_.cwiseProduct(b.segment(nw_, mi_));
+    rhs_.head(nw_) = b.head(nw_);
+    rhs_.head(nw_).noalias() += Gt * tmp_;
+    rhs_.tail(p_) = b.tail(p_);
+    if (N_ > 0) {
+      ldl_perm(N_, work_.data(), rhs_.data(), P_.data());
+      ldl_lsolve(N_, work_.data(), Lp_.data(), Li_.data(), Lx_.data());
+      ldl_dsolve(N_, work_.data(), D_.data());
+      ldl_ltsolve(N_, work_.data(), Lp_.data(), Li_.data(), Lx_.data());
+      ldl_permt(N_, rhs_.data(), work_.data(), P_.data());
+    }
+    x.head(nw_) = rhs_.head(nw_);
+    x.tail(p_) = rhs_.tail(p_);
+    tmp_.noalias() = G * x.head(nw_);
+    x.segment(nw_, mi_) = theta_.cwiseProduct(tmp_ - b.segment(nw_, mi_));
+  }
+
+  int nw_ = 0, mi_ = 0, p_ = 0, N_ = 0;
+  double dp_ = 0, dd_ = 0, cur_dp_ = 0, cur_dd_ = 0;
+  SparseMatrixD K_;
+  std::vector<double> base_;
+  std::vector<int> row_start_, row_col_, pair_pos_, diag_;
+  std::vector<double> row_val_;
+  Eigen::VectorXd W_, theta_, res_, corr_, rhs_, tmp_;
+  std::vector<int> P_, Pinv_, Lp_, Parent_, Lnz_, Flag_, Pattern_, Li_;
+  std::vector<double> Lx_, D_, Y_, work_;
+};
+
 // A problem as the interior point sees it: minimise ½wᵀHw + qᵀw s.t. G w <= h, E w = f.
 struct IpmProblem {
   SparseMatrixD H, G, Gt, E, Et;
-  Kkt kkt;
+  Kkt kkt;                // the full KKT matrix (polish, elastic phase)
+  bool reduced = false;   // the interior point's steps by ReducedKkt
+  ReducedKkt rkkt;
   int nw = 0, mi = 0, p = 0;
 
-  void build(SparseMatrixD H_, SparseMatrixD G_, SparseMatrixD E_, const SparseQpOptions& o) {
+  void build(SparseMatrixD H_, SparseMatrixD G_, SparseMatrixD E_, const SparseQpOptions& o, bool use_reduced) {
     H = std::move(H_);
     G = std::move(G_);
     E = std::move(E_);
@@ -186,6 +363,20 @@ struct IpmProblem {
     mi = static_cast<int>(G.rows());
     p = static_cast<int>(E.rows());
     kkt.build(H, G, E, o.primal_regularisation, o.dual_regularisation);
+    reduced = use_reduced;
+    if (reduced) rkkt.build(H, G, E, o.primal_regularisation, o.dual_regularisation);
+  }
+
+  // The interior point's factorisation with inequality block −W and its solves.
+  bool factor_step(const Eigen::VectorXd& W) {
+    if (reduced) return rkkt.factor(W);
+    return kkt.factor(-W, Eigen::VectorXd::Ones(mi));
+  }
+  void solve_step(const Eigen::VectorXd& b, Eigen::VectorXd& x, int refinement_steps) {
+    // A step needs only a moderately accurate direction (the polish decides the final
+    // accuracy): refine while the residual exceeds 1e-10 relative.
+    if (reduced) rkkt.solve(H, G, Gt, E, Et, b, x, refinement_steps, 1e-10);
+    else kkt.solve(b, x, refinement_steps);
   }
 };
 
@@ -223,12 +414,11 @@ IpmReport run_ipm(IpmProblem& P, const Eigen::VectorXd& q, const Eigen::VectorXd
                   const SparseQpOptions& o, bool watch_infeasibility, Iterate& it) {
   const int nw = P.nw, mi = P.mi, p = P.p;
   Eigen::VectorXd b(nw + mi + p), x;
-  const Eigen::VectorXd all_rows = Eigen::VectorXd::Ones(mi);
   IpmReport rep;
 
-  if (!P.kkt.factor(Eigen::VectorXd::Constant(mi, -1.0), all_rows)) return rep;
+  if (!P.factor_step(Eigen::VectorXd::Ones(mi))) return rep;
   b << -q, h, f;
-  P.kkt.solve(b, x, o.refinement_steps);
+  P.solve_step(b, x, o.refinement_steps);
   it.w = x.head(nw);
   it.y = x.segment(nw, mi);  // = G w − h
   it.mu = x.tail(p);
@@ -285,14 +475,14 @@ IpmReport run_ipm(IpmProblem& P, const Eigen::VectorXd& q, const Eigen::VectorXd
     }
 
     const double mu_c = mi > 0 ? gap / mi : 0.0;
-    gamma = -it.s.cwiseQuotient(it.y);
-    if (!P.kkt.factor(gamma, all_rows)) {
+    gamma = it.s.cwiseQuotient(it.y);
+    if (!P.factor_step(gamma)) {
       rep.end = IpmEnd::NumericalFailure;
       return rep;
     }
     // Predictor (affine scaling): r_c = s∘y.
     b << -rd, -rp + it.s, -re;
-    P.kkt.solve(b, x, o.refinement_steps);
+    P.solve_step(b, x, o.refinement_steps);
     dw = x.head(nw);
     dy_a = x.segment(nw, mi);
     ds_a.noalias() = -rp - P.G * dw;
@@ -306,7 +496,7 @@ IpmReport run_ipm(IpmProblem& P, const Eigen::VectorXd& q, const Eigen::VectorXd
     Eigen::VectorXd rc = it.s.cwiseProduct(it.y) + ds_a.cwiseProduct(dy_a);
     rc.array() -= sigma * mu_c;
     b << -rd, -rp + rc.cwiseQuotient(it.y), -re;
-    P.kkt.solve(b, x, o.refinement_steps);
+    P.solve_step(b, x, o.refinement_steps);
     dw = x.head(nw);
     dy = x.segment(nw, mi);
     dmu = x.tail(p);
@@ -435,7 +625,7 @@ struct SparseQpSolver::Impl {
     Ge.setFromTriplets(t.begin(), t.end());
     Ge.makeCompressed();
     SparseMatrixD He(nw + mh, nw + mh), Ee(0, nw + mh);
-    elastic.build(std::move(He), std::move(Ge), std::move(Ee), opt);
+    elastic.build(std::move(He), std::move(Ge), std::move(Ee), opt, false);
     q_el = Eigen::VectorXd::Zero(nw + mh);
     q_el.tail(mh).setOnes();
     h_el = Eigen::VectorXd::Zero(2 * mh);
@@ -555,8 +745,12 @@ SparseQpSolver& SparseQpSolver::operator=(SparseQpSolver&&) noexcept = default;
 
 int SparseQpSolver::elastic_iterations() const { return impl_->elastic_iterations; }
 bool SparseQpSolver::polished() const { return impl_->polished; }
-Eigen::Index SparseQpSolver::kkt_dimension() const { return impl_->main.kkt.N; }
-Eigen::Index SparseQpSolver::factor_nonzeros() const { return impl_->main.kkt.factor_nonzeros(); }
+Eigen::Index SparseQpSolver::kkt_dimension() const {
+  return impl_->main.reduced ? impl_->main.rkkt.dimension() : impl_->main.kkt.N;
+}
+Eigen::Index SparseQpSolver::factor_nonzeros() const {
+  return impl_->main.reduced ? impl_->main.rkkt.factor_nonzeros() : impl_->main.kkt.factor_nonzeros();
+}
 
 void SparseQpSolver::setup(const SparseMatrixD& H, const SparseMatrixD& C, const SparseMatrixD& E,
                            const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
@@ -610,7 +804,7 @@ void SparseQpSolver::setup(const SparseMatrixD& H, const SparseMatrixD& C, const
   Ec.makeCompressed();
   SparseMatrixD Hc = H;
   Hc.makeCompressed();
-  s.main.build(std::move(Hc), std::move(G), std::move(Ec), s.opt);
+  s.main.build(std::move(Hc), std::move(G), std::move(Ec), s.opt, s.opt.reduced_kkt);
   s.elastic_built = false;
   s.h.resize(s.mi());
   s.ready = true;

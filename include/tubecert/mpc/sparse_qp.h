@@ -82,12 +82,19 @@ struct SparseQpOptions {
   double primal_regularisation = 1e-9;
   double dual_regularisation = 1e-10;
   /// Refinement steps per linear solve (each: one multiplication by the unregularised KKT
-  /// matrix and one triangular solve pair); stops early when the residual is ~1e-14. >= 0.
-  int refinement_steps = 4;
+  /// matrix and one triangular solve pair); an interior-point step stops refining when its
+  /// residual is below 1e-10 relative, the polish and the elastic phase at 1e-15 (the polish
+  /// takes at least 3). >= 0.
+  int refinement_steps = 2;
   /// Interior-point iterations per phase (main and elastic). >= 1.
   int max_iterations = 100;
   /// Solve the active-set KKT system after convergence (see the file comment).
   bool polish = true;
+  /// The interior point's steps from the reduced system [H + δ_p + GᵀW̃⁻¹G, Eᵀ; E, −δ_d]
+  /// (the inequality block eliminated; dimension n + p) instead of the full quasi-definite
+  /// matrix (dimension n + rows + finite bounds + p). Same steps up to rounding; the polish and
+  /// the elastic phase always use the full matrix.
+  bool reduced_kkt = true;
   /// Infeasible needs an elastic optimum t* > infeasibility_tolerance · (1 + Σ|h_i| y_i +
   /// Σ|f_k||μ_k|), where t* is the least sum of the violations of the unit-scaled rows, bounds
   /// and equalities and (y, μ) the certificate (so the scale is that of the certificate's gap,
@@ -127,7 +134,8 @@ class SparseQpSolver {
   int elastic_iterations() const;
   /// Whether the last Solved result is the polished one.
   bool polished() const;
-  /// Dimension and number of nonzeros of L of the main KKT factorisation (after setup).
+  /// Dimension and number of nonzeros of L of the interior point's KKT factorisation (the
+  /// reduced one unless SparseQpOptions::reduced_kkt is false), after setup.
   Eigen::Index kkt_dimension() const;
   Eigen::Index factor_nonzeros() const;
 
