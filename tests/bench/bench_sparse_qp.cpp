@@ -1,6 +1,7 @@
 // Dense condensed (active set) against sparse non-condensed (interior point, SuiteSparse LDL)
 // MPC QPs over the horizon and the state dimension (not a test; built, not run by ctest).
-//   build-*/tests/bench_sparse_qp [states=40] [repeats=3] [kind=tube|nominal|both] [refinement_steps=4]
+//   build-*/tests/bench_sparse_qp [states=40] [repeats=3] [kind=tube|nominal|both] [horizons=9,20,50,100]
+//                                 [refinement_steps=2]
 //
 // Plants: for each n a seeded random single-input plant (spectral radius in [0.7, 1.05]),
 // Q diagonal in [0.1, 2], R in [0.01, 1.01], P_f and K from the DARE; X a box with half-widths
@@ -135,8 +136,19 @@ int main(int argc, char** argv) {
   const int states = argc > 1 ? std::atoi(argv[1]) : 40;
   const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
   const std::string kinds = argc > 3 ? argv[3] : "tube";
+  std::vector<int> horizons;
+  {
+    const std::string list = argc > 4 ? argv[4] : "9,20,50,100";
+    std::size_t pos = 0;
+    while (pos < list.size()) {
+      const std::size_t comma = list.find(',', pos);
+      horizons.push_back(std::atoi(list.substr(pos, comma - pos).c_str()));
+      if (comma == std::string::npos) break;
+      pos = comma + 1;
+    }
+  }
   SparseQpOptions sparse_options;
-  if (argc > 4) sparse_options.refinement_steps = std::atoi(argv[4]);
+  if (argc > 5) sparse_options.refinement_steps = std::atoi(argv[5]);
   std::printf("bench_sparse_qp: %d states per (n, H), minimum of %d back-to-back solves each (wall clock, one thread)\n",
               states, repeats);
   for (const bool tube : {true, false}) {
@@ -144,9 +156,11 @@ int main(int argc, char** argv) {
     std::printf("\n%s MPC QP\n", tube ? "tube (RMPC, Z as rows)" : "nominal");
     std::printf("%3s %4s %6s %6s %6s | %10s %10s %7s | %9s %9s | %6s %6s %6s %9s\n", "n", "H", "vars", "rows", "kkt",
                 "dense us", "sparse us", "ratio", "dense su", "sparse su", "solved", "activ", "ipm it", "max dz");
+    std::vector<std::string> crossover;
     for (int n : {2, 3, 4, 6}) {
       const Plant plant = make_plant(n);
-      for (int H : {9, 20, 50, 100}) {
+      int first_faster = -1;
+      for (int H : horizons) {
         auto t0 = Clock::now();
         const MpcProblem p = make_problem(plant, H, tube);
         Qp qp = p.make_qp();
@@ -194,13 +208,19 @@ int main(int argc, char** argv) {
           }
         }
         const double md = median(td), ms = median(ts);
+        if (ms < md && first_faster < 0) first_faster = H;
         std::printf("%3d %4d %6ld %6ld %6ld | %10.1f %10.1f %7.2f | %9.0f %9.0f | %6d %6d %6.1f %9.1e\n", n, H,
                     static_cast<long>(p.num_variables()), static_cast<long>(p.num_rows()),
                     static_cast<long>(sparse.solver().kkt_dimension()), md, ms, ms / md, 1e6 * dense_setup,
                     1e6 * sparse_setup, solved, active, static_cast<double>(ipm_iterations) / states, max_dz);
         std::fflush(stdout);
       }
+      crossover.push_back(first_faster < 0 ? "n = " + std::to_string(n) + ": sparse never faster up to H = " +
+                                                 std::to_string(horizons.back())
+                                           : "n = " + std::to_string(n) + ": sparse faster from H = " +
+                                                 std::to_string(first_faster));
     }
+    for (const std::string& c : crossover) std::printf("  %s\n", c.c_str());
   }
   std::printf("\ncolumns: median time per solve in microseconds (dense, sparse) and sparse/dense; one-time set-up\n"
               "(su) in microseconds; solves where both said Solved; of those with an active constraint (dense);\n"
