@@ -49,3 +49,4 @@ add_test(NAME package_consumer
 # docs/tutorial.md: every command it shows, with its exit status and key output.
 add_test(NAME tutorial
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tutorial/run_tutorial.sh $<TARGET_FILE:tubecert_cli> ${PROJECT_SOURCE_DIR})
+add_subdirectory(fuzz)

@@ -1,0 +1,14 @@
+# Fixture: a non-number inside plant.A (expected: plant.A[1][0]: expected a number, got "abc").
+plant:
+  A: [[1.0, 0.5], [abc, -0.2]]
+  b: [0.5, 0.5]
+constraints:
+  X: {box: {lo: [-5, -2], hi: [5, 2]}}
+  U: {lo: -5, hi: 5}
+uncertainty:
+  theta: {lo: [-0.05, -0.05], hi: [0.05, 0.05]}
+  xi: {lo: -0.2, hi: 0.2}
+  theta_true: [0, 0]
+  xi_true: 0
+l1:
+  filter: {first_order: {omega: 0.95}}

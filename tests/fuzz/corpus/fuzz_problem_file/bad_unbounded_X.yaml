@@ -1,0 +1,14 @@
+# Fixture: X = {x1 <= 1, -x1 <= 1, x2 <= 1} is unbounded below in x2.
+plant:
+  A: [[1.0, 0.5], [-0.5, -0.2]]
+  b: [0.5, 0.5]
+constraints:
+  X: {A: [[1, 0], [-1, 0], [0, 1]], b: [1, 1, 1]}
+  U: {lo: -5, hi: 5}
+uncertainty:
+  theta: {lo: [-0.05, -0.05], hi: [0.05, 0.05]}
+  xi: {lo: -0.2, hi: 0.2}
+  theta_true: [0, 0]
+  xi_true: 0
+l1:
+  filter: {first_order: {omega: 0.95}}
