@@ -14,14 +14,15 @@
 // The method (docs/qp.md, "The sparse backend"):
 //   1. Mehrotra predictor–corrector primal–dual interior point on the rows G z <= h, where G
 //      stacks the rows of C (each scaled to unit 2-norm) and one row ±e_j per finite bound.
-//      Each iteration factorises the quasi-definite KKT matrix
+//      The steps solve the quasi-definite KKT system
 //          [ H + δ_p I    Gᵀ          Eᵀ     ]
 //          [ G           −(W + δ_d I)  0      ]      W = diag(s ./ y)
 //          [ E            0          −δ_d I  ]
-//      with LDLᵀ (no pivoting: a quasi-definite matrix has an LDLᵀ for every symmetric
-//      ordering; the ordering is AMD's, computed once in setup together with the symbolic
-//      factorisation), and corrects the regularisation by iterative refinement against the
-//      unregularised matrix.
+//      by default in its reduced form [H + δ_p I + Gᵀ(W + δ_d I)⁻¹G, Eᵀ; E, −δ_d I] (the
+//      inequality block eliminated; SparseQpOptions::reduced_kkt), with LDLᵀ (no pivoting: a
+//      quasi-definite matrix has an LDLᵀ for every symmetric ordering; the ordering is AMD's,
+//      computed once in setup together with the symbolic factorisation), and correct the
+//      regularisation by iterative refinement against the unregularised full matrix.
 //   2. Polish: from the interior-point solution, the rows with y_i > s_i are taken as the
 //      active set and the equality-constrained KKT system of that set is solved (same
 //      pattern, one more factorisation, refinement). The polished point is kept only when it
