@@ -23,6 +23,7 @@ struct SetsArgs {
   bool exact = false;
   std::string svg_dir;
   bool mpt3 = false;
+  bool explicit_sets = false;
 };
 
 std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
@@ -37,6 +38,10 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
                 "With --json: add every set as exact rationals under \"exact\"; with --mpt3: print fractions");
   sub->add_option("--svg", args->svg_dir, "Write one SVG figure per model into DIR (2-D problems)");
   sub->add_flag("--mpt3", args->mpt3, "Print every set as an MPT3 Polyhedron('H', [A b]) line");
+  sub->add_flag("--explicit", args->explicit_sets,
+                "Also for n >= 3: form Z and K_H as polytopes (H- and V-form, exact volumes, facet-by-facet Z "
+                "certificate). Without it Z stays a zonotope and K_H the sum K_bar_H + Z for n >= 3 "
+                "(docs/sets.md); the cost of the H-form grows like (n s)^(n-1)");
   return [args](const GlobalOptions& g) {
     const Problem p = io::load_problem(args->file);
     const auto t_start = std::chrono::steady_clock::now();
@@ -46,7 +51,9 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
     // does not hide the other model's sets.
     std::vector<design::TubeSets> sets;
     std::vector<std::pair<std::string, std::string>> findings;  // model key, reason
-    for (design::TubeSetsOutcome& o : design::compute_tube_sets_each(d)) {
+    SetBundleOptions so;
+    if (args->explicit_sets) so.explicit_sets = ExplicitSets::Always;
+    for (design::TubeSetsOutcome& o : design::compute_tube_sets_each(d, so)) {
       if (o.sets) {
         sets.push_back(std::move(*o.sets));
       } else {

@@ -54,7 +54,7 @@ Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& tim
   timer.mark("problem");
   r.design = std::make_unique<design::Design>(design::make_design(r.problem));
   timer.mark("design");
-  r.sets = design::compute_tube_sets(*r.design);
+  r.sets = design::compute_tube_sets(*r.design, design::closed_loop_set_options());
   timer.mark("sets");
   controller_options.record = sim::RecordLevel::Summary;
   controller_options.exact_margins = false;  // the sweep needs verdicts; the filter decides them (certified)

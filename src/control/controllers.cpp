@@ -175,6 +175,11 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
   options_.validate();
   if (!design.has_tube_models || sets.size() != 2)
     throw std::invalid_argument("ControllerSuite: needs a design with its tube models and their two set bundles");
+  for (const design::TubeSets& t : sets)
+    if (!t.sets.explicit_sets)
+      throw std::invalid_argument("ControllerSuite: the " + t.model.key +
+                                  " sets keep Z in generator form; the controllers need Z's H-form "
+                                  "(compute the sets with design::closed_loop_set_options())");
   const Problem& p = design.problem;
   const sim::Plant plant = sim::Plant::from_problem(p);
   const double bo = options_.constraint_backoff;

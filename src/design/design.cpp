@@ -4,6 +4,7 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <utility>
 
@@ -47,8 +48,16 @@ void check_disturbance_set(const Problem& p, const Polytope& W, const std::strin
                          " explicitly as a full-dimensional set around 0");
 }
 
+// x rounded to `bits` significant bits (to nearest; 0 or non-finite x unchanged; bits = 0 keeps x).
+double round_significant_bits(double x, int bits) {
+  if (bits <= 0 || x == 0 || !std::isfinite(x)) return x;
+  int e = 0;
+  std::frexp(x, &e);  // |x| in [2^(e−1), 2^e)
+  return std::ldexp(std::nearbyint(std::ldexp(x, bits - e)), e - bits);
+}
+
 TubeModel make_model(const Problem& p, std::string key, const QVector& B, const Polytope& W, std::string W_source,
-                     std::string W_key) {
+                     std::string W_key, int gain_bits) {
   TubeModel m;
   m.key = std::move(key);
   m.title = m.key == "rmpc" ? "RMPC model (A_m, b, W)" : "RMPC-l1 model (A_m, b_l1, W_l1)";
@@ -60,7 +69,10 @@ TubeModel make_model(const Problem& p, std::string key, const QVector& B, const 
   R(0, 0) = to_double(p.R);
   const lti::LqrResult lqr = lti::dlqr(m.A_double, m.B_double, to_double(p.Q), R);
   m.K_double = lqr.K;
-  m.K = from_double(Eigen::MatrixXd(lqr.K));  // the double gain, taken exactly
+  for (Eigen::Index j = 0; j < m.K_double.size(); ++j)
+    m.K_double.data()[j] = round_significant_bits(m.K_double.data()[j], gain_bits);
+  m.gain_significant_bits = gain_bits;
+  m.K = from_double(Eigen::MatrixXd(m.K_double));  // the (rounded) double gain, taken exactly
   m.P_f = lqr.P;
   m.closed_loop_radius = lqr.closed_loop_radius;
   m.W = W.remove_redundancy();
@@ -147,9 +159,12 @@ Design make_design(const Problem& problem, const DesignOptions& options) {
     if (W_l1_margin > 0) W_l1_source += widened_text(W_l1_margin, lo, hi);
     W_l1 = Polytope::box(lo, hi);
   }
-  d.rmpc = make_model(p, "rmpc", p.b, W, W_source, "disturbance.W");
+  if (options.gain_significant_bits < 0 || options.gain_significant_bits > 53)
+    throw std::invalid_argument("DesignOptions::gain_significant_bits must be in [0, 53], got " +
+                                std::to_string(options.gain_significant_bits));
+  d.rmpc = make_model(p, "rmpc", p.b, W, W_source, "disturbance.W", options.gain_significant_bits);
   d.rmpc.W_margin = W_margin;
-  d.rmpc_l1 = make_model(p, "rmpc_l1", d.b_l1, W_l1, W_l1_source, "disturbance.W_l1");
+  d.rmpc_l1 = make_model(p, "rmpc_l1", d.b_l1, W_l1, W_l1_source, "disturbance.W_l1", options.gain_significant_bits);
   d.rmpc_l1.W_margin = W_l1_margin;
   d.has_tube_models = true;
   return d;

@@ -62,7 +62,45 @@ Zonotope::Zonotope(QVector centre, QMatrix generators) : c_(std::move(centre)), 
   if (G_.cols() == 0) G_.resize(c_.size(), 0);
   c_ = exact::canonical(c_);
   G_ = exact::canonical(G_);
+  make_integer_generators();
 }
+
+void Zonotope::make_integer_generators() {
+  L_ = 1;
+  for (Eigen::Index i = 0; i < G_.cols(); ++i)
+    for (Eigen::Index k = 0; k < G_.rows(); ++k) mpz_lcm(L_.get_mpz_t(), L_.get_mpz_t(), G_(k, i).get_den_mpz_t());
+  G_int_.assign(static_cast<std::size_t>(G_.size()), mpz_class(0));
+  for (Eigen::Index i = 0; i < G_.cols(); ++i)
+    for (Eigen::Index k = 0; k < G_.rows(); ++k) {
+      mpz_class& e = G_int_[static_cast<std::size_t>(i * G_.rows() + k)];
+      mpz_divexact(e.get_mpz_t(), L_.get_mpz_t(), G_(k, i).get_den_mpz_t());
+      e *= G_(k, i).get_num();
+    }
+}
+
+mpz_class Zonotope::integer_dot(Eigen::Index i, const std::vector<mpz_class>& a_int) const {
+  mpz_class s = 0;
+  const std::size_t base = static_cast<std::size_t>(i * G_.rows());
+  for (std::size_t k = 0; k < a_int.size(); ++k)
+    if (a_int[k] != 0) mpz_addmul(s.get_mpz_t(), G_int_[base + k].get_mpz_t(), a_int[k].get_mpz_t());
+  return s;
+}
+
+namespace {
+
+// a = a_int / a_den with integers (a_den the lcm of a's denominators).
+std::vector<mpz_class> integer_direction(const QVector& a, mpz_class& a_den) {
+  a_den = 1;
+  for (Eigen::Index k = 0; k < a.size(); ++k) mpz_lcm(a_den.get_mpz_t(), a_den.get_mpz_t(), a(k).get_den_mpz_t());
+  std::vector<mpz_class> out(static_cast<std::size_t>(a.size()));
+  for (Eigen::Index k = 0; k < a.size(); ++k) {
+    mpz_divexact(out[k].get_mpz_t(), a_den.get_mpz_t(), a(k).get_den_mpz_t());
+    out[k] *= a(k).get_num();
+  }
+  return out;
+}
+
+}  // namespace
 
 Zonotope Zonotope::box(const QVector& lo, const QVector& hi) {
   check_dim(hi.size(), lo.size(), "box (hi)");
@@ -82,9 +120,70 @@ Zonotope Zonotope::box(const QVector& lo, const QVector& hi) {
 
 Rational Zonotope::support(const QVector& a) const {
   check_dim(a.size(), dim(), "support");
-  Rational h = c_.dot(a);
-  for (Eigen::Index i = 0; i < G_.cols(); ++i) h += abs(Rational(G_.col(i).dot(a)));
-  return h;
+  mpz_class a_den;
+  const std::vector<mpz_class> a_int = integer_direction(a, a_den);
+  mpz_class sum = 0;
+  for (Eigen::Index i = 0; i < G_.cols(); ++i) sum += abs(integer_dot(i, a_int));
+  Rational g(sum, L_ * a_den);
+  g.canonicalize();
+  return Rational(c_.dot(a)) + g;
+}
+
+QVector Zonotope::support_point(const QVector& a) const {
+  check_dim(a.size(), dim(), "support_point");
+  mpz_class a_den;
+  const std::vector<mpz_class> a_int = integer_direction(a, a_den);
+  // p = c + (Σ_i sign_i G_int,i) / L, summed in integers.
+  std::vector<mpz_class> acc(static_cast<std::size_t>(dim()), mpz_class(0));
+  for (Eigen::Index i = 0; i < G_.cols(); ++i) {
+    const int sg = sgn(integer_dot(i, a_int));
+    if (sg == 0) continue;
+    const std::size_t base = static_cast<std::size_t>(i * G_.rows());
+    for (std::size_t k = 0; k < acc.size(); ++k) {
+      if (sg > 0) acc[k] += G_int_[base + k];
+      else acc[k] -= G_int_[base + k];
+    }
+  }
+  QVector p = c_;
+  for (Eigen::Index k = 0; k < dim(); ++k) {
+    Rational t(acc[static_cast<std::size_t>(k)], L_);
+    t.canonicalize();
+    p(k) += t;
+  }
+  return p;
+}
+
+std::optional<Zonotope> Zonotope::from_box_polytope(const Polytope& P) {
+  if (P.is_empty()) return std::nullopt;
+  const Eigen::Index n = P.dim();
+  const QMatrix& A = P.A();
+  const QVector& b = P.b();
+  // Canonical rows are scaled to max-norm 1, so a box side is exactly +e_j or −e_j.
+  std::vector<int> seen_hi(static_cast<std::size_t>(n), -1), seen_lo(static_cast<std::size_t>(n), -1);
+  for (Eigen::Index i = 0; i < A.rows(); ++i) {
+    Eigen::Index j = -1;
+    int sgn = 0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      if (A(i, k) == 0) continue;
+      if (j >= 0) return std::nullopt;  // two non-zero entries: not an axis-aligned side
+      j = k;
+      if (A(i, k) == 1) sgn = 1;
+      else if (A(i, k) == -1) sgn = -1;
+      else return std::nullopt;
+    }
+    if (j < 0) return std::nullopt;
+    auto& seen = sgn > 0 ? seen_hi : seen_lo;
+    if (seen[static_cast<std::size_t>(j)] >= 0) return std::nullopt;
+    seen[static_cast<std::size_t>(j)] = static_cast<int>(i);
+  }
+  QVector lo(n), hi(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const int ih = seen_hi[static_cast<std::size_t>(j)], il = seen_lo[static_cast<std::size_t>(j)];
+    if (ih < 0 || il < 0) return std::nullopt;  // unbounded along e_j (cannot happen for a Polytope)
+    hi(j) = b(ih);
+    lo(j) = -b(il);
+  }
+  return box(lo, hi);
 }
 
 Zonotope Zonotope::map(const QMatrix& M) const {

@@ -7,6 +7,7 @@
 
 #include "invariance/elimination.h"
 #include "tubecert/geometry/lp.h"
+#include "tubecert/invariance/mrpi.h"
 
 namespace tubecert {
 namespace {
@@ -59,8 +60,14 @@ Certificate certify_subset(std::string name, const Polytope& inner, const Polyto
 
 Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
                                const Polytope& outer, const std::string& outer_label) {
+  return certify_sum_subset(std::move(name), terms, {}, outer, outer_label);
+}
+
+Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
+                               const std::vector<Zonotope>& zonotopes, const Polytope& outer,
+                               const std::string& outer_label) {
   const Eigen::Index n = outer.dim();
-  if (terms.empty()) throw std::invalid_argument("certify_sum_subset(" + name + "): no terms");
+  if (terms.empty() && zonotopes.empty()) throw std::invalid_argument("certify_sum_subset(" + name + "): no terms");
   for (const MappedPolytope& t : terms) {
     const bool identity = t.M.size() == 0;
     const Eigen::Index rows = identity ? t.P.dim() : t.M.rows();
@@ -68,6 +75,9 @@ Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytop
       throw std::invalid_argument("certify_sum_subset(" + name + "): a term does not map into R^" +
                                   std::to_string(n));
   }
+  for (const Zonotope& z : zonotopes)
+    if (z.dim() != n)
+      throw std::invalid_argument("certify_sum_subset(" + name + "): a zonotope term is not in R^" + std::to_string(n));
   for (const MappedPolytope& t : terms)
     if (t.P.is_empty()) return vacuous(std::move(name));
   if (outer.is_empty()) return outer_empty(std::move(name), outer_label);
@@ -87,6 +97,11 @@ Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytop
       slack -= dir.dot(v);
       point += identity ? v : QVector(t.M * v);
     }
+    for (const Zonotope& z : zonotopes) {
+      const QVector v = z.support_point(f);
+      slack -= f.dot(v);
+      point += v;
+    }
     if (worst < 0 || slack < c.margin) {
       c.margin = slack;
       worst = i;
@@ -95,6 +110,40 @@ Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytop
   }
   c.holds = c.margin >= 0;
   c.where = row_text(outer, worst, outer_label) + "; worst point " + vec_text(worst_point);
+  return c;
+}
+
+Certificate certify_mrpi_premise(std::string name, const QMatrix& A_K, const Polytope& W, int s,
+                                 const Rational& alpha, const Zonotope& Z) {
+  Certificate c{std::move(name), false, Rational(-1), ""};
+  const std::optional<Zonotope> box = Zonotope::from_box_polytope(W);
+  if (!box) throw std::invalid_argument("certify_mrpi_premise(" + c.name + "): W is not a box");
+  if (A_K.rows() != A_K.cols() || A_K.rows() != W.dim() || Z.dim() != W.dim())
+    throw std::invalid_argument("certify_mrpi_premise(" + c.name + "): A_K, W and Z must share the dimension");
+  if (s < 1 || alpha < 0 || alpha >= 1) {
+    c.where = "alpha = " + to_decimal_string(alpha, 6) + ", s = " + std::to_string(s) +
+              ": the construction needs s >= 1 and 0 <= alpha < 1";
+    return c;
+  }
+  if (!Z.same_representation(mrpi_zonotope(A_K, *box, s, alpha))) {
+    c.where = "Z is not (1 - alpha)^-1 (+)_{i<s} A_K^i W for s = " + std::to_string(s) + ", alpha = " +
+              to_decimal_string(alpha, 6) + " (a generator or the centre differs)";
+    return c;
+  }
+  QMatrix P = QMatrix::Identity(A_K.rows(), A_K.rows());
+  for (int i = 0; i < s; ++i) P = (A_K * P).eval();
+  const QMatrix Pt = P.transpose();
+  Eigen::Index worst = -1;
+  for (Eigen::Index i = 0; i < W.A().rows(); ++i) {
+    const Rational slack = alpha * W.b()(i) - box->support(QVector(Pt * W.A().row(i).transpose()));
+    if (worst < 0 || slack < c.margin) {
+      c.margin = slack;
+      worst = i;
+    }
+  }
+  c.holds = c.margin >= 0;
+  c.where = "A_K^s W ⊆ alpha W with s = " + std::to_string(s) + ", alpha = " + to_decimal_string(alpha, 6) +
+            "; tightest at " + row_text(W, worst, "W");
   return c;
 }
 

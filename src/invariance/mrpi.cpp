@@ -125,6 +125,29 @@ Polytope mrpi_partial_sum(const QMatrix& A_K, const Polytope& W, int s, bool red
   return F;
 }
 
+Zonotope mrpi_zonotope(const QMatrix& A_K, const Zonotope& W, int s, const Rational& alpha) {
+  if (s < 1) throw std::invalid_argument("mrpi_zonotope: s must be >= 1, got " + std::to_string(s));
+  if (alpha < 0 || alpha >= 1) throw std::invalid_argument("mrpi_zonotope: alpha must be in [0, 1)");
+  if (A_K.rows() != A_K.cols() || A_K.rows() != W.dim())
+    throw std::invalid_argument("mrpi_zonotope: A_K must be square of W's dimension");
+  const Eigen::Index n = W.dim(), q = W.num_generators();
+  const Rational scale = Rational(1) / (1 - alpha);
+  QVector c = QVector::Zero(n);
+  QMatrix G(n, q * s);
+  QVector Pc = W.centre();     // A_K^i c_W
+  QMatrix PG = W.generators(); // A_K^i G_W
+  for (int i = 0; i < s; ++i) {
+    if (time_limit_reached()) check_time_limit("the mRPI generators (M20) at term " + std::to_string(i) + " of " + std::to_string(s));
+    c += Pc;
+    G.middleCols(q * i, q) = scale * PG;
+    if (i + 1 < s) {
+      Pc = (A_K * Pc).eval();
+      PG = (A_K * PG).eval();
+    }
+  }
+  return Zonotope(QVector(scale * c), G);
+}
+
 MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W_in, const Rational& epsilon,
                                     const MrpiOptions& opt) {
   check_inputs(A_K, W_in);
@@ -152,8 +175,13 @@ MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W_in, co
       r.M = M;
       r.epsilon = epsilon;
       r.achieved_precision = alpha * M / (1 - alpha);
-      r.F_s = mrpi_partial_sum(A_K, W, s, opt.reduce_partial_sums);
-      r.Z = (alpha == 0 ? r.F_s : r.F_s.scale(Rational(1) / (1 - alpha))).remove_redundancy();
+      const std::optional<Zonotope> box = Zonotope::from_box_polytope(W);
+      if (box) r.Z_zonotope = mrpi_zonotope(A_K, *box, s, alpha);
+      r.has_explicit = opt.explicit_form || !box;
+      if (r.has_explicit) {
+        r.F_s = mrpi_partial_sum(A_K, W, s, opt.reduce_partial_sums);
+        r.Z = (alpha == 0 ? r.F_s : r.F_s.scale(Rational(1) / (1 - alpha))).remove_redundancy();
+      }
       return r;
     }
   }

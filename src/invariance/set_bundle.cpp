@@ -1,9 +1,11 @@
 // The SetBundle stage: every set of the tube MPC for one model, with certificates.
 #include "tubecert/invariance/set_bundle.h"
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
 
+#include "tubecert/geometry/lp.h"
 #include "tubecert/invariance/pre.h"
 #include "tubecert/invariance/tightening.h"
 
@@ -31,11 +33,36 @@ std::string jtext(int j) { return std::to_string(j); }
 SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt) {
   check_model(model);
   SetBundle s;
+  auto t0 = std::chrono::steady_clock::now();
+  // Seconds since the previous lap.
+  auto lap = [&t0] {
+    const auto t = std::chrono::steady_clock::now();
+    const double d = std::chrono::duration<double>(t - t0).count();
+    t0 = t;
+    return d;
+  };
   s.A_K = model.A + model.B * model.K;
-  s.mrpi = mrpi_outer_approximation(s.A_K, model.W, model.epsilon, opt.mrpi);  // (M20)
-  s.Z = s.mrpi.Z;
-  s.X_bar = tighten_state_constraints(model.X, s.Z);
-  s.U_bar = tighten_input_constraints(model.U, model.K, s.Z);
+  MrpiOptions mo = opt.mrpi;
+  mo.explicit_form = opt.explicit_sets == ExplicitSets::Always ||
+                     (opt.explicit_sets == ExplicitSets::Auto && model.A.rows() <= 2);
+  s.mrpi = mrpi_outer_approximation(s.A_K, model.W, model.epsilon, mo);  // (M20)
+  s.timings.mrpi = lap();
+  s.explicit_sets = s.mrpi.has_explicit;
+  s.Z_zonotope = s.mrpi.Z_zonotope;
+  if (s.explicit_sets) {
+    s.Z = s.mrpi.Z;
+    s.X_bar = tighten_state_constraints(model.X, s.Z);
+    s.U_bar = tighten_input_constraints(model.U, model.K, s.Z);
+  } else {
+    s.X_bar = tighten_state_constraints(model.X, *s.Z_zonotope);
+    s.U_bar = tighten_input_constraints(model.U, model.K, *s.Z_zonotope);
+  }
+  if (model.A.rows() >= 3 && opt.tightening_round_bits > 0) {
+    s.tightening_round_bits = opt.tightening_round_bits;
+    s.X_bar = round_offsets_inward(s.X_bar, s.tightening_round_bits);
+    s.U_bar = round_offsets_inward(s.U_bar, s.tightening_round_bits);
+  }
+  s.timings.tightening = lap();
   if (s.X_bar.is_empty()) {
     // The numbers behind the verdict: per row a_iᵀx <= b_i of X, the support h_Z(a_i) that the
     // tightening subtracts; X̄ is empty when the tightened rows b_i − h_Z(a_i) have no common point.
@@ -43,14 +70,14 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
     for (Eigen::Index i = 0; i < model.X.A().rows(); ++i) {
       const QVector a = model.X.A().row(i).transpose();
       rows += "; row " + std::to_string(i) + ": b = " + to_decimal_string(model.X.b()(i), 6) +
-              ", h_Z(a) = " + to_decimal_string(s.Z.support(a), 6);
+              ", h_Z(a) = " + to_decimal_string(s.Z_support(a), 6);
     }
     throw InvarianceError("X ⊖ Z is empty: the tube Z does not fit inside the state constraints X (mRPI with s = " +
                           std::to_string(s.mrpi.s) + " terms" + rows + ")");
   }
   if (s.U_bar.is_empty()) {
     const QVector k = model.K.row(0).transpose();
-    const Rational up = s.Z.support(k), down = s.Z.support(QVector(-k));
+    const Rational up = s.Z_support(k), down = s.Z_support(QVector(-k));
     throw InvarianceError("U ⊖ K Z is empty: the ancillary feedback K Z needs more input than U allows (K Z spans [" +
                           to_decimal_string(-down, 6) + ", " + to_decimal_string(up, 6) + "])");
   }
@@ -66,10 +93,14 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
     throw InvarianceError("the nominal terminal set Xf is empty: {x ∈ X : K x ∈ U} contains no invariant point");
   s.Xf_nominal = xn.set;
   s.Xf_nominal_iterations = xn.iterations;
+  s.timings.terminal_sets = lap();
 
   s.K_bar = robust_controllable_sets(s.Xf_bar, model.A, model.B, s.U_bar, s.X_bar, model.H);  // (M24)
-  s.K_H = s.K_bar.back().minkowski_sum(s.Z).remove_redundancy();
+  s.timings.controllable_sets = lap();
+  if (s.explicit_sets) s.K_H = s.K_bar.back().minkowski_sum(s.Z).remove_redundancy();
+  s.timings.K_H = lap();
   if (opt.certify) s.certificates = certify_set_bundle(model, s);
+  s.timings.certificates = lap();
   return s;
 }
 
@@ -77,11 +108,20 @@ std::vector<Certificate> certify_set_bundle(const SetModel& model, const SetBund
   check_model(model);
   const QMatrix A_K = model.A + model.B * model.K;  // recomputed, not taken from `s`
   std::vector<Certificate> c;
-  // Z is RPI.
-  c.push_back(certify_sum_subset("A_K Z ⊕ W ⊆ Z", {{A_K, s.Z}, {QMatrix(), model.W}}, s.Z, "Z"));
-  // Tightening.
-  c.push_back(certify_sum_subset("X̄ ⊕ Z ⊆ X", {{QMatrix(), s.X_bar}, {QMatrix(), s.Z}}, model.X, "X"));
-  c.push_back(certify_sum_subset("Ū ⊕ K Z ⊆ U", {{QMatrix(), s.U_bar}, {model.K, s.Z}}, model.U, "U"));
+  if (s.explicit_sets) {
+    // Z is RPI, facet by facet.
+    c.push_back(certify_sum_subset("A_K Z ⊕ W ⊆ Z", {{A_K, s.Z}, {QMatrix(), model.W}}, s.Z, "Z"));
+    // Tightening.
+    c.push_back(certify_sum_subset("X̄ ⊕ Z ⊆ X", {{QMatrix(), s.X_bar}, {QMatrix(), s.Z}}, model.X, "X"));
+    c.push_back(certify_sum_subset("Ū ⊕ K Z ⊆ U", {{QMatrix(), s.U_bar}, {model.K, s.Z}}, model.U, "U"));
+  } else {
+    if (!s.Z_zonotope) throw std::invalid_argument("certify_set_bundle: Z has neither an explicit nor a generator form");
+    const Zonotope& Z = *s.Z_zonotope;
+    // Z is RPI, through the premise of its construction (M20).
+    c.push_back(certify_mrpi_premise("A_K Z ⊕ W ⊆ Z", A_K, model.W, s.mrpi.s, s.mrpi.alpha, Z));
+    c.push_back(certify_sum_subset("X̄ ⊕ Z ⊆ X", {{QMatrix(), s.X_bar}}, {Z}, model.X, "X"));
+    c.push_back(certify_sum_subset("Ū ⊕ K Z ⊆ U", {{QMatrix(), s.U_bar}}, {Z.map(model.K)}, model.U, "U"));
+  }
   // Terminal set of the tube MPC.
   c.push_back(certify_sum_subset("A_K X̄f ⊆ X̄f", {{A_K, s.Xf_bar}}, s.Xf_bar, "X̄f"));
   c.push_back(certify_subset("X̄f ⊆ X̄", s.Xf_bar, s.X_bar, "X̄"));
@@ -102,12 +142,41 @@ std::vector<Certificate> certify_set_bundle(const SetModel& model, const SetBund
     c.push_back(certify_pre_subset_of("Pre(K̄_" + jtext(ji - 1) + ") ∩ X̄ ⊆ K̄_" + jtext(ji),
                                       s.K_bar[j - 1], model.A, model.B, s.U_bar, s.X_bar, s.K_bar[j]));
   }
-  if (!s.K_bar.empty()) {
+  if (!s.K_bar.empty() && s.explicit_sets) {
     const std::string h = "K̄_" + jtext(static_cast<int>(s.K_bar.size()) - 1);
     c.push_back(certify_sum_subset(h + " ⊕ Z ⊆ K_H", {{QMatrix(), s.K_bar.back()}, {QMatrix(), s.Z}}, s.K_H, "K_H"));
     c.push_back(certify_subset_of_sum("K_H ⊆ " + h + " ⊕ Z", s.K_H, s.K_bar.back(), s.Z));
   }
   return c;
+}
+
+Rational SetBundle::Z_support(const QVector& a) const {
+  if (explicit_sets) return Z.support(a);
+  if (!Z_zonotope) throw std::logic_error("SetBundle: Z has neither an explicit nor a generator form");
+  return Z_zonotope->support(a);
+}
+
+bool SetBundle::K_H_contains(const QVector& x) const {
+  if (explicit_sets) return K_H.contains(x);
+  if (!Z_zonotope || K_bar.empty()) throw std::logic_error("SetBundle: K_H has no representation");
+  const Polytope& Kb = K_bar.back();
+  if (Kb.is_empty()) return false;
+  // x − c − G λ ∈ K̄_H and −1 <= λ <= 1, in the variables λ:  −F G λ <= g − F (x − c).
+  const QMatrix& F = Kb.A();
+  const QMatrix& G = Z_zonotope->generators();
+  const Eigen::Index m = G.cols(), r = F.rows();
+  QMatrix A(r + 2 * m, m);
+  QVector b(r + 2 * m);
+  A.topRows(r) = -(F * G);
+  b.head(r) = Kb.b() - F * QVector(x - Z_zonotope->centre());
+  A.bottomRows(2 * m).setZero();
+  for (Eigen::Index j = 0; j < m; ++j) {
+    A(r + j, j) = 1;
+    A(r + m + j, j) = -1;
+  }
+  b.tail(2 * m).setOnes();
+  if (m == 0) return Kb.contains(QVector(x - Z_zonotope->centre()));
+  return lp_feasible(A, b);
 }
 
 }  // namespace tubecert

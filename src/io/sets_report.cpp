@@ -48,17 +48,71 @@ nlohmann::json set_json(const Polytope& P, bool exact) {
   return j;
 }
 
+// The bounding box of a set known by its support function: [−h(−e_j), h(e_j)] per axis.
+template <class Support>
+std::pair<Eigen::VectorXd, Eigen::VectorXd> support_box(Eigen::Index n, Support h) {
+  Eigen::VectorXd lo(n), hi(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    QVector e = QVector::Zero(n);
+    e(j) = 1;
+    hi(j) = to_double(h(e));
+    lo(j) = -to_double(h(QVector(-e)));
+  }
+  return {lo, hi};
+}
+
+constexpr const char* kImplicitVolume =
+    "not computed: the set is kept implicit (n >= 3; --explicit forms it and its exact volume)";
+
+// Z in generator form (SetBundle::explicit_sets false).
+nlohmann::json zonotope_json(const Zonotope& Z, bool exact) {
+  nlohmann::json j;
+  j["form"] = "zonotope";
+  j["centre"] = io::to_json_vector(to_double(Z.centre()));
+  j["generators"] = io::to_json_matrix(to_double(Z.generators()));  // n rows, one column per generator
+  j["num_generators"] = Z.num_generators();
+  const auto [lo, hi] = support_box(Z.dim(), [&](const QVector& a) { return Z.support(a); });
+  j["bounding_box"] = {{"lo", io::to_json_vector(lo)}, {"hi", io::to_json_vector(hi)}};
+  j["volume"] = nullptr;
+  j["volume_note"] = kImplicitVolume;
+  if (exact) j["exact"] = {{"centre", exact_vector(Z.centre())}, {"generators", exact_matrix(Z.generators())}};
+  return j;
+}
+
+nlohmann::json implicit_K_H_json(const SetBundle& s) {
+  nlohmann::json j;
+  j["form"] = "sum";
+  j["terms"] = {"K_bar[" + std::to_string(s.K_bar.size() - 1) + "]", "Z"};
+  const auto [lo, hi] = support_box(s.X_bar.dim(), [&](const QVector& a) {
+    return s.K_bar.back().is_empty() ? Rational(0) : Rational(s.K_bar.back().support(a) + s.Z_support(a));
+  });
+  if (!s.K_bar.back().is_empty()) j["bounding_box"] = {{"lo", io::to_json_vector(lo)}, {"hi", io::to_json_vector(hi)}};
+  j["empty"] = s.K_bar.back().is_empty();
+  j["volume"] = nullptr;
+  j["volume_note"] = kImplicitVolume;
+  return j;
+}
+
 nlohmann::json model_json(const design::TubeSets& r, bool exact) {
   const SetBundle& s = r.sets;
   nlohmann::json j;
   j["B"] = io::to_json_vector(to_double(QVector(r.model.B.col(0))));
   j["K"] = io::to_json_vector(Eigen::VectorXd(r.model.K_double.row(0).transpose()));
-  j["K_note"] = "LQR gain dlqr(A_m, B, Q, R) in double, u = K x, used as the exact rational value of those doubles";
+  j["K_note"] = r.model.gain_significant_bits > 0
+                    ? fmt::format("LQR gain dlqr(A_m, B, Q, R) in double, rounded to {} significant bits, u = K x; the "
+                                  "sets use exactly these doubles, as the controllers do",
+                                  r.model.gain_significant_bits)
+                    : std::string("LQR gain dlqr(A_m, B, Q, R) in double, u = K x, used as the exact rational value of "
+                                  "those doubles");
+  j["K_significant_bits"] = r.model.gain_significant_bits;
+  if (!s.explicit_sets || s.tightening_round_bits > 0)
+    j["tightening_round_bits"] = s.tightening_round_bits;
   j["closed_loop_spectral_radius"] = r.model.closed_loop_radius;
   j["W"] = set_json(r.model.W, exact);
   j["W"]["source"] = r.model.W_source;
   j["W"]["key"] = r.model.W_key;
-  j["Z"] = set_json(s.Z, exact);
+  j["Z"] = s.explicit_sets ? set_json(s.Z, exact) : zonotope_json(*s.Z_zonotope, exact);
+  j["explicit_sets"] = s.explicit_sets;
   j["X_bar"] = set_json(s.X_bar, exact);
   j["U_bar"] = set_json(s.U_bar, exact);
   j["Xf_bar"] = set_json(s.Xf_bar, exact);
@@ -68,7 +122,7 @@ nlohmann::json model_json(const design::TubeSets& r, bool exact) {
   nlohmann::json kb = nlohmann::json::array();
   for (const Polytope& k : s.K_bar) kb.push_back(set_json(k, exact));
   j["K_bar"] = kb;
-  j["K_H"] = set_json(s.K_H, exact);
+  j["K_H"] = s.explicit_sets ? set_json(s.K_H, exact) : implicit_K_H_json(s);
   nlohmann::json m;
   m["s"] = s.mrpi.s;
   m["alpha"] = to_double(s.mrpi.alpha);
@@ -125,22 +179,50 @@ std::string model_text(const design::TubeSets& r) {
   std::string t;
   t += fmt::format("\n== {} ==\n", r.model.title);
   t += fmt::format("B = {}\n", vector_text(QVector(r.model.B.col(0)), 8));
-  t += fmt::format("K = {} (LQR gain for (A_m, B, Q, R) in double, u = K x, taken exactly); "
+  t += fmt::format("K = {} (LQR gain for (A_m, B, Q, R) in double{}, u = K x, taken exactly); "
                    "spectral radius of A_K {:.4g}\n",
-                   vector_text(r.model.K.row(0).transpose(), 8), r.model.closed_loop_radius);
+                   vector_text(r.model.K.row(0).transpose(), 8),
+                   r.model.gain_significant_bits > 0
+                       ? fmt::format(" rounded to {} significant bits", r.model.gain_significant_bits)
+                       : std::string(),
+                   r.model.closed_loop_radius);
+  if (s.tightening_round_bits > 0)
+    t += fmt::format("X_bar and U_bar: offsets rounded down to multiples of 2^-{} (inner approximations, certified)\n",
+                     s.tightening_round_bits);
   t += fmt::format("W = {}   source: {}\n", box_text(r.model.W, 8), r.model.W_source);
   t += fmt::format("mRPI (M20): eps = {}, s = {}, alpha = {}, M(s) = {}, achieved precision {}\n",
                    to_decimal_string(s.mrpi.epsilon, 6), s.mrpi.s, to_decimal_string(s.mrpi.alpha, 6),
                    to_decimal_string(s.mrpi.M, 6), to_decimal_string(s.mrpi.achieved_precision, 6));
   t += fmt::format("  {:<12} {:>6} {:>8}   {:<14} {}\n", "set", "facets", "vertices",
                    r.model.X.dim() == 2 ? "area" : "volume", "bounding box");
-  t += set_line("Z", s.Z);
+  auto box_of = [](const std::pair<Eigen::VectorXd, Eigen::VectorXd>& b) {
+    std::string out;
+    for (Eigen::Index j = 0; j < b.first.size(); ++j)
+      out += fmt::format("{}[{:.4g}, {:.4g}]", j ? " x " : "", b.first(j), b.second(j));
+    return out;
+  };
+  if (s.explicit_sets) {
+    t += set_line("Z", s.Z);
+  } else {
+    const Zonotope& Z = *s.Z_zonotope;
+    t += fmt::format("  {:<12} zonotope, {} generators (H-form not formed)   {}\n", "Z", Z.num_generators(),
+                     box_of(support_box(Z.dim(), [&](const QVector& a) { return Z.support(a); })));
+  }
   t += set_line("X_bar", s.X_bar);
   t += set_line("U_bar", s.U_bar);
   t += set_line("Xf_bar", s.Xf_bar);
   t += set_line("Xf_nominal", s.Xf_nominal);
   for (std::size_t j = 0; j < s.K_bar.size(); ++j) t += set_line("K_bar[" + std::to_string(j) + "]", s.K_bar[j]);
-  t += set_line("K_H", s.K_H);
+  if (s.explicit_sets) {
+    t += set_line("K_H", s.K_H);
+  } else if (s.K_bar.back().is_empty()) {
+    t += fmt::format("  {:<12} empty\n", "K_H");
+  } else {
+    t += fmt::format("  {:<12} K_bar[{}] + Z, kept as the sum                {}\n", "K_H", s.K_bar.size() - 1,
+                     box_of(support_box(s.X_bar.dim(), [&](const QVector& a) {
+                       return Rational(s.K_bar.back().support(a) + s.Z_support(a));
+                     })));
+  }
   t += fmt::format("  (Gilbert-Tan steps: Xf_bar {}, Xf_nominal {}; computed and certified in {:.3f} s)\n",
                    s.Xf_bar_iterations, s.Xf_nominal_iterations, r.seconds);
   int fails = 0;
@@ -245,12 +327,30 @@ std::string sets_report_mpt3(const std::vector<design::TubeSets>& sets, bool exa
     const SetBundle& s = t.sets;
     const std::string& k = t.model.key;
     out += t.model.W.to_mpt3(k + "_W", exact) + "\n";
-    out += s.Z.to_mpt3(k + "_Z", exact) + "\n" + s.X_bar.to_mpt3(k + "_X_bar", exact) + "\n";
+    if (s.explicit_sets) {
+      out += s.Z.to_mpt3(k + "_Z", exact) + "\n";
+    } else {
+      // MPT3 has no zonotope class: the generator form as matrices, Z = c + G [-1, 1]^m.
+      const Zonotope& Z = *s.Z_zonotope;
+      auto mat = [&](const QMatrix& M) {
+        std::string o = "[";
+        for (Eigen::Index i = 0; i < M.rows(); ++i) {
+          for (Eigen::Index j = 0; j < M.cols(); ++j)
+            o += (j ? " " : "") + (exact ? to_exact_string(M(i, j)) : to_decimal_string(M(i, j), 17));
+          o += i + 1 < M.rows() ? "; " : "";
+        }
+        return o + "]";
+      };
+      out += "% " + k + "_Z is the zonotope c + G*[-1,1]^m (its H-form is not formed; --explicit forms it)\n";
+      out += k + "_Z_c = " + mat(QMatrix(Z.centre())) + ";\n" + k + "_Z_G = " + mat(Z.generators()) + ";\n";
+    }
+    out += s.X_bar.to_mpt3(k + "_X_bar", exact) + "\n";
     out += s.U_bar.to_mpt3(k + "_U_bar", exact) + "\n" + s.Xf_bar.to_mpt3(k + "_Xf_bar", exact) + "\n";
     out += s.Xf_nominal.to_mpt3(k + "_Xf_nominal", exact) + "\n";
     for (std::size_t j = 0; j < s.K_bar.size(); ++j)
       out += s.K_bar[j].to_mpt3(k + "_K_bar_" + std::to_string(j), exact) + "\n";
-    out += s.K_H.to_mpt3(k + "_K_H", exact) + "\n";
+    if (s.explicit_sets) out += s.K_H.to_mpt3(k + "_K_H", exact) + "\n";
+    else out += "% " + k + "_K_H = " + k + "_K_bar_" + std::to_string(s.K_bar.size() - 1) + " + " + k + "_Z (Minkowski sum, not formed)\n";
   }
   return out;
 }

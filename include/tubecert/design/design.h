@@ -32,8 +32,12 @@ struct TubeModel {
   std::string title;  ///< for reports
   QMatrix A;          ///< A_m, n×n, exact
   QMatrix B;          ///< b or b_ℓ1, n×1, exact
-  QMatrix K;          ///< 1×n, u = K x: the double LQR gain taken exactly
-  Eigen::MatrixXd A_double, B_double, K_double;  ///< the same in double (K_double is the LQR output itself)
+  QMatrix K;          ///< 1×n, u = K x: K_double taken exactly
+  /// The same in double. K_double is the LQR gain rounded to gain_significant_bits significant
+  /// bits (DesignOptions::gain_significant_bits; 0: the LQR output itself), so K and K_double
+  /// are the same number and the sets are exact for the gain the controllers apply.
+  Eigen::MatrixXd A_double, B_double, K_double;
+  int gain_significant_bits = 0;
   Eigen::MatrixXd P_f;         ///< DARE solution for (A_m, B, Q, R): terminal cost x_Hᵀ P_f x_H
   double closed_loop_radius = 0;  ///< spectral radius of A_m + B K (double)
   Polytope W;                  ///< disturbance set, irredundant, origin in its interior
@@ -63,6 +67,12 @@ struct DesignOptions {
   /// (η = flat_box_margin when the box is {0}). An outer box keeps the tube's claim sound
   /// (w ∈ W ⊆ W_used). W_source says so, with η. A W given in the problem file is never changed.
   Rational flat_box_margin = Rational(1, 1000000);
+  /// The LQR gain K is rounded to this many significant bits per entry (a double with a short
+  /// mantissa, so the exact rational the sets use is exactly the double the controllers use);
+  /// 0 keeps the full 53-bit double. Short entries keep the powers A_K^i of (M20), the
+  /// Gilbert–Tan rows and everything built on them small: each power adds about this many bits
+  /// instead of 53. 27 bits is about 8 significant digits; docs/sets.md gives what it moves.
+  int gain_significant_bits = 27;
 
   /// Only the ℓ1 loop: tube_models off.
   static DesignOptions loop_only() {

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/rational.h"
@@ -31,6 +32,9 @@ class Zonotope {
   /// The box ∏[lo_i, hi_i]: centre (lo + hi)/2, one generator (hi_i − lo_i)/2 e_i per
   /// non-degenerate side. Throws std::invalid_argument when sizes differ or lo_i > hi_i.
   static Zonotope box(const QVector& lo, const QVector& hi);
+  /// The box P as a zonotope when P's canonical H-form is an axis-aligned box (2n rows ±e_j,
+  /// each side of positive width or flat), std::nullopt otherwise (P empty, or any other shape).
+  static std::optional<Zonotope> from_box_polytope(const Polytope& P);
 
   Eigen::Index dim() const { return c_.size(); }
   Eigen::Index num_generators() const { return G_.cols(); }
@@ -39,6 +43,8 @@ class Zonotope {
 
   /// h_Z(a) = max_{z ∈ Z} aᵀz. Throws std::invalid_argument on a size mismatch.
   Rational support(const QVector& a) const;
+  /// A point of Z attaining h_Z(a): c + Σ_i sign(g_iᵀa) g_i.
+  QVector support_point(const QVector& a) const;
   /// M Z for M of size p×n.
   Zonotope map(const QMatrix& M) const;
   /// Z ⊕ other (same dimension).
@@ -48,6 +54,9 @@ class Zonotope {
   /// The same set with zero generators dropped and parallel ones merged (g and k g, k ≠ 0,
   /// become (1 + |k|) g): fewer generators, exactly the same zonotope.
   Zonotope reduced() const;
+  /// Exact equality of the representations (same centre, same generators in the same order);
+  /// a sufficient, not a necessary, condition for the sets to be equal.
+  bool same_representation(const Zonotope& other) const { return c_ == other.c_ && G_ == other.G_; }
 
   /// x ∈ Z, by one exact LP.
   bool contains(const QVector& x) const;
@@ -57,8 +66,16 @@ class Zonotope {
   Polytope to_polytope() const;
 
  private:
+  void make_integer_generators();
+  /// Σ_k G_int(k, i) a_int(k) for generator i, a = a_int / a_den (integers: no gcd per term).
+  mpz_class integer_dot(Eigen::Index i, const std::vector<mpz_class>& a_int) const;
+
   QVector c_;
   QMatrix G_;
+  // G = G_int / L with L the lcm of G's denominators (column-major n×m integers): supports
+  // and support points are then sums of integer products, one fraction at the end.
+  mpz_class L_ = 1;
+  std::vector<mpz_class> G_int_;
 };
 
 }  // namespace tubecert

@@ -26,6 +26,7 @@
 
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/rational.h"
+#include "tubecert/geometry/zonotope.h"
 
 namespace tubecert {
 
@@ -53,6 +54,19 @@ Certificate certify_subset(std::string name, const Polytope& inner, const Polyto
 Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
                                const Polytope& outer, const std::string& outer_label);
 
+/// Σ_k M_k P_k ⊕ Σ_l Z_l ⊆ outer with zonotope terms Z_l in generator form (support
+/// h_Z(f) = cᵀf + Σ|gᵀf|; their H-form is never made). `terms` may be empty.
+Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
+                               const std::vector<Zonotope>& zonotopes, const Polytope& outer,
+                               const std::string& outer_label);
+/// A_K Z ⊕ W ⊆ Z for the (M20) set in generator form, through the premise of its
+/// construction (docs/certificates.md gives the argument): Z must be exactly
+/// (1 − α)⁻¹ ⊕_{i<s} A_K^i W (its generators are recomputed and compared, so a dropped or
+/// altered generator fails), 0 <= α < 1, and A_K^s W ⊆ α W, checked on W's canonical rows
+/// (f_i, g_i) as h_W((A_K^s)ᵀ f_i) <= α g_i. margin = min_i (α g_i − h_W((A_K^s)ᵀ f_i)), or −1
+/// when Z is not the construction or α is outside [0, 1) (`where` says which). W must be a box.
+Certificate certify_mrpi_premise(std::string name, const QMatrix& A_K, const Polytope& W, int s,
+                                 const Rational& alpha, const Zonotope& Z);
 /// min_i (g_i − f_iᵀx) over the canonical rows of P (>= 0 iff x ∈ P); `worst_row` receives
 /// the row index attaining it (−1 if P is empty, where the margin is −1).
 Rational point_margin(const Polytope& P, const QVector& x, Eigen::Index* worst_row = nullptr);

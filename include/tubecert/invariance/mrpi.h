@@ -18,10 +18,12 @@
 // reduced to their irredundant form after each Minkowski addition to keep them small.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/rational.h"
+#include "tubecert/geometry/zonotope.h"
 #include "tubecert/invariance/errors.h"
 
 namespace tubecert {
@@ -33,6 +35,11 @@ struct MrpiOptions {
   /// Reduce each partial sum F_i to its canonical irredundant form before adding the next
   /// term (keeps vertex lists and bit sizes small; turning it off only makes it slower).
   bool reduce_partial_sums = true;
+  /// Form F_s and Z as Polytopes (the H- and V-form of a Minkowski sum of s polytopes). When
+  /// false and W is a box, only the generator form Z_zonotope is made: in n >= 3 dimensions the
+  /// H-form has O((n s)^{n−1}) facets with rationals of thousands of bits, the generator form
+  /// n·s generators. When W is not a box the Polytopes are always formed.
+  bool explicit_form = true;
 };
 
 struct MrpiResult {
@@ -41,8 +48,14 @@ struct MrpiResult {
   Rational M;                  // M(s)
   Rational epsilon;            // the requested ε
   Rational achieved_precision; // δ = α M(s) / (1 − α) <= ε
-  Polytope F_s;                // ⊕_{i<s} A_K^i W (an inner approximation of F∞)
-  Polytope Z;                  // (1 − α)⁻¹ F_s
+  Polytope F_s;                // ⊕_{i<s} A_K^i W (an inner approximation of F∞); see has_explicit
+  Polytope Z;                  // (1 − α)⁻¹ F_s; see has_explicit
+  /// Z in generator form when W is a box (then Z is a zonotope): centre (1 − α)⁻¹ Σ_{i<s} A_K^i c_W
+  /// and generators (1 − α)⁻¹ A_K^i G_W for i = 0..s−1 in that order (c_W, G_W: W's centre and
+  /// its half-width generators, Zonotope::box). The same set as Z when both are present.
+  std::optional<Zonotope> Z_zonotope;
+  /// F_s and Z are formed (MrpiOptions::explicit_form, or W is not a box).
+  bool has_explicit = false;
 };
 
 /// (M20). Throws std::invalid_argument if A_K is not square, its size differs from W's
@@ -70,5 +83,9 @@ bool mrpi_stopping_rule_holds(const Rational& alpha, const Rational& M, const Ra
 
 /// A_K^i W for i = 0..s−1 summed, without the scaling: F_s (exact, reduced after each sum).
 Polytope mrpi_partial_sum(const QMatrix& A_K, const Polytope& W, int s, bool reduce = true);
+
+/// (1 − α)⁻¹ ⊕_{i<s} A_K^i W in generator form for a box W (MrpiResult::Z_zonotope). Throws
+/// std::invalid_argument when W is not a box, s < 1 or α is not in [0, 1).
+Zonotope mrpi_zonotope(const QMatrix& A_K, const Zonotope& W, int s, const Rational& alpha);
 
 }  // namespace tubecert

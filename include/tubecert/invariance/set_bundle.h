@@ -15,9 +15,11 @@
 //   K_H      K̄_H ⊕ Z (M24)
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/zonotope.h"
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/invariance/max_invariant.h"
 #include "tubecert/invariance/mrpi.h"
@@ -35,23 +37,52 @@ struct SetModel {
   Rational epsilon = Rational(1, 20000);  // ε of (M20)
 };
 
+/// Whether Z and K_H are formed as Polytopes (their H- and V-forms). Auto: for n <= 2, where
+/// they are small. Otherwise Z is kept in generator form (SetBundle::Z_zonotope; W must be a
+/// box, which W and W_ℓ1 are) and K_H as the pair (K̄_H, Z).
+enum class ExplicitSets { Auto, Always, Never };
+
 struct SetBundleOptions {
+  /// mrpi.explicit_form is overridden by `explicit_sets`.
   MrpiOptions mrpi;
+  ExplicitSets explicit_sets = ExplicitSets::Auto;
+  /// Offsets of X̄ and Ū rounded down to multiples of 2^−bits (round_offsets_inward) for n >= 3;
+  /// 0 keeps them exact. For n <= 2 they are always exact. The rounding is an inner
+  /// approximation, certified like the exact sets (X̄ ⊕ Z ⊆ X, Ū ⊕ K Z ⊆ U).
+  int tightening_round_bits = 40;
   MaxInvariantOptions max_invariant;  // for both terminal sets
   /// Evaluate the certificates of §6 at the end (certify_set_bundle).
   bool certify = true;
 };
 
+/// Wall-clock seconds of each stage of compute_set_bundle (reports and benchmarks).
+struct SetBundleTimings {
+  double mrpi = 0, tightening = 0, terminal_sets = 0, controllable_sets = 0, K_H = 0, certificates = 0;
+};
+
 struct SetBundle {
   QMatrix A_K;
   MrpiResult mrpi;  // s, α, M(s), ε, δ, F_s and Z
+  /// Z and K_H as Polytopes are present only when `explicit_sets` (otherwise they are the
+  /// placeholder Polytope() in R⁰): K_H = K̄_H ⊕ Z is then K_bar.back() ⊕ Z_zonotope.
+  bool explicit_sets = true;
+  /// Z in generator form, when W is a box (always for the design's models).
+  std::optional<Zonotope> Z_zonotope;
+  /// The rounding applied to X̄ and Ū (SetBundleOptions::tightening_round_bits; 0: exact).
+  int tightening_round_bits = 0;
   Polytope Z, X_bar, U_bar, Xf_bar, Xf_nominal;
   int Xf_bar_iterations = 0;      // Gilbert–Tan determinedness index of Xf_bar
   int Xf_nominal_iterations = 0;  // ... of Xf_nominal
   std::vector<Polytope> K_bar;    // K̄_0..K̄_H
   Polytope K_H;
   std::vector<Certificate> certificates;
+  SetBundleTimings timings;
   bool all_certificates_hold() const { return all_hold(certificates); }
+  /// h_Z(a), from whichever form is present.
+  Rational Z_support(const QVector& a) const;
+  /// x ∈ K_H = K̄_H ⊕ Z, exact: a point test on K_H when explicit, otherwise one exact LP
+  /// (x = y + c + G λ, y ∈ K̄_H, ‖λ‖∞ <= 1).
+  bool K_H_contains(const QVector& x) const;
 };
 
 /// Computes every set above, then (opt.certify) the certificates. Throws
@@ -62,11 +93,13 @@ struct SetBundle {
 SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt = {});
 
 /// The certificates of METHOD §6 for the sets of `sets`, in this order:
-///   A_K Z ⊕ W ⊆ Z;  X̄ ⊕ Z ⊆ X;  Ū ⊕ K Z ⊆ U;
+///   A_K Z ⊕ W ⊆ Z (facet by facet on Z's H-form when explicit, otherwise through the premise
+///   of (M20): certify_mrpi_premise);  X̄ ⊕ Z ⊆ X;  Ū ⊕ K Z ⊆ U (support functions);
 ///   A_K X̄f ⊆ X̄f;  X̄f ⊆ X̄;  K X̄f ⊆ Ū;
 ///   A_K Xf ⊆ Xf;  Xf ⊆ X;  K Xf ⊆ U   (nominal terminal set);
 ///   for j = 1..H:  K̄_j ⊆ Pre(K̄_{j−1}) ∩ X̄  and  Pre(K̄_{j−1}) ∩ X̄ ⊆ K̄_j;
-///   K̄_0 = X̄f (two certificates) and K̄_H ⊕ Z ⊆ K_H, K_H ⊆ K̄_H ⊕ Z.
+///   K̄_0 = X̄f (two certificates) and, when explicit, K̄_H ⊕ Z ⊆ K_H, K_H ⊆ K̄_H ⊕ Z (otherwise
+///   K_H is that sum by representation).
 /// Only the sets stored in `sets` are trusted as given (A_K is recomputed from the model),
 /// so a perturbed set is caught.
 std::vector<Certificate> certify_set_bundle(const SetModel& model, const SetBundle& sets);
