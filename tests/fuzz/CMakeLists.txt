@@ -16,7 +16,7 @@ endif()
 foreach(harness ${TUBECERT_FUZZ_HARNESSES})
 
   add_executable(replay_${harness} replay_main.cpp ${harness}.cpp)
-  target_link_libraries(replay_${harness} PRIVATE tubecert fmt::fmt)
+  target_link_libraries(replay_${harness} PRIVATE tubecert fmt::fmt yaml-cpp)
   add_test(NAME fuzz_replay_${harness}
            COMMAND replay_${harness} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${harness})
 
@@ -24,6 +24,6 @@ foreach(harness ${TUBECERT_FUZZ_HARNESSES})
     add_executable(${harness} ${harness}.cpp)
     target_compile_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
     target_link_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined)
-    target_link_libraries(${harness} PRIVATE tubecert fmt::fmt)
+    target_link_libraries(${harness} PRIVATE tubecert fmt::fmt yaml-cpp)
   endif()
 endforeach()

@@ -21,6 +21,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <string>
@@ -193,6 +195,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     exact_rows(qp, A, b);
     const bool feasible = tubecert::lp_feasible(A, b);
     const mpc::QpResult res = mpc::solve_qp(qp, mpc::Backend::ActiveSet);
+    // TUBECERT_FUZZ_VERBOSE=1: one line per input (what a corpus covers, for triage).
+    static const bool verbose = std::getenv("TUBECERT_FUZZ_VERBOSE") != nullptr;
+    if (verbose)
+      std::fprintf(stderr, "fuzz_qp: n %ld, m %ld, p %ld, bounds %s: exact %s, solver %s, %d iterations\n",
+                   static_cast<long>(qp.num_variables()), static_cast<long>(qp.num_rows()),
+                   static_cast<long>(qp.num_equalities()), qp.lo.size() ? "yes" : "no",
+                   feasible ? "feasible" : "infeasible", mpc::to_string(res.status), res.iterations);
     const std::string got = std::string(", status ") + mpc::to_string(res.status) + " (" + res.detail + ")";
     if (feasible) {
       require(res.status == mpc::QpStatus::Solved, ctx + ": exactly feasible, but the solver says" + got);
