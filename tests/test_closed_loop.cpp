@@ -197,6 +197,26 @@ BOOST_AUTO_TEST_CASE(warm_start_and_the_ipopt_backend_do_not_change_the_runs) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(the_sparse_backend_gives_the_same_runs) {
+  // Backend::Sparse (interior point on the non-condensed QP) against the dense active-set
+  // solver on the four MPC controllers, from feasible starts and from an infeasible corner.
+  const Fixture& f = reference();
+  control::ControllerOptions sp;
+  sp.backend = mpc::Backend::Sparse;
+  const control::ControllerSuite dense_suite(f.d, f.sets), sparse_suite(f.d, f.sets, sp);
+  for (ControllerKind k : {ControllerKind::Mpc, ControllerKind::Rmpc, ControllerKind::MpcL1, ControllerKind::RmpcL1}) {
+    for (const Eigen::VectorXd& x0 : {vec2(-3, -1), vec2(4, 1.5), vec2(5, 2)}) {
+      const sim::ClosedLoopRun a = dense_suite.run(k, x0), b = sparse_suite.run(k, x0);
+      BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
+        BOOST_TEST(a.feasible == b.feasible);
+        BOOST_TEST(a.x.size() == b.x.size());
+        if (a.x.size() == b.x.size()) BOOST_TEST(max_trajectory_gap(a, b) < 1e-6);
+        BOOST_TEST(a.all_certificates_hold() == b.all_certificates_hold());
+      }
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(an_infeasible_start_ends_the_run_with_a_verified_verdict) {
   const Fixture& f = reference();
   const control::ControllerSuite suite(f.d, f.sets);

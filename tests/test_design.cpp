@@ -2,6 +2,8 @@
 // derivations (hand values for the reference example, separate calls of the lower stages).
 #include <boost/test/unit_test.hpp>
 
+#include <cmath>
+
 #include <fstream>
 #include <sstream>
 
@@ -50,14 +52,23 @@ BOOST_AUTO_TEST_CASE(reference_models_match_independent_derivations) {
   BOOST_TEST((d.b_l1 == vec2(Rational(5, 34), Rational(5, 34))));
   BOOST_TEST((d.rmpc.B == QMatrix(p.b)));
   BOOST_TEST((d.rmpc_l1.B == QMatrix(d.b_l1)));
-  // K and P_f are dlqr's for each pair, K taken exactly.
+  // K and P_f are dlqr's for each pair; K rounded to 27 significant bits (a double), taken exactly.
   Eigen::MatrixXd R(1, 1);
   R(0, 0) = 0.055;
   for (const design::TubeModel* m : {&d.rmpc, &d.rmpc_l1}) {
     const lti::LqrResult lqr = lti::dlqr(to_double(p.A_m()), to_double(m->B), to_double(p.Q), R);
-    BOOST_TEST((m->K_double - lqr.K).norm() == 0.0);
+    BOOST_TEST(m->gain_significant_bits == 27);
+    for (Eigen::Index j = 0; j < lqr.K.size(); ++j) {
+      const double k = m->K_double(0, j), k0 = lqr.K(0, j);
+      BOOST_TEST(std::abs(k - k0) <= std::ldexp(std::abs(k0), -27));  // within half an ulp of 27 bits (and a margin)
+      int e = 0;
+      std::frexp(k, &e);
+      const double mant = std::ldexp(k, 27 - e);  // an integer when k has at most 27 significant bits
+      BOOST_TEST(mant == std::trunc(mant));
+    }
+    BOOST_TEST((m->K_double - lqr.K).norm() > 0.0);  // the rounding moved something
     BOOST_TEST((m->P_f - lqr.P).norm() == 0.0);
-    BOOST_TEST((m->K == from_double(Eigen::MatrixXd(lqr.K))));
+    BOOST_TEST((m->K == from_double(Eigen::MatrixXd(m->K_double))));
     BOOST_TEST(m->closed_loop_radius < 1.0);
     BOOST_TEST((m->V == Polytope::box(QVector::Constant(1, Rational(-5)), QVector::Constant(1, Rational(5)))));
     BOOST_TEST(m->H == 9);

@@ -2,6 +2,8 @@
 // figures and exports, and the exit statuses (0 holds, 1 finding, 2 bad input).
 #include <boost/test/unit_test.hpp>
 
+#include <cmath>
+
 #include <sys/wait.h>
 
 #include <array>
@@ -84,7 +86,14 @@ BOOST_AUTO_TEST_CASE(json_layout_and_agreement_with_the_library) {
   m.B = p.b;
   Eigen::MatrixXd R(1, 1);
   R(0, 0) = to_double(p.R);
-  m.K = from_double(Eigen::MatrixXd(lti::dlqr(to_double(m.A), to_double(QMatrix(p.b)), to_double(p.Q), R).K));
+  // The design rounds the LQR gain to 27 significant bits (DesignOptions::gain_significant_bits).
+  Eigen::MatrixXd K = lti::dlqr(to_double(m.A), to_double(QMatrix(p.b)), to_double(p.Q), R).K;
+  for (Eigen::Index j = 0; j < K.size(); ++j) {
+    int e = 0;
+    std::frexp(K(0, j), &e);
+    K(0, j) = std::ldexp(std::nearbyint(std::ldexp(K(0, j), 27 - e)), e - 27);
+  }
+  m.K = from_double(K);
   const eval::WBox wb = eval::compute_W(p);
   m.W = Polytope::box(wb.lo, wb.hi);
   m.X = Polytope::from_halfspaces(p.X.A, p.X.b);

@@ -38,8 +38,9 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
   sub->add_option("--x0", a->x0, "Initial state, comma-separated (default: evaluation.trajectory_x0)")
       ->delimiter(',')
       ->allow_extra_args(false);
-  sub->add_option("--backend", a->backend, "QP solver of the MPC layers: active-set or ipopt")
-      ->check(CLI::IsMember({"active-set", "ipopt"}))
+  sub->add_option("--backend", a->backend, "QP solver of the MPC layers: active-set (dense, condensed; the fast path), sparse (interior point on the "
+                  "non-condensed QP with SuiteSparse LDL; docs/qp.md) or ipopt (the reference)")
+      ->check(CLI::IsMember({"active-set", "sparse", "ipopt"}))
       ->capture_default_str();
   sub->add_flag("--cold", a->cold, "Solve every QP from scratch (no warm start from the previous step)");
   sub->add_option("--svg", a->svg_dir, "Write the trajectory figure simulate.svg into DIR (2-D problems)");
@@ -79,7 +80,9 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
       return int(kCertificateFailed);
     }
     control::ControllerOptions opt;
-    opt.backend = a->backend == "ipopt" ? mpc::Backend::Ipopt : mpc::Backend::ActiveSet;
+    opt.backend = a->backend == "ipopt"    ? mpc::Backend::Ipopt
+                  : a->backend == "sparse" ? mpc::Backend::Sparse
+                                           : mpc::Backend::ActiveSet;
     opt.warm_start = !a->cold;
     const control::ControllerSuite suite(d, sets, opt);
     std::vector<io::NamedRun> runs;

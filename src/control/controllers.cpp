@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "tubecert/mpc/sparse_mpc.h"
 #include "tubecert/sim/plant.h"
 
 namespace tubecert::control {
@@ -72,6 +73,8 @@ class MpcOuter final : public sim::OuterController {
     if (options_.backend == mpc::Backend::ActiveSet)
       solver_.setup(problem_->hessian(), problem_->constraint_matrix(), problem_->equality_matrix(),
                     problem_->lower_bounds(), problem_->upper_bounds());
+    if (options_.backend == mpc::Backend::Sparse)
+      sparse_ = std::make_unique<mpc::SparseMpcSolver>(*problem_, options_.qp.sparse);
     g_.setZero(problem_->num_variables());
     d_.setZero(problem_->num_rows());
     f_.setZero(problem_->num_equalities());
@@ -140,6 +143,7 @@ class MpcOuter final : public sim::OuterController {
  private:
   mpc::QpResult solve(const Eigen::VectorXd& x, bool warm) {
     if (options_.backend == mpc::Backend::Ipopt) return mpc::solve_qp(problem_->make_qp(x), mpc::Backend::Ipopt, options_.qp);
+    if (options_.backend == mpc::Backend::Sparse) return sparse_->solve(x);  // no warm start
     return solver_.solve(g_, d_, f_, warm ? std::span<const mpc::ActiveConstraint>(warm_)
                                           : std::span<const mpc::ActiveConstraint>());
   }
@@ -154,6 +158,7 @@ class MpcOuter final : public sim::OuterController {
   std::shared_ptr<const mpc::MpcProblem> problem_;
   ControllerOptions options_;
   mpc::ActiveSetSolver solver_;
+  std::unique_ptr<mpc::SparseMpcSolver> sparse_;  // Backend::Sparse only
   Eigen::VectorXd g_, d_, f_;
   std::vector<mpc::ActiveConstraint> warm_;
   mpc::MpcSolution sol_;

@@ -51,7 +51,8 @@ bool has_l1_layer(ControllerKind kind);
 bool is_tube(ControllerKind kind);
 
 struct ControllerOptions {
-  /// QP backend of MPC and RMPC (the active-set solver is the fast path; Ipopt the reference).
+  /// QP backend of MPC and RMPC (the active-set solver is the fast path; Ipopt the reference;
+  /// Sparse the non-condensed interior point, without warm starts).
   mpc::Backend backend = mpc::Backend::ActiveSet;
   mpc::QpSolveOptions qp;
   mpc::MpcProblemOptions problem;
