@@ -1,16 +1,19 @@
 // Benchmark: every set of both prediction models (METHOD §3, (M20), (M24)) with the
 // certificates of §6, in exact arithmetic, as `tubecert sets` computes them.
 //
-//   bench_sets [problem.yaml ...] [--repeat N] [--explicit]
+//   bench_sets [problem.yaml ...] [--repeat N] [--explicit] [--epsilon E]
 //
 // Default problems: examples/reference.yaml and the n >= 3 examples. The design stage (LQR
 // gains, W, W_ℓ1: the (M21b) experiment when W_ℓ1 is not given) runs once per problem outside
 // the timed region; then, per run, compute_tube_sets_each (design/tube_sets.h) with the wall
 // time of each stage from SetBundle::timings and the CPU time of the process (one thread).
-// --explicit forms Z and K_H as polytopes also for n >= 3 (ExplicitSets::Always).
+// --explicit forms Z and K_H as polytopes also for n >= 3 (ExplicitSets::Always); --epsilon
+// replaces every problem's mpc.mrpi_epsilon (a decimal, read exactly), e.g. the 4-state chain
+// double_integrator4.yaml at 5e-5.
 #include <fmt/core.h>
 
 #include <ctime>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,10 +62,12 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   int repeat = 1;
   SetBundleOptions opt;
+  std::optional<Rational> epsilon;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) repeat = std::stoi(argv[++i]);
     else if (a == "--explicit") opt.explicit_sets = ExplicitSets::Always;
+    else if (a == "--epsilon" && i + 1 < argc) epsilon = parse_decimal(argv[++i]);
     else files.push_back(a);
   }
   if (files.empty())
@@ -70,7 +75,9 @@ int main(int argc, char** argv) {
                           "six_state.yaml"})
       files.push_back(std::string(TUBECERT_SOURCE_DIR) + "/examples/" + f);
   for (const std::string& f : files) {
-    const design::Design d = design::make_design(io::load_problem(f));
+    Problem p = io::load_problem(f);
+    if (epsilon) p.mrpi_epsilon = *epsilon;
+    const design::Design d = design::make_design(p);
     for (int r = 0; r < repeat; ++r) {
       fmt::print("{} (n = {}, H = {}, eps = {}){}\n", d.problem.name, d.problem.n(), d.problem.H,
                  to_decimal_string(d.problem.mrpi_epsilon, 6), repeat > 1 ? fmt::format(", run {}", r + 1) : "");
