@@ -297,7 +297,7 @@ std::string sets_report_json(const design::Design& d, const std::vector<design::
   j["problem"] = p.name;
   j["file"] = p.source_file;
   j["numbers"] = "sets computed and certified in exact rational arithmetic; decimals are the nearest doubles; "
-                 "K is a double LQR gain taken exactly";
+                 "K is a double LQR gain (see K_note) taken exactly";
   j["input_constraint"] = {{"V", {to_double(p.V.lo), to_double(p.V.hi)}},
                            {"note", "the MPC layer constrains its own signal v to V (METHOD §4)"}};
   for (const design::TubeSets& t : sets) j[t.model.key] = model_json(t, exact);
@@ -311,8 +311,8 @@ std::string sets_report_text(const design::Design& d, const std::vector<design::
   bool all = true;
   for (const design::TubeSets& t : sets) all = all && t.sets.all_certificates_hold();
   std::string s = fmt::format("tubecert sets: {} ({})\n", p.name, p.source_file);
-  s += "Sets computed and certified in exact rational arithmetic; K is the double LQR gain taken "
-       "exactly as the rational it is.\n";
+  s += "Sets computed and certified in exact rational arithmetic; K is the double LQR gain (rounded as "
+       "stated below) taken exactly as the rational it is.\n";
   s += fmt::format("X = {}; MPC input constraint V = [{}, {}] on the outer signal v (METHOD §4)\n",
                    box_text(design::to_polytope(p.X)), to_decimal_string(p.V.lo), to_decimal_string(p.V.hi));
   if (!p.k_m.isZero()) s += "Note: k_m != 0, so the tube guarantees cover v in V, not the plant input u in U.\n";
