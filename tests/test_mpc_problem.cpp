@@ -15,6 +15,7 @@
 #include <random>
 #include <string>
 
+#include "mpc_test_util.h"
 #include "tubecert/lti/riccati.h"
 #include "tubecert/mpc/active_set_solver.h"
 #include "tubecert/mpc/ipopt_qp.h"
@@ -30,6 +31,10 @@
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
 extern "C" void* __libc_realloc(void*, std::size_t);
+using tubecert_test::append_row;
+using tubecert_test::box;
+using tubecert_test::rel_diff;
+
 namespace {
 std::atomic<long> g_allocations{0};
 }
@@ -63,34 +68,8 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// ‖a − b‖∞ / max(1, ‖a‖∞, ‖b‖∞); +inf when either holds a NaN or an infinity (so a comparison
-// against it fails instead of passing silently).
-double rel_diff(const MatrixXd& a, const MatrixXd& b) {
-  if (a.rows() != b.rows() || a.cols() != b.cols()) return kInf;
-  if (!a.allFinite() || !b.allFinite()) return kInf;
-  if (a.size() == 0) return 0;
-  const double scale = std::max({1.0, a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()});
-  return (a - b).cwiseAbs().maxCoeff() / scale;
-}
-double rel_diff(double a, double b) { return rel_diff(MatrixXd::Constant(1, 1, a), MatrixXd::Constant(1, 1, b)); }
 
-HRows box(const VectorXd& half) {
-  const Eigen::Index n = half.size();
-  HRows S;
-  S.A.resize(2 * n, n);
-  S.A << MatrixXd::Identity(n, n), -MatrixXd::Identity(n, n);
-  S.b.resize(2 * n);
-  S.b << half, half;
-  return S;
-}
 
-HRows append_row(HRows S, const Eigen::RowVectorXd& a, double b) {
-  S.A.conservativeResize(S.A.rows() + 1, Eigen::NoChange);
-  S.A.bottomRows(1) = a;
-  S.b.conservativeResize(S.b.size() + 1);
-  S.b(S.b.size() - 1) = b;
-  return S;
-}
 
 // The reference example (docs/reference-example.md): A, b, Q, R, H = 9, LQR gain and P_f by lti::dlqr.
 struct Reference {

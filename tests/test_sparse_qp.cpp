@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "mpc_test_util.h"
 #include "tubecert/lti/riccati.h"
 #include "tubecert/mpc/active_set_solver.h"
 #include "tubecert/mpc/ipopt_qp.h"
@@ -33,37 +34,16 @@ std::ostream& operator<<(std::ostream& os, QpStatus s) { return os << to_string(
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
+using tubecert_test::append_row;
+using tubecert_test::box;
+using tubecert_test::rel_diff;
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// ‖a − b‖∞ / max(1, ‖a‖∞, ‖b‖∞); +inf on a size mismatch or a non-finite entry.
-double rel_diff(const MatrixXd& a, const MatrixXd& b) {
-  if (a.rows() != b.rows() || a.cols() != b.cols()) return kInf;
-  if (!a.allFinite() || !b.allFinite()) return kInf;
-  if (a.size() == 0) return 0;
-  const double scale = std::max({1.0, a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff()});
-  return (a - b).cwiseAbs().maxCoeff() / scale;
-}
-double rel_diff(double a, double b) { return rel_diff(MatrixXd::Constant(1, 1, a), MatrixXd::Constant(1, 1, b)); }
 
-HRows box(const VectorXd& half) {
-  const Eigen::Index n = half.size();
-  HRows S;
-  S.A.resize(2 * n, n);
-  S.A << MatrixXd::Identity(n, n), -MatrixXd::Identity(n, n);
-  S.b.resize(2 * n);
-  S.b << half, half;
-  return S;
-}
 
-HRows append_row(HRows S, const Eigen::RowVectorXd& a, double b) {
-  S.A.conservativeResize(S.A.rows() + 1, Eigen::NoChange);
-  S.A.bottomRows(1) = a;
-  S.b.conservativeResize(S.b.size() + 1);
-  S.b(S.b.size() - 1) = b;
-  return S;
-}
 
 // A random single-input plant with spectral radius in [0.7, 1.05] (some unstable), diagonal
 // Q, R > 0, P_f and K from the DARE, and box limits.

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "../mpc_test_util.h"
 #include "tubecert/lti/riccati.h"
 #include "tubecert/mpc/active_set_solver.h"
 #include "tubecert/mpc/mpc_problem.h"
@@ -35,25 +36,13 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using Clock = std::chrono::steady_clock;
 
+using tubecert_test::append_row;
+using tubecert_test::box;
+using tubecert_test::rel_diff;
+
 namespace {
 
-HRows box(const VectorXd& half) {
-  const Eigen::Index n = half.size();
-  HRows S;
-  S.A.resize(2 * n, n);
-  S.A << MatrixXd::Identity(n, n), -MatrixXd::Identity(n, n);
-  S.b.resize(2 * n);
-  S.b << half, half;
-  return S;
-}
 
-HRows append_row(HRows S, const Eigen::RowVectorXd& a, double b) {
-  S.A.conservativeResize(S.A.rows() + 1, Eigen::NoChange);
-  S.A.bottomRows(1) = a;
-  S.b.conservativeResize(S.b.size() + 1);
-  S.b(S.b.size() - 1) = b;
-  return S;
-}
 
 struct Plant {
   PredictionModel model;
