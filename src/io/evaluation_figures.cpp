@@ -19,12 +19,6 @@ using control::ControllerKind;
 /// Final errors below this are drawn at it on the log axis (exact zeros among them).
 constexpr double kFinalErrorFloor = 1e-16;
 
-const eval::ControllerMetrics* find_metrics(const eval::Metrics& m, ControllerKind kind) {
-  for (const eval::ControllerMetrics& c : m.controllers)
-    if (c.kind == kind) return &c;
-  return nullptr;
-}
-
 const eval::ControllerSweep* find_sweep(const eval::SweepResult& s, ControllerKind kind) {
   for (const eval::ControllerSweep& c : s.controllers)
     if (c.kind == kind) return &c;
