@@ -5,6 +5,7 @@
 // list of allowed keys first, so a typo never passes silently.
 #include "tubecert/io/problem_file.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -488,6 +489,21 @@ std::size_t first_invalid_utf8(const std::string& s) {
   return std::string::npos;
 }
 
+// Records where each document starts and ignores everything else (document counting).
+class DocumentStarts final : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 }  // namespace
 
 Problem parse_problem(const std::string& yaml_text, const std::string& file_name) {
@@ -499,10 +515,25 @@ Problem parse_problem(const std::string& yaml_text, const std::string& file_name
                      "a byte sequence that is not UTF-8 at byte offset " + std::to_string(bad));
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml_text);
-    if (docs.size() > 1)
-      throw InputError(file_name, "(document)", "one YAML document", std::to_string(docs.size()) + " documents");
-    if (!docs.empty()) root = docs.front();
+    // Count the documents (at most three: a second one is an error anyway, and a third that
+    // starts where the second did shows the parser stalling) instead of
+    // YAML::LoadAll, which never returns on some inputs (a stray "," at the start of a line:
+    // yaml-cpp 0.7 then reports an empty document again and again without reading on; found
+    // by tests/fuzz/fuzz_problem_file, upstream jbeder/yaml-cpp#1040).
+    std::istringstream in(yaml_text);
+    YAML::Parser parser(in);
+    DocumentStarts events;
+    int documents = 0;
+    while (documents < 3 && parser.HandleNextDocument(events)) ++documents;
+    if (documents > 1) {
+      const auto& st = events.starts;
+      if (st.size() >= 2 && st[st.size() - 1].pos == st[st.size() - 2].pos)
+        throw InputError(file_name,
+                         "line " + std::to_string(st.back().line + 1) + ", column " + std::to_string(st.back().column + 1),
+                         "valid YAML", "text the YAML parser cannot read past (a stray ',' or similar)");
+      throw InputError(file_name, "(document)", "one YAML document", "two or more documents");
+    }
+    root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
     const std::string where = e.mark.is_null() ? std::string("(document)")
                                                : "line " + std::to_string(e.mark.line + 1) + ", column " +

@@ -14,9 +14,6 @@
 #include <string>
 #include <typeinfo>
 
-#include <yaml-cpp/eventhandler.h>
-#include <yaml-cpp/exceptions.h>
-#include <yaml-cpp/parser.h>
 
 #include "fuzz_util.h"
 #include "tubecert/io/problem_file.h"
@@ -152,44 +149,6 @@ void check_problem(const tubecert::Problem& p) {
   require(!p.name.empty(), kHarness, "an empty problem name");
 }
 
-// ---- a known bug of yaml-cpp 0.7.0, filtered out -----------------------------------------
-// YAML::LoadAll never returns on a stream whose document starts with a token the document
-// parser does not consume (a stray ',' — the whole file "," is enough): HandleNextDocument
-// reports an empty document without advancing, forever, allocating as it goes
-// (jbeder/yaml-cpp issue 1040; fixed upstream after 0.8.0 by stopping at the first empty
-// root). parse_problem calls LoadAll, so such a file hangs tubecert; the reproducers are in
-// tests/fuzz/crashes/fuzz_problem_file/. So that fuzzing can go on past it, inputs that show
-// the symptom — more documents than any real stream of this size holds — are skipped here.
-// Remove this filter when parse_problem no longer calls an unbounded LoadAll.
-class IgnoreEvents : public YAML::EventHandler {
- public:
-  void OnDocumentStart(const YAML::Mark&) override {}
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-  void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-  void OnMapEnd() override {}
-};
-
-bool loadall_would_not_return(const std::string& text) {
-  std::istringstream in(text);
-  YAML::Parser parser(in);
-  IgnoreEvents events;
-  // A document takes at least one byte ("---" takes four), so a real stream holds at most
-  // size + 1 of them; counting past that means HandleNextDocument has stopped advancing.
-  const std::size_t cap = text.size() + 2;
-  try {
-    for (std::size_t docs = 0; parser.HandleNextDocument(events);)
-      if (++docs > cap) return true;
-  } catch (const YAML::Exception&) {
-    // A syntax error ends LoadAll too (parse_problem turns it into an InputError).
-  }
-  return false;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -197,7 +156,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // path behind it, so stay within what a file can deliver.
   if (size > tubecert::io::kMaxProblemFileBytes) return 0;
   const std::string text(reinterpret_cast<const char*>(data), size);
-  if (loadall_would_not_return(text)) return 0;  // the yaml-cpp bug above
   tubecert::Problem problem;
   try {
     problem = tubecert::io::parse_problem(text, kFileName);
