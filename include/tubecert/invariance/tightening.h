@@ -29,7 +29,9 @@ Polytope tighten_input_constraints(const Polytope& U, const QMatrix& K, const Zo
 /// P' ⊆ P with the same rows, within 2^−bits of P facet by facet (rows have max-norm 1). Used on
 /// X̄ and Ū for n >= 3, whose exact offsets b_i − h_Z(a_i) carry the thousands of bits of the
 /// powers of A_K into every later set; shrinking them keeps every claim sound (X̄' ⊕ Z ⊆ X is
-/// still certified) and makes K_H an inner approximation. bits must be in [1, 1000].
+/// still certified) and makes K_H an inner approximation. bits must be in [1, 1000]. For a
+/// lower-dimensional P (an equality pair in its canonical form) both rows move inwards, so
+/// the result is usually empty: a tube that leaves X̄ no interior is reported as not fitting.
 Polytope round_offsets_inward(const Polytope& P, int bits);
 /// The admissible set of the closed loop u = K x: {x ∈ X : K x ∈ U} = X ∩ K⁻¹(U) (bounded
 /// because X is). Throws std::invalid_argument on dimension mismatches.
