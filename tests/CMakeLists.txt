@@ -18,6 +18,15 @@ foreach(src ${TUBECERT_TEST_SOURCES})
   add_executable(${name} ${src})
   if(name STREQUAL "test_cgal_oracle")
     target_link_libraries(${name} PRIVATE CGAL::CGAL)
+    # Under UBSan (the sanitize preset), CGAL's own Arrangement_2 iterators (reached from
+    # minkowski_sum_2) static_cast an Arr_face* to the arrangement's derived Face type,
+    # which UBSan's vptr check reports (/usr/include/CGAL/Arrangement_2/Arrangement_2_iterators.h:293;
+    # CGAL issues #5241 and #9140). That is CGAL's header code, not tubecert's, so this test's
+    # translation unit alone is compiled without the vptr check; every other UBSan check
+    # stays on, and tubecert's library keeps all of them.
+    if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*(undefined|vptr)")
+      target_compile_options(${name} PRIVATE -fno-sanitize=vptr)
+    endif()
   endif()
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE tubecert tubecert_proofs_check tubecert_test_main fmt::fmt
@@ -42,9 +51,12 @@ if(TUBECERT_BUILD_BENCHMARKS)
   endforeach()
 endif()
 
-# A consumer project built against the installed package (find_package(tubecert)).
+# A consumer project built against the installed package (find_package(tubecert)), with this
+# build's compiler and linker flags: a static library built with -fsanitize=... (the sanitize
+# preset) links only into a program built with the same sanitizers.
 add_test(NAME package_consumer
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 "${CMAKE_CXX_FLAGS}" "${CMAKE_EXE_LINKER_FLAGS}")
 
 # docs/tutorial.md: every command it shows, with its exit status and key output.
 add_test(NAME tutorial

@@ -179,13 +179,42 @@ BOOST_AUTO_TEST_CASE(an_unknown_key_gets_a_did_you_mean_hint_when_it_is_a_plausi
   BOOST_TEST(o.err.find("did you mean") == std::string::npos, o.err);  // no hint for a far-off key
 }
 
+// The test and the tubecert program are compiled with the same flags (CMAKE_CXX_FLAGS), so
+// this says whether the program has AddressSanitizer (the sanitize preset).
+#if defined(__SANITIZE_ADDRESS__)
+#define TUBECERT_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TUBECERT_TEST_ASAN 1
+#endif
+#endif
+
 BOOST_AUTO_TEST_CASE(running_out_of_memory_is_a_limit_with_a_message_not_a_crash) {
-  // 200000 steps of simulate-l1 as JSON need far more than 300 MiB of address space.
+  // The option itself, in every build: a size in GiB, 0 for none.
+  for (const std::string v : {"-1", "nan", "inf", "lots"}) {
+    const Outcome bad = run_err("--memory-limit " + v + " bounds " + kRef);
+    BOOST_TEST(bad.status == 2, v);
+    BOOST_TEST(bad.err.find("--memory-limit") != std::string::npos, bad.err);
+  }
+  BOOST_TEST(run_cli("--memory-limit 0 bounds " + kRef).status == 0);
   const auto out = temp_dir("oom");
+#ifdef TUBECERT_TEST_ASAN
+  // AddressSanitizer reserves terabytes of shadow address space before main, and its
+  // operator new reports and aborts instead of throwing std::bad_alloc: under an address-space
+  // limit (RLIMIT_AS) its allocator cannot map memory, so the out-of-memory path below (exit 3
+  // with its message) cannot run in this build. What must still hold: a limit the program cannot
+  // honour never gives a successful run, and publishes nothing.
+  BOOST_TEST_MESSAGE("AddressSanitizer build: --memory-limit cannot be honoured, checking that it never succeeds");
+  const Outcome o = run_err("--memory-limit 0.3 --out " + out.string() + " bounds " + kRef + " --json");
+  BOOST_TEST(o.status != 0, o.err);
+  BOOST_TEST(std::filesystem::is_empty(out));
+#else
+  // 200000 steps of simulate-l1 as JSON need far more than 300 MiB of address space.
   const Outcome o =
       run_err("--memory-limit 0.3 --out " + out.string() + " simulate-l1 " + kRef + " --steps 200000 --json");
   BOOST_TEST(o.status == 3);
   BOOST_TEST(o.err.find("out of memory (--memory-limit reached)") != std::string::npos, o.err);
   BOOST_TEST(std::filesystem::is_empty(out));
   BOOST_TEST(run_cli("--memory-limit 0.3 bounds " + kRef).status == 0);  // a small run fits
+#endif
 }

@@ -50,14 +50,17 @@ BOOST_AUTO_TEST_CASE(the_sweep_json_is_the_same_for_threads_shards_and_mpi_ranks
 #ifdef TUBECERT_MPIEXEC
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
-  const std::string cmd = std::string(TUBECERT_MPIEXEC) + " -n 2 --oversubscribe " + TUBECERT_CLI + args +
-                          " --threads 1 2>/dev/null";
+  // In the sanitize preset, LeakSanitizer's suppressions of Open MPI's own leaks
+  // (tests/sanitize/lsan.supp) need full allocation stacks in the ranks; elsewhere the
+  // variable is read by nobody.
+  const std::string mpiexec = "LSAN_OPTIONS=\"$LSAN_OPTIONS:fast_unwind_on_malloc=0\" " +
+                              std::string(TUBECERT_MPIEXEC) + " -n 2 --oversubscribe ";
+  const std::string cmd = mpiexec + TUBECERT_CLI + args + " --threads 1 2>/dev/null";
   const tubecert_test::CliRun mpi = tubecert_test::run_shell(cmd);
   BOOST_TEST(mpi.status == 0);
   BOOST_TEST(mpi.out == one.out);
   // Ranks and --shard do not combine.
-  const std::string both = std::string(TUBECERT_MPIEXEC) + " -n 2 --oversubscribe " + TUBECERT_CLI + args +
-                           " --shard 1/2 >/dev/null 2>&1";
+  const std::string both = mpiexec + TUBECERT_CLI + args + " --shard 1/2 >/dev/null 2>&1";
   BOOST_TEST(WEXITSTATUS(std::system(both.c_str())) == 2);
 #else
   BOOST_TEST_MESSAGE("built without MPI: the mpirun case is not run");

@@ -1,18 +1,27 @@
 #!/usr/bin/env bash
 # Installs the built tree into a temporary prefix, builds tests/package against it with
 # find_package(tubecert), and runs the consumer on the reference example.
-#   run_consumer.sh BUILD_DIR SOURCE_DIR
+#   run_consumer.sh BUILD_DIR SOURCE_DIR [CXX_FLAGS [EXE_LINKER_FLAGS]]
+# CXX_FLAGS and EXE_LINKER_FLAGS are the tubecert build's CMAKE_CXX_FLAGS and
+# CMAKE_EXE_LINKER_FLAGS (tests/CMakeLists.txt passes them): the consumer is built with the same
+# ones, so that e.g. a library built with -fsanitize=address,undefined links (its sanitizer
+# runtimes come in with the flags).
 set -euo pipefail
 build="$1"
 src="$2"
+cxx_flags="${3-}"
+exe_linker_flags="${4-}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
 gen=()
 command -v ninja >/dev/null 2>&1 && gen=(-G Ninja)
+# The configure and build logs are shown only when a step fails (ninja reports errors on stdout).
+log="$work/log"
 cmake -S "$src/tests/package" -B "$work/build" "${gen[@]}" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
-cmake --build "$work/build" >/dev/null
+  -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_CXX_FLAGS="$cxx_flags" \
+  -DCMAKE_EXE_LINKER_FLAGS="$exe_linker_flags" >"$log" 2>&1 || { cat "$log" >&2; exit 1; }
+cmake --build "$work/build" >"$log" 2>&1 || { cat "$log" >&2; exit 1; }
 out="$("$work/build/consumer" "$src/examples/reference.yaml")"
 echo "$out"
 case "$out" in "k_g = 5/17 scenarios = "[1-9]*) ;; *) echo "unexpected output" >&2; exit 1 ;; esac
