@@ -1,9 +1,9 @@
-// The wall-clock budget (include/tubecert/limits.h).
+// The budgets of the long exact computations (include/tubecert/limits.h).
 #include "tubecert/limits.h"
 
 #include <atomic>
 #include <chrono>
-#include <cstdint>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -12,10 +12,25 @@ namespace tubecert {
 namespace {
 std::atomic<std::int64_t> deadline_ns{0};  // steady_clock nanoseconds; 0: no limit
 std::atomic<double> budget_s{0};
+SizeLimits g_size_limits;
+thread_local std::vector<std::string> t_stages;
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
+}
+
+std::string in_stage() {
+  const std::string s = LimitStage::current();
+  return s.empty() ? std::string() : ", in " + s;
+}
+
+[[noreturn]] void size_limit_reached(const char* field, const char* option, std::int64_t limit, std::int64_t value,
+                                     const char* unit, const std::string& what) {
+  throw LimitError(fmt::format("the limit {} = {} ({}) was reached: {} with {} {}{}; nothing was delivered (raise {}, "
+                               "0 for no limit, or make the problem smaller: a larger mrpi_epsilon, a shorter "
+                               "horizon, shorter decimals in the problem file)",
+                               field, limit, option, what, value, unit, in_stage(), option));
 }
 }  // namespace
 
@@ -31,9 +46,36 @@ bool time_limit_reached() {
 
 void check_time_limit(const std::string& where) {
   if (!time_limit_reached()) return;
-  throw LimitError(fmt::format("the time limit of {:g} s was reached in {}; nothing was delivered (raise --time-limit, "
+  throw LimitError(fmt::format("the time limit of {:g} s was reached in {}{}; nothing was delivered (raise --time-limit, "
                                "or make the problem cheaper: a larger mrpi_epsilon, a shorter horizon, coarser data)",
-                               budget_s.load(), where));
+                               budget_s.load(), where, in_stage()));
+}
+
+void set_size_limits(const SizeLimits& limits) { g_size_limits = limits; }
+const SizeLimits& size_limits() { return g_size_limits; }
+
+void check_facet_count(std::int64_t count, const std::string& what) {
+  const std::int64_t m = g_size_limits.max_facets;
+  if (m > 0 && count > m) size_limit_reached("max_facets", "--max-facets", m, count, "facets", what);
+}
+
+void check_vertex_count(std::int64_t count, const std::string& what) {
+  const std::int64_t m = g_size_limits.max_vertices;
+  if (m > 0 && count > m) size_limit_reached("max_vertices", "--max-vertices", m, count, "vertices", what);
+}
+
+void check_bit_length(std::int64_t bits, const std::string& what) {
+  const std::int64_t m = g_size_limits.max_bits;
+  if (m > 0 && bits > m) size_limit_reached("max_bits", "--max-bits", m, bits, "bits in one number", what);
+}
+
+LimitStage::LimitStage(std::string name) { t_stages.push_back(std::move(name)); }
+LimitStage::~LimitStage() { t_stages.pop_back(); }
+
+std::string LimitStage::current() {
+  std::string s;
+  for (const auto& n : t_stages) s += (s.empty() ? "" : ", ") + n;
+  return s;
 }
 
 }  // namespace tubecert

@@ -87,6 +87,19 @@ int main(int argc, char** argv) {
       ->check(finite_number())
       ->capture_default_str();
 
+  tubecert::SizeLimits size_limits;  // defaults in limits.h; docs/reliability.md "Limits"
+  const auto size_option = [&app](const char* name, std::int64_t& value, const char* what) {
+    app.add_option(name, value,
+                   std::string("Limit on the ") + what +
+                       " (0: none); an exact computation that would form more stops the run with exit status 3 "
+                       "and a message naming the limit and the stage")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+  };
+  size_option("--max-facets", size_limits.max_facets, "facets of any one polytope");
+  size_option("--max-vertices", size_limits.max_vertices, "vertices of any one polytope");
+  size_option("--max-bits", size_limits.max_bits, "bits of any one numerator or denominator in a set");
+
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(),
             [](const Command& a, const Command& b) { return a.name < b.name; });
@@ -124,6 +137,7 @@ int main(int argc, char** argv) {
     }
   }
   tubecert::set_time_limit(time_limit);
+  tubecert::set_size_limits(size_limits);
   tubecert::io::install_signal_cleanup();  // SIGINT / SIGTERM: no temporary left, exit 128 + signal
   try {
     for (auto& [sub, run] : runners)

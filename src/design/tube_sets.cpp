@@ -4,6 +4,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "tubecert/limits.h"
+
 namespace tubecert::design {
 
 SetBundleOptions closed_loop_set_options() {
@@ -21,6 +23,7 @@ std::vector<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const 
     o.model = *m;
     const auto t0 = std::chrono::steady_clock::now();
     try {
+      const LimitStage stage("model " + m->key);  // limit messages name the model
       TubeSets t;
       t.model = *m;
       t.sets = compute_set_bundle(m->set_model(), options);

@@ -18,6 +18,7 @@
 #include "polytope_nd.h"
 #include "tubecert/exact/linear_algebra.h"
 #include "tubecert/geometry/lp.h"
+#include "tubecert/limits.h"
 
 namespace tubecert {
 
@@ -81,6 +82,18 @@ QMatrix interval_vertices(const Rational& lo, const Rational& hi) {
   return V;
 }
 
+std::string polytope_in(Eigen::Index n) { return "a polytope in R^" + std::to_string(n); }
+
+// The size limits of limits.h, on a canonical form as it is formed (before it is cached).
+void check_vertex_form(const QMatrix& V, Eigen::Index n) {
+  check_vertex_count(V.rows(), polytope_in(n));
+  check_bit_length(max_bit_length(V), polytope_in(n) + "'s vertices");
+}
+void check_facet_form(const QMatrix& A, const QVector& b, Eigen::Index n_eq, Eigen::Index n) {
+  check_facet_count(A.rows() - 2 * n_eq, polytope_in(n));
+  check_bit_length(std::max(max_bit_length(A), max_bit_length(b)), polytope_in(n) + "'s inequalities");
+}
+
 /// Which H-representation to use for a membership-type test without forcing computation.
 struct HView {
   const QMatrix* A;
@@ -94,6 +107,7 @@ struct HView {
 // ---------------------------------------------------------------------------------------
 
 void Polytope::Impl::install_v(QMatrix vertices, int affine_dim) {
+  check_vertex_form(vertices, n);
   V = std::move(vertices);
   aff = affine_dim;
   std::call_once(v_once, [] {});
@@ -101,14 +115,17 @@ void Polytope::Impl::install_v(QMatrix vertices, int affine_dim) {
 }
 
 void Polytope::Impl::install_poly(pl::Polygon p) {
+  QMatrix rows = pl::to_rows(p);
+  check_vertex_form(rows, n);
   aff = p.size() >= 3 ? 2 : static_cast<int>(p.size()) - 1;
-  V = pl::to_rows(p);
+  V = std::move(rows);
   poly = std::move(p);
   std::call_once(v_once, [] {});
   v_ready.store(true, std::memory_order_release);
 }
 
 void Polytope::Impl::install_h(QMatrix A_, QVector b_, Eigen::Index n_eq_) {
+  check_facet_form(A_, b_, n_eq_, n);
   A = std::move(A_);
   b = std::move(b_);
   n_eq = n_eq_;
@@ -120,6 +137,7 @@ void Polytope::Impl::ensure_v() {
   if (v_ready.load(std::memory_order_acquire)) return;
   std::call_once(v_once, [this] {
     compute_v();
+    check_vertex_form(V, n);
     v_ready.store(true, std::memory_order_release);
   });
 }
@@ -128,6 +146,7 @@ void Polytope::Impl::ensure_h() {
   if (h_ready.load(std::memory_order_acquire)) return;
   std::call_once(h_once, [this] {
     compute_h();
+    check_facet_form(A, b, n_eq, n);
     h_ready.store(true, std::memory_order_release);
   });
 }

@@ -1,5 +1,6 @@
 #include "tubecert/geometry/rational.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -133,5 +134,19 @@ QVector from_double(const Eigen::VectorXd& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) out(i) = from_double(v(i));
   return out;
 }
+
+namespace {
+template <class M>
+std::int64_t max_bits_of(const M& m) {
+  std::size_t r = 0;
+  for (Eigen::Index j = 0; j < m.cols(); ++j)
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      r = std::max({r, mpz_sizeinbase(m(i, j).get_num_mpz_t(), 2), mpz_sizeinbase(m(i, j).get_den_mpz_t(), 2)});
+  return static_cast<std::int64_t>(r);
+}
+}  // namespace
+
+std::int64_t max_bit_length(const QMatrix& m) { return max_bits_of(m); }
+std::int64_t max_bit_length(const QVector& v) { return max_bits_of(v); }
 
 }  // namespace tubecert

@@ -1,6 +1,7 @@
 // ε-outer approximation of the minimal RPI set, (M20). See include/tubecert/invariance/mrpi.h.
 #include "tubecert/invariance/mrpi.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -75,6 +76,7 @@ class AlphaMSums {
       minus_(j) += W_.support(QVector(-r));
     }
     P_ = (A_K_ * P_).eval();
+    check_bit_length(max_bit_length(P_), "a power of A_K in the mRPI index search (M20)");
   }
 
   Rational M() const {
@@ -143,6 +145,7 @@ Zonotope mrpi_zonotope(const QMatrix& A_K, const Zonotope& W, int s, const Ratio
     if (i + 1 < s) {
       Pc = (A_K * Pc).eval();
       PG = (A_K * PG).eval();
+      check_bit_length(std::max(max_bit_length(Pc), max_bit_length(PG)), "the mRPI generators (M20)");
     }
   }
   return Zonotope(QVector(scale * c), G);

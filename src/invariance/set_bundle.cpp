@@ -2,12 +2,14 @@
 #include "tubecert/invariance/set_bundle.h"
 
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "tubecert/geometry/lp.h"
 #include "tubecert/invariance/pre.h"
 #include "tubecert/invariance/tightening.h"
+#include "tubecert/limits.h"
 
 namespace tubecert {
 namespace {
@@ -45,10 +47,14 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
   MrpiOptions mo = opt.mrpi;
   mo.explicit_form = opt.explicit_sets == ExplicitSets::Always ||
                      (opt.explicit_sets == ExplicitSets::Auto && model.A.rows() <= 2);
+  std::optional<LimitStage> stage;  // names the running stage in limit messages (limits.h)
+  stage.emplace("the mRPI set Z (M20)");
   s.mrpi = mrpi_outer_approximation(s.A_K, model.W, model.epsilon, mo);  // (M20)
   s.timings.mrpi = lap();
   s.explicit_sets = s.mrpi.has_explicit;
   s.Z_zonotope = s.mrpi.Z_zonotope;
+  stage.reset();
+  stage.emplace("the tightened constraints X ⊖ Z, U ⊖ K Z");
   if (s.explicit_sets) {
     s.Z = s.mrpi.Z;
     s.X_bar = tighten_state_constraints(model.X, s.Z);
@@ -82,6 +88,8 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
                           to_decimal_string(-down, 6) + ", " + to_decimal_string(up, 6) + "])");
   }
 
+  stage.reset();
+  stage.emplace("the terminal sets (Gilbert–Tan)");
   MaxInvariantResult xf = max_invariant_set(s.A_K, admissible_set(s.X_bar, model.K, s.U_bar), opt.max_invariant);
   if (xf.set.is_empty())
     throw InvarianceError("the terminal set X̄f is empty: {x ∈ X̄ : K x ∈ Ū} contains no invariant point");
@@ -95,10 +103,16 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
   s.Xf_nominal_iterations = xn.iterations;
   s.timings.terminal_sets = lap();
 
+  stage.reset();
+  stage.emplace("the Pre recursion (M24)");
   s.K_bar = robust_controllable_sets(s.Xf_bar, model.A, model.B, s.U_bar, s.X_bar, model.H);  // (M24)
   s.timings.controllable_sets = lap();
+  stage.reset();
+  stage.emplace("K_H = K̄_H ⊕ Z");
   if (s.explicit_sets) s.K_H = s.K_bar.back().minkowski_sum(s.Z).remove_redundancy();
   s.timings.K_H = lap();
+  stage.reset();
+  stage.emplace("the certificates of the sets");
   if (opt.certify) s.certificates = certify_set_bundle(model, s);
   s.timings.certificates = lap();
   return s;

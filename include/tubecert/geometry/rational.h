@@ -20,6 +20,7 @@
 #include <gmpxx.h>
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -71,6 +72,11 @@ std::string to_decimal_string(const Rational& q, int digits = 17);
 
 /// Exact text "p/q" (or "p" when q = 1).
 std::string to_exact_string(const Rational& q);
+
+/// The largest bit length of a numerator or denominator among the entries (0 for none): what
+/// the size limit max_bits (limits.h) bounds.
+std::int64_t max_bit_length(const QMatrix& m);
+std::int64_t max_bit_length(const QVector& v);
 
 Eigen::MatrixXd to_double(const QMatrix& m);
 Eigen::VectorXd to_double(const QVector& v);
