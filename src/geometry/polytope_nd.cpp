@@ -77,14 +77,33 @@ int affine_dimension(const QMatrix& V) {
 
 namespace {
 
+// The vertices in homogeneous integer form: row i of V is X_i / W_i with X_i ∈ Zⁿ, W_i > 0
+// (W_i the lcm of the row's denominators). Rows [W_i, X_i] turn the affine questions of the
+// triangulation into integer ones: the affine dimension of a vertex subset is the rank of its
+// rows minus one, and the volume of a simplex is |det [W_i, X_i]| / (n! Π W_i). Bareiss'
+// elimination computes both without a single gcd (exact divisions only).
+exact::IntMatrix homogeneous_rows(const QMatrix& V) {
+  const Eigen::Index n = V.cols();
+  exact::IntMatrix H(static_cast<std::size_t>(V.rows()), exact::IntRow(static_cast<std::size_t>(n + 1)));
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    exact::IntRow& h = H[static_cast<std::size_t>(i)];
+    mpz_class W = 1;
+    for (Eigen::Index j = 0; j < n; ++j) mpz_lcm(W.get_mpz_t(), W.get_mpz_t(), V(i, j).get_den_mpz_t());
+    for (Eigen::Index j = 0; j < n; ++j) h[static_cast<std::size_t>(j + 1)] = V(i, j).get_num() * (W / V(i, j).get_den());
+    h[0] = std::move(W);
+  }
+  return H;
+}
+
 struct Triangulator {
-  const QMatrix& V;
+  const exact::IntMatrix& H;  // homogeneous vertex rows
   std::vector<std::vector<Eigen::Index>> incidence;  // per facet: sorted vertex indices
 
   int dim_of(const std::vector<Eigen::Index>& S) const {
-    QMatrix D(static_cast<Eigen::Index>(S.size()), V.cols());
-    for (std::size_t i = 0; i < S.size(); ++i) D.row(static_cast<Eigen::Index>(i)) = V.row(S[i]) - V.row(S[0]);
-    return static_cast<int>(exact_rank(std::move(D)));
+    exact::IntMatrix D;
+    D.reserve(S.size());
+    for (Eigen::Index i : S) D.push_back(H[static_cast<std::size_t>(i)]);
+    return static_cast<int>(exact::bareiss_rank(std::move(D))) - 1;
   }
 
   // Appends to `out` simplices (vertex index lists) triangulating the face S of dimension k.
@@ -115,13 +134,23 @@ struct Triangulator {
 
 Rational volume_nd(const QMatrix& V, const QMatrix& A, const QVector& b) {
   const Eigen::Index n = V.cols();
-  Triangulator t{V, {}};
+  const exact::IntMatrix H = homogeneous_rows(V);
+  Triangulator t{H, {}};
   for (Eigen::Index j = 0; j < A.rows(); ++j) {
+    // The facet a·x <= β as the integer row [−q β, q a] (q the lcm of its denominators):
+    // vertex i lies on it iff [W_i, X_i]·[−q β, q a] = 0.
+    mpz_class q = b(j).get_den();
+    for (Eigen::Index c = 0; c < n; ++c) mpz_lcm(q.get_mpz_t(), q.get_mpz_t(), A(j, c).get_den_mpz_t());
+    exact::IntRow f(static_cast<std::size_t>(n + 1));
+    f[0] = -(b(j).get_num() * (q / b(j).get_den()));
+    for (Eigen::Index c = 0; c < n; ++c) f[static_cast<std::size_t>(c + 1)] = A(j, c).get_num() * (q / A(j, c).get_den());
     std::vector<Eigen::Index> F;
+    mpz_class s;
     for (Eigen::Index i = 0; i < V.rows(); ++i) {
-      Rational s = 0;
-      for (Eigen::Index c = 0; c < n; ++c) s += A(j, c) * V(i, c);
-      if (s == b(j)) F.push_back(i);
+      const exact::IntRow& h = H[static_cast<std::size_t>(i)];
+      s = 0;
+      for (std::size_t c = 0; c <= static_cast<std::size_t>(n); ++c) mpz_addmul(s.get_mpz_t(), h[c].get_mpz_t(), f[c].get_mpz_t());
+      if (sgn(s) == 0) F.push_back(i);
     }
     t.incidence.push_back(std::move(F));
   }
@@ -131,10 +160,16 @@ Rational volume_nd(const QMatrix& V, const QMatrix& A, const QVector& b) {
   std::vector<Eigen::Index> prefix;
   t.triangulate(all, static_cast<int>(n), prefix, simplices);
   Rational total = 0;
-  for (const auto& s : simplices) {
-    QMatrix D(n, n);
-    for (Eigen::Index i = 1; i <= n; ++i) D.row(i - 1) = V.row(s[static_cast<std::size_t>(i)]) - V.row(s[0]);
-    total += abs(exact::determinant(std::move(D)));
+  for (const auto& simplex : simplices) {
+    exact::IntMatrix D;
+    mpz_class W = 1;
+    for (Eigen::Index i : simplex) {
+      D.push_back(H[static_cast<std::size_t>(i)]);
+      W *= H[static_cast<std::size_t>(i)][0];
+    }
+    Rational term(abs(exact::bareiss_determinant(std::move(D))), W);
+    term.canonicalize();
+    total += term;
   }
   mpz_class fact = 1;
   for (Eigen::Index i = 2; i <= n; ++i) fact *= static_cast<unsigned long>(i);
