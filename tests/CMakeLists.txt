@@ -49,6 +49,8 @@ if(TUBECERT_BUILD_BENCHMARKS)
     target_link_libraries(${name} PRIVATE tubecert fmt::fmt)
     target_compile_definitions(${name} PRIVATE TUBECERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
+  # Exact hull engines compared (lrslib, Normaliz, PPL, CGAL); skipped unless all are installed.
+  add_subdirectory(bench/engines)
 endif()
 
 # A consumer project built against the installed package (find_package(tubecert)), with this
