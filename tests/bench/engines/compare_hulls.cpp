@@ -13,12 +13,13 @@
 //     vertex of the box A_K^{k−1} W (what Polytope::minkowski_sum hands to the hull), for the
 //     4-state chain examples/double_integrator4.yaml (4-D) and examples/three_state.yaml (3-D),
 //     A_K = A_m + b K and W of the design's RMPC model;
-//   * V→H of a 4-D K_H-like sum: the vertices of the tightened set K̄_H plus those of F_k;
-//   * H→V (vertex enumeration) of the 4-D Pre sets K̄_j of the 4-state chain.
+//   * V→H of a 4-D K_H-like sum: the vertices of the Pre set K̄_4 of examples/two_mass_drive.yaml
+//     plus those of W or F_2;
+//   * H→V (vertex enumeration) of the 4-D Pre sets K̄_j of the two-mass drive.
 // Every engine gets the same exact input: the points as rationals (homogeneous integer rows
 // [X, W], W > 0, for the engines that take integers), the inequalities as primitive integer
-// rows. Each engine runs in a forked child, single-threaded, under alarm(cap) per repetition
-// and a 8 GiB address-space limit; the best wall time of `reps` repetitions is reported (one
+// rows. Each engine runs in a forked child, single-threaded, killed when one repetition runs
+// over `cap` seconds of wall time, under an 8 GiB address-space limit; the best wall time of `reps` repetitions is reported (one
 // repetition only when the first took longer than 20 s). The output of every engine is
 // normalised (facets a·x <= c as primitive integer rows, vertices as primitive [X, W]) and
 // compared, as a sorted set, with the output of tubecert's own engine; each row in the
@@ -42,6 +43,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 // --- tubecert ---------------------------------------------------------------------------------
@@ -186,7 +188,7 @@ std::size_t bits(const mpz_class& x) { return x == 0 ? 0 : mpz_sizeinbase(x.get_
 
 struct Case {
   std::string name;
-  std::string family;  // an engine that timed out on a case skips the later cases of its family
+  std::string family;
   bool v_to_h = true;
   int dim = 0;
   QMatrix V;           // V→H: the points (distinct)
@@ -561,13 +563,11 @@ Result run_in_child(const Engine& e, const Case& c, int cap, int reps) {
     FILE* tf = std::fopen(tfile.c_str(), "w");
     try {
       for (int r = 0; r < reps; ++r) {
-        alarm(static_cast<unsigned>(cap));
         const double c0 = cpu_seconds();
         const auto t0 = std::chrono::steady_clock::now();
         Output o = e.run(c);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         const double cpu = cpu_seconds() - c0;
-        alarm(0);
         std::fprintf(tf, "T %.6f %.6f\n", wall, cpu);
         std::fflush(tf);
         if (r == 0) {
@@ -592,8 +592,36 @@ Result run_in_child(const Engine& e, const Case& c, int cap, int reps) {
     std::fflush(nullptr);
     _exit(0);
   }
+  // The parent keeps the time: lrslib installs its own SIGALRM handler (checkpoints), so an
+  // alarm() in the child would not stop it. Each repetition gets `cap` seconds of wall time;
+  // the child is killed (SIGKILL) when one runs over.
   int st = 0;
-  waitpid(pid, &st, 0);
+  bool killed = false;
+  {
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(cap);
+    std::size_t seen = 0;
+    for (;;) {
+      const pid_t w = waitpid(pid, &st, WNOHANG);
+      if (w == pid) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::size_t lines = 0;
+      {
+        std::ifstream tf(tfile);
+        std::string l;
+        while (std::getline(tf, l)) ++lines;
+      }
+      if (lines > seen) {
+        seen = lines;
+        deadline = std::chrono::steady_clock::now() + std::chrono::seconds(cap);
+      }
+      if (std::chrono::steady_clock::now() > deadline) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &st, 0);
+        killed = true;
+        break;
+      }
+    }
+  }
   Result res;
   bool ended = false;
   std::string err;
@@ -634,7 +662,7 @@ Result run_in_child(const Engine& e, const Case& c, int cap, int reps) {
   std::remove(tfile.c_str());
   std::remove(ofile.c_str());
   if (!err.empty()) res.status = "error:" + err;
-  else if (WIFSIGNALED(st) && WTERMSIG(st) == SIGALRM) res.status = res.wall.empty() ? "timeout" : "ok (later repetition timed out)";
+  else if (killed) res.status = res.wall.empty() ? "timeout" : "ok (later repetition timed out)";
   else if (WIFSIGNALED(st)) res.status = fmt::format("crashed (signal {})", WTERMSIG(st));
   else if (!ended) res.status = "no result";
   else res.status = "ok";
@@ -698,7 +726,7 @@ std::string row_text(const IntRow& r) {
 std::string fmt_time(const Result& r, int cap) {
   if (r.status == "n/a") return "—";
   if (r.status == "timeout") return fmt::format("> {} s", cap);
-  if (r.status == "skipped") return fmt::format("> {} s (timed out on a smaller case)", cap);
+  if (r.status == "skipped") return fmt::format("> {} s *", cap);  // * not run: timed out on a smaller input
   if (r.status.rfind("ok", 0) != 0) return r.status;
   const double t = r.best();
   return t < 1 ? fmt::format("{:.3f} s", t) : fmt::format("{:.2f} s", t);
@@ -740,27 +768,33 @@ int main(int argc, char** argv) {
     if (wanted(fmt::format("4-D chain F_{}", k))) cases.push_back(chain_case("4-D chain", "4-D chain", AK4, di4.W, k));
   const SetModel ts3 = rmpc_model("three_state.yaml");
   const QMatrix AK3 = ts3.A + ts3.B * ts3.K;
-  for (int k : {10, 20, 40})
+  for (int k : {10, 15, 20})
     if (wanted(fmt::format("3-D Z F_{}", k))) cases.push_back(chain_case("3-D Z", "3-D Z", AK3, ts3.W, k));
-  // The tightened sets of the 4-state chain (its own epsilon; Z as a zonotope).
-  if (wanted("4-D K_bar") || wanted("4-D Pre")) {
+  // K_H-like sums and Pre sets: the sets of the two-mass drive (4-D), whose Pre recursion
+  // grows to K̄_4 with several hundred facets (docs/sets.md). Z stays a zonotope there.
+  const std::vector<std::string> tmd_names = {"4-D K_bar_4 + W", "4-D K_bar_4 + F_2", "4-D Pre set K_bar_2 H->V",
+                                              "4-D Pre set K_bar_3 H->V", "4-D Pre set K_bar_4 H->V"};
+  if (std::any_of(tmd_names.begin(), tmd_names.end(), wanted)) {
+    const SetModel tmd = rmpc_model("two_mass_drive.yaml");
+    const QMatrix AKt = tmd.A + tmd.B * tmd.K;
     SetBundleOptions opt;
     opt.certify = false;
-    const SetBundle sb = compute_set_bundle(di4, opt);
-    for (int k : {2, 3}) {
-      const std::string name = fmt::format("4-D K_bar_H + F_{}", k);
+    const SetBundle sb = compute_set_bundle(tmd, opt);
+    const Polytope& KH = sb.K_bar.back();
+    for (int k : {1, 2}) {
+      const std::string name = k == 1 ? "4-D K_bar_4 + W" : "4-D K_bar_4 + F_2";
       if (!wanted(name)) continue;
-      const Polytope F = mrpi_partial_sum(AK4, di4.W, k);
+      const Polytope F = mrpi_partial_sum(AKt, tmd.W, k);
       Case c;
-      c.family = "4-D K_bar_H + F";
+      c.family = "4-D K_bar + F";
       c.name = name;
-      c.V = all_sums(sb.K_bar.back().vertices(), F.vertices());
-      c.note = fmt::format("V(K̄_{}) ({} vertices, {} facets) + V(F_{}) ({} vertices)", sb.K_bar.size() - 1,
-                           sb.K_bar.back().num_vertices(), sb.K_bar.back().num_facets(), k, F.num_vertices());
+      c.V = all_sums(KH.vertices(), F.vertices());
+      c.note = fmt::format("two_mass_drive: V(K̄_{}) ({} vertices, {} facets) + V(F_{}) ({} vertices)", sb.K_bar.size() - 1,
+                           KH.num_vertices(), KH.num_facets(), k, F.num_vertices());
       finish_v_case(c);
       cases.push_back(std::move(c));
     }
-    for (std::size_t j = 1; j < sb.K_bar.size(); ++j) {
+    for (std::size_t j = 2; j < sb.K_bar.size(); ++j) {
       const std::string name = fmt::format("4-D Pre set K_bar_{} H->V", j);
       if (!wanted(name)) continue;
       Case c;
@@ -768,7 +802,8 @@ int main(int argc, char** argv) {
       c.name = name;
       c.A = sb.K_bar[j].A();
       c.b = sb.K_bar[j].b();
-      c.note = fmt::format("canonical H-form of K̄_{} ({} rows)", j, c.A.rows());
+      c.note = fmt::format("two_mass_drive: canonical H-form of K̄_{} ({} rows, {} vertices)", j, c.A.rows(),
+                           sb.K_bar[j].num_vertices());
       finish_h_case(c, sb.K_bar[j].interior_point());
       cases.push_back(std::move(c));
     }
@@ -793,31 +828,44 @@ int main(int argc, char** argv) {
 
   // --- runs ---
   const std::vector<Engine> es = engines();
-  std::map<std::pair<std::string, std::string>, bool> timed_out;  // (engine, family)
+  // An engine that timed out is not run again on a case of the same kind (V→H or H→V) and
+  // dimension with at least as many input rows.
+  struct Timeout {
+    std::string engine;
+    bool v_to_h;
+    int dim;
+    Eigen::Index rows;
+  };
+  std::vector<Timeout> timeouts;
+  auto input_rows = [](const Case& c) { return c.v_to_h ? c.V.rows() : c.A.rows(); };
+  auto timed_out_before = [&](const std::string& engine, const Case& c) {
+    for (const Timeout& t : timeouts)
+      if (t.engine == engine && t.v_to_h == c.v_to_h && t.dim == c.dim && t.rows <= input_rows(c)) return true;
+    return false;
+  };
   std::vector<std::vector<Result>> table;
   for (const Case& c : cases) {
     fmt::print("\n== {} ==\n", c.name);
     std::vector<Result> results;
-    for (const Engine& e : es) {
+    std::size_t ref = es.size();  // reference: tubecert's output, else the first engine that finished
+    for (std::size_t k = 0; k < es.size(); ++k) {
+      const Engine& e = es[k];
       Result r;
       if (!e.applies(c)) r.status = "n/a";
-      else if (timed_out[{e.name, c.family}]) r.status = "skipped";
-      else r = run_in_child(e, c, cap, reps);
-      if (r.status == "timeout") timed_out[{e.name, c.family}] = true;
-      results.push_back(std::move(r));
-    }
-    // Reference: tubecert's output, else the first engine that finished.
-    std::size_t ref = 0;
-    while (ref < results.size() && results[ref].status.rfind("ok", 0) != 0) ++ref;
-    for (std::size_t k = 0; k < es.size(); ++k) {
-      const Result& r = results[k];
-      std::string line = fmt::format("  {:<20} {:>16}", es[k].name, fmt_time(r, cap));
+      else if (timed_out_before(e.name, c)) r.status = "skipped";
+      else {
+        std::fprintf(stderr, "  running %s on %s ...\n", e.name.c_str(), c.name.c_str());
+        r = run_in_child(e, c, cap, reps);
+      }
+      if (r.status == "timeout") timeouts.push_back({e.name, c.v_to_h, c.dim, input_rows(c)});
+      std::string line = fmt::format("  {:<20} {:>16}", e.name, fmt_time(r, cap));
       if (r.status.rfind("ok", 0) == 0) {
         line += fmt::format("  cpu {:.2f} s, {} reps, {} {} ({} raw)", r.cpu, r.wall.size(), r.rows.size(),
                             c.v_to_h ? "facets" : "vertices", r.raw);
         if (r.bad) line += fmt::format(", {} on the wrong side", r.bad);
         if (!r.declined.empty()) line += ", NOTE: " + r.declined;
-        if (k != ref && ref < results.size()) {
+        if (ref == es.size()) ref = k;
+        else {
           const Rows& R = results[ref].rows;
           Rows only_ref, only_this;
           std::set_difference(R.begin(), R.end(), r.rows.begin(), r.rows.end(), std::back_inserter(only_ref));
@@ -830,12 +878,13 @@ int main(int argc, char** argv) {
             for (std::size_t i = 0; i < std::min<std::size_t>(3, only_ref.size()); ++i)
               line += fmt::format("\n      only in {}: {} — {}", es[ref].name, row_text(only_ref[i]), judge(only_ref[i]));
             for (std::size_t i = 0; i < std::min<std::size_t>(3, only_this.size()); ++i)
-              line += fmt::format("\n      only in {}: {} — {}", es[k].name, row_text(only_this[i]), judge(only_this[i]));
+              line += fmt::format("\n      only in {}: {} — {}", e.name, row_text(only_this[i]), judge(only_this[i]));
           }
         }
       }
       fmt::print("{}\n", line);
       std::fflush(stdout);
+      results.push_back(std::move(r));
     }
     table.push_back(std::move(results));
   }
