@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "test_polytope_util.h"
+#include "tubecert/exact/affine_rows.h"
 #include "tubecert/exact/charpoly.h"
 #include "tubecert/exact/linear_algebra.h"
 #include "tubecert/geometry/exact_poly.h"
@@ -329,3 +330,47 @@ BOOST_AUTO_TEST_CASE(schur_cohn_planted_roots) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_CASE(affine_rows_equal_b_minus_A_x) {
+  // The integer evaluation of exact::AffineRows against plain rational arithmetic, on random
+  // fractions with large and mixed denominators, zero rows and entries, and a non-canonical
+  // input (2/4): the values are identical and canonical.
+  std::mt19937 g(77);
+  std::uniform_int_distribution<long> num(-1000000, 1000000), den(1, 999983), pick(0, 4);
+  auto frac = [&] {
+    if (pick(g) == 0) return Rational(0);
+    Rational r(num(g), den(g));
+    r.canonicalize();
+    return r;
+  };
+  for (int trial = 0; trial < 40; ++trial) {
+    const Eigen::Index m = 1 + trial % 7, n = 1 + trial % 5;
+    QMatrix A(m, n);
+    QVector b(m), x(n);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      b(i) = frac();
+      for (Eigen::Index j = 0; j < n; ++j) A(i, j) = trial % 6 == 0 && i == 0 ? Rational(0) : frac();
+    }
+    for (Eigen::Index j = 0; j < n; ++j) x(j) = frac();
+    const exact::AffineRows rows(A, b);
+    const QVector got = rows.evaluate(x);
+    const QVector want = b - A * x;
+    BOOST_REQUIRE(got.size() == m);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      BOOST_TEST((got(i) == want(i)));
+      BOOST_TEST(mpz_cmp_ui(got(i).get_den_mpz_t(), 1) >= 0);
+      mpz_class gcd;
+      mpz_gcd(gcd.get_mpz_t(), got(i).get_num_mpz_t(), got(i).get_den_mpz_t());
+      BOOST_TEST((gcd == 1));
+    }
+  }
+  QMatrix A(1, 2);
+  A(0, 0) = Rational(2, 4);  // not canonical
+  A(0, 1) = Rational(-1, 3);
+  QVector b(1), x(2);
+  b(0) = Rational(1, 6);
+  x << Rational(3), Rational(1, 2);
+  BOOST_TEST((exact::AffineRows(A, b).evaluate(x)(0) == Rational(-7, 6)));  // 1/6 − 3/2 + 1/6
+  BOOST_CHECK_THROW(exact::AffineRows(A, QVector(2)), std::invalid_argument);
+  BOOST_CHECK_THROW(exact::AffineRows(A, b).evaluate(QVector(3)), std::invalid_argument);
+}

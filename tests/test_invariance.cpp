@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/zonotope.h"
 #include "tubecert/invariance/max_invariant.h"
 #include "tubecert/invariance/mrpi.h"
 #include "tubecert/invariance/pre.h"
@@ -538,6 +539,30 @@ BOOST_AUTO_TEST_CASE(controllable_sets_of_a_scalar_system) {
   BOOST_CHECK_THROW(robust_controllable_sets(interval(-1, 1), mat(1, 1, {2}), mat(1, 1, {1}), interval(-1, 1),
                                              interval(-2, 2), -1),
                     std::invalid_argument);
+}
+
+// From kPreVertexMethodFacets facets of K̄_{j−1} in n >= 3 the recursion switches to the vertex
+// method: on a 3-D zonotope with 11 generic generators (2·C(11, 2) = 110 facets) it must give
+// exactly the sets of the elimination chain.
+BOOST_AUTO_TEST_CASE(controllable_sets_switch_methods_without_changing_the_sets) {
+  std::mt19937 rng(424242);
+  std::uniform_int_distribution<int> d(-9, 9);
+  QMatrix G(3, 11);
+  for (int j = 0; j < 11; ++j)
+    for (int i = 0; i < 3; ++i) G(i, j) = q(d(rng) == 0 ? 1 : d(rng), 40);
+  const Polytope S = Zonotope(QVector::Zero(3), G).to_polytope();
+  BOOST_REQUIRE(S.num_facets() >= kPreVertexMethodFacets);
+  const QMatrix A = mat(3, 3, {q(9, 10), q(1, 10), 0, 0, q(9, 10), q(1, 10), 0, 0, q(4, 5)});
+  const QMatrix B = mat(3, 1, {0, q(1, 20), q(1, 10)});
+  const Polytope U = interval(-1, 1);
+  const Polytope X = Polytope::box(QVector::Constant(3, Rational(-3)), QVector::Constant(3, Rational(3)));
+  const std::vector<Polytope> K = robust_controllable_sets(S, A, B, U, X, 2);
+  BOOST_REQUIRE(K.size() == 3u);
+  Polytope chain = S;
+  for (int j = 1; j <= 2; ++j) {
+    chain = pre_set(chain, A, B, U, X);
+    BOOST_TEST((K[static_cast<std::size_t>(j)] == chain), "j = " << j);
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "invariance/elimination.h"
+#include "tubecert/exact/affine_rows.h"
 #include "tubecert/geometry/lp.h"
 #include "tubecert/invariance/mrpi.h"
 
@@ -201,12 +202,12 @@ Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Pol
   L.col(m).setConstant(Rational(1));
   QVector c_obj = QVector::Zero(m + 1);
   c_obj(m) = 1;
-  const QMatrix FA = F * A;
+  const exact::AffineRows slack_of_S(F * A, S.b());  // v ↦ g − F A v, in integers
   const QMatrix& V = K.vertices();
   for (Eigen::Index k = 0; k < V.rows(); ++k) {
     const QVector v = V.row(k).transpose();
     QVector rhs(F.rows() + G.rows());
-    rhs.head(F.rows()) = S.b() - FA * v;
+    rhs.head(F.rows()) = slack_of_S.evaluate(v);
     rhs.tail(G.rows()) = U.b();
     LpResult r = lp_maximize(L, rhs, c_obj);
     if (r.status != LpResult::Status::Optimal)  // cannot happen for non-empty bounded S, U

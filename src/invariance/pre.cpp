@@ -118,7 +118,14 @@ std::vector<Polytope> robust_controllable_sets(const Polytope& Xf_bar, const QMa
   K.push_back(Xf_bar.remove_redundancy());  // K̄_0 = X̄f
   for (int j = 1; j <= H; ++j) {  // K̄_j = Pre(K̄_{j−1}) ∩ X̄   (M24)
     if (time_limit_reached()) check_time_limit("the Pre recursion (M24) at j = " + std::to_string(j));
-    K.push_back(pre_set(K.back(), A, B, U_bar, X_bar));
+    // Both methods give the same set exactly (canonical forms); the choice is speed only
+    // (tests/bench/bench_pre.cpp). Elimination combines every pair of rows with opposite input
+    // coefficients and then reduces the ~|S|²/4 candidates; from ~100 facets of S in n >= 3
+    // enumerating the lifted polytope's vertices is several times faster (15.8 s against 2.5 s
+    // for the 556-facet step of examples/two_mass_drive.yaml).
+    const Polytope& S = K.back();
+    const bool by_vertices = A.rows() >= 3 && S.num_facets() >= kPreVertexMethodFacets;
+    K.push_back(by_vertices ? pre_set_by_vertices(S, A, B, U_bar, X_bar) : pre_set(S, A, B, U_bar, X_bar));
   }
   return K;
 }

@@ -54,6 +54,10 @@ Polytope pre_set_by_vertices(const Polytope& S, const QMatrix& A, const QMatrix&
 Polytope pre_set_by_inverse(const Polytope& S, const QMatrix& A, const QMatrix& B,
                             const Polytope& U);
 
+/// From this many facets of K̄_{j−1} (and n >= 3) robust_controllable_sets takes Pre by the
+/// vertex method instead of elimination: the same set, found faster.
+inline constexpr Eigen::Index kPreVertexMethodFacets = 100;
+
 /// The robust controllable sets of (M24): K̄_0 = Xf_bar, K̄_j = Pre(K̄_{j−1}) ∩ X_bar with
 /// Pre taken for x+ = A x + B u, u ∈ U_bar; returns K̄_0..K̄_H (H + 1 sets). H >= 0,
 /// otherwise std::invalid_argument. (K_H = K̄_H ⊕ Z is formed by the caller.)
