@@ -87,8 +87,7 @@ Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& optio
       y(c) = to_double(lo(c) + Rational(g.index(i, c)) * step);
     }
     for (int moves = 0;; ++moves) {
-      const FilteredRows::Margin fm = filter.margin(y);
-      if (fm.proves_inside() || (!fm.decided() && X.contains(from_double(y)))) break;
+      if (filtered_contains(X, filter, y).holds) break;
       if (moves == 64) throw std::logic_error("make_grid: cannot place a double start inside X near a grid point");
       for (Eigen::Index c = 0; c < n; ++c) y(c) = std::nextafter(y(c), centre(c));
     }

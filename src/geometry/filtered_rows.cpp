@@ -47,4 +47,11 @@ FilteredRows::Margin FilteredRows::margin(const Eigen::VectorXd& y, const Eigen:
   return m;
 }
 
+FilteredDecision filtered_contains(const Polytope& P, const FilteredRows& F, const Eigen::VectorXd& y) {
+  if (!y.allFinite()) return {false, true};
+  const FilteredRows::Margin m = F.margin(y);
+  if (m.decided()) return {m.proves_inside(), true};
+  return {P.contains(from_double(y)), false};
+}
+
 }  // namespace tubecert

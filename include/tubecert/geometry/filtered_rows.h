@@ -51,6 +51,16 @@ class FilteredRows {
   Eigen::VectorXd b_;
 };
 
+/// The decision y ∈ P for a point given exactly as doubles: by the filter when its margin
+/// clears the rounding bound (by_filter = true), otherwise by the exact margin in rational
+/// arithmetic. Never wrong: the filter only decides what its proven bounds decide. A point with
+/// a non-finite entry is outside (P is bounded). F must be FilteredRows(P).
+struct FilteredDecision {
+  bool holds = false;
+  bool by_filter = false;
+};
+FilteredDecision filtered_contains(const Polytope& P, const FilteredRows& F, const Eigen::VectorXd& y);
+
 /// u = 2⁻⁵³, the unit roundoff of double (round to nearest).
 inline constexpr double kUnitRoundoff = 0x1p-53;
 /// An absolute floor for the rounding bounds: 2⁻¹⁰²² covers the underflow of one operation
