@@ -158,3 +158,21 @@ BOOST_AUTO_TEST_CASE(the_cli_reports_a_reached_limit_with_exit_3_and_writes_noth
     BOOST_TEST(tubecert_test::run_cli(std::string(bad) + " sets " + kRef).status == 2, bad);
   BOOST_TEST(tubecert_test::run_cli("--max-facets 0 --max-vertices 0 --max-bits 0 sets " + kRef).status == 0);
 }
+
+BOOST_AUTO_TEST_CASE(the_iteration_limits_are_global_options) {
+  // The reference needs s = 7 mRPI terms and one Gilbert–Tan step for X̄f (its `sets` report):
+  // 3 terms and 0 steps are too few; the messages name the options to raise.
+  auto r = tubecert_test::run_shell(std::string(TUBECERT_CLI) + " --max-mrpi-terms 3 sets " + kRef + " 2>&1 >/dev/null");
+  BOOST_TEST(r.status == 3);
+  BOOST_TEST(has(r.out, "tubecert: limit:"), r.out);
+  BOOST_TEST(has(r.out, "max_terms = 3"), r.out);
+  BOOST_TEST(has(r.out, "--max-mrpi-terms"), r.out);
+  r = tubecert_test::run_shell(std::string(TUBECERT_CLI) + " --max-invariant-steps 0 sets " + kRef + " 2>&1 >/dev/null");
+  BOOST_TEST(r.status == 3);
+  BOOST_TEST(has(r.out, "max_iterations = 0"), r.out);
+  BOOST_TEST(has(r.out, "--max-invariant-steps"), r.out);
+  // Exactly enough is enough: s = 7 terms, one step.
+  BOOST_TEST(tubecert_test::run_cli("--max-mrpi-terms 7 --max-invariant-steps 1 sets " + kRef).status == 0);
+  for (const char* bad : {"--max-mrpi-terms 0", "--max-invariant-steps -3", "--max-mrpi-terms nan"})
+    BOOST_TEST(tubecert_test::run_cli(std::string(bad) + " sets " + kRef).status == 2, bad);
+}

@@ -52,7 +52,7 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     timer.mark("design");
     std::vector<design::TubeSets> sets;
     try {
-      sets = design::compute_tube_sets(d, design::closed_loop_set_options());
+      sets = design::compute_tube_sets(d, set_bundle_options(g, true));
       lines = set_checks(sets);
     } catch (const IterationLimitError&) {
       throw;

@@ -73,7 +73,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
 
     std::vector<design::TubeSets> sets;
     try {
-      sets = design::compute_tube_sets(d, design::closed_loop_set_options());
+      sets = design::compute_tube_sets(d, set_bundle_options(g, true));
     } catch (const IterationLimitError&) {
       throw;
     } catch (const InvarianceError& e) {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "tubecert/design/tube_sets.h"
 #include "tubecert/io/output_files.h"
 
 namespace tubecert::cli {
@@ -24,7 +25,19 @@ struct GlobalOptions {
   /// Every file of the run is staged here; main.cpp publishes them all when the command
   /// returns kOk or kCertificateFailed, and none when it throws (io/output_files.h).
   io::OutputFiles* outputs = nullptr;
+  int max_mrpi_terms = MrpiOptions{}.max_terms;                        // --max-mrpi-terms
+  int max_invariant_steps = MaxInvariantOptions{}.max_iterations;      // --max-invariant-steps
 };
+
+/// The set options of a command, with the global iteration limits applied. The closed-loop
+/// commands (simulate, certify, reproduce, sweep) need the H-forms of Z and K_H in every
+/// dimension (design::closed_loop_set_options); `sets` keeps Z as a zonotope for n >= 3.
+inline SetBundleOptions set_bundle_options(const GlobalOptions& g, bool closed_loop) {
+  SetBundleOptions o = closed_loop ? design::closed_loop_set_options() : SetBundleOptions{};
+  o.mrpi.max_terms = g.max_mrpi_terms;
+  o.max_invariant.max_iterations = g.max_invariant_steps;
+  return o;
+}
 
 /// A command: `setup` adds its subcommand and options to the app and returns the function
 /// that runs it (called only when that subcommand was chosen). Its return is the exit status.

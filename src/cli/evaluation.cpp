@@ -40,7 +40,7 @@ Rational SweepArgs::step(const Problem& p) const {
 }
 
 Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& timer,
-                 control::ControllerOptions controller_options) {
+                 const SetBundleOptions& set_options, control::ControllerOptions controller_options) {
   Prepared r;
   r.file = file;
   r.problem = io::load_problem(file);
@@ -54,7 +54,7 @@ Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& tim
   timer.mark("problem");
   r.design = std::make_unique<design::Design>(design::make_design(r.problem));
   timer.mark("design");
-  r.sets = design::compute_tube_sets(*r.design, design::closed_loop_set_options());
+  r.sets = design::compute_tube_sets(*r.design, set_options);
   timer.mark("sets");
   controller_options.record = sim::RecordLevel::Summary;
   controller_options.exact_margins = false;  // the sweep needs verdicts; the filter decides them (certified)

@@ -59,10 +59,11 @@ struct Prepared {
   eval::Grid grid;
 };
 
-/// Loads the problem and derives the design, the tube sets (an InvarianceError propagates:
-/// the caller reports it as a finding), the controllers and the grid.
+/// Loads the problem and derives the design, the tube sets (with `set_options`, see
+/// set_bundle_options in command.h; an InvarianceError propagates: the caller reports it as
+/// a finding), the controllers and the grid.
 Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& timer,
-                 control::ControllerOptions controller_options = {});
+                 const SetBundleOptions& set_options, control::ControllerOptions controller_options = {});
 
 /// A progress callback that draws a bar on stderr when stderr is a terminal (else none).
 std::function<void(std::int64_t, std::int64_t)> progress_bar(const std::string& label);

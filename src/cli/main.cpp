@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "cli/command.h"
+#include "tubecert/invariance/errors.h"
 #include "tubecert/limits.h"
 #include "tubecert/problem.h"
 
@@ -100,6 +101,16 @@ int main(int argc, char** argv) {
   size_option("--max-vertices", size_limits.max_vertices, "vertices of any one polytope");
   size_option("--max-bits", size_limits.max_bits, "bits of any one numerator or denominator in a set");
 
+  app.add_option("--max-mrpi-terms", global.max_mrpi_terms,
+                 "Limit on the terms s of the mRPI index search (M20); past it the run stops with exit status 3, "
+                 "naming alpha, M(s) and the spectral radius of A_K")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  app.add_option("--max-invariant-steps", global.max_invariant_steps,
+                 "Limit on the Gilbert-Tan steps of each terminal set; past it the run stops with exit status 3")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(),
             [](const Command& a, const Command& b) { return a.name < b.name; });
@@ -154,6 +165,9 @@ int main(int argc, char** argv) {
     std::cerr << "tubecert: no command given (see --help)\n";
     return kBadInput;
   } catch (const tubecert::LimitError& e) {
+    std::cerr << "tubecert: limit: " << e.what() << "\n";
+    return kInternal;
+  } catch (const tubecert::IterationLimitError& e) {  // --max-mrpi-terms, --max-invariant-steps
     std::cerr << "tubecert: limit: " << e.what() << "\n";
     return kInternal;
   } catch (const std::bad_alloc&) {

@@ -50,7 +50,7 @@ MaxInvariantResult max_invariant_set(const QMatrix& A, const Polytope& C,
       std::to_string(opt.max_iterations) + " steps (" + std::to_string(last_new) +
       " constraints at the last step were still not redundant); the closed loop may not be "
       "Schur stable, or the origin may not be in the interior of the constraint set; raise "
-      "max_iterations if neither applies");
+      "max_iterations (--max-invariant-steps) if neither applies");
 }
 
 }  // namespace tubecert

@@ -193,7 +193,7 @@ MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W_in, co
       " satisfies alpha(s) <= eps/(eps + M(s)) (M20); at s = " + std::to_string(opt.max_terms) +
       ": alpha = " + to_decimal_string(last_alpha, 6) + ", M = " + to_decimal_string(last_M, 6) +
       ", eps = " + to_decimal_string(epsilon, 6) +
-      "; raise max_terms or epsilon (A_K has spectral radius about " +
+      "; raise max_terms (--max-mrpi-terms) or epsilon (A_K has spectral radius about " +
       std::to_string(spectral_radius_double(A_K)) + ")");
 }
 
