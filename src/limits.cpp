@@ -26,11 +26,11 @@ std::string in_stage() {
 }
 
 [[noreturn]] void size_limit_reached(const char* field, const char* option, std::int64_t limit, std::int64_t value,
-                                     const char* unit, const std::string& what) {
-  throw LimitError(fmt::format("the limit {} = {} ({}) was reached: {} with {} {}{}; nothing was delivered (raise {}, "
+                                     const char* unit, const std::string& what, const char* with = "with") {
+  throw LimitError(fmt::format("the limit {} = {} ({}) was reached: {} {} {} {}{}; nothing was delivered (raise {}, "
                                "0 for no limit, or make the problem smaller: a larger mrpi_epsilon, a shorter "
                                "horizon, shorter decimals in the problem file)",
-                               field, limit, option, what, value, unit, in_stage(), option));
+                               field, limit, option, what, with, value, unit, in_stage(), option));
 }
 }  // namespace
 
@@ -57,6 +57,11 @@ const SizeLimits& size_limits() { return g_size_limits; }
 void check_facet_count(std::int64_t count, const std::string& what) {
   const std::int64_t m = g_size_limits.max_facets;
   if (m > 0 && count > m) size_limit_reached("max_facets", "--max-facets", m, count, "facets", what);
+}
+
+void check_facet_bound(std::int64_t bound, const std::string& what) {
+  const std::int64_t m = g_size_limits.max_facets;
+  if (m > 0 && bound > m) size_limit_reached("max_facets", "--max-facets", m, bound, "facets", what, "would have up to");
 }
 
 void check_vertex_count(std::int64_t count, const std::string& what) {

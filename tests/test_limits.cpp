@@ -176,3 +176,27 @@ BOOST_AUTO_TEST_CASE(the_iteration_limits_are_global_options) {
   for (const char* bad : {"--max-mrpi-terms 0", "--max-invariant-steps -3", "--max-mrpi-terms nan"})
     BOOST_TEST(tubecert_test::run_cli(std::string(bad) + " sets " + kRef).status == 2, bad);
 }
+
+BOOST_AUTO_TEST_CASE(the_explicit_Z_is_refused_before_it_is_formed_when_its_facet_bound_is_past_the_limit) {
+  // A_K = 0 in R^3 and a box W: s = 1, Z = W, three generators, 2·C(3, 2) = 6 facets (a cube).
+  const QMatrix A_K = QMatrix::Zero(3, 3);
+  const Polytope W = Polytope::box(vec({-1, -1, -1}), vec({1, 1, 1}));
+  MrpiOptions o;
+  o.explicit_form = true;
+  {
+    SizeLimits l;
+    l.max_facets = 6;
+    const LimitsGuard g(l);
+    const MrpiResult r = mrpi_outer_approximation(A_K, W, Rational(1, 100), o);
+    BOOST_TEST(r.s == 1);
+    BOOST_TEST(r.Z.num_facets() == 6);
+  }
+  SizeLimits l;
+  l.max_facets = 5;
+  const LimitsGuard g(l);
+  const std::string m = limit_message([&] { mrpi_outer_approximation(A_K, W, Rational(1, 100), o); });
+  BOOST_TEST(has(m, "a zonotope with 3 generators in R^3"), m);
+  BOOST_TEST(has(m, "would have up to 6 facets"), m);
+  o.explicit_form = false;  // the generator form needs no H-form
+  BOOST_TEST(mrpi_outer_approximation(A_K, W, Rational(1, 100), o).Z_zonotope.has_value());
+}

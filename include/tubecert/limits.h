@@ -50,6 +50,8 @@ const SizeLimits& size_limits();
 /// Throw LimitError if `count` exceeds the limit; `what` names the object ("a polytope in R^4").
 void check_facet_count(std::int64_t count, const std::string& what);
 void check_vertex_count(std::int64_t count, const std::string& what);
+/// Before a set is formed: throw LimitError if its known upper bound on facets exceeds the limit.
+void check_facet_bound(std::int64_t bound, const std::string& what);
 void check_bit_length(std::int64_t bits, const std::string& what);
 
 /// Names the stage running on this thread while it lives (nestable: the messages join the

@@ -2,6 +2,7 @@
 #include "tubecert/invariance/mrpi.h"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -181,6 +182,16 @@ MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W_in, co
       const std::optional<Zonotope> box = Zonotope::from_box_polytope(W);
       if (box) r.Z_zonotope = mrpi_zonotope(A_K, *box, s, alpha);
       r.has_explicit = opt.explicit_form || !box;
+      if (r.has_explicit && box && W.dim() >= 3) {
+        // A zonotope with g generators in Rⁿ has at most 2·C(g, n−1) facets (exactly that many
+        // for generators in general position): refuse before the sums if that is past the limit.
+        const Eigen::Index g = r.Z_zonotope->num_generators(), n = W.dim();
+        double bound = 2;
+        for (Eigen::Index k = 0; k < n - 1; ++k) bound = bound * static_cast<double>(g - k) / static_cast<double>(k + 1);
+        check_facet_bound(bound >= 9e18 ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(bound),
+                          "the H-form of Z (M20), a zonotope with " + std::to_string(g) + " generators in R^" +
+                              std::to_string(n) + " (only the closed-loop commands and `sets --explicit` form it),");
+      }
       if (r.has_explicit) {
         r.F_s = mrpi_partial_sum(A_K, W, s, opt.reduce_partial_sums);
         r.Z = (alpha == 0 ? r.F_s : r.F_s.scale(Rational(1) / (1 - alpha))).remove_redundancy();
