@@ -5,7 +5,9 @@
 //   apt-get install -y liblrs-dev libnormaliz-dev libppl-dev libcgal-dev libcdd-dev
 //   cmake -S . -B build-engines -G Ninja -DCMAKE_BUILD_TYPE=Release
 //   ninja -C build-engines -j1 compare_hulls
-//   build-engines/tests/bench/engines/compare_hulls [--cap S] [--reps N] [--only SUBSTR] [--list]
+//   build-engines/tests/bench/engines/compare_hulls [--cap S] [--reps N] [--only SUBSTR]... [--list] [--split]
+// (--only: the cases whose name contains SUBSTR; --split: also time tubecert's certificate alone;
+// --engine: only the engines of that name, e.g. --engine lrslib --engine "CGAL Triangulation")
 //
 // The inputs are the recorded hard cases of the set engine, computed with tubecert itself:
 //   * V→H of the candidate points of the Minkowski sums that build an mRPI set Z: the step
@@ -284,6 +286,22 @@ Output ours_v(const Case& c) {
   return o;
 }
 
+// The same, split: the time of the independent check (certify_hull, hull_nd.h) alone, run on
+// the quickhull's own facets and extreme points, is reported in the note.
+Output ours_v_split(const Case& c) {
+  Output o = ours_v(c);
+  if (!o.declined.empty()) return o;
+  auto h = gd::certified_hull(c.V);
+  std::vector<gd::IntFacet> facets;
+  for (Eigen::Index i = 0; i < h->A.rows(); ++i) facets.push_back(integer_inequality(h->A, h->b, i));
+  const auto t0 = std::chrono::steady_clock::now();
+  auto checked = gd::certify_hull(c.V, facets, h->vertex_rows);
+  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  o.declined = fmt::format("the certificate alone (certify_hull on the {} extreme points) took {:.3f} s{}",
+                           h->vertex_rows.size(), t, checked ? "" : " and FAILED");
+  return o;
+}
+
 Output ours_h(const Case& c) {
   Output o;
   auto V = gd::certified_vertices(c.A, c.b);
@@ -509,6 +527,8 @@ Output cgal_convex_hull_d(const Case& c) {
   return o;
 }
 
+bool split_check = false;  // --split: also time tubecert's certificate on its own
+
 struct Engine {
   std::string name;
   std::function<bool(const Case&)> applies;
@@ -518,6 +538,7 @@ struct Engine {
 std::vector<Engine> engines() {
   return {
       {"tubecert", [](const Case&) { return true; }, [](const Case& c) { return c.v_to_h ? ours_v(c) : ours_h(c); }},
+      {"tubecert check", [](const Case& c) { return split_check && c.v_to_h; }, ours_v_split},
       {"cddlib", [](const Case&) { return true; }, [](const Case& c) { return c.v_to_h ? cdd_v(c) : cdd_h(c); }},
       {"lrslib", [](const Case&) { return true; }, lrs_run_case},
       {"Normaliz", [](const Case&) { return true; }, normaliz_run},
@@ -725,6 +746,7 @@ std::string row_text(const IntRow& r) {
 
 std::string fmt_time(const Result& r, int cap) {
   if (r.status == "n/a") return "—";
+  if (r.status == "not run") return "not run";
   if (r.status == "timeout") return fmt::format("> {} s", cap);
   if (r.status == "skipped") return fmt::format("> {} s *", cap);  // * not run: timed out on a smaller input
   if (r.status.rfind("ok", 0) != 0) return r.status;
@@ -737,15 +759,17 @@ std::string fmt_time(const Result& r, int cap) {
 int main(int argc, char** argv) {
   int cap = 120, reps = 3;
   bool list_only = false;
-  std::vector<std::string> only;
+  std::vector<std::string> only, engine_filter;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--cap" && i + 1 < argc) cap = std::stoi(argv[++i]);
     else if (a == "--reps" && i + 1 < argc) reps = std::stoi(argv[++i]);
     else if (a == "--only" && i + 1 < argc) only.push_back(argv[++i]);
     else if (a == "--list") list_only = true;
+    else if (a == "--split") split_check = true;
+    else if (a == "--engine" && i + 1 < argc) engine_filter.push_back(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: compare_hulls [--cap S] [--reps N] [--only SUBSTR]... [--list]\n");
+      std::fprintf(stderr, "usage: compare_hulls [--cap S] [--reps N] [--only SUBSTR]... [--list] [--split] [--engine NAME]...\n");
       return 2;
     }
   }
@@ -851,7 +875,10 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < es.size(); ++k) {
       const Engine& e = es[k];
       Result r;
+      const bool selected =
+          engine_filter.empty() || std::find(engine_filter.begin(), engine_filter.end(), e.name) != engine_filter.end();
       if (!e.applies(c)) r.status = "n/a";
+      else if (!selected) r.status = "not run";
       else if (timed_out_before(e.name, c)) r.status = "skipped";
       else {
         std::fprintf(stderr, "  running %s on %s ...\n", e.name.c_str(), c.name.c_str());
