@@ -16,12 +16,13 @@ trap 'rm -rf "$work"' EXIT
 cmake --install "$build" --prefix "$work/prefix" >/dev/null
 gen=()
 command -v ninja >/dev/null 2>&1 && gen=(-G Ninja)
-# The configure and build logs are shown only when a step fails (ninja reports errors on stdout).
+# The end of the configure or build log is shown only when that step fails (ninja reports
+# errors on stdout, and a failed link can print a hundred thousand lines).
 log="$work/log"
 cmake -S "$src/tests/package" -B "$work/build" "${gen[@]}" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_PREFIX_PATH="$work/prefix" -DCMAKE_CXX_FLAGS="$cxx_flags" \
-  -DCMAKE_EXE_LINKER_FLAGS="$exe_linker_flags" >"$log" 2>&1 || { cat "$log" >&2; exit 1; }
-cmake --build "$work/build" >"$log" 2>&1 || { cat "$log" >&2; exit 1; }
+  -DCMAKE_EXE_LINKER_FLAGS="$exe_linker_flags" >"$log" 2>&1 || { tail -n 60 "$log" >&2; exit 1; }
+cmake --build "$work/build" >"$log" 2>&1 || { tail -n 60 "$log" >&2; exit 1; }
 out="$("$work/build/consumer" "$src/examples/reference.yaml")"
 echo "$out"
 case "$out" in "k_g = 5/17 scenarios = "[1-9]*) ;; *) echo "unexpected output" >&2; exit 1 ;; esac
