@@ -22,18 +22,29 @@
 #include "tubecert/mpc/mpc_problem.h"
 #include "tubecert/mpc/qp.h"
 
+using tubecert_test::append_row;
+using tubecert_test::box;
+using tubecert_test::rel_diff;
+
 // Allocation counter for the no-allocation test of the per-step calls: on glibc the program's
 // own malloc/calloc/realloc take precedence over the C library's for every caller (Eigen and
 // operator new included); these forward to glibc's allocator and count the calls.
-#if defined(__GLIBC__)
+// Not under AddressSanitizer: its start-up calls malloc before its shadow memory exists (the
+// instrumented counter then faults before main), and its operator new does not go through
+// malloc, so the count would not mean anything there (docs/reliability.md "Sanitizers").
+#if defined(__SANITIZE_ADDRESS__)
+#define TUBECERT_TEST_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TUBECERT_TEST_UNDER_ASAN 1
+#endif
+#endif
+#if defined(__GLIBC__) && !defined(TUBECERT_TEST_UNDER_ASAN)
 #include <atomic>
 #include <cstddef>
 extern "C" void* __libc_malloc(std::size_t);
 extern "C" void* __libc_calloc(std::size_t, std::size_t);
 extern "C" void* __libc_realloc(void*, std::size_t);
-using tubecert_test::append_row;
-using tubecert_test::box;
-using tubecert_test::rel_diff;
 
 namespace {
 std::atomic<long> g_allocations{0};
