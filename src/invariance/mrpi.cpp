@@ -188,7 +188,8 @@ MrpiResult mrpi_outer_approximation(const QMatrix& A_K, const Polytope& W_in, co
         const Eigen::Index g = r.Z_zonotope->num_generators(), n = W.dim();
         double bound = 2;
         for (Eigen::Index k = 0; k < n - 1; ++k) bound = bound * static_cast<double>(g - k) / static_cast<double>(k + 1);
-        check_facet_bound(bound >= 9e18 ? std::numeric_limits<std::int64_t>::max() : static_cast<std::int64_t>(bound),
+        constexpr std::int64_t kMax = std::numeric_limits<std::int64_t>::max();
+        check_facet_bound(bound >= static_cast<double>(kMax) ? kMax : static_cast<std::int64_t>(bound),
                           "the H-form of Z (M20), a zonotope with " + std::to_string(g) + " generators in R^" +
                               std::to_string(n) + " (only the closed-loop commands and `sets --explicit` form it),");
       }
