@@ -1,0 +1,98 @@
+// Exact membership in a zonotope Z = {c + G λ : ‖λ‖∞ <= 1}, or in a sum P ⊕ Z with P a
+// polytope (K_H = K̄_H ⊕ Z of (M24)), for n >= 3 where neither set is formed as a Polytope.
+//
+// The rows. Every facet of P ⊕ Z is orthogonal to n−1 independent directions taken from the
+// generators of Z and the edge directions of P (a facet is a sum of a face of P and a face of
+// Z whose dimensions add to n−1). So the candidate normals
+//     a_S = the generalised cross product of the directions in S,  S an (n−1)-subset of D,
+//     D = [generators of Z, edge directions of P],
+// taken with both signs, include every facet normal; each gives the valid inequality
+//     aᵀx <= h(a) = h_P(a) + cᵀa + Σ_i |g_iᵀa|
+// (the support function of the sum), and their intersection is exactly P ⊕ Z. Rows that are
+// not facets are redundant, never wrong. The normals are computed exactly, as integer cofactors
+// of the directions scaled to integers, and kept as the subset S.
+//
+// The filter. The constructor evaluates each row once in double together with a proven bound
+// on its rounding error (the normal is rounded once, the generators once, every product and sum
+// once: a γ_k bound of Higham, §3.1, with a factor 2 to spare). A point test computes
+// h̃ − ãᵀỹ for every row in double; a row whose value clears its bound is decided by it, and
+// only the rows it cannot decide are evaluated exactly (the exact normal from S, the exact
+// support, the exact point). The verdict is therefore exact: never decided by a tolerance.
+//
+// Margins are normalised by the normal's ∞-norm: m(y) = min_rows (h(a) − aᵀy) / ‖a‖∞, the
+// smallest distance to a row measured along its normal in the dual norm (the same value for
+// every scaling of a). The exact margin, when asked for, is the exact minimum over the rows
+// whose filtered interval can reach the smallest upper bound (so the minimiser is among them).
+//
+// Cost: 2·C(|D|, n−1) rows, checked against --max-facets before anything is built (LimitError).
+// For the 3-state example's RMPC model Z has 333 generators (110 556 rows for Z, about 170 000
+// for K_H); a point test is then a few matrix–vector products of that size.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/rational.h"
+#include "tubecert/geometry/zonotope.h"
+
+namespace tubecert {
+
+class ZonotopeSumRows {
+ public:
+  ZonotopeSumRows() = default;
+  /// The rows of Z (n >= 2, G of rank n). Throws std::invalid_argument when G has rank < n
+  /// (Z flat: not the mRPI of a full-dimensional W) and LimitError when the row count exceeds
+  /// the facet limit.
+  explicit ZonotopeSumRows(const Zonotope& Z);
+  /// The rows of P ⊕ Z (P non-empty and bounded, same dimension). Throws as above, and
+  /// std::invalid_argument when P is empty or of another dimension.
+  ZonotopeSumRows(const Polytope& P, const Zonotope& Z);
+
+  Eigen::Index dim() const { return n_; }
+  std::int64_t rows() const { return static_cast<std::int64_t>(h_.size()); }
+
+  struct Decision {
+    bool holds = false;
+    /// Estimate of the normalised margin (>= 0 inside); exact when exact_margin is present.
+    double margin = 0;
+    std::optional<Rational> exact_margin;
+    std::int64_t row = -1;         ///< the row attaining `margin`
+    std::int64_t exact_rows = 0;   ///< rows the filter could not decide (evaluated exactly)
+  };
+
+  /// y ∈ set for a point known as ỹ with |y − ỹ| <= r componentwise (r empty: ỹ is y), the
+  /// exact y given by `exact_y` (called only when some row needs it). With `exact_margin` the
+  /// exact margin is computed too. A non-finite ỹ is outside (the set is bounded).
+  Decision decide(const Eigen::VectorXd& y, const Eigen::VectorXd& r, const std::function<QVector()>& exact_y,
+                  bool exact_margin) const;
+  /// The same for an exact point.
+  Decision decide(const QVector& y, bool exact_margin) const;
+
+  /// The exact normalised margin (h(a) − aᵀy) / ‖a‖∞ of row `row` at y.
+  Rational row_margin(std::int64_t row, const QVector& y) const;
+
+ private:
+  void build(const Polytope* P, const Zonotope& Z);
+  std::vector<mpz_class> exact_normal(std::int64_t row) const;
+
+  Eigen::Index n_ = 0;
+  // Exact data: directions as integer columns (normals only), Z's centre and generators, P's vertices.
+  std::vector<std::vector<mpz_class>> dir_;  // |D| directions, n integers each
+  QVector c_;
+  QMatrix G_;
+  QMatrix V_;  // P's vertices, one per row (0 rows: P = {0})
+  // Per row: the subset S (n−1 direction indices), the sign, and the double filter data.
+  std::vector<std::int32_t> subset_;  // rows × (n−1)
+  std::vector<std::int8_t> sign_;
+  Eigen::MatrixXd A_;      // rows × n: the normal, rounded and scaled by a power of 2 per row
+  Eigen::MatrixXd absA_;   // |A_|
+  Eigen::VectorXd h_;      // h(a), rounded, same scale
+  Eigen::VectorXd eh_;     // proven bound on |h(a)·2^−e − h_|
+  Eigen::VectorXd norm_;   // ‖A_ row‖∞
+};
+
+}  // namespace tubecert

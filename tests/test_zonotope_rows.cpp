@@ -1,0 +1,176 @@
+// ZonotopeSumRows (geometry/zonotope_rows.h) against the Polytope engine: x ∈ Z and x ∈ P ⊕ Z
+// decided by candidate-normal rows with the certified filter, compared with the exact H-form of
+// the same set built by hulls (Zonotope::to_polytope, Polytope::minkowski_sum). Inside a set the
+// normalised margin is the ℓ1 distance to the boundary, which the facets of the H-form give
+// exactly: the two must be equal, not only of the same sign.
+#include <boost/test/unit_test.hpp>
+
+#include <random>
+
+#include "tubecert/geometry/zonotope_rows.h"
+#include "tubecert/limits.h"
+
+using namespace tubecert;
+
+namespace {
+
+Rational q(int p, int d) {
+  Rational r(p, d);
+  r.canonicalize();
+  return r;
+}
+
+Zonotope random_zonotope(std::mt19937& rng, int n, int m) {
+  std::uniform_int_distribution<int> v(-5, 5), d(1, 4);
+  for (;;) {
+    QVector c(n);
+    QMatrix G(n, m);
+    for (int i = 0; i < n; ++i) c(i) = q(v(rng), d(rng));
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < n; ++i) G(i, j) = q(v(rng), d(rng));
+    Zonotope z(c, G);
+    if (z.volume() > 0) return z;
+  }
+}
+
+Polytope random_polytope(std::mt19937& rng, int n, int points) {
+  std::uniform_int_distribution<int> v(-6, 6), d(1, 3);
+  for (;;) {
+    QMatrix V(points, n);
+    for (int j = 0; j < points; ++j)
+      for (int i = 0; i < n; ++i) V(j, i) = q(v(rng), d(rng));
+    Polytope P = Polytope::from_vertices(V);
+    if (P.is_full_dimensional()) return P;
+  }
+}
+
+// The exact normalised margin from an H-form: min_i (b_i − a_iᵀy) / ‖a_i‖∞.
+Rational hform_margin(const Polytope& P, const QVector& y) {
+  std::optional<Rational> m;
+  for (Eigen::Index i = 0; i < P.num_facets(); ++i) {
+    Rational norm = 0;
+    for (Eigen::Index k = 0; k < P.dim(); ++k) norm = std::max(norm, Rational(abs(P.A()(i, k))));
+    const Rational s = (P.b()(i) - (P.A().row(i) * y)(0)) / norm;
+    if (!m || s < *m) m = s;
+  }
+  return *m;
+}
+
+// Test points: the vertices (on the boundary), each moved by ±2^−80 of its offset from the
+// centre (just outside / just inside: closer than any double can resolve), and random points
+// of the bounding box.
+std::vector<QVector> probe_points(std::mt19937& rng, const Polytope& K, const QVector& centre) {
+  std::vector<QVector> pts;
+  const Rational tiny = Rational(1) / Rational(mpz_class(1) << 80);
+  for (Eigen::Index j = 0; j < K.num_vertices(); ++j) {
+    const QVector v = K.vertices().row(j).transpose();
+    pts.push_back(v);
+    pts.push_back(QVector(v + tiny * (v - centre)));
+    pts.push_back(QVector(v - tiny * (v - centre)));
+  }
+  const auto [lo, hi] = K.bounding_box();
+  std::uniform_int_distribution<int> t(0, 64);
+  for (int k = 0; k < 40; ++k) {
+    QVector y(K.dim());
+    for (Eigen::Index i = 0; i < K.dim(); ++i) y(i) = lo(i) - Rational(1, 8) + (hi(i) - lo(i) + Rational(1, 4)) * q(t(rng), 64);
+    pts.push_back(y);
+  }
+  return pts;
+}
+
+void check_against(const ZonotopeSumRows& rows, const Polytope& K, const std::vector<QVector>& pts,
+                   std::int64_t* exact_rows_used) {
+  for (const QVector& y : pts) {
+    const bool in = K.contains(y);
+    const ZonotopeSumRows::Decision fast = rows.decide(y, false);
+    BOOST_TEST(fast.holds == in);
+    const ZonotopeSumRows::Decision ex = rows.decide(y, true);
+    BOOST_TEST(ex.holds == in);
+    BOOST_REQUIRE(ex.exact_margin.has_value());
+    if (in) BOOST_TEST((*ex.exact_margin == hform_margin(K, y)));  // the ℓ1 distance to the boundary
+    else BOOST_TEST((*ex.exact_margin < 0));
+    *exact_rows_used += fast.exact_rows;
+  }
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(zonotope_membership_matches_the_h_form) {
+  std::mt19937 rng(11);
+  std::int64_t exact_rows = 0;
+  for (int n : {2, 3}) {
+    for (int trial = 0; trial < 6; ++trial) {
+      const Zonotope z = random_zonotope(rng, n, n + 1 + trial % 3);
+      const ZonotopeSumRows rows(z);
+      const Polytope K = z.to_polytope();
+      BOOST_TEST_CONTEXT("n = " << n << ", trial " << trial) { check_against(rows, K, probe_points(rng, K, z.centre()), &exact_rows); }
+    }
+  }
+  // Points 2^−80 off the boundary cannot be decided in double: the exact rows must have run.
+  BOOST_TEST(exact_rows > 0);
+}
+
+BOOST_AUTO_TEST_CASE(sum_membership_matches_the_minkowski_sum) {
+  std::mt19937 rng(12);
+  std::int64_t exact_rows = 0;
+  for (int n : {2, 3}) {
+    for (int trial = 0; trial < 4; ++trial) {
+      const Zonotope z = random_zonotope(rng, n, n + trial % 2);
+      const Polytope P = random_polytope(rng, n, n + 3 + trial);
+      const ZonotopeSumRows rows(P, z);
+      const Polytope K = P.minkowski_sum(z.to_polytope());
+      BOOST_TEST_CONTEXT("n = " << n << ", trial " << trial) {
+        check_against(rows, K, probe_points(rng, K, K.interior_point()), &exact_rows);
+      }
+    }
+  }
+  BOOST_TEST(exact_rows > 0);
+}
+
+BOOST_AUTO_TEST_CASE(four_dimensional_box_sum) {
+  // [−1, 1]^4 as a zonotope plus the box [0, 1]^4: the sum is [−1, 2]^4.
+  QVector lo = QVector::Constant(4, Rational(-1)), hi = QVector::Constant(4, Rational(1));
+  const Zonotope z = Zonotope::box(lo, hi);
+  const Polytope P = Polytope::box(QVector::Constant(4, Rational(0)), QVector::Constant(4, Rational(1)));
+  const ZonotopeSumRows rows(P, z);
+  QVector y = QVector::Constant(4, Rational(2));
+  BOOST_TEST(rows.decide(y, true).holds);
+  BOOST_TEST((*rows.decide(y, true).exact_margin == 0));
+  y(2) = Rational(2) + Rational(1) / Rational(mpz_class(1) << 90);
+  BOOST_TEST(!rows.decide(y, false).holds);
+  y(2) = Rational(1, 2);
+  BOOST_TEST((*rows.decide(y, true).exact_margin == 0));  // y(0) = 2 is on the boundary
+  y = QVector::Constant(4, Rational(1, 2));
+  BOOST_TEST((*rows.decide(y, true).exact_margin == Rational(3, 2)));
+}
+
+BOOST_AUTO_TEST_CASE(a_double_point_with_its_radius) {
+  std::mt19937 rng(13);
+  const Zonotope z = random_zonotope(rng, 3, 5);
+  const ZonotopeSumRows rows(z);
+  const QVector v = z.support_point(QVector::Ones(3));  // a vertex: margin 0
+  const Eigen::VectorXd vd = to_double(v);
+  // With a radius that covers the point's own rounding, the verdict is that of the exact point.
+  const auto d = rows.decide(vd, Eigen::VectorXd::Constant(3, 1e-300), [&] { return v; }, false);
+  BOOST_TEST(d.holds);
+  BOOST_TEST(d.exact_rows > 0);
+  const Eigen::VectorXd far = vd * 1e6;
+  BOOST_TEST(!rows.decide(far, Eigen::VectorXd(), [&] { return from_double(far); }, false).holds);
+  BOOST_TEST(!rows.decide(Eigen::VectorXd::Constant(3, NAN), Eigen::VectorXd(), [&] { return v; }, false).holds);
+}
+
+BOOST_AUTO_TEST_CASE(flat_zonotopes_and_the_facet_limit) {
+  QMatrix G(3, 2);
+  G << 1, 0, 0, 1, 0, 0;
+  BOOST_CHECK_THROW(ZonotopeSumRows(Zonotope(QVector::Zero(3), G)), std::invalid_argument);
+  std::mt19937 rng(14);
+  const Zonotope z = random_zonotope(rng, 3, 12);  // 2·C(12, 2) = 132 candidate rows
+  SizeLimits l;
+  l.max_facets = 131;
+  set_size_limits(l);
+  BOOST_CHECK_THROW(ZonotopeSumRows{z}, LimitError);
+  l.max_facets = 132;
+  set_size_limits(l);
+  BOOST_CHECK_NO_THROW(ZonotopeSumRows{z});
+  set_size_limits(SizeLimits{});
+}
