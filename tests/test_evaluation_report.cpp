@@ -128,10 +128,10 @@ Data make_data() {
     cm.hull = KH.scale(Rational(kShrink[k]));
     cm.approximation = cm.hull;
     cm.area = cs.kind == ControllerKind::Mpc ? kPlantedArea : to_double(cm.approximation.volume());
-    cm.area_pct_of_rmpc_l1 = 100 * cm.area / d.metrics.area_K_H_rmpc_l1;
+    cm.area_pct_of_rmpc_l1 = 100 * cm.area / *d.metrics.area_K_H_rmpc_l1;
     if (cs.kind == ControllerKind::Rmpc || cs.kind == ControllerKind::RmpcL1) {
       cm.area_K_H = to_double(d.sets[cs.kind == ControllerKind::Rmpc ? 0 : 1].sets.K_H.volume());
-      cm.area_K_H_pct_of_rmpc_l1 = 100 * *cm.area_K_H / d.metrics.area_K_H_rmpc_l1;
+      cm.area_K_H_pct_of_rmpc_l1 = 100 * *cm.area_K_H / *d.metrics.area_K_H_rmpc_l1;
     }
     if (control::has_l1_layer(cs.kind)) cm.reference_outside_U = cs.kind == ControllerKind::LqrL1 ? 77 : 0;
     d.sweep.controllers.push_back(std::move(cs));
@@ -364,7 +364,7 @@ BOOST_AUTO_TEST_CASE(tables_carry_every_controller_and_the_planted_numbers) {
   BOOST_TEST(html_cs.find("12.3456") != std::string::npos);
   BOOST_TEST(figs[1].svg.find("12.3456") != std::string::npos);
   // Its percentage of RMPC-L1's K_H, with two decimals.
-  const std::string p = fmt::format("{:.2f} %", 100 * kPlantedArea / data().metrics.area_K_H_rmpc_l1);
+  const std::string p = fmt::format("{:.2f} %", 100 * kPlantedArea / *data().metrics.area_K_H_rmpc_l1);
   BOOST_TEST(md_cs.find(p) != std::string::npos, p);
   // The sublevel table has a row per ζ and a column per controller.
   const std::string md_sub = section(md, "## Cost sublevel sets", "\n## ");

@@ -52,7 +52,7 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     timer.mark("design");
     std::vector<design::TubeSets> sets;
     try {
-      sets = design::compute_tube_sets(d, set_bundle_options(g, true));
+      sets = design::compute_tube_sets(d, set_bundle_options(g));
       lines = set_checks(sets);
     } catch (const IterationLimitError&) {
       throw;

@@ -73,7 +73,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
 
     std::vector<design::TubeSets> sets;
     try {
-      sets = design::compute_tube_sets(d, set_bundle_options(g, true));
+      sets = design::compute_tube_sets(d, set_bundle_options(g));
     } catch (const IterationLimitError&) {
       throw;
     } catch (const InvarianceError& e) {

@@ -51,7 +51,7 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
     // does not hide the other model's sets.
     std::vector<design::TubeSets> sets;
     std::vector<std::pair<std::string, std::string>> findings;  // model key, reason
-    SetBundleOptions so = set_bundle_options(g, false);
+    SetBundleOptions so = set_bundle_options(g);
     if (args->explicit_sets) so.explicit_sets = ExplicitSets::Always;
     for (design::TubeSetsOutcome& o : design::compute_tube_sets_each(d, so)) {
       if (o.sets) {

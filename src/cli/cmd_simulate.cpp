@@ -72,7 +72,7 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
     const design::Design d = design::make_design(p);
     std::vector<design::TubeSets> sets;
     try {
-      sets = design::compute_tube_sets(d, set_bundle_options(g, true));
+      sets = design::compute_tube_sets(d, set_bundle_options(g));
     } catch (const IterationLimitError&) {
       throw;
     } catch (const InvarianceError& e) {

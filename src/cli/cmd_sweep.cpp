@@ -94,7 +94,7 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
     StageTimer timer;
     Prepared P;
     try {
-      P = prepare(a->file, a->sweep, timer, set_bundle_options(g, true));
+      P = prepare(a->file, a->sweep, timer, set_bundle_options(g));
     } catch (const IterationLimitError&) {
       throw;
     } catch (const InvarianceError& e) {
@@ -164,7 +164,7 @@ std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
     args.grid_step = r.grid_step.get_str();
     Prepared P;
     try {
-      P = prepare(a->file, args, timer, set_bundle_options(g, true));
+      P = prepare(a->file, args, timer, set_bundle_options(g));
     } catch (const IterationLimitError&) {
       throw;
     } catch (const InvarianceError& e) {

@@ -29,11 +29,12 @@ struct GlobalOptions {
   int max_invariant_steps = MaxInvariantOptions{}.max_iterations;      // --max-invariant-steps
 };
 
-/// The set options of a command, with the global iteration limits applied. The closed-loop
-/// commands (simulate, certify, reproduce, sweep) need the H-forms of Z and K_H in every
-/// dimension (design::closed_loop_set_options); `sets` keeps Z as a zonotope for n >= 3.
-inline SetBundleOptions set_bundle_options(const GlobalOptions& g, bool closed_loop) {
-  SetBundleOptions o = closed_loop ? design::closed_loop_set_options() : SetBundleOptions{};
+/// The set options of a command, with the global iteration limits applied. Every command uses
+/// ExplicitSets::Auto: Z and K_H are Polytopes for n <= 2; for n >= 3 Z stays a zonotope (the
+/// controllers and the certificates use its generators and its exact rows,
+/// geometry/zonotope_rows.h) unless `sets --explicit` asks for the H-forms.
+inline SetBundleOptions set_bundle_options(const GlobalOptions& g) {
+  SetBundleOptions o;
   o.mrpi.max_terms = g.max_mrpi_terms;
   o.max_invariant.max_iterations = g.max_invariant_steps;
   return o;

@@ -180,11 +180,16 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
   options_.validate();
   if (!design.has_tube_models || sets.size() != 2)
     throw std::invalid_argument("ControllerSuite: needs a design with its tube models and their two set bundles");
-  for (const design::TubeSets& t : sets)
-    if (!t.sets.explicit_sets)
-      throw std::invalid_argument("ControllerSuite: the " + t.model.key +
-                                  " sets keep Z in generator form; the controllers need Z's H-form "
-                                  "(compute the sets with design::closed_loop_set_options())");
+  // Z kept as a zonotope (n >= 3): its exact rows decide the run certificates, one set of rows
+  // per model, shared by the controller that uses it.
+  std::array<std::shared_ptr<const ZonotopeSumRows>, 2> Z_rows;
+  for (std::size_t i = 0; i < 2; ++i) {
+    const SetBundle& b = sets[i].sets;
+    if (b.explicit_sets) continue;
+    if (!b.Z_zonotope)
+      throw std::invalid_argument("ControllerSuite: the " + sets[i].model.key + " sets have neither Z's H-form nor its generators");
+    Z_rows[i] = std::make_shared<const ZonotopeSumRows>(*b.Z_zonotope);
+  }
   const Problem& p = design.problem;
   const sim::Plant plant = sim::Plant::from_problem(p);
   const double bo = options_.constraint_backoff;
@@ -206,7 +211,7 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
     s.exact_margins = options_.exact_margins;
     if (is_tube(k)) {
       s.W = m.W;
-      s.tube = sim::TubeSpec{ts.sets.Z, ts.sets.X_bar};
+      s.tube = sim::TubeSpec{ts.sets.Z, ts.sets.X_bar, Z_rows[has_l1_layer(k) ? 1 : 0]};
     }
     s.filters = sim::prepare_filters(s);
     specs_.push_back(std::move(s));  // kAllControllers is in enum order
@@ -227,7 +232,14 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
         const Eigen::VectorXd pad = (hi_d - lo_d).cwiseAbs() + Eigen::VectorXd::Ones(lo_d.size());
         ms.box_lo = lo_d - pad;
         ms.box_hi = hi_d + pad;
-        const mpc::TubeSet Z = mpc::TubeSet::from_rows(backed_off_rows(ts.sets.Z, bo));
+        // Z's H-form with every row backed off, or (Z kept as a zonotope) its generators
+        // scaled by 1 − backoff: an inner zonotope, c + (1 − β) G λ, whose distance to Z's
+        // boundary absorbs the rounding of the QP's solution.
+        const mpc::TubeSet Z =
+            ts.sets.explicit_sets
+                ? mpc::TubeSet::from_rows(backed_off_rows(ts.sets.Z, bo))
+                : mpc::TubeSet::from_zonotope(mpc::Zonotope{to_double(ts.sets.Z_zonotope->centre()),
+                                                            (1 - bo) * to_double(ts.sets.Z_zonotope->generators())});
         problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(
             mpc::MpcProblem::tube(pm, ms, Z, m.K_double, options_.problem));
       } else {

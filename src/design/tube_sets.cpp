@@ -8,12 +8,6 @@
 
 namespace tubecert::design {
 
-SetBundleOptions closed_loop_set_options() {
-  SetBundleOptions o;
-  o.explicit_sets = ExplicitSets::Always;
-  return o;
-}
-
 std::vector<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const SetBundleOptions& options) {
   if (!design.has_tube_models)
     throw std::invalid_argument("compute_tube_sets: the design was made without its tube models");

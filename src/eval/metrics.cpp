@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "tubecert/geometry/filtered_rows.h"
+#include "tubecert/geometry/zonotope_rows.h"
 #include "tubecert/geometry/rational.h"
 #include "tubecert/invariance/certificates.h"
 
@@ -39,11 +40,6 @@ std::vector<P2> lattice_hull(std::vector<P2> pts) {
   }
   h.resize(k - 1);
   return h;
-}
-
-const Rational& volume_of(const Polytope& P, Rational& store) {
-  store = P.volume();
-  return store;
 }
 
 }  // namespace
@@ -119,14 +115,20 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
   m.ball_sides = problem.ball_sides;
   m.delta = sweep.grid_step;
   const Polytope& X = sets[0].model.X;
-  Rational tmp;
-  m.area_X = to_double(volume_of(X, tmp));
+  m.area_X = to_double(X.volume());
+  // K_H's volume when K_H is a Polytope (n <= 2, or formed on request); for n >= 3 it is kept
+  // as K̄_H ⊕ Z and its volume is not computed (the percentages are then of nothing: absent).
+  const bool explicit_K_H = sets[0].sets.explicit_sets && sets[1].sets.explicit_sets;
   const Polytope& K_H_rmpc = sets[0].sets.K_H;
   const Polytope& K_H_l1 = sets[1].sets.K_H;
-  m.area_K_H_rmpc = to_double(volume_of(K_H_rmpc, tmp));
-  const Rational area_K_H_l1 = K_H_l1.volume();
-  m.area_K_H_rmpc_l1 = to_double(area_K_H_l1);
-  auto pct = [&](const Rational& a) { return area_K_H_l1 > 0 ? to_double(100 * a / area_K_H_l1) : 0.0; };
+  std::optional<Rational> area_K_H_rmpc, area_K_H_l1;
+  if (explicit_K_H) {
+    area_K_H_rmpc = K_H_rmpc.volume();
+    area_K_H_l1 = K_H_l1.volume();
+    m.area_K_H_rmpc = to_double(*area_K_H_rmpc);
+    m.area_K_H_rmpc_l1 = to_double(*area_K_H_l1);
+  }
+  auto pct = [&](const Rational& a) { return area_K_H_l1 && *area_K_H_l1 > 0 ? to_double(100 * a / *area_K_H_l1) : 0.0; };
 
   for (const ControllerSweep& cs : sweep.controllers) {
     ControllerMetrics c;
@@ -151,8 +153,8 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
       c.area = to_double(area);
       c.area_pct_of_rmpc_l1 = pct(area);
     }
-    if (control::is_tube(cs.kind)) {
-      const Rational& a = cs.kind == control::ControllerKind::Rmpc ? volume_of(K_H_rmpc, tmp) : area_K_H_l1;
+    if (control::is_tube(cs.kind) && explicit_K_H) {
+      const Rational& a = cs.kind == control::ControllerKind::Rmpc ? *area_K_H_rmpc : *area_K_H_l1;
       c.area_K_H = to_double(a);
       c.area_K_H_pct_of_rmpc_l1 = pct(a);
     }
@@ -189,20 +191,34 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
   // Validation: feasible ⟹ in K_H, and in K_H ⟹ feasible (both listed when they fail).
   for (const ControllerSweep& cs : sweep.controllers) {
     if (!control::is_tube(cs.kind)) continue;
-    const Polytope& K_H = cs.kind == control::ControllerKind::Rmpc ? K_H_rmpc : K_H_l1;
+    const design::TubeSets& ts = sets[cs.kind == control::ControllerKind::Rmpc ? 0 : 1];
     Validation v;
     v.kind = cs.kind;
-    // Membership of the rational grid point: the certified filter on its nearest double
-    // (|y − ỹ| <= u|ỹ| per coordinate), exact when the filter cannot decide.
-    const FilteredRows filter(K_H);
+    // Membership of the rational grid point, exact in both forms: K_H as a Polytope by the
+    // certified filter on its nearest double (|y − ỹ| <= u|ỹ| per coordinate) and exactly when
+    // the filter cannot decide; K_H = K̄_H ⊕ Z (n >= 3) by its candidate-normal rows
+    // (geometry/zonotope_rows.h), with the exact margin for the infeasible points inside (is
+    // the point on the boundary?).
+    std::optional<FilteredRows> filter;
+    std::optional<ZonotopeSumRows> sum_rows;
+    if (ts.sets.explicit_sets) filter.emplace(ts.sets.K_H);
+    else sum_rows.emplace(ts.sets.K_bar.back(), *ts.sets.Z_zonotope);
     for (std::size_t p = 0; p < cs.points.size(); ++p) {
       const std::int64_t id = sweep.point_ids[p];
       const Eigen::VectorXd y = grid.points.row(id).transpose();
-      const FilteredRows::Margin fm = filter.margin(y, y.cwiseAbs() * (2 * kUnitRoundoff));
-      // Exact only when the filter cannot decide (then also whether the point is on the boundary).
+      const Eigen::VectorXd r = y.cwiseAbs() * (2 * kUnitRoundoff);
+      bool in = false;
       std::optional<Rational> exact;
-      if (!fm.decided() || (fm.lo <= 0 && fm.proves_inside())) exact = point_margin(K_H, grid.exact_point(id));
-      const bool in = exact ? *exact >= 0 : fm.proves_inside();
+      if (filter) {
+        const FilteredRows::Margin fm = filter->margin(y, r);
+        // Exact only when the filter cannot decide (then also whether the point is on the boundary).
+        if (!fm.decided() || (fm.lo <= 0 && fm.proves_inside())) exact = point_margin(ts.sets.K_H, grid.exact_point(id));
+        in = exact ? *exact >= 0 : fm.proves_inside();
+      } else {
+        auto point = [&] { return grid.exact_point(id); };
+        in = sum_rows->decide(y, r, point, false).holds;
+        if (in && !cs.points[p].feasible) exact = sum_rows->decide(y, r, point, true).exact_margin;
+      }
       v.n_in_K_H += in;
       if (cs.points[p].feasible && !in) v.feasible_outside_K_H.push_back(id);
       if (!cs.points[p].feasible && in) {

@@ -145,6 +145,12 @@ void ZonotopeSumRows::build(const Polytope* P, const Zonotope& Zin) {
                                             Z.num_generators(), n_));
   c_ = Z.centre();
   G_ = Z.generators();
+  // G = G_int / L over one common denominator: the exact supports are then integer sums.
+  L_ = 1;
+  for (Eigen::Index i = 0; i < G_.size(); ++i) mpz_lcm(L_.get_mpz_t(), L_.get_mpz_t(), G_.data()[i].get_den_mpz_t());
+  G_int_.resize(static_cast<std::size_t>(G_.size()));
+  for (Eigen::Index i = 0; i < G_.size(); ++i)
+    G_int_[static_cast<std::size_t>(i)] = G_.data()[i].get_num() * (L_ / G_.data()[i].get_den());
   V_ = P ? P->vertices() : QMatrix(0, n_);
   for (Eigen::Index i = 0; i < G_.cols(); ++i) dir_.push_back(integer_direction(G_.col(i)));
   if (P && P->num_vertices() > 1) {
@@ -242,7 +248,17 @@ Rational ZonotopeSumRows::row_margin(std::int64_t row, const QVector& y) const {
     return s;
   };
   Rational h = dot(c_);
-  for (Eigen::Index i = 0; i < G_.cols(); ++i) h += abs(Rational(dot(G_.col(i))));
+  mpz_class sum = 0, t;
+  for (Eigen::Index i = 0; i < G_.cols(); ++i) {
+    t = 0;
+    for (Eigen::Index k = 0; k < n_; ++k)
+      mpz_addmul(t.get_mpz_t(), G_int_[static_cast<std::size_t>(i * n_ + k)].get_mpz_t(), a[static_cast<std::size_t>(k)].get_mpz_t());
+    mpz_abs(t.get_mpz_t(), t.get_mpz_t());
+    sum += t;
+  }
+  Rational hz(sum, L_);
+  hz.canonicalize();
+  h += hz;
   if (V_.rows() > 0) {
     Rational best = dot(V_.row(0).transpose());
     for (Eigen::Index j = 1; j < V_.rows(); ++j) best = std::max(best, Rational(dot(V_.row(j).transpose())));

@@ -68,7 +68,7 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
     sub[zeta] = std::move(z);
   }
   j["sublevel"] = std::move(sub);
-  j["K_H_area"] = {{"RMPC", m.area_K_H_rmpc}, {"RMPC-L1", m.area_K_H_rmpc_l1}};
+  j["K_H_area"] = {{"RMPC", maybe(m.area_K_H_rmpc)}, {"RMPC-L1", maybe(m.area_K_H_rmpc_l1)}};
 
   json val = json::object();
   for (const eval::Validation& v : m.validation) {
@@ -107,9 +107,9 @@ std::string comparison_text(const Evaluation& e) {
   const eval::Metrics& m = *e.metrics;
   std::string t = fmt::format("grid X_delta: delta = {}, {} points; {} QPs; B(delta) = regular {}-gon\n",
                               to_decimal_string(s.grid_step, 6), s.n_grid, s.qp_count, m.ball_sides);
-  t += fmt::format("{}(X) = {:.6g}; K_H: RMPC {:.6g}, RMPC-L1 {:.6g}\n\n", m.planar ? "area" : "volume", m.area_X,
-                   m.area_K_H_rmpc,
-                   m.area_K_H_rmpc_l1);
+  t += fmt::format("{}(X) = {:.6g}; K_H: RMPC {}, RMPC-L1 {}{}\n\n", m.planar ? "area" : "volume", m.area_X,
+                   opt_num(m.area_K_H_rmpc, "{:.6g}"), opt_num(m.area_K_H_rmpc_l1, "{:.6g}"),
+                   m.area_K_H_rmpc ? "" : " (K_H kept as K_bar_H + Z: volume not computed)");
   t += fmt::format("{:<8} {:>9} {:>9} {:>10} {:>9} {:>10} {:>9} {:>11} {:>11} {:>9} {:>6}\n", "", "feasible", "outer",
                    "area M22", "% RL1", "area K_H", "% RL1", "err min", "err max", "cost max", "r∉U");
   auto planar = [&](double v, const char* f) {

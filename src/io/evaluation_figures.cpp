@@ -132,7 +132,7 @@ Figure sets_figure(const Evaluation& ev) {
   std::vector<svg::LegendEntry> legend{
       {"X (state constraints)", sX, svg::LegendEntry::Kind::Swatch},
       {"X̄ = X ⊖ Z", sXbar, svg::LegendEntry::Kind::Swatch},
-      {fmt::format("K_H (H = {}), area {}", ts.model.H, fmt_area(ev.metrics->area_K_H_rmpc_l1)), sKH,
+      {fmt::format("K_H (H = {}), area {}", ts.model.H, fmt_area(ev.metrics->area_K_H_rmpc_l1.value_or(0))), sKH,
        svg::LegendEntry::Kind::Swatch},
       {"X̄f (terminal set)", sXf, svg::LegendEntry::Kind::Swatch},
       {"Z (tube cross-section)", sZ, svg::LegendEntry::Kind::Swatch},
@@ -182,8 +182,8 @@ Figure controllable_sets_figure(const Evaluation& ev) {
                       st, svg::LegendEntry::Kind::Line});
   }
   const std::pair<ControllerKind, std::pair<const Polytope*, double>> kh[2] = {
-      {ControllerKind::Rmpc, {&(*ev.sets)[0].sets.K_H, m.area_K_H_rmpc}},
-      {ControllerKind::RmpcL1, {&(*ev.sets)[1].sets.K_H, m.area_K_H_rmpc_l1}}};
+      {ControllerKind::Rmpc, {&(*ev.sets)[0].sets.K_H, m.area_K_H_rmpc.value_or(0)}},
+      {ControllerKind::RmpcL1, {&(*ev.sets)[1].sets.K_H, m.area_K_H_rmpc_l1.value_or(0)}}};
   for (const auto& [kind, set] : kh) {
     const std::string& c = svg::controller_colour(kind);
     const svg::Style st = make_style(c, 0.10, c, 1.2, "2 3");

@@ -215,7 +215,7 @@ void write_controllable_sets(Writer& w, const eval::Metrics& m, const eval::Swee
   w.heading(2, "Controllable sets (M22, M24)");
   w.paragraph(fmt::format("Area of X: {}. Area of K_H: RMPC {}, RMPC-L1 {}. Percentages are of the area of RMPC-L1's K_H; "
                           "feasible points counted with the plant input (u(k) ∈ U) and with the outer signal (v(k) ∈ V).",
-                          num(m.area_X), num(m.area_K_H_rmpc), num(m.area_K_H_rmpc_l1)));
+                          num(m.area_X), opt(m.area_K_H_rmpc, 6), opt(m.area_K_H_rmpc_l1, 6)));
   Table t{{"Controller", "feasible (u ∈ U)", "feasible (v ∈ V)", "area K_N,δ", "% of K_H(RMPC-L1)", "area K_H",
            "K_H % of K_H(RMPC-L1)"},
           {}};

@@ -97,6 +97,23 @@ Eval member(const Polytope& P, const FilteredRows& F, const char* label, bool ex
   return e;
 }
 
+// y ∈ Z for the tube's Z: by its candidate-normal rows when Z is kept as a zonotope (the
+// filter there is certified the same way; with exact margins the exact normalised margin),
+// otherwise as a Polytope by member().
+template <class ExactPoint>
+Eval member_Z(const TubeSpec& tube, const FilteredRows& F, bool exact_margins, const Eigen::VectorXd& y,
+              const Eigen::VectorXd& r, ExactPoint exact_y) {
+  if (!tube.Z_rows) return member(tube.Z, F, "Z", exact_margins, y, r, exact_y);
+  Eval e;
+  e.label = "Z";
+  const ZonotopeSumRows::Decision d = tube.Z_rows->decide(y, r, [&] { return QVector(exact_y()); }, exact_margins);
+  e.holds = d.holds;
+  e.margin = d.margin;
+  e.exact = d.exact_margin;
+  e.row = static_cast<Eigen::Index>(d.row);
+  return e;
+}
+
 // An interval with its ends as doubles when they are exactly doubles (then a double t is
 // compared exactly in double); exact rational comparison otherwise.
 struct FastInterval {
@@ -160,7 +177,7 @@ std::shared_ptr<const RunFilters> prepare_filters(const ClosedLoopSpec& spec) {
   f->X = FilteredRows(spec.X);
   if (spec.W) f->W = FilteredRows(*spec.W);
   if (spec.tube) {
-    f->Z = FilteredRows(spec.tube->Z);
+    if (!spec.tube->Z_rows) f->Z = FilteredRows(spec.tube->Z);
     f->X_bar = FilteredRows(spec.tube->X_bar);
   }
   f->A = to_double(spec.A);
@@ -267,13 +284,13 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
       const Eigen::VectorXd& x0s = dec.x0_star;
       y = x - x0s;  // one rounding per component
       r = y.cwiseAbs() * (2 * kUnitRoundoff) + Eigen::VectorXd::Constant(n, kUnderflowFloor);
-      log.add(cTube0, member(spec.tube->Z, F.Z, "Z", ex, y, r, [&] { return QVector(exact(x) - exact(x0s)); }), k);
+      log.add(cTube0, member_Z(*spec.tube, F.Z, ex, y, r, [&] { return QVector(exact(x) - exact(x0s)); }), k);
       log.add(cNominal, member(spec.tube->X_bar, F.X_bar, "X̄", ex, x0s, none, [&] { return exact(x0s); }), k);
       // x(k+1) − x̄1*(k), x̄1* = A x̄0* + B ū0*: the same form as w(k).
       Eval claim = not_finite;
       if (finite_next) {
         model_step(F, x_next, x0s, dec.v0_star, y, r);
-        claim = member(spec.tube->Z, F.Z, "Z", ex, y, r, [&] {
+        claim = member_Z(*spec.tube, F.Z, ex, y, r, [&] {
           return QVector(exact(x_next) - (spec.A * exact(x0s) + spec.B.col(0) * from_double(dec.v0_star)));
         });
       }

@@ -1,6 +1,8 @@
 // Benchmark: exact membership tests in the sets of an n >= 3 problem with Z kept as a
-// zonotope: x ∈ Z by the exact LP (Zonotope::contains) and x ∈ K_H = K̄_H ⊕ Z
-// (SetBundle::K_H_contains), at random points of Z's bounding box and of X.
+// zonotope: x ∈ Z and x ∈ K_H = K̄_H ⊕ Z by ZonotopeSumRows (geometry/zonotope_rows.h), at
+// random points of Z's bounding box and of X: the time to build the rows, and per point.
+// (The general exact LP, Zonotope::contains, did not finish one point of the 3-state
+// example's Z, 333 generators, in 10 minutes.)
 //
 //   bench_membership [problem.yaml] [--points N]
 #include <fmt/core.h>
@@ -10,6 +12,7 @@
 #include <string>
 
 #include "tubecert/design/tube_sets.h"
+#include "tubecert/geometry/zonotope_rows.h"
 #include "tubecert/io/problem_file.h"
 
 using namespace tubecert;
@@ -45,18 +48,31 @@ int main(int argc, char** argv) {
       }
       return x;
     };
-    int in = 0;
-    auto t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < points; ++k) in += Z.contains(sample(lo, hi));
-    double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    fmt::print("{}: Z ({} generators): {} points, {} inside, {:.4f} s per exact LP\n", o.model.key,
-               Z.num_generators(), points, in, sec / points);
-    auto [xlo, xhi] = d.rmpc.X.bounding_box();
-    in = 0;
-    t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < points; ++k) in += s.K_H_contains(sample(xlo, xhi));
-    sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    fmt::print("{}: K_H = K_bar_H + Z: {} points, {} inside, {:.4f} s per exact LP\n", o.model.key, points, in,
-               sec / points);
+    for (int which = 0; which < 2; ++which) {
+      auto t0 = std::chrono::steady_clock::now();
+      const ZonotopeSumRows rows = which == 0 ? ZonotopeSumRows(Z) : ZonotopeSumRows(s.K_bar.back(), Z);
+      const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      QVector l = lo, h = hi;
+      if (which == 1) std::tie(l, h) = d.rmpc.X.bounding_box();
+      int in = 0;
+      std::int64_t exact_rows = 0;
+      t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < points; ++k) {
+        const ZonotopeSumRows::Decision dec = rows.decide(sample(l, h), false);
+        in += dec.holds;
+        exact_rows += dec.exact_rows;
+      }
+      const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      // The exact margin (the exact minimum over the rows the filter cannot separate from it).
+      const int exact_points = std::max(1, points / 20);
+      std::int64_t margin_rows = 0;
+      t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < exact_points; ++k) margin_rows += rows.decide(sample(l, h), true).exact_rows;
+      const double sec_exact = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      fmt::print("{}: {} ({} generators): {} rows built in {:.3f} s; {} points, {} inside, {} rows decided exactly, "
+                 "{:.2e} s per point; with the exact margin: {} points, {:.1f} rows each, {:.2e} s per point\n",
+                 o.model.key, which == 0 ? "Z" : "K_H = K_bar_H + Z", Z.num_generators(), rows.rows(), build, points, in,
+                 exact_rows, sec / points, exact_points, double(margin_rows) / exact_points, sec_exact / exact_points);
+    }
   }
 }

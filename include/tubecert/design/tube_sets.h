@@ -26,12 +26,6 @@ struct TubeSetsOutcome {
   std::string failure;  ///< "" when sets is present
 };
 
-/// The set options of the closed-loop commands (simulate, sweep, reproduce, certify): the
-/// controllers, the trajectory certificates and the metrics use the H-forms of Z and K_H, so
-/// these are formed in every dimension (ExplicitSets::Always; in 3-D and above this is the
-/// slow path of docs/sets.md).
-SetBundleOptions closed_loop_set_options();
-
 /// Both models, each on its own: a model whose tube does not fit does not stop the other.
 /// Throws IterationLimitError (with the model key in front) and what compute_set_bundle
 /// throws for misuse.

@@ -69,7 +69,8 @@ struct Metrics {
   int ball_sides = 32;
   Rational delta;
   double area_X = 0;
-  double area_K_H_rmpc = 0, area_K_H_rmpc_l1 = 0;
+  /// Volumes of the two K_H; absent when K_H is kept as K̄_H ⊕ Z (n >= 3).
+  std::optional<double> area_K_H_rmpc, area_K_H_rmpc_l1;
   std::vector<ControllerMetrics> controllers;  ///< in the sweep's controller order
   /// ζ (its decimal text, e.g. "10") → one entry per controller, in the sweep's order.
   std::vector<std::pair<std::string, std::vector<SublevelMetrics>>> sublevel;

@@ -84,6 +84,8 @@ class ZonotopeSumRows {
   std::vector<std::vector<mpz_class>> dir_;  // |D| directions, n integers each
   QVector c_;
   QMatrix G_;
+  mpz_class L_ = 1;                // G = G_int / L
+  std::vector<mpz_class> G_int_;   // column-major n×g integers
   QMatrix V_;  // P's vertices, one per row (0 rows: P = {0})
   // Per row: the subset S (n−1 direction indices), the sign, and the double filter data.
   std::vector<std::int32_t> subset_;  // rows × (n−1)

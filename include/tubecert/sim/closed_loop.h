@@ -49,6 +49,7 @@
 #include "tubecert/adaptive/l1_controller.h"
 #include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/zonotope_rows.h"
 #include "tubecert/problem.h"
 #include "tubecert/sim/plant.h"
 
@@ -80,8 +81,12 @@ class OuterController {
 
 /// The tube data of a tube RMPC run, exact.
 struct TubeSpec {
-  Polytope Z;      ///< tube cross-section (the mRPI outer approximation (M20))
+  Polytope Z;      ///< tube cross-section (the mRPI outer approximation (M20)), when formed
   Polytope X_bar;  ///< tightened state constraints
+  /// Z kept as a zonotope (n >= 3): its candidate-normal rows decide x ∈ Z exactly
+  /// (geometry/zonotope_rows.h) and `Z` is not used. Margins of Z are then normalised
+  /// margins: the ℓ1 distance to Z's boundary inside, negative outside.
+  std::shared_ptr<const ZonotopeSumRows> Z_rows;
 };
 
 /// How much of a run is kept.
