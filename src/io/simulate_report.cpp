@@ -56,6 +56,7 @@ json run_json(const sim::ClosedLoopRun& r) {
     certs.push_back({{"name", c.name},
                      {"holds", c.holds},
                      {"margin", c.evaluations ? json(c.margin) : json(nullptr)},
+                     {"margin_exact", c.margin_exact},
                      {"step", c.step},
                      {"where", c.where},
                      {"evaluations", c.evaluations},
@@ -119,10 +120,17 @@ std::string simulate_report_text(const design::Design& d, const std::vector<Name
   }
   for (const auto& [k, r] : runs) {
     if (r.certificates.empty()) continue;
-    t += fmt::format("\n{} trajectory certificates (exact; margin = worst over the steps, at step k):\n", control::name(k));
+    t += fmt::format("\n{} trajectory certificates (exact; margin = worst over the steps, at step k{}):\n",
+                     control::name(k),
+                     std::any_of(r.certificates.begin(), r.certificates.end(),
+                                 [](const sim::RunCertificate& c) { return !c.margin_exact; })
+                         ? "; ~ an estimate, Z's rows normalised: the l1 distance to its boundary"
+                         : "");
     for (const sim::RunCertificate& c : r.certificates) {
       t += fmt::format("  [{}] {:<22} ", c.holds ? " ok " : "FAIL", c.name);
-      t += c.evaluations ? fmt::format("margin {:>11.4g} at k = {:<3} ({})", c.margin, c.step, c.where)
+      // "~": the margin is the certified filter's estimate (the verdict is exact either way).
+      t += c.evaluations ? fmt::format("margin {}{:>11.4g} at k = {:<3} ({})", c.margin_exact ? " " : "~", c.margin,
+                                       c.step, c.where)
                          : std::string("not evaluated");
       if (c.premise_failed_steps)
         t += fmt::format("; premise w(k) in W failed at {} step(s), not counted", c.premise_failed_steps);

@@ -97,16 +97,18 @@ Eval member(const Polytope& P, const FilteredRows& F, const char* label, bool ex
   return e;
 }
 
-// y ∈ Z for the tube's Z: by its candidate-normal rows when Z is kept as a zonotope (the
-// filter there is certified the same way; with exact margins the exact normalised margin),
-// otherwise as a Polytope by member().
+// y ∈ Z for the tube's Z: by its candidate-normal rows when Z is kept as a zonotope, otherwise
+// as a Polytope by member(). The rows' verdict is exact; their margin is the filter's estimate
+// even when exact margins are asked for: the exact minimum would evaluate every row the filter
+// cannot separate from it, and near a vertex of a zonotope with hundreds of generators those
+// are many rows of thousand-bit integers (seconds per step).
 template <class ExactPoint>
 Eval member_Z(const TubeSpec& tube, const FilteredRows& F, bool exact_margins, const Eigen::VectorXd& y,
               const Eigen::VectorXd& r, ExactPoint exact_y) {
   if (!tube.Z_rows) return member(tube.Z, F, "Z", exact_margins, y, r, exact_y);
   Eval e;
   e.label = "Z";
-  const ZonotopeSumRows::Decision d = tube.Z_rows->decide(y, r, [&] { return QVector(exact_y()); }, exact_margins);
+  const ZonotopeSumRows::Decision d = tube.Z_rows->decide(y, r, [&] { return QVector(exact_y()); }, false);
   e.holds = d.holds;
   e.margin = d.margin;
   e.exact = d.exact_margin;

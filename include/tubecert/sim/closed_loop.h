@@ -85,7 +85,8 @@ struct TubeSpec {
   Polytope X_bar;  ///< tightened state constraints
   /// Z kept as a zonotope (n >= 3): its candidate-normal rows decide x ∈ Z exactly
   /// (geometry/zonotope_rows.h) and `Z` is not used. Margins of Z are then normalised
-  /// margins: the ℓ1 distance to Z's boundary inside, negative outside.
+  /// margins (the ℓ1 distance to Z's boundary inside, negative outside), and always the
+  /// filter's estimates (RunCertificate::margin_exact = false); the verdicts stay exact.
   std::shared_ptr<const ZonotopeSumRows> Z_rows;
 };
 

@@ -1,0 +1,107 @@
+// Closed-loop runs in three dimensions with Z kept as a zonotope (examples/three_state.yaml):
+// the RMPC QPs take Z in generator form, the trajectory certificates decide x ∈ Z by Z's exact
+// candidate-normal rows. Runs from K̄_H must be feasible with every certificate holding
+// (recursive feasibility, METHOD §3), and a tube that is too small must be caught.
+#include <boost/test/unit_test.hpp>
+
+#include <random>
+
+#include "tubecert/control/controllers.h"
+#include "tubecert/design/tube_sets.h"
+#include "tubecert/io/problem_file.h"
+
+using namespace tubecert;
+using control::ControllerKind;
+
+namespace {
+
+struct ThreeState {
+  design::Design d;
+  std::vector<design::TubeSets> sets;
+};
+
+const ThreeState& three_state() {
+  static const ThreeState f = [] {
+    ThreeState t{design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/three_state.yaml")), {}};
+    t.sets = design::compute_tube_sets(t.d);
+    return t;
+  }();
+  return f;
+}
+
+// Points of P: convex combinations of its vertices, pulled towards the vertex mean by `shrink`.
+std::vector<Eigen::VectorXd> sample(const Polytope& P, int count, double shrink, unsigned seed) {
+  const Eigen::MatrixXd V = P.vertices_double();
+  const Eigen::VectorXd c = V.colwise().mean().transpose();
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Eigen::VectorXd> out;
+  for (int i = 0; i < count; ++i) {
+    Eigen::VectorXd w(V.rows());
+    for (Eigen::Index j = 0; j < w.size(); ++j) w(j) = -std::log(u(rng) + 1e-300);
+    w /= w.sum();
+    out.push_back(c + shrink * (V.transpose() * w - c));
+  }
+  return out;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(z_stays_a_zonotope_and_the_qp_takes_its_generators) {
+  const ThreeState& f = three_state();
+  for (const design::TubeSets& t : f.sets) {
+    BOOST_TEST(!t.sets.explicit_sets);
+    BOOST_REQUIRE(t.sets.Z_zonotope.has_value());
+  }
+  control::ControllerOptions opt;
+  opt.record = sim::RecordLevel::Summary;
+  const control::ControllerSuite suite(f.d, f.sets, opt);
+  for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
+    const mpc::MpcProblem* p = suite.problem(k);
+    BOOST_REQUIRE(p);
+    BOOST_TEST((p->tube_form() == mpc::TubeForm::Zonotope));
+    BOOST_TEST(p->num_lambda() == f.sets[control::has_l1_layer(k) ? 1 : 0].sets.Z_zonotope->num_generators());
+    BOOST_REQUIRE(suite.spec(k).tube.has_value());
+    BOOST_TEST(suite.spec(k).tube->Z_rows != nullptr);
+  }
+  // From points of K̄_H ⊆ K_H every run is feasible and keeps its tube.
+  for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
+    const Polytope& K_bar_H = f.sets[control::has_l1_layer(k) ? 1 : 0].sets.K_bar.back();
+    for (const Eigen::VectorXd& x0 : sample(K_bar_H, 4, 0.95, 5)) {
+      const sim::ClosedLoopRun r = suite.run(k, x0);
+      BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
+        BOOST_TEST(r.completed);
+        BOOST_TEST(r.feasible_outer);
+        for (const sim::RunCertificate& c : r.certificates) {
+          // W_ℓ1 comes from an experiment, so w(k) ∈ W_ℓ1 may fail for RMPC-L1 (a finding); for
+          // RMPC, W is the (M21a) bound and must hold.
+          if (c.name == "w(k) ∈ W" && k == ControllerKind::RmpcL1) continue;
+          BOOST_TEST(c.holds, c.name << " margin " << c.margin);
+          BOOST_TEST(c.evaluations > 0);
+        }
+        const sim::RunCertificate* z0 = r.certificate("x(k) − x̄0*(k) ∈ Z");
+        BOOST_REQUIRE(z0);
+        BOOST_TEST(!z0->margin_exact);  // the rows' estimate; the verdict is exact
+      }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_tube_smaller_than_the_rpi_set_is_caught_in_3d) {
+  ThreeState f = three_state();
+  // Z shrunk tenfold, in generator form: the QP uses it too, so the plans are admissible, but
+  // the next state leaves the tube.
+  f.sets[0].sets.Z_zonotope = f.sets[0].sets.Z_zonotope->scale(Rational(1, 10));
+  control::ControllerOptions opt;
+  opt.record = sim::RecordLevel::Summary;
+  const control::ControllerSuite suite(f.d, f.sets, opt);
+  const Eigen::VectorXd x0 = sample(f.sets[0].sets.K_bar.back(), 1, 0.9, 3).front();
+  const sim::ClosedLoopRun r = suite.run(ControllerKind::Rmpc, x0);
+  const sim::RunCertificate* claim = r.certificate("x(k+1) − x̄1*(k) ∈ Z");
+  const sim::RunCertificate* w = r.certificate("w(k) ∈ W");
+  BOOST_REQUIRE(claim && w);
+  BOOST_TEST(w->holds);
+  BOOST_TEST(!claim->holds);
+  BOOST_TEST(claim->margin < 0);
+  BOOST_TEST(!r.all_certificates_hold());
+}
