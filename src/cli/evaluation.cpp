@@ -129,10 +129,9 @@ io::CheckLine box_in(const std::string& name, const Polytope& W, const Eigen::Ve
                      bool finding_only) {
   const Polytope box = Polytope::box(from_double(lo), from_double(hi));
   const ContainmentMargin m = W.containment_margin(box);
-  return {name, m.holds, finding_only,
-          fmt::format("box [{}] x [{}], margin {}", fmt::format("{:.4g}, {:.4g}", lo(0), hi(0)),
-                      lo.size() > 1 ? fmt::format("{:.4g}, {:.4g}", lo(1), hi(1)) : std::string("-"),
-                      to_decimal_string(m.margin, 4))};
+  std::string sides;
+  for (Eigen::Index i = 0; i < lo.size(); ++i) sides += fmt::format("{}[{:.4g}, {:.4g}]", i ? " x " : "", lo(i), hi(i));
+  return {name, m.holds, finding_only, fmt::format("box {}, margin {}", sides, to_decimal_string(m.margin, 4))};
 }
 
 }  // namespace
