@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "tubecert/limits.h"
 #include "tubecert/mpc/sparse_mpc.h"
 #include "tubecert/sim/plant.h"
 
@@ -188,6 +189,7 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
     if (b.explicit_sets) continue;
     if (!b.Z_zonotope)
       throw std::invalid_argument("ControllerSuite: the " + sets[i].model.key + " sets have neither Z's H-form nor its generators");
+    const LimitStage stage("model " + sets[i].model.key + ", the rows of Z for the run certificates");
     Z_rows[i] = std::make_shared<const ZonotopeSumRows>(*b.Z_zonotope);
   }
   const Problem& p = design.problem;

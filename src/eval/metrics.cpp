@@ -11,6 +11,7 @@
 #include "tubecert/geometry/zonotope_rows.h"
 #include "tubecert/geometry/rational.h"
 #include "tubecert/invariance/certificates.h"
+#include "tubecert/limits.h"
 
 namespace tubecert::eval {
 
@@ -202,7 +203,10 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
     std::optional<FilteredRows> filter;
     std::optional<ZonotopeSumRows> sum_rows;
     if (ts.sets.explicit_sets) filter.emplace(ts.sets.K_H);
-    else sum_rows.emplace(ts.sets.K_bar.back(), *ts.sets.Z_zonotope);
+    else {
+      const LimitStage stage("model " + ts.model.key + ", the rows of K_H = K_bar_H + Z for the validation");
+      sum_rows.emplace(ts.sets.K_bar.back(), *ts.sets.Z_zonotope);
+    }
     for (std::size_t p = 0; p < cs.points.size(); ++p) {
       const std::int64_t id = sweep.point_ids[p];
       const Eigen::VectorXd y = grid.points.row(id).transpose();

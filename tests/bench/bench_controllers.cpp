@@ -1,5 +1,7 @@
 // Per-step cost of the controllers on the real reference example (not a test; built, not run
-// by ctest):  build/tests/bench_controllers [grid_step=0.25] [ipopt_points=40]
+// by ctest):  build/tests/bench_controllers [grid_step=0.25] [ipopt_points=40] [problem.yaml]
+// (another problem file: its own sets; for n >= 3 Z stays a zonotope and the RMPC QPs take
+// it in generator form, one λ per generator).
 //
 // The design, the certified sets and the condensed QPs are the toolkit's own (ControllerSuite).
 // Closed loops of MPC, RMPC and RMPC-L1 run from every point of the grid {x_min + jδ} ∩ X for
@@ -56,18 +58,26 @@ double percentile(std::vector<double> v, double p) {
 int main(int argc, char** argv) {
   const double step = argc > 1 ? std::atof(argv[1]) : 0.25;
   const int ipopt_points = argc > 2 ? std::atoi(argv[2]) : 40;
-  const Problem p = io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml");
+  const std::string file = argc > 3 ? argv[3] : std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml";
+  const Problem p = io::load_problem(file);
   const design::Design d = design::make_design(p);
   const std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
+  // The lattice {lo + jδ} of X's bounding box, in every dimension.
   std::vector<Eigen::VectorXd> grid;
   const auto [lo, hi] = d.rmpc.X.bounding_box();
-  for (double a = to_double(lo(0)); a <= to_double(hi(0)) + 1e-12; a += step)
-    for (double b = to_double(lo(1)); b <= to_double(hi(1)) + 1e-12; b += step) {
-      Eigen::VectorXd x(2);
-      x << a, b;
-      grid.push_back(x);
+  const Eigen::VectorXd l = to_double(lo), h = to_double(hi);
+  Eigen::VectorXd x = l;
+  for (;;) {
+    grid.push_back(x);
+    Eigen::Index i = 0;
+    for (; i < x.size(); ++i) {
+      x(i) += step;
+      if (x(i) <= h(i) + 1e-12) break;
+      x(i) = l(i);
     }
-  fmt::print("reference example, grid step {} ({} points), N = {}, H = {}\n", step, grid.size(), p.N, p.H);
+    if (i == x.size()) break;
+  }
+  fmt::print("{}, grid step {} ({} points), N = {}, H = {}\n", file, step, grid.size(), p.N, p.H);
   fmt::print("{:<8} {:<18} {:>8} {:>10} {:>10} {:>9} {:>7} {:>14}\n", "", "backend", "QPs", "median us", "p99 us",
              "mean it", "max it", "run/point us");
   for (control::ControllerKind k : {control::ControllerKind::Mpc, control::ControllerKind::Rmpc,
