@@ -305,7 +305,7 @@ BOOST_AUTO_TEST_CASE(a_box_of_feasible_points_has_the_closed_form_areas) {
   BOOST_TEST(c.area == 2 + 2 * 2 * d + 1 * 2 * d + regular_polygon_area(d, 32), boost::test_tools::tolerance(1e-12));
   BOOST_TEST(m.area_X == 40.0);
   BOOST_TEST(*m.controllers[1].area_K_H == 2.0);
-  BOOST_TEST(c.area_pct_of_rmpc_l1 == 100 * c.area / 2, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(*c.area_pct_of_rmpc_l1 == 100 * c.area / 2, boost::test_tools::tolerance(1e-12));
 }
 
 BOOST_AUTO_TEST_CASE(a_single_point_and_collinear_points) {
@@ -511,3 +511,40 @@ BOOST_AUTO_TEST_CASE(corrupt_partial_results_name_the_key) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_CASE(metrics_geometry_in_three_dimensions) {
+  // The hull of the lattice points of a sub-box is that box, exactly.
+  QVector lo(3), hi(3);
+  lo << -2, -1, -1;
+  hi << 2, 1, 1;
+  const Polytope X = Polytope::box(lo, hi);
+  const eval::Grid g = eval::make_grid(X, Rational(1, 2));
+  BOOST_REQUIRE(g.size() == 9 * 5 * 5);
+  std::vector<std::int64_t> ids;
+  for (std::int64_t i = 0; i < g.size(); ++i) {
+    const QVector y = g.exact_point(i);
+    if (abs(Rational(y(0))) <= 1 && y(1) >= 0 && y(1) <= Rational(1, 2) && abs(Rational(y(2))) <= Rational(1, 2))
+      ids.push_back(i);
+  }
+  QVector blo(3), bhi(3);
+  blo << -1, 0, Rational(-1, 2);
+  bhi << 1, Rational(1, 2), Rational(1, 2);
+  const Polytope hull = eval::hull_of_points(g, ids);
+  BOOST_TEST((hull == Polytope::box(blo, bhi)));
+  // B(δ) in R^3: inscribed in the Euclidean ball (every vertex, exactly), containing the
+  // cross-polytope, with a volume between the octahedron's 4δ³/3 and the ball's 4πδ³/3.
+  const Rational delta(1, 4);
+  const Polytope B = eval::ball_polytope(delta, 3, 32);
+  for (Eigen::Index j = 0; j < B.num_vertices(); ++j) BOOST_TEST((B.vertices().row(j).squaredNorm() <= delta * delta));
+  BOOST_TEST(B.num_vertices() == 6 + 8);
+  const double d3 = std::pow(to_double(delta), 3);
+  BOOST_TEST(to_double(B.volume()) > 4.0 / 3 * d3);
+  BOOST_TEST(to_double(B.volume()) < 4.0 / 3 * std::numbers::pi * d3);
+  // (M22) in 3-D: the hull grown by B(δ), cut by X; here the grown box stays inside X, so the
+  // volume is that of the box ⊕ B(δ).
+  const Polytope K = eval::controllable_set_approximation(hull, delta, 32, X);
+  BOOST_TEST(K.contains(hull));
+  BOOST_TEST(X.contains(K));
+  BOOST_TEST((K.volume() == hull.minkowski_sum(B).volume()));
+  BOOST_TEST((K.volume() > hull.volume()));
+}

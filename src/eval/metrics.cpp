@@ -46,8 +46,12 @@ std::vector<P2> lattice_hull(std::vector<P2> pts) {
 }  // namespace
 
 Polytope hull_of_points(const Grid& grid, const std::vector<std::int64_t>& ids) {
-  if (grid.dim() != 2) throw std::invalid_argument("hull_of_points: planar grids only");
-  if (ids.empty()) return Polytope::empty(2);
+  if (ids.empty()) return Polytope::empty(grid.dim());
+  if (grid.dim() != 2) {
+    QMatrix V(static_cast<Eigen::Index>(ids.size()), grid.dim());
+    for (std::size_t r = 0; r < ids.size(); ++r) V.row(static_cast<Eigen::Index>(r)) = grid.exact_point(ids[r]).transpose();
+    return Polytope::from_vertices(V);
+  }
   std::vector<P2> pts;
   pts.reserve(ids.size());
   for (std::int64_t i : ids) pts.push_back({grid.index(i, 0), grid.index(i, 1)});
@@ -70,9 +74,27 @@ Polytope ball_polygon(const Rational& delta, int sides) {
   return Polytope::from_vertices(V);
 }
 
+Polytope ball_polytope(const Rational& delta, Eigen::Index n, int sides) {
+  if (n == 2) return ball_polygon(delta, sides);
+  if (n < 1) throw std::invalid_argument("ball_polytope: n must be >= 1");
+  if (delta <= 0) throw std::invalid_argument("ball_polytope: delta must be > 0");
+  // q <= 1/sqrt(n), exactly: the cube's vertices δq(±1, …, ±1) then have norm <= δ.
+  Rational q = from_double(1 / std::sqrt(static_cast<double>(n)));
+  while (q * q * n > 1) q -= Rational(1) / Rational(mpz_class(1) << 60);
+  const Eigen::Index cube = n <= 16 ? (Eigen::Index(1) << n) : 0;
+  QMatrix V = QMatrix::Zero(2 * n + cube, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    V(2 * i, i) = delta;
+    V(2 * i + 1, i) = -delta;
+  }
+  for (Eigen::Index k = 0; k < cube; ++k)
+    for (Eigen::Index i = 0; i < n; ++i) V(2 * n + k, i) = ((k >> i) & 1) ? Rational(delta * q) : Rational(-delta * q);
+  return Polytope::from_vertices(V);
+}
+
 Polytope controllable_set_approximation(const Polytope& hull, const Rational& delta, int sides, const Polytope& X) {
   if (hull.is_empty()) return Polytope::empty(X.dim());
-  return hull.minkowski_sum(ball_polygon(delta, sides)).intersect(X);
+  return hull.minkowski_sum(ball_polytope(delta, X.dim(), sides)).intersect(X);
 }
 
 const ControllerMetrics* Metrics::find(control::ControllerKind kind) const {
@@ -129,7 +151,10 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
     m.area_K_H_rmpc = to_double(*area_K_H_rmpc);
     m.area_K_H_rmpc_l1 = to_double(*area_K_H_l1);
   }
-  auto pct = [&](const Rational& a) { return area_K_H_l1 && *area_K_H_l1 > 0 ? to_double(100 * a / *area_K_H_l1) : 0.0; };
+  auto pct = [&](const Rational& a) -> std::optional<double> {
+    if (!area_K_H_l1 || *area_K_H_l1 <= 0) return std::nullopt;
+    return to_double(100 * a / *area_K_H_l1);
+  };
 
   for (const ControllerSweep& cs : sweep.controllers) {
     ControllerMetrics c;
@@ -147,13 +172,11 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
       c.cost_max = std::max(c.cost_max.value_or(o.cost), o.cost);
       c.reference_outside_U += o.reference_outside_U > 0;
     }
-    if (m.planar) {
-      c.hull = hull_of_points(grid, ids);
-      c.approximation = controllable_set_approximation(c.hull, sweep.grid_step, problem.ball_sides, X);
-      const Rational area = c.approximation.volume();
-      c.area = to_double(area);
-      c.area_pct_of_rmpc_l1 = pct(area);
-    }
+    c.hull = hull_of_points(grid, ids);
+    c.approximation = controllable_set_approximation(c.hull, sweep.grid_step, problem.ball_sides, X);
+    const Rational area = c.approximation.volume();
+    c.area = to_double(area);
+    c.area_pct_of_rmpc_l1 = pct(area);
     if (control::is_tube(cs.kind) && explicit_K_H) {
       const Rational& a = cs.kind == control::ControllerKind::Rmpc ? *area_K_H_rmpc : *area_K_H_l1;
       c.area_K_H = to_double(a);
@@ -164,7 +187,7 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
 
   // (M23) sublevel sets, compared with RMPC-L1's at the same ζ.
   const ControllerSweep* ref = sweep.find(control::ControllerKind::RmpcL1);
-  for (const Rational& zeta : m.planar ? problem.sublevels : std::vector<Rational>{}) {
+  for (const Rational& zeta : problem.sublevels) {
     std::vector<SublevelMetrics> row;
     std::vector<Rational> areas;
     for (const ControllerSweep& cs : sweep.controllers) {

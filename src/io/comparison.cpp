@@ -28,19 +28,15 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
   j["qp_count"] = s.qp_count;
   j["ball_sides"] = m.ball_sides;
   j["area_X"] = m.area_X;
+  j["measure"] = m.planar ? "area" : "volume";  // what every "area" below is
 
   json cs = json::object();
   for (const eval::ControllerMetrics& c : m.controllers) {
     json o;
     o["n_feasible"] = c.n_feasible;
     o["n_feasible_outer"] = c.n_feasible_outer;
-    if (m.planar) {
-      o["area"] = c.area;
-      o["area_pct_of_rmpc_l1"] = c.area_pct_of_rmpc_l1;
-    } else {
-      o["area"] = o["area_pct_of_rmpc_l1"] = nullptr;
-      o["area_reason"] = "the areas (M22), (M23) are computed for planar problems (n = 2) only";
-    }
+    o["area"] = c.area;  // an n-D volume for n != 2 (top-level "measure")
+    o["area_pct_of_rmpc_l1"] = maybe(c.area_pct_of_rmpc_l1);
     if (c.area_K_H) {
       o["area_K_H"] = *c.area_K_H;
       o["area_K_H_pct_of_rmpc_l1"] = maybe(c.area_K_H_pct_of_rmpc_l1);
@@ -105,25 +101,24 @@ std::string opt_num(const std::optional<double>& v, const char* f = "{:.4g}") {
 std::string comparison_text(const Evaluation& e) {
   const eval::SweepResult& s = *e.sweep;
   const eval::Metrics& m = *e.metrics;
-  std::string t = fmt::format("grid X_delta: delta = {}, {} points; {} QPs; B(delta) = regular {}-gon\n",
-                              to_decimal_string(s.grid_step, 6), s.n_grid, s.qp_count, m.ball_sides);
+  std::string t = fmt::format("grid X_delta: delta = {}, {} points; {} QPs; B(delta) = {}\n",
+                              to_decimal_string(s.grid_step, 6), s.n_grid, s.qp_count,
+                              m.planar ? fmt::format("regular {}-gon", m.ball_sides)
+                                       : std::string("hull of the cross-polytope and a cube inscribed in the ball"));
   t += fmt::format("{}(X) = {:.6g}; K_H: RMPC {}, RMPC-L1 {}{}\n\n", m.planar ? "area" : "volume", m.area_X,
                    opt_num(m.area_K_H_rmpc, "{:.6g}"), opt_num(m.area_K_H_rmpc_l1, "{:.6g}"),
                    m.area_K_H_rmpc ? "" : " (K_H kept as K_bar_H + Z: volume not computed)");
   t += fmt::format("{:<8} {:>9} {:>9} {:>10} {:>9} {:>10} {:>9} {:>11} {:>11} {:>9} {:>6}\n", "", "feasible", "outer",
-                   "area M22", "% RL1", "area K_H", "% RL1", "err min", "err max", "cost max", "r∉U");
-  auto planar = [&](double v, const char* f) {
-    return m.planar ? fmt::format(fmt::runtime(f), v) : std::string("-");
-  };
-  if (!m.planar) t += "(areas: planar problems only; K_H columns are volumes)\n";
+                   m.planar ? "area M22" : "vol M22", "% RL1", m.planar ? "area K_H" : "vol K_H", "% RL1", "err min",
+                   "err max", "cost max", "r∉U");
   for (const eval::ControllerMetrics& c : m.controllers)
     t += fmt::format("{:<8} {:>9} {:>9} {:>10} {:>9} {:>10} {:>9} {:>11} {:>11} {:>9} {:>6}\n",
-                     control::name(c.kind), c.n_feasible, c.n_feasible_outer, planar(c.area, "{:.5g}"),
-                     planar(c.area_pct_of_rmpc_l1, "{:.4g}"),
+                     control::name(c.kind), c.n_feasible, c.n_feasible_outer, fmt::format("{:.5g}", c.area),
+                     opt_num(c.area_pct_of_rmpc_l1),
                      opt_num(c.area_K_H, "{:.5g}"), opt_num(c.area_K_H_pct_of_rmpc_l1), opt_num(c.final_error_min, "{:.3e}"),
                      opt_num(c.final_error_max, "{:.3e}"), opt_num(c.cost_max), c.reference_outside_U);
-  if (m.planar) {
-    t += "\nsublevel sets V_delta(zeta) (M23): area, % of RMPC-L1's, ⊆ RMPC-L1's\n";
+  {
+    t += fmt::format("\nsublevel sets V_delta(zeta) (M23): {}, % of RMPC-L1's, ⊆ RMPC-L1's\n", m.planar ? "area" : "volume");
     t += fmt::format("{:<6}", "zeta");
     for (const eval::ControllerMetrics& c : m.controllers) t += fmt::format(" {:>20}", control::name(c.kind));
     t += "\n";

@@ -178,7 +178,7 @@ Figure controllable_sets_figure(const Evaluation& ev) {
     const svg::Style st = make_style("none", 1, svg::controller_colour(c.kind), 2, i < 7 ? kDash[i] : "");
     draw_set(o, f, c.approximation, st);
     legend.push_back({fmt::format("{} K_N,δ: area {} ({:.2f} %)", control::name(c.kind), fmt_area(c.area),
-                                  c.area_pct_of_rmpc_l1),
+                                  c.area_pct_of_rmpc_l1.value_or(0)),
                       st, svg::LegendEntry::Kind::Line});
   }
   const std::pair<ControllerKind, std::pair<const Polytope*, double>> kh[2] = {

@@ -192,7 +192,10 @@ void write_header(Writer& w, const Evaluation& ev) {
     meta += fmt::format(" Grid X_δ with δ = {}: {} points, swept with {} controllers.",
                         to_decimal_string(ev.grid->step, 8), ev.sweep->n_grid, ev.sweep->controllers.size());
   if (ev.metrics)
-    meta += fmt::format(" B(δ) of (M22) is the regular {}-gon inscribed in the circle of radius δ.", ev.metrics->ball_sides);
+    meta += ev.metrics->planar
+                ? fmt::format(" B(δ) of (M22) is the regular {}-gon inscribed in the circle of radius δ.", ev.metrics->ball_sides)
+                : std::string(" B(δ) of (M22) is the hull of the cross-polytope {±δ e_i} and a cube inscribed in the ball of "
+                              "radius δ; the areas are n-D volumes.");
   w.paragraph(meta);
   int pass = 0, fail = 0, finding = 0;
   for (const CheckLine& c : ev.checks) (c.holds ? pass : c.finding_only ? finding : fail) += 1;
@@ -213,16 +216,19 @@ void write_checks(Writer& w, const Evaluation& ev) {
 
 void write_controllable_sets(Writer& w, const eval::Metrics& m, const eval::SweepResult* sweep) {
   w.heading(2, "Controllable sets (M22, M24)");
-  w.paragraph(fmt::format("Area of X: {}. Area of K_H: RMPC {}, RMPC-L1 {}. Percentages are of the area of RMPC-L1's K_H; "
-                          "feasible points counted with the plant input (u(k) ∈ U) and with the outer signal (v(k) ∈ V).",
-                          num(m.area_X), opt(m.area_K_H_rmpc, 6), opt(m.area_K_H_rmpc_l1, 6)));
-  Table t{{"Controller", "feasible (u ∈ U)", "feasible (v ∈ V)", "area K_N,δ", "% of K_H(RMPC-L1)", "area K_H",
-           "K_H % of K_H(RMPC-L1)"},
+  const std::string measure = m.planar ? "area" : "volume";
+  w.paragraph(fmt::format(
+      "{0} of X: {1}. {0} of K_H: RMPC {2}, RMPC-L1 {3}. Percentages are of the {4} of RMPC-L1's K_H{5}; "
+      "feasible points counted with the plant input (u(k) ∈ U) and with the outer signal (v(k) ∈ V).",
+      m.planar ? "Area" : "Volume", num(m.area_X), opt(m.area_K_H_rmpc, 6), opt(m.area_K_H_rmpc_l1, 6), measure,
+      m.area_K_H_rmpc_l1 ? "" : " (not computed: K_H is kept as K̄_H ⊕ Z for n ≥ 3)"));
+  Table t{{"Controller", "feasible (u ∈ U)", "feasible (v ∈ V)", measure + " K_N,δ", "% of K_H(RMPC-L1)",
+           measure + " K_H", "K_H % of K_H(RMPC-L1)"},
           {}};
   for (const eval::ControllerMetrics& c : m.controllers) {
     t.rows.push_back({control::name(c.kind), num_cell(std::to_string(c.n_feasible)),
                       num_cell(std::to_string(c.n_feasible_outer)), num_cell(num(c.area)),
-                      num_cell(pct(c.area_pct_of_rmpc_l1)), num_cell(c.area_K_H ? num(*c.area_K_H) : "—"),
+                      num_cell(c.area_pct_of_rmpc_l1 ? pct(*c.area_pct_of_rmpc_l1) : "—"), num_cell(c.area_K_H ? num(*c.area_K_H) : "—"),
                       num_cell(c.area_K_H_pct_of_rmpc_l1 ? pct(*c.area_K_H_pct_of_rmpc_l1) : "—")});
   }
   w.table(t);
@@ -332,7 +338,7 @@ void write_page(Writer& w, const Evaluation& ev, const std::vector<Figure>& figu
     write_validation(w, ev, *ev.metrics);
     write_accuracy(w, *ev.metrics);
   } else {
-    w.paragraph("No metrics: the problem is not planar or the sweep was not run.");
+    w.paragraph("No metrics: the sweep was not run.");
   }
   write_sweep_and_timings(w, ev);
   if (!figures.empty()) {

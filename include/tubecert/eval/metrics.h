@@ -1,7 +1,7 @@
 // The metrics of METHOD §5 from a sweep: the controllable-set approximation (M22), the
 // cost sublevel sets (M23), the controllable-set comparison with K_H (M24), the validation
-// and the accuracy. The areas (M22), (M23) need a planar problem (n = 2); for other n the
-// counts, the accuracy, the K_H volumes and the validation are computed and `planar` is false.
+// and the accuracy, in any dimension: for n ≠ 2 the "areas" of (M22), (M23) are n-D volumes
+// (B(δ) then a polytope inscribed in the ball, ball_polytope) and `planar` is false.
 //
 // Everything geometric is exact: the feasible grid points are the rationals x_min + jδ, their
 // hull is computed on the integer lattice indices (no rounding), B(δ) is the regular polygon
@@ -21,15 +21,20 @@
 
 namespace tubecert::eval {
 
-/// The exact convex hull of the grid points `ids` (indices into a planar grid), as a Polytope
-/// (empty for no point; a point or a segment when the points are so).
+/// The exact convex hull of the grid points `ids` (indices into the grid), as a Polytope
+/// (empty for no point; lower-dimensional when the points are).
 Polytope hull_of_points(const Grid& grid, const std::vector<std::int64_t>& ids);
 
 /// B(δ): the regular polygon with `sides` vertices on the circle of radius δ (vertex 0 on
 /// the positive x1 axis), vertices rounded to double and taken exactly.
 Polytope ball_polygon(const Rational& delta, int sides);
 
-/// (M22): (hull ⊕ B(δ)) ∩ X (empty when hull is).
+/// B(δ) in Rⁿ, inscribed in the Euclidean ball of radius δ: ball_polygon(δ, sides) for n = 2;
+/// for n ≠ 2 the hull of the cross-polytope {±δ e_i} and the cube δq{±1}ⁿ with q <= 1/√n
+/// rational (every vertex within the ball, exactly; the cube only for n <= 16).
+Polytope ball_polytope(const Rational& delta, Eigen::Index n, int sides);
+
+/// (M22): (hull ⊕ B(δ)) ∩ X (empty when hull is), B(δ) = ball_polytope(δ, n, sides).
 Polytope controllable_set_approximation(const Polytope& hull, const Rational& delta, int sides, const Polytope& X);
 
 struct ControllerMetrics {
@@ -37,8 +42,8 @@ struct ControllerMetrics {
   std::int64_t n_feasible = 0, n_feasible_outer = 0;
   Polytope hull;             ///< conv(feasible grid points)
   Polytope approximation;    ///< K_{N,δ} of (M22)
-  double area = 0;           ///< area of K_{N,δ}
-  double area_pct_of_rmpc_l1 = 0;  ///< 100 · area / area(K_H of RMPC-L1)
+  double area = 0;           ///< area of K_{N,δ} (its n-D volume for n ≠ 2)
+  std::optional<double> area_pct_of_rmpc_l1;  ///< 100 · area / area(K_H of RMPC-L1), when that volume is known
   std::optional<double> area_K_H, area_K_H_pct_of_rmpc_l1;  ///< RMPC and RMPC-L1: their K_H
   std::optional<double> final_error_min, final_error_max, cost_max;  ///< over feasible points
   std::int64_t reference_outside_U = 0;  ///< feasible points where v(k) left U at some step
@@ -65,7 +70,9 @@ struct Validation {
 };
 
 struct Metrics {
-  bool planar = true;  ///< n = 2: the areas and sublevel sets were computed
+  /// n = 2: the "areas" are areas; otherwise they are n-D volumes (every quantity is computed
+  /// in every dimension, except the volume of K_H when it is kept as K̄_H ⊕ Z).
+  bool planar = true;
   int ball_sides = 32;
   Rational delta;
   double area_X = 0;
