@@ -18,11 +18,17 @@ BOOST_AUTO_TEST_CASE(three_state_sweep_validates_with_the_implicit_K_H) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   BOOST_TEST(j["n_grid"].get<int>() == 125);  // 5 × 5 × 5 points of [-3, 3]^3
   BOOST_TEST(j["K_H_area"]["RMPC"].is_null());  // K_H kept as a sum: no volume
+  BOOST_TEST(j["measure"] == "volume");
+  BOOST_TEST(j["area_X"].get<double>() == 216.0);  // [-3, 3]^3
   for (const char* c : {"RMPC", "RMPC-L1"}) {
     BOOST_TEST_CONTEXT(c) {
       const nlohmann::json& v = j["validation"][c];
       const nlohmann::json& o = j["controllers"][c];
       BOOST_TEST(v["holds"].get<bool>());
+      // (M22) in 3-D: a positive volume within X's.
+      BOOST_TEST(o["area"].get<double>() > 0);
+      BOOST_TEST(o["area"].get<double>() <= 216.0);
+      BOOST_TEST(o["area_pct_of_rmpc_l1"].is_null());
       BOOST_TEST(v["feasible_outside_K_H"].empty());
       BOOST_TEST(v["n_in_K_H"].get<int>() > 0);
       // QP feasibility (the outer signal in V: what the tube guarantees) and the exact rows agree.
