@@ -137,7 +137,7 @@ ZonotopeSumRows::ZonotopeSumRows(const Polytope& P, const Zonotope& Z) {
 }
 
 void ZonotopeSumRows::build(const Polytope* P, const Zonotope& Zin) {
-  const Zonotope Z = Zin.reduced();  // the same set, without zero or parallel generators
+  const Zonotope& Z = Zin;
   n_ = Z.dim();
   if (n_ < 2) throw std::invalid_argument("ZonotopeSumRows: needs n >= 2");
   if (exact::rank(Z.generators()) != n_)
@@ -209,22 +209,30 @@ void ZonotopeSumRows::build(const Polytope* P, const Zonotope& Zin) {
   const double g = static_cast<double>(G_.cols() + n_ + 8);
   h_.resize(R);
   eh_.resize(R);
-  const Eigen::Index block = 2048;
+  // In blocks of rows, the products in buffers allocated once (a fresh block per step spent
+  // more time in page faults than in the products).
+  const Eigen::Index block = 1024;
+  Eigen::MatrixXd PG(block, Gd.cols()), PV(block, Vd.rows());
+  Eigen::VectorXd hz(block), S(block);
   for (Eigen::Index r0 = 0; r0 < R; r0 += block) {
     check_time_limit("the rows of a zonotope sum");
     const Eigen::Index m = std::min(block, R - r0);
     const auto Ab = A_.middleRows(r0, m);
     const auto absAb = absA_.middleRows(r0, m);
-    const Eigen::VectorXd hz = (Ab * Gd).cwiseAbs().rowwise().sum() + Ab * cd;
-    Eigen::VectorXd S = (absAb * absG).rowwise().sum() + absAb * cd.cwiseAbs();
-    Eigen::VectorXd hp = Eigen::VectorXd::Zero(m), sp = Eigen::VectorXd::Zero(m);
+    PG.topRows(m).noalias() = Ab * Gd;
+    hz.head(m) = PG.topRows(m).cwiseAbs().rowwise().sum();
+    hz.head(m).noalias() += Ab * cd;
+    PG.topRows(m).noalias() = absAb * absG;
+    S.head(m) = PG.topRows(m).rowwise().sum();
+    S.head(m).noalias() += absAb * cd.cwiseAbs();
     if (V_.rows() > 0) {
-      hp = (Ab * Vd.transpose()).rowwise().maxCoeff();
-      sp = (absAb * absV.transpose()).rowwise().maxCoeff();
+      PV.topRows(m).noalias() = Ab * Vd.transpose();
+      hz.head(m) += PV.topRows(m).rowwise().maxCoeff();
+      PV.topRows(m).noalias() = absAb * absV.transpose();
+      S.head(m) += PV.topRows(m).rowwise().maxCoeff();
     }
-    h_.segment(r0, m) = hz + hp;
-    S += sp;
-    eh_.segment(r0, m) = (2 * gamma(g)) * S * (1 + gamma(g)) + Eigen::VectorXd::Constant(m, g * kUnderflowFloor);
+    h_.segment(r0, m) = hz.head(m);
+    eh_.segment(r0, m) = (2 * gamma(g)) * S.head(m) * (1 + gamma(g)) + Eigen::VectorXd::Constant(m, g * kUnderflowFloor);
   }
 }
 
@@ -280,12 +288,20 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, cons
     d.margin = -INFINITY;
     return d;
   }
-  const Eigen::VectorXd f = h_ - A_ * y;
-  const Eigen::VectorXd ay = absA_ * y.cwiseAbs();
-  Eigen::VectorXd e = eh_ + gamma(static_cast<double>(n_ + 4)) * ay +
-                      Eigen::VectorXd::Constant(rows(), static_cast<double>(n_ + 4) * kUnderflowFloor);
-  if (r.size() != 0) e += (absA_ * r) * (1 + 4 * kUnitRoundoff);
-  e *= 1 + 16 * kUnitRoundoff;  // the rounding of e itself
+  // Row i at ỹ: f̃ = h̃ − ãᵀỹ and its proven error bound e (one pass, no temporaries of the
+  // row count: a sweep calls this for every grid point).
+  const double gam = gamma(static_cast<double>(n_ + 4)), floor_n = static_cast<double>(n_ + 4) * kUnderflowFloor;
+  const bool has_r = r.size() != 0;
+  auto row_fe = [&](Eigen::Index i, double& f, double& e) {
+    double fy = 0, ay = 0, ar = 0;
+    for (Eigen::Index k = 0; k < n_; ++k) {
+      fy += A_(i, k) * y(k);
+      ay += absA_(i, k) * std::abs(y(k));
+      if (has_r) ar += absA_(i, k) * r(k);
+    }
+    f = h_(i) - fy;
+    e = (eh_(i) + gam * ay + ar * (1 + gam) + floor_n) * (1 + 16 * kUnitRoundoff);
+  };
   std::optional<QVector> yq;
   auto point = [&]() -> const QVector& {
     if (!yq) yq = exact_y();
@@ -296,10 +312,12 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, cons
   double min_hi = INFINITY;
   std::vector<std::int64_t> undecided;
   for (Eigen::Index i = 0; i < rows(); ++i) {
-    const double lo = f(i) - e(i), hi = f(i) + e(i);
+    double f, e;
+    row_fe(i, f, e);
+    const double lo = f - e, hi = f + e;
     if (hi < 0) outside = true;
     else if (lo < 0) undecided.push_back(i);
-    const double m = f(i) / norm_(i);
+    const double m = f / norm_(i);
     if (m < best) best = m, d.row = i;
     const double hin = hi / norm_(i);
     min_hi = std::min(min_hi, hin + std::abs(hin) * 8 * kUnitRoundoff + kUnderflowFloor);
@@ -318,7 +336,9 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, cons
   if (exact_margin) {
     std::optional<Rational> m;
     for (Eigen::Index i = 0; i < rows(); ++i) {
-      const double lon = (f(i) - e(i)) / norm_(i);
+      double f, e;
+      row_fe(i, f, e);
+      const double lon = (f - e) / norm_(i);
       if (lon - std::abs(lon) * 8 * kUnitRoundoff - kUnderflowFloor > min_hi) continue;
       ++d.exact_rows;
       Rational q = row_margin(i, point());
