@@ -5,6 +5,7 @@
 // and the exact rows of K̄_H ⊕ Z.
 #include <boost/test/unit_test.hpp>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "cli_run.h"
@@ -38,4 +39,21 @@ BOOST_AUTO_TEST_CASE(three_state_sweep_validates_with_the_implicit_K_H) {
                  static_cast<std::size_t>(v["n_in_K_H"].get<int>() - o["n_feasible"].get<int>()));
     }
   }
+}
+
+BOOST_AUTO_TEST_CASE(three_state_report_draws_a_slice) {
+  const std::string file = std::string(TUBECERT_SOURCE_DIR) + "/examples/three_state.yaml";
+  const auto dir = std::filesystem::temp_directory_path() / "tubecert_test_sweep_nd_report";
+  std::filesystem::remove_all(dir);
+  const tubecert_test::CliRun r = run_cli("--out " + dir.string() + " reproduce " + file + " --grid-step 1.5 --no-adversarial");
+  BOOST_TEST(r.status == 0);
+  // n = 3: the slice x3 = 0 of the controllable sets and the final errors; no 2-D-only figure.
+  const std::string svg = tubecert_test::read_file((dir / "eval_controllable_sets_slice.svg").string());
+  BOOST_TEST(svg.find("the slice x3 = 0") != std::string::npos);
+  BOOST_TEST(svg.find("a section, not a projection") != std::string::npos);
+  BOOST_TEST(std::filesystem::exists(dir / "eval_final_error.svg"));
+  BOOST_TEST(!std::filesystem::exists(dir / "eval_controllable_sets.svg"));
+  const std::string md = tubecert_test::read_file((dir / "report.md").string());
+  BOOST_TEST(md.find("Volume of X: 216") != std::string::npos);
+  std::filesystem::remove_all(dir);
 }

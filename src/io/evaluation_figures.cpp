@@ -207,6 +207,107 @@ Figure controllable_sets_figure(const Evaluation& ev) {
   return fig;
 }
 
+// ---- eval_controllable_sets_slice.svg (n >= 3) ---------------------------------------------
+
+// The slice {x : x_j = c_j for j >= 2} of P as a polygon in (x1, x2): P's rows with the fixed
+// coordinates moved to the right-hand side (exact; empty when the plane misses P).
+Polytope slice_2d(const Polytope& P, const QVector& c) {
+  const Eigen::Index n = P.dim();
+  QVector b = P.b();
+  for (Eigen::Index j = 2; j < n; ++j) b -= P.A().col(j) * c(j);
+  return Polytope::from_halfspaces(P.A().leftCols(2), b);
+}
+
+// The slice's fixed coordinates: per coordinate j >= 2, the lattice value origin_j + kδ nearest
+// to 0 with k >= 0 (0 itself when it is on the grid).
+QVector slice_point(const eval::Grid& g) {
+  QVector c = QVector::Zero(g.dim());
+  for (Eigen::Index j = 2; j < g.dim(); ++j) {
+    const Rational k = -g.origin(j) / g.step;
+    mpz_class fl;
+    mpz_fdiv_q(fl.get_mpz_t(), k.get_num_mpz_t(), k.get_den_mpz_t());  // floor
+    Rational cand(fl);
+    if ((k - cand) * 2 > 1) cand += 1;
+    if (cand < 0) cand = 0;
+    c(j) = g.origin(j) + cand * g.step;
+  }
+  return c;
+}
+
+Figure controllable_sets_slice_figure(const Evaluation& ev) {
+  const eval::Metrics& m = *ev.metrics;
+  const eval::Grid& g = *ev.grid;
+  const Eigen::Index n = g.dim();
+  const QVector c = slice_point(g);
+  std::string plane;
+  for (Eigen::Index j = 2; j < n; ++j) plane += fmt::format("{}x{} = {}", j > 2 ? ", " : "", j + 1, to_decimal_string(c(j), 6));
+  const Polytope X = slice_2d(ev.design->rmpc.X, c);
+  const DataBox b = box_of(X);
+  const svg::Frame f = svg::Frame::equal_scale(75, 60, 600, b.xlo, b.xhi, b.ylo, b.yhi);
+  svg::Document o(f.box.x + f.box.w + 380, 0, "ev-slice");
+  o.text(20, 26, fmt::format("{}: controllable sets, the slice {}", ev.design->problem.name, plane),
+         "font-size=\"16\" font-weight=\"bold\"");
+  o.axes(f, state_axes(""));
+  o.begin_clip(f);
+  const svg::Style sX = make_style("none", 1, "#222222", 1.2);
+  draw_set(o, f, X, sX);
+  std::vector<svg::LegendEntry> legend{{"X (state constraints)", sX, svg::LegendEntry::Kind::Line}};
+  static const char* kDash[7] = {"", "9 3", "", "3 3", "12 3 3 3", "6 2 2 2", ""};
+  for (const eval::ControllerMetrics& cm : m.controllers) {
+    const auto i = static_cast<std::size_t>(std::find(control::kAllControllers.begin(), control::kAllControllers.end(),
+                                                      cm.kind) -
+                                            control::kAllControllers.begin());
+    const svg::Style st = make_style("none", 1, svg::controller_colour(cm.kind), 2, i < 7 ? kDash[i] : "");
+    if (!cm.approximation.is_empty()) draw_set(o, f, slice_2d(cm.approximation, c), st);
+    legend.push_back({fmt::format("{} K_N,δ (volume {})", control::name(cm.kind), fmt_area(cm.area)), st,
+                      svg::LegendEntry::Kind::Line});
+  }
+  for (std::size_t t = 0; t < 2; ++t) {
+    const ControllerKind kind = t == 0 ? ControllerKind::Rmpc : ControllerKind::RmpcL1;
+    const std::string& col = svg::controller_colour(kind);
+    const svg::Style st = make_style(col, 0.10, col, 1.2, "2 3");
+    const SetBundle& sb = (*ev.sets)[t].sets;
+    draw_set(o, f, slice_2d(sb.explicit_sets ? sb.K_H : sb.K_bar.back(), c), st);
+    legend.push_back({fmt::format("{} {}", control::name(kind), sb.explicit_sets ? "K_H" : "K̄_H (inside K_H)"), st,
+                      svg::LegendEntry::Kind::Swatch});
+  }
+  // RMPC-L1's feasible grid points on the slice.
+  if (const eval::ControllerSweep* cs = find_sweep(*ev.sweep, ControllerKind::RmpcL1)) {
+    std::vector<Eigen::Index> rows;
+    for (std::size_t p = 0; p < cs->points.size(); ++p) {
+      if (!cs->points[p].feasible) continue;
+      const QVector y = g.exact_point(grid_id(*ev.sweep, p));
+      bool on = true;
+      for (Eigen::Index j = 2; j < n && on; ++j) on = y(j) == c(j);
+      if (on) rows.push_back(static_cast<Eigen::Index>(p));
+    }
+    Eigen::MatrixXd P(static_cast<Eigen::Index>(rows.size()), 2);
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      P.row(static_cast<Eigen::Index>(r)) = g.points.row(grid_id(*ev.sweep, static_cast<std::size_t>(rows[r]))).head(2);
+    const svg::Style sp = make_style(svg::controller_colour(ControllerKind::RmpcL1), 1, "none", 0);
+    if (P.rows() > 0) o.circles(f, P, 2.5, sp, "class=\"feasible\"");
+    legend.push_back({fmt::format("RMPC-L1 feasible grid points on the slice ({})", P.rows()), sp,
+                      svg::LegendEntry::Kind::Swatch});
+  }
+  o.end_clip();
+  const double ly = o.legend(f.box.x + f.box.w + 20, f.box.y, legend, 1, 0, "Legend");
+  o.text(f.box.x + f.box.w + 20, ly + 14, fmt::format("volume X = {}", fmt_area(m.area_X)), "font-size=\"11\"");
+  Figure fig;
+  fig.file_name = "eval_controllable_sets_slice.svg";
+  fig.title = "Controllable sets: a 2-D slice";
+  fig.caption = fmt::format(
+      "The slice {} (a section, not a projection) of the {}-D sets: X, each controller's K_N,δ = "
+      "(conv(feasible grid points) ⊕ B(δ)) ∩ X (M22) with δ = {}, and for RMPC and RMPC-L1 {} (shaded, dotted); the "
+      "dots are RMPC-L1's feasible grid points that lie on the slice. Volumes are of the {}-D sets.",
+      plane, n, to_decimal_string(ev.grid->step, 6),
+      (*ev.sets)[1].sets.explicit_sets ? "the robust controllable set K_H (M24)"
+                                       : "K̄_H, whose sum with Z is K_H (K_H itself is kept as that sum and not drawn)",
+      n);
+  finish(o, f.box.y + f.box.h + 50, fig.caption);
+  fig.svg = o.str();
+  return fig;
+}
+
 // ---- eval_sublevel_sets.svg ---------------------------------------------------------------
 
 // A light-to-dark ramp for the sublevels (viridis, reversed: small ζ dark).
@@ -420,7 +521,13 @@ Figure final_error_figure(const Evaluation& ev) {
 std::vector<Figure> evaluation_figures(const Evaluation& ev) {
   std::vector<Figure> figures;
   if (!ev.design || !ev.sets || ev.sets->size() < 2 || !ev.grid || !ev.sweep || !ev.metrics) return figures;
-  if (ev.design->problem.n() != 2 || ev.grid->dim() != 2) return figures;
+  if (ev.design->problem.n() != 2 || ev.grid->dim() != 2) {
+    // n >= 3: a 2-D slice of the controllable sets, and the final errors (any n).
+    if (ev.grid->dim() >= 3 && !slice_2d(ev.design->rmpc.X, slice_point(*ev.grid)).is_empty())
+      figures.push_back(controllable_sets_slice_figure(ev));
+    figures.push_back(final_error_figure(ev));
+    return figures;
+  }
   figures.push_back(sets_figure(ev));
   figures.push_back(controllable_sets_figure(ev));
   figures.push_back(sublevel_figure(ev));
