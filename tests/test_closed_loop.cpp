@@ -7,6 +7,7 @@
 #include <random>
 
 #include "reference_fixture.h"
+#include "test_polytope_util.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/invariance/certificates.h"
@@ -27,22 +28,8 @@ Eigen::VectorXd vec2(double a, double b) {
   return v;
 }
 
-// Random points of a polytope: convex combinations of its vertices pulled towards its
-// Chebyshev centre by `shrink` (so that rounding to double keeps them inside).
 std::vector<Eigen::VectorXd> sample(const Polytope& P, int count, double shrink, unsigned seed) {
-  const Eigen::MatrixXd V = P.vertices_double();
-  const Eigen::VectorXd c = to_double(P.chebyshev_center().first);
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Eigen::VectorXd> out;
-  for (int i = 0; i < count; ++i) {
-    Eigen::VectorXd w(V.rows());
-    for (Eigen::Index j = 0; j < w.size(); ++j) w(j) = -std::log(u(rng) + 1e-300);
-    w /= w.sum();
-    const Eigen::VectorXd x = V.transpose() * w;
-    out.push_back(c + shrink * (x - c));
-  }
-  return out;
+  return tubecert::test::sample_points(P, count, shrink, seed);
 }
 
 double max_trajectory_gap(const sim::ClosedLoopRun& a, const sim::ClosedLoopRun& b) {

@@ -4,8 +4,7 @@
 // (recursive feasibility, METHOD §3), and a tube that is too small must be caught.
 #include <boost/test/unit_test.hpp>
 
-#include <random>
-
+#include "test_polytope_util.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/problem_file.h"
@@ -29,21 +28,7 @@ const ThreeState& three_state() {
   return f;
 }
 
-// Points of P: convex combinations of its vertices, pulled towards the vertex mean by `shrink`.
-std::vector<Eigen::VectorXd> sample(const Polytope& P, int count, double shrink, unsigned seed) {
-  const Eigen::MatrixXd V = P.vertices_double();
-  const Eigen::VectorXd c = V.colwise().mean().transpose();
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Eigen::VectorXd> out;
-  for (int i = 0; i < count; ++i) {
-    Eigen::VectorXd w(V.rows());
-    for (Eigen::Index j = 0; j < w.size(); ++j) w(j) = -std::log(u(rng) + 1e-300);
-    w /= w.sum();
-    out.push_back(c + shrink * (V.transpose() * w - c));
-  }
-  return out;
-}
+using tubecert::test::sample_points;
 
 }  // namespace
 
@@ -67,7 +52,7 @@ BOOST_AUTO_TEST_CASE(z_stays_a_zonotope_and_the_qp_takes_its_generators) {
   // From points of K̄_H ⊆ K_H every run is feasible and keeps its tube.
   for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
     const Polytope& K_bar_H = f.sets[control::has_l1_layer(k) ? 1 : 0].sets.K_bar.back();
-    for (const Eigen::VectorXd& x0 : sample(K_bar_H, 4, 0.95, 5)) {
+    for (const Eigen::VectorXd& x0 : sample_points(K_bar_H, 4, 0.95, 5)) {
       const sim::ClosedLoopRun r = suite.run(k, x0);
       BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
         BOOST_TEST(r.completed);
@@ -95,7 +80,7 @@ BOOST_AUTO_TEST_CASE(a_tube_smaller_than_the_rpi_set_is_caught_in_3d) {
   control::ControllerOptions opt;
   opt.record = sim::RecordLevel::Summary;
   const control::ControllerSuite suite(f.d, f.sets, opt);
-  const Eigen::VectorXd x0 = sample(f.sets[0].sets.K_bar.back(), 1, 0.9, 3).front();
+  const Eigen::VectorXd x0 = sample_points(f.sets[0].sets.K_bar.back(), 1, 0.9, 3).front();
   const sim::ClosedLoopRun r = suite.run(ControllerKind::Rmpc, x0);
   const sim::RunCertificate* claim = r.certificate("x(k+1) − x̄1*(k) ∈ Z");
   const sim::RunCertificate* w = r.certificate("w(k) ∈ W");

@@ -426,14 +426,15 @@ BOOST_AUTO_TEST_CASE(text_from_the_problem_is_escaped) {
   BOOST_TEST(md.find("check &lt;b&gt;bold&lt;/b&gt;") != std::string::npos);
 }
 
-BOOST_AUTO_TEST_CASE(no_figures_unless_planar) {
+BOOST_AUTO_TEST_CASE(only_dimension_free_figures_unless_planar) {
   Data d = data();
   d.design.problem.A = QMatrix::Zero(3, 3);  // a 3-state problem as far as the report can tell
   const io::Evaluation e = d.evaluation();
-  BOOST_TEST(io::evaluation_figures(e).empty());
-  const std::string html = io::report_html(e, {});
-  BOOST_TEST(html.find("<figure") == std::string::npos);
-  BOOST_TEST(html.find("<h2>Figures</h2>") == std::string::npos);
+  // None of the planar figures; the final errors are the same in any n (and the grid here is
+  // 2-D, so there is no 3-D slice to draw either; test_sweep_nd_cli draws one).
+  const std::vector<io::Figure> figs = io::evaluation_figures(e);
+  BOOST_REQUIRE(figs.size() == 1);
+  BOOST_TEST(figs[0].file_name == "eval_final_error.svg");
   // Nothing to draw without the data either.
   io::Evaluation none = data().evaluation();
   none.sweep = nullptr;

@@ -1,6 +1,8 @@
 // Shared helpers for the Polytope tests (not a test file itself).
 #pragma once
 
+#include <Eigen/Core>
+#include <cmath>
 #include <initializer_list>
 #include <random>
 #include <string>
@@ -120,6 +122,23 @@ inline bool satisfies(const QMatrix& A, const QVector& b, const QVector& x) {
   for (Eigen::Index i = 0; i < A.rows(); ++i)
     if ((A.row(i) * x)(0) > b(i)) return false;
   return true;
+}
+
+/// Random points of P: convex combinations of its vertices (exponential weights), pulled
+/// towards its Chebyshev centre by `shrink` (so that rounding to double keeps them inside).
+inline std::vector<Eigen::VectorXd> sample_points(const Polytope& P, int count, double shrink, unsigned seed) {
+  const Eigen::MatrixXd V = P.vertices_double();
+  const Eigen::VectorXd c = to_double(P.chebyshev_center().first);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Eigen::VectorXd> out;
+  for (int i = 0; i < count; ++i) {
+    Eigen::VectorXd w(V.rows());
+    for (Eigen::Index j = 0; j < w.size(); ++j) w(j) = -std::log(u(rng) + 1e-300);
+    w /= w.sum();
+    out.push_back(c + shrink * (V.transpose() * w - c));
+  }
+  return out;
 }
 
 }  // namespace tubecert::test

@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "test_polytope_util.h"
 #include "tubecert/geometry/zonotope_rows.h"
 #include "tubecert/limits.h"
 
@@ -14,11 +15,7 @@ using namespace tubecert;
 
 namespace {
 
-Rational q(int p, int d) {
-  Rational r(p, d);
-  r.canonicalize();
-  return r;
-}
+Rational q(int p, int d) { return tubecert::test::qq(p, d); }
 
 Zonotope random_zonotope(std::mt19937& rng, int n, int m) {
   std::uniform_int_distribution<int> v(-5, 5), d(1, 4);

@@ -70,6 +70,23 @@ void finish(svg::Document& o, double y, const std::string& caption) {
 
 std::string fmt_area(double a) { return fmt::format("{:.6g}", a); }
 
+// Every controller's K_N,δ (M22), seen through `view` (the identity in 2-D, a slice in n-D),
+// outlined in its colour and dash, with its legend entry.
+template <class View, class Label>
+void draw_approximations(svg::Document& o, const svg::Frame& f, const eval::Metrics& m, View view,
+                         std::vector<svg::LegendEntry>& legend, Label label) {
+  // Distinct dashes as well as colours: sets that nearly coincide stay distinguishable.
+  static const char* kDash[7] = {"", "9 3", "", "3 3", "12 3 3 3", "6 2 2 2", ""};
+  for (const eval::ControllerMetrics& c : m.controllers) {
+    const auto i = static_cast<std::size_t>(std::find(control::kAllControllers.begin(), control::kAllControllers.end(),
+                                                      c.kind) -
+                                            control::kAllControllers.begin());
+    const svg::Style st = make_style("none", 1, svg::controller_colour(c.kind), 2, i < 7 ? kDash[i] : "");
+    draw_set(o, f, view(c.approximation), st);
+    legend.push_back({label(c), st, svg::LegendEntry::Kind::Line});
+  }
+}
+
 // ---- eval_sets_rmpc_l1.svg ----------------------------------------------------------------
 
 Figure sets_figure(const Evaluation& ev) {
@@ -168,19 +185,11 @@ Figure controllable_sets_figure(const Evaluation& ev) {
   o.begin_clip(f);
   const svg::Style sX = make_style("none", 1, "#222222", 1.2);
   draw_set(o, f, ev.design->rmpc.X, sX);
-  // Distinct dashes as well as colours: sets that nearly coincide stay distinguishable.
-  static const char* kDash[7] = {"", "9 3", "", "3 3", "12 3 3 3", "6 2 2 2", ""};
   std::vector<svg::LegendEntry> legend{{"X (state constraints)", sX, svg::LegendEntry::Kind::Line}};
-  for (const eval::ControllerMetrics& c : m.controllers) {
-    const auto i = static_cast<std::size_t>(std::find(control::kAllControllers.begin(), control::kAllControllers.end(),
-                                                      c.kind) -
-                                            control::kAllControllers.begin());
-    const svg::Style st = make_style("none", 1, svg::controller_colour(c.kind), 2, i < 7 ? kDash[i] : "");
-    draw_set(o, f, c.approximation, st);
-    legend.push_back({fmt::format("{} K_N,δ: area {} ({:.2f} %)", control::name(c.kind), fmt_area(c.area),
-                                  c.area_pct_of_rmpc_l1.value_or(0)),
-                      st, svg::LegendEntry::Kind::Line});
-  }
+  draw_approximations(o, f, m, [](const Polytope& P) { return P; }, legend, [](const eval::ControllerMetrics& c) {
+    return fmt::format("{} K_N,δ: area {} ({:.2f} %)", control::name(c.kind), fmt_area(c.area),
+                       c.area_pct_of_rmpc_l1.value_or(0));
+  });
   const std::pair<ControllerKind, std::pair<const Polytope*, double>> kh[2] = {
       {ControllerKind::Rmpc, {&(*ev.sets)[0].sets.K_H, m.area_K_H_rmpc.value_or(0)}},
       {ControllerKind::RmpcL1, {&(*ev.sets)[1].sets.K_H, m.area_K_H_rmpc_l1.value_or(0)}}};
@@ -252,16 +261,10 @@ Figure controllable_sets_slice_figure(const Evaluation& ev) {
   const svg::Style sX = make_style("none", 1, "#222222", 1.2);
   draw_set(o, f, X, sX);
   std::vector<svg::LegendEntry> legend{{"X (state constraints)", sX, svg::LegendEntry::Kind::Line}};
-  static const char* kDash[7] = {"", "9 3", "", "3 3", "12 3 3 3", "6 2 2 2", ""};
-  for (const eval::ControllerMetrics& cm : m.controllers) {
-    const auto i = static_cast<std::size_t>(std::find(control::kAllControllers.begin(), control::kAllControllers.end(),
-                                                      cm.kind) -
-                                            control::kAllControllers.begin());
-    const svg::Style st = make_style("none", 1, svg::controller_colour(cm.kind), 2, i < 7 ? kDash[i] : "");
-    if (!cm.approximation.is_empty()) draw_set(o, f, slice_2d(cm.approximation, c), st);
-    legend.push_back({fmt::format("{} K_N,δ (volume {})", control::name(cm.kind), fmt_area(cm.area)), st,
-                      svg::LegendEntry::Kind::Line});
-  }
+  draw_approximations(o, f, m, [&](const Polytope& P) { return P.is_empty() ? Polytope::empty(2) : slice_2d(P, c); },
+                      legend, [](const eval::ControllerMetrics& cm) {
+                        return fmt::format("{} K_N,δ (volume {})", control::name(cm.kind), fmt_area(cm.area));
+                      });
   for (std::size_t t = 0; t < 2; ++t) {
     const ControllerKind kind = t == 0 ? ControllerKind::Rmpc : ControllerKind::RmpcL1;
     const std::string& col = svg::controller_colour(kind);
