@@ -136,8 +136,8 @@ ZonotopeSumRows::ZonotopeSumRows(const Polytope& P, const Zonotope& Z) {
   build(&P, Z);
 }
 
-void ZonotopeSumRows::build(const Polytope* P, const Zonotope& Zin) {
-  const Zonotope& Z = Zin;
+void ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z) {
+  // Zero and parallel generators are kept: they give zero normals (skipped) or repeated rows.
   n_ = Z.dim();
   if (n_ < 2) throw std::invalid_argument("ZonotopeSumRows: needs n >= 2");
   if (exact::rank(Z.generators()) != n_)

@@ -126,7 +126,7 @@ std::string comparison_text(const Evaluation& e) {
       t += fmt::format("{:<6}", zeta);
       for (const eval::SublevelMetrics& l : row)
         t += fmt::format(" {:>20}",
-                         fmt::format("{:.4g} {}% {}", l.area, opt_num(l.pct, "{:.3g}"), l.subset_of_rmpc_l1 ? "⊆" : "⊄"));
+                         fmt::format("{:.4g} {}{} {}", l.area, opt_num(l.pct, "{:.3g}"), l.pct ? "%" : "", l.subset_of_rmpc_l1 ? "⊆" : "⊄"));
       t += "\n";
     }
   }
