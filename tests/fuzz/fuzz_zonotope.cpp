@@ -1,0 +1,122 @@
+// libFuzzer harness: zonotopes (geometry/zonotope.h) and their exact membership rows
+// (geometry/zonotope_rows.h) against the Polytope engine.
+//
+// The bytes decode into a zonotope Z in 2-D or 3-D (centre and 1–6 generators, entries p/d with
+// p in [−6, 6], d in [1, 4]; zero, repeated and parallel generators and rank-deficient sets all
+// occur), optionally a polytope P (the hull of 1–6 small integer points), and probe points: a
+// few decoded ones, each vertex of the set, and each vertex moved 2^−70 of its offset from an
+// interior point outwards and inwards (closer than any double resolves).
+//
+// Oracles (K = Z, or P ⊕ Z; K_ref its exact H-form by Zonotope::to_polytope and minkowski_sum):
+//   support, volume   h_Z(a) = h_{K_ref}(a) on K_ref's facet normals and the probe directions;
+//                     vol Z = vol of Z.to_polytope()
+//   rows              ZonotopeSumRows(Z) / (P, Z) is refused with std::invalid_argument exactly
+//                     when Z is flat (rank G < n); otherwise for every probe point y:
+//                     the verdict (filter first, and with the exact margin) equals y ∈ K_ref, and
+//                     inside K the exact margin is K_ref's ℓ1 distance to the boundary,
+//                     min_i (b_i − a_iᵀy)/‖a_i‖∞; outside it is negative
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fuzz_util.h"
+#include "tubecert/exact/linear_algebra.h"
+#include "tubecert/geometry/zonotope.h"
+#include "tubecert/geometry/zonotope_rows.h"
+
+using namespace tubecert;
+using tubecert_fuzz::ByteReader;
+
+namespace {
+
+void require(bool ok, const std::string& what) { tubecert_fuzz::require(ok, "fuzz_zonotope", what); }
+
+Rational small(ByteReader& in) {
+  Rational r(in.in_range(-6, 6), in.in_range(1, 4));
+  r.canonicalize();
+  return r;
+}
+
+Rational hform_margin(const Polytope& K, const QVector& y) {
+  std::optional<Rational> m;
+  for (Eigen::Index i = 0; i < K.num_facets(); ++i) {
+    Rational norm = 0;
+    for (Eigen::Index k = 0; k < K.dim(); ++k) norm = std::max(norm, Rational(abs(K.A()(i, k))));
+    const Rational s = (K.b()(i) - (K.A().row(i) * y)(0)) / norm;
+    if (!m || s < *m) m = s;
+  }
+  return *m;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  ByteReader in(data, size);
+  const int n = in.flag() ? 3 : 2;
+  const int m = in.in_range(1, 6);
+  QVector c(n);
+  QMatrix G(n, m);
+  for (int i = 0; i < n; ++i) c(i) = small(in);
+  for (int j = 0; j < m; ++j) {
+    const int kind = in.in_range(0, 5);  // 0: zero, 1: a multiple of the previous, else random
+    for (int i = 0; i < n; ++i) G(i, j) = small(in);
+    if (kind == 0) G.col(j).setZero();
+    if (kind == 1 && j > 0) G.col(j) = Rational(in.in_range(-3, 3)) * G.col(j - 1);
+  }
+  const bool with_P = in.flag();
+  const int np = in.in_range(1, 6);
+  QMatrix Vp(np, n);
+  for (int j = 0; j < np; ++j)
+    for (int i = 0; i < n; ++i) Vp(j, i) = in.in_range(-4, 4);
+  std::vector<QVector> probes;
+  const int nprobe = in.in_range(0, 4);
+  for (int k = 0; k < nprobe; ++k) {
+    QVector y(n);
+    for (int i = 0; i < n; ++i) y(i) = small(in) * 2;
+    probes.push_back(y);
+  }
+
+  const std::string ctx = "n = " + std::to_string(n) + ", m = " + std::to_string(m) + (with_P ? ", with P" : "");
+  try {
+    const Zonotope Z(c, G);
+    const Polytope Zref = Z.to_polytope();
+    require(Z.volume() == Zref.volume(), ctx + ": vol Z differs from the volume of its H-form");
+    for (Eigen::Index i = 0; i < Zref.num_facets(); ++i) {
+      const QVector a = Zref.A().row(i).transpose();
+      require(Z.support(a) == Zref.support(a), ctx + ": h_Z differs from its H-form's support");
+    }
+    const Polytope P = Polytope::from_vertices(Vp);
+    const Polytope K = with_P ? P.minkowski_sum(Zref) : Zref;
+    const bool flat = exact::rank(G) < n;
+    std::optional<ZonotopeSumRows> rows;
+    try {
+      rows.emplace(with_P ? ZonotopeSumRows(P, Z) : ZonotopeSumRows(Z));
+      require(!flat, ctx + ": rows built for a flat zonotope");
+    } catch (const std::invalid_argument&) {
+      require(flat, ctx + ": rows refused for a full-dimensional zonotope");
+    }
+    if (!rows) return 0;
+    const QVector inner = K.interior_point();
+    const Rational tiny = Rational(1) / Rational(mpz_class(1) << 70);
+    for (Eigen::Index j = 0; j < K.num_vertices(); ++j) {
+      const QVector v = K.vertices().row(j).transpose();
+      probes.push_back(v);
+      probes.push_back(QVector(v + tiny * (v - inner)));
+      probes.push_back(QVector(v - tiny * (v - inner)));
+    }
+    for (const QVector& y : probes) {
+      const bool in_K = K.contains(y);
+      require(rows->decide(y, false).holds == in_K, ctx + ": the filtered verdict differs from the H-form's");
+      const ZonotopeSumRows::Decision d = rows->decide(y, true);
+      require(d.holds == in_K && d.exact_margin.has_value(), ctx + ": the exact verdict differs from the H-form's");
+      if (in_K) require(*d.exact_margin == hform_margin(K, y), ctx + ": the exact margin is not the l1 distance");
+      else require(*d.exact_margin < 0, ctx + ": an outside point has a margin >= 0");
+    }
+  } catch (const std::exception& e) {
+    require(false, ctx + ": unexpected exception: " + e.what());
+  }
+  return 0;
+}
