@@ -13,7 +13,10 @@
 // cost (Q, R) the problem's. The QPs see the exact sets as double rows, each moved inwards by
 // ControllerOptions::constraint_backoff, so that a solution the QP solver accepts (to its
 // feasibility tolerance) lies inside the exact sets and the solver checks of the run
-// certificates (x − x̄0* ∈ Z, x̄0* ∈ X̄) are not failed by rounding (docs/controllers.md).
+// certificates (x − x̄0* ∈ Z, x̄0* ∈ X̄) are not failed by rounding (docs/controllers.md). When
+// Z is kept as a zonotope (n >= 3) the RMPC QPs take it in generator form with the generators
+// scaled by 1 − constraint_backoff, and the run certificates decide x ∈ Z by Z's exact
+// candidate-normal rows (geometry/zonotope_rows.h), built once per model here.
 //
 // An infeasible QP ends the run. Before it does, the infeasibility is proven: by the solver's
 // Farkas certificate checked in floating point with bounded rounding when that suffices
@@ -59,7 +62,8 @@ struct ControllerOptions {
   /// Start each QP from the previous step's active set (changes iterations, not answers).
   bool warm_start = true;
   /// Every inequality row a x <= b of a QP set becomes a x <= b − backoff·‖a‖₂ (a distance),
-  /// and the input interval shrinks by backoff at each end. Must exceed the QP solver's
+  /// and the input interval shrinks by backoff at each end; a zonotope Z = c + G[−1, 1]^g
+  /// becomes c + (1 − backoff) G [−1, 1]^g. Must exceed the QP solver's
   /// feasibility tolerance (ActiveSetOptions::feasibility_tolerance, in the decision space)
   /// by a margin; it makes the controllers conservative by that distance.
   double constraint_backoff = 1e-7;
