@@ -141,4 +141,18 @@ inline std::vector<Eigen::VectorXd> sample_points(const Polytope& P, int count, 
   return out;
 }
 
+/// The normalised margin of y in P from P's H-form: min_i (b_i − a_iᵀy) / ‖a_i‖∞; inside P it
+/// is the ℓ1 distance from y to P's boundary (the margin ZonotopeSumRows reports).
+inline Rational l1_margin(const Polytope& P, const QVector& y) {
+  bool first = true;
+  Rational m;
+  for (Eigen::Index i = 0; i < P.num_facets(); ++i) {
+    Rational norm = 0;
+    for (Eigen::Index k = 0; k < P.dim(); ++k) norm = std::max(norm, Rational(abs(P.A()(i, k))));
+    const Rational s = (P.b()(i) - (P.A().row(i) * y)(0)) / norm;
+    if (first || s < m) m = s, first = false;
+  }
+  return m;
+}
+
 }  // namespace tubecert::test

@@ -41,18 +41,6 @@ Polytope random_polytope(std::mt19937& rng, int n, int points) {
   }
 }
 
-// The exact normalised margin from an H-form: min_i (b_i − a_iᵀy) / ‖a_i‖∞.
-Rational hform_margin(const Polytope& P, const QVector& y) {
-  std::optional<Rational> m;
-  for (Eigen::Index i = 0; i < P.num_facets(); ++i) {
-    Rational norm = 0;
-    for (Eigen::Index k = 0; k < P.dim(); ++k) norm = std::max(norm, Rational(abs(P.A()(i, k))));
-    const Rational s = (P.b()(i) - (P.A().row(i) * y)(0)) / norm;
-    if (!m || s < *m) m = s;
-  }
-  return *m;
-}
-
 // Test points: the vertices (on the boundary), each moved by ±2^−80 of its offset from the
 // centre (just outside / just inside: closer than any double can resolve), and random points
 // of the bounding box.
@@ -84,7 +72,7 @@ void check_against(const ZonotopeSumRows& rows, const Polytope& K, const std::ve
     const ZonotopeSumRows::Decision ex = rows.decide(y, true);
     BOOST_TEST(ex.holds == in);
     BOOST_REQUIRE(ex.exact_margin.has_value());
-    if (in) BOOST_TEST((*ex.exact_margin == hform_margin(K, y)));  // the ℓ1 distance to the boundary
+    if (in) BOOST_TEST((*ex.exact_margin == tubecert::test::l1_margin(K, y)));  // the ℓ1 distance to the boundary
     else BOOST_TEST((*ex.exact_margin < 0));
     *exact_rows_used += fast.exact_rows;
   }

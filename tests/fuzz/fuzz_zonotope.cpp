@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "../test_polytope_util.h"
 #include "fuzz_util.h"
 #include "tubecert/exact/linear_algebra.h"
 #include "tubecert/geometry/zonotope.h"
@@ -38,17 +39,6 @@ Rational small(ByteReader& in) {
   Rational r(in.in_range(-6, 6), in.in_range(1, 4));
   r.canonicalize();
   return r;
-}
-
-Rational hform_margin(const Polytope& K, const QVector& y) {
-  std::optional<Rational> m;
-  for (Eigen::Index i = 0; i < K.num_facets(); ++i) {
-    Rational norm = 0;
-    for (Eigen::Index k = 0; k < K.dim(); ++k) norm = std::max(norm, Rational(abs(K.A()(i, k))));
-    const Rational s = (K.b()(i) - (K.A().row(i) * y)(0)) / norm;
-    if (!m || s < *m) m = s;
-  }
-  return *m;
 }
 
 }  // namespace
@@ -112,7 +102,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       require(rows->decide(y, false).holds == in_K, ctx + ": the filtered verdict differs from the H-form's");
       const ZonotopeSumRows::Decision d = rows->decide(y, true);
       require(d.holds == in_K && d.exact_margin.has_value(), ctx + ": the exact verdict differs from the H-form's");
-      if (in_K) require(*d.exact_margin == hform_margin(K, y), ctx + ": the exact margin is not the l1 distance");
+      if (in_K) require(*d.exact_margin == tubecert::test::l1_margin(K, y), ctx + ": the exact margin is not the l1 distance");
       else require(*d.exact_margin < 0, ctx + ": an outside point has a margin >= 0");
     }
   } catch (const std::exception& e) {

@@ -81,7 +81,10 @@ struct SetBundle {
   /// h_Z(a), from whichever form is present.
   Rational Z_support(const QVector& a) const;
   /// x ∈ K_H = K̄_H ⊕ Z, exact: a point test on K_H when explicit, otherwise one exact LP
-  /// (x = y + c + G λ, y ∈ K̄_H, ‖λ‖∞ <= 1).
+  /// (x = y + c + G λ, y ∈ K̄_H, ‖λ‖∞ <= 1). The LP has one variable per generator and is
+  /// meant for small cases and as an independent check; with hundreds of generators it does
+  /// not finish in useful time. The commands decide x ∈ K_H by ZonotopeSumRows(K̄_H, Z)
+  /// (geometry/zonotope_rows.h).
   bool K_H_contains(const QVector& x) const;
 };
 
