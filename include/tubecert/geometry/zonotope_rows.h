@@ -1,5 +1,6 @@
 // Exact membership in a zonotope Z = {c + G λ : ‖λ‖∞ <= 1}, or in a sum P ⊕ Z with P a
-// polytope (K_H = K̄_H ⊕ Z of (M24)), for n >= 3 where neither set is formed as a Polytope.
+// polytope (K_H = K̄_H ⊕ Z of (M24)), for n >= 2; the closed-loop commands use it for n >= 3,
+// where neither set is formed as a Polytope.
 //
 // The rows. Every facet of P ⊕ Z is orthogonal to n−1 independent directions taken from the
 // generators of Z and the edge directions of P (a facet is a sum of a face of P and a face of
@@ -26,7 +27,7 @@
 //
 // Cost: 2·C(|D|, n−1) rows, checked against --max-facets before anything is built (LimitError).
 // For the 3-state example's RMPC model Z has 333 generators (110 556 rows for Z, about 170 000
-// for K_H); a point test is then a few matrix–vector products of that size.
+// for K_H); a point test is then one pass over the rows in double (about 1 ms there).
 #pragma once
 
 #include <Eigen/Core>
