@@ -47,7 +47,7 @@ BOOST_AUTO_TEST_CASE(z_stays_a_zonotope_and_the_qp_takes_its_generators) {
     BOOST_TEST((p->tube_form() == mpc::TubeForm::Zonotope));
     BOOST_TEST(p->num_lambda() == f.sets[control::has_l1_layer(k) ? 1 : 0].sets.Z_zonotope->num_generators());
     BOOST_REQUIRE(suite.spec(k).tube.has_value());
-    BOOST_TEST(suite.spec(k).tube->Z_rows != nullptr);
+    BOOST_TEST(suite.spec(k).tube->Z_member != nullptr);
   }
   // From points of K̄_H ⊆ K_H every run is feasible and keeps its tube.
   for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {

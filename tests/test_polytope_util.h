@@ -10,6 +10,7 @@
 
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/rational.h"
+#include "tubecert/geometry/zonotope.h"
 
 namespace tubecert::test {
 
@@ -153,6 +154,54 @@ inline Rational l1_margin(const Polytope& P, const QVector& y) {
     if (first || s < m) m = s, first = false;
   }
   return m;
+}
+
+/// A random full-dimensional zonotope: small rational centre and m generators.
+inline Zonotope random_zonotope(std::mt19937& rng, int n, int m) {
+  std::uniform_int_distribution<int> v(-5, 5), d(1, 4);
+  for (;;) {
+    QVector c(n);
+    QMatrix G(n, m);
+    for (int i = 0; i < n; ++i) c(i) = qq(v(rng), d(rng));
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < n; ++i) G(i, j) = qq(v(rng), d(rng));
+    Zonotope z(c, G);
+    if (z.volume() > 0) return z;
+  }
+}
+
+/// The hull of `points` random small rationals, redrawn until full-dimensional.
+inline Polytope random_full_polytope(std::mt19937& rng, int n, int points) {
+  std::uniform_int_distribution<int> v(-6, 6), d(1, 3);
+  for (;;) {
+    QMatrix V(points, n);
+    for (int j = 0; j < points; ++j)
+      for (int i = 0; i < n; ++i) V(j, i) = qq(v(rng), d(rng));
+    Polytope P = Polytope::from_vertices(V);
+    if (P.is_full_dimensional()) return P;
+  }
+}
+
+/// Test points: the vertices (on the boundary), each moved by ±2^−80 of its offset from the
+/// centre (just outside / just inside: closer than any double can resolve), and random points
+/// of the bounding box.
+inline std::vector<QVector> probe_points(std::mt19937& rng, const Polytope& K, const QVector& centre) {
+  std::vector<QVector> pts;
+  const Rational tiny = Rational(1) / Rational(mpz_class(1) << 80);
+  for (Eigen::Index j = 0; j < K.num_vertices(); ++j) {
+    const QVector v = K.vertices().row(j).transpose();
+    pts.push_back(v);
+    pts.push_back(QVector(v + tiny * (v - centre)));
+    pts.push_back(QVector(v - tiny * (v - centre)));
+  }
+  const auto [lo, hi] = K.bounding_box();
+  std::uniform_int_distribution<int> t(0, 64);
+  for (int k = 0; k < 40; ++k) {
+    QVector y(K.dim());
+    for (Eigen::Index i = 0; i < K.dim(); ++i) y(i) = lo(i) - Rational(1, 8) + (hi(i) - lo(i) + Rational(1, 4)) * qq(t(rng), 64);
+    pts.push_back(y);
+  }
+  return pts;
 }
 
 }  // namespace tubecert::test

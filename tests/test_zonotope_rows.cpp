@@ -12,56 +12,11 @@
 #include "tubecert/limits.h"
 
 using namespace tubecert;
+using tubecert::test::probe_points;
+using tubecert::test::random_full_polytope;
+using tubecert::test::random_zonotope;
 
 namespace {
-
-Rational q(int p, int d) { return tubecert::test::qq(p, d); }
-
-Zonotope random_zonotope(std::mt19937& rng, int n, int m) {
-  std::uniform_int_distribution<int> v(-5, 5), d(1, 4);
-  for (;;) {
-    QVector c(n);
-    QMatrix G(n, m);
-    for (int i = 0; i < n; ++i) c(i) = q(v(rng), d(rng));
-    for (int j = 0; j < m; ++j)
-      for (int i = 0; i < n; ++i) G(i, j) = q(v(rng), d(rng));
-    Zonotope z(c, G);
-    if (z.volume() > 0) return z;
-  }
-}
-
-Polytope random_polytope(std::mt19937& rng, int n, int points) {
-  std::uniform_int_distribution<int> v(-6, 6), d(1, 3);
-  for (;;) {
-    QMatrix V(points, n);
-    for (int j = 0; j < points; ++j)
-      for (int i = 0; i < n; ++i) V(j, i) = q(v(rng), d(rng));
-    Polytope P = Polytope::from_vertices(V);
-    if (P.is_full_dimensional()) return P;
-  }
-}
-
-// Test points: the vertices (on the boundary), each moved by ±2^−80 of its offset from the
-// centre (just outside / just inside: closer than any double can resolve), and random points
-// of the bounding box.
-std::vector<QVector> probe_points(std::mt19937& rng, const Polytope& K, const QVector& centre) {
-  std::vector<QVector> pts;
-  const Rational tiny = Rational(1) / Rational(mpz_class(1) << 80);
-  for (Eigen::Index j = 0; j < K.num_vertices(); ++j) {
-    const QVector v = K.vertices().row(j).transpose();
-    pts.push_back(v);
-    pts.push_back(QVector(v + tiny * (v - centre)));
-    pts.push_back(QVector(v - tiny * (v - centre)));
-  }
-  const auto [lo, hi] = K.bounding_box();
-  std::uniform_int_distribution<int> t(0, 64);
-  for (int k = 0; k < 40; ++k) {
-    QVector y(K.dim());
-    for (Eigen::Index i = 0; i < K.dim(); ++i) y(i) = lo(i) - Rational(1, 8) + (hi(i) - lo(i) + Rational(1, 4)) * q(t(rng), 64);
-    pts.push_back(y);
-  }
-  return pts;
-}
 
 void check_against(const ZonotopeSumRows& rows, const Polytope& K, const std::vector<QVector>& pts,
                    std::int64_t* exact_rows_used) {
@@ -101,7 +56,7 @@ BOOST_AUTO_TEST_CASE(sum_membership_matches_the_minkowski_sum) {
   for (int n : {2, 3}) {
     for (int trial = 0; trial < 4; ++trial) {
       const Zonotope z = random_zonotope(rng, n, n + trial % 2);
-      const Polytope P = random_polytope(rng, n, n + 3 + trial);
+      const Polytope P = random_full_polytope(rng, n, n + 3 + trial);
       const ZonotopeSumRows rows(P, z);
       const Polytope K = P.minkowski_sum(z.to_polytope());
       BOOST_TEST_CONTEXT("n = " << n << ", trial " << trial) {

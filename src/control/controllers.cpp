@@ -181,16 +181,16 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
   options_.validate();
   if (!design.has_tube_models || sets.size() != 2)
     throw std::invalid_argument("ControllerSuite: needs a design with its tube models and their two set bundles");
-  // Z kept as a zonotope (n >= 3): its exact rows decide the run certificates, one set of rows
-  // per model, shared by the controller that uses it.
-  std::array<std::shared_ptr<const ZonotopeSumRows>, 2> Z_rows;
+  // Z kept as a zonotope (n >= 3): its exact membership test (rows or LP) decides the run
+  // certificates, one per model, shared by the controllers that use it.
+  std::array<std::shared_ptr<const ZonotopeMembership>, 2> Z_member;
   for (std::size_t i = 0; i < 2; ++i) {
     const SetBundle& b = sets[i].sets;
     if (b.explicit_sets) continue;
     if (!b.Z_zonotope)
       throw std::invalid_argument("ControllerSuite: the " + sets[i].model.key + " sets have neither Z's H-form nor its generators");
-    const LimitStage stage("model " + sets[i].model.key + ", the rows of Z for the run certificates");
-    Z_rows[i] = std::make_shared<const ZonotopeSumRows>(*b.Z_zonotope);
+    const LimitStage stage("model " + sets[i].model.key + ", the membership test of Z for the run certificates");
+    Z_member[i] = std::make_shared<const ZonotopeMembership>(*b.Z_zonotope);
   }
   const Problem& p = design.problem;
   const sim::Plant plant = sim::Plant::from_problem(p);
@@ -213,7 +213,7 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
     s.exact_margins = options_.exact_margins;
     if (is_tube(k)) {
       s.W = m.W;
-      s.tube = sim::TubeSpec{ts.sets.Z, ts.sets.X_bar, Z_rows[has_l1_layer(k) ? 1 : 0]};
+      s.tube = sim::TubeSpec{ts.sets.Z, ts.sets.X_bar, Z_member[has_l1_layer(k) ? 1 : 0]};
     }
     s.filters = sim::prepare_filters(s);
     specs_.push_back(std::move(s));  // kAllControllers is in enum order

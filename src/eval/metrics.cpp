@@ -8,7 +8,7 @@
 #include <stdexcept>
 
 #include "tubecert/geometry/filtered_rows.h"
-#include "tubecert/geometry/zonotope_rows.h"
+#include "tubecert/geometry/zonotope_membership.h"
 #include "tubecert/geometry/rational.h"
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/limits.h"
@@ -220,16 +220,17 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
     v.kind = cs.kind;
     // Membership of the rational grid point, exact in both forms: K_H as a Polytope by the
     // certified filter on its nearest double (|y − ỹ| <= u|ỹ| per coordinate) and exactly when
-    // the filter cannot decide; K_H = K̄_H ⊕ Z (n >= 3) by its candidate-normal rows
-    // (geometry/zonotope_rows.h), with the exact margin for the infeasible points inside (is
-    // the point on the boundary?).
+    // the filter cannot decide; K_H = K̄_H ⊕ Z (n >= 3) by its candidate-normal rows or by LP
+    // (geometry/zonotope_membership.h), and for the infeasible points inside, exactly whether
+    // they lie on the boundary.
     std::optional<FilteredRows> filter;
-    std::optional<ZonotopeSumRows> sum_rows;
+    std::optional<ZonotopeMembership> sum_member;
     if (ts.sets.explicit_sets) filter.emplace(ts.sets.K_H);
     else {
-      const LimitStage stage("model " + ts.model.key + ", the rows of K_H = K_bar_H + Z for the validation");
-      sum_rows.emplace(ts.sets.K_bar.back(), *ts.sets.Z_zonotope);
+      const LimitStage stage("model " + ts.model.key + ", the membership test of K_H = K_bar_H + Z for the validation");
+      sum_member.emplace(ts.sets.K_bar.back(), *ts.sets.Z_zonotope);
     }
+    std::int64_t on_boundary = 0;
     for (std::size_t p = 0; p < cs.points.size(); ++p) {
       const std::int64_t id = sweep.point_ids[p];
       const Eigen::VectorXd y = grid.points.row(id).transpose();
@@ -243,8 +244,8 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
         in = exact ? *exact >= 0 : fm.proves_inside();
       } else {
         auto point = [&] { return grid.exact_point(id); };
-        in = sum_rows->decide(y, r, point, false).holds;
-        if (in && !cs.points[p].feasible) exact = sum_rows->decide(y, r, point, true).exact_margin;
+        in = sum_member->decide(y, r, point, false).holds;
+        if (in && !cs.points[p].feasible) on_boundary += sum_member->on_boundary(y, r, point);
       }
       v.n_in_K_H += in;
       if (cs.points[p].feasible && !in) v.feasible_outside_K_H.push_back(id);
@@ -253,6 +254,7 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
         v.in_K_H_infeasible_on_boundary += exact && *exact == 0;
       }
     }
+    v.in_K_H_infeasible_on_boundary += on_boundary;
     m.validation.push_back(std::move(v));
   }
   return m;

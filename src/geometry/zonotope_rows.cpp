@@ -127,16 +127,36 @@ std::vector<QVector> edge_directions(const Polytope& P) {
 
 }  // namespace
 
-ZonotopeSumRows::ZonotopeSumRows(const Zonotope& Z) { build(nullptr, Z); }
+namespace {
 
-ZonotopeSumRows::ZonotopeSumRows(const Polytope& P, const Zonotope& Z) {
+void check_sum_operands(const Polytope& P, const Zonotope& Z) {
   if (P.dim() != Z.dim())
     throw std::invalid_argument(fmt::format("ZonotopeSumRows: P is in R^{}, Z in R^{}", P.dim(), Z.dim()));
   if (P.is_empty()) throw std::invalid_argument("ZonotopeSumRows: P is empty");
+}
+
+}  // namespace
+
+ZonotopeSumRows::ZonotopeSumRows(const Zonotope& Z) { build(nullptr, Z); }
+
+ZonotopeSumRows::ZonotopeSumRows(const Polytope& P, const Zonotope& Z) {
+  check_sum_operands(P, Z);
   build(&P, Z);
 }
 
-void ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z) {
+std::optional<ZonotopeSumRows> ZonotopeSumRows::if_at_most(const Polytope* P, const Zonotope& Z, std::int64_t max_rows) {
+  if (P) check_sum_operands(*P, Z);
+  ZonotopeSumRows rows;
+  if (!rows.build(P, Z, std::max<std::int64_t>(max_rows, 0))) return std::nullopt;
+  return rows;
+}
+
+std::int64_t ZonotopeSumRows::candidate_rows(std::int64_t directions, Eigen::Index n) {
+  const std::int64_t subsets = binomial(directions, n - 1);
+  return subsets > std::numeric_limits<std::int64_t>::max() / 2 ? std::numeric_limits<std::int64_t>::max() : 2 * subsets;
+}
+
+bool ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z, std::int64_t max_rows) {
   // Zero and parallel generators are kept: they give zero normals (skipped) or repeated rows.
   n_ = Z.dim();
   if (n_ < 2) throw std::invalid_argument("ZonotopeSumRows: needs n >= 2");
@@ -151,6 +171,8 @@ void ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z) {
   G_int_.resize(static_cast<std::size_t>(G_.size()));
   for (Eigen::Index i = 0; i < G_.size(); ++i)
     G_int_[static_cast<std::size_t>(i)] = G_.data()[i].get_num() * (L_ / G_.data()[i].get_den());
+  // A first count from the generators alone, before the edges of P are looked for.
+  if (max_rows >= 0 && candidate_rows(G_.cols(), n_) > max_rows) return false;
   V_ = P ? P->vertices() : QMatrix(0, n_);
   for (Eigen::Index i = 0; i < G_.cols(); ++i) dir_.push_back(integer_direction(G_.col(i)));
   if (P && P->num_vertices() > 1) {
@@ -164,9 +186,11 @@ void ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z) {
     }
   }
   const std::int64_t nd = static_cast<std::int64_t>(dir_.size());
-  const std::int64_t subsets = binomial(nd, n_ - 1);
-  const std::int64_t bound = subsets > std::numeric_limits<std::int64_t>::max() / 2 ? std::numeric_limits<std::int64_t>::max()
-                                                                                    : 2 * subsets;
+  const std::int64_t bound = candidate_rows(nd, n_);
+  if (max_rows >= 0 && bound > max_rows) {
+    *this = ZonotopeSumRows();
+    return false;
+  }
   check_facet_bound(bound, fmt::format("the rows of {}a zonotope with {} generators in R^{} (2·C({}, {}) candidate normals)",
                                        P ? "a polytope plus " : "", G_.cols(), n_, nd, n_ - 1));
 
@@ -234,6 +258,7 @@ void ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z) {
     h_.segment(r0, m) = hz.head(m);
     eh_.segment(r0, m) = (2 * gamma(g)) * S.head(m) * (1 + gamma(g)) + Eigen::VectorXd::Constant(m, g * kUnderflowFloor);
   }
+  return true;
 }
 
 std::vector<mpz_class> ZonotopeSumRows::exact_normal(std::int64_t row) const {

@@ -97,22 +97,24 @@ Eval member(const Polytope& P, const FilteredRows& F, const char* label, bool ex
   return e;
 }
 
-// y ∈ Z for the tube's Z: by its candidate-normal rows when Z is kept as a zonotope, otherwise
-// as a Polytope by member(). The rows' verdict is exact; their margin is the filter's estimate
-// even when exact margins are asked for: the exact minimum would evaluate every row the filter
-// cannot separate from it, and near a vertex of a zonotope with hundreds of generators those
-// are many rows of thousand-bit integers (seconds per step).
+// y ∈ Z for the tube's Z: when Z is kept as a zonotope, by its candidate-normal rows or by
+// linear programming (geometry/zonotope_membership.h), otherwise as a Polytope by member().
+// The verdict is exact; the margin is an estimate even when exact margins are asked for: the
+// rows' exact minimum would evaluate every row the filter cannot separate from it, and near a
+// vertex of a zonotope with hundreds of generators those are many rows of thousand-bit
+// integers (seconds per step).
 template <class ExactPoint>
 Eval member_Z(const TubeSpec& tube, const FilteredRows& F, bool exact_margins, const Eigen::VectorXd& y,
               const Eigen::VectorXd& r, ExactPoint exact_y) {
-  if (!tube.Z_rows) return member(tube.Z, F, "Z", exact_margins, y, r, exact_y);
+  if (!tube.Z_member) return member(tube.Z, F, "Z", exact_margins, y, r, exact_y);
   Eval e;
   e.label = "Z";
-  const ZonotopeSumRows::Decision d = tube.Z_rows->decide(y, r, [&] { return QVector(exact_y()); }, false);
+  const ZonotopeMembership::Decision d = tube.Z_member->decide(y, r, [&] { return QVector(exact_y()); }, true);
   e.holds = d.holds;
   e.margin = d.margin;
   e.exact = d.exact_margin;
   e.row = static_cast<Eigen::Index>(d.row);
+  if (e.row < 0) e.side = "Z (by LP)";
   return e;
 }
 
@@ -179,7 +181,7 @@ std::shared_ptr<const RunFilters> prepare_filters(const ClosedLoopSpec& spec) {
   f->X = FilteredRows(spec.X);
   if (spec.W) f->W = FilteredRows(*spec.W);
   if (spec.tube) {
-    if (!spec.tube->Z_rows) f->Z = FilteredRows(spec.tube->Z);
+    if (!spec.tube->Z_member) f->Z = FilteredRows(spec.tube->Z);
     f->X_bar = FilteredRows(spec.tube->X_bar);
   }
   f->A = to_double(spec.A);

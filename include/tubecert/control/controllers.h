@@ -15,8 +15,8 @@
 // feasibility tolerance) lies inside the exact sets and the solver checks of the run
 // certificates (x − x̄0* ∈ Z, x̄0* ∈ X̄) are not failed by rounding (docs/controllers.md). When
 // Z is kept as a zonotope (n >= 3) the RMPC QPs take it in generator form with the generators
-// scaled by 1 − constraint_backoff, and the run certificates decide x ∈ Z by Z's exact
-// candidate-normal rows (geometry/zonotope_rows.h), built once per model here.
+// scaled by 1 − constraint_backoff, and the run certificates decide x ∈ Z exactly by Z's
+// candidate-normal rows or by LP (geometry/zonotope_membership.h), built once per model here.
 //
 // An infeasible QP ends the run. Before it does, the infeasibility is proven: by the solver's
 // Farkas certificate checked in floating point with bounded rounding when that suffices

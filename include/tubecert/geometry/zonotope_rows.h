@@ -52,6 +52,11 @@ class ZonotopeSumRows {
   /// The rows of P ⊕ Z (P non-empty and bounded, same dimension). Throws as above, and
   /// std::invalid_argument when P is empty or of another dimension.
   ZonotopeSumRows(const Polytope& P, const Zonotope& Z);
+  /// The rows of Z (P null) or P ⊕ Z when they number at most max_rows, std::nullopt otherwise
+  /// (nothing is built then). Throws as the constructors for a flat Z or an empty P.
+  static std::optional<ZonotopeSumRows> if_at_most(const Polytope* P, const Zonotope& Z, std::int64_t max_rows);
+  /// 2·C(directions, n−1), saturating: the row count for that many directions in R^n.
+  static std::int64_t candidate_rows(std::int64_t directions, Eigen::Index n);
 
   Eigen::Index dim() const { return n_; }
   std::int64_t rows() const { return static_cast<std::int64_t>(h_.size()); }
@@ -77,7 +82,9 @@ class ZonotopeSumRows {
   Rational row_margin(std::int64_t row, const QVector& y) const;
 
  private:
-  void build(const Polytope* P, const Zonotope& Z);
+  // Builds the rows; returns false (building nothing) when they would exceed max_rows (< 0: the
+  // facet limit, which throws LimitError instead).
+  bool build(const Polytope* P, const Zonotope& Z, std::int64_t max_rows = -1);
   std::vector<mpz_class> exact_normal(std::int64_t row) const;
 
   Eigen::Index n_ = 0;

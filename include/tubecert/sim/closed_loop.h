@@ -49,7 +49,7 @@
 #include "tubecert/adaptive/l1_controller.h"
 #include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/geometry/polytope.h"
-#include "tubecert/geometry/zonotope_rows.h"
+#include "tubecert/geometry/zonotope_membership.h"
 #include "tubecert/problem.h"
 #include "tubecert/sim/plant.h"
 
@@ -83,11 +83,11 @@ class OuterController {
 struct TubeSpec {
   Polytope Z;      ///< tube cross-section (the mRPI outer approximation (M20)), when formed
   Polytope X_bar;  ///< tightened state constraints
-  /// Z kept as a zonotope (n >= 3): its candidate-normal rows decide x ∈ Z exactly
-  /// (geometry/zonotope_rows.h) and `Z` is not used. Margins of Z are then normalised
-  /// margins (the ℓ1 distance to Z's boundary inside, negative outside), and always the
-  /// filter's estimates (RunCertificate::margin_exact = false); the verdicts stay exact.
-  std::shared_ptr<const ZonotopeSumRows> Z_rows;
+  /// Z kept as a zonotope (n >= 3): x ∈ Z is decided exactly by its candidate-normal rows or
+  /// by linear programming (geometry/zonotope_membership.h) and `Z` is not used. Margins of Z
+  /// are then the ℓ1 distance to Z's boundary inside (negative outside), and always estimates
+  /// (RunCertificate::margin_exact = false); the verdicts stay exact.
+  std::shared_ptr<const ZonotopeMembership> Z_member;
 };
 
 /// How much of a run is kept.

@@ -1,0 +1,555 @@
+// Membership in Z or P ⊕ Z by linear programming, exact verdicts (include/tubecert/geometry/zonotope_lp.h).
+#include "tubecert/geometry/zonotope_lp.h"
+
+#include <fmt/core.h>
+
+#include <Eigen/LU>
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include "tubecert/exact/linear_algebra.h"
+#include "tubecert/limits.h"
+
+namespace tubecert {
+
+namespace {
+
+template <class T>
+using Mat = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+template <class T>
+using Vec = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+
+// ---- a bounded-variable primal simplex, in double or in exact rationals -----------------------
+//   minimise cᵀz  subject to  M z = b,  l <= z <= u   (every bound finite, l <= u).
+// Revised form with the m×m basis inverted afresh at each pivot (m is n or n + 1 here, at most a
+// handful) and the basic values recomputed from the nonbasic ones, so that nothing drifts in
+// double. Phase 1 starts from artificial columns ±e_i, each capped at its starting value (the
+// capped problem still reaches 0 when the system is feasible). Entering variable by Dantzig's
+// rule, by Bland's (smallest index, ties in the ratio test by smallest index) once 2m + 5
+// degenerate pivots have come in a row: in exact arithmetic this terminates.
+
+template <class T>
+struct BoundedLp {
+  Mat<T> M;
+  Vec<T> b, l, u, c;
+};
+
+enum class SimplexStatus { kOptimal, kInfeasible, kFailed };
+
+template <class T>
+struct SimplexOutcome {
+  SimplexStatus status = SimplexStatus::kFailed;
+  Vec<T> z;   // the structural values
+  Vec<T> pi;  // the duals of the final basis (phase 2)
+};
+
+struct DoubleArith {
+  using T = double;
+  static constexpr bool kExact = false;
+  static constexpr double kPivotTol = 1e-11, kDualTol = 1e-10, kFeasTol = 1e-9;
+  static std::optional<Mat<double>> inverse(const Mat<double>& B) {
+    Eigen::PartialPivLU<Mat<double>> lu(B);
+    if (!(lu.rcond() > 1e-13)) return std::nullopt;
+    return Mat<double>(lu.inverse());
+  }
+  static bool is_zero(double x) { return x == 0; }
+  static double abs(double x) { return std::abs(x); }
+  static void check_time() {}
+};
+
+struct ExactArith {
+  using T = Rational;
+  static constexpr bool kExact = true;
+  static inline const Rational kPivotTol = 0, kDualTol = 0, kFeasTol = 0;
+  static std::optional<QMatrix> inverse(const QMatrix& B) { return exact::inverse(B); }
+  static bool is_zero(const Rational& x) { return sgn(x) == 0; }
+  static Rational abs(const Rational& x) { return ::abs(x); }
+  static void check_time() { check_time_limit("the exact simplex of a zonotope membership"); }
+};
+
+template <class Arith>
+SimplexOutcome<typename Arith::T> bounded_simplex(const BoundedLp<typename Arith::T>& lp, const std::vector<char>& start_upper,
+                                                  std::int64_t max_pivots) {
+  using T = typename Arith::T;
+  const Eigen::Index m = lp.M.rows(), N = lp.M.cols(), NT = N + m;
+  std::vector<T> lo(NT), hi(NT), z(NT), cost(NT, T(0));
+  std::vector<int> art_sign(m, 1);
+  std::vector<char> basic(NT, 0), upper(NT, 0);
+  std::vector<Eigen::Index> basis(m);
+  for (Eigen::Index j = 0; j < N; ++j) {
+    lo[j] = lp.l(j);
+    hi[j] = lp.u(j);
+    upper[j] = !start_upper.empty() && start_upper[j];
+    z[j] = upper[j] ? hi[j] : lo[j];
+  }
+  for (Eigen::Index i = 0; i < m; ++i) {
+    T r = lp.b(i);
+    for (Eigen::Index j = 0; j < N; ++j)
+      if (!Arith::is_zero(z[j]) && !Arith::is_zero(lp.M(i, j))) r -= lp.M(i, j) * z[j];
+    art_sign[i] = r < 0 ? -1 : 1;
+    z[N + i] = Arith::abs(r);
+    lo[N + i] = 0;
+    hi[N + i] = z[N + i];
+    basis[i] = N + i;
+    basic[N + i] = 1;
+    cost[N + i] = 1;
+  }
+  // Column j of [M, diag(art_sign)] dotted with v.
+  auto col_dot = [&](Eigen::Index j, const Vec<T>& v) -> T {
+    if (j >= N) return art_sign[j - N] > 0 ? T(v(j - N)) : T(-v(j - N));
+    T s = 0;
+    for (Eigen::Index i = 0; i < m; ++i)
+      if (!Arith::is_zero(lp.M(i, j))) s += lp.M(i, j) * v(i);
+    return s;
+  };
+  auto column = [&](Eigen::Index j) -> Vec<T> {
+    if (j < N) return lp.M.col(j);
+    Vec<T> e = Vec<T>::Zero(m);
+    e(j - N) = art_sign[j - N];
+    return e;
+  };
+  SimplexOutcome<T> out;
+  std::int64_t pivots = 0;
+  Vec<T> pi(m), xB(m), rhs(m), w(m);
+  Mat<T> B(m, m);
+  for (int phase = 1; phase <= 2; ++phase) {
+    if (phase == 2) {
+      for (Eigen::Index j = 0; j < N; ++j) cost[j] = lp.c(j);
+      for (Eigen::Index i = 0; i < m; ++i) {
+        cost[N + i] = 0;
+        hi[N + i] = 0;
+        if (!basic[N + i]) z[N + i] = 0, upper[N + i] = 0;
+      }
+    }
+    int degenerate = 0;
+    bool bland = false;
+    for (;;) {
+      if (++pivots > max_pivots) return out;  // kFailed
+      if ((pivots & 15) == 0) Arith::check_time();
+      for (Eigen::Index i = 0; i < m; ++i) B.col(i) = column(basis[i]);
+      const auto Binv = Arith::inverse(B);
+      if (!Binv) return out;
+      rhs = lp.b;
+      for (Eigen::Index j = 0; j < NT; ++j) {
+        if (basic[j] || Arith::is_zero(z[j])) continue;
+        if (j >= N) {
+          rhs(j - N) -= art_sign[j - N] > 0 ? T(z[j]) : T(-z[j]);
+          continue;
+        }
+        for (Eigen::Index i = 0; i < m; ++i)
+          if (!Arith::is_zero(lp.M(i, j))) rhs(i) -= lp.M(i, j) * z[j];
+      }
+      xB = (*Binv) * rhs;
+      Vec<T> cB(m);
+      for (Eigen::Index i = 0; i < m; ++i) z[basis[i]] = xB(i), cB(i) = cost[basis[i]];
+      pi = Binv->transpose() * cB;
+      // Pricing.
+      Eigen::Index enter = -1;
+      T best = 0;
+      for (Eigen::Index j = 0; j < NT; ++j) {
+        if (basic[j] || !(lo[j] < hi[j])) continue;
+        const T d = cost[j] - col_dot(j, pi);
+        const bool improving = upper[j] ? d > Arith::kDualTol : d < -Arith::kDualTol;
+        if (!improving) continue;
+        const T ad = Arith::abs(d);
+        if (enter < 0 || (!bland && ad > best)) enter = j, best = ad;
+        if (bland) break;
+      }
+      if (enter < 0) break;  // optimal for this phase
+      // Ratio test: the entering variable moves by θ in direction dir, x_B by −θ dir w.
+      w = (*Binv) * column(enter);
+      const int dir = upper[enter] ? -1 : 1;
+      T theta = hi[enter] - lo[enter];
+      Eigen::Index leave = -1;
+      bool leave_upper = false;
+      T leave_pivot = 0;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const T delta = dir > 0 ? T(w(i)) : T(-w(i));
+        T ratio;
+        bool to_upper;
+        const Eigen::Index k = basis[i];
+        if (delta > Arith::kPivotTol) ratio = (xB(i) - lo[k]) / delta, to_upper = false;
+        else if (delta < -Arith::kPivotTol) ratio = (hi[k] - xB(i)) / (-delta), to_upper = true;
+        else continue;
+        if (ratio < 0) ratio = 0;
+        const T ap = Arith::abs(delta);
+        bool take;
+        if (ratio < theta) take = true;
+        else if (ratio == theta && leave >= 0) take = bland ? k < basis[leave] : ap > leave_pivot;
+        else take = false;
+        if (take) theta = ratio, leave = i, leave_upper = to_upper, leave_pivot = ap;
+      }
+      if (leave < 0) {
+        upper[enter] = !upper[enter];
+        z[enter] = upper[enter] ? hi[enter] : lo[enter];
+      } else {
+        const Eigen::Index k = basis[leave];
+        basic[k] = 0;
+        upper[k] = leave_upper;
+        z[k] = leave_upper ? hi[k] : lo[k];
+        if (k >= N && !leave_upper) hi[k] = 0;  // an artificial at 0 stays out
+        basis[leave] = enter;
+        basic[enter] = 1;
+        upper[enter] = 0;
+      }
+      degenerate = Arith::is_zero(theta) ? degenerate + 1 : 0;
+      if (degenerate > 2 * m + 5) bland = true;
+    }
+    if (phase == 1) {
+      T infeasibility = 0, scale = 1;
+      for (Eigen::Index i = 0; i < m; ++i) infeasibility += z[N + i], scale = std::max(scale, T(Arith::abs(lp.b(i))));
+      if (infeasibility > Arith::kFeasTol * scale) {
+        out.status = SimplexStatus::kInfeasible;
+        return out;
+      }
+    }
+  }
+  out.status = SimplexStatus::kOptimal;
+  out.z.resize(N);
+  for (Eigen::Index j = 0; j < N; ++j) out.z(j) = z[j];
+  out.pi = pi;
+  return out;
+}
+
+std::int64_t pivot_cap(Eigen::Index m, Eigen::Index N) { return 50 * static_cast<std::int64_t>(m + N) + 200; }
+
+// mpz += M * s for a signed 64-bit s.
+void addmul(mpz_class& acc, const mpz_class& M, std::int64_t s) {
+  if (s >= 0) mpz_addmul_ui(acc.get_mpz_t(), M.get_mpz_t(), static_cast<unsigned long>(s));
+  else mpz_submul_ui(acc.get_mpz_t(), M.get_mpz_t(), static_cast<unsigned long>(-(s + 1)) + 1UL);
+}
+
+constexpr int kWeightBits = 60;  // weights fixed at multiples of 2^−60
+
+}  // namespace
+
+ZonotopeSumLp::ZonotopeSumLp(const Zonotope& Z) { build(nullptr, Z); }
+
+ZonotopeSumLp::ZonotopeSumLp(const Polytope& P, const Zonotope& Z) {
+  if (P.dim() != Z.dim())
+    throw std::invalid_argument(fmt::format("ZonotopeSumLp: P is in R^{}, Z in R^{}", P.dim(), Z.dim()));
+  if (P.is_empty()) throw std::invalid_argument("ZonotopeSumLp: P is empty");
+  build(&P, Z);
+}
+
+void ZonotopeSumLp::build(const Polytope* P, const Zonotope& Z) {
+  n_ = Z.dim();
+  g_ = Z.num_generators();
+  if (n_ < 1) throw std::invalid_argument("ZonotopeSumLp: needs n >= 1");
+  if (exact::rank(Z.generators()) != n_)
+    throw std::invalid_argument(fmt::format("ZonotopeSumLp: the zonotope is flat (its {} generators have rank < n = {})", g_, n_));
+  const QMatrix V = P ? P->vertices() : QMatrix(0, n_);
+  p_ = V.rows();
+  const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0), N = p_ + g_;
+  const QMatrix& G = Z.generators();
+  c_ = Z.centre();
+  D_ = 1;
+  for (Eigen::Index i = 0; i < G.size(); ++i) mpz_lcm(D_.get_mpz_t(), D_.get_mpz_t(), G.data()[i].get_den_mpz_t());
+  for (Eigen::Index i = 0; i < V.size(); ++i) mpz_lcm(D_.get_mpz_t(), D_.get_mpz_t(), V.data()[i].get_den_mpz_t());
+  Mi_.assign(static_cast<std::size_t>(m * N), mpz_class(0));
+  auto at = [&](Eigen::Index r, Eigen::Index j) -> mpz_class& { return Mi_[static_cast<std::size_t>(j * m + r)]; };
+  for (Eigen::Index j = 0; j < p_; ++j) {
+    for (Eigen::Index k = 0; k < n_; ++k) at(k, j) = V(j, k).get_num() * (D_ / V(j, k).get_den());
+    at(n_, j) = 1;
+  }
+  for (Eigen::Index i = 0; i < g_; ++i)
+    for (Eigen::Index k = 0; k < n_; ++k) at(k, p_ + i) = G(k, i).get_num() * (D_ / G(k, i).get_den());
+
+  Md_ = Eigen::MatrixXd::Zero(m, N);
+  const Eigen::MatrixXd Vd = to_double(V), Gd = to_double(G);
+  if (p_ > 0) {
+    Md_.topLeftCorner(n_, p_) = Vd.transpose();
+    Md_.row(n_).head(p_).setOnes();
+  }
+  Md_.topRightCorner(n_, g_) = Gd;
+  cd_ = to_double(c_);
+  qd_ = cd_;
+  if (p_ > 0) qd_ += Vd.colwise().mean().transpose();
+  const Eigen::VectorXd half = Gd.cwiseAbs().rowwise().sum();
+  box_lo_ = cd_ - half;
+  box_hi_ = cd_ + half;
+  if (p_ > 0) {
+    box_lo_ += Vd.colwise().minCoeff().transpose();
+    box_hi_ += Vd.colwise().maxCoeff().transpose();
+  }
+  // The representation basis: n generators, well conditioned, by pivoted QR.
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Gd);
+  rep_basis_.clear();
+  for (Eigen::Index k = 0; k < n_; ++k) rep_basis_.push_back(qr.colsPermutation().indices()(k));
+  {
+    QMatrix Gb(n_, n_);
+    for (Eigen::Index k = 0; k < n_; ++k) Gb.col(k) = G.col(rep_basis_[static_cast<std::size_t>(k)]);
+    if (exact::rank(Gb) != n_) {
+      // Pivoted QR in double picked a dependent set (nearly parallel generators): take the
+      // first independent columns exactly instead.
+      QMatrix E = G;
+      const exact::Elimination el = exact::eliminate(E, exact::EliminationForm::kEchelon);
+      rep_basis_.assign(el.pivots.begin(), el.pivots.end());
+    }
+  }
+}
+
+namespace {
+
+// The ray shot from o along d in double: max t s.t. o + t d ∈ P ⊕ Z, with t capped where the
+// ray leaves the bounding box (plus slack). Returns t (NaN when the simplex failed or o is
+// outside) and the weights and duals.
+struct RayShot {
+  double t = std::numeric_limits<double>::quiet_NaN();
+  Eigen::VectorXd z, pi;
+  bool capped = false;
+};
+
+RayShot ray_shot(const Eigen::MatrixXd& Md, Eigen::Index n, Eigen::Index p, const Eigen::VectorXd& cd,
+                 const Eigen::VectorXd& box_lo, const Eigen::VectorXd& box_hi, const Eigen::VectorXd& o,
+                 const Eigen::VectorXd& d) {
+  const Eigen::Index m = Md.rows(), N = Md.cols();
+  double cap = INFINITY;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (d(k) > 0) cap = std::min(cap, (box_hi(k) - o(k)) / d(k));
+    else if (d(k) < 0) cap = std::min(cap, (box_lo(k) - o(k)) / d(k));
+  }
+  RayShot shot;
+  if (!std::isfinite(cap)) cap = 0;  // d = 0: t is free, 0 will do
+  cap = std::max(cap, 0.0) * 1.5 + 1;
+  BoundedLp<double> lp;
+  lp.M.resize(m, N + 1);
+  lp.M.leftCols(N) = Md;
+  lp.M.col(N).setZero();
+  lp.M.col(N).head(n) = -d;
+  lp.b.resize(m);
+  lp.b.head(n) = o - cd;
+  if (m > n) lp.b(n) = 1;
+  lp.l.resize(N + 1);
+  lp.u.resize(N + 1);
+  lp.l.head(p).setZero();
+  lp.u.head(p).setOnes();
+  lp.l.segment(p, N - p).setConstant(-1);
+  lp.u.segment(p, N - p).setOnes();
+  lp.l(N) = 0;
+  lp.u(N) = cap;
+  lp.c = Eigen::VectorXd::Zero(N + 1);
+  lp.c(N) = -1;
+  const SimplexOutcome<double> r = bounded_simplex<DoubleArith>(lp, {}, pivot_cap(m, N + 1));
+  if (r.status != SimplexStatus::kOptimal) return shot;
+  shot.t = r.z(N);
+  shot.capped = shot.t >= cap * (1 - 1e-12);
+  shot.z = r.z.head(N);
+  shot.pi = r.pi;
+  return shot;
+}
+
+}  // namespace
+
+bool ZonotopeSumLp::prove_inside(const Eigen::VectorXd& weights, const QVector& y) const {
+  const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0), N = p_ + g_;
+  std::vector<Eigen::Index> cols;
+  for (Eigen::Index k : rep_basis_) cols.push_back(p_ + k);
+  if (p_ > 0) {
+    Eigen::Index jmax = 0;
+    weights.head(p_).maxCoeff(&jmax);
+    cols.push_back(jmax);
+  }
+  std::vector<char> in_basis(static_cast<std::size_t>(N), 0);
+  for (Eigen::Index j : cols) in_basis[static_cast<std::size_t>(j)] = 1;
+  // The other variables fixed at their weights on the 2^−60 grid, kept within their bounds.
+  const double one = std::ldexp(1.0, kWeightBits);
+  std::vector<mpz_class> acc(static_cast<std::size_t>(m), mpz_class(0));
+  for (Eigen::Index j = 0; j < N; ++j) {
+    if (in_basis[static_cast<std::size_t>(j)]) continue;
+    const double wj = weights(j);
+    if (!std::isfinite(wj)) return false;
+    const double lo = j < p_ ? 0.0 : -1.0;
+    const std::int64_t q = std::llround(std::clamp(wj, lo, 1.0) * one);
+    if (q == 0) continue;
+    for (Eigen::Index r = 0; r < m; ++r) {
+      const mpz_class& M = Mi_[static_cast<std::size_t>(j * m + r)];
+      if (sgn(M) != 0) addmul(acc[static_cast<std::size_t>(r)], M, q);
+    }
+  }
+  mpz_class two60 = 1;
+  mpz_mul_2exp(two60.get_mpz_t(), two60.get_mpz_t(), kWeightBits);
+  QVector R(m);
+  for (Eigen::Index r = 0; r < n_; ++r) {
+    Rational fixed(acc[static_cast<std::size_t>(r)], two60);
+    fixed.canonicalize();
+    R(r) = Rational(D_) * (y(r) - c_(r)) - fixed;
+  }
+  if (p_ > 0) {
+    Rational fixed(acc[static_cast<std::size_t>(n_)], two60);
+    fixed.canonicalize();
+    R(n_) = 1 - fixed;
+  }
+  QMatrix B(m, m);
+  for (Eigen::Index k = 0; k < m; ++k)
+    for (Eigen::Index r = 0; r < m; ++r) B(r, k) = Rational(Mi_[static_cast<std::size_t>(cols[static_cast<std::size_t>(k)] * m + r)]);
+  const std::optional<QVector> zB = exact::solve_square(std::move(B), std::move(R));
+  if (!zB) return false;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const Rational& v = (*zB)(k);
+    if (cols[static_cast<std::size_t>(k)] < p_ ? (v < 0 || v > 1) : (v < -1 || v > 1)) return false;
+  }
+  return true;
+}
+
+bool ZonotopeSumLp::prove_outside(const Eigen::VectorXd& a, const QVector& y, double* violation) const {
+  const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0);
+  const double amax = a.cwiseAbs().maxCoeff();
+  if (!(amax > 0) || !std::isfinite(amax)) return false;
+  int e = 0;
+  std::frexp(amax, &e);
+  std::vector<std::int64_t> A(static_cast<std::size_t>(n_));
+  std::int64_t Amax = 0;
+  for (Eigen::Index k = 0; k < n_; ++k) {
+    A[static_cast<std::size_t>(k)] = std::llround(std::ldexp(a(k), 52 - e));
+    Amax = std::max(Amax, std::abs(A[static_cast<std::size_t>(k)]));
+  }
+  // D·h(A) − D·cᵀA = max_j (D v_j)ᵀA + Σ_i |(D g_i)ᵀA|, all integers.
+  auto dot = [&](Eigen::Index j) {
+    mpz_class s = 0;
+    for (Eigen::Index k = 0; k < n_; ++k) {
+      const mpz_class& M = Mi_[static_cast<std::size_t>(j * m + k)];
+      if (sgn(M) != 0) addmul(s, M, A[static_cast<std::size_t>(k)]);
+    }
+    return s;
+  };
+  mpz_class h = 0;
+  for (Eigen::Index i = 0; i < g_; ++i) h += abs(dot(p_ + i));
+  if (p_ > 0) {
+    mpz_class best = dot(0);
+    for (Eigen::Index j = 1; j < p_; ++j) best = std::max(best, dot(j));
+    h += best;
+  }
+  Rational lhs = 0;
+  for (Eigen::Index k = 0; k < n_; ++k) lhs += (y(k) - c_(k)) * Rational(mpz_class(static_cast<long>(A[static_cast<std::size_t>(k)])));
+  lhs *= Rational(D_);
+  const Rational excess = lhs - Rational(h);
+  if (sgn(excess) <= 0) return false;
+  if (violation) *violation = to_double(excess / (Rational(D_) * Rational(mpz_class(static_cast<long>(Amax)))));
+  return true;
+}
+
+bool ZonotopeSumLp::exact_contains(const QVector& y, const Eigen::VectorXd& hint) const {
+  const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0), N = p_ + g_;
+  BoundedLp<Rational> lp;
+  lp.M.resize(m, N);
+  for (Eigen::Index j = 0; j < N; ++j)
+    for (Eigen::Index r = 0; r < m; ++r) lp.M(r, j) = Rational(Mi_[static_cast<std::size_t>(j * m + r)]);
+  lp.b.resize(m);
+  for (Eigen::Index r = 0; r < n_; ++r) lp.b(r) = Rational(D_) * (y(r) - c_(r));
+  if (p_ > 0) lp.b(n_) = 1;
+  lp.l.resize(N);
+  lp.u.resize(N);
+  for (Eigen::Index j = 0; j < N; ++j) lp.l(j) = j < p_ ? 0 : -1, lp.u(j) = 1;
+  lp.c = QVector::Zero(N);
+  std::vector<char> start(static_cast<std::size_t>(N), 0);
+  if (hint.size() == N)
+    for (Eigen::Index j = 0; j < N; ++j) start[static_cast<std::size_t>(j)] = j < p_ ? hint(j) > 0.5 : hint(j) > 0;
+  const SimplexOutcome<Rational> r = bounded_simplex<ExactArith>(lp, start, std::numeric_limits<std::int64_t>::max());
+  if (r.status == SimplexStatus::kFailed)
+    throw std::logic_error("ZonotopeSumLp: the exact simplex found a singular basis");  // B is kept nonsingular
+  return r.status == SimplexStatus::kOptimal;
+}
+
+ZonotopeSumLp::Decision ZonotopeSumLp::decide(const Eigen::VectorXd& y, const std::function<QVector()>& exact_y,
+                                              bool want_margin) const {
+  if (y.size() != n_) throw std::invalid_argument("ZonotopeSumLp::decide: the point has the wrong size");
+  Decision dec;
+  if (!y.allFinite()) {
+    dec.holds = false;
+    dec.margin = -INFINITY;
+    dec.path = Path::kNonFinite;
+    return dec;
+  }
+  const QVector yq = exact_y();
+  const Eigen::VectorXd d = y - qd_;
+  const RayShot shot = ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, qd_, d);
+  bool decided = false;
+  double outside_margin = 0;
+  Eigen::VectorXd hint;
+  if (std::isfinite(shot.t) && !shot.capped) {
+    const double t = shot.t;
+    Eigen::VectorXd zq = Eigen::VectorXd::Zero(p_ + g_);
+    if (p_ > 0) zq.head(p_).setConstant(1.0 / static_cast<double>(p_));
+    if (t > 1 + 1e-9) {
+      hint = (1 - 1 / t) * zq + shot.z / t;
+      if (prove_inside(hint, yq)) dec.holds = decided = true, dec.path = Path::kRepresentation;
+    } else if (t < 1 - 1e-9) {
+      Eigen::VectorXd a = shot.pi.head(n_);
+      if (a.dot(d) < 0) a = -a;
+      double viol = 0;
+      if (prove_outside(a, yq, &viol)) {
+        dec.holds = false, decided = true, dec.path = Path::kSeparation;
+        outside_margin = -viol;
+      }
+    }
+    if (!decided && t > 0) hint = (1 - 1 / std::max(t, 1.0)) * zq + shot.z / std::max(t, 1.0);
+    if (!decided && std::isfinite(t)) outside_margin = -(1 - std::min(t, 1.0)) * d.lpNorm<1>();
+  }
+  if (!decided) {
+    dec.holds = exact_contains(yq, hint);
+    dec.path = Path::kExactSimplex;
+  }
+  if (want_margin) {
+    if (!dec.holds) dec.margin = std::min(outside_margin, 0.0);
+    else {
+      double best = INFINITY;
+      for (Eigen::Index k = 0; k < n_ && best > 0; ++k)
+        for (double s : {1.0, -1.0}) {
+          Eigen::VectorXd e = Eigen::VectorXd::Zero(n_);
+          e(k) = s;
+          const RayShot r = ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, y, e);
+          best = std::min(best, std::isfinite(r.t) ? r.t : 0.0);
+        }
+      dec.margin = std::isfinite(best) ? best : 0.0;
+    }
+  }
+  return dec;
+}
+
+ZonotopeSumLp::Decision ZonotopeSumLp::decide(const QVector& y, bool want_margin) const {
+  return decide(to_double(y), [&] { return y; }, want_margin);
+}
+
+bool ZonotopeSumLp::on_boundary(const QVector& y) const {
+  if (y.size() != n_) throw std::invalid_argument("ZonotopeSumLp::on_boundary: the point has the wrong size");
+  // Exact ray shot from the exact interior point q = c + mean of the vertices: y is on the
+  // boundary iff max {t : q + t (y − q) ∈ set} = 1.
+  const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0), N = p_ + g_;
+  QVector q = c_;
+  if (p_ > 0) {
+    for (Eigen::Index k = 0; k < n_; ++k) {
+      mpz_class s = 0;
+      for (Eigen::Index j = 0; j < p_; ++j) s += Mi_[static_cast<std::size_t>(j * m + k)];
+      Rational mean(s, D_ * p_);
+      mean.canonicalize();
+      q(k) += mean;
+    }
+  }
+  const QVector d = y - q;
+  if (d.isZero()) return false;
+  BoundedLp<Rational> lp;
+  lp.M.resize(m, N + 1);
+  for (Eigen::Index j = 0; j < N; ++j)
+    for (Eigen::Index r = 0; r < m; ++r) lp.M(r, j) = Rational(Mi_[static_cast<std::size_t>(j * m + r)]);
+  for (Eigen::Index r = 0; r < m; ++r) lp.M(r, N) = r < n_ ? Rational(-Rational(D_) * d(r)) : Rational(0);
+  lp.b.resize(m);
+  for (Eigen::Index r = 0; r < n_; ++r) lp.b(r) = Rational(D_) * (q(r) - c_(r));
+  if (p_ > 0) lp.b(n_) = 1;
+  lp.l.resize(N + 1);
+  lp.u.resize(N + 1);
+  for (Eigen::Index j = 0; j < N; ++j) lp.l(j) = j < p_ ? 0 : -1, lp.u(j) = 1;
+  lp.l(N) = 0;
+  lp.u(N) = 2;
+  lp.c = QVector::Zero(N + 1);
+  lp.c(N) = -1;
+  const SimplexOutcome<Rational> r = bounded_simplex<ExactArith>(lp, {}, std::numeric_limits<std::int64_t>::max());
+  if (r.status != SimplexStatus::kOptimal) throw std::logic_error("ZonotopeSumLp::on_boundary: the ray shot from an interior point failed");
+  return r.z(N) == 1;
+}
+
+}  // namespace tubecert
