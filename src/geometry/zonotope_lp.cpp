@@ -59,6 +59,8 @@ struct DoubleArith {
   static bool is_zero(double x) { return x == 0; }
   static double abs(double x) { return std::abs(x); }
   static void check_time() {}
+  static void times(const Mat<double>& M, const Vec<double>& z, Vec<double>& out) { out.noalias() = M * z; }
+  static void transpose_times(const Mat<double>& M, const Vec<double>& v, Vec<double>& out) { out.noalias() = M.transpose() * v; }
 };
 
 struct ExactArith {
@@ -69,6 +71,24 @@ struct ExactArith {
   static bool is_zero(const Rational& x) { return sgn(x) == 0; }
   static Rational abs(const Rational& x) { return ::abs(x); }
   static void check_time() { check_time_limit("the exact simplex of a zonotope membership"); }
+  // The products with the zero entries skipped (most of z is 0 or ±1, M has a 0/1 row).
+  static void times(const QMatrix& M, const QVector& z, QVector& out) {
+    out = QVector::Zero(M.rows());
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      if (sgn(z(j)) == 0) continue;
+      for (Eigen::Index i = 0; i < M.rows(); ++i)
+        if (sgn(M(i, j)) != 0) out(i) += M(i, j) * z(j);
+    }
+  }
+  static void transpose_times(const QMatrix& M, const QVector& v, QVector& out) {
+    out.resize(M.cols());
+    for (Eigen::Index j = 0; j < M.cols(); ++j) {
+      Rational s = 0;
+      for (Eigen::Index i = 0; i < M.rows(); ++i)
+        if (sgn(M(i, j)) != 0 && sgn(v(i)) != 0) s += M(i, j) * v(i);
+      out(j) = s;
+    }
+  }
 };
 
 template <class Arith>
@@ -98,14 +118,6 @@ SimplexOutcome<typename Arith::T> bounded_simplex(const BoundedLp<typename Arith
     basic[N + i] = 1;
     cost[N + i] = 1;
   }
-  // Column j of [M, diag(art_sign)] dotted with v.
-  auto col_dot = [&](Eigen::Index j, const Vec<T>& v) -> T {
-    if (j >= N) return art_sign[j - N] > 0 ? T(v(j - N)) : T(-v(j - N));
-    T s = 0;
-    for (Eigen::Index i = 0; i < m; ++i)
-      if (!Arith::is_zero(lp.M(i, j))) s += lp.M(i, j) * v(i);
-    return s;
-  };
   auto column = [&](Eigen::Index j) -> Vec<T> {
     if (j < N) return lp.M.col(j);
     Vec<T> e = Vec<T>::Zero(m);
@@ -114,7 +126,7 @@ SimplexOutcome<typename Arith::T> bounded_simplex(const BoundedLp<typename Arith
   };
   SimplexOutcome<T> out;
   std::int64_t pivots = 0;
-  Vec<T> pi(m), xB(m), rhs(m), w(m);
+  Vec<T> pi(m), xB(m), rhs(m), w(m), zN(N), price(N);
   Mat<T> B(m, m);
   for (int phase = 1; phase <= 2; ++phase) {
     if (phase == 2) {
@@ -133,60 +145,67 @@ SimplexOutcome<typename Arith::T> bounded_simplex(const BoundedLp<typename Arith
       for (Eigen::Index i = 0; i < m; ++i) B.col(i) = column(basis[i]);
       const auto Binv = Arith::inverse(B);
       if (!Binv) return out;
-      rhs = lp.b;
-      for (Eigen::Index j = 0; j < NT; ++j) {
-        if (basic[j] || Arith::is_zero(z[j])) continue;
-        if (j >= N) {
-          rhs(j - N) -= art_sign[j - N] > 0 ? T(z[j]) : T(-z[j]);
-          continue;
-        }
-        for (Eigen::Index i = 0; i < m; ++i)
-          if (!Arith::is_zero(lp.M(i, j))) rhs(i) -= lp.M(i, j) * z[j];
+      for (Eigen::Index j = 0; j < N; ++j) zN(j) = basic[j] ? T(0) : z[j];
+      Arith::times(lp.M, zN, rhs);
+      rhs = lp.b - rhs;
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const Eigen::Index j = N + i;
+        if (!basic[j] && !Arith::is_zero(z[j])) rhs(i) -= art_sign[i] > 0 ? T(z[j]) : T(-z[j]);
       }
       xB = (*Binv) * rhs;
       Vec<T> cB(m);
       for (Eigen::Index i = 0; i < m; ++i) z[basis[i]] = xB(i), cB(i) = cost[basis[i]];
       pi = Binv->transpose() * cB;
-      // Pricing.
-      Eigen::Index enter = -1;
-      T best = 0;
+      // Pricing: the improving nonbasic variables, the best first (Dantzig) or by index (Bland).
+      Arith::transpose_times(lp.M, pi, price);
+      std::vector<std::pair<T, Eigen::Index>> candidates;
       for (Eigen::Index j = 0; j < NT; ++j) {
         if (basic[j] || !(lo[j] < hi[j])) continue;
-        const T d = cost[j] - col_dot(j, pi);
+        const T d = cost[j] - (j < N ? T(price(j)) : art_sign[j - N] > 0 ? T(pi(j - N)) : T(-pi(j - N)));
         const bool improving = upper[j] ? d > Arith::kDualTol : d < -Arith::kDualTol;
-        if (!improving) continue;
-        const T ad = Arith::abs(d);
-        if (enter < 0 || (!bland && ad > best)) enter = j, best = ad;
-        if (bland) break;
+        if (improving) candidates.emplace_back(Arith::abs(d), j);
       }
-      if (enter < 0) break;  // optimal for this phase
-      // Ratio test: the entering variable moves by θ in direction dir, x_B by −θ dir w.
-      w = (*Binv) * column(enter);
-      const int dir = upper[enter] ? -1 : 1;
-      T theta = hi[enter] - lo[enter];
-      Eigen::Index leave = -1;
-      bool leave_upper = false;
-      T leave_pivot = 0;
-      for (Eigen::Index i = 0; i < m; ++i) {
-        const T delta = dir > 0 ? T(w(i)) : T(-w(i));
-        T ratio;
-        bool to_upper;
-        const Eigen::Index k = basis[i];
-        if (delta > Arith::kPivotTol) ratio = (xB(i) - lo[k]) / delta, to_upper = false;
-        else if (delta < -Arith::kPivotTol) ratio = (hi[k] - xB(i)) / (-delta), to_upper = true;
-        else continue;
-        if (ratio < 0) ratio = 0;
-        const T ap = Arith::abs(delta);
-        bool take;
-        if (ratio < theta) take = true;
-        else if (ratio == theta && leave >= 0) take = bland ? k < basis[leave] : ap > leave_pivot;
-        else take = false;
-        if (take) theta = ratio, leave = i, leave_upper = to_upper, leave_pivot = ap;
+      if (candidates.empty()) break;  // optimal for this phase
+      if (!bland) {
+        // The largest first, the others after it in index order.
+        const auto best = std::max_element(candidates.begin(), candidates.end(),
+                                           [](const auto& x, const auto& y) { return x.first < y.first; });
+        std::rotate(candidates.begin(), best, best + 1);
       }
-      if (leave < 0) {
-        upper[enter] = !upper[enter];
-        z[enter] = upper[enter] ? hi[enter] : lo[enter];
-      } else {
+      // A bound flip keeps the basis, so the reduced costs stay valid: the candidates flip one
+      // after the other (x_B updated) until one changes the basis.
+      bool changed = false;
+      for (const auto& cand : candidates) {
+        const Eigen::Index enter = cand.second;
+        // Ratio test: the entering variable moves by θ in direction dir, x_B by −θ dir w.
+        w = (*Binv) * column(enter);
+        const int dir = upper[enter] ? -1 : 1;
+        T theta = hi[enter] - lo[enter];
+        Eigen::Index leave = -1;
+        bool leave_upper = false;
+        T leave_pivot = 0;
+        for (Eigen::Index i = 0; i < m; ++i) {
+          const T delta = dir > 0 ? T(w(i)) : T(-w(i));
+          T ratio;
+          bool to_upper;
+          const Eigen::Index k = basis[i];
+          if (delta > Arith::kPivotTol) ratio = (xB(i) - lo[k]) / delta, to_upper = false;
+          else if (delta < -Arith::kPivotTol) ratio = (hi[k] - xB(i)) / (-delta), to_upper = true;
+          else continue;
+          if (ratio < 0) ratio = 0;
+          const T ap = Arith::abs(delta);
+          bool take;
+          if (ratio < theta) take = true;
+          else if (ratio == theta && leave >= 0) take = bland ? k < basis[leave] : ap > leave_pivot;
+          else take = false;
+          if (take) theta = ratio, leave = i, leave_upper = to_upper, leave_pivot = ap;
+        }
+        if (leave < 0) {
+          upper[enter] = !upper[enter];
+          z[enter] = upper[enter] ? hi[enter] : lo[enter];
+          for (Eigen::Index i = 0; i < m; ++i) xB(i) -= (dir > 0 ? T(w(i)) : T(-w(i))) * theta;
+          continue;
+        }
         const Eigen::Index k = basis[leave];
         basic[k] = 0;
         upper[k] = leave_upper;
@@ -195,9 +214,12 @@ SimplexOutcome<typename Arith::T> bounded_simplex(const BoundedLp<typename Arith
         basis[leave] = enter;
         basic[enter] = 1;
         upper[enter] = 0;
+        degenerate = Arith::is_zero(theta) ? degenerate + 1 : 0;
+        if (degenerate > 2 * m + 5) bland = true;
+        changed = true;
+        break;
       }
-      degenerate = Arith::is_zero(theta) ? degenerate + 1 : 0;
-      if (degenerate > 2 * m + 5) bland = true;
+      (void)changed;
     }
     if (phase == 1) {
       T infeasibility = 0, scale = 1;
@@ -280,17 +302,26 @@ void ZonotopeSumLp::build(const Polytope* P, const Zonotope& Z) {
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Gd);
   rep_basis_.clear();
   for (Eigen::Index k = 0; k < n_; ++k) rep_basis_.push_back(qr.colsPermutation().indices()(k));
-  {
-    QMatrix Gb(n_, n_);
-    for (Eigen::Index k = 0; k < n_; ++k) Gb.col(k) = G.col(rep_basis_[static_cast<std::size_t>(k)]);
-    if (exact::rank(Gb) != n_) {
-      // Pivoted QR in double picked a dependent set (nearly parallel generators): take the
-      // first independent columns exactly instead.
-      QMatrix E = G;
-      const exact::Elimination el = exact::eliminate(E, exact::EliminationForm::kEchelon);
-      rep_basis_.assign(el.pivots.begin(), el.pivots.end());
-    }
+  QMatrix Gb(n_, n_);
+  auto fill = [&] {
+    for (Eigen::Index k = 0; k < n_; ++k)
+      for (Eigen::Index r = 0; r < n_; ++r) Gb(r, k) = Rational(at(r, p_ + rep_basis_[static_cast<std::size_t>(k)]));
+  };
+  fill();
+  if (exact::rank(Gb) != n_) {
+    // Pivoted QR in double picked a dependent set (nearly parallel generators): take the
+    // first independent columns exactly instead.
+    QMatrix E = G;
+    const exact::Elimination el = exact::eliminate(E, exact::EliminationForm::kEchelon);
+    rep_basis_.assign(el.pivots.begin(), el.pivots.end());
+    fill();
   }
+  const Rational det = exact::determinant(Gb);
+  const QMatrix adj = Rational(det) * *exact::inverse(Gb);
+  rep_det_ = det.get_num();  // an integer matrix has an integer determinant and adjugate
+  rep_adj_.resize(static_cast<std::size_t>(n_ * n_));
+  for (Eigen::Index r = 0; r < n_; ++r)
+    for (Eigen::Index k = 0; k < n_; ++k) rep_adj_[static_cast<std::size_t>(r * n_ + k)] = adj(r, k).get_num();
 }
 
 namespace {
@@ -334,7 +365,16 @@ RayShot ray_shot(const Eigen::MatrixXd& Md, Eigen::Index n, Eigen::Index p, cons
   lp.u(N) = cap;
   lp.c = Eigen::VectorXd::Zero(N + 1);
   lp.c(N) = -1;
-  const SimplexOutcome<double> r = bounded_simplex<DoubleArith>(lp, {}, pivot_cap(m, N + 1));
+  // Start at the support point of the set in direction d (λ_i = sign g_iᵀd, the vertex
+  // furthest along d): the exit point of the ray lies on a face not far from it.
+  std::vector<char> start(static_cast<std::size_t>(N + 1), 0);
+  const Eigen::VectorXd along = Md.topRows(n).transpose() * d;
+  Eigen::Index best = 0;
+  for (Eigen::Index j = 0; j < p; ++j)
+    if (along(j) > along(best)) best = j;
+  if (p > 0) start[static_cast<std::size_t>(best)] = 1;
+  for (Eigen::Index j = p; j < N; ++j) start[static_cast<std::size_t>(j)] = along(j) > 0;
+  const SimplexOutcome<double> r = bounded_simplex<DoubleArith>(lp, start, pivot_cap(m, N + 1));
   if (r.status != SimplexStatus::kOptimal) return shot;
   shot.t = r.z(N);
   shot.capped = shot.t >= cap * (1 - 1e-12);
@@ -346,52 +386,63 @@ RayShot ray_shot(const Eigen::MatrixXd& Md, Eigen::Index n, Eigen::Index p, cons
 }  // namespace
 
 bool ZonotopeSumLp::prove_inside(const Eigen::VectorXd& weights, const QVector& y) const {
+  if (weights.size() != p_ + g_ || y.size() != n_) throw std::invalid_argument("ZonotopeSumLp::prove_inside: wrong sizes");
   const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0), N = p_ + g_;
-  std::vector<Eigen::Index> cols;
-  for (Eigen::Index k : rep_basis_) cols.push_back(p_ + k);
-  if (p_ > 0) {
-    Eigen::Index jmax = 0;
-    weights.head(p_).maxCoeff(&jmax);
-    cols.push_back(jmax);
-  }
+  // Basic: the representation generators and (with P) the largest vertex weight μ_j; the
+  // others fixed at their weights on the 2^−60 grid, kept within their bounds.
   std::vector<char> in_basis(static_cast<std::size_t>(N), 0);
-  for (Eigen::Index j : cols) in_basis[static_cast<std::size_t>(j)] = 1;
-  // The other variables fixed at their weights on the 2^−60 grid, kept within their bounds.
+  for (Eigen::Index k : rep_basis_) in_basis[static_cast<std::size_t>(p_ + k)] = 1;
+  Eigen::Index jmax = -1;
+  if (p_ > 0) {
+    weights.head(p_).maxCoeff(&jmax);
+    in_basis[static_cast<std::size_t>(jmax)] = 1;
+  }
   const double one = std::ldexp(1.0, kWeightBits);
-  std::vector<mpz_class> acc(static_cast<std::size_t>(m), mpz_class(0));
+  std::vector<mpz_class> acc(static_cast<std::size_t>(n_), mpz_class(0));
+  mpz_class mu_fixed = 0;  // Σ of the fixed μ, over 2^60
   for (Eigen::Index j = 0; j < N; ++j) {
     if (in_basis[static_cast<std::size_t>(j)]) continue;
     const double wj = weights(j);
     if (!std::isfinite(wj)) return false;
-    const double lo = j < p_ ? 0.0 : -1.0;
-    const std::int64_t q = std::llround(std::clamp(wj, lo, 1.0) * one);
+    const std::int64_t q = std::llround(std::clamp(wj, j < p_ ? 0.0 : -1.0, 1.0) * one);
     if (q == 0) continue;
-    for (Eigen::Index r = 0; r < m; ++r) {
+    for (Eigen::Index r = 0; r < n_; ++r) {
       const mpz_class& M = Mi_[static_cast<std::size_t>(j * m + r)];
       if (sgn(M) != 0) addmul(acc[static_cast<std::size_t>(r)], M, q);
     }
+    if (j < p_) mu_fixed += q;
   }
-  mpz_class two60 = 1;
-  mpz_mul_2exp(two60.get_mpz_t(), two60.get_mpz_t(), kWeightBits);
-  QVector R(m);
-  for (Eigen::Index r = 0; r < n_; ++r) {
-    Rational fixed(acc[static_cast<std::size_t>(r)], two60);
-    fixed.canonicalize();
-    R(r) = Rational(D_) * (y(r) - c_(r)) - fixed;
+  // Over one denominator den: T = D (y − c), R_top = T − acc / 2^60, μ_j = 1 − mu_fixed / 2^60.
+  std::vector<Rational> T(static_cast<std::size_t>(n_));
+  mpz_class den = 1;
+  mpz_mul_2exp(den.get_mpz_t(), den.get_mpz_t(), kWeightBits);
+  for (Eigen::Index k = 0; k < n_; ++k) {
+    T[static_cast<std::size_t>(k)] = Rational(D_) * (y(k) - c_(k));
+    mpz_lcm(den.get_mpz_t(), den.get_mpz_t(), T[static_cast<std::size_t>(k)].get_den_mpz_t());
+  }
+  mpz_class grid = den;  // den / 2^60
+  mpz_fdiv_q_2exp(grid.get_mpz_t(), grid.get_mpz_t(), kWeightBits);
+  std::vector<mpz_class> rhs(static_cast<std::size_t>(n_));
+  for (Eigen::Index k = 0; k < n_; ++k) {
+    const Rational& t = T[static_cast<std::size_t>(k)];
+    rhs[static_cast<std::size_t>(k)] = t.get_num() * (den / t.get_den()) - acc[static_cast<std::size_t>(k)] * grid;
   }
   if (p_ > 0) {
-    Rational fixed(acc[static_cast<std::size_t>(n_)], two60);
-    fixed.canonicalize();
-    R(n_) = 1 - fixed;
+    // μ_j · den, which must lie in [0, den]; its column moves to the right-hand side.
+    mpz_class one60 = 1;
+    mpz_mul_2exp(one60.get_mpz_t(), one60.get_mpz_t(), kWeightBits);
+    const mpz_class mu = (one60 - mu_fixed) * grid;
+    if (sgn(mu) < 0 || mu > den) return false;
+    for (Eigen::Index k = 0; k < n_; ++k) rhs[static_cast<std::size_t>(k)] -= Mi_[static_cast<std::size_t>(jmax * m + k)] * mu;
   }
-  QMatrix B(m, m);
-  for (Eigen::Index k = 0; k < m; ++k)
-    for (Eigen::Index r = 0; r < m; ++r) B(r, k) = Rational(Mi_[static_cast<std::size_t>(cols[static_cast<std::size_t>(k)] * m + r)]);
-  const std::optional<QVector> zB = exact::solve_square(std::move(B), std::move(R));
-  if (!zB) return false;
-  for (Eigen::Index k = 0; k < m; ++k) {
-    const Rational& v = (*zB)(k);
-    if (cols[static_cast<std::size_t>(k)] < p_ ? (v < 0 || v > 1) : (v < -1 || v > 1)) return false;
+  // λ_B = adj(G_B) rhs / (det · den), each within [−1, 1].
+  const mpz_class bound = abs(rep_det_) * den;
+  mpz_class v;
+  for (Eigen::Index r = 0; r < n_; ++r) {
+    v = 0;
+    for (Eigen::Index k = 0; k < n_; ++k)
+      mpz_addmul(v.get_mpz_t(), rep_adj_[static_cast<std::size_t>(r * n_ + k)].get_mpz_t(), rhs[static_cast<std::size_t>(k)].get_mpz_t());
+    if (abs(v) > bound) return false;
   }
   return true;
 }

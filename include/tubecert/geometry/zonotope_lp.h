@@ -91,8 +91,11 @@ class ZonotopeSumLp {
   mpz_class D_ = 1;
   std::vector<mpz_class> Mi_;
   QVector c_;
-  // Generator columns chosen by pivoted QR as the basis of the representation (n of them).
+  // Generator columns chosen by pivoted QR as the basis of the representation (n of them), and
+  // the inverse of their scaled integer matrix G_B as adj(G_B) / det(G_B) (row-major n×n).
   std::vector<Eigen::Index> rep_basis_;
+  std::vector<mpz_class> rep_adj_;
+  mpz_class rep_det_;
 };
 
 }  // namespace tubecert
