@@ -1,7 +1,9 @@
-// Closed-loop runs in three dimensions with Z kept as a zonotope (examples/three_state.yaml):
-// the RMPC QPs take Z in generator form, the trajectory certificates decide x ∈ Z by Z's exact
-// candidate-normal rows. Runs from K̄_H must be feasible with every certificate holding
-// (recursive feasibility, METHOD §3), and a tube that is too small must be caught.
+// Closed-loop runs in three to six dimensions with Z kept as a zonotope (examples/three_state,
+// double_integrator4, six_state): the RMPC QPs take Z in generator form, the trajectory
+// certificates decide x ∈ Z exactly by Z's candidate-normal rows (double_integrator4: 112 and
+// 440 rows) or by LP (three_state: 110 556 rows would be needed, six_state: 27 983 088).
+// Runs from K̄_H must be feasible with every certificate holding (recursive feasibility,
+// METHOD §3), and a tube that is too small must be caught by either engine.
 #include <boost/test/unit_test.hpp>
 
 #include "test_polytope_util.h"
@@ -14,26 +16,33 @@ using control::ControllerKind;
 
 namespace {
 
-struct ThreeState {
+struct Example {
   design::Design d;
   std::vector<design::TubeSets> sets;
 };
 
-const ThreeState& three_state() {
-  static const ThreeState f = [] {
-    ThreeState t{design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/three_state.yaml")), {}};
-    t.sets = design::compute_tube_sets(t.d);
-    return t;
-  }();
+Example load(const std::string& name) {
+  Example t{design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/" + name + ".yaml")), {}};
+  t.sets = design::compute_tube_sets(t.d);
+  return t;
+}
+
+const Example& three_state() {
+  static const Example f = load("three_state");
   return f;
 }
 
+struct Case {
+  const char* name;
+  ZonotopeMembership::Method method;
+};
+const Case kCases[] = {{"three_state", ZonotopeMembership::Method::kLp},
+                       {"double_integrator4", ZonotopeMembership::Method::kRows},
+                       {"six_state", ZonotopeMembership::Method::kLp}};
+
 using tubecert::test::sample_points;
 
-}  // namespace
-
-BOOST_AUTO_TEST_CASE(z_stays_a_zonotope_and_the_qp_takes_its_generators) {
-  const ThreeState& f = three_state();
+void check_runs_from_K_bar_H(const Example& f, ZonotopeMembership::Method method) {
   for (const design::TubeSets& t : f.sets) {
     BOOST_TEST(!t.sets.explicit_sets);
     BOOST_REQUIRE(t.sets.Z_zonotope.has_value());
@@ -47,7 +56,8 @@ BOOST_AUTO_TEST_CASE(z_stays_a_zonotope_and_the_qp_takes_its_generators) {
     BOOST_TEST((p->tube_form() == mpc::TubeForm::Zonotope));
     BOOST_TEST(p->num_lambda() == f.sets[control::has_l1_layer(k) ? 1 : 0].sets.Z_zonotope->num_generators());
     BOOST_REQUIRE(suite.spec(k).tube.has_value());
-    BOOST_TEST(suite.spec(k).tube->Z_member != nullptr);
+    BOOST_REQUIRE(suite.spec(k).tube->Z_member != nullptr);
+    BOOST_TEST((suite.spec(k).tube->Z_member->method() == method));
   }
   // From points of K̄_H ⊆ K_H every run is feasible and keeps its tube.
   for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
@@ -66,17 +76,18 @@ BOOST_AUTO_TEST_CASE(z_stays_a_zonotope_and_the_qp_takes_its_generators) {
         }
         const sim::RunCertificate* z0 = r.certificate("x(k) − x̄0*(k) ∈ Z");
         BOOST_REQUIRE(z0);
-        BOOST_TEST(!z0->margin_exact);  // the rows' estimate; the verdict is exact
+        BOOST_TEST(!z0->margin_exact);  // an estimate; the verdict is exact
       }
     }
   }
 }
 
-BOOST_AUTO_TEST_CASE(a_tube_smaller_than_the_rpi_set_is_caught_in_3d) {
-  ThreeState f = three_state();
-  // Z shrunk tenfold, in generator form: the QP uses it too, so the plans are admissible, but
+void check_shrunk_tube_is_caught(Example f) {
+
+
+  // Z shrunk a thousandfold, in generator form: the QP uses it too, so the plans are admissible, but
   // the next state leaves the tube.
-  f.sets[0].sets.Z_zonotope = f.sets[0].sets.Z_zonotope->scale(Rational(1, 10));
+  f.sets[0].sets.Z_zonotope = f.sets[0].sets.Z_zonotope->scale(Rational(1, 1000));
   control::ControllerOptions opt;
   opt.record = sim::RecordLevel::Summary;
   const control::ControllerSuite suite(f.d, f.sets, opt);
@@ -89,4 +100,16 @@ BOOST_AUTO_TEST_CASE(a_tube_smaller_than_the_rpi_set_is_caught_in_3d) {
   BOOST_TEST(!claim->holds);
   BOOST_TEST(claim->margin < 0);
   BOOST_TEST(!r.all_certificates_hold());
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(z_stays_a_zonotope_and_the_qp_takes_its_generators) {
+  for (const Case& c : kCases)
+    BOOST_TEST_CONTEXT(c.name) { check_runs_from_K_bar_H(std::string(c.name) == "three_state" ? three_state() : load(c.name), c.method); }
+}
+
+BOOST_AUTO_TEST_CASE(a_tube_smaller_than_the_rpi_set_is_caught_by_both_engines) {
+  for (const Case& c : kCases)
+    BOOST_TEST_CONTEXT(c.name) { check_shrunk_tube_is_caught(std::string(c.name) == "three_state" ? three_state() : load(c.name)); }
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <stdexcept>
 
@@ -156,6 +157,23 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
     return to_double(100 * a / *area_K_H_l1);
   };
 
+  // Controllers often share a feasible set (in n >= 3 an exact hull of many points is costly):
+  // each distinct point set is hulled, summed and measured once.
+  struct Measured {
+    Polytope set;
+    Rational volume;
+  };
+  std::map<std::vector<std::int64_t>, Measured> hulls, approximations;
+  auto hull_of = [&](const std::vector<std::int64_t>& ids) -> const Measured& {
+    auto it = hulls.find(ids);
+    if (it == hulls.end()) {
+      Polytope h = hull_of_points(grid, ids);
+      Rational v = h.volume();
+      it = hulls.emplace(ids, Measured{std::move(h), std::move(v)}).first;
+    }
+    return it->second;
+  };
+
   for (const ControllerSweep& cs : sweep.controllers) {
     ControllerMetrics c;
     c.kind = cs.kind;
@@ -172,9 +190,15 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
       c.cost_max = std::max(c.cost_max.value_or(o.cost), o.cost);
       c.reference_outside_U += o.reference_outside_U > 0;
     }
-    c.hull = hull_of_points(grid, ids);
-    c.approximation = controllable_set_approximation(c.hull, sweep.grid_step, problem.ball_sides, X);
-    const Rational area = c.approximation.volume();
+    c.hull = hull_of(ids).set;
+    auto ap = approximations.find(ids);
+    if (ap == approximations.end()) {
+      Polytope a = controllable_set_approximation(c.hull, sweep.grid_step, problem.ball_sides, X);
+      Rational v = a.volume();
+      ap = approximations.emplace(ids, Measured{std::move(a), std::move(v)}).first;
+    }
+    c.approximation = ap->second.set;
+    const Rational& area = ap->second.volume;
     c.area = to_double(area);
     c.area_pct_of_rmpc_l1 = pct(area);
     if (control::is_tube(cs.kind) && explicit_K_H) {
@@ -196,8 +220,9 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
         if (cs.points[p].feasible && from_double(cs.points[p].cost) <= zeta) ids.push_back(sweep.point_ids[p]);
       SublevelMetrics s;
       s.n_points = static_cast<std::int64_t>(ids.size());
-      s.set = hull_of_points(grid, ids);
-      areas.push_back(s.set.volume());
+      const Measured& h = hull_of(ids);
+      s.set = h.set;
+      areas.push_back(h.volume);
       s.area = to_double(areas.back());
       row.push_back(std::move(s));
     }

@@ -1,5 +1,5 @@
-// libFuzzer harness: zonotopes (geometry/zonotope.h) and their exact membership rows
-// (geometry/zonotope_rows.h) against the Polytope engine.
+// libFuzzer harness: zonotopes (geometry/zonotope.h) and their two exact membership tests, the
+// rows (geometry/zonotope_rows.h) and the LP (geometry/zonotope_lp.h), against the Polytope engine.
 //
 // The bytes decode into a zonotope Z in 2-D or 3-D (centre and 1–6 generators, entries p/d with
 // p in [−6, 6], d in [1, 4]; zero, repeated and parallel generators and rank-deficient sets all
@@ -15,6 +15,8 @@
 //                     the verdict (filter first, and with the exact margin) equals y ∈ K_ref, and
 //                     inside K the exact margin is K_ref's ℓ1 distance to the boundary,
 //                     min_i (b_i − a_iᵀy)/‖a_i‖∞; outside it is negative
+//   LP                ZonotopeSumLp is refused exactly when Z is flat; otherwise its verdict
+//                     equals y ∈ K_ref and on_boundary(y) equals "inside with ℓ1 margin 0"
 #include <cstddef>
 #include <cstdint>
 #include <exception>
@@ -26,6 +28,7 @@
 #include "fuzz_util.h"
 #include "tubecert/exact/linear_algebra.h"
 #include "tubecert/geometry/zonotope.h"
+#include "tubecert/geometry/zonotope_lp.h"
 #include "tubecert/geometry/zonotope_rows.h"
 
 using namespace tubecert;
@@ -88,6 +91,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     } catch (const std::invalid_argument&) {
       require(flat, ctx + ": rows refused for a full-dimensional zonotope");
     }
+    std::optional<ZonotopeSumLp> lp;
+    try {
+      lp.emplace(with_P ? ZonotopeSumLp(P, Z) : ZonotopeSumLp(Z));
+      require(!flat, ctx + ": an LP test built for a flat zonotope");
+    } catch (const std::invalid_argument&) {
+      require(flat, ctx + ": the LP test refused a full-dimensional zonotope");
+    }
     if (!rows) return 0;
     const QVector inner = K.interior_point();
     const Rational tiny = Rational(1) / Rational(mpz_class(1) << 70);
@@ -104,6 +114,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       require(d.holds == in_K && d.exact_margin.has_value(), ctx + ": the exact verdict differs from the H-form's");
       if (in_K) require(*d.exact_margin == tubecert::test::l1_margin(K, y), ctx + ": the exact margin is not the l1 distance");
       else require(*d.exact_margin < 0, ctx + ": an outside point has a margin >= 0");
+      require(lp->decide(y, false).holds == in_K, ctx + ": the LP verdict differs from the H-form's");
+      require(lp->on_boundary(y) == (in_K && *d.exact_margin == 0), ctx + ": the LP's boundary verdict is wrong");
     }
   } catch (const std::exception& e) {
     require(false, ctx + ": unexpected exception: " + e.what());

@@ -10,8 +10,10 @@
 //                                    the facet count.
 //
 // The rows are taken when they number at most kMaxRows and the facet limit (--max-facets);
-// otherwise the LP. Both verdicts are exact, and both margins are, inside the set, the ℓ1 distance
-// to its boundary (the rows' filter estimate, or the LP's 2n ray shots in double).
+// otherwise the LP. A row costs about 7 ns per point, an LP decision 10–200 µs without the margin
+// and 60–400 µs with it on the shipped examples (`bench_membership`, docs/sets.md), so the rows
+// win below about 20 000 rows. Both verdicts are exact, and both margins are, inside the set, the
+// ℓ1 distance to its boundary (the rows' filter estimate, or the LP's 2n ray shots in double).
 #pragma once
 
 #include <Eigen/Core>
@@ -31,7 +33,7 @@ class ZonotopeMembership {
  public:
   enum class Method { kRows, kLp };
   /// Above this many candidate rows the LP is used (see docs/sets.md for the measurements).
-  static constexpr std::int64_t kMaxRows = 200000;
+  static constexpr std::int64_t kMaxRows = 20000;
 
   /// Membership in Z; `force` picks the engine (tests, benchmarks), otherwise the rule above.
   explicit ZonotopeMembership(const Zonotope& Z, std::optional<Method> force = std::nullopt);
