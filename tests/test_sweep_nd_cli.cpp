@@ -1,8 +1,9 @@
-// `tubecert sweep` in three dimensions (examples/three_state.yaml, Z kept as a zonotope): the
-// grid of METHOD §5 in 3-D, the runs certified with Z's rows, the validation with the rows of
-// K_H = K̄_H ⊕ Z. Two independent answers to "is x0 in K_H?" must agree at every grid point:
-// the RMPC's QP (floating point, feasible iff a nominal plan from K̄_H and x0 − x̄0 ∈ Z exist)
-// and the exact rows of K̄_H ⊕ Z.
+// The closed-loop commands in n >= 3 (Z kept as a zonotope). `tubecert sweep` on
+// examples/three_state.yaml: the grid of METHOD §5 in 3-D, the runs certified by Z's exact
+// membership test, the validation by that of K_H = K̄_H ⊕ Z (both by LP there). Two independent
+// answers to "is x0 in K_H?" must agree at every grid point: the RMPC's QP (floating point,
+// feasible iff a nominal plan from K̄_H and x0 − x̄0 ∈ Z exist) and the exact test of K̄_H ⊕ Z.
+// `tubecert simulate` on examples/six_state.yaml: every certificate holds in R^6.
 #include <boost/test/unit_test.hpp>
 
 #include <filesystem>
@@ -56,4 +57,29 @@ BOOST_AUTO_TEST_CASE(three_state_report_draws_a_slice) {
   const std::string md = tubecert_test::read_file((dir / "report.md").string());
   BOOST_TEST(md.find("Volume of X: 216") != std::string::npos);
   std::filesystem::remove_all(dir);
+}
+
+BOOST_AUTO_TEST_CASE(six_state_simulate_certifies_by_lp) {
+  // Z has 72 generators in R^6: its candidate rows would number 2·C(72, 5) = 27 983 088, so the
+  // run certificates are decided by the LP engine, and every one of them must hold.
+  const std::string file = std::string(TUBECERT_SOURCE_DIR) + "/examples/six_state.yaml";
+  const tubecert_test::CliRun r = run_cli("simulate " + file + " --x0 0.1,0,0,0,0,0 --json");
+  BOOST_TEST(r.status == 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  for (const char* c : {"RMPC", "RMPC-L1"}) {
+    BOOST_TEST_CONTEXT(c) {
+      const nlohmann::json& run = j["controllers"][c];
+      BOOST_TEST(run["completed"].get<bool>());
+      BOOST_TEST(run["all_certificates_hold"].get<bool>());
+      int z_certificates = 0;
+      for (const nlohmann::json& cert : run["certificates"]) {
+        if (cert["where"] != "Z (by LP)") continue;
+        ++z_certificates;
+        BOOST_TEST(!cert["margin_exact"].get<bool>());
+        BOOST_TEST(cert["margin"].get<double>() >= 0);
+        BOOST_TEST(cert["evaluations"].get<int>() == 15);  // N = 15 steps
+      }
+      BOOST_TEST(z_certificates == 2);  // x(k) − x̄0*(k) ∈ Z and x(k+1) − x̄1*(k) ∈ Z
+    }
+  }
 }

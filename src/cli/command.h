@@ -31,8 +31,8 @@ struct GlobalOptions {
 
 /// The set options of a command, with the global iteration limits applied. Every command uses
 /// ExplicitSets::Auto: Z and K_H are Polytopes for n <= 2; for n >= 3 Z stays a zonotope (the
-/// controllers and the certificates use its generators and its exact rows,
-/// geometry/zonotope_rows.h) unless `sets --explicit` asks for the H-forms.
+/// controllers and the certificates use its generators and its exact membership test,
+/// geometry/zonotope_membership.h) unless `sets --explicit` asks for the H-forms.
 inline SetBundleOptions set_bundle_options(const GlobalOptions& g) {
   SetBundleOptions o;
   o.mrpi.max_terms = g.max_mrpi_terms;

@@ -83,8 +83,9 @@ struct SetBundle {
   /// x ∈ K_H = K̄_H ⊕ Z, exact: a point test on K_H when explicit, otherwise one exact LP
   /// (x = y + c + G λ, y ∈ K̄_H, ‖λ‖∞ <= 1). The LP has one variable per generator and is
   /// meant for small cases and as an independent check; with hundreds of generators it does
-  /// not finish in useful time. The commands decide x ∈ K_H by ZonotopeSumRows(K̄_H, Z)
-  /// (geometry/zonotope_rows.h).
+  /// not finish in useful time. The commands decide x ∈ K_H by ZonotopeMembership(K̄_H, Z)
+  /// (geometry/zonotope_membership.h: candidate-normal rows, or an LP over K̄_H's vertices
+  /// whose cost follows the generator count).
   bool K_H_contains(const QVector& x) const;
 };
 
