@@ -52,6 +52,9 @@ BOOST_AUTO_TEST_CASE(three_state_report_draws_a_slice) {
   const std::string svg = tubecert_test::read_file((dir / "eval_controllable_sets_slice.svg").string());
   BOOST_TEST(svg.find("the slice x3 = 0") != std::string::npos);
   BOOST_TEST(svg.find("a section, not a projection") != std::string::npos);
+  // K_H (kept as K̄_H ⊕ Z) through all 128 of its ray-shot boundary points, for both tube models.
+  BOOST_TEST(svg.find("RMPC K_H (through 128 boundary points)") != std::string::npos);
+  BOOST_TEST(svg.find("RMPC-L1 K_H (through 128 boundary points)") != std::string::npos);
   BOOST_TEST(std::filesystem::exists(dir / "eval_final_error.svg"));
   BOOST_TEST(!std::filesystem::exists(dir / "eval_controllable_sets.svg"));
   const std::string md = tubecert_test::read_file((dir / "report.md").string());

@@ -212,6 +212,13 @@ BOOST_AUTO_TEST_CASE(four_dimensional_box_sum_in_closed_form) {
   BOOST_TEST(d.margin == 1.25, boost::test_tools::tolerance(1e-12));
   BOOST_TEST((d.path == ZonotopeSumLp::Path::kRepresentation));
   BOOST_TEST(!lp.on_boundary(y));
+  // Ray shots from y: 3/2 to the side x1 = 2, 5/4 back to the side x4 = −1; from outside, none.
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(4);
+  e(0) = 1;
+  BOOST_TEST(lp.ray(to_double(y), e) == 1.5, boost::test_tools::tolerance(1e-12));
+  e(0) = 0, e(3) = -1;
+  BOOST_TEST(lp.ray(to_double(y), e) == 1.25, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(std::isnan(lp.ray(Eigen::VectorXd::Constant(4, 3.0), e)));
   y(1) = Rational(2);
   BOOST_TEST(lp.decide(y, false).holds);
   BOOST_TEST(lp.on_boundary(y));

@@ -566,6 +566,13 @@ ZonotopeSumLp::Decision ZonotopeSumLp::decide(const QVector& y, bool want_margin
   return decide(to_double(y), [&] { return y; }, want_margin);
 }
 
+double ZonotopeSumLp::ray(const Eigen::VectorXd& o, const Eigen::VectorXd& d) const {
+  if (o.size() != n_ || d.size() != n_) throw std::invalid_argument("ZonotopeSumLp::ray: wrong sizes");
+  if (!o.allFinite() || !d.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  const RayShot shot = ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, o, d);
+  return shot.capped ? std::numeric_limits<double>::quiet_NaN() : shot.t;
+}
+
 bool ZonotopeSumLp::on_boundary(const QVector& y) const {
   if (y.size() != n_) throw std::invalid_argument("ZonotopeSumLp::on_boundary: the point has the wrong size");
   // Exact ray shot from the exact interior point q = c + mean of the vertices: y is on the

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <tuple>
 
 #include "io/svg_plot.h"
+#include "tubecert/geometry/zonotope_lp.h"
 #include "tubecert/io/evaluation_report.h"
 
 namespace tubecert::io {
@@ -270,9 +272,38 @@ Figure controllable_sets_slice_figure(const Evaluation& ev) {
     const std::string& col = svg::controller_colour(kind);
     const svg::Style st = make_style(col, 0.10, col, 1.2, "2 3");
     const SetBundle& sb = (*ev.sets)[t].sets;
-    draw_set(o, f, slice_2d(sb.explicit_sets ? sb.K_H : sb.K_bar.back(), c), st);
-    legend.push_back({fmt::format("{} {}", control::name(kind), sb.explicit_sets ? "K_H" : "K̄_H (inside K_H)"), st,
-                      svg::LegendEntry::Kind::Swatch});
+    if (sb.explicit_sets) {
+      draw_set(o, f, slice_2d(sb.K_H, c), st);
+      legend.push_back({fmt::format("{} K_H", control::name(kind)), st, svg::LegendEntry::Kind::Swatch});
+      continue;
+    }
+    // K_H = K̄_H ⊕ Z is kept as the sum: its slice is drawn through boundary points found by
+    // ray shots in the plane (double, geometry/zonotope_lp.h), from a point of K̄_H's slice
+    // (inside K_H since 0 ∈ Z); K̄_H's own slice is drawn too.
+    const Polytope Kb = slice_2d(sb.K_bar.back(), c);
+    if (!Kb.is_empty() && sb.Z_zonotope) {
+      const ZonotopeSumLp lp(sb.K_bar.back(), *sb.Z_zonotope);
+      Eigen::VectorXd from = to_double(c);
+      from.head(2) = to_double(QVector(Kb.interior_point()));
+      constexpr int kRays = 128;
+      Eigen::MatrixXd pts(kRays, 2);
+      Eigen::Index k = 0;
+      for (int r = 0; r < kRays; ++r) {
+        Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
+        d(0) = std::cos(2 * std::numbers::pi * r / kRays);
+        d(1) = std::sin(2 * std::numbers::pi * r / kRays);
+        const double len = lp.ray(from, d);
+        if (std::isfinite(len)) pts.row(k++) = (from.head(2) + len * d.head(2)).transpose();
+      }
+      if (k >= 3) {
+        const svg::Style sk = make_style(col, 0.06, col, 1.6);
+        draw_set(o, f, Polytope::from_vertices(from_double(Eigen::MatrixXd(pts.topRows(k)))), sk);
+        legend.push_back({fmt::format("{} K_H (through {} boundary points)", control::name(kind), k), sk,
+                          svg::LegendEntry::Kind::Swatch});
+      }
+    }
+    draw_set(o, f, Kb, st);
+    legend.push_back({fmt::format("{} K̄_H (inside K_H)", control::name(kind)), st, svg::LegendEntry::Kind::Swatch});
   }
   // RMPC-L1's feasible grid points on the slice.
   if (const eval::ControllerSweep* cs = find_sweep(*ev.sweep, ControllerKind::RmpcL1)) {

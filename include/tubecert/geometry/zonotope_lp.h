@@ -69,6 +69,9 @@ class ZonotopeSumLp {
   Decision decide(const QVector& y, bool want_margin) const;
   /// Whether y lies on the boundary of the set (exact; false for a point outside).
   bool on_boundary(const QVector& y) const;
+  /// The ray shot alone, in double: max {t >= 0 : o + t d ∈ set} for o in the set; NaN when the
+  /// simplex fails or o is outside. For drawings (the slices of K_H): nothing is proven.
+  double ray(const Eigen::VectorXd& o, const Eigen::VectorXd& d) const;
 
   /// Step 2 alone: true iff the weights (μ for the vertices, then λ for the generators), with n
   /// of them (and one μ) solved for exactly, represent y within the bounds. Never true for a
