@@ -222,6 +222,19 @@ BOOST_AUTO_TEST_CASE(four_dimensional_box_sum_in_closed_form) {
   y(1) = Rational(2);
   BOOST_TEST(lp.decide(y, false).holds);
   BOOST_TEST(lp.on_boundary(y));
+  {
+    // The weights of the vertex (0, 1, 0, 0) of P represent y with λ = (1/2, 1, 1/2, 1/4): a
+    // proof that y is in the set, not that it is interior (λ_2 sits at its bound).
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(P.num_vertices() + 4);
+    for (Eigen::Index j = 0; j < P.num_vertices(); ++j)
+      if (tubecert::test::same(P.vertices().row(j), tubecert::test::vec({0, 1, 0, 0}).transpose())) w(j) = 1;
+    BOOST_REQUIRE(w.sum() == 1.0);
+    BOOST_TEST(lp.prove_inside(w, y));
+    BOOST_TEST(!lp.prove_inside(w, y, /*strict=*/true));
+    QVector y_in = y;
+    y_in(1) = Rational(3, 2);
+    BOOST_TEST(lp.prove_inside(w, y_in, /*strict=*/true));
+  }
   y(1) = Rational(2) + Rational(1) / Rational(mpz_class(1) << 90);
   d = lp.decide(y, false);
   BOOST_TEST(!d.holds);

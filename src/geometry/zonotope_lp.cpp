@@ -385,7 +385,7 @@ RayShot ray_shot(const Eigen::MatrixXd& Md, Eigen::Index n, Eigen::Index p, cons
 
 }  // namespace
 
-bool ZonotopeSumLp::prove_inside(const Eigen::VectorXd& weights, const QVector& y) const {
+bool ZonotopeSumLp::prove_inside(const Eigen::VectorXd& weights, const QVector& y, bool strict) const {
   if (weights.size() != p_ + g_ || y.size() != n_) throw std::invalid_argument("ZonotopeSumLp::prove_inside: wrong sizes");
   const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0), N = p_ + g_;
   // Basic: the representation generators and (with P) the largest vertex weight μ_j; the
@@ -442,7 +442,7 @@ bool ZonotopeSumLp::prove_inside(const Eigen::VectorXd& weights, const QVector& 
     v = 0;
     for (Eigen::Index k = 0; k < n_; ++k)
       mpz_addmul(v.get_mpz_t(), rep_adj_[static_cast<std::size_t>(r * n_ + k)].get_mpz_t(), rhs[static_cast<std::size_t>(k)].get_mpz_t());
-    if (abs(v) > bound) return false;
+    if (strict ? abs(v) >= bound : abs(v) > bound) return false;
   }
   return true;
 }
@@ -590,6 +590,23 @@ bool ZonotopeSumLp::on_boundary(const QVector& y) const {
   }
   const QVector d = y - q;
   if (d.isZero()) return false;
+  // Fast path: a ray shot in double and an exact proof that y is interior (its representation
+  // with the solved λ's strictly inside their bounds) or outside; the exact shot otherwise.
+  {
+    const Eigen::VectorXd dd = to_double(d), qd = to_double(q);
+    const RayShot shot = ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, qd, dd);
+    if (std::isfinite(shot.t) && !shot.capped) {
+      if (shot.t > 1 + 1e-9) {
+        Eigen::VectorXd zq = Eigen::VectorXd::Zero(N);
+        if (p_ > 0) zq.head(p_).setConstant(1.0 / static_cast<double>(p_));
+        if (prove_inside((1 - 1 / shot.t) * zq + shot.z / shot.t, y, true)) return false;
+      } else if (shot.t < 1 - 1e-9) {
+        Eigen::VectorXd a = shot.pi.head(n_);
+        if (a.dot(dd) < 0) a = -a;
+        if (prove_outside(a, y)) return false;
+      }
+    }
+  }
   BoundedLp<Rational> lp;
   lp.M.resize(m, N + 1);
   for (Eigen::Index j = 0; j < N; ++j)

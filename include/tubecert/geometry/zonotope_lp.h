@@ -75,8 +75,9 @@ class ZonotopeSumLp {
 
   /// Step 2 alone: true iff the weights (μ for the vertices, then λ for the generators), with n
   /// of them (and one μ) solved for exactly, represent y within the bounds. Never true for a
-  /// point outside, whatever the weights.
-  bool prove_inside(const Eigen::VectorXd& weights, const QVector& y) const;
+  /// point outside, whatever the weights. With `strict`, the solved λ's must lie strictly inside
+  /// (−1, 1): then every point near y has such a representation too, which proves y interior.
+  bool prove_inside(const Eigen::VectorXd& weights, const QVector& y, bool strict = false) const;
   /// Step 3 alone: true iff the normal a, rounded to integers, satisfies aᵀy > h(a) exactly
   /// (then *violation, if given, is (aᵀy − h(a))/‖a‖∞). Never true for a point of the set.
   bool prove_outside(const Eigen::VectorXd& a, const QVector& y, double* violation = nullptr) const;
