@@ -86,3 +86,18 @@ BOOST_AUTO_TEST_CASE(six_state_simulate_certifies_by_lp) {
     }
   }
 }
+
+BOOST_AUTO_TEST_CASE(two_mass_drive_boundary_start_outside_K_H_is_proven_infeasible) {
+  // x0 on the boundary of X (x4 = 0.5) and just outside K_H (by about 5e-8): the RMPC QP (704
+  // λ's) is infeasible. With the active-set step cap at its old default (1000) the solver
+  // stopped early, Ipopt's approximate plan was taken, and x(0) − x̄0*(0) ∈ Z failed by 4.6e-8.
+  // The QP must be proven infeasible and no certificate may fail.
+  const std::string file = std::string(TUBECERT_SOURCE_DIR) + "/examples/two_mass_drive.yaml";
+  const tubecert_test::CliRun r = run_cli("simulate " + file + " --x0 -1.5,-0.5,0,0.5 --controller RMPC --json");
+  BOOST_TEST(r.status == 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  BOOST_TEST(!j["feasible"].get<bool>());
+  BOOST_TEST(j["all_certificates_hold"].get<bool>());
+  BOOST_REQUIRE(!j["steps"].empty());
+  BOOST_TEST(j["steps"][0]["qp_status"] == "infeasible");
+}

@@ -70,7 +70,7 @@ class LqrOuter final : public sim::OuterController {
 class MpcOuter final : public sim::OuterController {
  public:
   MpcOuter(std::shared_ptr<const mpc::MpcProblem> problem, const ControllerOptions& options)
-      : problem_(std::move(problem)), options_(options), solver_(options.qp.active_set) {
+      : problem_(std::move(problem)), options_(sized(options, *problem_)), solver_(options_.qp.active_set) {
     if (options_.backend == mpc::Backend::ActiveSet)
       solver_.setup(problem_->hessian(), problem_->constraint_matrix(), problem_->equality_matrix(),
                     problem_->lower_bounds(), problem_->upper_bounds());
@@ -147,6 +147,16 @@ class MpcOuter final : public sim::OuterController {
     if (options_.backend == mpc::Backend::Sparse) return sparse_->solve(x);  // no warm start
     return solver_.solve(g_, d_, f_, warm ? std::span<const mpc::ActiveConstraint>(warm_)
                                           : std::span<const mpc::ActiveConstraint>());
+  }
+  // The active-set step cap raised to 4 steps per constraint of the problem: with Z in
+  // generator form every λ bound may be added and dropped (two_mass_drive's RMPC QP has 704
+  // λ's and 92 rows, and hit the default cap of 1000 steps; Ipopt's approximate answer was then
+  // taken, a plan outside the tube by 4.6e-8).
+  static ControllerOptions sized(ControllerOptions o, const mpc::MpcProblem& p) {
+    const Eigen::Index constraints = p.num_rows() + 2 * p.num_variables() + p.num_equalities();
+    o.qp.active_set.max_iterations =
+        static_cast<int>(std::max<Eigen::Index>(o.qp.active_set.max_iterations, 4 * constraints));
+    return o;
   }
   // A cold active-set solve, then Ipopt (when available).
   mpc::QpResult retry(const Eigen::VectorXd& x) {

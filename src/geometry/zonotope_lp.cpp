@@ -174,7 +174,6 @@ SimplexOutcome<typename Arith::T> bounded_simplex(const BoundedLp<typename Arith
       }
       // A bound flip keeps the basis, so the reduced costs stay valid: the candidates flip one
       // after the other (x_B updated) until one changes the basis.
-      bool changed = false;
       for (const auto& cand : candidates) {
         const Eigen::Index enter = cand.second;
         // Ratio test: the entering variable moves by θ in direction dir, x_B by −θ dir w.
@@ -216,10 +215,8 @@ SimplexOutcome<typename Arith::T> bounded_simplex(const BoundedLp<typename Arith
         upper[enter] = 0;
         degenerate = Arith::is_zero(theta) ? degenerate + 1 : 0;
         if (degenerate > 2 * m + 5) bland = true;
-        changed = true;
         break;
       }
-      (void)changed;
     }
     if (phase == 1) {
       T infeasibility = 0, scale = 1;
@@ -383,6 +380,37 @@ RayShot ray_shot(const Eigen::MatrixXd& Md, Eigen::Index n, Eigen::Index p, cons
   return shot;
 }
 
+// What the exact proofs make of a ray shot from q towards y (d = y − q, in double). t > 1:
+// y's weights (1 − 1/t) z_q + z*/t, with z_q q's own weights (the vertex mean, λ = 0), proven
+// inside (strictly with `strict`); t < 1: the dual normal, oriented along d, proven outside.
+// `weights` are also the best guess when nothing is proven (t clamped to >= 1).
+struct ShotProof {
+  enum class Verdict { kInside, kOutside, kNeither } verdict = Verdict::kNeither;
+  Eigen::VectorXd weights;
+  double violation = 0;  // outside: (aᵀy − h(a))/‖a‖∞
+  double t = std::numeric_limits<double>::quiet_NaN();
+};
+
+ShotProof prove_from_shot(const ZonotopeSumLp& lp, const RayShot& shot, Eigen::Index p, const Eigen::VectorXd& d,
+                          const QVector& y, bool strict) {
+  ShotProof r;
+  if (!std::isfinite(shot.t) || shot.capped) return r;
+  r.t = shot.t;
+  const Eigen::Index n = d.size();
+  Eigen::VectorXd zq = Eigen::VectorXd::Zero(shot.z.size());
+  if (p > 0) zq.head(p).setConstant(1.0 / static_cast<double>(p));
+  const double t = std::max(shot.t, 1.0);
+  r.weights = (1 - 1 / t) * zq + shot.z / t;
+  if (shot.t > 1 + 1e-9) {
+    if (lp.prove_inside(r.weights, y, strict)) r.verdict = ShotProof::Verdict::kInside;
+  } else if (shot.t < 1 - 1e-9) {
+    Eigen::VectorXd a = shot.pi.head(n);
+    if (a.dot(d) < 0) a = -a;
+    if (lp.prove_outside(a, y, &r.violation)) r.verdict = ShotProof::Verdict::kOutside;
+  }
+  return r;
+}
+
 }  // namespace
 
 bool ZonotopeSumLp::prove_inside(const Eigen::VectorXd& weights, const QVector& y, bool strict) const {
@@ -518,32 +546,19 @@ ZonotopeSumLp::Decision ZonotopeSumLp::decide(const Eigen::VectorXd& y, const st
   }
   const QVector yq = exact_y();
   const Eigen::VectorXd d = y - qd_;
-  const RayShot shot = ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, qd_, d);
-  bool decided = false;
+  const ShotProof proof = prove_from_shot(*this, ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, qd_, d), p_, d, yq, false);
   double outside_margin = 0;
-  Eigen::VectorXd hint;
-  if (std::isfinite(shot.t) && !shot.capped) {
-    const double t = shot.t;
-    Eigen::VectorXd zq = Eigen::VectorXd::Zero(p_ + g_);
-    if (p_ > 0) zq.head(p_).setConstant(1.0 / static_cast<double>(p_));
-    if (t > 1 + 1e-9) {
-      hint = (1 - 1 / t) * zq + shot.z / t;
-      if (prove_inside(hint, yq)) dec.holds = decided = true, dec.path = Path::kRepresentation;
-    } else if (t < 1 - 1e-9) {
-      Eigen::VectorXd a = shot.pi.head(n_);
-      if (a.dot(d) < 0) a = -a;
-      double viol = 0;
-      if (prove_outside(a, yq, &viol)) {
-        dec.holds = false, decided = true, dec.path = Path::kSeparation;
-        outside_margin = -viol;
-      }
-    }
-    if (!decided && t > 0) hint = (1 - 1 / std::max(t, 1.0)) * zq + shot.z / std::max(t, 1.0);
-    if (!decided && std::isfinite(t)) outside_margin = -(1 - std::min(t, 1.0)) * d.lpNorm<1>();
-  }
-  if (!decided) {
-    dec.holds = exact_contains(yq, hint);
+  if (proof.verdict == ShotProof::Verdict::kInside) {
+    dec.holds = true;
+    dec.path = Path::kRepresentation;
+  } else if (proof.verdict == ShotProof::Verdict::kOutside) {
+    dec.holds = false;
+    dec.path = Path::kSeparation;
+    outside_margin = -proof.violation;
+  } else {
+    dec.holds = exact_contains(yq, proof.weights);
     dec.path = Path::kExactSimplex;
+    if (std::isfinite(proof.t)) outside_margin = -(1 - std::min(proof.t, 1.0)) * d.lpNorm<1>();
   }
   if (want_margin) {
     if (!dec.holds) dec.margin = std::min(outside_margin, 0.0);
@@ -592,21 +607,9 @@ bool ZonotopeSumLp::on_boundary(const QVector& y) const {
   if (d.isZero()) return false;
   // Fast path: a ray shot in double and an exact proof that y is interior (its representation
   // with the solved λ's strictly inside their bounds) or outside; the exact shot otherwise.
-  {
-    const Eigen::VectorXd dd = to_double(d), qd = to_double(q);
-    const RayShot shot = ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, qd, dd);
-    if (std::isfinite(shot.t) && !shot.capped) {
-      if (shot.t > 1 + 1e-9) {
-        Eigen::VectorXd zq = Eigen::VectorXd::Zero(N);
-        if (p_ > 0) zq.head(p_).setConstant(1.0 / static_cast<double>(p_));
-        if (prove_inside((1 - 1 / shot.t) * zq + shot.z / shot.t, y, true)) return false;
-      } else if (shot.t < 1 - 1e-9) {
-        Eigen::VectorXd a = shot.pi.head(n_);
-        if (a.dot(dd) < 0) a = -a;
-        if (prove_outside(a, y)) return false;
-      }
-    }
-  }
+  const Eigen::VectorXd dd = to_double(d);
+  const ShotProof proof = prove_from_shot(*this, ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, to_double(q), dd), p_, dd, y, true);
+  if (proof.verdict != ShotProof::Verdict::kNeither) return false;
   BoundedLp<Rational> lp;
   lp.M.resize(m, N + 1);
   for (Eigen::Index j = 0; j < N; ++j)
