@@ -124,7 +124,7 @@ std::string simulate_report_text(const design::Design& d, const std::vector<Name
                      control::name(k),
                      std::any_of(r.certificates.begin(), r.certificates.end(),
                                  [](const sim::RunCertificate& c) { return !c.margin_exact; })
-                         ? "; ~ an estimate, Z's rows normalised: the l1 distance to its boundary"
+                         ? "; ~ an estimate of the l1 distance to Z's boundary"
                          : "");
     for (const sim::RunCertificate& c : r.certificates) {
       t += fmt::format("  [{}] {:<22} ", c.holds ? " ok " : "FAIL", c.name);
