@@ -10,9 +10,10 @@
 //                                    the facet count.
 //
 // The rows are taken when they number at most kMaxRows and the facet limit (--max-facets);
-// otherwise the LP. A row costs about 7 ns per point, an LP decision 10–200 µs without the margin
-// and 60–400 µs with it on the shipped examples (`bench_membership`, docs/sets.md), so the rows
-// win below about 20 000 rows. Both verdicts are exact, and both margins are, inside the set, the
+// otherwise the LP. A row costs about 7 ns per point; an LP decision costs 12 µs – 7 ms without
+// the margin and 60 µs – 18 ms with it on the shipped examples, growing with the generators and
+// vertices (`bench_membership`, docs/sets.md). With the margin, the two cost about the same
+// between 10 000 and 40 000 rows. Both verdicts are exact, and both margins are, inside the set, the
 // ℓ1 distance to its boundary (the rows' filter estimate, or the LP's 2n ray shots in double).
 #pragma once
 
