@@ -1,6 +1,7 @@
 // Exact zonotopes (include/tubecert/geometry/zonotope.h).
 #include "tubecert/geometry/zonotope.h"
 
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -204,23 +205,29 @@ Zonotope Zonotope::scale(const Rational& t) const {
 }
 
 Zonotope Zonotope::reduced() const {
+  // Parallel generators share their direction scaled to a first non-zero entry of +1: g = s d
+  // with s = ±|g(p)|. A generator parallel to a kept h = s_h d becomes (1 + |s/s_h|) h.
+  // One normalisation per generator and a sorted map: O(m log m) comparisons, not O(m²).
   std::vector<QVector> kept;
+  std::vector<Rational> kept_scale;  // |s_h| of each kept generator
+  std::map<std::vector<Rational>, std::size_t> by_direction;
   for (Eigen::Index i = 0; i < G_.cols(); ++i) {
     const QVector g = G_.col(i);
     if (g.isZero()) continue;
-    // Parallel to a kept generator h: g = k h for the k fixed by the first non-zero entry of h.
-    bool merged = false;
-    for (QVector& h : kept) {
-      Eigen::Index p = 0;
-      while (h(p) == 0) ++p;
-      const Rational k = g(p) / h(p);
-      if (k != 0 && g == QVector(k * h)) {
-        h = QVector((1 + abs(k)) * h);
-        merged = true;
-        break;
-      }
+    Eigen::Index p = 0;
+    while (g(p) == 0) ++p;
+    const Rational s = abs(g(p));
+    std::vector<Rational> d(static_cast<std::size_t>(g.size()));
+    for (Eigen::Index r = 0; r < g.size(); ++r) d[static_cast<std::size_t>(r)] = g(r) / g(p);
+    const auto [it, fresh] = by_direction.emplace(std::move(d), kept.size());
+    if (fresh) {
+      kept.push_back(g);
+      kept_scale.push_back(s);
+    } else {
+      QVector& h = kept[it->second];
+      h = QVector((1 + s / kept_scale[it->second]) * h);
+      kept_scale[it->second] += s;
     }
-    if (!merged) kept.push_back(g);
   }
   QMatrix G(dim(), static_cast<Eigen::Index>(kept.size()));
   for (std::size_t j = 0; j < kept.size(); ++j) G.col(static_cast<Eigen::Index>(j)) = kept[j];
