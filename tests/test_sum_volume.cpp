@@ -127,6 +127,29 @@ BOOST_AUTO_TEST_CASE(reduction_encloses_the_volume) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(rounded_data_still_enclose) {
+  // Long rationals (forced here: round_bits = 0) are rounded to doubles on the safe side; the
+  // bounds must still hold, with and without the reduction. The inputs have entries like 1/3,
+  // so the rounding errs and both boxes of the bound are non-zero.
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 4; ++trial) {
+    const Polytope P = random_full_polytope(rng, 4, 8);
+    const Zonotope Z = random_zonotope(rng, 4, 5 + trial);
+    const Rational v = hull_volume(P, Z);
+    SumVolumeOptions o;
+    o.round_bits = 0;
+    const SumVolume r = sum_volume(P, Z, o);
+    BOOST_TEST(r.rounded);
+    BOOST_TEST(!r.exact.has_value());
+    BOOST_TEST(encloses(r, v), "trial " << trial << ": [" << r.lo << ", " << r.hi << "] vs " << to_double(v));
+    BOOST_TEST(r.relative_width() < 1e-9);
+    o.max_work = 200;  // and reduced
+    const SumVolume rr = sum_volume(P, Z, o);
+    BOOST_TEST(rr.reduced());
+    BOOST_TEST(encloses(rr, v), "trial " << trial << " reduced: [" << rr.lo << ", " << rr.hi << "] vs " << to_double(v));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_arguments) {
   const Zonotope Z = Zonotope::box(QVector::Zero(2), QVector::Ones(2));
   BOOST_CHECK_THROW(sum_volume(Polytope::box(QVector::Zero(3), QVector::Ones(3)), Z), std::invalid_argument);

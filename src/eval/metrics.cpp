@@ -11,6 +11,7 @@
 #include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/geometry/zonotope_membership.h"
 #include "tubecert/geometry/rational.h"
+#include "tubecert/geometry/sum_volume.h"
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/limits.h"
 
@@ -140,17 +141,21 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
   m.delta = sweep.grid_step;
   const Polytope& X = sets[0].model.X;
   m.area_X = to_double(X.volume());
-  // K_H's volume when K_H is a Polytope (n <= 2, or formed on request); for n >= 3 it is kept
-  // as K̄_H ⊕ Z and its volume is not computed (the percentages are then of nothing: absent).
+  // K_H's volume: exact when K_H is a Polytope (n <= 2, or formed on request); when it is kept
+  // as K̄_H ⊕ Z, a proven enclosure (sum_volume) whose midpoint stands for it in the percentages.
   const bool explicit_K_H = sets[0].sets.explicit_sets && sets[1].sets.explicit_sets;
-  const Polytope& K_H_rmpc = sets[0].sets.K_H;
-  const Polytope& K_H_l1 = sets[1].sets.K_H;
   std::optional<Rational> area_K_H_rmpc, area_K_H_l1;
-  if (explicit_K_H) {
-    area_K_H_rmpc = K_H_rmpc.volume();
-    area_K_H_l1 = K_H_l1.volume();
-    m.area_K_H_rmpc = to_double(*area_K_H_rmpc);
-    m.area_K_H_rmpc_l1 = to_double(*area_K_H_l1);
+  for (int which = 0; which < 2; ++which) {
+    const SetBundle& b = sets[static_cast<std::size_t>(which)].sets;
+    std::optional<Rational>& area = which == 0 ? area_K_H_rmpc : area_K_H_l1;
+    if (explicit_K_H) {
+      area = b.K_H.volume();
+    } else if (b.Z_zonotope && !b.K_bar.empty()) {
+      const SumVolume v = sum_volume(b.K_bar.back(), *b.Z_zonotope);
+      area = v.exact ? *v.exact : from_double(v.estimate());
+      (which == 0 ? m.K_H_bounds_rmpc : m.K_H_bounds_rmpc_l1) = Metrics::VolumeEnclosure{v.lo, v.hi, v.method()};
+    }
+    if (area) (which == 0 ? m.area_K_H_rmpc : m.area_K_H_rmpc_l1) = to_double(*area);
   }
   auto pct = [&](const Rational& a) -> std::optional<double> {
     if (!area_K_H_l1 || *area_K_H_l1 <= 0) return std::nullopt;
@@ -201,7 +206,7 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
     const Rational& area = ap->second.volume;
     c.area = to_double(area);
     c.area_pct_of_rmpc_l1 = pct(area);
-    if (control::is_tube(cs.kind) && explicit_K_H) {
+    if (control::is_tube(cs.kind) && area_K_H_rmpc && area_K_H_l1) {
       const Rational& a = cs.kind == control::ControllerKind::Rmpc ? *area_K_H_rmpc : *area_K_H_l1;
       c.area_K_H = to_double(a);
       c.area_K_H_pct_of_rmpc_l1 = pct(a);

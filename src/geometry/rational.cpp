@@ -112,6 +112,37 @@ std::string to_decimal_string(const Rational& q, int digits) {
 
 std::string to_exact_string(const Rational& q) { return q.get_str(); }
 
+std::string to_directed_decimal(double x, int digits, bool up) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  if (x == 0) return "0";
+  if (digits < 1) digits = 1;
+  // M = floor or ceil of x·10^k, k chosen so that M has about `digits` digits (an estimate of
+  // the exponent off by one only changes the digit count, never the direction).
+  const int e = static_cast<int>(std::floor(std::log10(std::fabs(x))));
+  const int k = digits - 1 - e;
+  mpz_class ten_k = 1;
+  for (int i = 0; i < std::abs(k); ++i) ten_k *= 10;
+  const Rational scaled = k >= 0 ? Rational(from_double(x) * Rational(ten_k)) : Rational(from_double(x) / Rational(ten_k));
+  mpz_class M;
+  if (up) {
+    mpz_cdiv_q(M.get_mpz_t(), scaled.get_num_mpz_t(), scaled.get_den_mpz_t());
+  } else {
+    mpz_fdiv_q(M.get_mpz_t(), scaled.get_num_mpz_t(), scaled.get_den_mpz_t());
+  }
+  const bool negative = M < 0;
+  std::string d = mpz_class(abs(M)).get_str();
+  if (k <= 0) {
+    d.append(static_cast<std::size_t>(-k), '0');
+  } else {
+    if (static_cast<int>(d.size()) <= k) d.insert(0, static_cast<std::size_t>(k + 1) - d.size(), '0');
+    d.insert(d.size() - static_cast<std::size_t>(k), ".");
+    while (d.back() == '0') d.pop_back();
+    if (d.back() == '.') d.pop_back();
+  }
+  return (negative ? "-" : "") + d;
+}
+
 Eigen::MatrixXd to_double(const QMatrix& m) {
   Eigen::MatrixXd out(m.rows(), m.cols());
   for (Eigen::Index i = 0; i < m.rows(); ++i)

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "tubecert/exact/linear_algebra.h"
+#include "tubecert/geometry/filtered_rows.h"
 
 namespace tubecert {
 namespace {
@@ -371,14 +372,117 @@ double SumVolume::relative_width() const {
 
 std::string SumVolume::method() const {
   if (exact) return "exact";
-  if (!reduced()) return fmt::format("interval arithmetic over all {} generators, relative half-width {:.1e}", generators, relative_width());
-  return fmt::format("enclosure by reduction: the {} largest of {} generators kept, the rest enclosed by n each way; relative half-width {:.1e}",
-                     generators_kept, generators, relative_width());
+  const char* r = rounded ? ", data rounded to doubles on the safe side" : "";
+  if (!reduced())
+    return fmt::format("interval arithmetic over all {} generators{}, relative half-width {:.1e}", generators, r, relative_width());
+  return fmt::format("enclosure by reduction: the {} largest of {} generators kept, the rest enclosed by n each way{}; "
+                     "relative half-width {:.1e}",
+                     generators_kept, generators, r, relative_width());
 }
+
+namespace {
+
+/// Bounds on vol(P ⊕ {Gλ}) for the G's the reduction forms. Exact data are used as they are;
+/// data with long rationals in n >= 4 (whose exact projection hulls cost seconds each) are first
+/// rounded to doubles, with the rounding kept on the safe side (the header's "Rounding"):
+///   P_in = conv(p_v) ⊆ P, p_v the vertices pulled towards the centroid by 2^-40 and rounded,
+///          each checked in P exactly; P ⊆ P_in ⊕ B(δ), δ_j = max_v |v_j − p_vj|;
+///   G̃ = G rounded, e = Σ_i |g_i − g̃_i|: Z̃ ⊆ Z ⊕ B(e) and Z ⊆ Z̃ ⊕ B(e);
+///   upper: vol(P ⊕ Z) <= vol(P_in ⊕ Z̃ ⊕ B(e + δ));
+///   lower: vol(P ⊕ Z) >= vol(P_in ⊕ Z) >= vol(P_in ⊕ Z̃) − vol(P_in ⊕ Z̃ ⊕ B(2e)) + vol(P_in ⊕ Z̃ ⊕ B(e)),
+///          because Δ(K) = vol(K ⊕ B) − vol(K) (a sum of mixed volumes) grows with K, and
+///          P_in ⊕ Z ⊆ P_in ⊕ Z̃ ⊕ B(e), while vol(P_in ⊕ Z ⊕ B(e)) >= vol(P_in ⊕ Z̃).
+class Evaluator {
+ public:
+  Evaluator(const Polytope& P, const QMatrix& G, const SumVolumeOptions& opt, double& subsets, double& hulls)
+      : P_(P), opt_(opt), subsets_(subsets), hulls_(hulls) {
+    const Eigen::Index n = P.dim();
+    if (n < 4 || !P.is_full_dimensional() ||
+        (max_bit_length(G) <= opt.round_bits && max_bit_length(P.vertices()) <= opt.round_bits))
+      return;
+    const QMatrix& V = P.vertices();
+    QVector c = QVector::Zero(n);
+    for (Eigen::Index v = 0; v < V.rows(); ++v) c += V.row(v).transpose();
+    c /= Rational(V.rows());
+    const FilteredRows F(P);
+    for (int shift = 40; shift >= 8; shift -= 8) {
+      const Rational keep = 1 - Rational(1, mpz_class(1) << shift);
+      QMatrix W(V.rows(), n);
+      bool inside = true;
+      for (Eigen::Index v = 0; v < V.rows() && inside; ++v) {
+        Eigen::VectorXd y(n);
+        for (Eigen::Index j = 0; j < n; ++j) y(j) = to_double(Rational(c(j) + keep * (V(v, j) - c(j))));
+        inside = filtered_contains(P, F, y).holds;
+        for (Eigen::Index j = 0; j < n; ++j) W(v, j) = from_double(y(j));
+      }
+      if (!inside) continue;
+      QVector delta = QVector::Zero(n);
+      for (Eigen::Index v = 0; v < V.rows(); ++v)
+        for (Eigen::Index j = 0; j < n; ++j) delta(j) = max_of(delta(j), Rational(abs(V(v, j) - W(v, j))));
+      P_in_ = Polytope::from_vertices(W);
+      delta_ = delta;
+      rounded_ = true;
+      return;
+    }
+  }
+
+  /// Generators the bounds add beyond G's (for the budget).
+  Eigen::Index extra() const { return rounded_ ? P_.dim() : 0; }
+  bool rounded() const { return rounded_; }
+
+  /// The formula itself (exact data only).
+  Bounds both(const QMatrix& G) const { return formula(P_, G, opt_, subsets_, hulls_); }
+
+  double lower(const QMatrix& G) const {
+    if (!rounded_) return both(G).lo;
+    const auto [Gt, e] = round(G);
+    if (e.isZero()) return formula(P_in_, Gt, opt_, subsets_, hulls_).lo;
+    const double a = formula(P_in_, Gt, opt_, subsets_, hulls_).lo;
+    const double b = formula(P_in_, with_box(Gt, QVector(2 * e)), opt_, subsets_, hulls_).hi;
+    const double d = formula(P_in_, with_box(Gt, e), opt_, subsets_, hulls_).lo;
+    // a − b + d, rounded down (each step outwards).
+    return std::max(0.0, dn(dn(a - b) + d));
+  }
+
+  double upper(const QMatrix& G) const {
+    if (!rounded_) return both(G).hi;
+    const auto [Gt, e] = round(G);
+    return formula(P_in_, with_box(Gt, QVector(e + delta_)), opt_, subsets_, hulls_).hi;
+  }
+
+ private:
+  static std::pair<QMatrix, QVector> round(const QMatrix& G) {
+    QMatrix Gt(G.rows(), G.cols());
+    QVector e = QVector::Zero(G.rows());
+    for (Eigen::Index j = 0; j < G.cols(); ++j)
+      for (Eigen::Index i = 0; i < G.rows(); ++i) {
+        Gt(i, j) = from_double(to_double(G(i, j)));
+        e(i) += abs(G(i, j) - Gt(i, j));
+      }
+    return {Gt, e};
+  }
+  static QMatrix with_box(const QMatrix& G, const QVector& r) {
+    QMatrix out(G.rows(), G.cols() + G.rows());
+    out.leftCols(G.cols()) = G;
+    out.rightCols(G.rows()).setZero();
+    for (Eigen::Index i = 0; i < G.rows(); ++i) out(i, G.cols() + i) = r(i);
+    return out;
+  }
+
+  const Polytope& P_;
+  const SumVolumeOptions& opt_;
+  double& subsets_;
+  double& hulls_;
+  bool rounded_ = false;
+  Polytope P_in_;
+  QVector delta_;
+};
+
+}  // namespace
 
 SumVolume sum_volume(const Polytope& P, const Zonotope& Z, const SumVolumeOptions& opt) {
   if (P.dim() != Z.dim()) throw std::invalid_argument("sum_volume: P and Z have different dimensions");
-  if (!(opt.max_work >= 0) || !(opt.max_hull_points >= 0) || !(opt.max_exact_work >= 0))
+  if (!(opt.max_work >= 0) || !(opt.max_hull_points >= 0) || !(opt.max_exact_work >= 0) || opt.round_bits < 0)
     throw std::invalid_argument("sum_volume: the budgets must be non-negative numbers");
   SumVolume out;
   const int n = static_cast<int>(P.dim());
@@ -390,12 +494,19 @@ SumVolume sum_volume(const Polytope& P, const Zonotope& Z, const SumVolumeOption
   const Zonotope Zr = Z.reduced();
   const QMatrix& G = Zr.generators();
   const Eigen::Index m = G.cols();
-  const auto p = static_cast<double>(P.num_vertices());
   out.generators = m;
-  if (fits(static_cast<double>(m), n, p, opt)) {
+  const Evaluator ev(P, G, opt, out.subsets, out.hulls);
+  out.rounded = ev.rounded();
+  const auto p = static_cast<double>(P.num_vertices());
+  const auto extra = static_cast<double>(ev.extra());
+  if (fits(static_cast<double>(m) + extra, n, p, opt)) {
     out.generators_kept = m;
-    const Bounds b = formula(P, G, opt, out.subsets, out.hulls);
-    out.lo = b.lo, out.hi = b.hi, out.exact = b.exact;
+    if (!ev.rounded()) {
+      const Bounds b = ev.both(G);
+      out.lo = b.lo, out.hi = b.hi, out.exact = b.exact;
+    } else {
+      out.lo = ev.lower(G), out.hi = ev.upper(G);
+    }
     return out;
   }
   // Reduction. Keep the m largest generators (by ∞-norm; any choice is sound, this one cuts
@@ -413,7 +524,7 @@ SumVolume sum_volume(const Polytope& P, const Zonotope& Z, const SumVolumeOption
   std::stable_sort(order.begin(), order.end(),
                    [&](Eigen::Index a, Eigen::Index b) { return size[static_cast<std::size_t>(a)] > size[static_cast<std::size_t>(b)]; });
   Eigen::Index keep = 0;
-  while (keep < m && fits(static_cast<double>(keep + 1 + n), n, p, opt)) ++keep;
+  while (keep < m && fits(static_cast<double>(keep + 1 + n) + extra, n, p, opt)) ++keep;
   out.generators_kept = keep;
   // Principal axes of the tail (double: only a choice, the sets below are exact).
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n);
@@ -446,8 +557,8 @@ SumVolume sum_volume(const Polytope& P, const Zonotope& Z, const SumVolumeOption
   QMatrix Gin(n, keep + n);
   for (Eigen::Index j = 0; j < keep; ++j) Gin.col(j) = G.col(order[static_cast<std::size_t>(j)]);
   Gin.rightCols(n) = H;  // zero columns (empty groups) are harmless
-  const Bounds inner = formula(P, Gin, opt, out.subsets, out.hulls);
-  double hi = kInf;
+  out.lo = ev.lower(Gin);
+  out.hi = kInf;
   for (const QMatrix& B : bases) {
     const QMatrix Binv = *exact::inverse(B);
     QVector r = QVector::Zero(n);
@@ -455,10 +566,8 @@ SumVolume sum_volume(const Polytope& P, const Zonotope& Z, const SumVolumeOption
     QMatrix Gout(n, keep + n);
     Gout.leftCols(keep) = Gin.leftCols(keep);
     for (Eigen::Index a = 0; a < n; ++a) Gout.col(keep + a) = r(a) * B.col(a);
-    hi = std::min(hi, formula(P, Gout, opt, out.subsets, out.hulls).hi);
+    out.hi = std::min(out.hi, ev.upper(Gout));
   }
-  out.lo = inner.lo;
-  out.hi = hi;
   return out;
 }
 

@@ -65,6 +65,11 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
   }
   j["sublevel"] = std::move(sub);
   j["K_H_area"] = {{"RMPC", maybe(m.area_K_H_rmpc)}, {"RMPC-L1", maybe(m.area_K_H_rmpc_l1)}};
+  auto bounds = [](const std::optional<eval::Metrics::VolumeEnclosure>& b) -> json {
+    if (!b) return nullptr;
+    return {{"lo", b->lo}, {"hi", b->hi}, {"method", b->method}};
+  };
+  j["K_H_area_bounds"] = {{"RMPC", bounds(m.K_H_bounds_rmpc)}, {"RMPC-L1", bounds(m.K_H_bounds_rmpc_l1)}};
 
   json val = json::object();
   for (const eval::Validation& v : m.validation) {
@@ -105,9 +110,13 @@ std::string comparison_text(const Evaluation& e) {
                               to_decimal_string(s.grid_step, 6), s.n_grid, s.qp_count,
                               m.planar ? fmt::format("regular {}-gon", m.ball_sides)
                                        : std::string("hull of the cross-polytope and a cube inscribed in the ball"));
-  t += fmt::format("{}(X) = {:.6g}; K_H: RMPC {}, RMPC-L1 {}{}\n\n", m.planar ? "area" : "volume", m.area_X,
-                   opt_num(m.area_K_H_rmpc, "{:.6g}"), opt_num(m.area_K_H_rmpc_l1, "{:.6g}"),
-                   m.area_K_H_rmpc ? "" : " (K_H kept as K_bar_H + Z: volume not computed)");
+  t += fmt::format("{}(X) = {:.6g}; K_H: RMPC {}, RMPC-L1 {}\n", m.planar ? "area" : "volume", m.area_X,
+                   opt_num(m.area_K_H_rmpc, "{:.6g}"), opt_num(m.area_K_H_rmpc_l1, "{:.6g}"));
+  for (const auto& [name, b] : {std::pair{"RMPC", &m.K_H_bounds_rmpc}, std::pair{"RMPC-L1", &m.K_H_bounds_rmpc_l1}})
+    if (*b)
+      t += fmt::format("  {} K_H = K_bar_H + Z: volume proven in [{}, {}] ({}); the percentages use the midpoint\n",
+                       name, to_directed_decimal((*b)->lo, 10, false), to_directed_decimal((*b)->hi, 10, true), (*b)->method);
+  t += "\n";
   t += fmt::format("{:<8} {:>9} {:>9} {:>10} {:>9} {:>10} {:>9} {:>11} {:>11} {:>9} {:>6}\n", "", "feasible", "outer",
                    m.planar ? "area M22" : "vol M22", "% RL1", m.planar ? "area K_H" : "vol K_H", "% RL1", "err min",
                    "err max", "cost max", "r∉U");

@@ -221,7 +221,12 @@ void write_controllable_sets(Writer& w, const eval::Metrics& m, const eval::Swee
       "{0} of X: {1}. {0} of K_H: RMPC {2}, RMPC-L1 {3}. Percentages are of the {4} of RMPC-L1's K_H{5}; "
       "feasible points counted with the plant input (u(k) ∈ U) and with the outer signal (v(k) ∈ V).",
       m.planar ? "Area" : "Volume", num(m.area_X), opt(m.area_K_H_rmpc, 6), opt(m.area_K_H_rmpc_l1, 6), measure,
-      m.area_K_H_rmpc_l1 ? "" : " (not computed: K_H is kept as K̄_H ⊕ Z for n ≥ 3)"));
+      m.K_H_bounds_rmpc_l1 ? " (the midpoint of its proven enclosure below)" : ""));
+  for (const auto& [name, b] : {std::pair{"RMPC", &m.K_H_bounds_rmpc}, std::pair{"RMPC-L1", &m.K_H_bounds_rmpc_l1}})
+    if (*b)
+      w.paragraph(fmt::format("{} K_H = K̄_H ⊕ Z is kept as a sum (n ≥ 3): its {} is proven to lie in [{}, {}] ({}).",
+                              name, measure, to_directed_decimal((*b)->lo, 10, false),
+                              to_directed_decimal((*b)->hi, 10, true), (*b)->method));
   Table t{{"Controller", "feasible (u ∈ U)", "feasible (v ∈ V)", measure + " K_N,δ", "% of K_H(RMPC-L1)",
            measure + " K_H", "K_H % of K_H(RMPC-L1)"},
           {}};

@@ -31,8 +31,10 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const SumVolume v = sum_volume(s.K_bar.back(), *s.Z_zonotope, opt);
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    fmt::print("{}: n = {}, K_bar_H {} vertices, Z {} generators: vol(K_H) in [{:.12g}, {:.12g}], {}; {:.3g} subsets, {:.0f} hulls; {:.3f} s\n",
-               o.model.key, s.K_bar.back().dim(), s.K_bar.back().num_vertices(), v.generators, v.lo, v.hi, v.method(),
-               v.subsets, v.hulls, t);
+    fmt::print("{}: n = {}, K_bar_H {} vertices ({} bits), Z {} generators ({} bits): vol(K_H) in [{}, {}], {}; {:.3g} subsets, "
+               "{:.0f} hulls; {:.3f} s\n",
+               o.model.key, s.K_bar.back().dim(), s.K_bar.back().num_vertices(), max_bit_length(s.K_bar.back().vertices()),
+               v.generators, max_bit_length(s.Z_zonotope->generators()), to_directed_decimal(v.lo, 12, false),
+               to_directed_decimal(v.hi, 12, true), v.method(), v.subsets, v.hulls, t);
   }
 }

@@ -71,13 +71,20 @@ struct Validation {
 
 struct Metrics {
   /// n = 2: the "areas" are areas; otherwise they are n-D volumes (every quantity is computed
-  /// in every dimension, except the volume of K_H when it is kept as K̄_H ⊕ Z).
+  /// in every dimension; the volume of K_H kept as K̄_H ⊕ Z as a proven enclosure).
   bool planar = true;
   int ball_sides = 32;
   Rational delta;
   double area_X = 0;
-  /// Volumes of the two K_H; absent when K_H is kept as K̄_H ⊕ Z (n >= 3).
+  /// Volumes of the two K_H: exact when K_H is a Polytope (n <= 2); when it is kept as
+  /// K̄_H ⊕ Z (n >= 3), the midpoints of the proven enclosures below.
   std::optional<double> area_K_H_rmpc, area_K_H_rmpc_l1;
+  /// n >= 3: lo <= vol K_H <= hi, proven (geometry/sum_volume.h), and how it was obtained.
+  struct VolumeEnclosure {
+    double lo = 0, hi = 0;
+    std::string method;
+  };
+  std::optional<VolumeEnclosure> K_H_bounds_rmpc, K_H_bounds_rmpc_l1;
   std::vector<ControllerMetrics> controllers;  ///< in the sweep's controller order
   /// ζ (its decimal text, e.g. "10") → one entry per controller, in the sweep's order.
   std::vector<std::pair<std::string, std::vector<SublevelMetrics>>> sublevel;

@@ -70,6 +70,11 @@ double to_double(const Rational& q);
 /// Decimal text of q with `digits` significant digits (for reports), e.g. "0.2", "-1.5e-05".
 std::string to_decimal_string(const Rational& q, int digits = 17);
 
+/// Decimal text of x with at most `digits` significant digits, rounded down (up = false) or
+/// up (up = true) exactly: the text's value is <= x (resp. >= x), for printing the ends of a
+/// proven enclosure. "inf"/"-inf" for infinities, "nan" for NaN.
+std::string to_directed_decimal(double x, int digits, bool up);
+
 /// Exact text "p/q" (or "p" when q = 1).
 std::string to_exact_string(const Rational& q);
 

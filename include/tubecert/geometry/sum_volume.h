@@ -13,7 +13,9 @@
 //   k = n:     |det G_S|;
 //   k = n − 1: h_P(w) + h_P(−w), w the cofactor vector of the n×(n−1) matrix G_S
 //              (det[G_S | x] = wᵀx), evaluated on P's vertices.
-// The terms with k <= n − 2 are exact: the hull of the projected vertices (k = 0 is vol P).
+// The terms with k <= n − 2 are exact: the hull of the projected vertices (k = 0 is vol P),
+// except k = 1 for a full-dimensional P, which is Cauchy's projection formula over P's facets,
+// Σ_f |a_fᵀg| vol_{n−1}(F)/‖a_f‖: one hull per facet instead of one per generator.
 // The k = n − 1 and k = n terms (C(m, n−1) and C(m, n) of them: the bulk) are exact when few,
 // otherwise evaluated in interval arithmetic (each operation rounded outwards, the inputs
 // enclosed by the doubles on either side of each rational), which proves lo <= vol <= hi.
@@ -21,7 +23,14 @@
 // When even that is too much work (SumVolumeOptions), Z is reduced: with Z_m the m largest
 // generators and B the box Σ_{i ∉ m} [−|g_i|, |g_i|] enclosing the others,
 // Z_m ⊆ Z ⊆ Z_m ⊕ B (0 lies in every segment), so vol(P ⊕ Z_m) <= vol(P ⊕ Z) <= vol(P ⊕ Z_m ⊕ B):
-// a proven enclosure, wider the more Z is cut.
+// a proven enclosure, wider the more Z is cut. (The tail is replaced by n generators each way,
+// not dropped and boxed on the axes: sum_volume.cpp says how, and why both stay sound.)
+//
+// Rounding. In n >= 4 the exact projection hulls of long rationals (K̄_H of a slow A_K has
+// thousand-bit vertices) cost seconds each. There P and Z are first rounded to doubles with the
+// rounding on the safe side: an inner P_in ⊆ P whose vertices are checked in P exactly, the
+// rounding errors of P and Z as boxes in the outer bound, and for the inner bound the
+// monotonicity of mixed volumes (sum_volume.cpp gives the inequality).
 #pragma once
 
 #include <cstdint>
@@ -44,6 +53,9 @@ struct SumVolumeOptions {
   /// The k = n − 1 and k = n terms are summed exactly when there are at most this many
   /// subsets (times P's vertex count for k = n − 1), otherwise in interval arithmetic.
   double max_exact_work = 2e4;
+  /// In n >= 4, P's vertices and Z's generators are rounded (file comment, "Rounding") when
+  /// either has an entry of more than this many bits (numerator or denominator).
+  std::int64_t round_bits = 1024;
 };
 
 struct SumVolume {
@@ -53,6 +65,8 @@ struct SumVolume {
   /// Generators of Z (after dropping zero and merging parallel ones) and how many the formula
   /// kept: fewer than all means the enclosure by reduction of the file comment.
   std::int64_t generators = 0, generators_kept = 0;
+  /// Whether P's vertices and Z's generators were rounded to doubles first (file comment).
+  bool rounded = false;
   /// Subsets of sizes n − 1 and n evaluated, and exact hulls formed, over both formulas.
   double subsets = 0, hulls = 0;
 
