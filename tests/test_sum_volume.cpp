@@ -52,6 +52,22 @@ BOOST_AUTO_TEST_CASE(exact_and_interval_paths_agree_with_the_hull) {
   BOOST_TEST(cases == 28);
 }
 
+BOOST_AUTO_TEST_CASE(many_vertices_in_four_dimensions) {
+  // Enough vertices that the planar projections (k = 2) leave out deep points before the exact
+  // hull, and that the facet search of Cauchy's formula sees many vertices off each facet.
+  std::mt19937 rng(29);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Polytope P = random_full_polytope(rng, 4, 40);
+    BOOST_TEST(P.num_vertices() > 12);
+    const Zonotope Z = random_zonotope(rng, 4, 6);
+    const Rational v = hull_volume(P, Z);
+    const SumVolume e = sum_volume(P, Z);
+    BOOST_REQUIRE(e.exact.has_value());
+    BOOST_TEST(*e.exact == v, "trial " << trial);
+    BOOST_TEST(encloses(sum_volume(P, Z, interval_only()), v), "trial " << trial);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(degenerate_generators_and_flat_sets) {
   // Zero and parallel generators, a Z of rank < n, and a flat P: the formula must skip the
   // dependent subsets and still match the hull (to_polytope falls back to segment sums).

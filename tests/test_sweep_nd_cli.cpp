@@ -19,9 +19,22 @@ BOOST_AUTO_TEST_CASE(three_state_sweep_validates_with_the_implicit_K_H) {
   BOOST_TEST(r.status == 0);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   BOOST_TEST(j["n_grid"].get<int>() == 125);  // 5 × 5 × 5 points of [-3, 3]^3
-  BOOST_TEST(j["K_H_area"]["RMPC"].is_null());  // K_H kept as a sum: no volume
   BOOST_TEST(j["measure"] == "volume");
   BOOST_TEST(j["area_X"].get<double>() == 216.0);  // [-3, 3]^3
+  // K_H kept as a sum: its volume is a proven enclosure (interval arithmetic over all 333 / 198
+  // generators), tight, with the midpoint reported; K̄_H ⊂ K_H ⊆ X bounds it independently
+  // (RMPC's vol K̄_6 = 149.02, printed by `tubecert sets`).
+  for (const char* c : {"RMPC", "RMPC-L1"}) {
+    const nlohmann::json& b = j["K_H_area_bounds"][c];
+    const double lo = b["lo"].get<double>(), hi = b["hi"].get<double>(), mid = j["K_H_area"][c].get<double>();
+    BOOST_TEST(lo <= mid);
+    BOOST_TEST(mid <= hi);
+    BOOST_TEST(hi - lo <= 1e-12 * hi);
+    BOOST_TEST(hi < 216.0);
+    BOOST_TEST(b["method"].get<std::string>().find("interval arithmetic over all") != std::string::npos);
+  }
+  BOOST_TEST(j["K_H_area"]["RMPC"].get<double>() > 149.02);
+  BOOST_TEST(j["controllers"]["RMPC-L1"]["area_K_H_pct_of_rmpc_l1"].get<double>() == 100.0);
   for (const char* c : {"RMPC", "RMPC-L1"}) {
     BOOST_TEST_CONTEXT(c) {
       const nlohmann::json& v = j["validation"][c];
@@ -30,7 +43,7 @@ BOOST_AUTO_TEST_CASE(three_state_sweep_validates_with_the_implicit_K_H) {
       // (M22) in 3-D: a positive volume within X's.
       BOOST_TEST(o["area"].get<double>() > 0);
       BOOST_TEST(o["area"].get<double>() <= 216.0);
-      BOOST_TEST(o["area_pct_of_rmpc_l1"].is_null());
+      BOOST_TEST(o["area_pct_of_rmpc_l1"].get<double>() > 0);
       BOOST_TEST(v["feasible_outside_K_H"].empty());
       BOOST_TEST(v["n_in_K_H"].get<int>() > 0);
       // QP feasibility (the outer signal in V: what the tube guarantees) and the exact rows agree.

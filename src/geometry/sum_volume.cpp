@@ -204,13 +204,21 @@ FacetWeights facet_weights(const Polytope& P, double& hulls) {
   FacetWeights fw;
   fw.A = P.A();
   const QMatrix& V = P.vertices();
+  const Eigen::MatrixXd Ad = to_double(P.A()), Vd = to_double(V);
+  const Eigen::VectorXd bd = to_double(P.b());
   for (Eigen::Index f = 0; f < P.num_facets(); ++f) {
     Eigen::Index j = 0;
     for (Eigen::Index i = 1; i < n; ++i)
       if (abs(P.A()(f, i)) > abs(P.A()(f, j))) j = i;
+    // The vertices on facet f: a double evaluation rules out those clearly off it (its error
+    // is below 1e-15 of the scale used), the rest are checked exactly.
     std::vector<Eigen::Index> on;
-    for (Eigen::Index v = 0; v < V.rows(); ++v)
+    for (Eigen::Index v = 0; v < V.rows(); ++v) {
+      const double slack = Ad.row(f).dot(Vd.row(v)) - bd(f);
+      const double scale = Ad.row(f).cwiseAbs().dot(Vd.row(v).cwiseAbs()) + std::abs(bd(f));
+      if (std::abs(slack) > 1e-9 * scale) continue;
       if ((P.A().row(f) * V.row(v).transpose())(0) == P.b()(f)) on.push_back(v);
+    }
     QMatrix W(static_cast<Eigen::Index>(on.size()), n - 1);
     for (Eigen::Index r = 0; r < W.rows(); ++r)
       for (Eigen::Index i = 0, col = 0; i < n; ++i)
@@ -241,8 +249,58 @@ void cauchy_terms(const FacetWeights& fw, const QMatrix& G, Conv conv, Sum& sum)
 
 // The terms with k_from <= k <= n − 2, exact, by a hull of P's projected vertices per subset.
 
+std::vector<Eigen::Index> all_rows(Eigen::Index count) {
+  std::vector<Eigen::Index> r(static_cast<std::size_t>(count));
+  std::iota(r.begin(), r.end(), Eigen::Index{0});
+  return r;
+}
+
+/// Rows of W (points of the plane, doubles within about 1e-15·magnitude of exact points) that
+/// may be vertices of the exact hull: all but those inside the double hull by more than
+/// 1e-9·magnitude, a million times what the doubles' errors can move a point or an edge. (The
+/// double hull is Andrew's monotone chain; its vertices are input points, so "inside it" with
+/// that margin means inside the exact hull of the corresponding exact points.)
+std::vector<Eigen::Index> planar_candidates(const Eigen::MatrixXd& W, double magnitude) {
+  const Eigen::Index p = W.rows();
+  if (p <= 8) return all_rows(p);
+  std::vector<Eigen::Index> idx = all_rows(p);
+  std::sort(idx.begin(), idx.end(), [&](Eigen::Index a, Eigen::Index b) {
+    return W(a, 0) < W(b, 0) || (W(a, 0) == W(b, 0) && W(a, 1) < W(b, 1));
+  });
+  auto cross = [&](Eigen::Index o, Eigen::Index a, Eigen::Index b) {
+    return (W(a, 0) - W(o, 0)) * (W(b, 1) - W(o, 1)) - (W(a, 1) - W(o, 1)) * (W(b, 0) - W(o, 0));
+  };
+  std::vector<Eigen::Index> h(static_cast<std::size_t>(2 * p));
+  std::size_t k = 0;
+  for (Eigen::Index i : idx) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], i) <= 0) --k;
+    h[k++] = i;
+  }
+  for (std::size_t t = idx.size() - 1, lower = k + 1; t-- > 0;) {
+    const Eigen::Index i = idx[t];
+    while (k >= lower && cross(h[k - 2], h[k - 1], i) <= 0) --k;
+    h[k++] = i;
+  }
+  h.resize(k > 0 ? k - 1 : 0);
+  if (h.size() < 3) return all_rows(p);
+  if (!(magnitude > 0) || !std::isfinite(magnitude) || !W.allFinite()) return all_rows(p);
+  const double margin = 1e-9 * magnitude;
+  std::vector<Eigen::Index> out;
+  for (Eigen::Index v = 0; v < p; ++v) {
+    bool deep = true;  // inside every edge line by more than the margin (counter-clockwise hull)
+    for (std::size_t e = 0; e < h.size() && deep; ++e) {
+      const Eigen::Index a = h[e], b = h[(e + 1) % h.size()];
+      const double len = std::hypot(W(b, 0) - W(a, 0), W(b, 1) - W(a, 1));
+      deep = cross(a, b, v) > margin * len;
+    }
+    if (!deep) out.push_back(v);
+  }
+  return out;
+}
+
 Rational low_terms(const QMatrix& G, const QMatrix& V, Eigen::Index k_from, double& hulls) {
   const Eigen::Index n = G.rows(), m = G.cols();
+  const Eigen::MatrixXd Vd = to_double(V);
   Rational total = 0;
   for (Eigen::Index k = k_from; k <= n - 2 && k <= m; ++k) {
     std::vector<Eigen::Index> c(static_cast<std::size_t>(k));
@@ -276,12 +334,29 @@ Rational low_terms(const QMatrix& G, const QMatrix& V, Eigen::Index k_from, doub
         for (Eigen::Index i = 0; i < n - k; ++i) GRc.row(i) = GS.row(Rc[static_cast<std::size_t>(i)]);
         const Rational D = abs(exact::determinant(GR));
         const QMatrix M = GRc * *exact::inverse(GR);  // (n−k)×k
-        QMatrix W(V.rows(), n - k);
+        // The projected vertices; in the plane, those a double hull shows to lie well inside
+        // (planar_candidates) are left out of the exact hull, which they cannot change.
+        const Eigen::MatrixXd Md = to_double(M);
+        Eigen::MatrixXd Wd(V.rows(), n - k);
+        double magnitude = 0;  // of the terms: the doubles err by ~1e-15 of it
         for (Eigen::Index v = 0; v < V.rows(); ++v)
           for (Eigen::Index i = 0; i < n - k; ++i) {
+            double s = Vd(v, Rc[static_cast<std::size_t>(i)]), a = std::abs(s);
+            for (Eigen::Index j = 0; j < k; ++j) {
+              s -= Md(i, j) * Vd(v, R[static_cast<std::size_t>(j)]);
+              a += std::abs(Md(i, j) * Vd(v, R[static_cast<std::size_t>(j)]));
+            }
+            Wd(v, i) = s;
+            magnitude = std::max(magnitude, a);
+          }
+        const std::vector<Eigen::Index> cand = n - k == 2 ? planar_candidates(Wd, magnitude) : all_rows(V.rows());
+        QMatrix W(static_cast<Eigen::Index>(cand.size()), n - k);
+        for (Eigen::Index r = 0; r < W.rows(); ++r)
+          for (Eigen::Index i = 0; i < n - k; ++i) {
+            const Eigen::Index v = cand[static_cast<std::size_t>(r)];
             Rational s = V(v, Rc[static_cast<std::size_t>(i)]);
             for (Eigen::Index j = 0; j < k; ++j) s -= M(i, j) * V(v, R[static_cast<std::size_t>(j)]);
-            W(v, i) = s;
+            W(r, i) = s;
           }
         total += Rational(mpz_class(1) << static_cast<unsigned long>(k)) * D * Polytope::from_vertices(W).volume();
         hulls += 1;
@@ -296,17 +371,34 @@ struct Bounds {
   std::optional<Rational> exact;
 };
 
+/// What the formula needs of P, computed once per P: its volume (k = 0) and, when Cauchy's
+/// formula applies (n >= 3, P full-dimensional), the facet weights.
+struct PData {
+  const Polytope* P = nullptr;
+  Rational volume;
+  bool cauchy = false;
+  FacetWeights fw;
+};
+PData make_pdata(const Polytope& P, double& hulls) {
+  PData d;
+  d.P = &P;
+  d.volume = P.dim() >= 2 ? P.volume() : Rational(0);  // for n = 1 the k = 0 term is the width term
+  d.cauchy = P.dim() >= 3 && P.is_full_dimensional();
+  if (d.cauchy) d.fw = facet_weights(P, hulls);
+  return d;
+}
+
 /// The formula for P ⊕ {Gλ}, all of G's columns.
-Bounds formula(const Polytope& P, const QMatrix& G, const SumVolumeOptions& opt, double& subsets, double& hulls) {
+Bounds formula(const PData& pd, const QMatrix& G, const SumVolumeOptions& opt, double& subsets, double& hulls) {
+  const Polytope& P = *pd.P;
   const int n = static_cast<int>(G.rows());
   const Eigen::Index m = G.cols();
   const QMatrix& V = P.vertices();
   const Eigen::Index p = V.rows();
-  Rational exact_part = n >= 2 ? P.volume() : Rational(0);  // k = 0 (for n = 1 it is the width term)
+  Rational exact_part = pd.volume;
   // k = 1 <= n − 2: by Cauchy's formula when P is full-dimensional, else by hulls.
-  const bool cauchy = n >= 3 && P.is_full_dimensional();
-  FacetWeights fw;
-  if (cauchy) fw = facet_weights(P, hulls);
+  const bool cauchy = pd.cauchy;
+  const FacetWeights& fw = pd.fw;
   exact_part += low_terms(G, V, cauchy ? 2 : 1, hulls);
   const double cauchy_work = cauchy ? static_cast<double>(m) * static_cast<double>(fw.A.rows()) : 0.0;
   const double work = binomial(static_cast<double>(m), n - 1) * static_cast<double>(std::max<Eigen::Index>(p, 1)) +
@@ -382,101 +474,141 @@ std::string SumVolume::method() const {
 
 namespace {
 
-/// Bounds on vol(P ⊕ {Gλ}) for the G's the reduction forms. Exact data are used as they are;
-/// data with long rationals in n >= 4 (whose exact projection hulls cost seconds each) are first
-/// rounded to doubles, with the rounding kept on the safe side (the header's "Rounding"):
-///   P_in = conv(p_v) ⊆ P, p_v the vertices pulled towards the centroid by 2^-40 and rounded,
-///          each checked in P exactly; P ⊆ P_in ⊕ B(δ), δ_j = max_v |v_j − p_vj|;
-///   G̃ = G rounded, e = Σ_i |g_i − g̃_i|: Z̃ ⊆ Z ⊕ B(e) and Z ⊆ Z̃ ⊕ B(e);
-///   upper: vol(P ⊕ Z) <= vol(P_in ⊕ Z̃ ⊕ B(e + δ));
-///   lower: vol(P ⊕ Z) >= vol(P_in ⊕ Z) >= vol(P_in ⊕ Z̃) − vol(P_in ⊕ Z̃ ⊕ B(2e)) + vol(P_in ⊕ Z̃ ⊕ B(e)),
-///          because Δ(K) = vol(K ⊕ B) − vol(K) (a sum of mixed volumes) grows with K, and
-///          P_in ⊕ Z ⊆ P_in ⊕ Z̃ ⊕ B(e), while vol(P_in ⊕ Z ⊕ B(e)) >= vol(P_in ⊕ Z̃).
-class Evaluator {
- public:
-  Evaluator(const Polytope& P, const QMatrix& G, const SumVolumeOptions& opt, double& subsets, double& hulls)
-      : P_(P), opt_(opt), subsets_(subsets), hulls_(hulls) {
-    const Eigen::Index n = P.dim();
-    if (n < 4 || !P.is_full_dimensional() ||
-        (max_bit_length(G) <= opt.round_bits && max_bit_length(P.vertices()) <= opt.round_bits))
-      return;
-    const QMatrix& V = P.vertices();
-    QVector c = QVector::Zero(n);
-    for (Eigen::Index v = 0; v < V.rows(); ++v) c += V.row(v).transpose();
-    c /= Rational(V.rows());
-    const FilteredRows F(P);
-    for (int shift = 40; shift >= 8; shift -= 8) {
-      const Rational keep = 1 - Rational(1, mpz_class(1) << shift);
-      QMatrix W(V.rows(), n);
-      bool inside = true;
-      for (Eigen::Index v = 0; v < V.rows() && inside; ++v) {
-        Eigen::VectorXd y(n);
-        for (Eigen::Index j = 0; j < n; ++j) y(j) = to_double(Rational(c(j) + keep * (V(v, j) - c(j))));
-        inside = filtered_contains(P, F, y).holds;
-        for (Eigen::Index j = 0; j < n; ++j) W(v, j) = from_double(y(j));
-      }
-      if (!inside) continue;
-      QVector delta = QVector::Zero(n);
-      for (Eigen::Index v = 0; v < V.rows(); ++v)
-        for (Eigen::Index j = 0; j < n; ++j) delta(j) = max_of(delta(j), Rational(abs(V(v, j) - W(v, j))));
-      P_in_ = Polytope::from_vertices(W);
-      delta_ = delta;
-      rounded_ = true;
-      return;
+Rational round_up_rational(const Rational& q) { return from_double(rat_up(q)); }
+
+/// The generators by decreasing ∞-norm (any order is sound; this one cuts least).
+std::vector<Eigen::Index> by_size(const Eigen::MatrixXd& Gd) {
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(Gd.cols()));
+  std::iota(order.begin(), order.end(), Eigen::Index{0});
+  std::vector<double> size(order.size());
+  for (Eigen::Index j = 0; j < Gd.cols(); ++j) size[static_cast<std::size_t>(j)] = Gd.col(j).cwiseAbs().maxCoeff();
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Eigen::Index a, Eigen::Index b) { return size[static_cast<std::size_t>(a)] > size[static_cast<std::size_t>(b)]; });
+  return order;
+}
+
+/// The n generators h_j replacing the tail (columns `tail` of G) in the inner bound: each tail
+/// generator joins the group of the principal axis u_j (of Σ g gᵀ) it leans on most, and
+/// h_j = Σ_{i ∈ group j} sign(u_jᵀg_i) g_i. Also returns the principal axes.
+std::pair<QMatrix, Eigen::MatrixXd> tail_groups(const QMatrix& G, const Eigen::MatrixXd& Gd, const std::vector<Eigen::Index>& tail) {
+  const Eigen::Index n = G.rows();
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index i : tail) S += Gd.col(i) * Gd.col(i).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S);
+  QMatrix H = QMatrix::Zero(n, n);
+  for (Eigen::Index i : tail) {
+    Eigen::Index best = 0;
+    double best_v = -1, sign = 1;
+    for (Eigen::Index a = 0; a < n; ++a) {
+      const double v = eig.eigenvectors().col(a).dot(Gd.col(i));
+      if (std::abs(v) > best_v) best_v = std::abs(v), best = a, sign = v < 0 ? -1 : 1;
     }
+    H.col(best) += sign > 0 ? QVector(G.col(i)) : QVector(-G.col(i));
   }
+  return {H, eig.eigenvectors()};
+}
 
-  /// Generators the bounds add beyond G's (for the budget).
-  Eigen::Index extra() const { return rounded_ ? P_.dim() : 0; }
-  bool rounded() const { return rounded_; }
+/// Columns of G that are not zero.
+QMatrix nonzero_columns(const QMatrix& G) {
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index j = 0; j < G.cols(); ++j)
+    if (!G.col(j).isZero()) keep.push_back(j);
+  QMatrix out(G.rows(), static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t j = 0; j < keep.size(); ++j) out.col(static_cast<Eigen::Index>(j)) = G.col(keep[j]);
+  return out;
+}
 
-  /// The formula itself (exact data only).
-  Bounds both(const QMatrix& G) const { return formula(P_, G, opt_, subsets_, hulls_); }
-
-  double lower(const QMatrix& G) const {
-    if (!rounded_) return both(G).lo;
-    const auto [Gt, e] = round(G);
-    if (e.isZero()) return formula(P_in_, Gt, opt_, subsets_, hulls_).lo;
-    const double a = formula(P_in_, Gt, opt_, subsets_, hulls_).lo;
-    const double b = formula(P_in_, with_box(Gt, QVector(2 * e)), opt_, subsets_, hulls_).hi;
-    const double d = formula(P_in_, with_box(Gt, e), opt_, subsets_, hulls_).lo;
-    // a − b + d, rounded down (each step outwards).
-    return std::max(0.0, dn(dn(a - b) + d));
+/// Bases B for the outer box of the tail: the candidates in `cands` that are invertible, then
+/// the identity (Girard's axis-aligned box). With `to_double_grid`, each is first rounded to
+/// doubles (any invertible matrix is sound; short entries keep the formula cheap).
+std::vector<QMatrix> outer_bases(const std::vector<QMatrix>& cands, Eigen::Index n, bool to_double_grid) {
+  std::vector<QMatrix> bases;
+  for (const QMatrix& C : cands) {
+    const QMatrix B = to_double_grid ? from_double(to_double(C)) : C;
+    if (exact::inverse(B)) bases.push_back(B);
   }
+  bases.push_back(QMatrix::Identity(n, n));
+  return bases;
+}
 
-  double upper(const QMatrix& G) const {
-    if (!rounded_) return both(G).hi;
-    const auto [Gt, e] = round(G);
-    return formula(P_in_, with_box(Gt, QVector(e + delta_)), opt_, subsets_, hulls_).hi;
+/// r = Σ_{i ∈ tail} |B^{-1} g_i| + |B^{-1}| extra: then T ⊕ B(extra) ⊆ Σ_j [−r_j b_j, r_j b_j].
+QVector box_radii(const QMatrix& B, const QMatrix& G, const std::vector<Eigen::Index>& tail, const QVector& extra) {
+  const QMatrix Binv = *exact::inverse(B);
+  QVector r = QVector::Zero(B.rows());
+  for (Eigen::Index i : tail) r += QVector((Binv * G.col(i)).cwiseAbs());
+  if (!extra.isZero()) r += QVector(Binv.cwiseAbs() * extra);
+  return r;
+}
+
+/// The rounded path's data (n >= 4, long rationals): P_in ⊆ P with P ⊆ P_in ⊕ B(δ), the
+/// vertices of P pulled towards their centroid by 2^-40 (or more) and rounded to doubles, each
+/// checked in P exactly. std::nullopt when no pull keeps every rounded vertex in P.
+std::optional<std::pair<Polytope, QVector>> round_polytope(const Polytope& P) {
+  const Eigen::Index n = P.dim();
+  const QMatrix& V = P.vertices();
+  QVector c = QVector::Zero(n);
+  for (Eigen::Index v = 0; v < V.rows(); ++v) c += V.row(v).transpose();
+  c /= Rational(V.rows());
+  const FilteredRows F(P);
+  for (int shift = 40; shift >= 8; shift -= 8) {
+    const Rational keep = 1 - Rational(1, mpz_class(1) << shift);
+    QMatrix W(V.rows(), n);
+    bool inside = true;
+    for (Eigen::Index v = 0; v < V.rows() && inside; ++v) {
+      Eigen::VectorXd y(n);
+      for (Eigen::Index j = 0; j < n; ++j) y(j) = to_double(Rational(c(j) + keep * (V(v, j) - c(j))));
+      inside = filtered_contains(P, F, y).holds;
+      for (Eigen::Index j = 0; j < n; ++j) W(v, j) = from_double(y(j));
+    }
+    if (!inside) continue;
+    QVector delta = QVector::Zero(n);
+    for (Eigen::Index v = 0; v < V.rows(); ++v)
+      for (Eigen::Index j = 0; j < n; ++j) delta(j) = max_of(delta(j), Rational(abs(V(v, j) - W(v, j))));
+    return std::pair{Polytope::from_vertices(W), delta};
   }
+  return std::nullopt;
+}
 
- private:
-  static std::pair<QMatrix, QVector> round(const QMatrix& G) {
-    QMatrix Gt(G.rows(), G.cols());
-    QVector e = QVector::Zero(G.rows());
+/// Generators G̃ of doubles with Z(G̃) ⊆ Z(G): G̃ = round((1 − τ) G), accepted when the rounding
+/// error box B(e'), e' = Σ_i |g̃_i − (1 − τ) g_i|, fits in τ M[−1, 1]^n for n independent
+/// columns M of G (|M^{-1}| e' <= τ); then Z(G̃) ⊆ (1 − τ) Z ⊕ τ Z = Z. std::nullopt when G
+/// has rank < n or no τ <= 2^-8 works.
+std::optional<QMatrix> round_inside(const QMatrix& G) {
+  const Eigen::Index n = G.rows();
+  // n independent columns, greedily by size (double only chooses; the inverse below is exact).
+  const Eigen::MatrixXd Gd = to_double(G);
+  std::vector<Eigen::Index> basis;
+  Eigen::MatrixXd Q(n, 0);
+  for (Eigen::Index i : by_size(Gd)) {
+    if (static_cast<Eigen::Index>(basis.size()) == n) break;
+    Eigen::VectorXd r = Gd.col(i);
+    if (Q.cols() > 0) r -= Q * (Q.transpose() * r);
+    if (r.norm() <= 1e-9 * Gd.col(i).norm()) continue;
+    Q.conservativeResize(n, Q.cols() + 1);
+    Q.col(Q.cols() - 1) = r.normalized();
+    basis.push_back(i);
+  }
+  if (static_cast<Eigen::Index>(basis.size()) < n) return std::nullopt;
+  QMatrix M(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) M.col(j) = G.col(basis[static_cast<std::size_t>(j)]);
+  const std::optional<QMatrix> Minv = exact::inverse(M);
+  if (!Minv) return std::nullopt;
+  const QMatrix absMinv = Minv->cwiseAbs();
+  for (int shift = 40; shift >= 8; shift -= 8) {
+    const Rational tau(1, mpz_class(1) << shift);
+    QMatrix Gt(n, G.cols());
+    QVector e = QVector::Zero(n);
     for (Eigen::Index j = 0; j < G.cols(); ++j)
-      for (Eigen::Index i = 0; i < G.rows(); ++i) {
-        Gt(i, j) = from_double(to_double(G(i, j)));
-        e(i) += abs(G(i, j) - Gt(i, j));
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const Rational target = (1 - tau) * G(i, j);
+        Gt(i, j) = from_double(to_double(target));
+        e(i) += abs(Gt(i, j) - target);
       }
-    return {Gt, e};
+    const QVector need = absMinv * e;
+    if ((need.array() <= tau).all()) return Gt;
   }
-  static QMatrix with_box(const QMatrix& G, const QVector& r) {
-    QMatrix out(G.rows(), G.cols() + G.rows());
-    out.leftCols(G.cols()) = G;
-    out.rightCols(G.rows()).setZero();
-    for (Eigen::Index i = 0; i < G.rows(); ++i) out(i, G.cols() + i) = r(i);
-    return out;
-  }
-
-  const Polytope& P_;
-  const SumVolumeOptions& opt_;
-  double& subsets_;
-  double& hulls_;
-  bool rounded_ = false;
-  Polytope P_in_;
-  QVector delta_;
-};
+  return std::nullopt;
+}
 
 }  // namespace
 
@@ -495,78 +627,91 @@ SumVolume sum_volume(const Polytope& P, const Zonotope& Z, const SumVolumeOption
   const QMatrix& G = Zr.generators();
   const Eigen::Index m = G.cols();
   out.generators = m;
-  const Evaluator ev(P, G, opt, out.subsets, out.hulls);
-  out.rounded = ev.rounded();
   const auto p = static_cast<double>(P.num_vertices());
-  const auto extra = static_cast<double>(ev.extra());
-  if (fits(static_cast<double>(m) + extra, n, p, opt)) {
+
+  // Long rationals in n >= 4 (header, "Rounding"): P and/or G rounded on the safe side.
+  const bool long_P = n >= 4 && P.is_full_dimensional() && max_bit_length(P.vertices()) > opt.round_bits;
+  const bool long_G = n >= 4 && max_bit_length(G) > opt.round_bits;
+  std::optional<std::pair<Polytope, QVector>> P_round;
+  if (long_P) P_round = round_polytope(P);
+  const bool rounded = P_round.has_value() || long_G;
+  out.rounded = rounded;
+  const Polytope& P_used = P_round ? P_round->first : P;
+  const QVector delta = P_round ? P_round->second : QVector(QVector::Zero(n));
+  const PData pd = make_pdata(P_used, out.hulls);
+
+  if (!rounded && fits(static_cast<double>(m), n, p, opt)) {
     out.generators_kept = m;
-    if (!ev.rounded()) {
-      const Bounds b = ev.both(G);
-      out.lo = b.lo, out.hi = b.hi, out.exact = b.exact;
-    } else {
-      out.lo = ev.lower(G), out.hi = ev.upper(G);
-    }
+    const Bounds b = formula(pd, G, opt, out.subsets, out.hulls);
+    out.lo = b.lo, out.hi = b.hi, out.exact = b.exact;
     return out;
   }
-  // Reduction. Keep the m largest generators (by ∞-norm; any choice is sound, this one cuts
-  // least) and replace the tail T = Σ_{i ∈ tail} [−g_i, g_i] by n generators h_j each way:
-  //   inner: each tail generator joins the group j of the principal axis u_j (of Σ g gᵀ) it
-  //          leans on most, h_j = Σ_{i ∈ group j} sign(u_jᵀg_i) g_i; Σ_j [−h_j, h_j] ⊆ T,
-  //          since every g_i then enters with a coefficient of modulus <= 1;
-  //   outer: for any invertible B, T ⊆ Σ_j [−r_j b_j, r_j b_j] with
-  //          r_j = Σ_{i ∈ tail} |(B^{-1} g_i)_j|: B^{-1}T lies in the box [−r, r].
-  std::vector<Eigen::Index> order(static_cast<std::size_t>(m));
-  std::iota(order.begin(), order.end(), Eigen::Index{0});
+
+  // Reduction (and the rounded path, whose tail may be empty). Keep the largest generators and
+  // replace the tail T = Σ_{i ∈ tail} [−g_i, g_i] by n generators each way:
+  //   inner: the grouped sums h_j of tail_groups: Σ_j [−h_j, h_j] ⊆ T, since every g_i then
+  //          enters with a coefficient of modulus <= 1;
+  //   outer: for any invertible B, T ⊆ Σ_j [−r_j b_j, r_j b_j], r_j = Σ_{i ∈ tail} |(B^{-1} g_i)_j|
+  //          (B^{-1}T lies in the box [−r, r]); the smallest upper bound over the bases is kept.
+  // Rounded: the inner generators are replaced by round_inside's (a subset of their zonotope);
+  // the outer's kept generators are rounded to doubles, and their rounding error and P's δ are
+  // boxes B(e + δ) folded into r (T ⊕ B(e + δ) ⊆ Σ_j [−r_j b_j, r_j b_j] with r += |B^{-1}|(e + δ)),
+  // the r_j rounded up.
   const Eigen::MatrixXd Gd = to_double(G);
-  std::vector<double> size(static_cast<std::size_t>(m));
-  for (Eigen::Index j = 0; j < m; ++j) size[static_cast<std::size_t>(j)] = Gd.col(j).cwiseAbs().maxCoeff();
-  std::stable_sort(order.begin(), order.end(),
-                   [&](Eigen::Index a, Eigen::Index b) { return size[static_cast<std::size_t>(a)] > size[static_cast<std::size_t>(b)]; });
+  const std::vector<Eigen::Index> order = by_size(Gd);
   Eigen::Index keep = 0;
-  while (keep < m && fits(static_cast<double>(keep + 1 + n) + extra, n, p, opt)) ++keep;
+  while (keep < m && fits(static_cast<double>(keep + 1 + n), n, p, opt)) ++keep;
   out.generators_kept = keep;
-  // Principal axes of the tail (double: only a choice, the sets below are exact).
-  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n);
-  for (Eigen::Index j = keep; j < m; ++j) S += Gd.col(order[static_cast<std::size_t>(j)]) * Gd.col(order[static_cast<std::size_t>(j)]).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S);
+  const std::vector<Eigen::Index> kept(order.begin(), order.begin() + keep), tail(order.begin() + keep, order.end());
+  QMatrix Gkeep(n, keep);
+  for (Eigen::Index j = 0; j < keep; ++j) Gkeep.col(j) = G.col(kept[static_cast<std::size_t>(j)]);
   QMatrix H = QMatrix::Zero(n, n);
-  for (Eigen::Index j = keep; j < m; ++j) {
-    const Eigen::Index i = order[static_cast<std::size_t>(j)];
-    Eigen::Index best = 0;
-    double best_v = -1, sign = 1;
-    for (Eigen::Index a = 0; a < n; ++a) {
-      const double v = eig.eigenvectors().col(a).dot(Gd.col(i));
-      if (std::abs(v) > best_v) best_v = std::abs(v), best = a, sign = v < 0 ? -1 : 1;
-    }
-    H.col(best) += sign > 0 ? QVector(G.col(i)) : QVector(-G.col(i));
-  }
-  // Outer: the box in the coordinates of H (when invertible; otherwise of the principal axes,
-  // rounded to multiples of 2^-16: any invertible matrix is sound) and the axis-aligned box
-  // (Girard's); the smaller upper bound is kept.
-  std::vector<QMatrix> bases;
-  if (exact::inverse(H)) {
-    bases.push_back(H);
+  Eigen::MatrixXd axes = Eigen::MatrixXd::Identity(n, n);
+  if (!tail.empty()) std::tie(H, axes) = tail_groups(G, Gd, tail);
+
+  // Inner.
+  QMatrix Gin(n, keep + n);
+  Gin << Gkeep, H;
+  Gin = nonzero_columns(Gin);
+  if (rounded) {
+    const std::optional<QMatrix> Gr = round_inside(Gin);
+    out.lo = Gr ? formula(pd, *Gr, opt, out.subsets, out.hulls).lo : std::max(0.0, rat_down(pd.volume));
   } else {
+    out.lo = formula(pd, Gin, opt, out.subsets, out.hulls).lo;
+  }
+
+  // Outer.
+  QMatrix Gkeep_out = Gkeep;
+  QVector extra = delta;
+  if (rounded) {
+    for (Eigen::Index j = 0; j < keep; ++j)
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const Rational g = from_double(to_double(Gkeep(i, j)));
+        extra(i) += abs(Gkeep(i, j) - g);
+        Gkeep_out(i, j) = g;
+      }
+  }
+  std::vector<QMatrix> cands;
+  if (!tail.empty()) {
+    cands.push_back(H);
     QMatrix U(n, n);
     for (Eigen::Index i = 0; i < n; ++i)
-      for (Eigen::Index j = 0; j < n; ++j) U(i, j) = Rational(static_cast<long>(std::lround(std::ldexp(eig.eigenvectors()(i, j), 16))), 65536L);
-    if (exact::inverse(U)) bases.push_back(U);
+      for (Eigen::Index j = 0; j < n; ++j) U(i, j) = Rational(static_cast<long>(std::lround(std::ldexp(axes(i, j), 16))), 65536L);
+    cands.push_back(U);
   }
-  bases.push_back(QMatrix::Identity(n, n));
-  QMatrix Gin(n, keep + n);
-  for (Eigen::Index j = 0; j < keep; ++j) Gin.col(j) = G.col(order[static_cast<std::size_t>(j)]);
-  Gin.rightCols(n) = H;  // zero columns (empty groups) are harmless
-  out.lo = ev.lower(Gin);
   out.hi = kInf;
-  for (const QMatrix& B : bases) {
-    const QMatrix Binv = *exact::inverse(B);
-    QVector r = QVector::Zero(n);
-    for (Eigen::Index j = keep; j < m; ++j) r += QVector((Binv * G.col(order[static_cast<std::size_t>(j)])).cwiseAbs());
+  for (const QMatrix& B : outer_bases(cands, n, rounded)) {
+    QVector r = box_radii(B, G, tail, extra);
+    if (r.isZero()) {
+      out.hi = std::min(out.hi, formula(pd, Gkeep_out, opt, out.subsets, out.hulls).hi);
+      continue;
+    }
+    if (rounded)
+      for (Eigen::Index a = 0; a < n; ++a) r(a) = round_up_rational(r(a));
     QMatrix Gout(n, keep + n);
-    Gout.leftCols(keep) = Gin.leftCols(keep);
+    Gout.leftCols(keep) = Gkeep_out;
     for (Eigen::Index a = 0; a < n; ++a) Gout.col(keep + a) = r(a) * B.col(a);
-    out.hi = std::min(out.hi, ev.upper(Gout));
+    out.hi = std::min(out.hi, formula(pd, nonzero_columns(Gout), opt, out.subsets, out.hulls).hi);
   }
   return out;
 }

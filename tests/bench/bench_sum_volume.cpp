@@ -2,7 +2,7 @@
 // (Z kept as a zonotope): the time, the proven enclosure [lo, hi], the path taken and the
 // number of generator subsets and hulls, under the default budget or a given one.
 //
-//   bench_sum_volume [problem.yaml] [--max-work W] [--max-hull-points H] [--max-exact-work E]
+//   bench_sum_volume [problem.yaml] [--max-work W] [--max-hull-points H] [--max-exact-work E] [--round-bits B]
 #include <fmt/core.h>
 
 #include <chrono>
@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
     if (a == "--max-work" && i + 1 < argc) opt.max_work = std::stod(argv[++i]);
     else if (a == "--max-hull-points" && i + 1 < argc) opt.max_hull_points = std::stod(argv[++i]);
     else if (a == "--max-exact-work" && i + 1 < argc) opt.max_exact_work = std::stod(argv[++i]);
+    else if (a == "--round-bits" && i + 1 < argc) opt.round_bits = std::stoll(argv[++i]);
     else file = a;
   }
   const design::Design d = design::make_design(io::load_problem(file));
