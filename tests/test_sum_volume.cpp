@@ -7,7 +7,10 @@
 #include <random>
 
 #include "test_polytope_util.h"
+#include "tubecert/design/tube_sets.h"
 #include "tubecert/geometry/sum_volume.h"
+#include "tubecert/geometry/zonotope_membership.h"
+#include "tubecert/io/problem_file.h"
 
 using namespace tubecert;
 using tubecert::test::qq;
@@ -164,6 +167,40 @@ BOOST_AUTO_TEST_CASE(rounded_data_still_enclose) {
     BOOST_TEST(rr.reduced());
     BOOST_TEST(encloses(rr, v), "trial " << trial << " reduced: [" << rr.lo << ", " << rr.hi << "] vs " << to_double(v));
   }
+}
+
+BOOST_AUTO_TEST_CASE(three_state_K_H_against_monte_carlo) {
+  // The 3-state example's K_H = K̄_6 ⊕ Z (333 and 198 generators: no hull to compare with): the
+  // enclosure must be tight and agree with an independent estimate, the fraction of uniform
+  // points of X = [−3, 3]^3 that the exact membership test (ZonotopeMembership) puts in K_H,
+  // within 4 standard deviations (about 2.5 % here). A lost factor 2^k or term would not.
+  const design::Design d =
+      design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/three_state.yaml"));
+  std::mt19937 rng(7);
+  int models = 0;
+  for (const design::TubeSetsOutcome& o : design::compute_tube_sets_each(d)) {
+    BOOST_REQUIRE(o.sets.has_value());
+    const SetBundle& s = o.sets->sets;
+    BOOST_REQUIRE(s.Z_zonotope.has_value());
+    const SumVolume v = sum_volume(s.K_bar.back(), *s.Z_zonotope);
+    BOOST_TEST(!v.reduced());
+    BOOST_TEST(v.relative_width() < 1e-12);
+    BOOST_TEST(v.lo > to_double(s.K_bar.back().volume()));  // Z has interior: K_H is larger than K̄_H
+    const ZonotopeMembership in_K_H(s.K_bar.back(), *s.Z_zonotope);
+    constexpr int kPoints = 6000;
+    int hits = 0;
+    std::uniform_int_distribution<int> coord(-3 * 4096, 3 * 4096);
+    for (int k = 0; k < kPoints; ++k) {
+      QVector x(3);
+      for (int j = 0; j < 3; ++j) x(j) = Rational(coord(rng), 4096);
+      hits += in_K_H.decide(to_double(x), Eigen::VectorXd(), [&] { return x; }, false).holds;
+    }
+    const double p = static_cast<double>(hits) / kPoints, sigma = 216 * std::sqrt(p * (1 - p) / kPoints);
+    BOOST_TEST(std::abs(216 * p - v.estimate()) < 4 * sigma, o.model.key << ": Monte Carlo " << 216 * p << " ± " << sigma
+                                                                       << " vs [" << v.lo << ", " << v.hi << "]");
+    ++models;
+  }
+  BOOST_TEST(models == 2);
 }
 
 BOOST_AUTO_TEST_CASE(bad_arguments) {
