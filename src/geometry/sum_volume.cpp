@@ -467,9 +467,9 @@ std::string SumVolume::method() const {
   const char* r = rounded ? ", data rounded to doubles on the safe side" : "";
   if (!reduced())
     return fmt::format("interval arithmetic over all {} generators{}, relative half-width {:.1e}", generators, r, relative_width());
-  return fmt::format("enclosure by reduction: the {} largest of {} generators kept, the rest enclosed by n each way{}; "
+  return fmt::format("enclosure by reduction: Z's {} generators replaced by at most {} inside Z and {} around it{}; "
                      "relative half-width {:.1e}",
-                     generators_kept, generators, r, relative_width());
+                     generators, generators_kept + dim, generators_kept + dim, r, relative_width());
 }
 
 namespace {
@@ -538,6 +538,40 @@ QVector box_radii(const QMatrix& B, const QMatrix& G, const std::vector<Eigen::I
   for (Eigen::Index i : tail) r += QVector((Binv * G.col(i)).cwiseAbs());
   if (!extra.isZero()) r += QVector(Binv.cwiseAbs() * extra);
   return r;
+}
+
+/// q groups of G's columns by direction, sign-blind (Lloyd's iterations on the unit sphere
+/// modulo ±; double only chooses, the sets built from the groups are exact). Starts from the
+/// q largest generators; returns each column's group and the groups' unit directions.
+std::pair<std::vector<Eigen::Index>, Eigen::MatrixXd> cluster_directions(const Eigen::MatrixXd& Gd, Eigen::Index q) {
+  const Eigen::Index n = Gd.rows(), m = Gd.cols();
+  const std::vector<Eigen::Index> order = by_size(Gd);
+  q = std::min(q, m);
+  Eigen::MatrixXd C(n, q);
+  for (Eigen::Index c = 0; c < q; ++c) C.col(c) = Gd.col(order[static_cast<std::size_t>(c)]).normalized();
+  std::vector<Eigen::Index> group(static_cast<std::size_t>(m), -1);
+  for (int iter = 0; iter < 30; ++iter) {
+    bool changed = false;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      Eigen::Index best = 0;
+      double best_v = -1;
+      for (Eigen::Index c = 0; c < q; ++c) {
+        const double v = std::abs(C.col(c).dot(Gd.col(i)));
+        if (v > best_v) best_v = v, best = c;
+      }
+      changed |= group[static_cast<std::size_t>(i)] != best;
+      group[static_cast<std::size_t>(i)] = best;
+    }
+    if (!changed) break;
+    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, q);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const Eigen::Index c = group[static_cast<std::size_t>(i)];
+      S.col(c) += C.col(c).dot(Gd.col(i)) < 0 ? Eigen::VectorXd(-Gd.col(i)) : Eigen::VectorXd(Gd.col(i));
+    }
+    for (Eigen::Index c = 0; c < q; ++c)
+      if (S.col(c).norm() > 0) C.col(c) = S.col(c).normalized();
+  }
+  return {group, C};
 }
 
 /// The rounded path's data (n >= 4, long rationals): P_in ⊆ P with P ⊆ P_in ⊕ B(δ), the
@@ -627,6 +661,7 @@ SumVolume sum_volume(const Polytope& P, const Zonotope& Z, const SumVolumeOption
   const QMatrix& G = Zr.generators();
   const Eigen::Index m = G.cols();
   out.generators = m;
+  out.dim = n;
   const auto p = static_cast<double>(P.num_vertices());
 
   // Long rationals in n >= 4 (header, "Rounding"): P and/or G rounded on the safe side.
@@ -669,16 +704,15 @@ SumVolume sum_volume(const Polytope& P, const Zonotope& Z, const SumVolumeOption
   Eigen::MatrixXd axes = Eigen::MatrixXd::Identity(n, n);
   if (!tail.empty()) std::tie(H, axes) = tail_groups(G, Gd, tail);
 
-  // Inner.
+  // Inner. (A lower bound from generators whose zonotope lies in Z.)
+  const auto inner_bound = [&](const QMatrix& Gi) {
+    if (!rounded) return formula(pd, Gi, opt, out.subsets, out.hulls).lo;
+    const std::optional<QMatrix> Gr = round_inside(Gi);
+    return Gr ? formula(pd, *Gr, opt, out.subsets, out.hulls).lo : std::max(0.0, rat_down(pd.volume));
+  };
   QMatrix Gin(n, keep + n);
   Gin << Gkeep, H;
-  Gin = nonzero_columns(Gin);
-  if (rounded) {
-    const std::optional<QMatrix> Gr = round_inside(Gin);
-    out.lo = Gr ? formula(pd, *Gr, opt, out.subsets, out.hulls).lo : std::max(0.0, rat_down(pd.volume));
-  } else {
-    out.lo = formula(pd, Gin, opt, out.subsets, out.hulls).lo;
-  }
+  out.lo = inner_bound(nonzero_columns(Gin));
 
   // Outer.
   QMatrix Gkeep_out = Gkeep;
@@ -712,6 +746,26 @@ SumVolume sum_volume(const Polytope& P, const Zonotope& Z, const SumVolumeOption
     Gout.leftCols(keep) = Gkeep_out;
     for (Eigen::Index a = 0; a < n; ++a) Gout.col(keep + a) = r(a) * B.col(a);
     out.hi = std::min(out.hi, formula(pd, nonzero_columns(Gout), opt, out.subsets, out.hulls).hi);
+  }
+
+  // A second inner bound, by clustering all generators by direction (better when no few
+  // generators dominate, e.g. a slow A_K: hundreds of comparable ones): q groups,
+  // h_c = Σ_{i ∈ c} ±g_i with the signs along the group's direction, ⊆ Z as above. (The same
+  // clusters for the outer bound, each g_i = β_i d_c + ρ_i with the residuals ρ_i boxed, never
+  // beat the boxed tail on the examples and were dropped.)
+  if (m > n) {
+    const Eigen::Index q_in = std::min<Eigen::Index>(m, keep + n);
+    const auto [group, C] = cluster_directions(Gd, q_in);
+    QMatrix Hc = QMatrix::Zero(n, q_in);
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const Eigen::Index c = group[static_cast<std::size_t>(i)];
+      if (C.col(c).dot(Gd.col(i)) < 0) {
+        Hc.col(c) -= G.col(i);
+      } else {
+        Hc.col(c) += G.col(i);
+      }
+    }
+    out.lo = std::max(out.lo, inner_bound(nonzero_columns(Hc)));
   }
   return out;
 }

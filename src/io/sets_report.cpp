@@ -63,6 +63,9 @@ std::pair<Eigen::VectorXd, Eigen::VectorXd> support_box(Eigen::Index n, Support 
 
 constexpr const char* kImplicitVolume =
     "not computed: the set is kept implicit (n >= 3; --explicit forms it and its exact volume)";
+constexpr const char* kImplicitKHVolume =
+    "not computed by sets: the set is kept implicit (n >= 3); sweep, certify and reproduce report a proven "
+    "enclosure of its volume, --explicit forms the set and its exact volume";
 
 // Z in generator form (SetBundle::explicit_sets false).
 nlohmann::json zonotope_json(const Zonotope& Z, bool exact) {
@@ -89,7 +92,7 @@ nlohmann::json implicit_K_H_json(const SetBundle& s) {
   if (!s.K_bar.back().is_empty()) j["bounding_box"] = {{"lo", io::to_json_vector(lo)}, {"hi", io::to_json_vector(hi)}};
   j["empty"] = s.K_bar.back().is_empty();
   j["volume"] = nullptr;
-  j["volume_note"] = kImplicitVolume;
+  j["volume_note"] = kImplicitKHVolume;
   return j;
 }
 

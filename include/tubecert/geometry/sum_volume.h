@@ -20,11 +20,11 @@
 // otherwise evaluated in interval arithmetic (each operation rounded outwards, the inputs
 // enclosed by the doubles on either side of each rational), which proves lo <= vol <= hi.
 //
-// When even that is too much work (SumVolumeOptions), Z is reduced: with Z_m the m largest
-// generators and B the box Σ_{i ∉ m} [−|g_i|, |g_i|] enclosing the others,
-// Z_m ⊆ Z ⊆ Z_m ⊕ B (0 lies in every segment), so vol(P ⊕ Z_m) <= vol(P ⊕ Z) <= vol(P ⊕ Z_m ⊕ B):
-// a proven enclosure, wider the more Z is cut. (The tail is replaced by n generators each way,
-// not dropped and boxed on the axes: sum_volume.cpp says how, and why both stay sound.)
+// When even that is too much work (SumVolumeOptions), Z is reduced to zonotopes with fewer
+// generators, Z_in ⊆ Z ⊆ Z_out, and vol(P ⊕ Z_in) <= vol(P ⊕ Z) <= vol(P ⊕ Z_out) (the volume
+// grows with Z): a proven enclosure, wider the more Z is cut. Z_out keeps the largest
+// generators and encloses the rest in a box (in the best of a few bases); Z_in sums groups of
+// generators into one each (sum_volume.cpp says how, and why both inclusions hold).
 //
 // Rounding. In n >= 4 the exact projection hulls of long rationals (K̄_H of a slow A_K has
 // thousand-bit vertices) cost seconds each. There P and Z are first rounded to doubles with the
@@ -65,6 +65,8 @@ struct SumVolume {
   /// Generators of Z (after dropping zero and merging parallel ones) and how many the formula
   /// kept: fewer than all means the enclosure by reduction of the file comment.
   std::int64_t generators = 0, generators_kept = 0;
+  /// The dimension n.
+  std::int64_t dim = 0;
   /// Whether P's vertices and Z's generators were rounded to doubles first (file comment).
   bool rounded = false;
   /// Subsets of sizes n − 1 and n evaluated, and exact hulls formed, over both formulas.
@@ -75,7 +77,7 @@ struct SumVolume {
   double estimate() const;
   /// (hi − lo) / (hi + lo), 0 when exact; +inf when nothing is known.
   double relative_width() const;
-  /// One line: "exact", "interval arithmetic, ±…" or "enclosure by reduction to m of M generators".
+  /// One line: "exact", "interval arithmetic …" or "enclosure by reduction …", with the width.
   std::string method() const;
 };
 
