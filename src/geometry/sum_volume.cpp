@@ -54,11 +54,19 @@ inline double dn(double x) {
   return std::nextafter(x, -kInf);  // 0, ±inf, NaN
 }
 inline double up(double x) { return -dn(-x); }
-inline Iv operator+(Iv a, Iv b) { return {dn(a.lo + b.lo), up(a.hi + b.hi)}; }
-inline Iv operator-(Iv a, Iv b) { return {dn(a.lo - b.hi), up(a.hi - b.lo)}; }
+/// An overflow (inf − inf, 0 · inf) gives NaN: the interval becomes everything, never a NaN
+/// that a later min or max could silently drop.
+inline Iv widen_nan(Iv a) {
+  if (std::isnan(a.lo)) a.lo = -kInf;
+  if (std::isnan(a.hi)) a.hi = kInf;
+  return a;
+}
+inline Iv operator+(Iv a, Iv b) { return widen_nan({dn(a.lo + b.lo), up(a.hi + b.hi)}); }
+inline Iv operator-(Iv a, Iv b) { return widen_nan({dn(a.lo - b.hi), up(a.hi - b.lo)}); }
 inline Iv operator-(Iv a) { return {-a.hi, -a.lo}; }
 inline Iv operator*(Iv a, Iv b) {
   const double p1 = a.lo * b.lo, p2 = a.lo * b.hi, p3 = a.hi * b.lo, p4 = a.hi * b.hi;
+  if (std::isnan(p1) || std::isnan(p2) || std::isnan(p3) || std::isnan(p4)) return {-kInf, kInf};
   return {dn(std::min(std::min(p1, p2), std::min(p3, p4))), up(std::max(std::max(p1, p2), std::max(p3, p4)))};
 }
 inline Iv abs_of(Iv a) {
@@ -255,11 +263,14 @@ std::vector<Eigen::Index> all_rows(Eigen::Index count) {
   return r;
 }
 
-/// Rows of W (points of the plane, doubles within about 1e-15·magnitude of exact points) that
-/// may be vertices of the exact hull: all but those inside the double hull by more than
-/// 1e-9·magnitude, a million times what the doubles' errors can move a point or an edge. (The
-/// double hull is Andrew's monotone chain; its vertices are input points, so "inside it" with
-/// that margin means inside the exact hull of the corresponding exact points.)
+/// Rows of W (points of the plane, doubles within ε <= about 1e-15·magnitude of exact points,
+/// |W| <= magnitude) that may be vertices of the exact hull: all but those strictly inside
+/// every edge line of the double hull with a margin. For the edge a → b and the point v, the
+/// double cross product (b − a) × (v − a) errs by at most about 5ε(|b − a| + |v − a|) from the
+/// points' errors plus 2u|b − a||v − a| <= 8u·magnitude(|b − a| + |v − a|) from its own rounding;
+/// the margin 1e-9·magnitude·(|b − a| + |v − a|) is a hundred thousand times that. (The double
+/// hull is Andrew's monotone chain; its vertices are input points, so "inside it" with that
+/// margin means inside the exact hull of the corresponding exact points.)
 std::vector<Eigen::Index> planar_candidates(const Eigen::MatrixXd& W, double magnitude) {
   const Eigen::Index p = W.rows();
   if (p <= 8) return all_rows(p);
@@ -291,7 +302,8 @@ std::vector<Eigen::Index> planar_candidates(const Eigen::MatrixXd& W, double mag
     for (std::size_t e = 0; e < h.size() && deep; ++e) {
       const Eigen::Index a = h[e], b = h[(e + 1) % h.size()];
       const double len = std::hypot(W(b, 0) - W(a, 0), W(b, 1) - W(a, 1));
-      deep = cross(a, b, v) > margin * len;
+      const double dist = std::hypot(W(v, 0) - W(a, 0), W(v, 1) - W(a, 1));
+      deep = cross(a, b, v) > margin * (len + dist);
     }
     if (!deep) out.push_back(v);
   }
