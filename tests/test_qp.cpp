@@ -973,3 +973,31 @@ BOOST_AUTO_TEST_CASE(misuse_throws) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_CASE(scaled_primal_violation_measures_what_the_active_set_tolerance_does) {
+  // Rows scaled by their norm, equalities both ways, bounds unscaled: planted points on, inside
+  // and just outside each constraint. (The controllers refuse an Ipopt fallback plan whose
+  // violation exceeds ActiveSetOptions::feasibility_tolerance.)
+  Qp qp;
+  qp.H = Eigen::MatrixXd::Identity(2, 2);
+  qp.g = Eigen::VectorXd::Zero(2);
+  qp.C = (Eigen::MatrixXd(1, 2) << 3, 4).finished();  // ‖c‖ = 5
+  qp.d = (Eigen::VectorXd(1) << 5).finished();         // 3x + 4y <= 5
+  qp.lo = (Eigen::VectorXd(2) << -1, -std::numeric_limits<double>::infinity()).finished();
+  qp.hi = (Eigen::VectorXd(2) << 2, 2).finished();
+  qp.E = (Eigen::MatrixXd(1, 2) << 0, 2).finished();  // 2y = 1, ‖e‖ = 2
+  qp.f = (Eigen::VectorXd(1) << 1).finished();
+  BOOST_TEST(scaled_primal_violation(qp, (Eigen::VectorXd(2) << 1, 0.5).finished()) == 0.0);  // 3 + 2 = 5: on the row
+  BOOST_TEST(scaled_primal_violation(qp, (Eigen::VectorXd(2) << 0, 0.5).finished()) == 0.0);
+  // The row exceeded by 1e-6 (3x + 4y = 5 + 1e-6): a violation of 1e-6 / 5.
+  BOOST_TEST(scaled_primal_violation(qp, (Eigen::VectorXd(2) << 1 + 1e-6 / 3, 0.5).finished()) ==
+                 1e-6 / 5, boost::test_tools::tolerance(1e-6));
+  // The equality off by 2e-6 in 2y: 1e-6 after scaling (y = 0.5 + 1e-6; the row then has slack).
+  BOOST_TEST(scaled_primal_violation(qp, (Eigen::VectorXd(2) << -0.5, 0.5 + 1e-6).finished()) == 1e-6,
+             boost::test_tools::tolerance(1e-6));
+  // A bound exceeded by 0.25 (x = -1.25; the row and equality hold).
+  BOOST_TEST(scaled_primal_violation(qp, (Eigen::VectorXd(2) << -1.25, 0.5).finished()) == 0.25);
+  // NaN or a wrong size: infinitely violated, never accepted.
+  BOOST_TEST(std::isinf(scaled_primal_violation(qp, (Eigen::VectorXd(2) << std::nan(""), 0.5).finished())));
+  BOOST_TEST(std::isinf(scaled_primal_violation(qp, Eigen::VectorXd::Zero(3))));
+}

@@ -158,11 +158,21 @@ class MpcOuter final : public sim::OuterController {
         static_cast<int>(std::max<Eigen::Index>(o.qp.active_set.max_iterations, 4 * constraints));
     return o;
   }
-  // A cold active-set solve, then Ipopt (when available).
+  // A cold active-set solve, then Ipopt (when available). Ipopt's "Solved" is to its own
+  // tolerances, looser than the active-set solver's; its plan is taken only when it meets the
+  // QP's constraints to the active-set feasibility tolerance (a plan a few 1e-8 outside its
+  // rows once put a run outside its tube, which only the exact certificate then caught).
   mpc::QpResult retry(const Eigen::VectorXd& x) {
     mpc::QpResult res = solve(x, false);
-    if (res.status != mpc::QpStatus::Solved && mpc::ipopt_qp_available())
-      res = mpc::solve_qp(problem_->make_qp(x), mpc::Backend::Ipopt, options_.qp);
+    if (res.status != mpc::QpStatus::Solved && mpc::ipopt_qp_available()) {
+      const mpc::Qp qp = problem_->make_qp(x);
+      res = mpc::solve_qp(qp, mpc::Backend::Ipopt, options_.qp);
+      if (res.status == mpc::QpStatus::Solved &&
+          !(mpc::scaled_primal_violation(qp, res.z) <= options_.qp.active_set.feasibility_tolerance)) {
+        res.status = mpc::QpStatus::NumericalFailure;
+        res.detail = "the Ipopt fallback's solution violates the QP's constraints beyond the active-set tolerance";
+      }
+    }
     return res;
   }
 

@@ -102,6 +102,19 @@ void Qp::validate() const {
   check_qp_vectors(H.rows(), C.rows(), E.rows(), g, d, f);
 }
 
+double scaled_primal_violation(const Qp& qp, const Eigen::VectorXd& z) {
+  const Eigen::Index n = qp.num_variables();
+  if (z.size() != n || z.hasNaN()) return kInf;
+  double worst = 0;
+  auto scaled = [](double residual, double norm) { return norm > 0 ? residual / norm : residual; };
+  for (Eigen::Index i = 0; i < qp.num_rows(); ++i)
+    worst = std::max(worst, scaled(qp.C.row(i).dot(z) - qp.d(i), qp.C.row(i).norm()));
+  for (Eigen::Index i = 0; i < qp.num_equalities(); ++i)
+    worst = std::max(worst, scaled(std::abs(qp.E.row(i).dot(z) - qp.f(i)), qp.E.row(i).norm()));
+  for (Eigen::Index j = 0; j < n; ++j) worst = std::max({worst, z(j) - hi_of(qp, j), lo_of(qp, j) - z(j)});
+  return worst;
+}
+
 KktResiduals kkt_residuals(const Qp& qp, const QpResult& r) {
   qp.validate();
   const Eigen::Index n = qp.num_variables(), m = qp.num_rows(), p = qp.num_equalities();

@@ -127,6 +127,12 @@ struct KktResiduals {
   double complementarity = 0;  // max |λ_i| · |slack_i| over rows and bounds
 };
 
+/// The largest violation of z's constraints in the active-set solver's measure
+/// (ActiveSetOptions::feasibility_tolerance): (c_iᵀz − d_i)/‖c_i‖₂ over the rows,
+/// |e_iᵀz − f_i|/‖e_i‖₂ over the equalities (zero rows: the unscaled residual), z_j − hi_j and
+/// lo_j − z_j over the bounds; 0 when all hold. +inf for a z with a NaN or of the wrong size.
+double scaled_primal_violation(const Qp& qp, const Eigen::VectorXd& z);
+
 /// KKT residuals of (z, multipliers) of `result` for `qp` (the result's vectors must have the
 /// QP's sizes; throws std::invalid_argument otherwise). A bound multiplier of the wrong
 /// sign for its side, or on an infinite bound, counts in dual_sign.
