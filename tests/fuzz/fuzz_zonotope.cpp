@@ -17,6 +17,8 @@
 //                     min_i (b_i − a_iᵀy)/‖a_i‖∞; outside it is negative
 //   LP                ZonotopeSumLp is refused exactly when Z is flat; otherwise its verdict
 //                     equals y ∈ K_ref and on_boundary(y) equals "inside with ℓ1 margin 0"
+//   sum volume        with P: sum_volume(P, Z) is exact and equals vol K_ref; its interval path
+//                     and its reduction (a budget too small for all generators) enclose it
 #include <cstddef>
 #include <cstdint>
 #include <exception>
@@ -27,6 +29,7 @@
 #include "../test_polytope_util.h"
 #include "fuzz_util.h"
 #include "tubecert/exact/linear_algebra.h"
+#include "tubecert/geometry/sum_volume.h"
 #include "tubecert/geometry/zonotope.h"
 #include "tubecert/geometry/zonotope_lp.h"
 #include "tubecert/geometry/zonotope_rows.h"
@@ -83,6 +86,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const Polytope P = Polytope::from_vertices(Vp);
     const Polytope K = with_P ? P.minkowski_sum(Zref) : Zref;
+    if (with_P) {
+      const Rational v = K.volume();
+      const SumVolume exact = sum_volume(P, Z);
+      require(exact.exact && *exact.exact == v, ctx + ": sum_volume differs from the volume of P ⊕ Z's H-form");
+      SumVolumeOptions o;
+      o.max_exact_work = 0;
+      const SumVolume iv = sum_volume(P, Z, o);
+      require(Rational(iv.lo) <= v && v <= Rational(iv.hi), ctx + ": sum_volume's interval misses vol(P ⊕ Z)");
+      o.max_work = 6;
+      const SumVolume red = sum_volume(P, Z, o);
+      require(Rational(red.lo) <= v && v <= Rational(red.hi), ctx + ": sum_volume's reduction misses vol(P ⊕ Z)");
+    }
     const bool flat = exact::rank(G) < n;
     std::optional<ZonotopeSumRows> rows;
     try {
