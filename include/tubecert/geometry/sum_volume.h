@@ -26,11 +26,13 @@
 // generators and encloses the rest in a box (in the best of a few bases); Z_in sums groups of
 // generators into one each (sum_volume.cpp says how, and why both inclusions hold).
 //
-// Rounding. In n >= 4 the exact projection hulls of long rationals (K̄_H of a slow A_K has
-// thousand-bit vertices) cost seconds each. There P and Z are first rounded to doubles with the
-// rounding on the safe side: an inner P_in ⊆ P whose vertices are checked in P exactly, the
-// rounding errors of P and Z as boxes in the outer bound, and for the inner bound the
-// monotonicity of mixed volumes (sum_volume.cpp gives the inequality).
+// Rounding. In n >= 4 exact projection hulls of long rationals are slow (a slow A_K gives
+// generators of thousands of bits). Data longer than SumVolumeOptions::round_bits are first
+// rounded to doubles with the rounding on the safe side, through the reduction's two bounds:
+// an inner P_in ⊆ P whose rounded vertices are checked in P exactly; inner generators shrunk by
+// τ and rounded, their zonotope proven inside Z; and the rounding errors of P and of the outer
+// generators as a box folded into the outer bound's box (sum_volume.cpp, round_inside and
+// round_polytope).
 #pragma once
 
 #include <cstdint>
