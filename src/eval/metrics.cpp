@@ -105,6 +105,10 @@ const ControllerMetrics* Metrics::find(control::ControllerKind kind) const {
   return nullptr;
 }
 
+std::string Metrics::VolumeEnclosure::text() const {
+  return "[" + to_directed_decimal(lo, 10, false) + ", " + to_directed_decimal(hi, 10, true) + "] (" + method + ")";
+}
+
 std::string zeta_key(const Rational& zeta) {
   // A finite decimal when the denominator is 2^a 5^b (exact digits); p/q otherwise.
   mpz_class d = zeta.get_den();

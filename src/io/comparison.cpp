@@ -114,8 +114,7 @@ std::string comparison_text(const Evaluation& e) {
                    opt_num(m.area_K_H_rmpc, "{:.6g}"), opt_num(m.area_K_H_rmpc_l1, "{:.6g}"));
   for (const auto& [name, b] : {std::pair{"RMPC", &m.K_H_bounds_rmpc}, std::pair{"RMPC-L1", &m.K_H_bounds_rmpc_l1}})
     if (*b)
-      t += fmt::format("  {} K_H = K_bar_H + Z: volume proven in [{}, {}] ({}); the percentages use the midpoint\n",
-                       name, to_directed_decimal((*b)->lo, 10, false), to_directed_decimal((*b)->hi, 10, true), (*b)->method);
+      t += fmt::format("  {} K_H = K_bar_H + Z: volume proven in {}; the percentages use the midpoint\n", name, (*b)->text());
   t += "\n";
   t += fmt::format("{:<8} {:>9} {:>9} {:>10} {:>9} {:>10} {:>9} {:>11} {:>11} {:>9} {:>6}\n", "", "feasible", "outer",
                    m.planar ? "area M22" : "vol M22", "% RL1", m.planar ? "area K_H" : "vol K_H", "% RL1", "err min",

@@ -224,9 +224,8 @@ void write_controllable_sets(Writer& w, const eval::Metrics& m, const eval::Swee
       m.K_H_bounds_rmpc_l1 ? " (the midpoint of its proven enclosure below)" : ""));
   for (const auto& [name, b] : {std::pair{"RMPC", &m.K_H_bounds_rmpc}, std::pair{"RMPC-L1", &m.K_H_bounds_rmpc_l1}})
     if (*b)
-      w.paragraph(fmt::format("{} K_H = K̄_H ⊕ Z is kept as a sum (n ≥ 3): its {} is proven to lie in [{}, {}] ({}).",
-                              name, measure, to_directed_decimal((*b)->lo, 10, false),
-                              to_directed_decimal((*b)->hi, 10, true), (*b)->method));
+      w.paragraph(fmt::format("{} K_H = K̄_H ⊕ Z is kept as a sum (n ≥ 3): its {} is proven to lie in {}.", name, measure,
+                              (*b)->text()));
   Table t{{"Controller", "feasible (u ∈ U)", "feasible (v ∈ V)", measure + " K_N,δ", "% of K_H(RMPC-L1)",
            measure + " K_H", "K_H % of K_H(RMPC-L1)"},
           {}};

@@ -83,6 +83,8 @@ struct Metrics {
   struct VolumeEnclosure {
     double lo = 0, hi = 0;
     std::string method;
+    /// "[lo, hi] (method)", the ends printed rounded outwards (10 digits): still an enclosure.
+    std::string text() const;
   };
   std::optional<VolumeEnclosure> K_H_bounds_rmpc, K_H_bounds_rmpc_l1;
   std::vector<ControllerMetrics> controllers;  ///< in the sweep's controller order
