@@ -24,6 +24,14 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr long double kInfL = std::numeric_limits<long double>::infinity();
 
+/// The double prefilters (facet incidences, planar hulls) skip exact work only where a double
+/// evaluation clears this relative margin: 1e-9 of the magnitude of the terms, about 10^5 to
+/// 10^6 times the rounding error of those evaluations (see each use). Only speed depends on it.
+constexpr double kPrefilterMargin = 1e-9;
+/// The rounded path tries the pulls 2^-40, 2^-32, …, 2^-8 (of P's vertices towards their
+/// centroid, of the inner generators towards 0) until the rounded data are proven inside.
+constexpr int kFirstPullShift = 40, kLastPullShift = 8, kPullShiftStep = 8;
+
 // ---- rounding a rational to the doubles on either side ----------------------------------
 
 double rat_down(const Rational& q) {
@@ -224,7 +232,7 @@ FacetWeights facet_weights(const Polytope& P, double& hulls) {
     for (Eigen::Index v = 0; v < V.rows(); ++v) {
       const double slack = Ad.row(f).dot(Vd.row(v)) - bd(f);
       const double scale = Ad.row(f).cwiseAbs().dot(Vd.row(v).cwiseAbs()) + std::abs(bd(f));
-      if (std::abs(slack) > 1e-9 * scale) continue;
+      if (std::abs(slack) > kPrefilterMargin * scale) continue;
       if ((P.A().row(f) * V.row(v).transpose())(0) == P.b()(f)) on.push_back(v);
     }
     QMatrix W(static_cast<Eigen::Index>(on.size()), n - 1);
@@ -268,7 +276,7 @@ std::vector<Eigen::Index> all_rows(Eigen::Index count) {
 /// every edge line of the double hull with a margin. For the edge a → b and the point v, the
 /// double cross product (b − a) × (v − a) errs by at most about 5ε(|b − a| + |v − a|) from the
 /// points' errors plus 2u|b − a||v − a| <= 8u·magnitude(|b − a| + |v − a|) from its own rounding;
-/// the margin 1e-9·magnitude·(|b − a| + |v − a|) is a hundred thousand times that. (The double
+/// the margin kPrefilterMargin·magnitude·(|b − a| + |v − a|) is a hundred thousand times that. (The double
 /// hull is Andrew's monotone chain; its vertices are input points, so "inside it" with that
 /// margin means inside the exact hull of the corresponding exact points.)
 std::vector<Eigen::Index> planar_candidates(const Eigen::MatrixXd& W, double magnitude) {
@@ -295,7 +303,7 @@ std::vector<Eigen::Index> planar_candidates(const Eigen::MatrixXd& W, double mag
   h.resize(k > 0 ? k - 1 : 0);
   if (h.size() < 3) return all_rows(p);
   if (!(magnitude > 0) || !std::isfinite(magnitude) || !W.allFinite()) return all_rows(p);
-  const double margin = 1e-9 * magnitude;
+  const double margin = kPrefilterMargin * magnitude;
   std::vector<Eigen::Index> out;
   for (Eigen::Index v = 0; v < p; ++v) {
     bool deep = true;  // inside every edge line by more than the margin (counter-clockwise hull)
@@ -596,7 +604,7 @@ std::optional<std::pair<Polytope, QVector>> round_polytope(const Polytope& P) {
   for (Eigen::Index v = 0; v < V.rows(); ++v) c += V.row(v).transpose();
   c /= Rational(V.rows());
   const FilteredRows F(P);
-  for (int shift = 40; shift >= 8; shift -= 8) {
+  for (int shift = kFirstPullShift; shift >= kLastPullShift; shift -= kPullShiftStep) {
     const Rational keep = 1 - Rational(1, mpz_class(1) << shift);
     QMatrix W(V.rows(), n);
     bool inside = true;
@@ -629,7 +637,7 @@ std::optional<QMatrix> round_inside(const QMatrix& G) {
     if (static_cast<Eigen::Index>(basis.size()) == n) break;
     Eigen::VectorXd r = Gd.col(i);
     if (Q.cols() > 0) r -= Q * (Q.transpose() * r);
-    if (r.norm() <= 1e-9 * Gd.col(i).norm()) continue;
+    if (r.norm() <= 1e-9 * Gd.col(i).norm()) continue;  // nearly dependent: a choice only (M is inverted exactly)
     Q.conservativeResize(n, Q.cols() + 1);
     Q.col(Q.cols() - 1) = r.normalized();
     basis.push_back(i);
@@ -640,7 +648,7 @@ std::optional<QMatrix> round_inside(const QMatrix& G) {
   const std::optional<QMatrix> Minv = exact::inverse(M);
   if (!Minv) return std::nullopt;
   const QMatrix absMinv = Minv->cwiseAbs();
-  for (int shift = 40; shift >= 8; shift -= 8) {
+  for (int shift = kFirstPullShift; shift >= kLastPullShift; shift -= kPullShiftStep) {
     const Rational tau(1, mpz_class(1) << shift);
     QMatrix Gt(n, G.cols());
     QVector e = QVector::Zero(n);
