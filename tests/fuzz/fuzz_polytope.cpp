@@ -49,8 +49,6 @@ using tubecert_fuzz::same;
 
 constexpr const char* kHarness = "fuzz_polytope";
 
-void require(bool ok, const std::string& what) { tubecert_fuzz::require(ok, kHarness, what); }
-
 std::string str(const QMatrix& M) {
   std::string s = "[";
   for (Eigen::Index i = 0; i < M.rows(); ++i) {
@@ -128,22 +126,24 @@ void check_single(const SetInput& in, const Polytope& P, const std::string& name
 
   // Emptiness against an exact LP (or the point list).
   const bool nonempty = in.from_points ? true : tubecert::lp_feasible(in.A, in.b);
-  require(P.is_empty() == !nonempty, ctx + ": is_empty() disagrees with the exact LP");
-  require(V.rows() == 0 || !P.is_empty(), ctx + ": an empty set with vertices");
+  FUZZ_REQUIRE(P.is_empty() == !nonempty, ctx + ": is_empty() disagrees with the exact LP");
+  FUZZ_REQUIRE(V.rows() == 0 || !P.is_empty(), ctx + ": an empty set with vertices");
 
   // The canonical forms survive both round trips.
   const Polytope PV = Polytope::from_vertices(V);
-  require(same(PV.vertices(), V), ctx + ": H->V->(conv)->V changed the vertices");
-  require(same(PV.A(), P.A()) && same(PV.b(), P.b()), ctx + ": H of conv(vertices) differs from H of the set");
+  FUZZ_REQUIRE(same(PV.vertices(), V), ctx + ": H->V->(conv)->V changed the vertices");
+  FUZZ_REQUIRE(same(PV.A(), P.A()) && same(PV.b(), P.b()), ctx + ": H of conv(vertices) differs from H of the set");
   const Polytope PH = Polytope::from_halfspaces(P.A(), P.b());
-  require(same(PH.vertices(), V), ctx + ": V of the canonical H-representation differs from V");
-  require(same(PH.A(), P.A()) && same(PH.b(), P.b()), ctx + ": the canonical H-representation is not a fixed point");
+  FUZZ_REQUIRE(same(PH.vertices(), V), ctx + ": V of the canonical H-representation differs from V");
+  FUZZ_REQUIRE(same(PH.A(), P.A()) && same(PH.b(), P.b()),
+               ctx + ": the canonical H-representation is not a fixed point");
   const Polytope PR = P.remove_redundancy();
-  require(same(PR.A(), P.A()) && same(PR.vertices(), V), ctx + ": remove_redundancy() changed the canonical forms");
-  require(PV == P && PH == P, ctx + ": operator== says a round trip changed the set");
+  FUZZ_REQUIRE(same(PR.A(), P.A()) && same(PR.vertices(), V),
+               ctx + ": remove_redundancy() changed the canonical forms");
+  FUZZ_REQUIRE(PV == P && PH == P, ctx + ": operator== says a round trip changed the set");
 
   if (P.is_empty()) {
-    require(P.affine_dim() == -1 && P.volume() == 0, ctx + ": empty set with affine_dim != -1 or volume != 0");
+    FUZZ_REQUIRE(P.affine_dim() == -1 && P.volume() == 0, ctx + ": empty set with affine_dim != -1 or volume != 0");
     return;
   }
 
@@ -152,61 +152,63 @@ void check_single(const SetInput& in, const Polytope& P, const std::string& name
     const QMatrix AV = in.A * V.transpose();
     for (Eigen::Index i = 0; i < AV.rows(); ++i)
       for (Eigen::Index k = 0; k < AV.cols(); ++k)
-        require(AV(i, k) <= in.b(i), ctx + ": vertex " + std::to_string(k) + " violates input row " + std::to_string(i));
+        FUZZ_REQUIRE(AV(i, k) <= in.b(i),
+                     ctx + ": vertex " + std::to_string(k) + " violates input row " + std::to_string(i));
     for (Eigen::Index i = 0; i < in.A.rows(); ++i)
-      require(P.support(in.A.row(i).transpose()) <= in.b(i), ctx + ": h_P exceeds an input row's bound");
+      FUZZ_REQUIRE(P.support(in.A.row(i).transpose()) <= in.b(i), ctx + ": h_P exceeds an input row's bound");
   } else {
     for (Eigen::Index i = 0; i < in.V.rows(); ++i)
-      require(P.contains(QVector(in.V.row(i).transpose())), ctx + ": an input point is not in conv(points)");
+      FUZZ_REQUIRE(P.contains(QVector(in.V.row(i).transpose())), ctx + ": an input point is not in conv(points)");
     for (Eigen::Index k = 0; k < V.rows(); ++k)
-      require(is_row_of(V.row(k).transpose(), in.V), ctx + ": a vertex that is not one of the input points");
+      FUZZ_REQUIRE(is_row_of(V.row(k).transpose(), in.V), ctx + ": a vertex that is not one of the input points");
   }
 
   // The facets: max-norm 1, tight, supported by >= affine_dim vertices but not by all.
   const int d = P.affine_dim();
   const Eigen::Index eq = 2 * P.num_equalities();
-  require(P.num_equalities() == n - d, ctx + ": num_equalities() != n - affine_dim()");
-  require(P.A().rows() == eq + P.num_facets(), ctx + ": A() rows != equality rows + facets");
+  FUZZ_REQUIRE(P.num_equalities() == n - d, ctx + ": num_equalities() != n - affine_dim()");
+  FUZZ_REQUIRE(P.A().rows() == eq + P.num_facets(), ctx + ": A() rows != equality rows + facets");
   for (Eigen::Index r = 0; r < P.A().rows(); ++r) {
     const QVector a = P.A().row(r).transpose();
-    require(P.support(a) == P.b()(r), ctx + ": canonical row " + std::to_string(r) + " is not tight");
+    FUZZ_REQUIRE(P.support(a) == P.b()(r), ctx + ": canonical row " + std::to_string(r) + " is not tight");
     if (r < eq) {
       // The affine hull: pairs (e, f), (−e, −f) with e a row of a reduced row echelon form.
       if (r % 2 == 1)
-        require(same(a, QVector(-P.A().row(r - 1).transpose())) && P.b()(r) == -P.b()(r - 1),
-                ctx + ": equality rows " + std::to_string(r - 1) + ", " + std::to_string(r) + " are not a ± pair");
+        FUZZ_REQUIRE(same(a, QVector(-P.A().row(r - 1).transpose())) && P.b()(r) == -P.b()(r - 1),
+                     ctx + ": equality rows " + std::to_string(r - 1) + ", " + std::to_string(r) + " are not a ± pair");
       continue;
     }
     Rational maxabs = 0;  // facet rows (not the equality pairs) are scaled to max-norm 1
     for (Eigen::Index j = 0; j < n; ++j) maxabs = std::max(maxabs, Rational(abs(a(j))));
-    require(maxabs == 1, ctx + ": facet row " + std::to_string(r) + " does not have max-norm 1");
+    FUZZ_REQUIRE(maxabs == 1, ctx + ": facet row " + std::to_string(r) + " does not have max-norm 1");
     int on = 0;
     for (Eigen::Index k = 0; k < V.rows(); ++k) on += (V.row(k).dot(a) == P.b()(r)) ? 1 : 0;
-    require(on >= d && on < V.rows(), ctx + ": row " + std::to_string(r) + " is not a facet (" + std::to_string(on) +
-                                          " of " + std::to_string(V.rows()) + " vertices on it)");
+    FUZZ_REQUIRE(on >= d && on < V.rows(), ctx + ": row " + std::to_string(r) + " is not a facet (" +
+                                               std::to_string(on) + " of " + std::to_string(V.rows()) +
+                                               " vertices on it)");
   }
-  require(V.rows() >= d + 1, ctx + ": fewer than affine_dim + 1 vertices");
+  FUZZ_REQUIRE(V.rows() >= d + 1, ctx + ": fewer than affine_dim + 1 vertices");
 
   // Volume identities.
   const Rational vol = P.volume();
-  require((vol > 0) == P.is_full_dimensional(), ctx + ": volume > 0 does not match full dimension");
-  require(P.scale(2).volume() == power(2, n) * vol, ctx + ": vol(2P) != 2^n vol(P)");
+  FUZZ_REQUIRE((vol > 0) == P.is_full_dimensional(), ctx + ": volume > 0 does not match full dimension");
+  FUZZ_REQUIRE(P.scale(2).volume() == power(2, n) * vol, ctx + ": vol(2P) != 2^n vol(P)");
   QVector t(n);
   for (int j = 0; j < n; ++j) {
     t(j) = Rational(2 * j + 1, 3);
     t(j).canonicalize();  // 3/3 must read 1 (rational.h's trap)
   }
-  require(P.translate(t).volume() == vol, ctx + ": translation changed the volume");
-  require(P.scale(-1).scale(-1) == P, ctx + ": -(-P) != P");
+  FUZZ_REQUIRE(P.translate(t).volume() == vol, ctx + ": translation changed the volume");
+  FUZZ_REQUIRE(P.scale(-1).scale(-1) == P, ctx + ": -(-P) != P");
 
   // Bounding box and the interior point.
   const auto [lo, hi] = P.bounding_box();
   for (int j = 0; j < n; ++j) {
     QVector e = QVector::Zero(n);
     e(j) = 1;
-    require(P.support(e) == hi(j) && -P.support(QVector(-e)) == lo(j), ctx + ": bounding_box() is not tight");
+    FUZZ_REQUIRE(P.support(e) == hi(j) && -P.support(QVector(-e)) == lo(j), ctx + ": bounding_box() is not tight");
   }
-  require(P.contains(P.interior_point()), ctx + ": interior_point() is not in P");
+  FUZZ_REQUIRE(P.contains(P.interior_point()), ctx + ": interior_point() is not in P");
 
   if (n == 2) {
     // P × [0, 1] in 3-D: the general engine must agree with the planar one.
@@ -219,23 +221,24 @@ void check_single(const SetInput& in, const Polytope& P, const std::string& name
     A3(P.A().rows() + 1, 2) = -1;
     b3(P.A().rows() + 1) = 0;
     const Polytope prism = Polytope::from_halfspaces(A3, b3);
-    require(prism.volume() == vol, ctx + ": vol(P × [0, 1]) in 3-D != area(P) in 2-D");
-    require(prism.num_vertices() == 2 * V.rows(), ctx + ": P × [0, 1] does not have twice P's vertices");
-    require(prism.project({0, 1}) == P, ctx + ": projecting P × [0, 1] does not give P back");
+    FUZZ_REQUIRE(prism.volume() == vol, ctx + ": vol(P × [0, 1]) in 3-D != area(P) in 2-D");
+    FUZZ_REQUIRE(prism.num_vertices() == 2 * V.rows(), ctx + ": P × [0, 1] does not have twice P's vertices");
+    FUZZ_REQUIRE(prism.project({0, 1}) == P, ctx + ": projecting P × [0, 1] does not give P back");
   } else {
     // Projection onto (x0, x1) and onto (x2, x0): from H alone (elimination) and from V alone.
     for (const std::vector<int>& coords : {std::vector<int>{0, 1}, std::vector<int>{2, 0}}) {
       const Polytope from_h = Polytope::from_halfspaces(P.A(), P.b()).project(coords);
       const Polytope from_v = Polytope::from_vertices(V).project(coords);
-      require(from_h == from_v, ctx + ": the projection from H and from V differ");
+      FUZZ_REQUIRE(from_h == from_v, ctx + ": the projection from H and from V differ");
       QMatrix Vp(V.rows(), 2);
       Vp.col(0) = V.col(coords[0]);
       Vp.col(1) = V.col(coords[1]);
       for (Eigen::Index k = 0; k < Vp.rows(); ++k)
-        require(from_h.contains(QVector(Vp.row(k).transpose())), ctx + ": a projected vertex is not in the projection");
+        FUZZ_REQUIRE(from_h.contains(QVector(Vp.row(k).transpose())),
+                     ctx + ": a projected vertex is not in the projection");
       for (Eigen::Index k = 0; k < from_h.vertices().rows(); ++k)
-        require(is_row_of(from_h.vertices().row(k).transpose(), Vp),
-                ctx + ": a vertex of the projection is not a projected vertex");
+        FUZZ_REQUIRE(is_row_of(from_h.vertices().row(k).transpose(), Vp),
+                     ctx + ": a vertex of the projection is not a projected vertex");
     }
   }
 }
@@ -244,7 +247,7 @@ void check_single(const SetInput& in, const Polytope& P, const std::string& name
 void check_pair(const Polytope& P, const Polytope& Q, const std::string& ctx) {
   const Polytope S = P.minkowski_sum(Q);
   if (P.is_empty() || Q.is_empty()) {
-    require(S.is_empty(), ctx + ": P ⊕ Q is not empty with an empty operand");
+    FUZZ_REQUIRE(S.is_empty(), ctx + ": P ⊕ Q is not empty with an empty operand");
   } else {
     const QMatrix& VP = P.vertices();
     const QMatrix& VQ = Q.vertices();
@@ -252,53 +255,55 @@ void check_pair(const Polytope& P, const Polytope& Q, const std::string& ctx) {
     for (Eigen::Index i = 0; i < VP.rows(); ++i)
       for (Eigen::Index j = 0; j < VQ.rows(); ++j) sums.row(i * VQ.rows() + j) = VP.row(i) + VQ.row(j);
     for (Eigen::Index k = 0; k < sums.rows(); ++k)
-      require(S.contains(QVector(sums.row(k).transpose())), ctx + ": a vertex sum is not in P ⊕ Q");
+      FUZZ_REQUIRE(S.contains(QVector(sums.row(k).transpose())), ctx + ": a vertex sum is not in P ⊕ Q");
     for (Eigen::Index k = 0; k < S.vertices().rows(); ++k)
-      require(is_row_of(S.vertices().row(k).transpose(), sums), ctx + ": a vertex of P ⊕ Q is not a vertex sum");
+      FUZZ_REQUIRE(is_row_of(S.vertices().row(k).transpose(), sums), ctx + ": a vertex of P ⊕ Q is not a vertex sum");
     for (const QMatrix* rows : {&P.A(), &Q.A(), &S.A()})
       for (Eigen::Index r = 0; r < rows->rows(); ++r) {
         const QVector a = rows->row(r).transpose();
-        require(S.support(a) == P.support(a) + Q.support(a), ctx + ": h_{P⊕Q} != h_P + h_Q");
+        FUZZ_REQUIRE(S.support(a) == P.support(a) + Q.support(a), ctx + ": h_{P⊕Q} != h_P + h_Q");
       }
-    require(S.affine_dim() >= std::max(P.affine_dim(), Q.affine_dim()), ctx + ": dim(P ⊕ Q) < max(dim P, dim Q)");
+    FUZZ_REQUIRE(S.affine_dim() >= std::max(P.affine_dim(), Q.affine_dim()), ctx + ": dim(P ⊕ Q) < max(dim P, dim Q)");
   }
 
   if (!Q.is_empty()) {
     const Polytope back = S.pontryagin_difference(Q);
-    require(back == P, ctx + ": (P ⊕ Q) ⊖ Q != P");
+    FUZZ_REQUIRE(back == P, ctx + ": (P ⊕ Q) ⊖ Q != P");
     const Polytope D = P.pontryagin_difference(Q);
     if (!D.is_empty()) {
-      require(P.contains(D.minkowski_sum(Q)), ctx + ": (P ⊖ Q) ⊕ Q is not inside P");
+      FUZZ_REQUIRE(P.contains(D.minkowski_sum(Q)), ctx + ": (P ⊖ Q) ⊕ Q is not inside P");
       for (Eigen::Index i = 0; i < D.vertices().rows(); ++i)
         for (Eigen::Index j = 0; j < Q.vertices().rows(); ++j)
-          require(P.contains(QVector((D.vertices().row(i) + Q.vertices().row(j)).transpose())),
-                  ctx + ": v + w is not in P for a vertex v of P ⊖ Q and w of Q");
+          FUZZ_REQUIRE(P.contains(QVector((D.vertices().row(i) + Q.vertices().row(j)).transpose())),
+                       ctx + ": v + w is not in P for a vertex v of P ⊖ Q and w of Q");
     }
   }
 
   const Polytope Hl = P.hull(Q);
-  require(Hl.contains(P) && Hl.contains(Q), ctx + ": hull(P, Q) does not contain P and Q");
+  FUZZ_REQUIRE(Hl.contains(P) && Hl.contains(Q), ctx + ": hull(P, Q) does not contain P and Q");
   for (Eigen::Index k = 0; k < Hl.vertices().rows(); ++k) {
     const QVector v = Hl.vertices().row(k).transpose();
-    require(is_row_of(v, P.vertices()) || is_row_of(v, Q.vertices()), ctx + ": a hull vertex is not a vertex of P or Q");
+    FUZZ_REQUIRE(is_row_of(v, P.vertices()) || is_row_of(v, Q.vertices()),
+                 ctx + ": a hull vertex is not a vertex of P or Q");
   }
 
   const Polytope I = P.intersect(Q);
-  require(P.contains(I) && Q.contains(I), ctx + ": P ∩ Q is not inside both");
-  require(I == P.intersect_halfspaces(Q.A(), Q.b()), ctx + ": intersect() != intersect_halfspaces()");
+  FUZZ_REQUIRE(P.contains(I) && Q.contains(I), ctx + ": P ∩ Q is not inside both");
+  FUZZ_REQUIRE(I == P.intersect_halfspaces(Q.A(), Q.b()), ctx + ": intersect() != intersect_halfspaces()");
   for (Eigen::Index k = 0; k < I.vertices().rows(); ++k) {
     const QVector v = I.vertices().row(k).transpose();
-    require(P.contains(v) && Q.contains(v), ctx + ": a vertex of P ∩ Q is outside P or Q");
+    FUZZ_REQUIRE(P.contains(v) && Q.contains(v), ctx + ": a vertex of P ∩ Q is outside P or Q");
   }
 
   const tubecert::ContainmentMargin cm = P.containment_margin(Q);
   const bool inside = P.contains(Q);
-  require(cm.holds == inside, ctx + ": containment_margin().holds != contains()");
+  FUZZ_REQUIRE(cm.holds == inside, ctx + ": containment_margin().holds != contains()");
   if (!Q.is_empty()) {
-    require(cm.holds == (cm.margin >= 0), ctx + ": holds does not match the sign of the margin");
-    require(cm.row >= 0 && cm.row < P.A().rows() && cm.witness.size() == P.dim(), ctx + ": margin row/witness malformed");
-    require(P.b()(cm.row) - P.A().row(cm.row).dot(cm.witness) == cm.margin,
-            ctx + ": the margin is not attained at its row and witness");
+    FUZZ_REQUIRE(cm.holds == (cm.margin >= 0), ctx + ": holds does not match the sign of the margin");
+    FUZZ_REQUIRE(cm.row >= 0 && cm.row < P.A().rows() && cm.witness.size() == P.dim(),
+                 ctx + ": margin row/witness malformed");
+    FUZZ_REQUIRE(P.b()(cm.row) - P.A().row(cm.row).dot(cm.witness) == cm.margin,
+                 ctx + ": the margin is not attained at its row and witness");
   }
 }
 
@@ -307,25 +312,26 @@ void check_linear_map(const Polytope& P, const QMatrix& M, const std::string& ct
   const std::string ctx = ctx0 + ", M = " + str(M);
   const Polytope MP = P.linear_map(M);
   if (P.is_empty()) {
-    require(MP.is_empty(), ctx + ": M·∅ is not empty");
+    FUZZ_REQUIRE(MP.is_empty(), ctx + ": M·∅ is not empty");
     return;
   }
   const QMatrix images = P.vertices() * M.transpose();
   for (Eigen::Index k = 0; k < images.rows(); ++k)
-    require(MP.contains(QVector(images.row(k).transpose())), ctx + ": M v is not in M P");
+    FUZZ_REQUIRE(MP.contains(QVector(images.row(k).transpose())), ctx + ": M v is not in M P");
   for (Eigen::Index k = 0; k < MP.vertices().rows(); ++k)
-    require(is_row_of(MP.vertices().row(k).transpose(), images), ctx + ": a vertex of M P is not an image of a vertex");
+    FUZZ_REQUIRE(is_row_of(MP.vertices().row(k).transpose(), images),
+                 ctx + ": a vertex of M P is not an image of a vertex");
   const Rational dm = det(M);
-  require(MP.volume() == abs(dm) * P.volume(), ctx + ": vol(M P) != |det M| vol(P)");
-  if (dm != 0) require(MP.preimage(M) == P, ctx + ": preimage(M) of M P is not P (M invertible)");
+  FUZZ_REQUIRE(MP.volume() == abs(dm) * P.volume(), ctx + ": vol(M P) != |det M| vol(P)");
+  if (dm != 0) FUZZ_REQUIRE(MP.preimage(M) == P, ctx + ": preimage(M) of M P is not P (M invertible)");
 
   // A 1×n map: the interval [min aᵀv, max aᵀv].
   const QMatrix a = M.topRows(1);
   const Polytope seg = P.linear_map(a);
   const QVector av = P.vertices() * a.transpose();
-  require(same(seg.bounding_box().first, QVector::Constant(1, av.minCoeff())) &&
-              same(seg.bounding_box().second, QVector::Constant(1, av.maxCoeff())),
-          ctx + ": the 1-D image is not [min aᵀv, max aᵀv]");
+  FUZZ_REQUIRE(same(seg.bounding_box().first, QVector::Constant(1, av.minCoeff())) &&
+                   same(seg.bounding_box().second, QVector::Constant(1, av.maxCoeff())),
+               ctx + ": the 1-D image is not [min aᵀv, max aᵀv]");
 }
 
 // ---- Pre --------------------------------------------------------------------------------------
@@ -336,18 +342,18 @@ void check_pre(const Polytope& S, const QMatrix& F, const QMatrix& G, int w, con
   const Polytope U = Polytope::box(QVector::Constant(1, -w), QVector::Constant(1, w));
   const Polytope by_elim = tubecert::pre_set(S, F, G, U, within);
   const Polytope by_vert = tubecert::pre_set_by_vertices(S, F, G, U, within);
-  require(by_elim == by_vert, ctx + ": Pre by elimination != Pre by the vertices of the lifted set");
+  FUZZ_REQUIRE(by_elim == by_vert, ctx + ": Pre by elimination != Pre by the vertices of the lifted set");
   if (det(F) != 0) {
     const Polytope by_inv = tubecert::pre_set_by_inverse(S, F, G, U).intersect(within);
-    require(by_elim == by_inv, ctx + ": Pre by elimination != F⁻¹(S ⊕ −G U) ∩ within");
+    FUZZ_REQUIRE(by_elim == by_inv, ctx + ": Pre by elimination != F⁻¹(S ⊕ −G U) ∩ within");
   }
   // Membership by definition: x ∈ Pre(S) iff F x + G u ∈ S for some u ∈ U, iff
   // F x ∈ S ⊕ (−G U). Every vertex of the computed set must pass that test.
   const Polytope shifted = S.minkowski_sum(U.linear_map(-G));
   for (Eigen::Index k = 0; k < by_elim.vertices().rows(); ++k) {
     const QVector x = by_elim.vertices().row(k).transpose();
-    require(within.contains(x), ctx + ": a vertex of Pre(S) ∩ within is outside within");
-    require(shifted.contains(QVector(F * x)), ctx + ": a vertex x of Pre(S) has F x outside S ⊕ (−G U)");
+    FUZZ_REQUIRE(within.contains(x), ctx + ": a vertex of Pre(S) ∩ within is outside within");
+    FUZZ_REQUIRE(shifted.contains(QVector(F * x)), ctx + ": a vertex x of Pre(S) has F x outside S ⊕ (−G U)");
   }
 }
 
@@ -382,7 +388,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       check_pre(P, F, G, w, within, ctx);
     }
   } catch (const std::exception& e) {
-    require(false, ctx + ": unexpected exception: " + e.what());
+    FUZZ_REQUIRE(false, ctx + ": unexpected exception: " + e.what());
   }
   return 0;
 }

@@ -46,8 +46,6 @@ using tubecert_fuzz::ByteReader;
 constexpr const char* kHarness = "fuzz_qp";
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-void require(bool ok, const std::string& what) { tubecert_fuzz::require(ok, kHarness, what); }
-
 std::string describe(const mpc::Qp& qp) {
   // Doubles printed with enough digits to be read back exactly (the data are dyadic).
   auto mat = [](const Eigen::MatrixXd& M) {
@@ -150,10 +148,10 @@ void check_solved(const mpc::Qp& qp, const mpc::QpResult& res, const QMatrix& A,
   const std::string kkt = fmt::format(" (stationarity {:.3g}, primal {:.3g}, dual sign {:.3g}, complementarity {:.3g}; "
                                       "scale {}, |z| {:.3g}, |lambda| {:.3g})",
                                       k.stationarity, k.primal, k.dual_sign, k.complementarity, s, zs, ls);
-  require(k.stationarity <= eps * s * zs * ls, ctx + ": stationarity residual too large" + kkt);
-  require(k.primal <= eps * s * zs, ctx + ": primal residual too large" + kkt);
-  require(k.dual_sign <= eps * ls, ctx + ": a multiplier of the wrong sign" + kkt);
-  require(k.complementarity <= eps * s * zs * ls, ctx + ": complementarity residual too large" + kkt);
+  FUZZ_REQUIRE(k.stationarity <= eps * s * zs * ls, ctx + ": stationarity residual too large" + kkt);
+  FUZZ_REQUIRE(k.primal <= eps * s * zs, ctx + ": primal residual too large" + kkt);
+  FUZZ_REQUIRE(k.dual_sign <= eps * ls, ctx + ": a multiplier of the wrong sign" + kkt);
+  FUZZ_REQUIRE(k.complementarity <= eps * s * zs * ls, ctx + ": complementarity residual too large" + kkt);
 
   // The minimiser is no worse than any feasible point: compare with exact LP vertices
   // (minimising and maximising gᵀz; an LP point is exactly feasible).
@@ -165,22 +163,22 @@ void check_solved(const mpc::Qp& qp, const mpc::QpResult& res, const QMatrix& A,
     const Eigen::VectorXd x = tubecert::to_double(lp.x);
     const double fx = 0.5 * x.dot(qp.H * x) + qp.g.dot(x);
     const double tol = eps * s * (1 + inf_norm(x)) * (1 + inf_norm(x)) * zs * ls;
-    require(res.objective <= fx + tol,
-            ctx + fmt::format(": objective {} exceeds {} at an exactly feasible point", res.objective, fx));
+    FUZZ_REQUIRE(res.objective <= fx + tol,
+                 ctx + fmt::format(": objective {} exceeds {} at an exactly feasible point", res.objective, fx));
   }
-  require(std::abs(res.objective - (0.5 * res.z.dot(qp.H * res.z) + qp.g.dot(res.z))) <= eps * s * zs * zs,
-          ctx + ": the reported objective is not ½zᵀHz + gᵀz at z");
+  FUZZ_REQUIRE(std::abs(res.objective - (0.5 * res.z.dot(qp.H * res.z) + qp.g.dot(res.z))) <= eps * s * zs * zs,
+               ctx + ": the reported objective is not ½zᵀHz + gᵀz at z");
 }
 
 void check_infeasible(const mpc::Qp& qp, const mpc::QpResult& res, const std::string& ctx) {
-  require(res.has_farkas, ctx + ": Infeasible without a Farkas certificate (detail: " + res.detail + ")");
+  FUZZ_REQUIRE(res.has_farkas, ctx + ": Infeasible without a Farkas certificate (detail: " + res.detail + ")");
   const mpc::InfeasibilityVerdict v = mpc::verify_infeasibility(qp, res.farkas);
-  require(v.infeasible, ctx + ": verify_infeasibility's exact LP says feasible, the oracle's says infeasible");
-  require(v.certificate_proves,
-          ctx + fmt::format(": the certificate does not prove infeasibility exactly ({}; combination {:.3g}, "
-                            "gap {:.3g}, min multiplier {:.3g}, exact gap {:.3g})",
-                            v.detail, v.residuals.combination, v.residuals.gap, v.residuals.min_multiplier,
-                            v.exact_gap));
+  FUZZ_REQUIRE(v.infeasible, ctx + ": verify_infeasibility's exact LP says feasible, the oracle's says infeasible");
+  FUZZ_REQUIRE(
+      v.certificate_proves,
+      ctx + fmt::format(": the certificate does not prove infeasibility exactly ({}; combination {:.3g}, "
+                        "gap {:.3g}, min multiplier {:.3g}, exact gap {:.3g})",
+                        v.detail, v.residuals.combination, v.residuals.gap, v.residuals.min_multiplier, v.exact_gap));
 }
 
 }  // namespace
@@ -204,25 +202,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                    feasible ? "feasible" : "infeasible", mpc::to_string(res.status), res.iterations);
     const std::string got = std::string(", status ") + mpc::to_string(res.status) + " (" + res.detail + ")";
     if (feasible) {
-      require(res.status == mpc::QpStatus::Solved, ctx + ": exactly feasible, but the solver says" + got);
+      FUZZ_REQUIRE(res.status == mpc::QpStatus::Solved, ctx + ": exactly feasible, but the solver says" + got);
       check_solved(qp, res, A, b, ctx);
     } else {
-      require(res.status == mpc::QpStatus::Infeasible, ctx + ": exactly infeasible, but the solver says" + got);
+      FUZZ_REQUIRE(res.status == mpc::QpStatus::Infeasible, ctx + ": exactly infeasible, but the solver says" + got);
       check_infeasible(qp, res, ctx);
     }
 
     // Warm start from the solver's own active set: same outcome, same minimiser.
     mpc::ActiveSetSolver solver;
     const mpc::QpResult warm = solver.solve(qp, res.active_set);
-    require(warm.status == res.status, ctx + ": a warm start from the returned active set changed the status to " +
-                                           mpc::to_string(warm.status) + got);
+    FUZZ_REQUIRE(warm.status == res.status, ctx + ": a warm start from the returned active set changed the status to " +
+                                                mpc::to_string(warm.status) + got);
     if (res.status == mpc::QpStatus::Solved) {
       const double diff = inf_norm(Eigen::VectorXd(warm.z - res.z));
-      require(diff <= 1e-7 * data_scale(qp) * (1 + inf_norm(res.z)),
-              ctx + fmt::format(": a warm start moved the minimiser by {:.3g}", diff));
+      FUZZ_REQUIRE(diff <= 1e-7 * data_scale(qp) * (1 + inf_norm(res.z)),
+                   ctx + fmt::format(": a warm start moved the minimiser by {:.3g}", diff));
     }
   } catch (const std::exception& e) {
-    require(false, ctx + ": unexpected exception: " + e.what());
+    FUZZ_REQUIRE(false, ctx + ": unexpected exception: " + e.what());
   }
   return 0;
 }

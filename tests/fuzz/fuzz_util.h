@@ -1,8 +1,8 @@
 // Helpers shared by the libFuzzer harnesses of tests/fuzz (not a harness itself).
 //
 // A harness turns the fuzzer's bytes into structured input with ByteReader and states its
-// oracles with require(): a violated oracle prints what failed and aborts, which libFuzzer
-// (and the replay driver) report as a crash with the input that caused it.
+// oracles with FUZZ_REQUIRE(): a violated oracle prints where and what failed and aborts,
+// which libFuzzer (and the replay driver) report as a crash with the input that caused it.
 #pragma once
 
 #include <cstddef>
@@ -38,13 +38,21 @@ class ByteReader {
   std::size_t pos_ = 0;
 };
 
-/// An oracle: when `ok` is false, print the harness name and the message, then abort.
-inline void require(bool ok, const char* harness, const std::string& what) {
-  if (ok) return;
-  std::fprintf(stderr, "\n%s: ORACLE VIOLATED: %s\n", harness, what.c_str());
+/// Prints the harness, the oracle's place in the source and what failed, then aborts.
+[[noreturn]] inline void fail(const char* harness, const char* file, int line, const std::string& what) {
+  std::fprintf(stderr, "\n%s: ORACLE VIOLATED at %s:%d: %s\n", harness, file, line, what.c_str());
   std::fflush(stderr);
   std::abort();
 }
+
+}  // namespace tubecert_fuzz
+
+/// An oracle: when `ok` is false, report where and what (the message, built only then, since
+/// the oracles run in the fuzzer's hot loop) and abort. Needs a `kHarness` name in scope.
+#define FUZZ_REQUIRE(ok, ...) \
+  ((ok) ? void() : ::tubecert_fuzz::fail(kHarness, __FILE__, __LINE__, std::string(__VA_ARGS__)))
+
+namespace tubecert_fuzz {
 
 /// Exact equality of two matrices or vectors of any sizes (false if the sizes differ).
 template <class X, class Y>

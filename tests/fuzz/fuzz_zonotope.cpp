@@ -39,7 +39,7 @@ using tubecert_fuzz::ByteReader;
 
 namespace {
 
-void require(bool ok, const std::string& what) { tubecert_fuzz::require(ok, "fuzz_zonotope", what); }
+constexpr const char* kHarness = "fuzz_zonotope";
 
 Rational small(ByteReader& in) {
   Rational r(in.in_range(-6, 6), in.in_range(1, 4));
@@ -79,39 +79,39 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     const Zonotope Z(c, G);
     const Polytope Zref = Z.to_polytope();
-    require(Z.volume() == Zref.volume(), ctx + ": vol Z differs from the volume of its H-form");
+    FUZZ_REQUIRE(Z.volume() == Zref.volume(), ctx + ": vol Z differs from the volume of its H-form");
     for (Eigen::Index i = 0; i < Zref.num_facets(); ++i) {
       const QVector a = Zref.A().row(i).transpose();
-      require(Z.support(a) == Zref.support(a), ctx + ": h_Z differs from its H-form's support");
+      FUZZ_REQUIRE(Z.support(a) == Zref.support(a), ctx + ": h_Z differs from its H-form's support");
     }
     const Polytope P = Polytope::from_vertices(Vp);
     const Polytope K = with_P ? P.minkowski_sum(Zref) : Zref;
     if (with_P) {
       const Rational v = K.volume();
       const SumVolume exact = sum_volume(P, Z);
-      require(exact.exact && *exact.exact == v, ctx + ": sum_volume differs from the volume of P ⊕ Z's H-form");
+      FUZZ_REQUIRE(exact.exact && *exact.exact == v, ctx + ": sum_volume differs from the volume of P ⊕ Z's H-form");
       SumVolumeOptions o;
       o.max_exact_work = 0;
       const SumVolume iv = sum_volume(P, Z, o);
-      require(Rational(iv.lo) <= v && v <= Rational(iv.hi), ctx + ": sum_volume's interval misses vol(P ⊕ Z)");
+      FUZZ_REQUIRE(Rational(iv.lo) <= v && v <= Rational(iv.hi), ctx + ": sum_volume's interval misses vol(P ⊕ Z)");
       o.max_work = 6;
       const SumVolume red = sum_volume(P, Z, o);
-      require(Rational(red.lo) <= v && v <= Rational(red.hi), ctx + ": sum_volume's reduction misses vol(P ⊕ Z)");
+      FUZZ_REQUIRE(Rational(red.lo) <= v && v <= Rational(red.hi), ctx + ": sum_volume's reduction misses vol(P ⊕ Z)");
     }
     const bool flat = exact::rank(G) < n;
     std::optional<ZonotopeSumRows> rows;
     try {
       rows.emplace(with_P ? ZonotopeSumRows(P, Z) : ZonotopeSumRows(Z));
-      require(!flat, ctx + ": rows built for a flat zonotope");
+      FUZZ_REQUIRE(!flat, ctx + ": rows built for a flat zonotope");
     } catch (const std::invalid_argument&) {
-      require(flat, ctx + ": rows refused for a full-dimensional zonotope");
+      FUZZ_REQUIRE(flat, ctx + ": rows refused for a full-dimensional zonotope");
     }
     std::optional<ZonotopeSumLp> lp;
     try {
       lp.emplace(with_P ? ZonotopeSumLp(P, Z) : ZonotopeSumLp(Z));
-      require(!flat, ctx + ": an LP test built for a flat zonotope");
+      FUZZ_REQUIRE(!flat, ctx + ": an LP test built for a flat zonotope");
     } catch (const std::invalid_argument&) {
-      require(flat, ctx + ": the LP test refused a full-dimensional zonotope");
+      FUZZ_REQUIRE(flat, ctx + ": the LP test refused a full-dimensional zonotope");
     }
     if (!rows) return 0;
     const QVector inner = K.interior_point();
@@ -124,16 +124,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     for (const QVector& y : probes) {
       const bool in_K = K.contains(y);
-      require(rows->decide(y, false).holds == in_K, ctx + ": the filtered verdict differs from the H-form's");
+      FUZZ_REQUIRE(rows->decide(y, false).holds == in_K, ctx + ": the filtered verdict differs from the H-form's");
       const ZonotopeSumRows::Decision d = rows->decide(y, true);
-      require(d.holds == in_K && d.exact_margin.has_value(), ctx + ": the exact verdict differs from the H-form's");
-      if (in_K) require(*d.exact_margin == tubecert::test::l1_margin(K, y), ctx + ": the exact margin is not the l1 distance");
-      else require(*d.exact_margin < 0, ctx + ": an outside point has a margin >= 0");
-      require(lp->decide(y, false).holds == in_K, ctx + ": the LP verdict differs from the H-form's");
-      require(lp->on_boundary(y) == (in_K && *d.exact_margin == 0), ctx + ": the LP's boundary verdict is wrong");
+      FUZZ_REQUIRE(d.holds == in_K && d.exact_margin.has_value(),
+                   ctx + ": the exact verdict differs from the H-form's");
+      if (in_K)
+        FUZZ_REQUIRE(*d.exact_margin == tubecert::test::l1_margin(K, y),
+                     ctx + ": the exact margin is not the l1 distance");
+      else
+        FUZZ_REQUIRE(*d.exact_margin < 0, ctx + ": an outside point has a margin >= 0");
+      FUZZ_REQUIRE(lp->decide(y, false).holds == in_K, ctx + ": the LP verdict differs from the H-form's");
+      FUZZ_REQUIRE(lp->on_boundary(y) == (in_K && *d.exact_margin == 0), ctx + ": the LP's boundary verdict is wrong");
     }
   } catch (const std::exception& e) {
-    require(false, ctx + ": unexpected exception: " + e.what());
+    FUZZ_REQUIRE(false, ctx + ": unexpected exception: " + e.what());
   }
   return 0;
 }
