@@ -13,6 +13,7 @@
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/mpc/ipopt_qp.h"
+#include "tubecert/mpc/solve_qp.h"
 
 using namespace tubecert;
 using control::ControllerKind;
@@ -199,6 +200,50 @@ BOOST_AUTO_TEST_CASE(the_sparse_backend_gives_the_same_runs) {
         BOOST_TEST(a.x.size() == b.x.size());
         if (a.x.size() == b.x.size()) BOOST_TEST(max_trajectory_gap(a, b) < 1e-6);
         BOOST_TEST(a.all_certificates_hold() == b.all_certificates_hold());
+      }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(an_interior_point_plan_is_kept_only_within_the_active_set_tolerance) {
+  // Ipopt's "solved" is to its own tolerances; its plan may lie slightly outside the QP's rows.
+  // The controller (controllers.cpp, check_plan: the Ipopt backend, the sparse backend and the
+  // Ipopt fallback after an active-set failure) takes it exactly when its scaled violation, the
+  // measure of ActiveSetOptions::feasibility_tolerance, is within that tolerance. The violation
+  // is computed here independently, and the tolerance set on either side of it.
+  if (!mpc::ipopt_qp_available()) return;
+  const Fixture& f = reference();
+  const Eigen::VectorXd x0 = vec2(-3, -1);
+  control::ControllerOptions ip;
+  ip.backend = mpc::Backend::Ipopt;
+  const control::ControllerSuite probe(f.d, f.sets, ip);
+  const mpc::MpcProblem& problem = *probe.problem(ControllerKind::Rmpc);
+  const mpc::Qp qp = problem.make_qp(x0);
+  const mpc::QpResult ipopt = mpc::solve_qp(qp, mpc::Backend::Ipopt, ip.qp);
+  BOOST_REQUIRE(ipopt.status == mpc::QpStatus::Solved);
+  const double violation = mpc::scaled_primal_violation(qp, ipopt.z);
+  BOOST_TEST_MESSAGE("Ipopt's plan violates the first RMPC QP by " << violation << " (scaled)");
+  BOOST_REQUIRE(violation > 0);  // else the refusing branch cannot be reached from here
+  BOOST_REQUIRE(violation <= ip.qp.active_set.feasibility_tolerance);  // the default keeps it
+  for (const double tolerance : {2 * violation, violation / 2}) {
+    control::ControllerOptions opt = ip;
+    opt.qp.active_set.feasibility_tolerance = tolerance;
+    const control::ControllerSuite suite(f.d, f.sets, opt);
+    const std::unique_ptr<sim::OuterController> outer = suite.make_outer(ControllerKind::Rmpc);
+    const sim::OuterDecision dec = outer->decide(x0);
+    BOOST_TEST_CONTEXT("feasibility tolerance " << tolerance) {
+      const bool kept = tolerance >= violation;
+      BOOST_TEST(dec.solved == kept);
+      BOOST_TEST(dec.has_plan == kept);
+      if (kept) {
+        BOOST_TEST(dec.qp_status == "solved");
+        // The plan is Ipopt's: its first nominal state is the one decoded from Ipopt's z.
+        mpc::MpcSolution sol;
+        problem.decode(ipopt.z, x0, sol);
+        BOOST_TEST((dec.x0_star - sol.xbar0).lpNorm<Eigen::Infinity>() == 0.0);
+      } else {
+        BOOST_TEST(dec.qp_status == "numerical-failure");
+        BOOST_TEST(dec.detail.find("Ipopt's solution violates") != std::string::npos, dec.detail);
       }
     }
   }

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "tubecert/limits.h"
 #include "tubecert/mpc/sparse_mpc.h"
@@ -114,11 +115,9 @@ class MpcOuter final : public sim::OuterController {
         warm_.clear();
         return dec;
       }
-      res = retry(x);  // the exact LP found a point: the solver was wrong
-      iterations += res.iterations;
+      res = retry(x, std::move(res), iterations);  // the exact LP found a point: the solver was wrong
     } else if (res.status != mpc::QpStatus::Solved) {
-      res = retry(x);
-      iterations += res.iterations;
+      res = retry(x, std::move(res), iterations);
     }
     dec.qp_iterations = iterations;
     dec.qp_status = res.status == mpc::QpStatus::Solved ? "solved" : mpc::to_string(res.status);
@@ -143,8 +142,14 @@ class MpcOuter final : public sim::OuterController {
 
  private:
   mpc::QpResult solve(const Eigen::VectorXd& x, bool warm) {
-    if (options_.backend == mpc::Backend::Ipopt) return mpc::solve_qp(problem_->make_qp(x), mpc::Backend::Ipopt, options_.qp);
-    if (options_.backend == mpc::Backend::Sparse) return sparse_->solve(x);  // no warm start
+    if (options_.backend == mpc::Backend::Ipopt) return ipopt(x);
+    if (options_.backend == mpc::Backend::Sparse) {  // no warm start
+      mpc::QpResult res = sparse_->solve(x);
+      check_plan(problem_->make_qp(x), res,
+                 "the sparse interior point's solution violates the QP's constraints beyond the active-set "
+                 "feasibility tolerance");
+      return res;
+    }
     return solver_.solve(g_, d_, f_, warm ? std::span<const mpc::ActiveConstraint>(warm_)
                                           : std::span<const mpc::ActiveConstraint>());
   }
@@ -158,20 +163,36 @@ class MpcOuter final : public sim::OuterController {
         static_cast<int>(std::max<Eigen::Index>(o.qp.active_set.max_iterations, 4 * constraints));
     return o;
   }
-  // A cold active-set solve, then Ipopt (when available). Ipopt's "Solved" is to its own
-  // tolerances, looser than the active-set solver's; its plan is taken only when it meets the
-  // QP's constraints to the active-set feasibility tolerance (a plan a few 1e-8 outside its
-  // rows once put a run outside its tube, which only the exact certificate then caught).
-  mpc::QpResult retry(const Eigen::VectorXd& x) {
-    mpc::QpResult res = solve(x, false);
-    if (res.status != mpc::QpStatus::Solved && mpc::ipopt_qp_available()) {
-      const mpc::Qp qp = problem_->make_qp(x);
-      res = mpc::solve_qp(qp, mpc::Backend::Ipopt, options_.qp);
-      if (res.status == mpc::QpStatus::Solved &&
-          !(mpc::scaled_primal_violation(qp, res.z) <= options_.qp.active_set.feasibility_tolerance)) {
-        res.status = mpc::QpStatus::NumericalFailure;
-        res.detail = "the Ipopt fallback's solution violates the QP's constraints beyond the active-set tolerance";
-      }
+  // Ipopt's and the sparse interior point's "solved" are to their own tolerances, looser than
+  // the active-set solver's, which stops only when z meets every row to
+  // ActiveSetOptions::feasibility_tolerance (the constraint backoff is sized against it). Their
+  // plan is taken only when it meets the same measure (a plan a few 1e-8 outside its rows once
+  // put a run outside its tube, which only the exact certificate then caught).
+  // `refusal` is the (static) detail of a refused plan.
+  void check_plan(const mpc::Qp& qp, mpc::QpResult& res, const char* refusal) const {
+    if (res.status != mpc::QpStatus::Solved ||
+        mpc::scaled_primal_violation(qp, res.z) <= options_.qp.active_set.feasibility_tolerance)
+      return;
+    res.status = mpc::QpStatus::NumericalFailure;
+    res.detail = refusal;
+  }
+  mpc::QpResult ipopt(const Eigen::VectorXd& x) const {
+    const mpc::Qp qp = problem_->make_qp(x);
+    mpc::QpResult res = mpc::solve_qp(qp, mpc::Backend::Ipopt, options_.qp);
+    check_plan(qp, res, "Ipopt's solution violates the QP's constraints beyond the active-set feasibility tolerance");
+    return res;
+  }
+  // After a failed (or wrongly infeasible) solve `res`: a cold active-set start, then Ipopt when
+  // available and not the backend that just failed (the other backends are deterministic, so
+  // repeating them gains nothing). `iterations` grows by what the retries cost.
+  mpc::QpResult retry(const Eigen::VectorXd& x, mpc::QpResult res, int& iterations) {
+    if (options_.backend == mpc::Backend::ActiveSet) {
+      res = solve(x, false);
+      iterations += res.iterations;
+    }
+    if (res.status != mpc::QpStatus::Solved && options_.backend != mpc::Backend::Ipopt && mpc::ipopt_qp_available()) {
+      res = ipopt(x);
+      iterations += res.iterations;
     }
     return res;
   }

@@ -21,9 +21,11 @@
 // An infeasible QP ends the run. Before it does, the infeasibility is proven: by the solver's
 // Farkas certificate checked in floating point with bounded rounding when that suffices
 // (mpc::farkas_proves_infeasible), else in exact arithmetic (mpc::verify_infeasibility: an
-// exact LP on the QP's rows); an "infeasible" the
-// exact LP does not confirm is retried cold and then with Ipopt, and reported as a numerical
-// failure if it persists.
+// exact LP on the QP's rows); an "infeasible" the exact LP does not confirm is retried cold
+// and then with Ipopt, and reported as a numerical failure if it persists. A plan from an
+// interior point (Ipopt, the sparse backend) is used only when it meets the QP's constraints
+// to ActiveSetOptions::feasibility_tolerance (mpc::scaled_primal_violation); otherwise the step
+// is a numerical failure too.
 #pragma once
 
 #include <array>
