@@ -10,6 +10,7 @@
 #include "tubecert/adaptive/l1_controller.h"
 #include "tubecert/problem.h"
 #include "tubecert/sim/plant.h"
+#include "tubecert/limits.h"
 
 namespace tubecert::proofs {
 
@@ -211,6 +212,9 @@ ProofsCheckReport run_proofs_check(const Problem& p, const AnalysisQuantities& q
   for (const Scenario& sc : scenarios) {
     rep.scenario_labels.push_back(sc.label());
     if (opt.only_scenario && sc.id != *opt.only_scenario) continue;
+    if (time_limit_reached())
+      check_time_limit("proofs-check at scenario " + std::to_string(sc.id) + " of " +
+                       std::to_string(rep.scenarios_total));
     const RunRecord run = simulate_scenario(p, sc, opt.scenarios.steps);
     if (!run.finite) ++rep.nonfinite_runs;
     check_run(run, q, opt.checks, sc.id, rep.checks);

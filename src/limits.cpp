@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <limits>
 #include <vector>
 
 #include <fmt/format.h>
@@ -36,7 +37,10 @@ std::string in_stage() {
 
 void set_time_limit(double seconds) {
   budget_s = seconds;
-  deadline_ns = seconds > 0 ? now_ns() + static_cast<std::int64_t>(seconds * 1e9) : 0;
+  // A budget past the int64 nanosecond clock's range (about 292 years) is no limit at all.
+  const std::int64_t now = now_ns(), max = std::numeric_limits<std::int64_t>::max();
+  const double ns = seconds * 1e9;
+  deadline_ns = !(seconds > 0) ? 0 : ns >= static_cast<double>(max - now) ? max : now + static_cast<std::int64_t>(ns);
 }
 
 bool time_limit_reached() {

@@ -7,6 +7,7 @@
 
 #include "tubecert/geometry/exact_poly.h"
 #include "tubecert/geometry/lp.h"
+#include "tubecert/io/user_number.h"
 
 namespace tubecert {
 
@@ -16,7 +17,7 @@ std::string input_error_message(const std::string& file, const std::string& key,
   std::string msg;
   if (!file.empty()) msg += file + ": ";
   if (!key.empty()) msg += key + ": ";
-  msg += "expected " + expected + ", got " + got;
+  msg += "expected " + expected + ", got " + io::printable(got, 200);  // a user's bytes, shown safely
   return msg;
 }
 }  // namespace
@@ -31,6 +32,12 @@ InputError::InputError(std::string file, std::string key, std::string expected, 
 Rational Interval::max_abs() const {
   Rational a = abs(lo), b = abs(hi);
   return a > b ? a : b;
+}
+
+bool HalfspaceSet::contains(const QVector& x) const {
+  for (Eigen::Index i = 0; i < A.rows(); ++i)
+    if (A.row(i).dot(x) > b(i)) return false;
+  return true;
 }
 
 HalfspaceSet HalfspaceSet::from_box(const QVector& lo, const QVector& hi) {
@@ -270,11 +277,7 @@ class Checker {
            fmt::format("[{}, {}]", num(I.lo), num(I.hi)));
   }
 
-  bool in_X(const QVector& x) const {
-    for (Eigen::Index i = 0; i < p_.X.A.rows(); ++i)
-      if (p_.X.A.row(i).dot(x) > p_.X.b(i)) return false;
-    return true;
-  }
+  bool in_X(const QVector& x) const { return p_.X.contains(x); }
 
   void run() const {
     const Problem& p = p_;

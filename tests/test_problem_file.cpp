@@ -302,7 +302,7 @@ BOOST_AUTO_TEST_CASE(non_number_message_format) {
     io::load_problem(path);
     BOOST_ERROR("no error");
   } catch (const InputError& e) {
-    BOOST_CHECK_EQUAL(std::string(e.what()), path + ": plant.A[1][0]: expected a number, got \"abc\"");
+    BOOST_CHECK_EQUAL(std::string(e.what()), path + ": plant.A[1][0]: expected a number (such as 0.05, -2, 1e-3 or 1/3), got \"abc\"");
     BOOST_CHECK_EQUAL(e.key(), "plant.A[1][0]");
     BOOST_CHECK_EQUAL(e.expected(), "a number");
     BOOST_CHECK_EQUAL(e.got(), "\"abc\"");
@@ -312,7 +312,7 @@ BOOST_AUTO_TEST_CASE(non_number_message_format) {
     io::parse_problem(with("  A: [[1.0, 0.5], [-0.5, -0.2]]", "  A: [[1.0, 0.5], [abc, -0.2]]"), "examples/x.yaml");
     BOOST_ERROR("no error");
   } catch (const InputError& e) {
-    BOOST_CHECK_EQUAL(std::string(e.what()), "examples/x.yaml: plant.A[1][0]: expected a number, got \"abc\"");
+    BOOST_CHECK_EQUAL(std::string(e.what()), "examples/x.yaml: plant.A[1][0]: expected a number (such as 0.05, -2, 1e-3 or 1/3), got \"abc\"");
   }
   expect_error(with("  R: 0.055", "  R: nan"), "mpc.R", "a number");
   expect_error(with("  R: 0.055", "  R: .inf"), "mpc.R", "a number");

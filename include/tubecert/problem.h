@@ -43,6 +43,8 @@ struct HalfspaceSet {
   QVector b;
   std::optional<QVector> box_lo, box_hi;
   Eigen::Index dim() const { return A.cols(); }
+  /// A x <= b, exactly (x of length dim()).
+  bool contains(const QVector& x) const;
   static HalfspaceSet from_box(const QVector& lo, const QVector& hi);
 };
 

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "cli/command.h"
+#include "cli/options.h"
 #include "tubecert/adaptive/bounds.h"
 #include "tubecert/io/bounds_report.h"
 #include "tubecert/io/problem_file.h"
@@ -26,11 +27,11 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
   sub->add_option("file", args->file, "Problem file (YAML)")->required();
   sub->add_option("--gamma0", args->gamma0,
                   "Evaluate (M14)-(M18) at this gamma0 (must exceed gamma0*; default: gamma0*)")
-      ->check(CLI::PositiveNumber);
+      ->check(greater_than(0));
   sub->add_option("--r-inf", args->r_inf, "||r|| used in c2, (M15), (M18) (default: max |v| over V)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(at_least(0));
   sub->add_option("--l1-tol", args->l1_tolerance, "Certified accuracy of every l1 norm")
-      ->check(CLI::PositiveNumber)
+      ->check(greater_than(0))
       ->capture_default_str();
   return [args](const GlobalOptions& g) {
     Problem p = io::load_problem(args->file);

@@ -46,7 +46,7 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     const Problem p = io::load_problem(a->file);
     const Rational step = a->sweep.step(p);
     // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
-    const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step);
+    const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step, a->sweep.grid_options());
     std::vector<io::CheckLine> lines;
     const design::Design d = design::make_design(p);
     timer.mark("design");

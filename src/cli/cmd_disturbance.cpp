@@ -5,6 +5,7 @@
 #include <string>
 
 #include "cli/command.h"
+#include "cli/options.h"
 #include "tubecert/design/design.h"
 #include "tubecert/eval/disturbance.h"
 #include "tubecert/io/disturbance_report.h"
@@ -35,26 +36,29 @@ std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
       "Disturbance sets: W of the plant (M21a, exact) and the l1 loop's model-error set W_l1 by the experiment "
       "(M21b), a randomised estimate and an adversarial search (docs/disturbance.md)");
   sub->add_option("file", a->file, "Problem file (YAML)")->required();
-  sub->add_option("--steps", a->steps, "Steps per run for every estimator (default: the problem's N)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--runs", a->runs, "Runs of the randomised estimate (M)")->check(CLI::PositiveNumber)->capture_default_str();
+  // Each run keeps its steps (the argmax scenarios, the adversarial layouts): cap the count
+  // so that an absurd value is refused up front instead of exhausting memory.
+  sub->add_option("--steps", a->steps,
+                  "Steps per run for every estimator (default: the problem's N; at most 200000)")
+      ->check(CLI::Range(1, 200000));
+  sub->add_option("--runs", a->runs, "Runs of the randomised estimate (M)")->check(greater_than(0))->capture_default_str();
   sub->add_option("--seed", a->seed, "Seed of the randomised estimate and of the adversarial starts")->capture_default_str();
   sub->add_option("--beta", a->beta, "Confidence parameter of the scenario statement (0 < beta < 1)")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(between(0, 1))
       ->capture_default_str();
   sub->add_option("--switch-prob", a->switch_probability,
                   "Per-step probability that a random reference switches to a new level")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(between(0, 1))
       ->capture_default_str();
-  sub->add_option("--starts", a->starts, "Adversarial: local searches per target")->check(CLI::PositiveNumber)->capture_default_str();
+  sub->add_option("--starts", a->starts, "Adversarial: local searches per target")->check(greater_than(0))->capture_default_str();
   sub->add_option("--screen", a->screen, "Adversarial: random candidates screened per target")
-      ->check(CLI::NonNegativeNumber)
+      ->check(at_least(0))
       ->capture_default_str();
   sub->add_option("--adv-iter", a->adv_iterations, "Adversarial: Ipopt iteration limit per local search")
-      ->check(CLI::PositiveNumber)
+      ->check(greater_than(0))
       ->capture_default_str();
-  sub->add_option("--adv-steps", a->adv_steps, "Adversarial: steps k searched (default: as --steps)")
-      ->check(CLI::PositiveNumber);
+  sub->add_option("--adv-steps", a->adv_steps, "Adversarial: steps k searched (default: as --steps; at most 200000)")
+      ->check(CLI::Range(1, 200000));
   sub->add_option("--method", a->method, "Adversarial local search: auto, ipopt or pattern")
       ->check(CLI::IsMember({"auto", "ipopt", "pattern"}))
       ->capture_default_str();

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli/command.h"
+#include "cli/options.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/proofs_check/engine.h"
 #include "tubecert/proofs_check/report.h"
@@ -29,36 +30,39 @@ std::function<int(const GlobalOptions&)> setup_proofs_check(CLI::App& app) {
       "minimum slack, tightness, violations");
   sub->add_option("file", a->file, "Problem file (YAML)")->required();
   sub->add_option("--seed", so.seed, "Seed of every random scenario")->capture_default_str();
-  sub->add_option("--steps", so.steps, "Transitions analysed per run")->check(CLI::PositiveNumber)->capture_default_str();
+  // Each run's trajectory is kept while it is checked: refuse an absurd count up front.
+  sub->add_option("--steps", so.steps, "Transitions analysed per run (at most 200000)")
+      ->check(CLI::Range(1, 200000))
+      ->capture_default_str();
   sub->add_option("--random-parameters", so.random_parameters, "Random interior points of Theta x Xi")
-      ->check(CLI::NonNegativeNumber)
+      ->check(at_least(0))
       ->capture_default_str();
   sub->add_option("--random-x0", so.random_initial_states, "Random initial states in X")
-      ->check(CLI::NonNegativeNumber)
+      ->check(at_least(0))
       ->capture_default_str();
   sub->add_option("--random-references", so.random_references, "Random piecewise-constant references in V")
-      ->check(CLI::NonNegativeNumber)
+      ->check(at_least(0))
       ->capture_default_str();
   sub->add_option("--max-hold", so.max_hold, "Longest hold of a random reference level")
-      ->check(CLI::PositiveNumber)
+      ->check(greater_than(0))
       ->capture_default_str();
   sub->add_option("--gamma0", a->gamma0, "gamma0 for the gamma0-dependent checks (default: gamma0*)")
-      ->check(CLI::PositiveNumber);
+      ->check(greater_than(0));
   sub->add_option("--scenario", a->scenario, "Run only this scenario id (reproduces a reported violation)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(at_least(0));
   sub->add_option("--identity-rel-tol", co.identity_rel_tol,
                   "An identity is violated when |residual| > this * scale")
-      ->check(CLI::NonNegativeNumber)
+      ->check(at_least(0))
       ->capture_default_str();
   sub->add_option("--inequality-rel-tol", co.inequality_rel_tol,
                   "value <= bound is violated when value - bound > this * scale")
-      ->check(CLI::NonNegativeNumber)
+      ->check(at_least(0))
       ->capture_default_str();
   sub->add_option("--max-violations", co.max_recorded_violations, "Violations shown per check")
-      ->check(CLI::NonNegativeNumber)
+      ->check(at_least(0))
       ->capture_default_str();
   sub->add_option("--l1-tol", a->opt.bounds.l1_tolerance, "Certified accuracy of every l1 norm")
-      ->check(CLI::PositiveNumber)
+      ->check(greater_than(0))
       ->capture_default_str();
   return [a](const GlobalOptions& g) {
     Problem p = io::load_problem(a->file);

@@ -50,7 +50,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     report["problem"] = p.name;
     const Rational step = a->sweep.step(p);
     // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
-    const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step);
+    const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step, a->sweep.grid_options());
     timer.mark("problem");
     std::vector<io::CheckLine> lines;
 

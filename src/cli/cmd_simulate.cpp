@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli/command.h"
+#include "cli/options.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/problem_file.h"
@@ -18,7 +19,7 @@ namespace {
 struct SimulateArgs {
   std::string file;
   std::string controller = "all";
-  std::vector<double> x0;
+  std::string x0;
   std::string backend = "active-set";
   bool cold = false;
   std::string svg_dir;
@@ -35,9 +36,7 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
   sub->add_option("--controller", a->controller,
                   "LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1, RMPC-L1 or all (case-insensitive)")
       ->capture_default_str();
-  sub->add_option("--x0", a->x0, "Initial state, comma-separated (default: evaluation.trajectory_x0)")
-      ->delimiter(',')
-      ->allow_extra_args(false);
+  sub->add_option("--x0", a->x0, "Initial state in X, comma-separated (default: evaluation.trajectory_x0)");
   sub->add_option("--backend", a->backend, "QP solver of the MPC layers: active-set (dense, condensed; the fast path), sparse (interior point on the "
                   "non-condensed QP with SuiteSparse LDL; docs/qp.md) or ipopt (the reference)")
       ->check(CLI::IsMember({"active-set", "sparse", "ipopt"}))
@@ -56,11 +55,10 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
     }
     Eigen::VectorXd x0;
     if (!a->x0.empty()) {
-      if (static_cast<Eigen::Index>(a->x0.size()) != p.n())
-        throw InputError("", "--x0", std::to_string(p.n()) + " comma-separated numbers",
-                         std::to_string(a->x0.size()) + " numbers");
-      x0 = Eigen::Map<const Eigen::VectorXd>(a->x0.data(), p.n());
-      if (!x0.allFinite()) throw InputError("", "--x0", "finite numbers", "a non-finite value");
+      x0 = number_vector(a->x0, "--x0", p.n());
+      // As for evaluation.trajectory_x0: a start outside X breaks the state constraint at k = 0.
+      if (!p.X.contains(from_double(x0)))
+        throw InputError("", "--x0", "an initial state inside X (constraints.X)", "'" + a->x0 + "', outside X");
     } else if (p.trajectory_x0) {
       x0 = to_double(*p.trajectory_x0);
     } else {

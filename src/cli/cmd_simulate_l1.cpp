@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cli/command.h"
+#include "cli/options.h"
 #include "tubecert/design/design.h"
 #include "tubecert/eval/disturbance.h"
 #include "tubecert/io/l1_run_report.h"
@@ -18,19 +19,11 @@ namespace {
 
 struct SimArgs {
   std::string file;
-  std::vector<double> x0, r, theta;
+  std::string x0, r, theta;
   double xi = 0;
   bool xi_set = false;
   int steps = 0;
 };
-
-Eigen::VectorXd to_vec(const std::vector<double>& v) {
-  Eigen::VectorXd e(static_cast<Eigen::Index>(v.size()));
-  for (std::size_t i = 0; i < v.size(); ++i) e(static_cast<Eigen::Index>(i)) = v[i];
-  return e;
-}
-
-std::string list_text(Eigen::Index n) { return fmt::format("{} comma-separated numbers", n); }
 
 std::function<int(const GlobalOptions&)> setup_simulate_l1(CLI::App& app) {
   auto a = std::make_shared<SimArgs>();
@@ -39,21 +32,15 @@ std::function<int(const GlobalOptions&)> setup_simulate_l1(CLI::App& app) {
       "One run of the l1 adaptive loop alone: per step x, u, rho_hat and the one-step model error "
       "w(k) = x(k+1) - (A_m x(k) + b_l1 r(k))");
   sub->add_option("file", a->file, "Problem file (YAML)")->required();
-  sub->add_option("--x0", a->x0, "Initial state, comma-separated (default: evaluation.trajectory_x0)")
-      ->delimiter(',')
-      ->allow_extra_args(false);
+  sub->add_option("--x0", a->x0, "Initial state in X, comma-separated (default: evaluation.trajectory_x0)");
   sub->add_option("--r", a->r,
                   "Reference r(k): one value held for all k, or a comma-separated sequence whose last value "
-                  "is held (default 0)")
-      ->delimiter(',')
-      ->allow_extra_args(false);
+                  "is held (default 0)");
   // Every step is kept (x, u, rho_hat, w per step, about 1 KB of JSON): cap the count so that
   // an absurd value is refused up front instead of exhausting memory.
   sub->add_option("--steps", a->steps, "Number of steps (default: the problem's N; at most 200000)")
       ->check(CLI::Range(1, 200000));
-  sub->add_option("--theta", a->theta, "True theta, comma-separated (default: uncertainty.theta_true)")
-      ->delimiter(',')
-      ->allow_extra_args(false);
+  sub->add_option("--theta", a->theta, "True theta, comma-separated (default: uncertainty.theta_true)");
   sub->add_option("--xi", a->xi, "True xi (default: uncertainty.xi_true)")
       ->each([a](const std::string&) { a->xi_set = true; });
   return [a](const GlobalOptions& g) {
@@ -62,9 +49,9 @@ std::function<int(const GlobalOptions&)> setup_simulate_l1(CLI::App& app) {
     const Eigen::Index n = p.n();
     eval::Scenario sc;
     if (!a->x0.empty()) {
-      if (static_cast<Eigen::Index>(a->x0.size()) != n)
-        throw InputError("", "--x0", list_text(n), std::to_string(a->x0.size()) + " numbers");
-      sc.x0 = to_vec(a->x0);
+      sc.x0 = number_vector(a->x0, "--x0", n);
+      if (!p.X.contains(from_double(sc.x0)))
+        throw InputError("", "--x0", "an initial state inside X (constraints.X)", "'" + a->x0 + "', outside X");
     } else if (p.trajectory_x0) {
       sc.x0 = to_double(*p.trajectory_x0);
     } else {
@@ -72,15 +59,13 @@ std::function<int(const GlobalOptions&)> setup_simulate_l1(CLI::App& app) {
                        "none");
     }
     if (!a->theta.empty()) {
-      if (static_cast<Eigen::Index>(a->theta.size()) != n)
-        throw InputError("", "--theta", list_text(n), std::to_string(a->theta.size()) + " numbers");
-      sc.theta = to_vec(a->theta);
+      sc.theta = number_vector(a->theta, "--theta", n);
     } else {
       sc.theta = to_double(p.theta_true);
     }
     sc.xi = a->xi_set ? a->xi : to_double(p.xi_true);
     const int steps = a->steps > 0 ? a->steps : p.N;
-    const std::vector<double> given = a->r.empty() ? std::vector<double>{0.0} : a->r;
+    const std::vector<double> given = a->r.empty() ? std::vector<double>{0.0} : parse_number_list(a->r, "--r");
     for (int k = 0; k < steps; ++k) sc.r.push_back(given[std::min<std::size_t>(k, given.size() - 1)]);
 
     const sim::L1Run run = eval::simulate_scenario(d.loop, sc);

@@ -26,13 +26,17 @@ struct SweepCmdArgs {
 std::vector<control::ControllerKind> parse_controllers(const std::string& text) {
   std::vector<control::ControllerKind> kinds;
   if (text == "all" || text == "ALL") return {control::kAllControllers.begin(), control::kAllControllers.end()};
-  std::stringstream s(text);
-  std::string item;
-  while (std::getline(s, item, ',')) {
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, comma - start);
+    start = comma + 1;
     const auto k = control::parse_controller(item);
-    if (!k) throw InputError("", "--controllers", "comma-separated names of LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1, RMPC-L1, or all", item);
+    if (!k)
+      throw InputError("", "--controllers",
+                       "comma-separated names of LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1, RMPC-L1, or all",
+                       (item.empty() ? std::string("an empty name") : "'" + item + "'") + " in '" + text + "'");
     for (control::ControllerKind e : kinds)
-      if (e == *k) throw InputError("", "--controllers", "each controller once", item + " twice");
+      if (e == *k) throw InputError("", "--controllers", "each controller once", "'" + item + "' twice");
     kinds.push_back(*k);
   }
   if (kinds.empty()) throw InputError("", "--controllers", "at least one controller", "none");

@@ -1,5 +1,6 @@
 // Shared pieces of the evaluation commands (cli/evaluation.h).
 #include "cli/evaluation.h"
+#include "cli/options.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -11,6 +12,7 @@
 
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/io/problem_file.h"
+#include "tubecert/io/user_number.h"
 #include "tubecert/proofs_check/engine.h"
 
 namespace tubecert::cli {
@@ -27,16 +29,24 @@ void SweepArgs::add_to(CLI::App* sub) {
   sub->add_option("--grid-step", grid_step,
                   "Grid spacing delta of X_delta and of B(delta) (M22), e.g. 0.1 (default: the problem's "
                   "evaluation.grid_step)");
-  sub->add_option("--threads", threads, "Threads of the sweep (0: all cores)")
-      ->check(CLI::NonNegativeNumber)
+  // Each thread holds its own QP solvers; more threads than this only cost memory.
+  sub->add_option("--threads", threads, "Threads of the sweep (0: all cores; at most 1024)")
+      ->check(CLI::Range(0, 1024))
       ->capture_default_str();
 }
 
 Rational SweepArgs::step(const Problem& p) const {
   if (grid_step.empty()) return p.grid_step;
-  const std::optional<Rational> q = parse_decimal(grid_step);
-  if (!q || *q <= 0) throw InputError("", "--grid-step", "a number > 0 (e.g. 0.05)", grid_step);
-  return *q;
+  const io::UserNumber u = io::read_user_number(grid_step);  // the problem file's rule
+  if (!u.value) throw InputError("", "--grid-step", u.expected, grid_step);
+  if (*u.value <= 0) throw InputError("", "--grid-step", "a number > 0 (e.g. 0.05)", grid_step);
+  return *u.value;
+}
+
+eval::GridOptions SweepArgs::grid_options() const {
+  eval::GridOptions o;
+  if (!grid_step.empty()) o.step_key = "--grid-step";
+  return o;
 }
 
 Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& timer,
@@ -59,7 +69,7 @@ Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& tim
   controller_options.record = sim::RecordLevel::Summary;
   controller_options.exact_margins = false;  // the sweep needs verdicts; the filter decides them (certified)
   r.suite = std::make_unique<control::ControllerSuite>(*r.design, r.sets, controller_options);
-  r.grid = eval::make_grid(r.design->rmpc.X, step);
+  r.grid = eval::make_grid(r.design->rmpc.X, step, args.grid_options());
   timer.mark("controllers and grid");
   return r;
 }
@@ -110,6 +120,16 @@ std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const ev
                                  "its boundary)",
                                  v.feasible_outside_K_H.size(), v.in_K_H_infeasible.size(), v.n_in_K_H,
                                  v.in_K_H_infeasible_on_boundary)});
+  // A grid with no point in K_H runs no tube controller from where it is guaranteed: the checks
+  // above would then pass without certifying anything.
+  if (metrics)
+    for (const eval::Validation& v : metrics->validation)
+      if (v.n_in_K_H == 0)
+        out.push_back({fmt::format("sweep {}: the grid has points in K_H, so its runs certify the tube",
+                                   control::name(v.kind)),
+                       false, false,
+                       fmt::format("none of the {} grid points lies in K_H; a finer grid step is needed",
+                                   grid.size())});
   return out;
 }
 

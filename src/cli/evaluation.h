@@ -46,6 +46,8 @@ struct SweepArgs {
   /// The grid step: --grid-step (exact decimal) or the problem's. Throws InputError naming
   /// --grid-step when it is not a positive number.
   Rational step(const Problem& p) const;
+  /// make_grid's options, naming where the step came from.
+  eval::GridOptions grid_options() const;
 };
 
 /// The problem and every stage before the sweep.

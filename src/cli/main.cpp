@@ -12,9 +12,11 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 
 #include "cli/command.h"
+#include "cli/options.h"
 #include "tubecert/invariance/errors.h"
 #include "tubecert/limits.h"
 #include "tubecert/problem.h"
@@ -29,32 +31,6 @@ void write_result(const GlobalOptions& g, const std::string& file_name, const st
   if (g.out_dir.empty()) return;
   g.outputs->stage(std::filesystem::path(g.out_dir) / file_name, text, "--out");
 }
-CLI::Validator finite_number() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(text.c_str(), &end);
-        if (end == text.c_str() || *end != '\0') return "expected a number, got '" + text + "'";
-        if (!std::isfinite(v)) return "expected a finite number, got '" + text + "'";
-        return "";
-      },
-      "FINITE");
-}
-
-CLI::Validator unsigned_64() {
-  return CLI::Validator(
-      [](std::string& text) -> std::string {
-        const std::string max = "18446744073709551615";
-        const bool digits = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
-        if (!digits) return "expected an integer >= 0, got '" + text + "'";
-        std::string t = text.substr(std::min(text.find_first_not_of('0'), text.size() - 1));
-        if (t.size() > max.size() || (t.size() == max.size() && t > max))
-          return "expected an integer <= " + max + ", got '" + text + "'";
-        return "";
-      },
-      "UINT64");
-}
-
 }  // namespace tubecert::cli
 
 int main(int argc, char** argv) {
@@ -77,15 +53,13 @@ int main(int argc, char** argv) {
   double memory_limit_gib = 0;
   app.add_option("--memory-limit", memory_limit_gib,
                  "Address-space limit in GiB (0: none); an allocation past it ends the run with exit status 3")
-      ->check(CLI::NonNegativeNumber)
-      ->check(finite_number())
+      ->check(at_least(0))
       ->capture_default_str();
   double time_limit = 3600;
   app.add_option("--time-limit", time_limit,
                  "Wall-clock budget in seconds for the long exact computations (mRPI, terminal sets, Pre); "
                  "when reached the run stops with exit status 3 and a message saying where (0: no limit)")
-      ->check(CLI::NonNegativeNumber)
-      ->check(finite_number())
+      ->check(at_least(0))
       ->capture_default_str();
 
   tubecert::SizeLimits size_limits;  // defaults in limits.h; docs/reliability.md "Limits"
@@ -94,7 +68,7 @@ int main(int argc, char** argv) {
                    std::string("Limit on the ") + what +
                        " (0: none); an exact computation that would form more stops the run with exit status 3 "
                        "and a message naming the limit and the stage")
-        ->check(CLI::NonNegativeNumber)
+        ->check(at_least(0))
         ->capture_default_str();
   };
   size_option("--max-facets", size_limits.max_facets, "facets of any one polytope");
@@ -119,20 +93,19 @@ int main(int argc, char** argv) {
     auto run = c.setup(app);
     runners.emplace_back(app.get_subcommand(c.name), std::move(run));
   }
-  // Every number option of every command, in one place: a FLOAT must be a finite number
-  // (CLI11's PositiveNumber lets "nan" through, and "inf" converts), an unsigned integer must
-  // be written as one and fit (strtoull turns "-1" and 99999999999999999999 into 2^64 − 1).
-  for (const auto& [sub, run] : runners)
-    for (CLI::Option* o : sub->get_options()) {
-      const std::string type = o->get_type_name();
-      if (type.find("FLOAT") != std::string::npos) o->check(finite_number());
-      if (type.find("UINT") != std::string::npos) o->check(unsigned_64());
-    }
+  // One policy for every option value of every command (cli/options.h): never empty, numbers
+  // by the problem file's rule, integers that fit.
+  apply_option_policy(app);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    int rc = app.exit(e);
+    const int rc = app.exit(e);  // --help, --version, or the error message
+    std::cout.flush();
+    if (!std::cout) {
+      std::cerr << "tubecert: error: cannot write to standard output\n";
+      return kBadInput;
+    }
     return rc == 0 ? kOk : kBadInput;
   }
 

@@ -28,6 +28,7 @@
 #include "eval/disturbance_internal.h"
 #include "mpc/ipopt_lock.h"
 #include "tubecert/eval/disturbance.h"
+#include "tubecert/limits.h"
 
 #ifdef TUBECERT_HAVE_IPOPT
 #pragma GCC diagnostic push
@@ -446,6 +447,9 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
         std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return fc[a] > fc[b]; });
         const std::size_t nstarts = std::min<std::size_t>(opt.starts, order.size());
         for (std::size_t si = 0; si < nstarts; ++si) {
+          if (time_limit_reached())
+            check_time_limit("the adversarial search of W_l1 at step k = " + std::to_string(k) + " of " +
+                             std::to_string(steps));
           const std::vector<double>& start = cand[order[si]];
           T.reset_best();
           T.value_and_record(start);

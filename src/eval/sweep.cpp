@@ -31,7 +31,7 @@ QVector Grid::exact_point(Eigen::Index i) const {
 
 Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& options) {
   if (step <= 0)
-    throw InputError("", "evaluation.grid_step", "a number > 0", to_decimal_string(step));
+    throw InputError("", options.step_key, "a number > 0", to_decimal_string(step));
   if (X.is_empty() || X.affine_dim() != X.dim())
     throw std::invalid_argument("make_grid: X must be full-dimensional");
   const auto [lo, hi] = X.bounding_box();
@@ -42,17 +42,25 @@ Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& optio
     const Rational q = (hi(j) - lo(j)) / step;
     mpz_class f;
     mpz_fdiv_q(f.get_mpz_t(), q.get_num_mpz_t(), q.get_den_mpz_t());
+    if (f < 1)
+      throw InputError("", options.step_key,
+                       "a step no larger than the narrowest side of X's bounding box (" +
+                           to_decimal_string(hi(j) - lo(j), 6) + " along x" + std::to_string(j + 1) +
+                           "), so that the grid has at least two points along every axis",
+                       to_decimal_string(step, 6));
     if (!f.fits_slong_p() || f.get_si() >= options.max_points)
-      throw InputError("", "evaluation.grid_step",
+      throw InputError("", options.step_key,
                        "a step giving at most " + std::to_string(options.max_points) + " grid points",
-                       to_decimal_string(step) + " (" + f.get_str() + "+1 points along x" + std::to_string(j + 1) + ")");
+                       to_decimal_string(step, 6) + " (" +
+                           (f.fits_slong_p() ? f.get_str() : fmt::format("{:.3g}", f.get_d())) + "+1 points along x" +
+                           std::to_string(j + 1) + ")");
     count[j] = f.get_si() + 1;
     total *= static_cast<double>(count[j]);
   }
   if (total > static_cast<double>(options.max_points))
-    throw InputError("", "evaluation.grid_step",
+    throw InputError("", options.step_key,
                      "a step giving at most " + std::to_string(options.max_points) + " grid points",
-                     to_decimal_string(step) + " (" + fmt::format("{:.3g}", total) + " lattice points in the bounding box of X)");
+                     to_decimal_string(step, 6) + " (" + fmt::format("{:.3g}", total) + " lattice points in the bounding box of X)");
 
   Grid g;
   g.origin = lo;

@@ -20,12 +20,9 @@
 #include <sstream>
 #include <vector>
 
-namespace tubecert::io {
+#include "tubecert/io/user_number.h"
 
-namespace {
-/// Longest number text accepted in a problem file (a fraction p/q or a decimal with exponent).
-constexpr std::size_t kMaxNumberChars = 64;
-}  // namespace
+namespace tubecert::io {
 
 namespace {
 
@@ -127,21 +124,12 @@ class Reader {
 
   Rational number(const YAML::Node& node, const std::string& path) const {
     if (!node.IsScalar()) fail(path, "a number", describe(node));
-    // Exact rationals cost what their digits cost: a 10,000-digit entry would make every
-    // exact computation downstream crawl.
-    if (node.Scalar().size() > kMaxNumberChars)
-      fail(path, "a number of at most " + std::to_string(kMaxNumberChars) + " characters",
-           std::to_string(node.Scalar().size()) + " characters");
-    auto q = parse_decimal(node.Scalar());
-    if (!q) fail(path, "a number", describe(node));
-    // The simulations and QPs run in double: a non-zero value that double cannot hold (it
-    // would become 0 or inf, or lose its precision as a subnormal) is refused, not silently changed.
-    if (*q != 0) {
-      const Rational a = abs(*q);
-      if (a < from_double(std::numeric_limits<double>::min()) || a > from_double(std::numeric_limits<double>::max()))
-        fail(path, "a number that double can hold (0, or a magnitude between 2.2e-308 and 1.8e308)", describe(node));
-    }
-    return *q;
+    const UserNumber u = read_user_number(node.Scalar());  // the rule of io/user_number.h
+    if (!u.value)
+      fail(path, u.expected,
+           node.Scalar().size() > kMaxNumberChars ? std::to_string(node.Scalar().size()) + " characters"
+                                                   : describe(node));
+    return *u.value;
   }
 
   int integer(const YAML::Node& node, const std::string& path) const {

@@ -51,10 +51,14 @@ struct Grid {
 /// Limits of make_grid (a sweep over more points is refused with an InputError).
 struct GridOptions {
   std::int64_t max_points = 20'000'000;
+  /// Where δ came from, for the messages ("--grid-step" on the command line).
+  std::string step_key = "evaluation.grid_step";
 };
 
-/// X_δ for a bounded, full-dimensional X and δ > 0. Throws InputError (key
-/// "evaluation.grid_step") when δ <= 0 or the lattice box has more than max_points points.
+/// X_δ for a bounded, full-dimensional X and δ > 0. Throws InputError (key step_key) when
+/// δ <= 0, when δ exceeds the narrowest side of X's bounding box (the grid would have a single
+/// point along that axis: no sweep or metric would mean anything), or when the lattice box
+/// has more than max_points points.
 Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& options = {});
 
 /// The outcome of one controller from one grid point.

@@ -1,0 +1,35 @@
+// One policy for the values of every command-line option (CLI11 validators), so that the
+// command line and the problem file accept the same numbers (io/user_number.h):
+//   - a value is never empty ("--out ''" is an error, not "no --out");
+//   - a FLOAT option takes a number by the problem file's rule (no nan, inf, hex, 1e400,
+//     1e-400, digit separators, nor more than 64 characters; a fraction p/q is read exactly
+//     and passed on as the nearest double);
+//   - an INT or UINT option takes an integer that its type holds;
+//   - bounds are said in plain words ("expected a number > 0, got '-1'").
+// Values in messages are shown escaped and cut (io::printable).
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace tubecert::cli {
+
+/// The policy above on every option of `app` and of its subcommands (flags excepted).
+void apply_option_policy(CLI::App& app);
+
+/// Bounds (each also checks the number rule, so its message comes first whatever the order).
+CLI::Validator greater_than(double lo);
+CLI::Validator at_least(double lo);
+CLI::Validator between(double lo, double hi);
+
+/// A comma-separated list of numbers given to `option`: each by the number rule, none empty
+/// ("1,,2" and "1," are errors). Throws InputError naming the option.
+std::vector<double> parse_number_list(const std::string& text, const std::string& option);
+
+/// The same list as a vector of exactly n numbers ("expected 2 comma-separated numbers, got 3").
+Eigen::VectorXd number_vector(const std::string& text, const std::string& option, Eigen::Index n);
+
+}  // namespace tubecert::cli
