@@ -304,7 +304,7 @@ BOOST_AUTO_TEST_CASE(non_number_message_format) {
   } catch (const InputError& e) {
     BOOST_CHECK_EQUAL(std::string(e.what()), path + ": plant.A[1][0]: expected a number (such as 0.05, -2, 1e-3 or 1/3), got \"abc\"");
     BOOST_CHECK_EQUAL(e.key(), "plant.A[1][0]");
-    BOOST_CHECK_EQUAL(e.expected(), "a number");
+    BOOST_CHECK_EQUAL(e.expected(), "a number (such as 0.05, -2, 1e-3 or 1/3)");
     BOOST_CHECK_EQUAL(e.got(), "\"abc\"");
   }
   // The same text under the file name of the task description.
