@@ -196,7 +196,7 @@ std::string proofs_report_json(const ProofsCheckReport& r) {
     checks.push_back(o);
   }
   j["checks"] = checks;
-  return j.dump(2);
+  return tubecert::io::dump_json(j, 2);
 }
 
 }  // namespace tubecert::proofs

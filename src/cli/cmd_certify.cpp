@@ -10,6 +10,7 @@
 #include "cli/evaluation.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/proofs_check/engine.h"
+#include "io/json_util.h"
 
 namespace tubecert::cli {
 namespace {
@@ -94,7 +95,7 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     j["passed"] = pass;
     j["checks"] = nlohmann::json::parse(checks_json_text(lines));
     j["timings"] = nlohmann::json::parse(timings_json_text(timer.stages()));
-    const std::string json = j.dump(2) + "\n";
+    const std::string json = io::dump_json(j, 2) + "\n";
     write_result(g, "certify.json", json);
     if (g.json) {
       std::cout << json;

@@ -18,6 +18,7 @@
 #include "tubecert/io/simulate_report.h"
 #include "tubecert/proofs_check/engine.h"
 #include "tubecert/proofs_check/report.h"
+#include "io/json_util.h"
 
 namespace tubecert::cli {
 namespace {
@@ -141,7 +142,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     report["timings"] = json::parse(timings_json_text(e.timings));
 
     for (const io::Figure& f : figures) write_result(g, f.file_name, f.svg);
-    write_result(g, "report.json", report.dump(2) + "\n");
+    write_result(g, "report.json", io::dump_json(report, 2) + "\n");
     if (e.metrics) {
       write_result(g, "report.md", io::report_markdown(e, figures));
       write_result(g, "report.html", io::report_html(e, figures));
@@ -155,7 +156,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       findings += !c.holds && c.finding_only;
     }
     if (g.json) {
-      std::cout << report.dump(2) << "\n";
+      std::cout << io::dump_json(report, 2) << "\n";
     } else {
       if (e.metrics) std::cout << io::comparison_text(e) << "\n";
       for (const io::CheckLine& c : lines)

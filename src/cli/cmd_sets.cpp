@@ -14,6 +14,7 @@
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/io/sets_report.h"
+#include "io/json_util.h"
 
 namespace tubecert::cli {
 namespace {
@@ -70,7 +71,7 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
       nlohmann::json j = nlohmann::json::parse(json);
       for (const auto& [key, reason] : findings) j[key] = {{"sets", nullptr}, {"finding", reason}};
       j["all_certificates_hold"] = false;
-      json = j.dump(2);
+      json = io::dump_json(j, 2);
     }
     json += "\n";
     write_result(g, "sets.json", json);

@@ -14,6 +14,7 @@
 #include "tubecert/io/problem_file.h"
 #include "tubecert/io/user_number.h"
 #include "tubecert/proofs_check/engine.h"
+#include "io/json_util.h"
 
 namespace tubecert::cli {
 
@@ -178,13 +179,13 @@ std::string checks_json_text(const std::vector<io::CheckLine>& lines) {
   nlohmann::json arr = nlohmann::json::array();
   for (const io::CheckLine& c : lines)
     arr.push_back({{"name", c.name}, {"holds", c.holds}, {"finding_only", c.finding_only}, {"detail", c.detail}});
-  return arr.dump();
+  return io::dump_json(arr);
 }
 
 std::string timings_json_text(const std::vector<std::pair<std::string, double>>& stages) {
   nlohmann::json t = nlohmann::json::object();
   for (const auto& [stage, s] : stages) t[stage] = s;
-  return t.dump();
+  return io::dump_json(t);
 }
 
 std::vector<io::CheckLine> proofs_check_lines(const proofs::ProofsCheckReport& rep) {

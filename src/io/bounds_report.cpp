@@ -198,7 +198,7 @@ std::string bounds_report_json(const Problem& p, const TheoremBounds& B, int ind
     sens.push_back(row);
   }
   j["lyapunov_sensitivity"] = sens;
-  return j.dump(indent);
+  return dump_json(j, indent);
 }
 
 }  // namespace tubecert::io

@@ -88,7 +88,7 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
     for (const auto& [stage, seconds] : e.timings) t[stage] = seconds;
     j["timings"] = std::move(t);
   }
-  return j.dump(indent);
+  return dump_json(j, indent);
 }
 
 }  // namespace tubecert::io

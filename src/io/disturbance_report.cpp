@@ -250,7 +250,7 @@ std::string report_text_impl(const Problem& p, const eval::DisturbanceSetup& s, 
 
 std::string disturbance_report_json(const Problem& p, const eval::DisturbanceSetup& setup,
                                     const eval::DisturbanceReport& report, int indent) {
-  return report_json_impl(p, setup, report).dump(indent);
+  return dump_json(report_json_impl(p, setup, report), indent);
 }
 
 std::string disturbance_report_text(const Problem& p, const eval::DisturbanceSetup& setup,

@@ -10,6 +10,12 @@
 
 namespace tubecert::io {
 
+/// The text of a result. Strings in it may hold a user's bytes that are not UTF-8 (a file
+/// name): each such byte becomes U+FFFD instead of the JSON library throwing after the work.
+inline std::string dump_json(const nlohmann::json& j, int indent = -1) {
+  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 /// A vector as a JSON array of numbers.
 inline nlohmann::json to_json_vector(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();

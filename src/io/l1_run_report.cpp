@@ -77,7 +77,7 @@ std::string l1_run_report_json(const Problem& p, const eval::DisturbanceSetup& s
   j["parameters_in_Theta_Xi"] = theta_in;
   j["steps_with_x_outside_X"] = x_outside;
   j["steps_with_u_outside_U"] = u_outside;
-  return j.dump(indent);
+  return dump_json(j, indent);
 }
 
 std::string l1_run_report_text(const Problem& p, const eval::DisturbanceSetup& s, const eval::Scenario& sc,

@@ -306,7 +306,7 @@ std::string sets_report_json(const design::Design& d, const std::vector<design::
   for (const design::TubeSets& t : sets) j[t.model.key] = model_json(t, exact);
   j["all_certificates_hold"] = all;
   j["seconds"] = seconds;
-  return j.dump(indent);
+  return dump_json(j, indent);
 }
 
 std::string sets_report_text(const design::Design& d, const std::vector<design::TubeSets>& sets, double seconds) {

@@ -77,7 +77,7 @@ std::string vec(const Eigen::VectorXd& v) {
 std::string simulate_run_json(control::ControllerKind kind, const sim::ClosedLoopRun& run, int indent) {
   json j = run_json(run);
   j["controller"] = control::name(kind);
-  return j.dump(indent);
+  return dump_json(j, indent);
 }
 
 std::string simulate_runs_json(const std::vector<NamedRun>& runs, int indent) {
@@ -87,7 +87,7 @@ std::string simulate_runs_json(const std::vector<NamedRun>& runs, int indent) {
     j["controller"] = control::name(k);
     all[control::name(k)] = j;
   }
-  return json{{"controllers", all}}.dump(indent);
+  return dump_json(json{{"controllers", all}}, indent);
 }
 
 std::string simulate_report_text(const design::Design& d, const std::vector<NamedRun>& runs) {

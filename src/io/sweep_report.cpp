@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tubecert/problem.h"
+#include "io/json_util.h"
 
 namespace tubecert::io {
 
@@ -85,7 +86,7 @@ std::string sweep_points_json(const eval::SweepResult& s, const std::string& fin
     cs.push_back(std::move(o));
   }
   j["controllers"] = std::move(cs);
-  return j.dump(indent);
+  return dump_json(j, indent);
 }
 
 eval::SweepResult sweep_from_json(const std::string& text, const std::string& file, std::string* fingerprint) {
