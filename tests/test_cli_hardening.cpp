@@ -9,6 +9,8 @@
 #include <fstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_run.h"
 
 using tubecert_test::read_file;
@@ -217,4 +219,91 @@ BOOST_AUTO_TEST_CASE(running_out_of_memory_is_a_limit_with_a_message_not_a_crash
   BOOST_TEST(std::filesystem::is_empty(out));
   BOOST_TEST(run_cli("--memory-limit 0.3 bounds " + kRef).status == 0);  // a small run fits
 #endif
+}
+
+// ---- The second hostile-input probe (issue 12, at 6defcc5) ----------------------------------
+
+BOOST_AUTO_TEST_CASE(option_values_follow_one_rule_for_every_command) {
+  struct Case {
+    std::string args;
+    const char* names;  // what the message must name
+  };
+  const std::string sweep = "sweep " + kRef + " --controllers LQR ";
+  const Case cases[] = {
+      // Counts that would crash or exhaust the machine are refused up front.
+      {sweep + "--grid-step 1 --threads 100000", "--threads"},
+      {"disturbance " + kRef + " --no-random --no-adversarial --steps 99999999", "--steps"},
+      {"proofs-check " + kRef + " --steps 2147483647", "--steps"},
+      // Numbers by the problem file's rule (io/user_number.h).
+      {sweep + "--grid-step 1e400", "double can hold"},
+      {sweep + "--grid-step 0." + std::string(100, '5'), "at most 64 characters"},
+      {sweep + "--grid-step 1e-300", "at most 20000000 grid points"},
+      {"--time-limit 0x10 bounds " + kRef, "--time-limit"},
+      {"--max-facets 99999999999999999999 bounds " + kRef, "--max-facets"},
+      {"disturbance " + kRef + " --beta -1e-10", "a number from 0 to 1"},
+      // A value is never empty.
+      {"--out '' bounds " + kRef, "--out"},
+      {sweep + "--grid-step ''", "--grid-step"},
+      {"sets " + kRef + " --svg ''", "--svg"},
+      // Lists: no empty entries, given once.
+      {"simulate " + kRef + " --x0 1,,1", "none empty"},
+      {"simulate " + kRef + " --x0 1 --x0 2", "--x0"},
+      {"simulate-l1 " + kRef + " --r 1,,2", "--r"},
+      {"simulate " + kRef + " --x0 1,2,3", "2 comma-separated numbers"},
+      {sweep.substr(0, sweep.size() - 4) + "LQR,", "an empty name"},
+      // A start outside X is bad input, as evaluation.trajectory_x0 outside X is.
+      {"simulate " + kRef + " --x0 100,100", "inside X"},
+      // A grid with a single point along an axis (δ wider than X) certifies nothing.
+      {"certify " + kRef + " --no-adversarial --grid-step 11", "at least two points along every axis"},
+  };
+  for (const Case& c : cases) {
+    const Outcome o = run_err(c.args);
+    BOOST_TEST(o.status == 2, c.args << ": " << o.err);
+    BOOST_TEST(o.err.find(c.names) != std::string::npos, c.args << ": " << o.err);
+    BOOST_TEST(o.err.find("internal") == std::string::npos, c.args);
+  }
+  // What the rule accepts: a fraction (read exactly, passed on as the nearest double), an
+  // integer in exponent form, and a time limit beyond the clock's range (no limit).
+  BOOST_TEST(run_cli("simulate " + kRef + " --x0 1/2,0 --controller LQR").status == 0);
+  BOOST_TEST(run_cli("--max-facets 1e3 bounds " + kRef).status == 0);
+  BOOST_TEST(run_cli("--time-limit 1e300 sets " + kRef).status == 0);
+}
+
+BOOST_AUTO_TEST_CASE(the_estimators_stop_at_the_time_limit) {
+  const Outcome o = run_err("--time-limit 1 disturbance " + kRef + " --no-adversarial --runs 2000000000 --steps 1");
+  BOOST_TEST(o.status == 3, o.err);
+  BOOST_TEST(o.err.find("randomised estimate") != std::string::npos, o.err);
+}
+
+BOOST_AUTO_TEST_CASE(a_file_name_that_is_not_utf8_is_carried_into_the_json) {
+  const auto dir = temp_dir("latin1_name");
+  const std::string f = (dir / "ref\xff.yaml").string();
+  std::ofstream(f, std::ios::binary) << read_file(kRef);
+  const tubecert_test::CliRun r = run_cli("sets '" + f + "' --json");
+  BOOST_TEST(r.status == 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);  // valid UTF-8, or this throws
+  BOOST_TEST(j.dump().find("ref\xef\xbf\xbd.yaml") != std::string::npos);  // the byte as U+FFFD
+}
+
+BOOST_AUTO_TEST_CASE(a_failed_run_leaves_no_directory_and_a_report_no_stale_figure) {
+  if (std::filesystem::exists("/dev/full")) {
+    const auto base = temp_dir("no_dirs");
+    BOOST_TEST(run_cli("--out " + (base / "a" / "b").string() + " bounds " + kRef + " > /dev/full").status == 2);
+    BOOST_TEST(std::filesystem::is_empty(base));  // neither a/ nor a/b/ was left behind
+  }
+  // An earlier run's figure that this report does not draw goes; other files stay.
+  const auto out = temp_dir("stale");
+  std::ofstream(out / "eval_from_an_earlier_run.svg") << "<svg/>";
+  std::ofstream(out / "notes.txt") << "mine";
+  BOOST_REQUIRE(run_cli("--out " + out.string() + " reproduce " + kRef + " --grid-step 1 --no-adversarial").status == 0);
+  BOOST_TEST(!std::filesystem::exists(out / "eval_from_an_earlier_run.svg"));
+  BOOST_TEST(std::filesystem::exists(out / "notes.txt"));
+  BOOST_TEST(std::filesystem::exists(out / "report.json"));
+}
+
+BOOST_AUTO_TEST_CASE(help_that_cannot_be_written_is_an_error) {
+  if (!std::filesystem::exists("/dev/full")) return;
+  BOOST_TEST(run_cli("--help > /dev/full").status == 2);
+  BOOST_TEST(run_cli("--version > /dev/full").status == 2);
+  BOOST_TEST(run_cli("--help > /dev/null").status == 0);
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
@@ -146,6 +147,21 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     if (e.metrics) {
       write_result(g, "report.md", io::report_markdown(e, figures));
       write_result(g, "report.html", io::report_html(e, figures));
+    }
+    // A figure or page that an earlier run left in the same directory and this run does not
+    // write (another dimension, no metrics) would stand next to this report as if it were its
+    // own: it goes when this run's files are published.
+    if (!g.out_dir.empty()) {
+      std::set<std::string> written = {"report.json"};
+      for (const io::Figure& f : figures) written.insert(f.file_name);
+      if (e.metrics) written.insert({"report.md", "report.html"});
+      std::error_code ec;
+      for (const auto& entry : std::filesystem::directory_iterator(g.out_dir, ec)) {
+        const std::string name = entry.path().filename().string();
+        const bool ours = (name.rfind("eval_", 0) == 0 && name.size() > 4 && name.ends_with(".svg")) ||
+                          name == "report.md" || name == "report.html";
+        if (ours && !written.count(name)) g.outputs->stage_removal(entry.path());
+      }
     }
 
     bool pass = true;

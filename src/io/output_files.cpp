@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <system_error>
+#include <vector>
 
 namespace tubecert::io {
 
@@ -25,16 +26,18 @@ namespace {
 constexpr int kSlots = 256;
 struct Slot {
   std::atomic<int> state{0};  // 0 free, 1 being written, 2 holds a path
+  bool directory = false;     // a directory created for the temporaries (removed when empty)
   char path[4096];
 };
 Slot g_slots[kSlots];
 
-void register_temporary(const std::string& p) {
+void register_temporary(const std::string& p, bool directory = false) {
   if (p.size() >= sizeof(Slot::path)) return;  // cannot be cleaned by a handler (still by discard)
   for (Slot& s : g_slots) {
     int expected = 0;
     if (s.state.compare_exchange_strong(expected, 1)) {
       std::memcpy(s.path, p.c_str(), p.size() + 1);
+      s.directory = directory;
       s.state.store(2);
       return;
     }
@@ -83,7 +86,12 @@ mode_t current_umask() {
 
 void unlink_staged_temporaries() noexcept {
   for (Slot& s : g_slots)
-    if (s.state.load() == 2) ::unlink(s.path);
+    if (s.state.load() == 2 && !s.directory) ::unlink(s.path);
+  // The created directories, innermost first whatever their slots' order: rmdir fails on a
+  // directory that still holds anything, so a few passes empty a nested chain.
+  for (int pass = 0; pass < 16; ++pass)
+    for (Slot& s : g_slots)
+      if (s.state.load() == 2 && s.directory) ::rmdir(s.path);
 }
 
 void install_signal_cleanup() {
@@ -101,12 +109,30 @@ void OutputFiles::discard() noexcept {
     unregister_temporary(s.temporary.string());
   }
   staged_.clear();
+  removals_.clear();
+  for (auto it = created_dirs_.rbegin(); it != created_dirs_.rend(); ++it) {
+    ::rmdir(it->c_str());  // only when empty: a file published by this run keeps it
+    unregister_temporary(it->string());
+  }
+  created_dirs_.clear();
 }
+
+void OutputFiles::stage_removal(const std::filesystem::path& path) { removals_.push_back(path); }
 
 void OutputFiles::stage(const std::filesystem::path& path, const std::string& text, const std::string& option) {
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   std::error_code ec;
+  std::vector<std::filesystem::path> missing;  // innermost first
+  for (std::filesystem::path d = dir; !d.empty() && !std::filesystem::exists(d, ec); d = d.parent_path()) {
+    missing.push_back(d);
+    if (d == d.parent_path()) break;
+  }
   std::filesystem::create_directories(dir, ec);
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it)
+    if (std::filesystem::is_directory(*it)) {
+      created_dirs_.push_back(*it);
+      register_temporary(it->string(), true);
+    }
   if (ec) throw OutputError(path, option, "cannot create the directory " + dir.string() + ": " + ec.message());
   if (std::filesystem::is_directory(path, ec))
     throw OutputError(path, option, "a directory stands at that name");
@@ -157,6 +183,10 @@ void OutputFiles::commit() {
     unregister_temporary(s.temporary.string());
     staged_.erase(staged_.begin());
   }
+  for (const std::filesystem::path& p : removals_) ::unlink(p.c_str());
+  removals_.clear();
+  for (const std::filesystem::path& d : created_dirs_) unregister_temporary(d.string());
+  created_dirs_.clear();
 }
 
 }  // namespace tubecert::io

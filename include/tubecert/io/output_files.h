@@ -32,17 +32,22 @@ class OutputFiles {
   OutputFiles& operator=(const OutputFiles&) = delete;
   ~OutputFiles();
 
-  /// Stages `text` for `path` (its parent directories are created). `option` names what
-  /// chose the path (e.g. "--out"), for the error message. Throws OutputError when the
-  /// directory cannot be created or the temporary cannot be written; staging the same
-  /// path twice replaces the earlier text.
+  /// Stages `text` for `path` (its parent directories are created, and removed again if the
+  /// run is not committed). `option` names what chose the path (e.g. "--out"), for the error
+  /// message. Throws OutputError when the directory cannot be created or the temporary cannot
+  /// be written; staging the same path twice replaces the earlier text.
   void stage(const std::filesystem::path& path, const std::string& text, const std::string& option);
 
-  /// Publishes every staged file under its name. Throws OutputError if a rename fails
-  /// (the files renamed before it stay published).
+  /// Removes `path` at commit, after the renames (a result of an earlier run that this run
+  /// does not replace and that would otherwise stand next to its results as if it were one).
+  void stage_removal(const std::filesystem::path& path);
+
+  /// Publishes every staged file under its name, then removes the staged removals. Throws
+  /// OutputError if a rename fails (the files renamed before it stay published).
   void commit();
 
-  /// Removes the temporaries of every file not yet committed (also done by the destructor).
+  /// Removes the temporaries of every file not yet committed, and the directories stage()
+  /// created if they are empty (also done by the destructor).
   void discard() noexcept;
 
   std::size_t size() const { return staged_.size(); }
@@ -53,6 +58,8 @@ class OutputFiles {
     std::string option;
   };
   std::vector<Staged> staged_;
+  std::vector<std::filesystem::path> removals_;
+  std::vector<std::filesystem::path> created_dirs_;  // outermost first
 };
 
 /// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the temporaries of every
@@ -63,7 +70,7 @@ class OutputFiles {
 void install_signal_cleanup();
 
 /// What the handlers do first, callable directly (async-signal-safe): unlink every staged
-/// temporary of the process. For tests.
+/// temporary of the process and remove the directories created for them when empty. For tests.
 void unlink_staged_temporaries() noexcept;
 
 }  // namespace tubecert::io
