@@ -307,3 +307,66 @@ BOOST_AUTO_TEST_CASE(help_that_cannot_be_written_is_an_error) {
   BOOST_TEST(run_cli("--version > /dev/full").status == 2);
   BOOST_TEST(run_cli("--help > /dev/null").status == 0);
 }
+
+BOOST_AUTO_TEST_CASE(the_parts_of_a_merge_are_checked_like_any_input) {
+  const auto dir = temp_dir("merge_parts");
+  for (int i = 1; i <= 2; ++i)
+    BOOST_REQUIRE(run_cli("--out " + dir.string() + " sweep " + kRef + " --grid-step 1 --controllers LQR,RMPC --shard " +
+                          std::to_string(i) + "/2")
+                      .status == 0);
+  const std::string s1 = (dir / "sweep-shard-1-of-2.json").string(), s2 = (dir / "sweep-shard-2-of-2.json").string();
+  BOOST_REQUIRE(run_cli("merge " + kRef + " " + s1 + " " + s2).status == 0);
+  const nlohmann::json part = nlohmann::json::parse(read_file(s1));
+  const auto tampered = [&](const std::string& name, auto change) {
+    nlohmann::json j = part;
+    change(j);
+    const std::string f = (dir / (name + ".json")).string();
+    std::ofstream(f) << j.dump();
+    return f;
+  };
+  struct Case {
+    std::string first;
+    const char* message;
+  };
+  const std::string fifo = (dir / "fifo").string();
+  BOOST_REQUIRE(tubecert_test::run_shell("mkfifo " + fifo).status == 0);
+  const Case cases[] = {
+      {"/dev/zero", "a device"},
+      {dir.string(), "a directory"},
+      {fifo, "a FIFO"},  // would block the read forever
+      {tampered("qp", [](nlohmann::json& j) { j["qp_count"] = -5; }), "the sum of the points' qp_count"},
+      {tampered("steps", [](nlohmann::json& j) { j["controllers"][0]["steps"][0] = -3; }), "steps[0]"},
+      {tampered("count", [](nlohmann::json& j) { j["shard"]["count"] = 1000000000000000LL; }),
+       "1/1000000000000000"},  // the count as given, not truncated
+      {tampered("grid", [](nlohmann::json& j) { j["grid_step"] = "1/3"; }), "shards 1 and 2 have different grids"},
+  };
+  for (const Case& c : cases) {
+    const Outcome o = run_err("merge " + kRef + " " + c.first + " " + s2);
+    BOOST_TEST(o.status == 2, c.first << ": " << o.err);
+    BOOST_TEST(o.err.find(c.message) != std::string::npos, c.first << ": " << o.err);
+  }
+  // The problem file follows the same rule.
+  const Outcome o = run_err("bounds " + fifo);
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(o.err.find("a FIFO") != std::string::npos, o.err);
+}
+
+BOOST_AUTO_TEST_CASE(options_that_would_do_nothing_or_nonsense_are_refused) {
+  struct Case {
+    std::string args;
+    const char* message;
+  };
+  const Case cases[] = {
+      {"bounds " + kRef + " --gamma0 1e-300", "above gamma0*"},  // the help says it must exceed gamma0*
+      {"bounds " + kRef + " --l1-tol 1e300", "--l1-tol"},         // not a premise failure: bad usage
+      {"sweep " + kRef + " --grid-step 1 --points", "--out DIR"},  // --points writes a file only
+      {"sets " + kRef + " --exact", "--json, --out DIR or --mpt3"},
+      {"report " + kRef, "unknown command 'report'"},
+  };
+  for (const Case& c : cases) {
+    const Outcome o = run_err(c.args);
+    BOOST_TEST(o.status == 2, c.args << ": " << o.err);
+    BOOST_TEST(o.err.find(c.message) != std::string::npos, c.args << ": " << o.err);
+  }
+  BOOST_TEST(run_cli("--json bounds " + kRef + " --gamma0 1000").status == 0);  // above gamma0* (about 502)
+}

@@ -1,4 +1,6 @@
 // tubecert bounds FILE: the theorem-bounds report (METHOD §2.5).
+#include <fmt/format.h>
+
 #include <iostream>
 #include <memory>
 
@@ -30,8 +32,11 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
       ->check(greater_than(0));
   sub->add_option("--r-inf", args->r_inf, "||r|| used in c2, (M15), (M18) (default: max |v| over V)")
       ->check(at_least(0));
-  sub->add_option("--l1-tol", args->l1_tolerance, "Certified accuracy of every l1 norm")
+  // A looser "certified" norm is not worth the name: at 1e-2 the norms behind lambda_theta < 1
+  // are already blurred in their second digit.
+  sub->add_option("--l1-tol", args->l1_tolerance, "Certified accuracy of every l1 norm (> 0, at most 0.01)")
       ->check(greater_than(0))
+      ->check(between(0, 1e-2))
       ->capture_default_str();
   return [args](const GlobalOptions& g) {
     Problem p = io::load_problem(args->file);
@@ -40,6 +45,9 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
     if (args->gamma0 > 0) opt.gamma0 = args->gamma0;
     if (args->r_inf >= 0) opt.r_inf = args->r_inf;
     TheoremBounds b = compute_bounds(p, opt);
+    if (opt.gamma0 && b.gamma0_star.value && !(*opt.gamma0 > *b.gamma0_star.value))
+      throw InputError("", "--gamma0", fmt::format("a value above gamma0* = {:.9g} (M14)", *b.gamma0_star.value),
+                       fmt::format("{:g}", *opt.gamma0));
     const std::string json = io::bounds_report_json(p, b) + "\n";
     write_result(g, "bounds.json", json);
     std::cout << (g.json ? json : io::bounds_report_text(p, b));

@@ -61,8 +61,9 @@ std::function<int(const GlobalOptions&)> setup_proofs_check(CLI::App& app) {
   sub->add_option("--max-violations", co.max_recorded_violations, "Violations shown per check")
       ->check(at_least(0))
       ->capture_default_str();
-  sub->add_option("--l1-tol", a->opt.bounds.l1_tolerance, "Certified accuracy of every l1 norm")
+  sub->add_option("--l1-tol", a->opt.bounds.l1_tolerance, "Certified accuracy of every l1 norm (> 0, at most 0.01)")
       ->check(greater_than(0))
+      ->check(between(0, 1e-2))
       ->capture_default_str();
   return [a](const GlobalOptions& g) {
     Problem p = io::load_problem(a->file);

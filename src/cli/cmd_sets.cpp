@@ -44,6 +44,10 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
                 "certificate). Without it Z stays a zonotope and K_H the sum K_bar_H + Z for n >= 3 "
                 "(docs/sets.md); the cost of the H-form grows like (n s)^(n-1)");
   return [args](const GlobalOptions& g) {
+    // --exact changes the JSON and the MPT3 lines only: alone it would be dropped without a word.
+    if (args->exact && !g.json && g.out_dir.empty() && !args->mpt3)
+      throw InputError("", "--exact", "--json, --out DIR or --mpt3 with it (it changes only those outputs)",
+                       "none of them");
     const Problem p = io::load_problem(args->file);
     const auto t_start = std::chrono::steady_clock::now();
     const design::Design d = design::make_design(p);

@@ -9,6 +9,7 @@
 
 #include "cli/command.h"
 #include "cli/evaluation.h"
+#include "tubecert/io/problem_file.h"
 #include "cli/mpi_sweep.h"
 #include "tubecert/io/sweep_report.h"
 
@@ -41,6 +42,12 @@ std::vector<control::ControllerKind> parse_controllers(const std::string& text) 
   }
   if (kinds.empty()) throw InputError("", "--controllers", "at least one controller", "none");
   return kinds;
+}
+
+// --points writes a file and nothing else: without --out it would be dropped without a word.
+void require_out_for_points(const GlobalOptions& g, bool points) {
+  if (points && g.out_dir.empty())
+    throw InputError("", "--points", "--out DIR with it (the outcomes go to DIR/sweep-points.json)", "no --out");
 }
 
 // The complete sweep's outputs: metrics, comparison JSON / text, checks. Returns the exit status.
@@ -95,6 +102,7 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
     const auto shard = eval::parse_shard(a->shard);
     if (!shard) throw InputError("", "--shard", "i/N with 1 <= i <= N (e.g. 2/4)", a->shard);
     const std::vector<control::ControllerKind> kinds = parse_controllers(a->controllers);
+    require_out_for_points(g, a->points);
     StageTimer timer;
     Prepared P;
     try {
@@ -129,6 +137,10 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
   };
 }
 
+// A partial result holds a few hundred bytes per grid point and controller: 1 GiB is far above
+// any sweep of the grid limit's size that a machine like ours can run.
+constexpr std::size_t kMaxPartBytes = std::size_t{1} << 30;
+
 struct MergeArgs {
   std::string file;
   std::vector<std::string> parts;
@@ -145,17 +157,15 @@ std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
   sub->add_option("parts", a->parts, "The N partial results (sweep-shard-I-of-N.json)")->required();
   sub->add_flag("--points", a->points, "Also write every point's outcome to sweep-points.json (with --out)");
   return [a](const GlobalOptions& g) {
+    require_out_for_points(g, a->points);
     // The parts first: they carry the grid step, so the grid is built once, at that step.
     StageTimer timer;
     std::vector<eval::SweepResult> parts;
     std::vector<std::string> fingerprints;
     for (const std::string& f : a->parts) {
-      std::ifstream in(f, std::ios::binary);
-      if (!in) throw InputError(f, "", "a readable partial result", "cannot open the file");
-      std::ostringstream s;
-      s << in.rdbuf();
       fingerprints.emplace_back();
-      parts.push_back(io::sweep_from_json(s.str(), f, &fingerprints.back()));
+      parts.push_back(io::sweep_from_json(io::read_input_file(f, kMaxPartBytes, "partial result"), f,
+                                          &fingerprints.back()));
     }
     eval::SweepResult r;
     try {

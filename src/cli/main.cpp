@@ -97,6 +97,28 @@ int main(int argc, char** argv) {
   // by the problem file's rule, integers that fit.
   apply_option_policy(app);
 
+  // An unknown command gets its own message (CLI11 would say "A subcommand is required").
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind("-", 0) == 0) {
+      const CLI::Option* o = arg.rfind("--", 0) == 0 && arg.find('=') == std::string::npos
+                                 ? app.get_option_no_throw(arg)
+                                 : nullptr;
+      if (o && o->get_items_expected_max() != 0) ++i;  // a global option's value
+      continue;
+    }
+    std::string names;
+    bool known = false;
+    for (const Command& c : commands) {
+      names += (names.empty() ? "" : ", ") + c.name;
+      known = known || c.name == arg;
+    }
+    if (known) break;
+    std::cerr << "tubecert: error: unknown command '" << arg << "' (the commands: " << names
+              << "; see --help)\n";
+    return kBadInput;
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

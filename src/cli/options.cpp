@@ -85,7 +85,7 @@ void apply_option_policy(CLI::App& app) {
   const CLI::Validator uint(unsigned_integer, "");
   const auto all = [&](CLI::App& a) {
     for (CLI::Option* o : a.get_options()) {
-      if (o->get_type_size() == 0) continue;  // a flag
+      if (o->get_items_expected_max() == 0) continue;  // a flag
       // transform() puts a validator before the option's own checks and lets it rewrite the
       // text (a fraction, "1e3"); the one put last runs first.
       const std::string type = o->get_type_name();

@@ -253,12 +253,14 @@ SweepResult merge_shards(std::vector<SweepResult> parts) {
       throw std::invalid_argument("merge: shard " + std::to_string(s + 1) + "/" + std::to_string(count) +
                                   " is missing or given twice");
     if (p.grid_step != f.grid_step || p.n_grid != f.n_grid)
-      throw std::invalid_argument("merge: shard " + std::to_string(s + 1) + " has another grid (step or size)");
-    if (p.controllers.size() != f.controllers.size())
-      throw std::invalid_argument("merge: shard " + std::to_string(s + 1) + " swept other controllers");
+      throw std::invalid_argument("merge: shards " + std::to_string(f.shard.index + 1) + " and " + std::to_string(s + 1) +
+                                  " have different grids (step or size)");
+    const std::string other = "merge: shards " + std::to_string(f.shard.index + 1) + " and " + std::to_string(s + 1) +
+                              " swept different controllers";
+    if (p.controllers.size() != f.controllers.size()) throw std::invalid_argument(other);
     for (std::size_t c = 0; c < p.controllers.size(); ++c)
       if (p.controllers[c].kind != f.controllers[c].kind || p.controllers[c].points.size() != p.point_ids.size())
-        throw std::invalid_argument("merge: shard " + std::to_string(s + 1) + " swept other controllers");
+        throw std::invalid_argument(other);
     for (std::size_t q = 0; q < p.point_ids.size(); ++q)
       if (p.point_ids[q] != s + static_cast<std::int64_t>(q) * count)
         throw std::invalid_argument("merge: shard " + std::to_string(s + 1) + " has points of another shard");

@@ -531,22 +531,33 @@ Problem parse_problem(const std::string& yaml_text, const std::string& file_name
   return reader.problem(root);
 }
 
-Problem load_problem(const std::string& path) {
+std::string read_input_file(const std::string& path, std::size_t max_bytes, const std::string& what) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw InputError(path, "", "a readable problem file", "a directory");
+  const fs::file_status st = fs::status(path, ec);
+  if (ec) throw InputError(path, "", "a readable " + what, ec.message());
+  if (!fs::is_regular_file(st)) {
+    const char* kind = fs::is_directory(st) ? "a directory"
+                       : fs::is_fifo(st)     ? "a FIFO (named pipe)"
+                       : fs::is_character_file(st) || fs::is_block_file(st) ? "a device"
+                       : fs::is_socket(st)                                  ? "a socket"
+                                                                            : "not a regular file";
+    throw InputError(path, "", "a regular file as the " + what, kind);
+  }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "a readable problem file", std::strerror(errno));
-  // Read at most kMaxProblemFileBytes + 1 bytes: a device like /dev/zero or a huge file is
-  // refused without reading it all.
-  std::string text(kMaxProblemFileBytes + 1, '\0');
+  if (!in) throw InputError(path, "", "a readable " + what, std::strerror(errno));
+  // At most max_bytes + 1 bytes: a larger file is refused without reading it all.
+  std::string text(max_bytes + 1, '\0');
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (in.bad()) throw InputError(path, "", "a readable problem file", "a read error");
+  if (in.bad()) throw InputError(path, "", "a readable " + what, "a read error");
   text.resize(static_cast<std::size_t>(in.gcount()));
-  if (text.size() > kMaxProblemFileBytes)
-    throw InputError(path, "", "a problem file of at most " + std::to_string(kMaxProblemFileBytes) + " bytes",
-                     "a larger file");
-  return parse_problem(text, path);
+  if (text.size() > max_bytes)
+    throw InputError(path, "", "a " + what + " of at most " + std::to_string(max_bytes) + " bytes", "a larger file");
+  return text;
+}
+
+Problem load_problem(const std::string& path) {
+  return parse_problem(read_input_file(path, kMaxProblemFileBytes, "problem file"), path);
 }
 
 }  // namespace tubecert::io

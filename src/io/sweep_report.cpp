@@ -27,6 +27,13 @@ namespace {
 
 constexpr const char* kFormat = "tubecert-sweep-points/1";
 
+// An int of a partial result in [lo, INT_MAX] (a count or a step; -1 for "none" where lo = -1).
+int checked_int(const json& v, int lo) {
+  const auto x = v.get<std::int64_t>();  // throws for a non-integer
+  if (x < lo || x > std::numeric_limits<int>::max()) throw std::out_of_range("out of range");
+  return static_cast<int>(x);
+}
+
 // One column per field of PointOutcome: name, writer, reader.
 struct Column {
   const char* name;
@@ -41,24 +48,24 @@ const std::vector<Column>& columns() {
        [](auto& o, const json& v) { o.feasible_outer = v.get<bool>(); }},
       {"failure", [](const auto& o) { return json(o.failure); }, [](auto& o, const json& v) { o.failure = v.get<std::string>(); }},
       {"failure_step", [](const auto& o) { return json(o.failure_step); },
-       [](auto& o, const json& v) { o.failure_step = v.get<int>(); }},
+       [](auto& o, const json& v) { o.failure_step = checked_int(v, -1); }},
       {"verified", [](const auto& o) { return json(o.verified); }, [](auto& o, const json& v) { o.verified = v.get<bool>(); }},
       {"failure_outer", [](const auto& o) { return json(o.failure_outer); },
        [](auto& o, const json& v) { o.failure_outer = v.get<std::string>(); }},
       {"failure_outer_step", [](const auto& o) { return json(o.failure_outer_step); },
-       [](auto& o, const json& v) { o.failure_outer_step = v.get<int>(); }},
+       [](auto& o, const json& v) { o.failure_outer_step = checked_int(v, -1); }},
       {"cost", [](const auto& o) { return json(o.cost); }, [](auto& o, const json& v) { o.cost = v.get<double>(); }},
       {"cost_outer", [](const auto& o) { return json(o.cost_outer); }, [](auto& o, const json& v) { o.cost_outer = v.get<double>(); }},
       {"final_error", [](const auto& o) { return json(o.final_error); },
        [](auto& o, const json& v) { o.final_error = v.get<double>(); }},
       {"reference_outside_U", [](const auto& o) { return json(o.reference_outside_U); },
-       [](auto& o, const json& v) { o.reference_outside_U = v.get<int>(); }},
-      {"qp_count", [](const auto& o) { return json(o.qp_count); }, [](auto& o, const json& v) { o.qp_count = v.get<int>(); }},
+       [](auto& o, const json& v) { o.reference_outside_U = checked_int(v, 0); }},
+      {"qp_count", [](const auto& o) { return json(o.qp_count); }, [](auto& o, const json& v) { o.qp_count = checked_int(v, 0); }},
       {"certificates_hold", [](const auto& o) { return json(o.certificates_hold); },
        [](auto& o, const json& v) { o.certificates_hold = v.get<bool>(); }},
       {"failed_certificate", [](const auto& o) { return json(o.failed_certificate); },
        [](auto& o, const json& v) { o.failed_certificate = v.get<std::string>(); }},
-      {"steps", [](const auto& o) { return json(o.steps); }, [](auto& o, const json& v) { o.steps = v.get<int>(); }},
+      {"steps", [](const auto& o) { return json(o.steps); }, [](auto& o, const json& v) { o.steps = checked_int(v, 0); }},
   };
   return c;
 }
@@ -113,10 +120,12 @@ eval::SweepResult sweep_from_json(const std::string& text, const std::string& fi
     const std::int64_t max_points = eval::GridOptions{}.max_points;
     if (s.n_grid < 0 || s.n_grid > max_points)
       throw bad("n_grid", "a count in 0.." + std::to_string(max_points), std::to_string(s.n_grid));
-    const int index = j.at("shard").at("index").get<int>(), count = j.at("shard").at("count").get<int>();
-    if (count < 1 || index < 1 || index > count)
-      throw bad("shard", "index in 1..count, count >= 1", fmt::format("{}/{}", index, count));
-    s.shard = {index - 1, count};
+    const auto index = j.at("shard").at("index").get<std::int64_t>();
+    const auto count = j.at("shard").at("count").get<std::int64_t>();
+    if (count < 1 || count > max_points || index < 1 || index > count)
+      throw bad("shard", "index/count with 1 <= index <= count <= " + std::to_string(max_points),
+                fmt::format("{}/{}", index, count));
+    s.shard = {static_cast<int>(index - 1), static_cast<int>(count)};
     const std::int64_t expected = s.n_grid > s.shard.index ? (s.n_grid - s.shard.index + count - 1) / count : 0;
     const std::int64_t n_given = j.at("n_points").get<std::int64_t>();
     if (n_given != expected)
@@ -124,7 +133,7 @@ eval::SweepResult sweep_from_json(const std::string& text, const std::string& fi
                 std::to_string(n_given));
     const auto n = static_cast<std::size_t>(expected);
     for (std::int64_t i = s.shard.index; i < s.n_grid; i += count) s.point_ids.push_back(i);
-    s.qp_count = j.at("qp_count").get<std::int64_t>();
+    s.qp_count = j.at("qp_count").get<std::int64_t>();  // checked against the points below
     const json& cs = j.at("controllers");
     if (!cs.is_array()) throw bad("controllers", "an array", cs.type_name());
     for (std::size_t c = 0; c < cs.size(); ++c) {
@@ -143,13 +152,19 @@ eval::SweepResult sweep_from_json(const std::string& text, const std::string& fi
         for (std::size_t p = 0; p < n; ++p) {
           try {
             col.set(sweep.points[p], a[p]);
-          } catch (const json::exception&) {
-            throw bad(fmt::format("{}.{}[{}]", key, col.name, p), "a value of the column's type", a[p].dump());
+          } catch (const std::exception&) {  // json::exception, or std::out_of_range from checked_int
+            throw bad(fmt::format("{}.{}[{}]", key, col.name, p), "a value of the column's type and range",
+                      a[p].dump());
           }
         }
       }
       s.controllers.push_back(std::move(sweep));
     }
+    std::int64_t qps = 0;
+    for (const eval::ControllerSweep& c : s.controllers)
+      for (const eval::PointOutcome& o : c.points) qps += o.qp_count;
+    if (s.qp_count != qps)
+      throw bad("qp_count", std::to_string(qps) + " (the sum of the points' qp_count)", std::to_string(s.qp_count));
   } catch (const json::exception& e) {
     throw bad("", "the keys of a tubecert sweep partial result", e.what());
   }

@@ -28,6 +28,12 @@ Problem load_problem(const std::string& path);
 /// load_problem refuses larger files (InputError): a problem file is a page of YAML.
 inline constexpr std::size_t kMaxProblemFileBytes = 4u << 20;
 
+/// The bytes of an input file named by the user (`what` says which, e.g. "problem file"): it
+/// must be a regular file of at most max_bytes bytes. A directory, a FIFO (which would block
+/// the read) or a device (/dev/zero would be read forever) is refused before it is opened, a
+/// larger file after max_bytes + 1 bytes. Throws InputError(path, "", …).
+std::string read_input_file(const std::string& path, std::size_t max_bytes, const std::string& what);
+
 /// Same from YAML text (file_name is used only in messages, in Problem::source_file and,
 /// when the file has no `name`, for Problem::name as its stem).
 Problem parse_problem(const std::string& yaml_text, const std::string& file_name);
