@@ -211,12 +211,17 @@ BOOST_AUTO_TEST_CASE(running_out_of_memory_is_a_limit_with_a_message_not_a_crash
   BOOST_TEST(o.status != 0, o.err);
   BOOST_TEST(std::filesystem::is_empty(out));
 #else
-  // 200000 steps of simulate-l1 as JSON need far more than 300 MiB of address space.
-  const Outcome o =
-      run_err("--memory-limit 0.3 --out " + out.string() + " simulate-l1 " + kRef + " --steps 200000 --json");
-  BOOST_TEST(o.status == 3);
-  BOOST_TEST(o.err.find("out of memory (--memory-limit reached)") != std::string::npos, o.err);
-  BOOST_TEST(std::filesystem::is_empty(out));
+  // 200000 steps of simulate-l1 as JSON need about 250 MB resident, more address space than
+  // these limits. At several limits, since where the first allocation fails decides whether the
+  // unwinding must allocate too (a large nlohmann::json being destroyed; without the reserve of
+  // main.cpp that second failure aborted the process, status 134, at 0.1 to 0.3 GiB).
+  for (const std::string limit : {"0.1", "0.15", "0.2"}) {
+    const Outcome o =
+        run_err("--memory-limit " + limit + " --out " + out.string() + " simulate-l1 " + kRef + " --steps 200000 --json");
+    BOOST_TEST(o.status == 3, limit << ": " << o.err);
+    BOOST_TEST(o.err.find("out of memory (--memory-limit reached)") != std::string::npos, o.err);
+    BOOST_TEST(std::filesystem::is_empty(out));
+  }
   BOOST_TEST(run_cli("--memory-limit 0.3 bounds " + kRef).status == 0);  // a small run fits
 #endif
 }

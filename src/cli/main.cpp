@@ -31,6 +31,21 @@ void write_result(const GlobalOptions& g, const std::string& file_name, const st
   if (g.out_dir.empty()) return;
   g.outputs->stage(std::filesystem::path(g.out_dir) / file_name, text, "--out");
 }
+namespace {
+// Under --memory-limit a failed allocation throws std::bad_alloc, and the unwinding that follows
+// may allocate again: nlohmann::json's destructor moves the children of a large array into a
+// vector of its own, and a second failure there, inside a noexcept destructor, would abort the
+// process (seen with simulate-l1 --steps 200000 --json). A reserve of address space, given back
+// at the first failure, lets the unwinding finish and the run end with its message (exit 3).
+constexpr std::size_t kOutOfMemoryReserve = std::size_t{32} << 20;
+void* g_reserve = nullptr;
+void release_reserve_and_fail() {
+  std::free(g_reserve);
+  g_reserve = nullptr;
+  throw std::bad_alloc();
+}
+}  // namespace
+
 }  // namespace tubecert::cli
 
 int main(int argc, char** argv) {
@@ -141,6 +156,8 @@ int main(int argc, char** argv) {
       std::cerr << "tubecert: error: --memory-limit: cannot set the limit: " << std::strerror(errno) << "\n";
       return kBadInput;
     }
+    g_reserve = std::malloc(kOutOfMemoryReserve);  // within the limit; freed at the first failure
+    std::set_new_handler(release_reserve_and_fail);
   }
   tubecert::set_time_limit(time_limit);
   tubecert::set_size_limits(size_limits);

@@ -546,11 +546,15 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes, cons
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "", "a readable " + what, std::strerror(errno));
-  // At most max_bytes + 1 bytes: a larger file is refused without reading it all.
-  std::string text(max_bytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  // In chunks, at most max_bytes + 1 bytes: a larger file is refused without reading it all
+  // (and a small one costs no buffer of the cap's size).
+  std::string text;
+  char chunk[1 << 16];
+  while (text.size() <= max_bytes && in.read(chunk, sizeof chunk).gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (!in) break;
+  }
   if (in.bad()) throw InputError(path, "", "a readable " + what, "a read error");
-  text.resize(static_cast<std::size_t>(in.gcount()));
   if (text.size() > max_bytes)
     throw InputError(path, "", "a " + what + " of at most " + std::to_string(max_bytes) + " bytes", "a larger file");
   return text;
