@@ -5,19 +5,18 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <new>
-#include <cmath>
-#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <iostream>
-#include <limits>
 #include <stdexcept>
 
 #include "cli/command.h"
 #include "cli/options.h"
 #include "tubecert/invariance/errors.h"
+#include "tubecert/io/user_number.h"
 #include "tubecert/limits.h"
 #include "tubecert/problem.h"
 
@@ -129,7 +128,7 @@ int main(int argc, char** argv) {
       known = known || c.name == arg;
     }
     if (known) break;
-    std::cerr << "tubecert: error: unknown command '" << arg << "' (the commands: " << names
+    std::cerr << "tubecert: error: unknown command '" << tubecert::io::printable(arg, 60) << "' (the commands: " << names
               << "; see --help)\n";
     return kBadInput;
   }
