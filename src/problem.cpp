@@ -15,8 +15,8 @@ namespace {
 std::string input_error_message(const std::string& file, const std::string& key,
                                 const std::string& expected, const std::string& got) {
   std::string msg;
-  if (!file.empty()) msg += file + ": ";
-  if (!key.empty()) msg += key + ": ";
+  if (!file.empty()) msg += io::printable(file, 200) + ": ";
+  if (!key.empty()) msg += io::printable(key, 200) + ": ";
   msg += "expected " + expected + ", got " + io::printable(got, 200);  // a user's bytes, shown safely
   return msg;
 }

@@ -339,10 +339,19 @@ BOOST_AUTO_TEST_CASE(the_parts_of_a_merge_are_checked_like_any_input) {
       {"/dev/zero", "a device"},
       {dir.string(), "a directory"},
       {fifo, "a FIFO"},  // would block the read forever
-      {tampered("qp", [](nlohmann::json& j) { j["qp_count"] = -5; }), "the sum of the points' qp_count"},
+      {tampered("qp", [](nlohmann::json& j) { j["qp_count"] = -5; }), "qp_count: expected an integer from 0"},
+      {tampered("qp_sum", [](nlohmann::json& j) { j["qp_count"] = j["qp_count"].get<int>() + 1; }),
+       "the sum of the points' qp_count"},
       {tampered("steps", [](nlohmann::json& j) { j["controllers"][0]["steps"][0] = -3; }), "steps[0]"},
+      {tampered("steps_float", [](nlohmann::json& j) { j["controllers"][0]["steps"][0] = 1.5; }), "steps[0]"},
+      {tampered("cost", [](nlohmann::json& j) { j["controllers"][0]["cost"][0] = -1.0; }), "cost[0]"},
+      {tampered("index_float", [](nlohmann::json& j) { j["shard"]["index"] = 1.5; }), "shard.index"},
       {tampered("count", [](nlohmann::json& j) { j["shard"]["count"] = 1000000000000000LL; }),
-       "1/1000000000000000"},  // the count as given, not truncated
+       "got 1000000000000000"},  // as given, not truncated
+      {tampered("index_huge", [](nlohmann::json& j) { j["shard"]["index"] = 10000000000000000000ULL; }),
+       "got 10000000000000000000"},
+      {tampered("unknown", [](nlohmann::json& j) { j["extra"] = 1; }), "an unknown key"},
+      {tampered("unknown_column", [](nlohmann::json& j) { j["controllers"][0]["extra"] = 1; }), "controllers[0].extra"},
       {tampered("grid", [](nlohmann::json& j) { j["grid_step"] = "1/3"; }), "shards 1 and 2 have different grids"},
   };
   for (const Case& c : cases) {
@@ -367,6 +376,16 @@ BOOST_AUTO_TEST_CASE(options_that_would_do_nothing_or_nonsense_are_refused) {
       {"sweep " + kRef + " --grid-step 1 --points", "--out DIR"},  // --points writes a file only
       {"sets " + kRef + " --exact", "--json, --out DIR or --mpt3"},
       {"report " + kRef, "unknown command 'report'"},
+      {"--x0 1 bounds " + kRef, "not expected"},  // a misplaced option is not an unknown command
+      // Compared exactly: the double nearest 0.01 is above it, and so is this value.
+      {"bounds " + kRef + " --l1-tol 0.0100000000000000001", "--l1-tol"},
+      {"simulate-l1 " + kRef + " --x0 -5.000000000000000000001,0", "inside X"},  // its double is -5
+      {"--memory-limit 4 sweep " + kRef + " --grid-step 1 --threads 400", "at most 128 threads"},
+      {"sweep " + kRef + " --grid-step 1 --shard 1/20000001", "N <= 20000000"},  // merge's limit too
+      {"--out /tmp sweep " + kRef + " --grid-step 1 --shard 1/2 --points", "no --shard"},
+      {"sets " + kSource + "/examples/three_state.yaml --svg /tmp", "a 2-D problem"},
+      {"disturbance " + kRef + " --method \xff", "'\\xFF'"},  // a choice's value is shown escaped
+      {"sets " + kRef + " --svg /tmp/" + std::string(5000, 'd'), "bytes in all"},  // too long: cut, exit 2
   };
   for (const Case& c : cases) {
     const Outcome o = run_err(c.args);

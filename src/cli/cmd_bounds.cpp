@@ -1,6 +1,7 @@
 // tubecert bounds FILE: the theorem-bounds report (METHOD §2.5).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
 
@@ -36,7 +37,7 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
   // are already blurred in their second digit.
   sub->add_option("--l1-tol", args->l1_tolerance, "Certified accuracy of every l1 norm (> 0, at most 0.01)")
       ->check(greater_than(0))
-      ->check(between(0, 1e-2))
+      ->check(between(0, Rational(1, 100)))
       ->capture_default_str();
   return [args](const GlobalOptions& g) {
     Problem p = io::load_problem(args->file);
@@ -46,8 +47,17 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
     if (args->r_inf >= 0) opt.r_inf = args->r_inf;
     TheoremBounds b = compute_bounds(p, opt);
     if (opt.gamma0 && b.gamma0_star.value && !(*opt.gamma0 > *b.gamma0_star.value))
-      throw InputError("", "--gamma0", fmt::format("a value above gamma0* = {:.9g} (M14)", *b.gamma0_star.value),
-                       fmt::format("{:g}", *opt.gamma0));
+      throw InputError("", "--gamma0", fmt::format("a value above gamma0* = {} (M14)", *b.gamma0_star.value),
+                       fmt::format("{}", *opt.gamma0));
+    // A norm certified less accurately than asked (rounding in double bounds the accuracy from
+    // below): its value is still a proven upper bound, and the report shows its +- error.
+    double worst = 0;
+    for (const NormEntry* e : {&b.G, &b.C, &b.kgHC, &b.H_kg_C_minus_1, &b.H_one_minus_C_kg, &b.H_H1, &b.H1})
+      worst = std::max(worst, e->error);
+    if (worst > opt.l1_tolerance)
+      std::cerr << fmt::format("tubecert: note: an l1 norm is certified to +-{:.3g} only, not to the requested "
+                               "--l1-tol {:g} (rounding in double limits the accuracy; the bounds stay proven)\n",
+                               worst, opt.l1_tolerance);
     const std::string json = io::bounds_report_json(p, b) + "\n";
     write_result(g, "bounds.json", json);
     std::cout << (g.json ? json : io::bounds_report_text(p, b));

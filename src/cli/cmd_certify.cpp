@@ -79,7 +79,7 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
       const control::ControllerSuite suite(d, sets, copt);
       eval::SweepOptions so;
       so.controllers = {control::ControllerKind::RmpcL1};
-      so.threads = a->sweep.threads;
+      so.threads = a->sweep.threads_within(g);
       so.progress = progress_bar("certify: sweep RMPC-L1");
       const eval::SweepResult r = eval::run_sweep(suite, grid, so);
       const eval::Metrics m = eval::compute_metrics(r, grid, sets, p);

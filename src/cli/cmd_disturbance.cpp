@@ -60,7 +60,7 @@ std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
   sub->add_option("--adv-steps", a->adv_steps, "Adversarial: steps k searched (default: as --steps; at most 200000)")
       ->check(CLI::Range(1, 200000));
   sub->add_option("--method", a->method, "Adversarial local search: auto, ipopt or pattern")
-      ->check(CLI::IsMember({"auto", "ipopt", "pattern"}))
+      ->check(one_of({"auto", "ipopt", "pattern"}))
       ->capture_default_str();
   sub->add_flag("--no-random", a->no_random, "Skip the randomised estimate");
   sub->add_flag("--no-adversarial", a->no_adversarial, "Skip the adversarial search");

@@ -63,7 +63,7 @@ std::function<int(const GlobalOptions&)> setup_proofs_check(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--l1-tol", a->opt.bounds.l1_tolerance, "Certified accuracy of every l1 norm (> 0, at most 0.01)")
       ->check(greater_than(0))
-      ->check(between(0, 1e-2))
+      ->check(between(0, Rational(1, 100)))
       ->capture_default_str();
   return [a](const GlobalOptions& g) {
     Problem p = io::load_problem(a->file);

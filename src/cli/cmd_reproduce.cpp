@@ -108,7 +108,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       const control::ControllerSuite suite(d, sets, copt);
       timer.mark("controllers and grid");
       eval::SweepOptions so;
-      so.threads = a->sweep.threads;
+      so.threads = a->sweep.threads_within(g);
       so.progress = progress_bar("sweep");
       sweep = eval::run_sweep(suite, grid, so);
       timer.mark("sweep");

@@ -49,6 +49,7 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
       throw InputError("", "--exact", "--json, --out DIR or --mpt3 with it (it changes only those outputs)",
                        "none of them");
     const Problem p = io::load_problem(args->file);
+    require_planar_for_svg(p, args->svg_dir);
     const auto t_start = std::chrono::steady_clock::now();
     const design::Design d = design::make_design(p);
     // Each model on its own (an IterationLimitError is a numerical failure, exit 3): a model
@@ -81,13 +82,9 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
     write_result(g, "sets.json", json);
     std::vector<std::filesystem::path> figures;
     if (!args->svg_dir.empty()) {
-      if (p.n() != 2) {
-        std::cerr << "tubecert: note: --svg draws 2-D problems only (this one has n = " << p.n() << ")\n";
-      } else {
-        for (const design::TubeSets& t : sets) {
-          figures.push_back(std::filesystem::path(args->svg_dir) / ("sets_" + t.model.key + ".svg"));
-          g.outputs->stage(figures.back(), io::sets_figure_svg(d, t), "--svg");
-        }
+      for (const design::TubeSets& t : sets) {
+        figures.push_back(std::filesystem::path(args->svg_dir) / ("sets_" + t.model.key + ".svg"));
+        g.outputs->stage(figures.back(), io::sets_figure_svg(d, t), "--svg");
       }
     }
     std::cout << (g.json ? json : io::sets_report_text(d, sets, total));

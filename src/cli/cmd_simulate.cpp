@@ -39,12 +39,13 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
   sub->add_option("--x0", a->x0, "Initial state in X, comma-separated (default: evaluation.trajectory_x0)");
   sub->add_option("--backend", a->backend, "QP solver of the MPC layers: active-set (dense, condensed; the fast path), sparse (interior point on the "
                   "non-condensed QP with SuiteSparse LDL; docs/qp.md) or ipopt (the reference)")
-      ->check(CLI::IsMember({"active-set", "sparse", "ipopt"}))
+      ->check(one_of({"active-set", "sparse", "ipopt"}))
       ->capture_default_str();
   sub->add_flag("--cold", a->cold, "Solve every QP from scratch (no warm start from the previous step)");
   sub->add_option("--svg", a->svg_dir, "Write the trajectory figure simulate.svg into DIR (2-D problems)");
   return [a](const GlobalOptions& g) {
     const Problem p = io::load_problem(a->file);
+    require_planar_for_svg(p, a->svg_dir);
     std::vector<control::ControllerKind> kinds;
     if (a->controller == "all" || a->controller == "ALL") {
       kinds.assign(control::kAllControllers.begin(), control::kAllControllers.end());
@@ -55,9 +56,10 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
     }
     Eigen::VectorXd x0;
     if (!a->x0.empty()) {
-      x0 = number_vector(a->x0, "--x0", p.n());
-      // As for evaluation.trajectory_x0: a start outside X breaks the state constraint at k = 0.
-      if (!p.X.contains(from_double(x0)))
+      const QVector exact = exact_vector(a->x0, "--x0", p.n());
+      x0 = to_double(exact);
+      // As for evaluation.trajectory_x0 (exactly): a start outside X breaks the state constraint at k = 0.
+      if (!p.X.contains(exact))
         throw InputError("", "--x0", "an initial state inside X (constraints.X)", "'" + a->x0 + "', outside X");
     } else if (p.trajectory_x0) {
       x0 = to_double(*p.trajectory_x0);
@@ -94,12 +96,8 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
     write_result(g, "simulate.json", json);
     std::filesystem::path figure;
     if (!a->svg_dir.empty()) {
-      if (p.n() != 2) {
-        std::cerr << "tubecert: note: --svg draws 2-D problems only (this one has n = " << p.n() << ")\n";
-      } else {
-        figure = std::filesystem::path(a->svg_dir) / "simulate.svg";
-        g.outputs->stage(figure, io::simulate_figure_svg(d, sets, runs), "--svg");
-      }
+      figure = std::filesystem::path(a->svg_dir) / "simulate.svg";
+      g.outputs->stage(figure, io::simulate_figure_svg(d, sets, runs), "--svg");
     }
     std::cout << (g.json ? json : io::simulate_report_text(d, runs));
     if (!g.json && !figure.empty()) std::cout << "wrote " << figure.string() << "\n";

@@ -49,8 +49,9 @@ std::function<int(const GlobalOptions&)> setup_simulate_l1(CLI::App& app) {
     const Eigen::Index n = p.n();
     eval::Scenario sc;
     if (!a->x0.empty()) {
-      sc.x0 = number_vector(a->x0, "--x0", n);
-      if (!p.X.contains(from_double(sc.x0)))
+      const QVector exact = exact_vector(a->x0, "--x0", n);
+      sc.x0 = to_double(exact);
+      if (!p.X.contains(exact))
         throw InputError("", "--x0", "an initial state inside X (constraints.X)", "'" + a->x0 + "', outside X");
     } else if (p.trajectory_x0) {
       sc.x0 = to_double(*p.trajectory_x0);

@@ -100,7 +100,12 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
   sub->add_flag("--points", a->points, "Also write every point's outcome to sweep-points.json (with --out)");
   return [a](const GlobalOptions& g) {
     const auto shard = eval::parse_shard(a->shard);
-    if (!shard) throw InputError("", "--shard", "i/N with 1 <= i <= N (e.g. 2/4)", a->shard);
+    if (!shard)
+      throw InputError("", "--shard", fmt::format("i/N with 1 <= i <= N <= {} (e.g. 2/4)", eval::kMaxShards), a->shard);
+    // A shard's file holds every point's outcome already; merge --points writes sweep-points.json.
+    if (a->points && shard->count > 1)
+      throw InputError("", "--points", "no --shard with it (merge --points writes sweep-points.json)",
+                       "--shard " + a->shard);
     const std::vector<control::ControllerKind> kinds = parse_controllers(a->controllers);
     require_out_for_points(g, a->points);
     StageTimer timer;
@@ -115,7 +120,7 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
     }
     eval::SweepOptions so;
     so.controllers = kinds;
-    so.threads = a->sweep.threads;
+    so.threads = a->sweep.threads_within(g);
     so.shard = *shard;
     so.progress = progress_bar("sweep");
     // Under mpirun (when built with MPI) the ranks split the grid and rank 0 gets the whole.

@@ -27,6 +27,7 @@ struct GlobalOptions {
   io::OutputFiles* outputs = nullptr;
   int max_mrpi_terms = MrpiOptions{}.max_terms;                        // --max-mrpi-terms
   int max_invariant_steps = MaxInvariantOptions{}.max_iterations;      // --max-invariant-steps
+  double memory_limit_gib = 0;                                         // --memory-limit (0: none)
 };
 
 /// The set options of a command, with the global iteration limits applied. Every command uses
@@ -54,6 +55,10 @@ std::vector<Command>& registry();
 /// published with the run's other outputs when the command succeeds (g.outputs). Throws
 /// io::OutputError (exit 2) when the file cannot be written.
 void write_result(const GlobalOptions& g, const std::string& file_name, const std::string& text);
+
+/// --svg draws the plane: on a problem with n != 2 it would write nothing, so it is refused
+/// (InputError naming --svg) before any work.
+void require_planar_for_svg(const Problem& p, const std::string& svg_dir);
 
 struct Registrar {
   explicit Registrar(Command c) { registry().push_back(std::move(c)); }

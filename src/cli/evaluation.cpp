@@ -44,6 +44,21 @@ Rational SweepArgs::step(const Problem& p) const {
   return *u.value;
 }
 
+// Address space one sweep thread takes: its stack (8 MiB) and its share of malloc's arenas. With
+// --memory-limit 4 sweeps of 300 threads ran and 400 failed (libgomp cannot create the thread
+// and exits, or a bad_alloc in a thread aborts): about 10-13 MiB each; this allows 16.
+constexpr double kThreadAddressSpaceGiB = 16.0 / 1024;
+
+int SweepArgs::threads_within(const GlobalOptions& g) const {
+  if (g.memory_limit_gib > 0 && threads > 0 && threads * kThreadAddressSpaceGiB > g.memory_limit_gib / 2)
+    throw InputError("", "--threads",
+                     fmt::format("at most {} threads under --memory-limit {} (each takes about 16 MiB of address "
+                                 "space; half the limit is left for the work)",
+                                 static_cast<int>(g.memory_limit_gib / 2 / kThreadAddressSpaceGiB), g.memory_limit_gib),
+                     std::to_string(threads));
+  return threads;
+}
+
 eval::GridOptions SweepArgs::grid_options() const {
   eval::GridOptions o;
   if (!grid_step.empty()) o.step_key = "--grid-step";

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli/command.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/eval/disturbance.h"
@@ -48,6 +49,8 @@ struct SweepArgs {
   Rational step(const Problem& p) const;
   /// make_grid's options, naming where the step came from.
   eval::GridOptions grid_options() const;
+  /// --threads, checked against --memory-limit (throws InputError naming both).
+  int threads_within(const GlobalOptions& g) const;
 };
 
 /// The problem and every stage before the sweep.

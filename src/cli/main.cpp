@@ -26,6 +26,12 @@ std::vector<Command>& registry() {
   return commands;
 }
 
+void require_planar_for_svg(const Problem& p, const std::string& svg_dir) {
+  if (!svg_dir.empty() && p.n() != 2)
+    throw InputError(p.source_file, "--svg", "a 2-D problem (the figures draw the plane; reproduce draws n-D slices)",
+                     "n = " + std::to_string(p.n()));
+}
+
 void write_result(const GlobalOptions& g, const std::string& file_name, const std::string& text) {
   if (g.out_dir.empty()) return;
   g.outputs->stage(std::filesystem::path(g.out_dir) / file_name, text, "--out");
@@ -64,7 +70,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
   app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json. Every file of a run appears only when the run finishes (exit 0 or 1); a failed run writes nothing");
   app.set_version_flag("--version", "tubecert " TUBECERT_VERSION);
-  double memory_limit_gib = 0;
+  double& memory_limit_gib = global.memory_limit_gib;
   app.add_option("--memory-limit", memory_limit_gib,
                  "Address-space limit in GiB (0: none); an allocation past it ends the run with exit status 3")
       ->check(at_least(0))
@@ -118,6 +124,7 @@ int main(int argc, char** argv) {
       const CLI::Option* o = arg.rfind("--", 0) == 0 && arg.find('=') == std::string::npos
                                  ? app.get_option_no_throw(arg)
                                  : nullptr;
+      if (!o && arg.rfind("--", 0) == 0 && arg.find('=') == std::string::npos) break;  // CLI11 says what it is
       if (o && o->get_items_expected_max() != 0) ++i;  // a global option's value
       continue;
     }
@@ -136,7 +143,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);  // --help, --version, or the error message
+    // --help and --version print through CLI11; an error gets our prefix, its value shown safely.
+    const int rc = e.get_exit_code() == 0 ? app.exit(e) : 1;
+    if (rc != 0)
+      std::cerr << "tubecert: error: " << tubecert::io::printable(e.what(), 300) << " (see tubecert --help)\n";
     std::cout.flush();
     if (!std::cout) {
       std::cerr << "tubecert: error: cannot write to standard output\n";
@@ -187,6 +197,11 @@ int main(int argc, char** argv) {
     return kInternal;
   } catch (const tubecert::InputError& e) {
     std::cerr << "tubecert: error: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that the system refuses (too long, a loop of links…): bad usage.
+    std::cerr << "tubecert: error: " << tubecert::io::printable(e.path1().string(), 60) << ": "
+              << e.code().message() << "\n";
     return kBadInput;
   } catch (const std::exception& e) {
     std::cerr << "tubecert: internal error: " << e.what() << "\n";

@@ -29,12 +29,15 @@ std::string expected(const std::string& what, const std::string& text) {
   return "expected " + what + ", got " + shown_value(text);
 }
 
-CLI::Validator bound(double lo, double hi, bool strict_lo, const std::string& words) {
+// Compared exactly, value and bounds: "0.0100000000000000001" is above 0.01 although its
+// double is not. `hi` empty: no upper bound.
+CLI::Validator bound(const Rational& lo, const std::optional<Rational>& hi, bool strict_lo, const std::string& words) {
   return CLI::Validator(
       [=](std::string& text) -> std::string {
-        if (const auto e = not_a_number(text)) return expected(*e, text);
-        const double v = std::stod(text);
-        return (strict_lo ? v > lo : v >= lo) && v <= hi ? "" : expected(words, text);
+        const io::UserNumber u = io::read_user_number(text);
+        if (!u.value) return expected(u.expected, text);
+        const Rational& v = *u.value;
+        return (strict_lo ? v > lo : v >= lo) && (!hi || v <= *hi) ? "" : expected(words, text);
       },
       "");
 }
@@ -44,7 +47,7 @@ CLI::Validator bound(double lo, double hi, bool strict_lo, const std::string& wo
 std::string signed_integer(std::string& text) {
   const io::UserInteger u =
       io::read_user_integer(text, std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
-  if (!u.value) return expected("an integer of at most 18 digits", text);
+  if (!u.value) return expected("an integer (of at most 18 digits)", text);
   text = std::to_string(*u.value);
   return "";
 }
@@ -62,14 +65,26 @@ std::string unsigned_integer(std::string& text) {
 
 }  // namespace
 
-CLI::Validator greater_than(double lo) {
-  return bound(lo, std::numeric_limits<double>::max(), true, fmt::format("a number > {}", lo));
+CLI::Validator greater_than(const Rational& lo) {
+  return bound(lo, std::nullopt, true, "a number > " + to_decimal_string(lo));
 }
-CLI::Validator at_least(double lo) {
-  return bound(lo, std::numeric_limits<double>::max(), false, fmt::format("a number >= {}", lo));
+CLI::Validator at_least(const Rational& lo) {
+  return bound(lo, std::nullopt, false, "a number >= " + to_decimal_string(lo));
 }
-CLI::Validator between(double lo, double hi) {
-  return bound(lo, hi, false, fmt::format("a number from {} to {}", lo, hi));
+CLI::Validator between(const Rational& lo, const Rational& hi) {
+  return bound(lo, hi, false, "a number from " + to_decimal_string(lo) + " to " + to_decimal_string(hi));
+}
+
+CLI::Validator one_of(std::vector<std::string> words) {
+  std::string list;
+  for (const std::string& w : words) list += (list.empty() ? "" : ", ") + w;
+  return CLI::Validator(
+      [words, list](std::string& text) -> std::string {
+        for (const std::string& w : words)
+          if (text == w) return "";
+        return expected("one of " + list, text);
+      },
+      "");
 }
 
 void apply_option_policy(CLI::App& app) {
@@ -99,29 +114,43 @@ void apply_option_policy(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands({})) all(*sub);
 }
 
-std::vector<double> parse_number_list(const std::string& text, const std::string& option) {
-  std::vector<double> out;
+std::vector<Rational> parse_exact_list(const std::string& text, const std::string& option) {
+  std::vector<Rational> out;
   std::size_t start = 0;
   while (true) {
     const std::size_t comma = text.find(',', start);
-    std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (item.empty()) throw InputError("", option, "comma-separated numbers, none empty", shown_value(text));
-    if (const auto e = not_a_number(item))
-      throw InputError("", option, "comma-separated numbers, each " + *e, shown_value(item) + " in " + shown_value(text));
-    out.push_back(std::stod(item));
+    io::UserNumber u = io::read_user_number(item);
+    if (!u.value)
+      throw InputError("", option, "comma-separated numbers, each " + u.expected,
+                       shown_value(item) + " in " + shown_value(text));
+    out.push_back(std::move(*u.value));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
   return out;
 }
 
-Eigen::VectorXd number_vector(const std::string& text, const std::string& option, Eigen::Index n) {
-  const std::vector<double> v = parse_number_list(text, option);
+std::vector<double> parse_number_list(const std::string& text, const std::string& option) {
+  std::vector<double> out;
+  for (const Rational& q : parse_exact_list(text, option)) out.push_back(to_double(q));
+  return out;
+}
+
+QVector exact_vector(const std::string& text, const std::string& option, Eigen::Index n) {
+  const std::vector<Rational> v = parse_exact_list(text, option);
   const auto k = static_cast<Eigen::Index>(v.size());
   if (k != n)
     throw InputError("", option, fmt::format("{} comma-separated number{}", n, n == 1 ? "" : "s"),
                      fmt::format("{} number{} ({})", k, k == 1 ? "" : "s", shown_value(text)));
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), n);
+  QVector q(n);
+  for (Eigen::Index i = 0; i < n; ++i) q(i) = v[static_cast<std::size_t>(i)];
+  return q;
+}
+
+Eigen::VectorXd number_vector(const std::string& text, const std::string& option, Eigen::Index n) {
+  return to_double(exact_vector(text, option, n));
 }
 
 }  // namespace tubecert::cli

@@ -15,21 +15,31 @@
 #include <string>
 #include <vector>
 
+#include "tubecert/geometry/rational.h"
+
 namespace tubecert::cli {
 
 /// The policy above on every option of `app` and of its subcommands (flags excepted).
 void apply_option_policy(CLI::App& app);
 
 /// Bounds (each also checks the number rule, so its message comes first whatever the order).
-CLI::Validator greater_than(double lo);
-CLI::Validator at_least(double lo);
-CLI::Validator between(double lo, double hi);
+/// The bounds are exact (between(0, Rational(1, 100)) is [0, 1/100], not the double 0.01).
+CLI::Validator greater_than(const Rational& lo);
+CLI::Validator at_least(const Rational& lo);
+CLI::Validator between(const Rational& lo, const Rational& hi);
+/// One of the given words ("expected one of auto, ipopt, pattern, got 'x'").
+CLI::Validator one_of(std::vector<std::string> words);
 
 /// A comma-separated list of numbers given to `option`: each by the number rule, none empty
 /// ("1,,2" and "1," are errors). Throws InputError naming the option.
 std::vector<double> parse_number_list(const std::string& text, const std::string& option);
 
-/// The same list as a vector of exactly n numbers ("expected 2 comma-separated numbers, got 3").
+/// The same list, exact (as the problem file reads numbers).
+std::vector<Rational> parse_exact_list(const std::string& text, const std::string& option);
+
+/// The list as a vector of exactly n numbers ("expected 2 comma-separated numbers, got 3"),
+/// exact or as doubles.
+QVector exact_vector(const std::string& text, const std::string& option, Eigen::Index n);
 Eigen::VectorXd number_vector(const std::string& text, const std::string& option, Eigen::Index n);
 
 }  // namespace tubecert::cli

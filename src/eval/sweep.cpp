@@ -31,7 +31,7 @@ QVector Grid::exact_point(Eigen::Index i) const {
 
 Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& options) {
   if (step <= 0)
-    throw InputError("", options.step_key, "a number > 0", to_decimal_string(step));
+    throw InputError("", options.step_key, "a number > 0", to_decimal_string(step, 12));
   if (X.is_empty() || X.affine_dim() != X.dim())
     throw std::invalid_argument("make_grid: X must be full-dimensional");
   const auto [lo, hi] = X.bounding_box();
@@ -47,11 +47,11 @@ Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& optio
                        "a step no larger than the narrowest side of X's bounding box (" +
                            to_decimal_string(hi(j) - lo(j), 6) + " along x" + std::to_string(j + 1) +
                            "), so that the grid has at least two points along every axis",
-                       to_decimal_string(step, 6));
+                       to_decimal_string(step, 12));
     if (!f.fits_slong_p() || f.get_si() >= options.max_points)
       throw InputError("", options.step_key,
                        "a step giving at most " + std::to_string(options.max_points) + " grid points",
-                       to_decimal_string(step, 6) + " (" +
+                       to_decimal_string(step, 12) + " (" +
                            (f.fits_slong_p() ? f.get_str() : fmt::format("{:.3g}", f.get_d())) + "+1 points along x" +
                            std::to_string(j + 1) + ")");
     count[j] = f.get_si() + 1;
@@ -60,7 +60,7 @@ Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& optio
   if (total > static_cast<double>(options.max_points))
     throw InputError("", options.step_key,
                      "a step giving at most " + std::to_string(options.max_points) + " grid points",
-                     to_decimal_string(step, 6) + " (" + fmt::format("{:.3g}", total) + " lattice points in the bounding box of X)");
+                     to_decimal_string(step, 12) + " (" + fmt::format("{:.3g}", total) + " lattice points in the bounding box of X)");
 
   Grid g;
   g.origin = lo;
@@ -112,7 +112,7 @@ std::optional<Shard> parse_shard(const std::string& text) {
   const auto r1 = std::from_chars(b, b + slash, i);
   const auto r2 = std::from_chars(b + slash + 1, b + text.size(), n);
   if (r1.ec != std::errc() || r1.ptr != b + slash || r2.ec != std::errc() || r2.ptr != b + text.size()) return std::nullopt;
-  if (n < 1 || i < 1 || i > n) return std::nullopt;
+  if (n < 1 || i < 1 || i > n || n > kMaxShards) return std::nullopt;
   return Shard{i - 1, n};
 }
 

@@ -129,7 +129,7 @@ void OutputFiles::stage(const std::filesystem::path& path, const std::string& te
   }
   std::filesystem::create_directories(dir, ec);
   for (auto it = missing.rbegin(); it != missing.rend(); ++it)
-    if (std::filesystem::is_directory(*it)) {
+    if (std::error_code e; std::filesystem::is_directory(*it, e)) {
       created_dirs_.push_back(*it);
       register_temporary(it->string(), true);
     }

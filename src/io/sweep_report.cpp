@@ -3,7 +3,9 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <functional>
+#include <initializer_list>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -27,11 +29,24 @@ namespace {
 
 constexpr const char* kFormat = "tubecert-sweep-points/1";
 
-// An int of a partial result in [lo, INT_MAX] (a count or a step; -1 for "none" where lo = -1).
+// An integer of a partial result in [lo, hi], written as one: nlohmann would turn 1.5 into 1 and
+// 1e19 into INT64_MIN. Throws std::out_of_range otherwise (the caller names the key).
+std::int64_t checked_integer(const json& v, std::int64_t lo, std::int64_t hi) {
+  if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<std::uint64_t>() > std::uint64_t(hi)))
+    throw std::out_of_range("not an integer in range");
+  const auto x = v.get<std::int64_t>();
+  if (x < lo || x > hi) throw std::out_of_range("out of range");
+  return x;
+}
+// A count or a step of a point (-1 for "none" where lo = -1).
 int checked_int(const json& v, int lo) {
-  const auto x = v.get<std::int64_t>();  // throws for a non-integer
-  if (x < lo || x > std::numeric_limits<int>::max()) throw std::out_of_range("out of range");
-  return static_cast<int>(x);
+  return static_cast<int>(checked_integer(v, lo, std::numeric_limits<int>::max()));
+}
+// A cost or an error of a point: finite and >= 0 (sums of squares and norms).
+double checked_nonnegative(const json& v) {
+  const double x = v.get<double>();
+  if (!(x >= 0) || !std::isfinite(x)) throw std::out_of_range("not a finite number >= 0");
+  return x;
 }
 
 // One column per field of PointOutcome: name, writer, reader.
@@ -54,10 +69,10 @@ const std::vector<Column>& columns() {
        [](auto& o, const json& v) { o.failure_outer = v.get<std::string>(); }},
       {"failure_outer_step", [](const auto& o) { return json(o.failure_outer_step); },
        [](auto& o, const json& v) { o.failure_outer_step = checked_int(v, -1); }},
-      {"cost", [](const auto& o) { return json(o.cost); }, [](auto& o, const json& v) { o.cost = v.get<double>(); }},
-      {"cost_outer", [](const auto& o) { return json(o.cost_outer); }, [](auto& o, const json& v) { o.cost_outer = v.get<double>(); }},
+      {"cost", [](const auto& o) { return json(o.cost); }, [](auto& o, const json& v) { o.cost = checked_nonnegative(v); }},
+      {"cost_outer", [](const auto& o) { return json(o.cost_outer); }, [](auto& o, const json& v) { o.cost_outer = checked_nonnegative(v); }},
       {"final_error", [](const auto& o) { return json(o.final_error); },
-       [](auto& o, const json& v) { o.final_error = v.get<double>(); }},
+       [](auto& o, const json& v) { o.final_error = checked_nonnegative(v); }},
       {"reference_outside_U", [](const auto& o) { return json(o.reference_outside_U); },
        [](auto& o, const json& v) { o.reference_outside_U = checked_int(v, 0); }},
       {"qp_count", [](const auto& o) { return json(o.qp_count); }, [](auto& o, const json& v) { o.qp_count = checked_int(v, 0); }},
@@ -109,35 +124,57 @@ eval::SweepResult sweep_from_json(const std::string& text, const std::string& fi
   if (!j.is_object() || !j.contains("format") || j["format"] != kFormat)
     throw bad("format", std::string("\"") + kFormat + "\"", j.is_object() && j.contains("format") ? j["format"].dump() : "none");
   eval::SweepResult s;
+  // A key's integer value, written as one and within [lo, hi]; else the value as given.
+  const auto integer = [&](const json& parent, const char* key, const std::string& path, std::int64_t lo,
+                           std::int64_t hi) {
+    const json& v = parent.at(key);
+    try {
+      return checked_integer(v, lo, hi);
+    } catch (const std::out_of_range&) {
+      throw bad(path, fmt::format("an integer from {} to {}", lo, hi), v.dump());
+    }
+  };
+  const auto only_keys = [&](const json& o, std::initializer_list<const char*> keys, const std::string& path) {
+    for (auto it = o.begin(); it != o.end(); ++it) {
+      bool known = false;
+      for (const char* k : keys) known = known || it.key() == k;
+      if (!known) throw bad(path.empty() ? it.key() : path + "." + it.key(), "only the keys tubecert sweep writes",
+                            "an unknown key");
+    }
+  };
   try {
+    only_keys(j, {"format", "problem_fingerprint", "grid_step", "n_grid", "n_points", "shard", "qp_count", "controllers"},
+              "");
     *fingerprint = j.at("problem_fingerprint").get<std::string>();
     const std::string step = j.at("grid_step").get<std::string>();
     const std::optional<Rational> q = parse_decimal(step);
     if (!q) throw bad("grid_step", "a rational p/q", step);
     s.grid_step = *q;
     if (s.grid_step <= 0) throw bad("grid_step", "a positive rational", step);
-    s.n_grid = j.at("n_grid").get<std::int64_t>();
     const std::int64_t max_points = eval::GridOptions{}.max_points;
-    if (s.n_grid < 0 || s.n_grid > max_points)
-      throw bad("n_grid", "a count in 0.." + std::to_string(max_points), std::to_string(s.n_grid));
-    const auto index = j.at("shard").at("index").get<std::int64_t>();
-    const auto count = j.at("shard").at("count").get<std::int64_t>();
-    if (count < 1 || count > max_points || index < 1 || index > count)
-      throw bad("shard", "index/count with 1 <= index <= count <= " + std::to_string(max_points),
-                fmt::format("{}/{}", index, count));
+    s.n_grid = integer(j, "n_grid", "n_grid", 0, max_points);
+    const json& shard = j.at("shard");
+    only_keys(shard, {"index", "count"}, "shard");
+    const std::int64_t count = integer(shard, "count", "shard.count", 1, eval::kMaxShards);
+    const std::int64_t index = integer(shard, "index", "shard.index", 1, count);
     s.shard = {static_cast<int>(index - 1), static_cast<int>(count)};
     const std::int64_t expected = s.n_grid > s.shard.index ? (s.n_grid - s.shard.index + count - 1) / count : 0;
-    const std::int64_t n_given = j.at("n_points").get<std::int64_t>();
+    const std::int64_t n_given = integer(j, "n_points", "n_points", 0, max_points);
     if (n_given != expected)
       throw bad("n_points", std::to_string(expected) + " (the shard's points of a grid of " + std::to_string(s.n_grid) + ")",
                 std::to_string(n_given));
     const auto n = static_cast<std::size_t>(expected);
     for (std::int64_t i = s.shard.index; i < s.n_grid; i += count) s.point_ids.push_back(i);
-    s.qp_count = j.at("qp_count").get<std::int64_t>();  // checked against the points below
+    s.qp_count = integer(j, "qp_count", "qp_count", 0, std::numeric_limits<std::int64_t>::max());  // and below
     const json& cs = j.at("controllers");
     if (!cs.is_array()) throw bad("controllers", "an array", cs.type_name());
     for (std::size_t c = 0; c < cs.size(); ++c) {
       const std::string key = fmt::format("controllers[{}]", c);
+      for (auto it = cs[c].begin(); it != cs[c].end(); ++it) {
+        bool known = it.key() == "name";
+        for (const Column& col : columns()) known = known || it.key() == col.name;
+        if (!known) throw bad(key + "." + it.key(), "only the keys tubecert sweep writes", "an unknown key");
+      }
       const std::string name = cs[c].at("name").get<std::string>();
       const auto kind = control::parse_controller(name);
       if (!kind) throw bad(key + ".name", "a controller name (LQR, MPC, ...)", name);

@@ -48,9 +48,12 @@ struct Grid {
   QVector exact_point(Eigen::Index i) const;
 };
 
+/// The default grid limit of make_grid.
+inline constexpr std::int64_t kMaxGridPoints = 20'000'000;
+
 /// Limits of make_grid (a sweep over more points is refused with an InputError).
 struct GridOptions {
-  std::int64_t max_points = 20'000'000;
+  std::int64_t max_points = kMaxGridPoints;
   /// Where δ came from, for the messages ("--grid-step" on the command line).
   std::string step_key = "evaluation.grid_step";
 };
@@ -95,7 +98,11 @@ struct Shard {
   bool operator==(const Shard&) const = default;
 };
 
-/// Parses "i/N" (1-based i, 1 <= i <= N): "2/3" is Shard{1, 3}. nullopt on anything else.
+/// The most shards a sweep may be split into (no more shards than the grid limit has points).
+inline constexpr std::int64_t kMaxShards = kMaxGridPoints;
+
+/// Parses "i/N" (1-based i, 1 <= i <= N <= kMaxShards): "2/3" is Shard{1, 3}. nullopt on
+/// anything else.
 std::optional<Shard> parse_shard(const std::string& text);
 
 struct SweepOptions {
