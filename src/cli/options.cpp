@@ -47,7 +47,7 @@ CLI::Validator bound(const Rational& lo, const std::optional<Rational>& hi, bool
 std::string signed_integer(std::string& text) {
   const io::UserInteger u =
       io::read_user_integer(text, std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
-  if (!u.value) return expected("an integer (of at most 18 digits)", text);
+  if (!u.value) return expected("an integer that 64 bits hold", text);
   text = std::to_string(*u.value);
   return "";
 }
