@@ -380,7 +380,6 @@ BOOST_AUTO_TEST_CASE(options_that_would_do_nothing_or_nonsense_are_refused) {
       // Compared exactly: the double nearest 0.01 is above it, and so is this value.
       {"bounds " + kRef + " --l1-tol 0.0100000000000000001", "--l1-tol"},
       {"simulate-l1 " + kRef + " --x0 -5.000000000000000000001,0", "inside X"},  // its double is -5
-      {"--memory-limit 4 sweep " + kRef + " --grid-step 1 --threads 400", "at most 128 threads"},
       {"sweep " + kRef + " --grid-step 1 --shard 1/20000001", "N <= 20000000"},  // merge's limit too
       {"--out /tmp sweep " + kRef + " --grid-step 1 --shard 1/2 --points", "no --shard"},
       {"sets " + kSource + "/examples/three_state.yaml --svg /tmp", "a 2-D problem"},
@@ -393,4 +392,9 @@ BOOST_AUTO_TEST_CASE(options_that_would_do_nothing_or_nonsense_are_refused) {
     BOOST_TEST(o.err.find(c.message) != std::string::npos, c.args << ": " << o.err);
   }
   BOOST_TEST(run_cli("--json bounds " + kRef + " --gamma0 1000").status == 0);  // above gamma0* (about 502)
+#ifndef TUBECERT_TEST_ASAN  // AddressSanitizer cannot run under an address-space limit (above)
+  const Outcome threads = run_err("--memory-limit 4 sweep " + kRef + " --grid-step 1 --threads 400");
+  BOOST_TEST(threads.status == 2, threads.err);
+  BOOST_TEST(threads.err.find("at most 128 threads") != std::string::npos, threads.err);
+#endif
 }

@@ -2,15 +2,13 @@
 // PART…: the grid evaluation of METHOD §5 (docs/evaluation.md).
 #include <fmt/format.h>
 
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include "cli/command.h"
 #include "cli/evaluation.h"
-#include "tubecert/io/problem_file.h"
 #include "cli/mpi_sweep.h"
+#include "tubecert/io/problem_file.h"
 #include "tubecert/io/sweep_report.h"
 
 namespace tubecert::cli {
