@@ -33,11 +33,8 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
       ->check(greater_than(0));
   sub->add_option("--r-inf", args->r_inf, "||r|| used in c2, (M15), (M18) (default: max |v| over V)")
       ->check(at_least(0));
-  // A looser "certified" norm is not worth the name: at 1e-2 the norms behind lambda_theta < 1
-  // are already blurred in their second digit.
   sub->add_option("--l1-tol", args->l1_tolerance, "Certified accuracy of every l1 norm (> 0, at most 0.01)")
-      ->check(greater_than(0))
-      ->check(between(0, Rational(1, 100)))
+      ->check(l1_tolerance())
       ->capture_default_str();
   return [args](const GlobalOptions& g) {
     Problem p = io::load_problem(args->file);

@@ -1,5 +1,7 @@
 // tubecert disturbance FILE: W (M21a) and W_ℓ1 by the experiment (M21b), a randomised
 // estimate and an adversarial search (docs/disturbance.md).
+#include <fmt/format.h>
+
 #include <iostream>
 #include <memory>
 #include <string>
@@ -36,11 +38,10 @@ std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
       "Disturbance sets: W of the plant (M21a, exact) and the l1 loop's model-error set W_l1 by the experiment "
       "(M21b), a randomised estimate and an adversarial search (docs/disturbance.md)");
   sub->add_option("file", a->file, "Problem file (YAML)")->required();
-  // Each run keeps its steps (the argmax scenarios, the adversarial layouts): cap the count
-  // so that an absurd value is refused up front instead of exhausting memory.
+  // Each run keeps its steps (the argmax scenarios, the adversarial layouts): kMaxRunSteps.
   sub->add_option("--steps", a->steps,
-                  "Steps per run for every estimator (default: the problem's N; at most 200000)")
-      ->check(CLI::Range(1, 200000));
+                  fmt::format("Steps per run for every estimator (default: the problem's N; at most {})", kMaxRunSteps))
+      ->check(run_steps());
   sub->add_option("--runs", a->runs, "Runs of the randomised estimate (M)")->check(greater_than(0))->capture_default_str();
   sub->add_option("--seed", a->seed, "Seed of the randomised estimate and of the adversarial starts")->capture_default_str();
   sub->add_option("--beta", a->beta, "Confidence parameter of the scenario statement (0 < beta < 1)")
@@ -57,8 +58,8 @@ std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
   sub->add_option("--adv-iter", a->adv_iterations, "Adversarial: Ipopt iteration limit per local search")
       ->check(greater_than(0))
       ->capture_default_str();
-  sub->add_option("--adv-steps", a->adv_steps, "Adversarial: steps k searched (default: as --steps; at most 200000)")
-      ->check(CLI::Range(1, 200000));
+  sub->add_option("--adv-steps", a->adv_steps, fmt::format("Adversarial: steps k searched (default: as --steps; at most {})", kMaxRunSteps))
+      ->check(run_steps());
   sub->add_option("--method", a->method, "Adversarial local search: auto, ipopt or pattern")
       ->check(one_of({"auto", "ipopt", "pattern"}))
       ->capture_default_str();

@@ -1,5 +1,7 @@
 // tubecert proofs-check FILE: every inequality of the ℓ1 analysis evaluated on simulated runs
 // (docs/proofs-check.md). Exit status 1 when a check whose premise holds is violated.
+#include <fmt/format.h>
+
 #include <iostream>
 #include <memory>
 
@@ -30,9 +32,9 @@ std::function<int(const GlobalOptions&)> setup_proofs_check(CLI::App& app) {
       "minimum slack, tightness, violations");
   sub->add_option("file", a->file, "Problem file (YAML)")->required();
   sub->add_option("--seed", so.seed, "Seed of every random scenario")->capture_default_str();
-  // Each run's trajectory is kept while it is checked: refuse an absurd count up front.
-  sub->add_option("--steps", so.steps, "Transitions analysed per run (at most 200000)")
-      ->check(CLI::Range(1, 200000))
+  // Each run's trajectory is kept while it is checked: kMaxRunSteps.
+  sub->add_option("--steps", so.steps, fmt::format("Transitions analysed per run (at most {})", kMaxRunSteps))
+      ->check(run_steps())
       ->capture_default_str();
   sub->add_option("--random-parameters", so.random_parameters, "Random interior points of Theta x Xi")
       ->check(at_least(0))
@@ -62,8 +64,7 @@ std::function<int(const GlobalOptions&)> setup_proofs_check(CLI::App& app) {
       ->check(at_least(0))
       ->capture_default_str();
   sub->add_option("--l1-tol", a->opt.bounds.l1_tolerance, "Certified accuracy of every l1 norm (> 0, at most 0.01)")
-      ->check(greater_than(0))
-      ->check(between(0, Rational(1, 100)))
+      ->check(l1_tolerance())
       ->capture_default_str();
   return [a](const GlobalOptions& g) {
     Problem p = io::load_problem(a->file);

@@ -36,10 +36,9 @@ std::function<int(const GlobalOptions&)> setup_simulate_l1(CLI::App& app) {
   sub->add_option("--r", a->r,
                   "Reference r(k): one value held for all k, or a comma-separated sequence whose last value "
                   "is held (default 0)");
-  // Every step is kept (x, u, rho_hat, w per step, about 1 KB of JSON): cap the count so that
-  // an absurd value is refused up front instead of exhausting memory.
-  sub->add_option("--steps", a->steps, "Number of steps (default: the problem's N; at most 200000)")
-      ->check(CLI::Range(1, 200000));
+  // Every step is kept (x, u, rho_hat, w per step): kMaxRunSteps.
+  sub->add_option("--steps", a->steps, fmt::format("Number of steps (default: the problem's N; at most {})", kMaxRunSteps))
+      ->check(run_steps());
   sub->add_option("--theta", a->theta, "True theta, comma-separated (default: uncertainty.theta_true)");
   sub->add_option("--xi", a->xi, "True xi (default: uncertainty.xi_true)")
       ->each([a](const std::string&) { a->xi_set = true; });

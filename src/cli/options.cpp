@@ -75,6 +75,12 @@ CLI::Validator between(const Rational& lo, const Rational& hi) {
   return bound(lo, hi, false, "a number from " + to_decimal_string(lo) + " to " + to_decimal_string(hi));
 }
 
+CLI::Validator run_steps() { return CLI::Range(1, kMaxRunSteps); }
+
+CLI::Validator l1_tolerance() {
+  return bound(0, Rational(1, 100), true, "a number > 0 and at most 0.01");
+}
+
 CLI::Validator one_of(std::vector<std::string> words) {
   std::string list;
   for (const std::string& w : words) list += (list.empty() ? "" : ", ") + w;

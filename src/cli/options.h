@@ -27,6 +27,17 @@ void apply_option_policy(CLI::App& app);
 CLI::Validator greater_than(const Rational& lo);
 CLI::Validator at_least(const Rational& lo);
 CLI::Validator between(const Rational& lo, const Rational& hi);
+/// The most steps a run of simulate-l1, disturbance or proofs-check may take: every step is
+/// kept (about 1 KB of JSON each for simulate-l1), so an absurd count is refused up front
+/// instead of exhausting memory.
+inline constexpr int kMaxRunSteps = 200000;
+/// A step-count option: an integer from 1 to kMaxRunSteps.
+CLI::Validator run_steps();
+
+/// --l1-tol: > 0 and at most 0.01 (a looser "certified" norm is not one: at 1e-2 the norms
+/// behind lambda_theta < 1 are already blurred in their second digit).
+CLI::Validator l1_tolerance();
+
 /// One of the given words ("expected one of auto, ipopt, pattern, got 'x'").
 CLI::Validator one_of(std::vector<std::string> words);
 
