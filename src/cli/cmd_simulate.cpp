@@ -54,18 +54,7 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
     } else {
       throw InputError("", "--controller", "one of LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1, RMPC-L1, all", a->controller);
     }
-    Eigen::VectorXd x0;
-    if (!a->x0.empty()) {
-      const QVector exact = exact_vector(a->x0, "--x0", p.n());
-      x0 = to_double(exact);
-      // As for evaluation.trajectory_x0 (exactly): a start outside X breaks the state constraint at k = 0.
-      if (!p.X.contains(exact))
-        throw InputError("", "--x0", "an initial state inside X (constraints.X)", "'" + a->x0 + "', outside X");
-    } else if (p.trajectory_x0) {
-      x0 = to_double(*p.trajectory_x0);
-    } else {
-      throw InputError(p.source_file, "--x0", "an initial state (the problem has no evaluation.trajectory_x0)", "none");
-    }
+    const Eigen::VectorXd x0 = initial_state(a->x0, p);
     if (a->backend == "ipopt" && !mpc::ipopt_qp_available())
       throw InputError("", "--backend", "active-set (this tubecert was built without Ipopt)", "ipopt");
 

@@ -47,17 +47,7 @@ std::function<int(const GlobalOptions&)> setup_simulate_l1(CLI::App& app) {
     const design::Design d = design::make_design(p, design::DesignOptions::loop_only());
     const Eigen::Index n = p.n();
     eval::Scenario sc;
-    if (!a->x0.empty()) {
-      const QVector exact = exact_vector(a->x0, "--x0", n);
-      sc.x0 = to_double(exact);
-      if (!p.X.contains(exact))
-        throw InputError("", "--x0", "an initial state inside X (constraints.X)", "'" + a->x0 + "', outside X");
-    } else if (p.trajectory_x0) {
-      sc.x0 = to_double(*p.trajectory_x0);
-    } else {
-      throw InputError(p.source_file, "--x0", "an initial state (the problem has no evaluation.trajectory_x0)",
-                       "none");
-    }
+    sc.x0 = initial_state(a->x0, p);
     if (!a->theta.empty()) {
       sc.theta = number_vector(a->theta, "--theta", n);
     } else {

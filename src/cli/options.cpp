@@ -159,4 +159,18 @@ Eigen::VectorXd number_vector(const std::string& text, const std::string& option
   return to_double(exact_vector(text, option, n));
 }
 
+Eigen::VectorXd initial_state(const std::string& text, const Problem& p) {
+  if (text.empty()) {
+    if (!p.trajectory_x0)
+      throw InputError(p.source_file, "--x0", "an initial state (the problem has no evaluation.trajectory_x0)",
+                       "none");
+    return to_double(*p.trajectory_x0);
+  }
+  const QVector exact = exact_vector(text, "--x0", p.n());
+  // A start outside X breaks the state constraint at k = 0 (decided exactly, as for the file).
+  if (!p.X.contains(exact))
+    throw InputError("", "--x0", "an initial state inside X (constraints.X)", shown_value(text) + ", outside X");
+  return to_double(exact);
+}
+
 }  // namespace tubecert::cli

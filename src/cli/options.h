@@ -17,6 +17,10 @@
 
 #include "tubecert/geometry/rational.h"
 
+namespace tubecert {
+struct Problem;
+}
+
 namespace tubecert::cli {
 
 /// The policy above on every option of `app` and of its subcommands (flags excepted).
@@ -52,5 +56,10 @@ std::vector<Rational> parse_exact_list(const std::string& text, const std::strin
 /// exact or as doubles.
 QVector exact_vector(const std::string& text, const std::string& option, Eigen::Index n);
 Eigen::VectorXd number_vector(const std::string& text, const std::string& option, Eigen::Index n);
+
+/// The initial state of simulate and simulate-l1: --x0 (`text`, n numbers, exactly inside X,
+/// as evaluation.trajectory_x0 must be) or, when empty, the problem's trajectory_x0. Throws
+/// InputError naming --x0.
+Eigen::VectorXd initial_state(const std::string& text, const Problem& p);
 
 }  // namespace tubecert::cli
