@@ -388,6 +388,9 @@ class Checker {
     if (p.r_max <= 0) fail("disturbance.r_max", "a positive number (M21b)", num(p.r_max));
     if (p.W_given) polytope(*p.W_given, n_, "disturbance.W", Origin::Member);
     if (p.W_l1_given) polytope(*p.W_l1_given, n_, "disturbance.W_l1", Origin::Member);
+    if (p.E_u_given && p.E_u_given->lo > p.E_u_given->hi)
+      fail("disturbance.E_u", "an interval with lo <= hi",
+           fmt::format("[{}, {}]", num(p.E_u_given->lo), num(p.E_u_given->hi)));
   }
 
   void filter(const FilterSpec& f) const {
@@ -436,7 +439,7 @@ void fill_defaults(Problem& p) {
     p.cbar(0) = 1;
   }
   if (p.V.lo == 0 && p.V.hi == 0) p.V = p.U;
-  if (p.r_max == 0) p.r_max = p.U.max_abs();
+  if (p.r_max == 0) p.r_max = p.V.max_abs();
 }
 
 void validate_problem(const Problem& p) { Checker(p).run(); }

@@ -105,10 +105,13 @@ struct Problem {
   Rational mrpi_epsilon = Rational(1, 20000);  // ε of (M20)
   int ball_sides = 32;              // polygon used for B(δ) in (M22)
   std::optional<QVector> trajectory_x0;
-  Rational r_max;  // reference step size for (M21b); defaults to U.max_abs()
+  Rational r_max;  // reference step size for (M21b); defaults to V.max_abs() (r is the outer signal, r ∈ V)
 
   // Disturbance sets given explicitly by the user (otherwise computed by the toolkit).
   std::optional<HalfspaceSet> W_given, W_l1_given;
+  /// The ℓ1 layer's input error set E_u ∋ u_a − k_g r (disturbance.E_u), otherwise estimated
+  /// by the (M21b) experiment (docs/method.md "The plant input in the tube").
+  std::optional<Interval> E_u_given;
 
   Rational L_theta() const;  // (M2)
   Rational L_xi() const;     // (M2)
@@ -118,7 +121,7 @@ struct Problem {
 /// Problem built in code gets the same defaults as one read from a file (n = A.rows()):
 ///   c = e1, k_m = 0, rho_hat0 = 0, Q = I, lyap_R = I, cbar = z^{n−1}   when of size 0;
 ///   V = U                  when V is [0, 0] (never valid: 0 must be interior to V);
-///   r_max = U.max_abs()    when r_max is 0 (never valid: r_max must be positive).
+///   r_max = V.max_abs()    when r_max is 0 (never valid: r_max must be positive).
 /// The scalar defaults (R, N, H, grid_step, sublevels, mrpi_epsilon, ball_sides) are the
 /// member initialisers above. Fields already set are left alone.
 void fill_defaults(Problem& p);

@@ -49,7 +49,7 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
     const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step, a->sweep.grid_options());
     std::vector<io::CheckLine> lines;
-    const design::Design d = design::make_design(p);
+    const design::Design d = design::make_design(p, design_options(g));
     timer.mark("design");
     std::vector<design::TubeSets> sets;
     try {

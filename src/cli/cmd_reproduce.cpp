@@ -64,7 +64,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
                      false, bounds.assumption2_holds ? "holds" : "fails: the bounds (M14)-(M18) are undefined"});
     timer.mark("bounds");
 
-    const design::Design d = design::make_design(p);
+    const design::Design d = design::make_design(p, design_options(g));
     timer.mark("design");
     eval::DisturbanceOptions dopt;
     dopt.run_adversarial = !a->no_adversarial;

@@ -51,7 +51,7 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
     const Problem p = io::load_problem(args->file);
     require_planar_for_svg(p, args->svg_dir);
     const auto t_start = std::chrono::steady_clock::now();
-    const design::Design d = design::make_design(p);
+    const design::Design d = design::make_design(p, design_options(g));
     // Each model on its own (an IterationLimitError is a numerical failure, exit 3): a model
     // whose tube does not fit is a finding about the design, reported with its numbers, and
     // does not hide the other model's sets.

@@ -58,7 +58,7 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
     if (a->backend == "ipopt" && !mpc::ipopt_qp_available())
       throw InputError("", "--backend", "active-set (this tubecert was built without Ipopt)", "ipopt");
 
-    const design::Design d = design::make_design(p);
+    const design::Design d = design::make_design(p, design_options(g));
     std::vector<design::TubeSets> sets;
     try {
       sets = design::compute_tube_sets(d, set_bundle_options(g));

@@ -109,7 +109,7 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
     StageTimer timer;
     Prepared P;
     try {
-      P = prepare(a->file, a->sweep, timer, set_bundle_options(g));
+      P = prepare(a->file, a->sweep, timer, set_bundle_options(g), {}, design_options(g));
     } catch (const IterationLimitError&) {
       throw;
     } catch (const InvarianceError& e) {
@@ -181,7 +181,7 @@ std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
     args.grid_step = r.grid_step.get_str();
     Prepared P;
     try {
-      P = prepare(a->file, args, timer, set_bundle_options(g));
+      P = prepare(a->file, args, timer, set_bundle_options(g), {}, design_options(g));
     } catch (const IterationLimitError&) {
       throw;
     } catch (const InvarianceError& e) {

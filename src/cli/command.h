@@ -28,7 +28,15 @@ struct GlobalOptions {
   int max_mrpi_terms = MrpiOptions{}.max_terms;                        // --max-mrpi-terms
   int max_invariant_steps = MaxInvariantOptions{}.max_iterations;      // --max-invariant-steps
   double memory_limit_gib = 0;                                         // --memory-limit (0: none)
+  bool plant_input_tube = true;  // off with --no-plant-input-tube (DesignOptions::plant_input_in_tube)
 };
+
+/// The design options of a command: the defaults with --no-plant-input-tube applied.
+inline design::DesignOptions design_options(const GlobalOptions& g) {
+  design::DesignOptions o;
+  o.plant_input_in_tube = g.plant_input_tube;
+  return o;
+}
 
 /// The set options of a command, with the global iteration limits applied. Every command uses
 /// ExplicitSets::Auto: Z and K_H are Polytopes for n <= 2; for n >= 3 Z stays a zonotope (the

@@ -66,7 +66,8 @@ eval::GridOptions SweepArgs::grid_options() const {
 }
 
 Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& timer,
-                 const SetBundleOptions& set_options, control::ControllerOptions controller_options) {
+                 const SetBundleOptions& set_options, control::ControllerOptions controller_options,
+                 const design::DesignOptions& design_opts) {
   Prepared r;
   r.file = file;
   r.problem = io::load_problem(file);
@@ -78,7 +79,7 @@ Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& tim
   }
   const Rational step = args.step(r.problem);
   timer.mark("problem");
-  r.design = std::make_unique<design::Design>(design::make_design(r.problem));
+  r.design = std::make_unique<design::Design>(design::make_design(r.problem, design_opts));
   timer.mark("design");
   r.sets = design::compute_tube_sets(*r.design, set_options);
   timer.mark("sets");
@@ -187,6 +188,21 @@ std::vector<io::CheckLine> disturbance_checks(const design::Design& d, const eva
   if (r.has_adversarial && r.adversarial.lo.size() == W_l1.dim())
     out.push_back(box_in("W_l1 contains the adversarial search's errors (" + r.adversarial.method + ")", W_l1,
                          r.adversarial.lo, r.adversarial.hi, true));
+  // E_u, the input error of the l1 layer in the plant-input tightening of RMPC-l1.
+  if (d.rmpc_l1.E_u && d.rmpc_l1.plant_input) {
+    const Polytope& E = *d.rmpc_l1.E_u;
+    auto one = [](double v) { return Eigen::VectorXd::Constant(1, v); };
+    auto e_in = [&](const std::string& name, const eval::InputErrorRange& e, bool finding_only) {
+      if (e.hi >= e.lo) out.push_back(box_in(name, E, one(e.lo), one(e.hi), finding_only));
+    };
+    e_in(std::string("E_u (") + (d.problem.E_u_given ? "given" : "the experiment") +
+             ") contains the (M21b) experiment's input errors u_a - k_g r",
+         r.experiment.e_u, false);
+    if (r.has_random)
+      e_in(fmt::format("E_u contains the random estimate's input errors ({} runs)", r.random.runs), r.random.e_u, true);
+    if (r.has_adversarial)
+      e_in("E_u contains the adversarial search's input errors (" + r.adversarial.method + ")", r.adversarial.e_u, true);
+  }
   return out;
 }
 

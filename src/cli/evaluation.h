@@ -68,7 +68,8 @@ struct Prepared {
 /// set_bundle_options in command.h; an InvarianceError propagates: the caller reports it as
 /// a finding), the controllers and the grid.
 Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& timer,
-                 const SetBundleOptions& set_options, control::ControllerOptions controller_options = {});
+                 const SetBundleOptions& set_options, control::ControllerOptions controller_options = {},
+                 const design::DesignOptions& design_opts = {});
 
 /// A progress callback that draws a bar on stderr when stderr is a terminal (else none).
 std::function<void(std::int64_t, std::int64_t)> progress_bar(const std::string& label);

@@ -69,6 +69,11 @@ int main(int argc, char** argv) {
   global.outputs = &outputs;
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
   app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json. Every file of a run appears only when the run finishes (exit 0 or 1); a failed run writes nothing");
+  bool no_plant_input_tube = false;
+  app.add_flag("--no-plant-input-tube", no_plant_input_tube,
+               "Leave the plant-input bound U out of the tube sets (docs/method.md \"The plant input in the tube\"): "
+               "the tube then covers only the outer signal v in V, and the run certificate u(k) in U fails where "
+               "the plant input leaves U");
   app.set_version_flag("--version", "tubecert " TUBECERT_VERSION);
   double& memory_limit_gib = global.memory_limit_gib;
   app.add_option("--memory-limit", memory_limit_gib,
@@ -154,6 +159,7 @@ int main(int argc, char** argv) {
     }
     return rc == 0 ? kOk : kBadInput;
   }
+  global.plant_input_tube = !no_plant_input_tube;
 
   if (memory_limit_gib > 0) {
     // The address-space limit: past it every allocation fails with std::bad_alloc, which

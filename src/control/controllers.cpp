@@ -269,6 +269,14 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
         ms.v_lo = to_double(lo(0)) + bo;
         ms.v_hi = to_double(hi(0)) - bo;
         ms.terminal = backed_off_rows(ts.sets.Xf_bar, bo);
+        if (!ts.sets.plant_rows.empty()) {
+          // The plant input in the tube: rows over (x̄_i, v_i), backed off like the others.
+          const MixedRows& pr = ts.sets.plant_rows;
+          QMatrix M(pr.rows(), pr.Px.cols() + 1);
+          M << pr.Px, pr.Pu;
+          ms.mixed = mpc::HRows{to_double(M), to_double(pr.p)};
+          for (Eigen::Index i = 0; i < ms.mixed.A.rows(); ++i) ms.mixed.b(i) -= bo * ms.mixed.A.row(i).norm();
+        }
         // A box around X̄, twice as wide and never active, so that every variable is bounded.
         auto [xlo, xhi] = ts.sets.X_bar.bounding_box();
         const Eigen::VectorXd lo_d = to_double(xlo), hi_d = to_double(xhi);

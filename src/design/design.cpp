@@ -34,6 +34,7 @@ SetModel TubeModel::set_model() const {
   m.U = V;
   m.H = H;
   m.epsilon = epsilon;
+  m.plant_input = plant_input;
   return m;
 }
 
@@ -115,6 +116,48 @@ std::string widened_text(const Rational& eta, const QVector& lo, const QVector& 
                      box_text(Polytope::box(lo, hi)), to_decimal_string(eta, 6));
 }
 
+// The plant input of both tube models (TubeModel::plant_input), DesignOptions::plant_input_in_tube.
+void set_plant_inputs(const Problem& p, Design& d, bool on) {
+  const Polytope U = to_polytope(p.U);
+  const QMatrix Px = QMatrix(-p.k_m.transpose());
+  for (TubeModel* m : {&d.rmpc, &d.rmpc_l1}) {
+    m->U = U;
+    m->plant_input.reset();
+  }
+  const bool km_zero = p.k_m.isZero();
+  const bool V_in_U = p.U.lo <= p.V.lo && p.V.hi <= p.U.hi;
+  if (!on) {
+    const std::string off = "not in the tube (plant_input_in_tube off): the tube covers the outer signal v in V only; "
+                            "the run certificate u(k) in U is checked at every step";
+    d.rmpc.plant_input_note = km_zero && V_in_U ? "u = v in V, inside U (k_m = 0)" : off;
+    d.rmpc_l1.plant_input_note = off;
+    return;
+  }
+  if (km_zero && V_in_U) {
+    d.rmpc.plant_input_note = "u = v in V, inside U (k_m = 0): the tube's V-tightening covers the plant input";
+  } else {
+    PlantInputModel pi;
+    pi.Px = Px;
+    pi.Pv = QMatrix::Constant(1, 1, Rational(1));
+    pi.U = U;
+    pi.gain_text = km_zero ? "K" : "K − k_mᵀ";
+    d.rmpc.plant_input = pi;
+    d.rmpc.plant_input_note = "in the tube: −k_m^T x̄ + v̄ ∈ U ⊖ (K − k_m^T) Z";
+  }
+  PlantInputModel pl;
+  pl.Px = Px;
+  pl.Pv = QMatrix::Constant(1, 1, d.k_g);
+  pl.U = U;
+  pl.gain_text = km_zero ? "k_g K" : "k_g K − k_mᵀ";
+  pl.error_text = "E_u";
+  if (d.rmpc_l1.E_u && !d.rmpc_l1.E_u->is_empty() &&
+      !(d.rmpc_l1.E_u->support(QVector::Constant(1, Rational(1))) == 0 &&
+        d.rmpc_l1.E_u->support(QVector::Constant(1, Rational(-1))) == 0))
+    pl.E = d.rmpc_l1.E_u;
+  d.rmpc_l1.plant_input = pl;
+  d.rmpc_l1.plant_input_note = "in the tube: −k_m^T x̄ + k_g v̄ ∈ U ⊖ ((k_g K − k_m^T) Z ⊕ E_u)";
+}
+
 }  // namespace
 
 Design make_design(const Problem& problem, const DesignOptions& options) {
@@ -141,14 +184,15 @@ Design make_design(const Problem& problem, const DesignOptions& options) {
     if (W_margin > 0) W_source += ", " + box_text(Polytope::box(wb.lo, wb.hi)) + widened_text(W_margin, lo, hi);
     W = Polytope::box(lo, hi);
   }
-  // W_ℓ1: given, or the experiment (M21b).
+  // W_ℓ1 and E_u: given, or the experiment (M21b), which records both.
+  if (!p.W_l1_given || !p.E_u_given) d.W_l1_experiment.emplace(eval::run_experiment(d.loop, options.experiment));
   Polytope W_l1;
   std::string W_l1_source;
   if (p.W_l1_given) {
     W_l1 = to_polytope(*p.W_l1_given);
     W_l1_source = "given in the problem file (disturbance.W_l1)";
   } else {
-    const eval::ExperimentResult& ex = d.W_l1_experiment.emplace(eval::run_experiment(d.loop, options.experiment));
+    const eval::ExperimentResult& ex = *d.W_l1_experiment;
     const Rational w = from_double(ex.inf);
     QVector lo = QVector::Constant(p.n(), Rational(-w)), hi = QVector::Constant(p.n(), w);
     W_l1_source = fmt::format(
@@ -166,6 +210,22 @@ Design make_design(const Problem& problem, const DesignOptions& options) {
   d.rmpc.W_margin = W_margin;
   d.rmpc_l1 = make_model(p, "rmpc_l1", d.b_l1, W_l1, W_l1_source, "disturbance.W_l1", options.gain_significant_bits);
   d.rmpc_l1.W_margin = W_l1_margin;
+
+  // E_u: given, or the experiment's symmetric box [−max |e_u(k)|, max |e_u(k)|].
+  if (p.E_u_given) {
+    d.rmpc_l1.E_u = to_polytope(*p.E_u_given);
+    d.rmpc_l1.E_u_source = "given in the problem file (disturbance.E_u)";
+  } else {
+    const eval::ExperimentResult& ex = *d.W_l1_experiment;
+    const Rational e = from_double(ex.e_u.max_abs());
+    QVector lo = QVector::Constant(1, Rational(-e)), hi = QVector::Constant(1, e);
+    d.rmpc_l1.E_u = Polytope::box(lo, hi);
+    d.rmpc_l1.E_u_source = fmt::format(
+        "(M21b) experiment, the same runs as W_l1: max |u_a(k) - k_g r(k)| = {:.17g} taken exactly; an experiment, "
+        "not a guarantee (see tubecert disturbance)",
+        ex.e_u.max_abs());
+  }
+  set_plant_inputs(p, d, options.plant_input_in_tube);
   d.has_tube_models = true;
   return d;
 }

@@ -60,7 +60,7 @@ DisturbanceSetup DisturbanceSetup::from_problem(const Problem& p) {
   s.theta_hi = to_double(p.theta_hi);
   s.xi_lo = to_double(p.Xi.lo);
   s.xi_hi = to_double(p.Xi.hi);
-  s.r_max = to_double(p.r_max != 0 ? p.r_max : p.U.max_abs());
+  s.r_max = to_double(p.r_max != 0 ? p.r_max : (p.V.lo == 0 && p.V.hi == 0 ? p.U : p.V).max_abs());
   const bool V_set = !(p.V.lo == 0 && p.V.hi == 0);
   s.r_lo = to_double(V_set ? p.V.lo : p.U.lo);
   s.r_hi = to_double(V_set ? p.V.hi : p.U.hi);
@@ -141,6 +141,35 @@ bool ErrorStats::add(const sim::L1Run& run, const Scenario& s) {
   }
   return raised;
 }
+
+}  // namespace detail
+
+double InputErrorRange::max_abs() const {
+  if (!(hi >= lo)) return 0;
+  return std::max(std::abs(lo), std::abs(hi));
+}
+
+bool InputErrorRange::add(const sim::L1Run& run, const Scenario& s, double k_g) {
+  bool widened = false;
+  const std::size_t steps = std::min(run.u_a.size(), run.r.size());
+  for (std::size_t k = 0; k < steps; ++k) {
+    const double e = run.u_a[k] - k_g * run.r[k];
+    const Eigen::VectorXd w = k < run.w.size() ? run.w[k] : Eigen::VectorXd();
+    if (e < lo) {
+      lo = e;
+      at_lo = WorstCase{s, static_cast<int>(k), -1, e, w};
+      widened = true;
+    }
+    if (e > hi) {
+      hi = e;
+      at_hi = WorstCase{s, static_cast<int>(k), -1, e, w};
+      widened = true;
+    }
+  }
+  return widened;
+}
+
+namespace detail {
 
 WorstCase worst_of_run(const sim::L1Run& run, const Scenario& s) {
   ErrorStats st(s.x0.size());
@@ -236,7 +265,9 @@ ExperimentResult run_experiment(const DisturbanceSetup& setup, const ExperimentO
         s.theta = rho.head(n);
         s.xi = rho(n);
         s.r.assign(res.steps, sign * res.r_max);
-        st.add(simulate_scenario(setup, s), s);
+        const sim::L1Run run = simulate_scenario(setup, s);
+        st.add(run, s);
+        res.e_u.add(run, s, setup.design.k_g);
         ++res.runs;
       }
     }
@@ -274,7 +305,7 @@ RandomResult run_random(const DisturbanceSetup& setup, const RandomOptions& opt,
   res.beta = opt.beta;
   // (1 − ε)^M = β  ⇔  ε = 1 − β^{1/M}; expm1/log keep it accurate for large M.
   res.epsilon = -std::expm1(std::log(opt.beta) / static_cast<double>(opt.runs));
-  if (experiment) res.runs_outside_hypercube = res.runs_outside_box = 0;
+  if (experiment) res.runs_outside_hypercube = res.runs_outside_box = res.runs_outside_E_u = 0;
   detail::ErrorStats st(n);
   long proposed = 0, accepted = 0;
   for (int i = 0; i < opt.runs; ++i) {
@@ -285,7 +316,13 @@ RandomResult run_random(const DisturbanceSetup& setup, const RandomOptions& opt,
                                              opt.max_rejections, &proposed, &accepted);
     const sim::L1Run run = simulate_scenario(setup, s);
     if (st.add(run, s)) res.argmax_index = i;
+    res.e_u.add(run, s, setup.design.k_g);
     if (experiment) {
+      const double e_max = experiment->e_u.max_abs();
+      bool out_e = false;
+      for (std::size_t k = 0; k < run.u_a.size() && k < run.r.size(); ++k)
+        if (std::abs(run.u_a[k] - setup.design.k_g * run.r[k]) > e_max) out_e = true;
+      res.runs_outside_E_u += out_e;
       bool out_cube = false, out_box = false;
       for (const Eigen::VectorXd& w : run.w) {
         for (Eigen::Index j = 0; j < n; ++j) {
@@ -317,6 +354,14 @@ bool DisturbanceReport::adversarial_outside_experiment() const {
   return has_adversarial && adversarial.max_inf > experiment.inf;
 }
 
+bool DisturbanceReport::random_outside_experiment_E_u() const {
+  return has_random && random.e_u.max_abs() > experiment.e_u.max_abs();
+}
+
+bool DisturbanceReport::adversarial_outside_experiment_E_u() const {
+  return has_adversarial && adversarial.e_u.max_abs() > experiment.e_u.max_abs();
+}
+
 DisturbanceReport estimate_disturbances(const Problem& p, const DisturbanceOptions& opt) {
   return estimate_disturbances(p, DisturbanceSetup::from_problem(p), opt);
 }
@@ -332,6 +377,10 @@ DisturbanceReport estimate_disturbances(const Problem& p, const DisturbanceSetup
   if (opt.warm_start_adversarial) {
     adv.warm_starts.push_back(rep.experiment.argmax.scenario);
     for (const WorstCase& wc : rep.experiment.argmax_per_component) adv.warm_starts.push_back(wc.scenario);
+    if (rep.experiment.e_u.max_abs() > 0) {
+      adv.input_error_warm_starts.push_back(rep.experiment.e_u.at_lo.scenario);
+      adv.input_error_warm_starts.push_back(rep.experiment.e_u.at_hi.scenario);
+    }
   }
   if (opt.run_random) {
     t0 = std::chrono::steady_clock::now();

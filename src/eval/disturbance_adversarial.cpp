@@ -118,12 +118,14 @@ class Target {
   int component() const { return i_; }
   double sign() const { return sign_; }
 
-  // s·w_i(k) of the plain-double simulation.
+  // s·w_i(k) of the plain-double simulation; for i = n (an input-error target) s·e_u(k) with
+  // e_u(k) = u_a(k) − k_g r(k).
   double value(const std::vector<double>& z) {
     ++*evaluations_;
     const sim::L1Run run = simulate_scenario(setup_, scenario_of(L_, z));
     if (!run.finite || static_cast<int>(run.w.size()) <= L_.k)
       return -std::numeric_limits<double>::infinity();
+    if (i_ == L_.n) return sign_ * (run.u_a[L_.k] - setup_.design.k_g * run.r[L_.k]);
     return sign_ * run.w[L_.k](i_);
   }
 
@@ -427,16 +429,24 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
 
   int target_index = 0;
   for (int k = 0; k < steps; ++k) {
-    for (Eigen::Index i = 0; i < n; ++i) {
+    // Components 0..n−1 of w(k), then (i = n) the input error e_u(k).
+    const Eigen::Index last = opt.input_error_targets ? n : n - 1;
+    for (Eigen::Index i = 0; i <= last; ++i) {
       for (double sign : {+1.0, -1.0}) {
         Target T(setup, opt, static_cast<int>(i), sign, k, &res.evaluations);
         const Layout& L = T.layout();
         // Candidates: warm starts, then seeded random scenarios; keep the best `starts`.
         std::vector<std::vector<double>> cand;
         for (const Scenario& s : opt.warm_starts) cand.push_back(T.project(z_of(L, s)));
+        if (i == n)
+          for (const Scenario& s : opt.input_error_warm_starts) cand.push_back(T.project(z_of(L, s)));
         for (int c = 0; c < opt.screen_samples; ++c) {
-          auto rng = detail::SplitMix64::stream(
-              opt.seed, (static_cast<std::uint64_t>(target_index) << 32) + static_cast<std::uint64_t>(c));
+          // The input-error targets draw from their own streams, so that adding them leaves
+          // the candidates of the w targets as they were.
+          const std::uint64_t stream_index =
+              i < n ? static_cast<std::uint64_t>(target_index)
+                    : 0x80000000ULL + 2 * static_cast<std::uint64_t>(k) + (sign < 0 ? 1 : 0);
+          auto rng = detail::SplitMix64::stream(opt.seed, (stream_index << 32) + static_cast<std::uint64_t>(c));
           cand.push_back(z_of(L, detail::draw_scenario(setup, rng, k + 1, opt.switch_probability,
                                                        opt.max_rejections)));
         }
@@ -478,15 +488,16 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
             const sim::L1Run run = simulate_scenario(setup, s);
             ++res.evaluations;
             stats.add(run, s);
+            res.e_u.add(run, s, setup.design.k_g);
             for (std::size_t j = 0; j < run.w.size(); ++j)
               res.max_inf_per_step(j) = std::max(res.max_inf_per_step(j), run.w[j].lpNorm<Eigen::Infinity>());
           }
         }
-        ++target_index;
+        if (i < n) ++target_index;
+        ++res.targets;
       }
     }
   }
-  res.targets = target_index;
   res.max_inf = stats.max_inf;
   res.worst = stats.argmax;
   res.per_component = stats.max_abs;

@@ -187,18 +187,20 @@ Certificate certify_point(std::string name, const Eigen::VectorXd& x, const Poly
 
 Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Polytope& S,
                                   const QMatrix& A, const QMatrix& B, const Polytope& U,
-                                  const Polytope& within) {
-  invariance_detail::check_pre_dimensions("certify_subset_of_pre", S, A, B, U, &within);
+                                  const Polytope& within, const MixedRows& mixed) {
+  invariance_detail::check_pre_dimensions("certify_subset_of_pre", S, A, B, U, &within, &mixed);
   if (K.dim() != A.rows()) throw std::invalid_argument("certify_subset_of_pre: K has the wrong dimension");
   if (K.is_empty()) return vacuous(std::move(name));
   Certificate c = certify_subset(name, K, within, "the bounding set");
   const Eigen::Index m = B.cols();
   const QMatrix& F = S.A();
   const QMatrix& G = U.A();
-  // Variables (u, t): F B u + t·1 <= g − F A v,  G u + t·1 <= h.
-  QMatrix L = QMatrix::Zero(F.rows() + G.rows(), m + 1);
-  L.block(0, 0, F.rows(), m) = F * B;
-  L.block(F.rows(), 0, G.rows(), m) = G;
+  const Eigen::Index rs = F.rows(), ru = G.rows(), rm = mixed.rows();
+  // Variables (u, t): F B u + t·1 <= g − F A v,  G u + t·1 <= h,  P_u u + t·1 <= p − P_x v.
+  QMatrix L = QMatrix::Zero(rs + ru + rm, m + 1);
+  L.block(0, 0, rs, m) = F * B;
+  L.block(rs, 0, ru, m) = G;
+  if (rm > 0) L.block(rs + ru, 0, rm, m) = mixed.Pu;
   L.col(m).setConstant(Rational(1));
   QVector c_obj = QVector::Zero(m + 1);
   c_obj(m) = 1;
@@ -206,16 +208,18 @@ Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Pol
   const QMatrix& V = K.vertices();
   for (Eigen::Index k = 0; k < V.rows(); ++k) {
     const QVector v = V.row(k).transpose();
-    QVector rhs(F.rows() + G.rows());
-    rhs.head(F.rows()) = slack_of_S.evaluate(v);
-    rhs.tail(G.rows()) = U.b();
+    QVector rhs(rs + ru + rm);
+    rhs.head(rs) = slack_of_S.evaluate(v);
+    rhs.segment(rs, ru) = U.b();
+    if (rm > 0) rhs.tail(rm) = mixed.p - mixed.Px * v;
     LpResult r = lp_maximize(L, rhs, c_obj);
     if (r.status != LpResult::Status::Optimal)  // cannot happen for non-empty bounded S, U
       throw std::logic_error("certify_subset_of_pre: margin LP not optimal");
     if (r.value < c.margin) {
       c.margin = r.value;
       c.where = "vertex " + vec_text(v) + " of the inner set: the best input " +
-                vec_text(QVector(r.x.head(m))) + " keeps A x + B u in S and u in U with slack " +
+                vec_text(QVector(r.x.head(m))) + " keeps A x + B u in S and u in U" +
+                (rm > 0 ? " (and the mixed state-input rows)" : "") + " with slack " +
                 to_decimal_string(r.value, kWhereDigits);
     }
   }
@@ -225,11 +229,11 @@ Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Pol
 
 Certificate certify_pre_subset_of(std::string name, const Polytope& S, const QMatrix& A,
                                   const QMatrix& B, const Polytope& U, const Polytope& within,
-                                  const Polytope& K) {
-  invariance_detail::check_pre_dimensions("certify_pre_subset_of", S, A, B, U, &within);
+                                  const Polytope& K, const MixedRows& mixed) {
+  invariance_detail::check_pre_dimensions("certify_pre_subset_of", S, A, B, U, &within, &mixed);
   if (K.dim() != A.rows()) throw std::invalid_argument("certify_pre_subset_of: K has the wrong dimension");
   const Eigen::Index n = A.rows(), m = B.cols();
-  const invariance_detail::HSystem L = invariance_detail::lifted_pre_system(S, A, B, U, &within);
+  const invariance_detail::HSystem L = invariance_detail::lifted_pre_system(S, A, B, U, &within, &mixed);
   if (S.is_empty() || U.is_empty() || within.is_empty() || !lp_feasible(L.A, L.b))
     return vacuous(std::move(name));
   if (K.is_empty()) return outer_empty(std::move(name), "the claimed set");

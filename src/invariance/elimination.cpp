@@ -166,7 +166,7 @@ HSystem fourier_motzkin(const HSystem& s_in, Eigen::Index k, bool bounded) {
 }
 
 void check_pre_dimensions(const char* who, const Polytope& S, const QMatrix& A, const QMatrix& B,
-                          const Polytope& U, const Polytope* within) {
+                          const Polytope& U, const Polytope* within, const MixedRows* mixed) {
   const Eigen::Index n = A.rows();
   auto fail = [&](const std::string& what) { throw std::invalid_argument(std::string(who) + ": " + what); };
   if (A.cols() != n || n == 0) fail("A must be square and non-empty, got " + std::to_string(A.rows()) + "x" + std::to_string(A.cols()));
@@ -175,17 +175,24 @@ void check_pre_dimensions(const char* who, const Polytope& S, const QMatrix& A, 
   if (S.dim() != n) fail("S is in R^" + std::to_string(S.dim()) + ", expected R^" + std::to_string(n));
   if (U.dim() != B.cols()) fail("U is in R^" + std::to_string(U.dim()) + ", expected R^" + std::to_string(B.cols()));
   if (within && within->dim() != n) fail("the bounding set is in R^" + std::to_string(within->dim()) + ", expected R^" + std::to_string(n));
+  if (mixed && !mixed->empty() &&
+      (mixed->Px.rows() != mixed->rows() || mixed->Px.cols() != n || mixed->Pu.rows() != mixed->rows() ||
+       mixed->Pu.cols() != B.cols()))
+    fail("the mixed rows must be r x n and r x m with r offsets, got " + std::to_string(mixed->Px.rows()) + "x" +
+         std::to_string(mixed->Px.cols()) + " and " + std::to_string(mixed->Pu.rows()) + "x" +
+         std::to_string(mixed->Pu.cols()) + " with " + std::to_string(mixed->rows()));
 }
 
 HSystem lifted_pre_system(const Polytope& S, const QMatrix& A, const QMatrix& B, const Polytope& U,
-                          const Polytope* within) {
+                          const Polytope* within, const MixedRows* mixed) {
   const Eigen::Index n = A.rows(), m = B.cols();
   const QMatrix& F = S.A();
   const QMatrix& G = U.A();
   const Eigen::Index rs = F.rows(), ru = G.rows(), rw = within ? within->A().rows() : 0;
+  const Eigen::Index rm = mixed ? mixed->rows() : 0;
   HSystem L;
-  L.A = QMatrix::Zero(rs + ru + rw, n + m);
-  L.b.resize(rs + ru + rw);
+  L.A = QMatrix::Zero(rs + ru + rw + rm, n + m);
+  L.b.resize(rs + ru + rw + rm);
   L.A.block(0, 0, rs, n) = F * A;
   L.A.block(0, n, rs, m) = F * B;
   L.b.head(rs) = S.b();
@@ -193,7 +200,12 @@ HSystem lifted_pre_system(const Polytope& S, const QMatrix& A, const QMatrix& B,
   L.b.segment(rs, ru) = U.b();
   if (within) {
     L.A.block(rs + ru, 0, rw, n) = within->A();
-    L.b.tail(rw) = within->b();
+    L.b.segment(rs + ru, rw) = within->b();
+  }
+  if (rm > 0) {
+    L.A.block(rs + ru + rw, 0, rm, n) = mixed->Px;
+    L.A.block(rs + ru + rw, n, rm, m) = mixed->Pu;
+    L.b.tail(rm) = mixed->p;
   }
   return L;
 }

@@ -6,6 +6,7 @@
 
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/rational.h"
+#include "tubecert/invariance/mixed_rows.h"
 
 namespace tubecert::invariance_detail {
 
@@ -34,12 +35,14 @@ HSystem remove_redundant_rows(const HSystem& s);
 HSystem fourier_motzkin(const HSystem& s, Eigen::Index k, bool bounded);
 
 /// Lifted system of Pre(S) in (x, u) ∈ R^{n+m}:
-///   F (A x + B u) <= g  (S = {F y <= g}),  G u <= h  (U = {G u <= h}),  E x <= e (within).
+///   F (A x + B u) <= g  (S = {F y <= g}),  G u <= h  (U = {G u <= h}),  E x <= e (within),
+///   P_x x + P_u u <= p (mixed, when given and not empty).
 HSystem lifted_pre_system(const Polytope& S, const QMatrix& A, const QMatrix& B, const Polytope& U,
-                          const Polytope* within);
+                          const Polytope* within, const MixedRows* mixed = nullptr);
 
-/// Throws std::invalid_argument unless A is n×n, B n×m, S ⊂ Rⁿ, U ⊂ R^m (and within ⊂ Rⁿ).
+/// Throws std::invalid_argument unless A is n×n, B n×m, S ⊂ Rⁿ, U ⊂ R^m (and within ⊂ Rⁿ,
+/// mixed r×n and r×m with r offsets).
 void check_pre_dimensions(const char* who, const Polytope& S, const QMatrix& A, const QMatrix& B,
-                          const Polytope& U, const Polytope* within);
+                          const Polytope& U, const Polytope* within, const MixedRows* mixed = nullptr);
 
 }  // namespace tubecert::invariance_detail

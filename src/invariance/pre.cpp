@@ -33,12 +33,12 @@ HalfspaceSet pre_set_halfspaces(const Polytope& S, const QMatrix& A, const QMatr
 }
 
 Polytope pre_set(const Polytope& S, const QMatrix& A, const QMatrix& B, const Polytope& U,
-                 const Polytope& within) {
-  check_pre_dimensions("pre_set", S, A, B, U, &within);
+                 const Polytope& within, const MixedRows& mixed) {
+  check_pre_dimensions("pre_set", S, A, B, U, &within, &mixed);
   const Eigen::Index n = A.rows();
   if (S.is_empty() || U.is_empty() || within.is_empty()) return Polytope::empty(n);
   // The lifted polytope is bounded (x ∈ within, u ∈ U), so every elimination stays bounded.
-  HSystem r = fourier_motzkin(lifted_pre_system(S, A, B, U, &within), B.cols(), /*bounded=*/true);
+  HSystem r = fourier_motzkin(lifted_pre_system(S, A, B, U, &within, &mixed), B.cols(), /*bounded=*/true);
   if (is_trivially_infeasible(r)) return Polytope::empty(n);
   return Polytope::from_halfspaces(r.A, r.b).remove_redundancy();
 }
@@ -63,10 +63,10 @@ Polytope project_vertices(const QMatrix& V, Eigen::Index n) {
 }
 
 Polytope pre_by_vertices_impl(const Polytope& S, const QMatrix& A, const QMatrix& B,
-                              const Polytope& U, const Polytope* within) {
+                              const Polytope& U, const Polytope* within, const MixedRows* mixed = nullptr) {
   const Eigen::Index n = A.rows();
   if (S.is_empty() || U.is_empty() || (within && within->is_empty())) return Polytope::empty(n);
-  HSystem L = lifted_pre_system(S, A, B, U, within);
+  HSystem L = lifted_pre_system(S, A, B, U, within, mixed);
   Polytope lifted;
   try {
     lifted = Polytope::from_halfspaces(L.A, L.b);
@@ -82,9 +82,9 @@ Polytope pre_by_vertices_impl(const Polytope& S, const QMatrix& A, const QMatrix
 }  // namespace
 
 Polytope pre_set_by_vertices(const Polytope& S, const QMatrix& A, const QMatrix& B,
-                             const Polytope& U, const Polytope& within) {
-  check_pre_dimensions("pre_set_by_vertices", S, A, B, U, &within);
-  return pre_by_vertices_impl(S, A, B, U, &within);
+                             const Polytope& U, const Polytope& within, const MixedRows& mixed) {
+  check_pre_dimensions("pre_set_by_vertices", S, A, B, U, &within, &mixed);
+  return pre_by_vertices_impl(S, A, B, U, &within, &mixed);
 }
 
 Polytope pre_set_by_vertices(const Polytope& S, const QMatrix& A, const QMatrix& B,
@@ -110,9 +110,9 @@ Polytope pre_set_by_inverse(const Polytope& S, const QMatrix& A, const QMatrix& 
 
 std::vector<Polytope> robust_controllable_sets(const Polytope& Xf_bar, const QMatrix& A,
                                                const QMatrix& B, const Polytope& U_bar,
-                                               const Polytope& X_bar, int H) {
+                                               const Polytope& X_bar, int H, const MixedRows& mixed) {
   if (H < 0) throw std::invalid_argument("robust_controllable_sets: H must be >= 0, got " + std::to_string(H));
-  check_pre_dimensions("robust_controllable_sets", Xf_bar, A, B, U_bar, &X_bar);
+  check_pre_dimensions("robust_controllable_sets", Xf_bar, A, B, U_bar, &X_bar, &mixed);
   std::vector<Polytope> K;
   K.reserve(static_cast<std::size_t>(H) + 1);
   K.push_back(Xf_bar.remove_redundancy());  // K̄_0 = X̄f
@@ -125,7 +125,8 @@ std::vector<Polytope> robust_controllable_sets(const Polytope& Xf_bar, const QMa
     // for the 556-facet step of examples/two_mass_drive.yaml).
     const Polytope& S = K.back();
     const bool by_vertices = A.rows() >= 3 && S.num_facets() >= kPreVertexMethodFacets;
-    K.push_back(by_vertices ? pre_set_by_vertices(S, A, B, U_bar, X_bar) : pre_set(S, A, B, U_bar, X_bar));
+    K.push_back(by_vertices ? pre_set_by_vertices(S, A, B, U_bar, X_bar, mixed)
+                            : pre_set(S, A, B, U_bar, X_bar, mixed));
   }
   return K;
 }

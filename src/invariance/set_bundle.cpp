@@ -7,6 +7,7 @@
 #include <string>
 
 #include "tubecert/geometry/lp.h"
+#include "tubecert/geometry/polytope_text.h"
 #include "tubecert/invariance/pre.h"
 #include "tubecert/invariance/tightening.h"
 #include "tubecert/limits.h"
@@ -26,9 +27,30 @@ void check_model(const SetModel& m) {
   if (m.epsilon <= 0) fail("epsilon must be > 0");
   if (m.X.is_empty()) fail("X is empty");
   if (m.U.is_empty()) fail("U is empty");
+  if (m.plant_input) {
+    const PlantInputModel& pi = *m.plant_input;
+    if (pi.Px.rows() != 1 || pi.Px.cols() != n) fail("plant_input.Px must be 1 x n");
+    if (pi.Pv.rows() != 1 || pi.Pv.cols() != m.B.cols()) fail("plant_input.Pv must be 1 x m");
+    if (pi.U.dim() != 1 || pi.U.is_empty()) fail("plant_input.U must be a non-empty interval");
+    if (pi.E && (pi.E->dim() != 1 || pi.E->is_empty())) fail("plant_input.E must be a non-empty interval");
+  }
+}
+
+// The map z ↦ (P_x + P_v K) z of the plant input's tube part.
+QMatrix plant_gain(const SetModel& m) { return m.plant_input->Px + m.plant_input->Pv * m.K; }
+
+// Name of the plant-input tightening certificate: "Ū ⊕ (K − k_mᵀ) Z [⊕ E_u] ⊆ U".
+std::string plant_tightening_name(const PlantInputModel& pi) {
+  return "Ū ⊕ (" + pi.gain_text + ") Z" + (pi.E ? " ⊕ " + pi.error_text : std::string()) + " ⊆ U";
 }
 
 std::string jtext(int j) { return std::to_string(j); }
+
+// The stored Ū_plant of a bundle whose model has a plant input.
+const Polytope& plant_set(const SetBundle& s) {
+  if (!s.U_plant_bar) throw std::invalid_argument("certify_set_bundle: the model has a plant input, the sets have no Ū");
+  return *s.U_plant_bar;
+}
 
 }  // namespace
 
@@ -63,10 +85,19 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
     s.X_bar = tighten_state_constraints(model.X, *s.Z_zonotope);
     s.U_bar = tighten_input_constraints(model.U, model.K, *s.Z_zonotope);
   }
+  if (model.plant_input) {
+    // Ū_plant = U_plant ⊖ (P_x + P_v K) Z ⊖ E (the difference by a sum is the difference by each).
+    const PlantInputModel& pi = *model.plant_input;
+    Polytope Up = s.explicit_sets ? tighten_input_constraints(pi.U, plant_gain(model), s.Z)
+                                  : tighten_input_constraints(pi.U, plant_gain(model), *s.Z_zonotope);
+    if (pi.E && !Up.is_empty()) Up = tighten_state_constraints(Up, *pi.E);
+    s.U_plant_bar = std::move(Up);
+  }
   if (model.A.rows() >= 3 && opt.tightening_round_bits > 0) {
     s.tightening_round_bits = opt.tightening_round_bits;
     s.X_bar = round_offsets_inward(s.X_bar, s.tightening_round_bits);
     s.U_bar = round_offsets_inward(s.U_bar, s.tightening_round_bits);
+    if (s.U_plant_bar) s.U_plant_bar = round_offsets_inward(*s.U_plant_bar, s.tightening_round_bits);
   }
   s.timings.tightening = lap();
   if (s.X_bar.is_empty()) {
@@ -84,28 +115,54 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
   if (s.U_bar.is_empty()) {
     const QVector k = model.K.row(0).transpose();
     const Rational up = s.Z_support(k), down = s.Z_support(QVector(-k));
-    throw InvarianceError("U ⊖ K Z is empty: the ancillary feedback K Z needs more input than U allows (K Z spans [" +
-                          to_decimal_string(-down, 6) + ", " + to_decimal_string(up, 6) + "])");
+    throw InvarianceError("V ⊖ K Z is empty: the ancillary feedback K Z needs more of the outer signal than V allows "
+                          "(K Z spans [" + to_decimal_string(-down, 6) + ", " + to_decimal_string(up, 6) + "])");
+  }
+  if (s.U_plant_bar) {
+    if (s.U_plant_bar->is_empty()) {
+      const PlantInputModel& pi = *model.plant_input;
+      const QVector g = plant_gain(model).row(0).transpose();
+      const Rational up = s.Z_support(g), down = s.Z_support(QVector(-g));
+      std::string e;
+      if (pi.E) {
+        QVector one = QVector::Constant(1, Rational(1));
+        e = ", " + pi.error_text + " spans [" + to_decimal_string(-pi.E->support(QVector(-one)), 6) + ", " +
+            to_decimal_string(pi.E->support(one), 6) + "]";
+      }
+      throw InvarianceError("U ⊖ ((" + pi.gain_text + ") Z" + (pi.E ? " ⊕ " + pi.error_text : std::string()) +
+                            ") is empty: the plant input's tube part needs more than U allows ((" + pi.gain_text +
+                            ") Z spans [" + to_decimal_string(-down, 6) + ", " + to_decimal_string(up, 6) + "]" + e +
+                            ", U = " + box_text(pi.U) + ")");
+    }
+    // Rows a (P_x x̄ + P_v v̄) <= b on the pair (x̄, v̄), from Ū_plant's canonical rows.
+    const Polytope& Up = *s.U_plant_bar;
+    s.plant_rows.Px = Up.A() * model.plant_input->Px;
+    s.plant_rows.Pu = Up.A() * model.plant_input->Pv;
+    s.plant_rows.p = Up.b();
   }
 
   stage.reset();
   stage.emplace("the terminal sets (Gilbert–Tan)");
-  MaxInvariantResult xf = max_invariant_set(s.A_K, admissible_set(s.X_bar, model.K, s.U_bar), opt.max_invariant);
+  Polytope admissible = admissible_set(s.X_bar, model.K, s.U_bar);
+  if (s.U_plant_bar) admissible = admissible_set(admissible, plant_gain(model), *s.U_plant_bar);
+  MaxInvariantResult xf = max_invariant_set(s.A_K, admissible, opt.max_invariant);
   if (xf.set.is_empty())
-    throw InvarianceError("the terminal set X̄f is empty: {x ∈ X̄ : K x ∈ Ū} contains no invariant point");
+    throw InvarianceError(std::string("the terminal set X̄f is empty: {x ∈ X̄ : K x ∈ V̄") +
+                          (s.U_plant_bar ? ", (" + model.plant_input->gain_text + ") x ∈ Ū" : std::string()) +
+                          "} contains no invariant point");
   s.Xf_bar = xf.set;
   s.Xf_bar_iterations = xf.iterations;
 
   MaxInvariantResult xn = max_invariant_set(s.A_K, admissible_set(model.X, model.K, model.U), opt.max_invariant);
   if (xn.set.is_empty())
-    throw InvarianceError("the nominal terminal set Xf is empty: {x ∈ X : K x ∈ U} contains no invariant point");
+    throw InvarianceError("the nominal terminal set Xf is empty: {x ∈ X : K x ∈ V} contains no invariant point");
   s.Xf_nominal = xn.set;
   s.Xf_nominal_iterations = xn.iterations;
   s.timings.terminal_sets = lap();
 
   stage.reset();
   stage.emplace("the Pre recursion (M24)");
-  s.K_bar = robust_controllable_sets(s.Xf_bar, model.A, model.B, s.U_bar, s.X_bar, model.H);  // (M24)
+  s.K_bar = robust_controllable_sets(s.Xf_bar, model.A, model.B, s.U_bar, s.X_bar, model.H, s.plant_rows);  // (M24)
   s.timings.controllable_sets = lap();
   stage.reset();
   stage.emplace("K_H = K̄_H ⊕ Z");
@@ -127,24 +184,45 @@ std::vector<Certificate> certify_set_bundle(const SetModel& model, const SetBund
     c.push_back(certify_sum_subset("A_K Z ⊕ W ⊆ Z", {{A_K, s.Z}, {QMatrix(), model.W}}, s.Z, "Z"));
     // Tightening.
     c.push_back(certify_sum_subset("X̄ ⊕ Z ⊆ X", {{QMatrix(), s.X_bar}, {QMatrix(), s.Z}}, model.X, "X"));
-    c.push_back(certify_sum_subset("Ū ⊕ K Z ⊆ U", {{QMatrix(), s.U_bar}, {model.K, s.Z}}, model.U, "U"));
+    c.push_back(certify_sum_subset("V̄ ⊕ K Z ⊆ V", {{QMatrix(), s.U_bar}, {model.K, s.Z}}, model.U, "V"));
+    if (model.plant_input) {
+      std::vector<MappedPolytope> terms{{QMatrix(), plant_set(s)}, {plant_gain(model), s.Z}};
+      if (model.plant_input->E) terms.push_back({QMatrix(), *model.plant_input->E});
+      c.push_back(certify_sum_subset(plant_tightening_name(*model.plant_input), terms, model.plant_input->U, "U"));
+    }
   } else {
     if (!s.Z_zonotope) throw std::invalid_argument("certify_set_bundle: Z has neither an explicit nor a generator form");
     const Zonotope& Z = *s.Z_zonotope;
     // Z is RPI, through the premise of its construction (M20).
     c.push_back(certify_mrpi_premise("A_K Z ⊕ W ⊆ Z", A_K, model.W, s.mrpi.s, s.mrpi.alpha, Z));
     c.push_back(certify_sum_subset("X̄ ⊕ Z ⊆ X", {{QMatrix(), s.X_bar}}, {Z}, model.X, "X"));
-    c.push_back(certify_sum_subset("Ū ⊕ K Z ⊆ U", {{QMatrix(), s.U_bar}}, {Z.map(model.K)}, model.U, "U"));
+    c.push_back(certify_sum_subset("V̄ ⊕ K Z ⊆ V", {{QMatrix(), s.U_bar}}, {Z.map(model.K)}, model.U, "V"));
+    if (model.plant_input) {
+      std::vector<MappedPolytope> terms{{QMatrix(), plant_set(s)}};
+      if (model.plant_input->E) terms.push_back({QMatrix(), *model.plant_input->E});
+      c.push_back(certify_sum_subset(plant_tightening_name(*model.plant_input), terms, {Z.map(plant_gain(model))},
+                                     model.plant_input->U, "U"));
+    }
   }
   // Terminal set of the tube MPC.
   c.push_back(certify_sum_subset("A_K X̄f ⊆ X̄f", {{A_K, s.Xf_bar}}, s.Xf_bar, "X̄f"));
   c.push_back(certify_subset("X̄f ⊆ X̄", s.Xf_bar, s.X_bar, "X̄"));
-  c.push_back(certify_sum_subset("K X̄f ⊆ Ū", {{model.K, s.Xf_bar}}, s.U_bar, "Ū"));
+  c.push_back(certify_sum_subset("K X̄f ⊆ V̄", {{model.K, s.Xf_bar}}, s.U_bar, "V̄"));
+  if (model.plant_input)
+    c.push_back(certify_sum_subset("(" + model.plant_input->gain_text + ") X̄f ⊆ Ū", {{plant_gain(model), s.Xf_bar}},
+                                   plant_set(s), "Ū"));
   // Terminal set of the nominal MPC.
   c.push_back(certify_sum_subset("A_K Xf ⊆ Xf", {{A_K, s.Xf_nominal}}, s.Xf_nominal, "Xf"));
   c.push_back(certify_subset("Xf ⊆ X", s.Xf_nominal, model.X, "X"));
-  c.push_back(certify_sum_subset("K Xf ⊆ U", {{model.K, s.Xf_nominal}}, model.U, "U"));
-  // The recursion (M24), two-sided, independent of the elimination that produced it.
+  c.push_back(certify_sum_subset("K Xf ⊆ V", {{model.K, s.Xf_nominal}}, model.U, "V"));
+  // The recursion (M24), two-sided, independent of the elimination that produced it. The
+  // plant-input rows are rebuilt from the stored Ū_plant (not taken from s.plant_rows).
+  MixedRows rows;
+  if (model.plant_input) {
+    rows.Px = plant_set(s).A() * model.plant_input->Px;
+    rows.Pu = plant_set(s).A() * model.plant_input->Pv;
+    rows.p = plant_set(s).b();
+  }
   if (!s.K_bar.empty()) {
     c.push_back(certify_subset("K̄_0 ⊆ X̄f", s.K_bar[0], s.Xf_bar, "X̄f"));
     c.push_back(certify_subset("X̄f ⊆ K̄_0", s.Xf_bar, s.K_bar[0], "K̄_0"));
@@ -152,9 +230,9 @@ std::vector<Certificate> certify_set_bundle(const SetModel& model, const SetBund
   for (std::size_t j = 1; j < s.K_bar.size(); ++j) {
     const int ji = static_cast<int>(j);
     c.push_back(certify_subset_of_pre("K̄_" + jtext(ji) + " ⊆ Pre(K̄_" + jtext(ji - 1) + ") ∩ X̄",
-                                      s.K_bar[j], s.K_bar[j - 1], model.A, model.B, s.U_bar, s.X_bar));
+                                      s.K_bar[j], s.K_bar[j - 1], model.A, model.B, s.U_bar, s.X_bar, rows));
     c.push_back(certify_pre_subset_of("Pre(K̄_" + jtext(ji - 1) + ") ∩ X̄ ⊆ K̄_" + jtext(ji),
-                                      s.K_bar[j - 1], model.A, model.B, s.U_bar, s.X_bar, s.K_bar[j]));
+                                      s.K_bar[j - 1], model.A, model.B, s.U_bar, s.X_bar, s.K_bar[j], rows));
   }
   if (!s.K_bar.empty() && s.explicit_sets) {
     const std::string h = "K̄_" + jtext(static_cast<int>(s.K_bar.size()) - 1);

@@ -429,10 +429,11 @@ class Reader {
     if (has(root, "disturbance")) {
       const std::string s = "disturbance";
       YAML::Node m = child(root, s);
-      mapping(m, s, {"r_max", "W", "W_l1"});
+      mapping(m, s, {"r_max", "W", "W_l1", "E_u"});
       if (has(m, "r_max")) r_max = number(child(m, "r_max"), join(s, "r_max"));
       if (has(m, "W")) p.W_given = polytope(child(m, "W"), join(s, "W"), n);
       if (has(m, "W_l1")) p.W_l1_given = polytope(child(m, "W_l1"), join(s, "W_l1"), n);
+      if (has(m, "E_u")) p.E_u_given = interval(child(m, "E_u"), join(s, "E_u"));
     }
 
     // Defaults for what was absent, then the values the file gave for V and r_max (set

@@ -117,7 +117,13 @@ nlohmann::json model_json(const design::TubeSets& r, bool exact) {
   j["Z"] = s.explicit_sets ? set_json(s.Z, exact) : zonotope_json(*s.Z_zonotope, exact);
   j["explicit_sets"] = s.explicit_sets;
   j["X_bar"] = set_json(s.X_bar, exact);
-  j["U_bar"] = set_json(s.U_bar, exact);
+  j["U_bar"] = set_json(s.U_bar, exact);  // the tightened bound of the outer signal v (V̄)
+  j["plant_input"] = {{"in_tube", r.model.plant_input.has_value()}, {"note", r.model.plant_input_note}};
+  if (s.U_plant_bar) j["plant_input"]["U_bar"] = set_json(*s.U_plant_bar, exact);
+  if (r.model.E_u) {
+    j["plant_input"]["E_u"] = set_json(*r.model.E_u, exact);
+    j["plant_input"]["E_u_source"] = r.model.E_u_source;
+  }
   j["Xf_bar"] = set_json(s.Xf_bar, exact);
   j["Xf_bar"]["gilbert_tan_steps"] = s.Xf_bar_iterations;
   j["Xf_nominal"] = set_json(s.Xf_nominal, exact);
@@ -193,6 +199,9 @@ std::string model_text(const design::TubeSets& r) {
     t += fmt::format("X_bar and U_bar: offsets rounded down to multiples of 2^-{} (inner approximations, certified)\n",
                      s.tightening_round_bits);
   t += fmt::format("W = {}   source: {}\n", box_text(r.model.W, 8), r.model.W_source);
+  t += "plant input u: " + r.model.plant_input_note + "\n";
+  if (r.model.E_u && r.model.plant_input)
+    t += fmt::format("E_u = {}   source: {}\n", box_text(*r.model.E_u, 8), r.model.E_u_source);
   t += fmt::format("mRPI (M20): eps = {}, s = {}, alpha = {}, M(s) = {}, achieved precision {}\n",
                    to_decimal_string(s.mrpi.epsilon, 6), s.mrpi.s, to_decimal_string(s.mrpi.alpha, 6),
                    to_decimal_string(s.mrpi.M, 6), to_decimal_string(s.mrpi.achieved_precision, 6));
@@ -212,7 +221,8 @@ std::string model_text(const design::TubeSets& r) {
                      box_of(support_box(Z.dim(), [&](const QVector& a) { return Z.support(a); })));
   }
   t += set_line("X_bar", s.X_bar);
-  t += set_line("U_bar", s.U_bar);
+  t += set_line("V_bar", s.U_bar);
+  if (s.U_plant_bar) t += set_line("U_bar(u)", *s.U_plant_bar);
   t += set_line("Xf_bar", s.Xf_bar);
   t += set_line("Xf_nominal", s.Xf_nominal);
   for (std::size_t j = 0; j < s.K_bar.size(); ++j) t += set_line("K_bar[" + std::to_string(j) + "]", s.K_bar[j]);
@@ -318,7 +328,7 @@ std::string sets_report_text(const design::Design& d, const std::vector<design::
        "stated below) taken exactly as the rational it is.\n";
   s += fmt::format("X = {}; MPC input constraint V = [{}, {}] on the outer signal v (METHOD §4)\n",
                    box_text(design::to_polytope(p.X)), to_decimal_string(p.V.lo), to_decimal_string(p.V.hi));
-  if (!p.k_m.isZero()) s += "Note: k_m != 0, so the tube guarantees cover v in V, not the plant input u in U.\n";
+  if (!p.k_m.isZero()) s += "Note: k_m != 0, so the plant input u = -k_m^T x + (v or u_a) is not the outer signal v.\n";
   for (const design::TubeSets& t : sets) s += model_text(t);
   s += fmt::format("\n{} ({:.3f} s)\n", all ? "All certificates hold." : "SOME CERTIFICATES FAIL.", seconds);
   return s;

@@ -332,6 +332,20 @@ MpcProblem MpcProblem::tube(const PredictionModel& model, const MpcSets& sets, c
   std::vector<Row> rows;
   for (int i = 0; i <= H; ++i) add_set_rows(rows, sets.state, RowOrigin::Kind::State, i, p.Psi_, p.Phi_, n);
   add_set_rows(rows, sets.terminal, RowOrigin::Kind::Terminal, H, p.Psi_, p.Phi_, n);
+  if (sets.mixed.A.rows() > 0 || sets.mixed.b.size() > 0) {
+    check_rows(sets.mixed, n + 1, "sets.mixed");
+    for (int i = 0; i < H; ++i)
+      for (Eigen::Index r = 0; r < sets.mixed.A.rows(); ++r) {
+        // a_x x̄_i + a_v v_i <= b with x̄_i = Ψ_i z and v_i = z(n + i).
+        Row row;
+        row.origin = {RowOrigin::Kind::Mixed, i, static_cast<int>(r)};
+        row.c = sets.mixed.A.row(r).head(n) * p.Psi_.middleRows(i * n, n);
+        row.c(n + i) += sets.mixed.A(r, n);
+        row.dx = Eigen::RowVectorXd::Zero(n);
+        row.d0 = sets.mixed.b(r);
+        rows.push_back(std::move(row));
+      }
+  }
   if (form == TubeForm::Rows) {
     const HRows& Zr = *Z.rows;
     for (Eigen::Index r = 0; r < Zr.A.rows(); ++r) {

@@ -64,6 +64,12 @@ SparseMpcProblem::SparseMpcProblem(const MpcProblem& condensed) : condensed_(con
         add_block(t, r, xs + n * H, sets.terminal.A.row(o.set_row), 1.0);
         d0_(r) = sets.terminal.b(o.set_row);
         break;
+      case RowOrigin::Kind::Mixed:
+        add_block(t, r, xs + n * o.stage, sets.mixed.A.row(o.set_row).head(n), 1.0);
+        if (sets.mixed.A(o.set_row, n) != 0.0)
+          t.emplace_back(static_cast<int>(r), static_cast<int>(vs + o.stage), sets.mixed.A(o.set_row, n));
+        d0_(r) = sets.mixed.b(o.set_row);
+        break;
       case RowOrigin::Kind::Tube:
         add_block(t, r, xs, c.tube_rows().A.row(o.set_row), -1.0);
         d0_(r) = c.tube_rows().b(o.set_row);

@@ -154,13 +154,13 @@ struct FastInterval {
 };
 
 const char* kXinX = "x(k) ∈ X";
-const char* kUinU = "u(k) ∈ U";  // a verdict (feasible), not a certificate: the tube covers v
+const char* kUinU = "u(k) ∈ U";  // the plant input: a verdict (feasible) and, for tube runs, a certificate
 const char* kVinV = "v(k) ∈ V";
 const char* kWinW = "w(k) ∈ W";
 const char* kTube0 = "x(k) − x̄0*(k) ∈ Z";
 const char* kNominalInXbar = "x̄0*(k) ∈ X̄";
 const char* kTubeClaim = "x(k+1) − x̄1*(k) ∈ Z";
-enum CertId : std::size_t { cX, cV, cW, cTube0, cNominal, cClaim };
+enum CertId : std::size_t { cX, cV, cW, cTube0, cNominal, cClaim, cU };
 
 // y = x_next − (Ã x + B̃ v) in double with the radius of its rounding: per component j,
 // the n+2 terms |x_next_j|, |Ã_jk x_k|, |B̃_j v| summed (S_j) and r_j = 2(n+4)u S_j + floor
@@ -207,7 +207,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
   CertificateLog log;
   const bool certify = spec.tube.has_value();
   if (certify)
-    for (const char* c : {kXinX, kVinV, kWinW, kTube0, kNominalInXbar, kTubeClaim}) log.declare(c);
+    for (const char* c : {kXinX, kVinV, kWinW, kTube0, kNominalInXbar, kTubeClaim, kUinU}) log.declare(c);
   if (certify && !spec.W) throw std::invalid_argument("run_closed_loop: a tube run needs its W");
   const std::shared_ptr<const RunFilters> filters = spec.filters ? spec.filters : prepare_filters(spec);
   const RunFilters& F = *filters;
@@ -257,6 +257,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     auto w_exact = [&] { return QVector(exact(x_next) - (spec.A * exact(x) + spec.B.col(0) * from_double(v))); };
 
     const Eval mu = U.margin(u, ex);
+    if (certify) log.add(cU, mu, k);
     if (!mu.holds && u_ok) {
       u_ok = false;
       run.violation = Violation{k, kUinU, -mu.margin, mu.where()};

@@ -48,6 +48,15 @@ struct TubeModel {
   Polytope V;                  ///< bound on the outer signal v (1-D), METHOD §4
   int H = 9;                   ///< prediction horizon
   Rational epsilon;            ///< ε of (M20)
+  Polytope U;                  ///< the plant-input bound (1-D)
+  /// The plant input in the tube (docs/method.md "The plant input in the tube"): u = −k_mᵀx + v
+  /// (rmpc) or u = −k_mᵀx + k_g v + e_u, e_u ∈ E_u (rmpc_l1), tightened into the mixed constraint
+  /// on (x̄, v̄). Absent when DesignOptions::plant_input_in_tube is off, and for rmpc when it
+  /// cannot bind (k_m = 0 and V ⊆ U: then u = v ∈ V ⊆ U).
+  std::optional<PlantInputModel> plant_input;
+  std::string plant_input_note;  ///< one sentence: what the tube covers about u (for reports)
+  std::optional<Polytope> E_u;   ///< rmpc_l1: the input-error set used (given or estimated)
+  std::string E_u_source;        ///< where E_u came from, one sentence
 
   /// The input of compute_set_bundle (invariance/set_bundle.h) for this model.
   SetModel set_model() const;
@@ -73,6 +82,10 @@ struct DesignOptions {
   /// Gilbert–Tan rows and everything built on them small: each power adds about this many bits
   /// instead of 53. 27 bits is about 8 significant digits; docs/sets.md gives what it moves.
   int gain_significant_bits = 27;
+  /// Carry the plant-input bound U in the tube as the mixed constraint of docs/method.md (the
+  /// toolkit's extension). Off: the tube covers only the outer signal v ∈ V, and the run
+  /// certificate u(k) ∈ U (always evaluated) is then what fails on a design that needs it.
+  bool plant_input_in_tube = true;
 
   /// Only the ℓ1 loop: tube_models off.
   static DesignOptions loop_only() {
@@ -87,7 +100,7 @@ struct Design {
   eval::DisturbanceSetup loop;   ///< the ℓ1 loop and its simulation data, in double
   Rational k_g;                  ///< (M4), exact
   QVector b_l1;                  ///< (M4), exact
-  /// The experiment that sized W_ℓ1, when it did (W_ℓ1 not given and tube_models on).
+  /// The experiment that sized W_ℓ1 or E_u, when it did (one of them not given and tube_models on).
   std::optional<eval::ExperimentResult> W_l1_experiment;
   bool has_tube_models = false;
   TubeModel rmpc;     ///< (A_m, b, W)         — valid when has_tube_models

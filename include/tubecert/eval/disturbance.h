@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,20 @@ struct WorstCase {
   double inf() const { return value < 0 ? -value : value; }
 };
 
+/// The ℓ1 layer's input error e_u(k) = u_a(k) − k_g r(k) over the runs of an estimator: the
+/// plant input of RMPC-ℓ1 is u = −k_mᵀx + k_g r + e_u, and E_u = [−max_abs, max_abs] sizes the
+/// tube's plant-input tightening (docs/method.md "The plant input in the tube"). Estimated
+/// like W_ℓ1, by the same runs; an estimate, not a guarantee.
+struct InputErrorRange {
+  double lo = std::numeric_limits<double>::infinity();    ///< min e_u(k)
+  double hi = -std::numeric_limits<double>::infinity();   ///< max e_u(k)
+  WorstCase at_lo, at_hi;  ///< where they were attained (component = −1, w = w(k) of that step)
+  /// max |e_u(k)| (0 before any step).
+  double max_abs() const;
+  /// e_u(k) of every step of a run; returns true when it widened the range.
+  bool add(const sim::L1Run& run, const Scenario& s, double k_g);
+};
+
 // ---- W (M21a) ---------------------------------------------------------------------------------
 
 /// The bounding box of {b(θᵀx + ξ) : θ ∈ Θ, x ∈ X, ξ ∈ Ξ}, exact.
@@ -106,6 +121,7 @@ struct ExperimentResult {
   Eigen::VectorXd lo, hi;           // signed per-component box: min / max w_i(k)
   WorstCase argmax;                 // where inf was attained
   std::vector<WorstCase> argmax_per_component;  // where per_component(i) was attained
+  InputErrorRange e_u;              // the input error over the same runs: E_u = [−e_u.max_abs(), e_u.max_abs()]
 };
 ExperimentResult run_experiment(const DisturbanceSetup& setup, const ExperimentOptions& opt = {});
 
@@ -142,6 +158,8 @@ struct RandomResult {
   /// Compared with the experiment passed to run_random (−1 when none was passed):
   int runs_outside_hypercube = -1;   // runs with some ‖w(k)‖∞ > experiment.inf
   int runs_outside_box = -1;         // runs with some |w_i(k)| > experiment.per_component(i)
+  InputErrorRange e_u;               // the input error over the same runs
+  int runs_outside_E_u = -1;         // runs with some |e_u(k)| > experiment.e_u.max_abs()
 };
 
 /// The inputs of run i (θ_j, ξ, x0, then the reference, in that order from the stream).
@@ -162,6 +180,9 @@ struct AdversarialOptions {
   /// Targets: maximise s·w_i(k) for every component i, sign s = ±1 and step k = 0..steps−1
   /// over z = (θ, ξ, x0, r(0..k)) ∈ Θ×Ξ×X×[r_lo, r_hi]^{k+1}. 0 = the problem's N.
   int steps = 0;
+  /// Also maximise s·e_u(k) (the ℓ1 layer's input error, InputErrorRange) for s = ±1 and every
+  /// step: 2·steps more targets.
+  bool input_error_targets = true;
   /// Per target, this many random candidates (drawn like the random estimator's runs with
   /// their own seed stream) plus the warm starts are evaluated, and local searches start
   /// from the best `starts` of them.
@@ -171,6 +192,8 @@ struct AdversarialOptions {
   /// Scenarios to add to every target's candidates (their reference is cut or extended with
   /// its last value to length k+1), e.g. the experiment's and the random estimate's argmax.
   std::vector<Scenario> warm_starts;
+  /// More warm starts for the input-error targets only (e.g. the experiment's e_u extremes).
+  std::vector<Scenario> input_error_warm_starts;
   /// Random candidates: reference switching probability and x0 rejection limit, as in
   /// RandomOptions.
   double switch_probability = 0.2;
@@ -207,6 +230,7 @@ struct AdversarialResult {
   int targets = 0, local_searches = 0;
   long evaluations = 0;   // simulations run (including finite differences)
   int solver_converged = 0, solver_other = 0;  // Ipopt: solves ending Solve_Succeeded/Acceptable vs otherwise
+  InputErrorRange e_u;    // the input error over all re-simulated results (all targets)
 };
 
 /// True when the library was built with Ipopt.
@@ -236,6 +260,9 @@ struct DisturbanceReport {
   /// The stronger estimates against the experiment's W_ℓ1 = {‖w‖∞ <= experiment.inf}.
   bool random_outside_experiment() const;
   bool adversarial_outside_experiment() const;
+  /// The same for the input error against the experiment's E_u.
+  bool random_outside_experiment_E_u() const;
+  bool adversarial_outside_experiment_E_u() const;
 };
 DisturbanceReport estimate_disturbances(const Problem& p, const DisturbanceOptions& opt = {});
 /// The same with the ℓ1 loop already derived (design::Design::loop), so it is derived once.

@@ -27,6 +27,7 @@
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/rational.h"
 #include "tubecert/geometry/zonotope.h"
+#include "tubecert/invariance/mixed_rows.h"
 
 namespace tubecert {
 
@@ -81,18 +82,19 @@ Certificate certify_point(std::string name, const Eigen::VectorXd& x, const Poly
 /// K ⊆ Pre(S) ∩ within for x+ = A x + B u, u ∈ U: K ⊆ within, and for every vertex v of K
 /// the exact LP  max t  s.t.  f_iᵀ(A v + B u) + t <= g_i (rows of S), c_kᵀu + t <= d_k
 /// (rows of U)  has t* >= 0. The margin is the minimum of the two parts (same units as
-/// above: how far the best input keeps A v + B u inside S and u inside U).
+/// above: how far the best input keeps A v + B u inside S and u inside U). With `mixed` rows
+/// the LP also has the rows P_u u + t <= p − P_x v (rows as given).
 /// Independent of the elimination used by pre_set().
 Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Polytope& S,
                                   const QMatrix& A, const QMatrix& B, const Polytope& U,
-                                  const Polytope& within);
+                                  const Polytope& within, const MixedRows& mixed = {});
 
 /// Pre(S) ∩ within ⊆ K: for every row (f, g) of K the exact LP max fᵀx over the lifted
-/// polytope {(x, u) : A x + B u ∈ S, u ∈ U, x ∈ within} is at most g. Independent of
-/// pre_set().
+/// polytope {(x, u) : A x + B u ∈ S, u ∈ U, x ∈ within [, P_x x + P_u u <= p]} is at most g.
+/// Independent of pre_set().
 Certificate certify_pre_subset_of(std::string name, const Polytope& S, const QMatrix& A,
                                   const QMatrix& B, const Polytope& U, const Polytope& within,
-                                  const Polytope& K);
+                                  const Polytope& K, const MixedRows& mixed = {});
 
 /// P ⊆ Q1 ⊕ Q2 without forming the sum: for every vertex v of P the exact LP
 ///   max t  s.t.  f_iᵀ q + t <= g_i (rows of Q1),  c_kᵀ (v − q) + t <= d_k (rows of Q2)

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "tubecert/geometry/polytope.h"
+#include "tubecert/invariance/mixed_rows.h"
 #include "tubecert/problem.h"
 
 namespace tubecert {
@@ -33,17 +34,19 @@ namespace tubecert {
 HalfspaceSet pre_set_halfspaces(const Polytope& S, const QMatrix& A, const QMatrix& B,
                                 const Polytope& U);
 
-/// Pre(S) ∩ within, by elimination.
+/// Pre(S) ∩ within, by elimination. With `mixed` rows (mixed_rows.h) the input must also
+/// meet P_x x + P_u u <= p: Pre(S) = {x : ∃u ∈ U, P_x x + P_u u <= p, A x + B u ∈ S}.
 Polytope pre_set(const Polytope& S, const QMatrix& A, const QMatrix& B, const Polytope& U,
-                 const Polytope& within);
+                 const Polytope& within, const MixedRows& mixed = {});
 
 /// Pre(S), by elimination. Throws std::invalid_argument if Pre(S) is non-empty and
 /// unbounded (use the overload with `within`).
 Polytope pre_set(const Polytope& S, const QMatrix& A, const QMatrix& B, const Polytope& U);
 
-/// Pre(S) ∩ within from the vertices of the lifted polytope (second method).
+/// Pre(S) ∩ within from the vertices of the lifted polytope (second method); `mixed` as for
+/// pre_set.
 Polytope pre_set_by_vertices(const Polytope& S, const QMatrix& A, const QMatrix& B,
-                             const Polytope& U, const Polytope& within);
+                             const Polytope& U, const Polytope& within, const MixedRows& mixed = {});
 
 /// Pre(S) from the vertices of the lifted polytope; throws std::invalid_argument if the
 /// lifted polytope is unbounded (A singular).
@@ -59,10 +62,11 @@ Polytope pre_set_by_inverse(const Polytope& S, const QMatrix& A, const QMatrix& 
 inline constexpr Eigen::Index kPreVertexMethodFacets = 100;
 
 /// The robust controllable sets of (M24): K̄_0 = Xf_bar, K̄_j = Pre(K̄_{j−1}) ∩ X_bar with
-/// Pre taken for x+ = A x + B u, u ∈ U_bar; returns K̄_0..K̄_H (H + 1 sets). H >= 0,
-/// otherwise std::invalid_argument. (K_H = K̄_H ⊕ Z is formed by the caller.)
+/// Pre taken for x+ = A x + B u, u ∈ U_bar (and the `mixed` rows, when given); returns
+/// K̄_0..K̄_H (H + 1 sets). H >= 0, otherwise std::invalid_argument. (K_H = K̄_H ⊕ Z is formed
+/// by the caller.)
 std::vector<Polytope> robust_controllable_sets(const Polytope& Xf_bar, const QMatrix& A,
                                                const QMatrix& B, const Polytope& U_bar,
-                                               const Polytope& X_bar, int H);
+                                               const Polytope& X_bar, int H, const MixedRows& mixed = {});
 
 }  // namespace tubecert

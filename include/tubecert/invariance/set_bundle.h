@@ -13,18 +13,41 @@
 //   Xf_nominal  the same for the nominal MPC: in {x ∈ X : K x ∈ U}
 //   K_bar[j] K̄_0 = Xf_bar, K̄_j = Pre(K̄_{j−1}) ∩ X_bar with u ∈ U_bar  (j = 0..H)
 //   K_H      K̄_H ⊕ Z (M24)
+//
+// The plant input (SetModel::plant_input, docs/method.md "The plant input in the tube"): when
+// the model input v is not the plant input, u = P_x x + P_v v + e with e ∈ E. With x = x̄ + z,
+// v = v̄ + K z (z ∈ Z) that is u = P_x x̄ + P_v v̄ + (P_x + P_v K) z + e, and u ∈ U_plant for
+// every z ∈ Z, e ∈ E iff the nominal pair meets the mixed constraint
+//   P_x x̄ + P_v v̄ ∈ Ū_plant = U_plant ⊖ ((P_x + P_v K) Z ⊕ E).
+// The terminal set then also asks (P_x + P_v K) x̄ ∈ Ū_plant (its feedback is v̄ = K x̄), and
+// every Pre of the recursion carries the mixed rows.
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/zonotope.h"
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/invariance/max_invariant.h"
+#include "tubecert/invariance/mixed_rows.h"
 #include "tubecert/invariance/mrpi.h"
 
 namespace tubecert {
+
+/// The plant input u = P_x x + P_v v + e, e ∈ E, of a model whose input v is not the plant
+/// input (RMPC with k_m ≠ 0: P_x = −k_mᵀ, P_v = 1, no E; RMPC-ℓ1: P_x = −k_mᵀ, P_v = k_g,
+/// E = E_u). `gain_text` and `error_text` name P_x + P_v K and E in certificate names
+/// ("K − k_mᵀ", "E_u").
+struct PlantInputModel {
+  QMatrix Px;                  ///< 1×n
+  QMatrix Pv;                  ///< 1×1
+  Polytope U;                  ///< ⊂ R¹, the plant-input bound
+  std::optional<Polytope> E;   ///< ⊂ R¹, the extra error (none: 0)
+  std::string gain_text = "P_x + P_v K";
+  std::string error_text = "E";
+};
 
 struct SetModel {
   QMatrix A;  // n×n (A_m)
@@ -35,6 +58,8 @@ struct SetModel {
   Polytope U; // ⊂ R^m
   int H = 9;  // horizon of (M24)
   Rational epsilon = Rational(1, 20000);  // ε of (M20)
+  /// The plant input in the tube (see the file comment); none: U bounds the plant input itself.
+  std::optional<PlantInputModel> plant_input;
 };
 
 /// Whether Z and K_H are formed as Polytopes (their H- and V-forms). Auto: for n <= 2, where
@@ -75,6 +100,10 @@ struct SetBundle {
   int Xf_nominal_iterations = 0;  // ... of Xf_nominal
   std::vector<Polytope> K_bar;    // K̄_0..K̄_H
   Polytope K_H;
+  /// With SetModel::plant_input: Ū_plant = U_plant ⊖ ((P_x + P_v K) Z ⊕ E) and its rows on the
+  /// pair (x̄, v̄) (Ū_plant's canonical rows a: a P_x x̄ + a P_v v̄ <= b), empty otherwise.
+  std::optional<Polytope> U_plant_bar;
+  MixedRows plant_rows;
   std::vector<Certificate> certificates;
   SetBundleTimings timings;
   bool all_certificates_hold() const { return all_hold(certificates); }
@@ -98,10 +127,12 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt 
 
 /// The certificates of METHOD §6 for the sets of `sets`, in this order:
 ///   A_K Z ⊕ W ⊆ Z (facet by facet on Z's H-form when explicit, otherwise through the premise
-///   of (M20): certify_mrpi_premise);  X̄ ⊕ Z ⊆ X;  Ū ⊕ K Z ⊆ U (support functions);
-///   A_K X̄f ⊆ X̄f;  X̄f ⊆ X̄;  K X̄f ⊆ Ū;
-///   A_K Xf ⊆ Xf;  Xf ⊆ X;  K Xf ⊆ U   (nominal terminal set);
-///   for j = 1..H:  K̄_j ⊆ Pre(K̄_{j−1}) ∩ X̄  and  Pre(K̄_{j−1}) ∩ X̄ ⊆ K̄_j;
+///   of (M20): certify_mrpi_premise);  X̄ ⊕ Z ⊆ X;  V̄ ⊕ K Z ⊆ V (support functions; V is
+///   SetModel::U, the bound of the model input);  with a plant input: Ū ⊕ (P_x + P_v K) Z [⊕ E] ⊆ U;
+///   A_K X̄f ⊆ X̄f;  X̄f ⊆ X̄;  K X̄f ⊆ V̄;  with a plant input: (P_x + P_v K) X̄f ⊆ Ū;
+///   A_K Xf ⊆ Xf;  Xf ⊆ X;  K Xf ⊆ V   (nominal terminal set);
+///   for j = 1..H:  K̄_j ⊆ Pre(K̄_{j−1}) ∩ X̄  and  Pre(K̄_{j−1}) ∩ X̄ ⊆ K̄_j (Pre with the
+///   plant-input rows when there are any);
 ///   K̄_0 = X̄f (two certificates) and, when explicit, K̄_H ⊕ Z ⊆ K_H, K_H ⊆ K̄_H ⊕ Z (otherwise
 ///   K_H is that sum by representation).
 /// Only the sets stored in `sets` are trusted as given (A_K is recomputed from the model),

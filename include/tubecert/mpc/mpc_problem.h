@@ -85,6 +85,9 @@ struct MpcSets {
   /// that it is never active); with it every variable is bounded, which lets an infeasibility
   /// certificate be checked in floating point (qp.h, farkas_proves_infeasible).
   Eigen::VectorXd box_lo, box_hi;
+  /// Tube RMPC only, optional (0 rows: none): mixed rows [a_x a_v] (x̄_i; v_i) <= b over the
+  /// pair of every stage i = 0..H−1 (n + 1 columns): the plant input in the tube.
+  HRows mixed;
 };
 
 /// The tube set Z of the RMPC, in one form or both (the problem then picks one,
@@ -126,9 +129,9 @@ struct MpcProblemOptions {
 };
 
 /// Where a QP row comes from: set row `set_row` of S_x (State) at stage `stage`, of S_f
-/// (Terminal, stage = H) or of Z's rows (Tube, stage = 0).
+/// (Terminal, stage = H), of Z's rows (Tube, stage = 0) or of the mixed rows (Mixed, at stage).
 struct RowOrigin {
-  enum class Kind : std::uint8_t { State, Terminal, Tube };
+  enum class Kind : std::uint8_t { State, Terminal, Tube, Mixed };
   Kind kind = Kind::State;
   int stage = 0;
   int set_row = 0;

@@ -25,8 +25,11 @@
 // violation there is the verdict "infeasible", not a finding). Each is aggregated over the
 // steps (holds at every step, worst margin, its step):
 //   "x(k) ∈ X"        x(0) by the first QP's constraints; x(k+1) rests on w(k) ∈ W
-//   "v(k) ∈ V"        v = ū0* + K(x − x̄0*) ∈ V̄ ⊕ K Z ⊆ V (the tube covers v, not the plant
-//                     input u when k_m ≠ 0 or with the ℓ1 layer: u ∈ U is the verdict `feasible`)
+//   "v(k) ∈ V"        v = ū0* + K(x − x̄0*) ∈ V̄ ⊕ K Z ⊆ V
+//   "u(k) ∈ U"        the plant input (the seventh, last in the list): covered by the tube's
+//                     plant-input constraint (docs/method.md) when the design carries it, for
+//                     RMPC-ℓ1 on the premise e_u(k) ∈ E_u; checked at every step in any case, so
+//                     a design whose tube covers only v fails here
 //   "w(k) ∈ W"        the premise of the tube (W or W_ℓ1)
 //   "x(k) − x̄0*(k) ∈ Z", "x̄0*(k) ∈ X̄"                        they hold by the QP's
 //                                                             constraints, so they check the solver
