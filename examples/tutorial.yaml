@@ -42,5 +42,10 @@ evaluation:
 # that reverses from +4 to −4 and back). This box covers the largest errors any estimator
 # found, per component, with about 10% to spare; `tubecert certify --strict` checks it
 # against all of them. It is still an estimate, not a bound.
+# E_u, the l1 layer's input error u_a − k_g r in the plant-input tightening of RMPC-l1
+# (docs/method.md "The plant input in the tube"), likewise: the experiment's ±0.5388 is
+# broken by the random estimate (0.9107) and the adversarial search (1.366); ±1.5 covers
+# them with about 10% to spare. Also an estimate, checked by `certify --strict`.
 disturbance:
   W_l1: {box: {lo: [-0.045, -0.45], hi: [0.045, 0.45]}}
+  E_u: {lo: -1.5, hi: 1.5}

@@ -172,7 +172,7 @@ BOOST_AUTO_TEST_CASE(enlarged_Z_breaks_the_tightening_certificates) {
   std::vector<Certificate> c = certify_set_bundle(small_model(), b);
   BOOST_TEST(find(c, "A_K Z ⊕ W ⊆ Z").holds);
   BOOST_TEST(!find(c, "X̄ ⊕ Z ⊆ X").holds);
-  BOOST_TEST(!find(c, "Ū ⊕ K Z ⊆ U").holds);
+  BOOST_TEST(!find(c, "V̄ ⊕ K Z ⊆ V").holds);
 }
 
 // Dropping a facet of X̄f enlarges it (the remaining rows are closed off by X̄, so the set
@@ -206,7 +206,7 @@ BOOST_AUTO_TEST_CASE(dropping_a_facet_of_Xf_bar_is_caught) {
     b.Xf_bar = bigger;
     std::vector<Certificate> c = certify_set_bundle(m, b);
     BOOST_TEST(find(c, "X̄f ⊆ X̄").holds);
-    const bool caught = !find(c, "A_K X̄f ⊆ X̄f").holds || !find(c, "K X̄f ⊆ Ū").holds;
+    const bool caught = !find(c, "A_K X̄f ⊆ X̄f").holds || !find(c, "K X̄f ⊆ V̄").holds;
     BOOST_TEST(caught, "dropping facet " << drop << " of X̄f went unnoticed");
     BOOST_TEST(!all_hold(c));
   }
@@ -240,7 +240,7 @@ BOOST_AUTO_TEST_CASE(perturbed_nominal_terminal_set_is_caught) {
   SetBundle b = bundle();
   b.Xf_nominal = b.Xf_nominal.scale(q(101, 100));
   std::vector<Certificate> c = certify_set_bundle(small_model(), b);
-  const bool caught = !find(c, "A_K Xf ⊆ Xf").holds || !find(c, "Xf ⊆ X").holds || !find(c, "K Xf ⊆ U").holds;
+  const bool caught = !find(c, "A_K Xf ⊆ Xf").holds || !find(c, "Xf ⊆ X").holds || !find(c, "K Xf ⊆ V").holds;
   BOOST_TEST(caught);
 }
 

@@ -259,6 +259,6 @@ BOOST_AUTO_TEST_CASE(an_infeasible_start_ends_the_run_with_a_verified_verdict) {
   BOOST_TEST(r.violation->constraint == "QP");
   BOOST_TEST(r.violation->step == 0);
   BOOST_TEST(r.violation->proven);
-  BOOST_TEST(r.violation->detail.find("(proven)") != std::string::npos);
+  BOOST_TEST(r.violation->detail.find("(proven for the QP as solved)") != std::string::npos);
   BOOST_TEST(!f.sets[0].sets.K_H.contains(from_double(vec2(5, 2))));  // consistent with K_H
 }

@@ -22,7 +22,13 @@ struct Example {
 };
 
 Example load(const std::string& name) {
-  Example t{design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/" + name + ".yaml")), {}};
+  // double_integrator4's RMPC-l1 tube cannot carry the plant input ((k_g K) Z and E_u need more
+  // than U = [-0.5, 0.5]): these tests are about Z in generator form, so that example runs with
+  // the tube covering v only (the plant input is tested in test_plant_input.cpp).
+  design::DesignOptions o;
+  o.plant_input_in_tube = name != "double_integrator4";
+  Example t{design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/" + name + ".yaml"), o),
+            {}};
   t.sets = design::compute_tube_sets(t.d);
   return t;
 }

@@ -92,9 +92,18 @@ BOOST_AUTO_TEST_CASE(reference_models_match_independent_derivations) {
 }
 
 BOOST_AUTO_TEST_CASE(given_disturbance_sets_are_used_and_no_experiment_runs) {
-  const Problem p = reference_with("  W: {lo: [-0.3, -0.2], hi: [0.3, 0.25]}\n  W_l1: {lo: [-0.01, -0.02], hi: [0.01, 0.02]}\n");
+  const Problem p = reference_with(
+      "  W: {lo: [-0.3, -0.2], hi: [0.3, 0.25]}\n  W_l1: {lo: [-0.01, -0.02], hi: [0.01, 0.02]}\n  E_u: {lo: -0.1, hi: 0.2}\n");
   const design::Design d = design::make_design(p);
   BOOST_TEST(!d.W_l1_experiment.has_value());
+  BOOST_TEST((*d.rmpc_l1.E_u == design::to_polytope(Interval{Rational(-1, 10), Rational(1, 5)})));
+  // W_l1 given, E_u not: the experiment runs for E_u alone and leaves the given W_l1 alone.
+  const design::Design d2 = design::make_design(
+      reference_with("  W_l1: {lo: [-0.01, -0.02], hi: [0.01, 0.02]}\n"));
+  BOOST_REQUIRE(d2.W_l1_experiment.has_value());
+  const Rational e = from_double(d2.W_l1_experiment->e_u.max_abs());
+  BOOST_TEST((*d2.rmpc_l1.E_u == design::to_polytope(Interval{Rational(-e), e})));
+  BOOST_TEST((d2.rmpc_l1.W == d.rmpc_l1.W));
   BOOST_TEST((d.rmpc.W == Polytope::box(vec2(Rational(-3, 10), Rational(-1, 5)), vec2(Rational(3, 10), Rational(1, 4)))));
   BOOST_TEST((d.rmpc_l1.W ==
               Polytope::box(vec2(Rational(-1, 100), Rational(-1, 50)), vec2(Rational(1, 100), Rational(1, 50)))));

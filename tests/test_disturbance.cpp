@@ -289,7 +289,8 @@ BOOST_AUTO_TEST_CASE(reported_inputs_reproduce_exactly_and_lie_in_the_sets) {
       opt.pattern_max_evaluations = 200;
       const AdversarialResult ar = run_adversarial(s, opt);
       BOOST_TEST(ar.method == (method == AdversarialOptions::Method::Ipopt ? "ipopt" : "pattern-search"));
-      BOOST_TEST(ar.targets == 3 * 2 * 2);
+      BOOST_TEST(ar.targets == 3 * 2 * (2 + 1));  // steps × signs × (n components of w, then e_u)
+      BOOST_TEST(ar.e_u.hi >= ar.e_u.lo);
       BOOST_TEST(ar.local_searches == ar.targets);
       BOOST_TEST(static_cast<int>(ar.worst.scenario.r.size()) > ar.worst.step);
       BOOST_TEST(static_cast<int>(ar.worst.scenario.r.size()) <= 3);

@@ -191,7 +191,7 @@ BOOST_AUTO_TEST_CASE(every_shipped_example_loads) {
   BOOST_CHECK(characteristic_polynomial(p.A_m()) == qvec({1, q(-11, 10), q(3, 10)}));
   BOOST_CHECK(p.V.lo == -2 && p.U.lo == -3);
   BOOST_CHECK(p.filter.strictly_proper());
-  BOOST_CHECK(p.r_max == 3);  // default: U.max_abs()
+  BOOST_CHECK(p.r_max == 2);  // default: V.max_abs() (r is the outer signal, r ∈ V = [−2, 2]), not U's 3
 }
 
 BOOST_AUTO_TEST_CASE(defaults_of_a_minimal_file) {
@@ -212,7 +212,7 @@ BOOST_AUTO_TEST_CASE(defaults_of_a_minimal_file) {
   BOOST_CHECK_EQUAL(p.ball_sides, 32);
   BOOST_CHECK(!p.trajectory_x0);
   BOOST_CHECK(p.V.lo == p.U.lo && p.V.hi == p.U.hi);
-  BOOST_CHECK(p.r_max == 5);  // U.max_abs()
+  BOOST_CHECK(p.r_max == 5);  // V.max_abs() (V defaults to U)
 }
 
 BOOST_AUTO_TEST_CASE(number_forms_are_exact) {

@@ -87,7 +87,7 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
         g.outputs->stage(figures.back(), io::sets_figure_svg(d, t), "--svg");
       }
     }
-    std::cout << (g.json ? json : io::sets_report_text(d, sets, total));
+    std::cout << (g.json ? json : io::sets_report_text(d, sets, total, findings));
     if (args->mpt3) (g.json ? std::cerr : std::cout) << io::sets_report_mpt3(sets, args->exact);
     if (!g.json)
       for (const auto& f : figures) std::cout << "wrote " << f.string() << "\n";

@@ -95,7 +95,8 @@ class MpcOuter final : public sim::OuterController {
       dec.qp_status = "infeasible";
       dec.qp_iterations = iterations;
       dec.infeasibility_verified = true;
-      dec.detail = "the solver's Farkas certificate proves it (floating point with bounded rounding)";
+      dec.detail = "the solver's Farkas certificate proves it (floating point with bounded rounding) for the QP as "
+                   "solved, whose rows are backed off by constraint_backoff: not a proof about the exact tube QP";
       warm_.clear();
       return dec;
     }
@@ -109,9 +110,11 @@ class MpcOuter final : public sim::OuterController {
         dec.qp_status = "infeasible";
         dec.qp_iterations = iterations;
         dec.infeasibility_verified = true;
-        dec.detail = res.has_farkas && verdict.certificate_proves
-                         ? "the exact LP and the solver's Farkas certificate both prove it"
-                         : "the exact LP proves it";
+        dec.detail = std::string(res.has_farkas && verdict.certificate_proves
+                                     ? "the exact LP and the solver's Farkas certificate both prove it"
+                                     : "the exact LP proves it") +
+                     " for the QP as solved, whose rows are backed off by constraint_backoff: not a proof about the "
+                     "exact tube QP";
         warm_.clear();
         return dec;
       }

@@ -155,7 +155,7 @@ PointOutcome summarise_run(const sim::ClosedLoopRun& run, const sim::ClosedLoopS
   for (const sim::RunCertificate& c : run.certificates)
     if (!c.holds) {
       o.certificates_hold = false;
-      o.failed_certificate = c.name;
+      o.failed_certificate = fmt::format("{} at k = {}, margin {:.6g}", c.name, c.step, c.margin);
       break;
     }
   return o;

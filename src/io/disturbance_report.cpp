@@ -204,9 +204,9 @@ std::string report_text_impl(const Problem& p, const eval::DisturbanceSetup& s, 
   if (rep.has_adversarial) {
     const eval::AdversarialResult& ar = rep.adversarial;
     os << fmt::format(
-        "Adversarial search ({}): maximise +/-w_i(k) over theta, xi, x0 and r(0..k) for every i and "
-        "k < {} ({} targets, {} local searches, {} simulations{})\n",
-        ar.method, ar.targets / (2 * static_cast<int>(n)), ar.targets, ar.local_searches, ar.evaluations,
+        "Adversarial search ({}): maximise +/-w_i(k) and +/-e_u(k) (the input error u_a - k_g r) over theta, xi, x0 "
+        "and r(0..k) for every i and k < {} ({} targets, {} local searches, {} simulations{})\n",
+        ar.method, ar.max_inf_per_step.size(), ar.targets, ar.local_searches, ar.evaluations,
         ar.method == "ipopt"
             ? fmt::format("; Ipopt converged {}, stopped otherwise {}; gradients by central differences",
                           ar.solver_converged, ar.solver_other)

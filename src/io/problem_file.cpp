@@ -441,6 +441,7 @@ class Reader {
     fill_defaults(p);
     if (V) p.V = *V;
     if (r_max) p.r_max = *r_max;
+    else if (V) p.r_max = V->max_abs();  // the default follows the file's V (fill_defaults saw V = U)
     validate_problem(p);
     return p;
   }

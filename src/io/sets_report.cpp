@@ -319,7 +319,8 @@ std::string sets_report_json(const design::Design& d, const std::vector<design::
   return dump_json(j, indent);
 }
 
-std::string sets_report_text(const design::Design& d, const std::vector<design::TubeSets>& sets, double seconds) {
+std::string sets_report_text(const design::Design& d, const std::vector<design::TubeSets>& sets, double seconds,
+                             const std::vector<std::pair<std::string, std::string>>& findings) {
   const Problem& p = d.problem;
   bool all = true;
   for (const design::TubeSets& t : sets) all = all && t.sets.all_certificates_hold();
@@ -330,7 +331,12 @@ std::string sets_report_text(const design::Design& d, const std::vector<design::
                    box_text(design::to_polytope(p.X)), to_decimal_string(p.V.lo), to_decimal_string(p.V.hi));
   if (!p.k_m.isZero()) s += "Note: k_m != 0, so the plant input u = -k_m^T x + (v or u_a) is not the outer signal v.\n";
   for (const design::TubeSets& t : sets) s += model_text(t);
-  s += fmt::format("\n{} ({:.3f} s)\n", all ? "All certificates hold." : "SOME CERTIFICATES FAIL.", seconds);
+  for (const auto& [key, reason] : findings) s += fmt::format("\n== {}: no sets ==\nFINDING: {}\n", key, reason);
+  std::string verdict = all ? "All certificates hold." : "SOME CERTIFICATES FAIL.";
+  if (!findings.empty())
+    verdict = fmt::format("FINDING: {} of the 2 models have no sets (above); {}", findings.size(),
+                          all ? "the certificates of the other hold." : "and some certificates fail.");
+  s += fmt::format("\n{} ({:.3f} s)\n", verdict, seconds);
   return s;
 }
 

@@ -229,7 +229,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     if (outer) {
       dec = outer->decide(x);
       if (!dec.solved) {
-        Violation viol{k, "QP", 0, dec.qp_status + (dec.infeasibility_verified ? " (proven)" : "") +
+        Violation viol{k, "QP", 0, dec.qp_status + (dec.infeasibility_verified ? " (proven for the QP as solved)" : "") +
                                        (dec.detail.empty() ? "" : ": " + dec.detail),
                        dec.infeasibility_verified};
         if (!run.violation) run.violation = viol;  // an earlier u(k) ∉ U stays the first violation

@@ -95,7 +95,7 @@ check 0 'tubecert sets examples/tutorial.yaml --svg figs' \
 
 # Step 6: simulate, sweep, reproduce
 check 0 'tubecert simulate examples/tutorial.yaml' \
-  'MPC-L1 +no' 'RMPC-L1 +yes +yes .*6 certificates hold'
+  'MPC-L1 +no' 'RMPC-L1 +yes +yes .*7 certificates hold'
 check 0 'tubecert sweep examples/tutorial.yaml' \
   '1681 points' 'RMPC-L1 +feasible outside K_H: 0'
 check 0 'tubecert --out out reproduce examples/tutorial.yaml --no-adversarial' \

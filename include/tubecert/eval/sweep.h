@@ -83,7 +83,9 @@ struct PointOutcome {
   int qp_count = 0;             ///< QPs solved or attempted
   /// Tube controllers: every trajectory certificate held (false also names it below).
   bool certificates_hold = true;
-  std::string failed_certificate;  ///< the first failing certificate's name ("" when all hold)
+  /// The first failing certificate: its name, the step of its worst margin and that margin
+  /// ("u(k) ∈ U at k = 3, margin -1.25"; "" when all hold).
+  std::string failed_certificate;
   int steps = 0;                   ///< steps taken
 };
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tubecert/design/tube_sets.h"
@@ -16,7 +17,8 @@ std::string sets_report_json(const design::Design& design, const std::vector<des
 
 /// The text report.
 std::string sets_report_text(const design::Design& design, const std::vector<design::TubeSets>& sets,
-                             double seconds);
+                             double seconds,
+                             const std::vector<std::pair<std::string, std::string>>& findings = {});
 
 /// Every set as an MPT3 `Polyhedron('H', [A b])` line (exact fractions or 17-digit decimals).
 std::string sets_report_mpt3(const std::vector<design::TubeSets>& sets, bool exact);
