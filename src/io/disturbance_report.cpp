@@ -94,6 +94,24 @@ json report_json_impl(const Problem& p, const eval::DisturbanceSetup& s, const e
   E["argmax_per_component"] = apc;
   E["seconds"] = rep.seconds_experiment;
   out["W_l1"] = E;
+  // The input error e_u(k) = u_a(k) − k_g r(k) of the same runs (E_u of RMPC-l1's plant-input tightening).
+  auto e_u_json = [](const eval::InputErrorRange& e) {
+    json j;
+    if (!(e.hi >= e.lo)) return json(nullptr);
+    j["lo"] = e.lo;
+    j["hi"] = e.hi;
+    j["max_abs"] = e.max_abs();
+    j["at_lo"] = scenario_json(e.at_lo);
+    j["at_hi"] = scenario_json(e.at_hi);
+    return j;
+  };
+  json EU;
+  EU["definition"] = "e_u(k) = u_a(k) - k_g r(k); the experiment's E_u = [-max_abs, max_abs] (an estimate, not a bound)";
+  EU["experiment"] = e_u_json(ex.e_u);
+  EU["random"] = rep.has_random ? e_u_json(rep.random.e_u) : json(nullptr);
+  if (rep.has_random) EU["random_runs_outside_experiment"] = rep.random.runs_outside_E_u;
+  EU["adversarial"] = rep.has_adversarial ? e_u_json(rep.adversarial.e_u) : json(nullptr);
+  out["E_u"] = EU;
 
   if (rep.has_random) {
     const eval::RandomResult& rr = rep.random;
@@ -221,6 +239,26 @@ std::string report_text_impl(const Problem& p, const eval::DisturbanceSetup& s, 
     print_worst(os, ar.worst, "    ");
     os << "\n";
   }
+
+  // The input error of the l1 layer, E_u (docs/method.md "The plant input in the tube").
+  auto range = [](const eval::InputErrorRange& e) {
+    return e.hi >= e.lo ? fmt::format("[{:.12g}, {:.12g}]", e.lo, e.hi) : std::string("(no steps)");
+  };
+  os << "Input error e_u(k) = u_a(k) - k_g r(k) (E_u of RMPC-l1's plant-input tightening; estimates, not bounds):\n";
+  os << fmt::format("  experiment {}: E_u = [-{:.12g}, {:.12g}]\n", range(ex.e_u), ex.e_u.max_abs(), ex.e_u.max_abs());
+  if (rep.has_random)
+    os << fmt::format("  random     {}{}\n", range(rep.random.e_u),
+                      rep.random_outside_experiment_E_u()
+                          ? fmt::format(": outside the experiment's E_u ({} of {} runs)", rep.random.runs_outside_E_u,
+                                        rep.random.runs)
+                          : std::string());
+  if (rep.has_adversarial)
+    os << fmt::format("  adversarial {}{}\n", range(rep.adversarial.e_u),
+                      rep.adversarial_outside_experiment_E_u() ? ": outside the experiment's E_u" : "");
+  if (rep.random_outside_experiment_E_u() || rep.adversarial_outside_experiment_E_u())
+    os << "  (certify and reproduce report this as a finding when RMPC-l1's tube uses the experiment's E_u; give "
+          "disturbance.E_u to cover it)\n";
+  os << "\n";
 
   bool finding = false;
   if (rep.random_outside_experiment()) {
