@@ -34,32 +34,29 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "certify",
       "The CI entry point: the exact set certificates of both tube models, the disturbance sets against the (M21b) "
-      "experiment and the stronger estimators, proofs-check, and RMPC-L1's trajectory certificates and validation on "
-      "the problem's grid. One line per check; exit 0 only if every check holds (1 a check failed, 2 bad input, "
+      "experiment and the stronger estimators, proofs-check, the premises of the l1 theory (lambda_theta < 1, A2), and "
+      "the trajectory certificates (the plant input u(k) in U among them) and validation of RMPC and RMPC-L1 on the "
+      "problem's grid (a model whose tube does not fit is a failed check; the other still runs). One line per check; exit 0 only if every check holds (1 a check failed, 2 bad input, "
       "3 internal error). The random and adversarial estimators are findings that fail only with --strict.");
   sub->add_option("file", a->file, "Problem file (YAML)")->required();
   a->sweep.add_to(sub);
   sub->add_flag("--strict", a->strict, "Also fail when a stronger W_l1 estimator finds an error outside W_l1");
   sub->add_flag("--no-adversarial", a->no_adversarial, "Skip the adversarial W_l1 search (the slowest check)");
-  sub->add_flag("--no-sweep", a->no_sweep, "Skip the grid sweep of RMPC-L1");
+  sub->add_flag("--no-sweep", a->no_sweep, "Skip the grid sweep of the tube controllers");
   return [a](const GlobalOptions& g) {
     StageTimer timer;
     const Problem p = io::load_problem(a->file);
     const Rational step = a->sweep.step(p);
     // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
     const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step, a->sweep.grid_options());
-    std::vector<io::CheckLine> lines;
+    // The premises of the theory: the same verdicts as `bounds` and `reproduce`.
+    std::vector<io::CheckLine> lines = bounds_checks(compute_bounds(p, BoundsOptions{}));
+    timer.mark("bounds");
     const design::Design d = design::make_design(p, design_options(g));
     timer.mark("design");
-    std::vector<design::TubeSets> sets;
-    try {
-      sets = design::compute_tube_sets(d, set_bundle_options(g));
-      lines = set_checks(sets);
-    } catch (const IterationLimitError&) {
-      throw;
-    } catch (const InvarianceError& e) {
-      lines.push_back({"sets: the tube fits in the constraints and a terminal set exists", false, false, e.what()});
-    }
+    // Both models; one whose tube does not fit is a failing line and its tube controller does not run.
+    const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
+    for (io::CheckLine& c : set_checks(sets)) lines.push_back(std::move(c));
     timer.mark("sets");
 
     eval::DisturbanceOptions dopt;
@@ -72,15 +69,20 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     for (io::CheckLine& c : proofs_check_lines(rep)) lines.push_back(std::move(c));
     timer.mark("proofs-check");
 
-    if (!a->no_sweep && !sets.empty()) {
-      control::ControllerOptions copt;
-      copt.record = sim::RecordLevel::Summary;
-      copt.exact_margins = false;
-      const control::ControllerSuite suite(d, sets, copt);
+    control::ControllerOptions copt;
+    copt.record = sim::RecordLevel::Summary;
+    copt.exact_margins = false;
+    const control::ControllerSuite suite(d, sets, copt);
+    // The tube controllers whose tube fits: their runs from the grid (certificates, the plant
+    // input u(k) ∈ U among them) and the validation of their K_H.
+    const std::vector<control::ControllerKind> tubes =
+        suite.available_of({control::ControllerKind::Rmpc, control::ControllerKind::RmpcL1});
+    if (!a->no_sweep && !tubes.empty()) {
       eval::SweepOptions so;
-      so.controllers = {control::ControllerKind::RmpcL1};
+      so.controllers = tubes;
       so.threads = a->sweep.threads_within(g);
-      so.progress = progress_bar("certify: sweep RMPC-L1");
+      so.progress = progress_bar(tubes.size() == 2 ? "certify: sweep RMPC, RMPC-L1"
+                                                   : std::string("certify: sweep ") + control::name(tubes[0]));
       const eval::SweepResult r = eval::run_sweep(suite, grid, so);
       const eval::Metrics m = eval::compute_metrics(r, grid, sets, p);
       for (io::CheckLine& c : sweep_checks(r, grid, m, so.controllers)) lines.push_back(std::move(c));

@@ -58,10 +58,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
 
     const TheoremBounds bounds = compute_bounds(p, BoundsOptions{});
     report["bounds"] = json::parse(io::bounds_report_json(p, bounds));
-    lines.push_back({"bounds: lambda_theta = ||G|| L_theta < 1 (M10)", bounds.lambda_condition_holds, false,
-                     fmt::format("lambda_theta = {:.6g}", bounds.lambda_theta)});
-    lines.push_back({"bounds: Assumption A2 (M13), so that gamma0* and (M14)-(M18) exist", bounds.assumption2_holds,
-                     false, bounds.assumption2_holds ? "holds" : "fails: the bounds (M14)-(M18) are undefined"});
+    for (io::CheckLine& c : bounds_checks(bounds)) lines.push_back(std::move(c));
     timer.mark("bounds");
 
     const design::Design d = design::make_design(p, design_options(g));
@@ -73,21 +70,22 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     for (io::CheckLine& c : disturbance_checks(d, dist)) lines.push_back(std::move(c));
     timer.mark("disturbance");
 
-    std::vector<design::TubeSets> sets;
-    try {
-      sets = design::compute_tube_sets(d, set_bundle_options(g));
-    } catch (const IterationLimitError&) {
-      throw;
-    } catch (const InvarianceError& e) {
-      // A finding: report what could be computed and stop before the controllers.
-      lines.push_back({"sets: the tube fits in the constraints and a terminal set exists", false, false, e.what()});
-      report["sets"] = nullptr;
-      report["sets_reason"] = e.what();
+    // Both models; one whose tube does not fit is a finding (a failing line with its numbers)
+    // and a stand-in: its tube controller does not run, everything else does.
+    const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
+    {
+      std::vector<design::TubeSets> fitting;
+      for (const design::TubeSets& t : sets)
+        if (t.fits()) fitting.push_back(t);
+      json sj = json::parse(io::sets_report_json(d, fitting, false, timer.mark("sets")));
+      for (const design::TubeSets& t : sets)
+        if (!t.fits()) {
+          sj[t.model.key] = {{"sets", nullptr}, {"finding", t.failure}};
+          sj["all_certificates_hold"] = false;
+        }
+      report["sets"] = sj;
     }
-    if (!sets.empty()) {
-      report["sets"] = json::parse(io::sets_report_json(d, sets, false, timer.mark("sets")));
-      for (io::CheckLine& c : set_checks(sets)) lines.push_back(std::move(c));
-    }
+    for (io::CheckLine& c : set_checks(sets)) lines.push_back(std::move(c));
 
     const proofs::ProofsCheckReport rep = proofs::run_proofs_check(p);
     report["proofs_check"] = json::parse(proofs::proofs_report_json(rep));
@@ -101,13 +99,14 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     std::optional<eval::SweepResult> sweep;
     std::optional<eval::Metrics> metrics;
     std::vector<io::Figure> figures;
-    if (!sets.empty()) {
+    {
       control::ControllerOptions copt;
       copt.record = sim::RecordLevel::Summary;
       copt.exact_margins = false;
       const control::ControllerSuite suite(d, sets, copt);
       timer.mark("controllers and grid");
       eval::SweepOptions so;
+      so.controllers = suite.available_of(so.controllers);
       so.threads = a->sweep.threads_within(g);
       so.progress = progress_bar("sweep");
       sweep = eval::run_sweep(suite, grid, so);
@@ -118,8 +117,8 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       if (p.trajectory_x0) {
         const control::ControllerSuite exact_suite(d, sets);  // full records, exact margins
         const Eigen::VectorXd x0 = to_double(*p.trajectory_x0);
-        for (control::ControllerKind k : {control::ControllerKind::Rmpc, control::ControllerKind::L1ac,
-                                          control::ControllerKind::RmpcL1})
+        for (control::ControllerKind k : exact_suite.available_of(
+                 {control::ControllerKind::Rmpc, control::ControllerKind::L1ac, control::ControllerKind::RmpcL1}))
           e.trajectories.emplace_back(k, exact_suite.run(k, x0));
         report["trajectories"] = json::parse(io::simulate_runs_json(e.trajectories));
         for (const auto& [k, run] : e.trajectories)

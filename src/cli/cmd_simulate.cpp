@@ -59,23 +59,26 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
       throw InputError("", "--backend", "active-set (this tubecert was built without Ipopt)", "ipopt");
 
     const design::Design d = design::make_design(p, design_options(g));
-    std::vector<design::TubeSets> sets;
-    try {
-      sets = design::compute_tube_sets(d, set_bundle_options(g));
-    } catch (const IterationLimitError&) {
-      throw;
-    } catch (const InvarianceError& e) {
-      std::cerr << "tubecert: finding: " << a->file << ": " << e.what() << " (no tube controllers without it)\n";
-      return int(kCertificateFailed);
-    }
+    // A model whose tube does not fit is a finding (exit 1); its tube controller does not run.
+    const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
+    bool all_hold = true;
+    for (const design::TubeSets& t : sets)
+      if (!t.fits()) {
+        std::cerr << "tubecert: finding: " << a->file << ": " << t.failure << " (its tube controller does not run)\n";
+        all_hold = false;
+      }
     control::ControllerOptions opt;
     opt.backend = a->backend == "ipopt"    ? mpc::Backend::Ipopt
                   : a->backend == "sparse" ? mpc::Backend::Sparse
                                            : mpc::Backend::ActiveSet;
     opt.warm_start = !a->cold;
     const control::ControllerSuite suite(d, sets, opt);
+    for (control::ControllerKind k : kinds)
+      if (!suite.available(k))
+        std::cerr << "tubecert: " << control::name(k) << " does not run: " << suite.unavailable_reason(k) << "\n";
+    kinds = suite.available_of(kinds);
+    if (kinds.empty()) return int(kCertificateFailed);
     std::vector<io::NamedRun> runs;
-    bool all_hold = true;
     for (control::ControllerKind k : kinds) {
       runs.emplace_back(k, suite.run(k, x0));
       all_hold = all_hold && runs.back().second.all_certificates_hold();

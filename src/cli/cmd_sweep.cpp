@@ -61,7 +61,8 @@ int report_complete(const GlobalOptions& g, const Prepared& P, const eval::Sweep
   e.metrics = &metrics;
   std::vector<control::ControllerKind> kinds;
   for (const eval::ControllerSweep& c : r.controllers) kinds.push_back(c.kind);
-  e.checks = sweep_checks(r, P.grid, metrics, kinds);
+  e.checks = tube_fit_checks(P.sets);
+  for (io::CheckLine& c : sweep_checks(r, P.grid, metrics, kinds)) e.checks.push_back(std::move(c));
   const std::string json = io::comparison_json(e, false) + "\n";
   write_result(g, "sweep.json", json);
   if (points) write_result(g, "sweep-points.json", io::sweep_points_json(r, io::file_fingerprint(P.file_bytes)) + "\n");
@@ -107,17 +108,16 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
     const std::vector<control::ControllerKind> kinds = parse_controllers(a->controllers);
     require_out_for_points(g, a->points);
     StageTimer timer;
-    Prepared P;
-    try {
-      P = prepare(a->file, a->sweep, timer, set_bundle_options(g), {}, design_options(g));
-    } catch (const IterationLimitError&) {
-      throw;
-    } catch (const InvarianceError& e) {
-      std::cerr << "tubecert: finding: " << a->file << ": " << e.what() << " (no tube controllers, no sweep)\n";
-      return int(kCertificateFailed);
-    }
+    Prepared P = prepare(a->file, a->sweep, timer, set_bundle_options(g), {}, design_options(g));
+    // A model whose tube does not fit: a finding (a failed check line below); its tube
+    // controller does not run, the others do.
+    for (const design::TubeSets& t : P.sets)
+      if (!t.fits()) std::cerr << "tubecert: finding: " << a->file << ": " << t.failure << "\n";
     eval::SweepOptions so;
-    so.controllers = kinds;
+    so.controllers = P.suite->available_of(kinds);
+    if (so.controllers.empty())
+      throw InputError("", "--controllers", "at least one controller that can run",
+                       "none: " + P.suite->unavailable_reason(kinds.front()));
     so.threads = a->sweep.threads_within(g);
     so.shard = *shard;
     so.progress = progress_bar("sweep");
@@ -132,8 +132,8 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
       else
         std::cout << fmt::format("shard {}/{}: {} of {} grid points, {} QPs, {:.3f} s\n", shard->index + 1, shard->count,
                                  r->point_ids.size(), r->n_grid, r->qp_count, r->seconds);
-      bool all = true;
-      for (const io::CheckLine& c : sweep_checks(*r, P.grid, std::nullopt, kinds)) all = all && c.holds;
+      bool all = tube_fit_checks(P.sets).empty();
+      for (const io::CheckLine& c : sweep_checks(*r, P.grid, std::nullopt, so.controllers)) all = all && c.holds;
       return all ? int(kOk) : int(kCertificateFailed);
     }
     return report_complete(g, P, *r, a->points, timer);
@@ -179,15 +179,7 @@ std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
     timer.mark("read parts");
     SweepArgs args;
     args.grid_step = r.grid_step.get_str();
-    Prepared P;
-    try {
-      P = prepare(a->file, args, timer, set_bundle_options(g), {}, design_options(g));
-    } catch (const IterationLimitError&) {
-      throw;
-    } catch (const InvarianceError& e) {
-      std::cerr << "tubecert: finding: " << a->file << ": " << e.what() << "\n";
-      return int(kCertificateFailed);
-    }
+    Prepared P = prepare(a->file, args, timer, set_bundle_options(g), {}, design_options(g));
     const std::string fp = io::file_fingerprint(P.file_bytes);
     for (std::size_t i = 0; i < fingerprints.size(); ++i)
       if (fingerprints[i] != fp)

@@ -81,7 +81,7 @@ Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& tim
   timer.mark("problem");
   r.design = std::make_unique<design::Design>(design::make_design(r.problem, design_opts));
   timer.mark("design");
-  r.sets = design::compute_tube_sets(*r.design, set_options);
+  r.sets = design::compute_tube_sets_all(*r.design, set_options);
   timer.mark("sets");
   controller_options.record = sim::RecordLevel::Summary;
   controller_options.exact_margins = false;  // the sweep needs verdicts; the filter decides them (certified)
@@ -150,8 +150,24 @@ std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const ev
   return out;
 }
 
-std::vector<io::CheckLine> set_checks(const std::vector<design::TubeSets>& sets) {
+std::vector<io::CheckLine> tube_fit_checks(const std::vector<design::TubeSets>& sets) {
   std::vector<io::CheckLine> out;
+  for (const design::TubeSets& t : sets)
+    if (!t.fits())
+      out.push_back({"sets " + t.model.key + ": the tube fits in the constraints and a terminal set exists", false,
+                     false, t.failure + " (its tube controller does not run)"});
+  return out;
+}
+
+std::vector<io::CheckLine> bounds_checks(const TheoremBounds& bounds) {
+  return {{"bounds: lambda_theta = ||G|| L_theta < 1 (M10)", bounds.lambda_condition_holds, false,
+           fmt::format("lambda_theta = {:.6g}", bounds.lambda_theta)},
+          {"bounds: Assumption A2 (M13), so that gamma0* and (M14)-(M18) exist", bounds.assumption2_holds, false,
+           bounds.assumption2_holds ? "holds" : "fails: the bounds (M14)-(M18) are undefined"}};
+}
+
+std::vector<io::CheckLine> set_checks(const std::vector<design::TubeSets>& sets) {
+  std::vector<io::CheckLine> out = tube_fit_checks(sets);
   for (const design::TubeSets& t : sets)
     for (const Certificate& c : t.sets.certificates)
       out.push_back({"sets " + t.model.key + ": " + c.name, c.holds, false,

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "cli/command.h"
+#include "tubecert/adaptive/bounds.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/eval/disturbance.h"
@@ -80,8 +81,18 @@ std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const ev
                                         const std::optional<eval::Metrics>& metrics,
                                         const std::vector<control::ControllerKind>& kinds);
 
-/// One line per set certificate of METHOD §6, for both tube models ("sets rmpc_l1: A_K Z ⊕ W ⊆ Z").
+/// One line per set certificate of METHOD §6, for both tube models ("sets rmpc_l1: A_K Z ⊕ W ⊆ Z"),
+/// and for a model whose tube does not fit (a stand-in of compute_tube_sets_all) the failing
+/// line of tube_fit_checks instead.
 std::vector<io::CheckLine> set_checks(const std::vector<design::TubeSets>& sets);
+
+/// A failing line per model whose tube does not fit: "sets rmpc_l1: the tube fits in the
+/// constraints and a terminal set exists", with the numbers of the InvarianceError.
+std::vector<io::CheckLine> tube_fit_checks(const std::vector<design::TubeSets>& sets);
+
+/// The premises of the ℓ1 theory that `bounds` reports as findings, as check lines
+/// (λθ < 1 (M10), Assumption A2 (M13)): certify and reproduce list the same verdicts.
+std::vector<io::CheckLine> bounds_checks(const TheoremBounds& bounds);
 
 /// The disturbance sets against the estimates (docs/evaluation.md, `certify`): W_ℓ1 contains
 /// the (M21b) experiment's box (a check: it fails when a given W_ℓ1 is too small); W contains

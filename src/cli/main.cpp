@@ -15,6 +15,7 @@
 
 #include "cli/command.h"
 #include "cli/options.h"
+#include "io/json_util.h"
 #include "tubecert/invariance/errors.h"
 #include "tubecert/io/user_number.h"
 #include "tubecert/limits.h"
@@ -52,6 +53,26 @@ void release_reserve_and_fail() {
 }  // namespace
 
 }  // namespace tubecert::cli
+
+namespace {
+
+// With --json, every outcome is one JSON object on stdout: a failure that ends the run early
+// (bad input, a limit, an internal error) is {"error": {kind, message, file, key}, "exit_status"}
+// so that a CI script can always parse stdout. The message also goes to stderr as before.
+int report_error(bool json, const char* kind, const std::string& prefix, const std::string& message, int status,
+                 const std::string& file = "", const std::string& key = "") {
+  std::cerr << "tubecert: " << prefix << message << "\n";
+  if (json) {
+    nlohmann::json j;
+    j["error"] = {{"kind", kind}, {"message", message}, {"file", file}, {"key", key}};
+    j["exit_status"] = status;
+    std::cout << tubecert::io::dump_json(j, 2) << "\n";
+    std::cout.flush();
+  }
+  return status;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace tubecert::cli;
@@ -150,8 +171,12 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // --help and --version print through CLI11; an error gets our prefix, its value shown safely.
     const int rc = e.get_exit_code() == 0 ? app.exit(e) : 1;
-    if (rc != 0)
-      std::cerr << "tubecert: error: " << tubecert::io::printable(e.what(), 300) << " (see tubecert --help)\n";
+    if (rc != 0) {
+      // --json may not have been parsed: look for it among the words.
+      const bool json = std::any_of(argv + 1, argv + argc, [](const char* w) { return std::strcmp(w, "--json") == 0; });
+      report_error(json, "usage", "error: ", tubecert::io::printable(e.what(), 300) + " (see tubecert --help)",
+                   kBadInput);
+    }
     std::cout.flush();
     if (!std::cout) {
       std::cerr << "tubecert: error: cannot write to standard output\n";
@@ -192,25 +217,22 @@ int main(int argc, char** argv) {
     std::cerr << "tubecert: no command given (see --help)\n";
     return kBadInput;
   } catch (const tubecert::LimitError& e) {
-    std::cerr << "tubecert: limit: " << e.what() << "\n";
-    return kInternal;
+    return report_error(global.json, "limit", "limit: ", e.what(), kInternal);
   } catch (const tubecert::IterationLimitError& e) {  // --max-mrpi-terms, --max-invariant-steps
-    std::cerr << "tubecert: limit: " << e.what() << "\n";
-    return kInternal;
+    return report_error(global.json, "limit", "limit: ", e.what(), kInternal);
   } catch (const std::bad_alloc&) {
-    std::cerr << "tubecert: limit: out of memory" << (memory_limit_gib > 0 ? " (--memory-limit reached)" : "")
-              << "; nothing was written (a coarser grid, fewer steps or a larger mrpi_epsilon need less)\n";
-    return kInternal;
+    return report_error(global.json, "limit", "limit: ",
+                        std::string("out of memory") + (memory_limit_gib > 0 ? " (--memory-limit reached)" : "") +
+                            "; nothing was written (a coarser grid, fewer steps or a larger mrpi_epsilon need less)",
+                        kInternal);
   } catch (const tubecert::InputError& e) {
-    std::cerr << "tubecert: error: " << e.what() << "\n";
-    return kBadInput;
+    return report_error(global.json, "bad_input", "error: ", e.what(), kBadInput, e.file(), e.key());
   } catch (const std::filesystem::filesystem_error& e) {
     // A path the user gave that the system refuses (too long, a loop of links…): bad usage.
-    std::cerr << "tubecert: error: " << tubecert::io::printable(e.path1().string(), 60) << ": "
-              << e.code().message() << "\n";
-    return kBadInput;
+    return report_error(global.json, "bad_input", "error: ",
+                        tubecert::io::printable(e.path1().string(), 60) + ": " + e.code().message(), kBadInput,
+                        tubecert::io::printable(e.path1().string(), 60));
   } catch (const std::exception& e) {
-    std::cerr << "tubecert: internal error: " << e.what() << "\n";
-    return kInternal;
+    return report_error(global.json, "internal", "internal error: ", e.what(), kInternal);
   }
 }

@@ -230,12 +230,13 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
   std::array<std::shared_ptr<const ZonotopeMembership>, 2> Z_member;
   for (std::size_t i = 0; i < 2; ++i) {
     const SetBundle& b = sets[i].sets;
-    if (b.explicit_sets) continue;
+    if (b.explicit_sets || !sets[i].fits()) continue;
     if (!b.Z_zonotope)
       throw std::invalid_argument("ControllerSuite: the " + sets[i].model.key + " sets have neither Z's H-form nor its generators");
     const LimitStage stage("model " + sets[i].model.key + ", the membership test of Z for the run certificates");
     Z_member[i] = std::make_shared<const ZonotopeMembership>(*b.Z_zonotope);
   }
+  for (std::size_t i = 0; i < 2; ++i) failures_[i] = sets[i].failure;
   const Problem& p = design.problem;
   const sim::Plant plant = sim::Plant::from_problem(p);
   const double bo = options_.constraint_backoff;
@@ -259,9 +260,17 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
       s.W = m.W;
       s.tube = sim::TubeSpec{ts.sets.Z, ts.sets.X_bar, Z_member[has_l1_layer(k) ? 1 : 0]};
     }
+    // A model whose tube does not fit (a stand-in of compute_tube_sets_all) has no tube
+    // controller, and no nominal MPC when it has no nominal terminal set either.
+    available_[slot(k)] = (!is_tube(k) || ts.fits()) && (!is_mpc(k) || ts.nominal_terminal_set);
+    if (!available_[slot(k)]) {
+      s.W.reset();
+      s.tube.reset();
+    }
     s.filters = sim::prepare_filters(s);
     specs_.push_back(std::move(s));  // kAllControllers is in enum order
     gains_[slot(k)] = m.K_double;
+    if (!available_[slot(k)]) continue;
 
     if (is_mpc(k) || is_tube(k)) {
       mpc::PredictionModel pm{m.A_double, m.B_double, to_double(p.Q), to_double(p.R), m.P_f, m.H};
@@ -312,12 +321,31 @@ const sim::ClosedLoopSpec& ControllerSuite::spec(ControllerKind kind) const { re
 const mpc::MpcProblem* ControllerSuite::problem(ControllerKind kind) const { return problems_[slot(kind)].get(); }
 
 std::unique_ptr<sim::OuterController> ControllerSuite::make_outer(ControllerKind kind) const {
+  if (!available(kind))
+    throw std::invalid_argument(std::string("ControllerSuite: ") + name(kind) + " is not available: " +
+                                unavailable_reason(kind));
   if (is_lqr(kind)) return std::make_unique<LqrOuter>(gains_[slot(kind)].row(0));
   if (problems_[slot(kind)]) return std::make_unique<MpcOuter>(problems_[slot(kind)], options_);
   return nullptr;
 }
 
+std::string ControllerSuite::unavailable_reason(ControllerKind kind) const {
+  if (available(kind)) return "";
+  const std::size_t i = has_l1_layer(kind) ? 1 : 0;
+  return is_tube(kind) ? failures_[i] : "no nominal terminal set: {x ∈ X : K x ∈ V} contains no invariant point";
+}
+
+std::vector<ControllerKind> ControllerSuite::available_of(const std::vector<ControllerKind>& kinds) const {
+  std::vector<ControllerKind> out;
+  for (ControllerKind k : kinds)
+    if (available(k)) out.push_back(k);
+  return out;
+}
+
 sim::ClosedLoopRun ControllerSuite::run(ControllerKind kind, const Eigen::VectorXd& x0) const {
+  if (!available(kind))
+    throw std::invalid_argument(std::string("ControllerSuite: ") + name(kind) + " is not available: " +
+                                unavailable_reason(kind));
   std::unique_ptr<sim::OuterController> outer = make_outer(kind);
   return sim::run_closed_loop(specs_[slot(kind)], outer.get(), x0);
 }

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "tubecert/invariance/max_invariant.h"
+#include "tubecert/invariance/tightening.h"
 #include "tubecert/limits.h"
 
 namespace tubecert::design {
@@ -29,6 +31,32 @@ std::vector<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const 
       o.failure = m->key + ": " + e.what();
     }
     out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::vector<TubeSets> compute_tube_sets_all(const Design& design, const SetBundleOptions& options) {
+  std::vector<TubeSets> out;
+  for (TubeSetsOutcome& o : compute_tube_sets_each(design, options)) {
+    if (o.sets) {
+      out.push_back(std::move(*o.sets));
+      continue;
+    }
+    TubeSets t;
+    t.model = o.model;
+    t.failure = o.failure;
+    const Eigen::Index n = o.model.X.dim();
+    t.sets.explicit_sets = n <= 2;
+    t.sets.A_K = o.model.A + o.model.B * o.model.K;
+    t.sets.K_H = Polytope::empty(n);
+    // The nominal MPC's terminal set needs no tube: {x ∈ X : K x ∈ V}, maximal invariant.
+    const LimitStage stage("model " + o.model.key + ", the nominal terminal set");
+    const MaxInvariantResult xn = max_invariant_set(t.sets.A_K, admissible_set(o.model.X, o.model.K, o.model.V),
+                                                    options.max_invariant);
+    t.sets.Xf_nominal = xn.set;
+    t.sets.Xf_nominal_iterations = xn.iterations;
+    t.nominal_terminal_set = !xn.set.is_empty();
+    out.push_back(std::move(t));
   }
   return out;
 }

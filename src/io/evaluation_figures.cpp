@@ -196,6 +196,7 @@ Figure controllable_sets_figure(const Evaluation& ev) {
       {ControllerKind::Rmpc, {&(*ev.sets)[0].sets.K_H, m.area_K_H_rmpc.value_or(0)}},
       {ControllerKind::RmpcL1, {&(*ev.sets)[1].sets.K_H, m.area_K_H_rmpc_l1.value_or(0)}}};
   for (const auto& [kind, set] : kh) {
+    if (!(*ev.sets)[kind == ControllerKind::Rmpc ? 0 : 1].fits()) continue;  // no K_H: the tube does not fit
     const std::string& c = svg::controller_colour(kind);
     const svg::Style st = make_style(c, 0.10, c, 1.2, "2 3");
     draw_set(o, f, *set.first, st);
@@ -271,6 +272,7 @@ Figure controllable_sets_slice_figure(const Evaluation& ev) {
     const ControllerKind kind = t == 0 ? ControllerKind::Rmpc : ControllerKind::RmpcL1;
     const std::string& col = svg::controller_colour(kind);
     const svg::Style st = make_style(col, 0.10, col, 1.2, "2 3");
+    if (!(*ev.sets)[t].fits()) continue;  // no K_H: the tube does not fit
     const SetBundle& sb = (*ev.sets)[t].sets;
     if (sb.explicit_sets) {
       draw_set(o, f, slice_2d(sb.K_H, c), st);
@@ -562,7 +564,7 @@ std::vector<Figure> evaluation_figures(const Evaluation& ev) {
     figures.push_back(final_error_figure(ev));
     return figures;
   }
-  figures.push_back(sets_figure(ev));
+  if ((*ev.sets)[1].fits()) figures.push_back(sets_figure(ev));
   figures.push_back(controllable_sets_figure(ev));
   figures.push_back(sublevel_figure(ev));
   if (!ev.trajectories.empty()) {

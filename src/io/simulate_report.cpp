@@ -159,8 +159,8 @@ void panel(svg::Document& o, const svg::Frame& f, const design::Design& d, const
   o.axes(f, axes);
   o.begin_clip(f);
   o.polygon(f, d.rmpc.X.vertices_double(), outline("#222222", 1.5));
-  o.polygon(f, sets[0].sets.X_bar.vertices_double(), outline("#d62728", 1, "6 3"));
-  o.polygon(f, sets[1].sets.X_bar.vertices_double(), outline("#2ca02c", 1, "6 3"));
+  if (sets[0].fits()) o.polygon(f, sets[0].sets.X_bar.vertices_double(), outline("#d62728", 1, "6 3"));
+  if (sets[1].fits()) o.polygon(f, sets[1].sets.X_bar.vertices_double(), outline("#2ca02c", 1, "6 3"));
   for (const auto& [k, r] : runs) {
     const std::string& colour = svg::controller_colour(k);
     if (tubes && control::is_tube(k)) {

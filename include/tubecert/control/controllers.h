@@ -88,7 +88,7 @@ struct ControllerOptions {
 /// parallel threads.
 class ControllerSuite {
  public:
-  /// `sets` are design::compute_tube_sets(design): [rmpc, rmpc_l1].
+  /// `sets` are design::compute_tube_sets(design) or compute_tube_sets_all(design): [rmpc, rmpc_l1].
   ControllerSuite(const design::Design& design, const std::vector<design::TubeSets>& sets,
                   const ControllerOptions& options = {});
 
@@ -100,6 +100,14 @@ class ControllerSuite {
   const mpc::MpcProblem* problem(ControllerKind kind) const;
   /// One closed-loop run from x0 (a fresh outer controller).
   sim::ClosedLoopRun run(ControllerKind kind, const Eigen::VectorXd& x0) const;
+  /// False for the tube controller of a model whose tube does not fit (a stand-in of
+  /// design::compute_tube_sets_all), and for a nominal MPC without a nominal terminal set: such
+  /// a controller is not run (make_outer and run throw std::invalid_argument).
+  bool available(ControllerKind kind) const { return available_[static_cast<std::size_t>(kind)]; }
+  /// Why a controller is not available ("" when it is).
+  std::string unavailable_reason(ControllerKind kind) const;
+  /// The available ones of `kinds`, in their order.
+  std::vector<ControllerKind> available_of(const std::vector<ControllerKind>& kinds) const;
   const ControllerOptions& options() const { return options_; }
 
  private:
@@ -107,6 +115,8 @@ class ControllerSuite {
   std::vector<sim::ClosedLoopSpec> specs_;  // indexed by ControllerKind
   std::array<std::shared_ptr<const mpc::MpcProblem>, 7> problems_;
   std::array<Eigen::MatrixXd, 7> gains_;
+  std::array<bool, 7> available_{};
+  std::array<std::string, 2> failures_;  // why each model's tube does not fit ("" when it does)
 };
 
 }  // namespace tubecert::control
