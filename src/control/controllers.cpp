@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "tubecert/control/exact_plan.h"
 #include "tubecert/limits.h"
 #include "tubecert/mpc/sparse_mpc.h"
 #include "tubecert/sim/plant.h"
@@ -70,8 +71,10 @@ class LqrOuter final : public sim::OuterController {
 // Nominal MPC or tube RMPC: one condensed problem, its own solver state and warm start.
 class MpcOuter final : public sim::OuterController {
  public:
-  MpcOuter(std::shared_ptr<const mpc::MpcProblem> problem, const ControllerOptions& options)
-      : problem_(std::move(problem)), options_(sized(options, *problem_)), solver_(options_.qp.active_set) {
+  MpcOuter(std::shared_ptr<const mpc::MpcProblem> problem, const ControllerOptions& options,
+           std::shared_ptr<const ExactTubePlanner> exact = nullptr)
+      : problem_(std::move(problem)), exact_(std::move(exact)), options_(sized(options, *problem_)),
+        solver_(options_.qp.active_set) {
     if (options_.backend == mpc::Backend::ActiveSet)
       solver_.setup(problem_->hessian(), problem_->constraint_matrix(), problem_->equality_matrix(),
                     problem_->lower_bounds(), problem_->upper_bounds());
@@ -85,6 +88,47 @@ class MpcOuter final : public sim::OuterController {
   void reset() override { warm_.clear(); }
 
   sim::OuterDecision decide(const Eigen::VectorXd& x) override {
+    sim::OuterDecision dec = decide_by_qp(x);
+    if (dec.solved || !exact_) return dec;
+    // The backed-off QP gave no plan: the exact tube QP decides (control/exact_plan.h).
+    const ExactPlanOutcome o = exact_->plan(x);
+    if (!o.in_K_H) {
+      dec.qp_status = "infeasible";
+      dec.infeasibility_verified = true;
+      dec.detail = o.detail;
+      return dec;
+    }
+    if (!o.plan) {  // x ∈ K_H, so the QP is feasible: neither solver nor plan is a verdict
+      dec.qp_status = dec.qp_status == "infeasible" ? "numerical_failure" : dec.qp_status;
+      dec.infeasibility_verified = false;
+      dec.detail = o.detail;
+      return dec;
+    }
+    const ExactPlan& p = *o.plan;
+    sim::OuterDecision e;
+    e.qp_status = "solved";
+    e.qp_iterations = dec.qp_iterations;
+    e.detail = o.detail;
+    // The applied v as a double: the nearest one, moved one step towards v̄_0 when rounding left
+    // v̄_0 + K (x − x̄0) (v̄_0 lies inside V̄ and the segment between them inside V).
+    e.v = to_double(p.applied);
+    if (from_double(e.v) != p.applied) {
+      const double towards = to_double(p.v[0]);
+      if ((from_double(e.v) > p.applied) == (towards < e.v)) e.v = std::nextafter(e.v, towards);
+    }
+    e.has_plan = true;
+    e.x0_star = to_double(p.xbar0);
+    e.v0_star = to_double(p.v[0]);
+    e.x0_star_exact = p.xbar0;
+    e.v0_star_exact = p.v[0];
+    if (options_.record == sim::RecordLevel::Full)
+      for (const QVector& xb : p.xbar) e.predicted.push_back(to_double(xb));
+    warm_.clear();
+    return e;
+  }
+
+ private:
+  sim::OuterDecision decide_by_qp(const Eigen::VectorXd& x) {
     sim::OuterDecision dec;
     problem_->fill(x, g_, d_, f_);
     mpc::QpResult res = solve(x, options_.warm_start);
@@ -143,7 +187,6 @@ class MpcOuter final : public sim::OuterController {
     return dec;
   }
 
- private:
   mpc::QpResult solve(const Eigen::VectorXd& x, bool warm) {
     if (options_.backend == mpc::Backend::Ipopt) return ipopt(x);
     if (options_.backend == mpc::Backend::Sparse) {  // no warm start
@@ -201,6 +244,7 @@ class MpcOuter final : public sim::OuterController {
   }
 
   std::shared_ptr<const mpc::MpcProblem> problem_;
+  std::shared_ptr<const ExactTubePlanner> exact_;  // tube RMPC with explicit sets: the exact fallback
   ControllerOptions options_;
   mpc::ActiveSetSolver solver_;
   std::unique_ptr<mpc::SparseMpcSolver> sparse_;  // Backend::Sparse only
@@ -305,6 +349,8 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
                                                             (1 - bo) * to_double(ts.sets.Z_zonotope->generators())});
         problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(
             mpc::MpcProblem::tube(pm, ms, Z, m.K_double, options_.problem));
+        if (ts.sets.explicit_sets && options_.exact_fallback)
+          planners_[slot(k)] = std::make_shared<const ExactTubePlanner>(ts.sets, m.A, m.B, m.K);
       } else {
         ms.state = backed_off_rows(m.X, bo);
         ms.v_lo = to_double(p.V.lo) + bo;
@@ -325,7 +371,7 @@ std::unique_ptr<sim::OuterController> ControllerSuite::make_outer(ControllerKind
     throw std::invalid_argument(std::string("ControllerSuite: ") + name(kind) + " is not available: " +
                                 unavailable_reason(kind));
   if (is_lqr(kind)) return std::make_unique<LqrOuter>(gains_[slot(kind)].row(0));
-  if (problems_[slot(kind)]) return std::make_unique<MpcOuter>(problems_[slot(kind)], options_);
+  if (problems_[slot(kind)]) return std::make_unique<MpcOuter>(problems_[slot(kind)], options_, planners_[slot(kind)]);
   return nullptr;
 }
 

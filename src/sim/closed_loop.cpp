@@ -287,16 +287,21 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     }
     if (certify && dec.has_plan) {
       const Eigen::VectorXd& x0s = dec.x0_star;
+      // An exact plan is checked as the rationals it is (the filter would see its doubles).
+      const bool exact_plan = dec.x0_star_exact.has_value();
+      const bool ex_plan = ex || exact_plan;
+      auto x0q = [&] { return exact_plan ? *dec.x0_star_exact : QVector(exact(x0s)); };
+      const Rational v0q = exact_plan && dec.v0_star_exact ? *dec.v0_star_exact : from_double(dec.v0_star);
       y = x - x0s;  // one rounding per component
       r = y.cwiseAbs() * (2 * kUnitRoundoff) + Eigen::VectorXd::Constant(n, kUnderflowFloor);
-      log.add(cTube0, member_Z(*spec.tube, F.Z, ex, y, r, [&] { return QVector(exact(x) - exact(x0s)); }), k);
-      log.add(cNominal, member(spec.tube->X_bar, F.X_bar, "X̄", ex, x0s, none, [&] { return exact(x0s); }), k);
+      log.add(cTube0, member_Z(*spec.tube, F.Z, ex_plan, y, r, [&] { return QVector(exact(x) - x0q()); }), k);
+      log.add(cNominal, member(spec.tube->X_bar, F.X_bar, "X̄", ex_plan, x0s, none, x0q), k);
       // x(k+1) − x̄1*(k), x̄1* = A x̄0* + B ū0*: the same form as w(k).
       Eval claim = not_finite;
       if (finite_next) {
         model_step(F, x_next, x0s, dec.v0_star, y, r);
-        claim = member_Z(*spec.tube, F.Z, ex, y, r, [&] {
-          return QVector(exact(x_next) - (spec.A * exact(x0s) + spec.B.col(0) * from_double(dec.v0_star)));
+        claim = member_Z(*spec.tube, F.Z, ex_plan, y, r, [&] {
+          return QVector(exact(x_next) - (spec.A * x0q() + spec.B.col(0) * v0q));
         });
       }
       log.add(cClaim, claim, k, w_in_W);

@@ -42,6 +42,8 @@
 
 namespace tubecert::control {
 
+class ExactTubePlanner;  // control/exact_plan.h
+
 enum class ControllerKind { Lqr, Mpc, Rmpc, L1ac, LqrL1, MpcL1, RmpcL1 };
 
 inline constexpr std::array<ControllerKind, 7> kAllControllers{
@@ -75,6 +77,11 @@ struct ControllerOptions {
   /// floating point with bounded rounding (mpc::farkas_proves_infeasible); otherwise, and when
   /// false, the exact LP of mpc::verify_infeasibility decides.
   bool fast_infeasibility_proofs = true;
+  /// Tube RMPC with its sets as polytopes (n <= 2 by default): where the backed-off QP gives no
+  /// plan, decide x ∈ K_H exactly and use an exact plan (control/exact_plan.h) when it holds; a
+  /// state outside K_H is then proven infeasible for the tube QP itself. False: the QP's verdict
+  /// stands (a proof about the backed-off QP only).
+  bool exact_fallback = true;
   /// Exact margins for every membership (true), or the certified floating-point filter first
   /// with the same verdicts and estimated margins (false; sim::ClosedLoopSpec::exact_margins).
   bool exact_margins = true;
@@ -114,6 +121,7 @@ class ControllerSuite {
   ControllerOptions options_;
   std::vector<sim::ClosedLoopSpec> specs_;  // indexed by ControllerKind
   std::array<std::shared_ptr<const mpc::MpcProblem>, 7> problems_;
+  std::array<std::shared_ptr<const ExactTubePlanner>, 7> planners_;
   std::array<Eigen::MatrixXd, 7> gains_;
   std::array<bool, 7> available_{};
   std::array<std::string, 2> failures_;  // why each model's tube does not fit ("" when it does)

@@ -71,6 +71,11 @@ struct OuterDecision {
   Eigen::VectorXd x0_star;    ///< x̄0*(k)
   double v0_star = 0;         ///< ū0*(k)
   std::vector<Eigen::VectorXd> predicted;  ///< x̄0*, x̄1*, …, x̄H* (nominal MPC: from x(k))
+  /// A plan found in exact arithmetic (control/exact_plan.h): x̄0*(k) and ū0*(k) as the
+  /// rationals they are (x0_star and v0_star are their nearest doubles). The run certificates
+  /// then use these exact values.
+  std::optional<QVector> x0_star_exact;
+  std::optional<Rational> v0_star_exact;
 };
 
 /// The outer layer of a composition: LQR, nominal MPC or tube RMPC (control/ builds them).

@@ -1,0 +1,56 @@
+// The exact answer of the tube QP where the floating-point QP gives none (docs/controllers.md
+// "Where the QP fails"). The QPs the controllers solve have every row backed off by
+// ControllerOptions::constraint_backoff, so at a state x on the boundary of K_H the backed-off
+// QP is infeasible although the tube QP itself is feasible: K_H = K̄_H ⊕ Z is exactly the set
+// of states where it is (M24). ExactTubePlanner decides x ∈ K_H exactly and, when it holds,
+// builds a plan in rational arithmetic and verifies it against every constraint of the tube QP:
+//   x̄0  ∈ K̄_H ∩ (x ⊕ (−Z)), the point of largest common slack (an exact LP);
+//   v̄_i the midpoint of the exact interval of v with v ∈ V̄, the plant-input rows at x̄_i and
+//        A x̄_i + B v ∈ K̄_{H−1−i}  (non-empty because x̄_i ∈ K̄_{H−i} = Pre(K̄_{H−1−i}) ∩ X̄);
+// and then checks x − x̄0 ∈ Z, x̄_i ∈ X̄ (i = 0..H), v̄_i ∈ V̄, the mixed rows and x̄_H ∈ X̄f.
+// A state outside K_H is a proof that the tube QP itself is infeasible there.
+//
+// Only for sets formed as polytopes (SetBundle::explicit_sets, n <= 2 by default).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tubecert/geometry/polytope.h"
+#include "tubecert/invariance/set_bundle.h"
+
+namespace tubecert::control {
+
+struct ExactPlan {
+  QVector xbar0;              ///< x̄0*
+  std::vector<Rational> v;    ///< v̄_0 … v̄_{H−1}
+  std::vector<QVector> xbar;  ///< x̄_0 … x̄_H
+  Rational applied;           ///< v̄_0 + K (x − x̄0), exact
+};
+
+struct ExactPlanOutcome {
+  bool in_K_H = false;          ///< x ∈ K_H, decided exactly
+  std::optional<ExactPlan> plan;  ///< when in_K_H and the plan passed every check
+  std::string detail;           ///< the reason, in words (the failed check when in_K_H and no plan)
+};
+
+class ExactTubePlanner {
+ public:
+  /// The tube sets of one model (explicit_sets required; std::invalid_argument otherwise), its
+  /// dynamics A, B (n×1) and gain K (1×n), exactly.
+  ExactTubePlanner(const SetBundle& sets, const QMatrix& A, const QMatrix& B, const QMatrix& K);
+  /// x taken exactly (from_double of each entry).
+  ExactPlanOutcome plan(const Eigen::VectorXd& x) const;
+  /// The same for an exact x.
+  ExactPlanOutcome plan(const QVector& x) const;
+  /// The checks of the file comment on a given plan (empty string: all hold; otherwise the
+  /// first that fails). Independent of how the plan was found.
+  std::string verify(const QVector& x, const ExactPlan& plan) const;
+
+ private:
+  SetBundle s_;  // a copy: the planner outlives the caller's sets
+  QMatrix A_, B_, K_;
+};
+
+}  // namespace tubecert::control

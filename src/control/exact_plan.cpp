@@ -1,0 +1,132 @@
+// The exact tube plan (include/tubecert/control/exact_plan.h).
+#include "tubecert/control/exact_plan.h"
+
+#include <stdexcept>
+
+#include "tubecert/geometry/lp.h"
+
+namespace tubecert::control {
+
+namespace {
+
+// y ∈ P for the canonical rows of P, exactly.
+bool inside(const Polytope& P, const QVector& y) {
+  const QMatrix& F = P.A();
+  const QVector& g = P.b();
+  for (Eigen::Index i = 0; i < F.rows(); ++i)
+    if (F.row(i).dot(y) > g(i)) return false;
+  return true;
+}
+
+// Narrows [lo, hi] (nullopt: unbounded) by the rows c v <= r.
+void narrow(std::optional<Rational>& lo, std::optional<Rational>& hi, const Rational& c, const Rational& r,
+            bool& empty) {
+  if (c == 0) {
+    if (r < 0) empty = true;
+    return;
+  }
+  const Rational t = r / c;
+  if (c > 0) {
+    if (!hi || t < *hi) hi = t;
+  } else if (!lo || t > *lo) {
+    lo = t;
+  }
+}
+
+}  // namespace
+
+ExactTubePlanner::ExactTubePlanner(const SetBundle& sets, const QMatrix& A, const QMatrix& B, const QMatrix& K)
+    : s_(sets), A_(A), B_(B), K_(K) {
+  if (!sets.explicit_sets) throw std::invalid_argument("ExactTubePlanner: needs Z and K_H as polytopes");
+  if (sets.K_bar.empty()) throw std::invalid_argument("ExactTubePlanner: no controllable sets");
+  if (B.cols() != 1 || K.rows() != 1 || A.rows() != B.rows() || K.cols() != A.cols())
+    throw std::invalid_argument("ExactTubePlanner: A n×n, B n×1 and K 1×n expected");
+}
+
+ExactPlanOutcome ExactTubePlanner::plan(const Eigen::VectorXd& x) const { return plan(QVector(from_double(x))); }
+
+ExactPlanOutcome ExactTubePlanner::plan(const QVector& x) const {
+  const SetBundle& s = s_;
+  ExactPlanOutcome out;
+  out.in_K_H = inside(s.K_H, x);
+  if (!out.in_K_H) {
+    out.detail = "x ∉ K_H (exact membership): the tube QP itself is infeasible, K_H being its feasible set (M24)";
+    return out;
+  }
+  const Eigen::Index n = x.size();
+  const int H = static_cast<int>(s.K_bar.size()) - 1;
+  // x̄0: max t s.t. F x̄ + t <= g (K̄_H), −A_Z x̄ + t <= b_Z − A_Z x (x − x̄ ∈ Z), t <= 1.
+  const Polytope& KH = s.K_bar.back();
+  const QMatrix& F = KH.A();
+  const QMatrix& AZ = s.Z.A();
+  const Eigen::Index r1 = F.rows(), r2 = AZ.rows();
+  QMatrix L = QMatrix::Zero(r1 + r2 + 1, n + 1);
+  QVector rhs(r1 + r2 + 1);
+  L.block(0, 0, r1, n) = F;
+  rhs.head(r1) = KH.b();
+  L.block(r1, 0, r2, n) = -AZ;
+  rhs.segment(r1, r2) = s.Z.b() - AZ * x;
+  L.col(n).head(r1 + r2).setConstant(Rational(1));
+  L(r1 + r2, n) = 1;
+  rhs(r1 + r2) = 1;
+  QVector c = QVector::Zero(n + 1);
+  c(n) = 1;
+  const LpResult lp = lp_maximize(L, rhs, c);
+  if (!lp.optimal() || lp.value < 0) {
+    out.detail = "x ∈ K_H but no point of K̄_H ∩ (x − Z) was found (the sets disagree with K_H = K̄_H ⊕ Z)";
+    return out;
+  }
+  ExactPlan p;
+  p.xbar0 = lp.x.head(n);
+  p.xbar.push_back(p.xbar0);
+  for (int i = 0; i < H; ++i) {
+    const QVector& xi = p.xbar.back();
+    const Polytope& next = s.K_bar[static_cast<std::size_t>(H - 1 - i)];
+    std::optional<Rational> lo, hi;
+    bool empty = false;
+    const QVector Ax = A_ * xi;
+    for (Eigen::Index r = 0; r < next.A().rows(); ++r)
+      narrow(lo, hi, next.A().row(r).dot(B_.col(0)), next.b()(r) - next.A().row(r).dot(Ax), empty);
+    for (Eigen::Index r = 0; r < s.U_bar.A().rows(); ++r) narrow(lo, hi, s.U_bar.A()(r, 0), s.U_bar.b()(r), empty);
+    const MixedRows& m = s.plant_rows;
+    for (Eigen::Index r = 0; r < m.rows(); ++r) narrow(lo, hi, m.Pu(r, 0), m.p(r) - m.Px.row(r).dot(xi), empty);
+    if (empty || !lo || !hi || *lo > *hi) {
+      out.detail = "x ∈ K_H but stage " + std::to_string(i) + " of the plan has no admissible input";
+      return out;
+    }
+    const Rational v = (*lo + *hi) / 2;
+    p.v.push_back(v);
+    p.xbar.push_back(QVector(Ax + B_.col(0) * v));
+  }
+  p.applied = p.v.empty() ? Rational(0) : p.v[0];
+  p.applied += K_.row(0).dot(QVector(x - p.xbar0));
+  const std::string failed = verify(x, p);
+  if (!failed.empty()) {
+    out.detail = "x ∈ K_H but the exact plan fails " + failed;
+    return out;
+  }
+  out.plan = std::move(p);
+  out.detail = "the backed-off QP failed; x ∈ K_H and an exact plan meets every constraint of the tube QP";
+  return out;
+}
+
+std::string ExactTubePlanner::verify(const QVector& x, const ExactPlan& p) const {
+  const SetBundle& s = s_;
+  const std::size_t H = s.K_bar.size() - 1;
+  if (p.xbar.size() != H + 1 || p.v.size() != H) return "its length (H + 1 states, H inputs)";
+  if (!inside(s.Z, QVector(x - p.xbar0)) || p.xbar[0] != p.xbar0) return "x − x̄0 ∈ Z";
+  for (std::size_t i = 0; i <= H; ++i)
+    if (!inside(s.X_bar, p.xbar[i])) return "x̄_" + std::to_string(i) + " ∈ X̄";
+  if (!inside(s.Xf_bar, p.xbar[H])) return "x̄_H ∈ X̄f";
+  for (std::size_t i = 0; i < H; ++i) {
+    if (p.xbar[i + 1] != QVector(A_ * p.xbar[i] + B_.col(0) * p.v[i])) return "the dynamics at stage " + std::to_string(i);
+    if (!inside(s.U_bar, QVector::Constant(1, p.v[i]))) return "v̄_" + std::to_string(i) + " ∈ V̄";
+    const MixedRows& m = s.plant_rows;
+    for (Eigen::Index r = 0; r < m.rows(); ++r)
+      if (m.Px.row(r).dot(p.xbar[i]) + m.Pu(r, 0) * p.v[i] > m.p(r))
+        return "the plant-input rows at stage " + std::to_string(i);
+  }
+  return "";
+}
+
+}  // namespace tubecert::control
