@@ -228,6 +228,7 @@ BOOST_AUTO_TEST_CASE(an_interior_point_plan_is_kept_only_within_the_active_set_t
   for (const double tolerance : {2 * violation, violation / 2}) {
     control::ControllerOptions opt = ip;
     opt.qp.active_set.feasibility_tolerance = tolerance;
+    opt.exact_fallback = false;  // the refusal itself is tested here (the fallback: test_exact_plan.cpp)
     const control::ControllerSuite suite(f.d, f.sets, opt);
     const std::unique_ptr<sim::OuterController> outer = suite.make_outer(ControllerKind::Rmpc);
     const sim::OuterDecision dec = outer->decide(x0);
