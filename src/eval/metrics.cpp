@@ -150,6 +150,7 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
   const bool explicit_K_H = sets[0].sets.explicit_sets && sets[1].sets.explicit_sets;
   std::optional<Rational> area_K_H_rmpc, area_K_H_l1;
   for (int which = 0; which < 2; ++which) {
+    if (!sets[static_cast<std::size_t>(which)].fits()) continue;  // no K_H: the tube does not fit
     const SetBundle& b = sets[static_cast<std::size_t>(which)].sets;
     std::optional<Rational>& area = which == 0 ? area_K_H_rmpc : area_K_H_l1;
     if (explicit_K_H) {

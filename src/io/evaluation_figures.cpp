@@ -189,8 +189,10 @@ Figure controllable_sets_figure(const Evaluation& ev) {
   draw_set(o, f, ev.design->rmpc.X, sX);
   std::vector<svg::LegendEntry> legend{{"X (state constraints)", sX, svg::LegendEntry::Kind::Line}};
   draw_approximations(o, f, m, [](const Polytope& P) { return P; }, legend, [](const eval::ControllerMetrics& c) {
-    return fmt::format("{} K_N,δ: area {} ({:.2f} %)", control::name(c.kind), fmt_area(c.area),
-                       c.area_pct_of_rmpc_l1.value_or(0));
+    // No percentage without RMPC-L1's K_H (its tube does not fit): "0.00 %" would be false.
+    return c.area_pct_of_rmpc_l1
+               ? fmt::format("{} K_N,δ: area {} ({:.2f} %)", control::name(c.kind), fmt_area(c.area), *c.area_pct_of_rmpc_l1)
+               : fmt::format("{} K_N,δ: area {}", control::name(c.kind), fmt_area(c.area));
   });
   const std::pair<ControllerKind, std::pair<const Polytope*, double>> kh[2] = {
       {ControllerKind::Rmpc, {&(*ev.sets)[0].sets.K_H, m.area_K_H_rmpc.value_or(0)}},
