@@ -4,11 +4,14 @@
 // for every outcome (a finding, bad input).
 #include <boost/test/unit_test.hpp>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
 #include "cli_run.h"
+#include "tubecert/eval/sweep.h"
+#include "tubecert/geometry/polytope.h"
 
 using tubecert_test::run_cli;
 using tubecert_test::run_shell;
@@ -91,4 +94,26 @@ BOOST_AUTO_TEST_CASE(json_is_one_object_for_every_outcome) {
   const tubecert_test::CliRun u = run_cli("--json sets");
   BOOST_TEST(u.status == 2);
   BOOST_TEST(nlohmann::json::parse(u.out)["error"]["kind"] == "usage");
+}
+
+// One rule for the start point: a state exactly in X whose nearest double lies outside X (X's
+// bound 4.2; the double 4.2000000000000002 > 21/5) starts from the double moved inside, in
+// simulate as in the sweep's grid, so x(0) ∈ X holds for the run as started.
+BOOST_AUTO_TEST_CASE(a_start_on_the_boundary_of_X_starts_inside_it) {
+  const tubecert::Polytope X = tubecert::Polytope::box(tubecert::QVector::Constant(2, tubecert::Rational(-21, 5)),
+                                                       tubecert::QVector::Constant(2, tubecert::Rational(21, 5)));
+  tubecert::QVector x(2);
+  x << tubecert::Rational(21, 5), tubecert::Rational(-21, 5);
+  BOOST_REQUIRE(!X.contains(tubecert::QVector(tubecert::from_double(tubecert::to_double(x)))));
+  const Eigen::VectorXd y = tubecert::eval::start_inside(X, x);
+  BOOST_TEST(X.contains(tubecert::QVector(tubecert::from_double(y))));
+  BOOST_TEST(std::abs(y(0) - 4.2) <= 2e-15);
+  BOOST_TEST(std::abs(y(1) + 4.2) <= 2e-15);
+  // The same through the command line: X's x1-bound 4.2 and --x0 on it.
+  const std::string file = "/tmp/tubecert_test_start_rule.yaml";
+  run_shell("sed 's/X: {box: {lo: \\[-2, -2\\], hi: \\[2, 2\\]}}/X: {box: {lo: [-4.2, -2], hi: [4.2, 2]}}/' " + kExamples +
+            "tutorial.yaml > " + file);
+  BOOST_REQUIRE(tubecert_test::read_file(file).find("4.2") != std::string::npos);
+  const tubecert_test::CliRun r = run_cli("simulate " + file + " --x0 4.2,0 --controller rmpc");
+  BOOST_TEST(r.out.find("[FAIL] x(k) ∈ X") == std::string::npos, r.out);
 }

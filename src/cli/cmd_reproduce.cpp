@@ -116,7 +116,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       timer.mark("metrics");
       if (p.trajectory_x0) {
         const control::ControllerSuite exact_suite(d, sets);  // full records, exact margins
-        const Eigen::VectorXd x0 = to_double(*p.trajectory_x0);
+        const Eigen::VectorXd x0 = eval::start_inside(design::to_polytope(p.X), *p.trajectory_x0);
         for (control::ControllerKind k : exact_suite.available_of(
                  {control::ControllerKind::Rmpc, control::ControllerKind::L1ac, control::ControllerKind::RmpcL1}))
           e.trajectories.emplace_back(k, exact_suite.run(k, x0));

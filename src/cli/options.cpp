@@ -8,6 +8,8 @@
 #include <limits>
 #include <optional>
 
+#include "tubecert/design/design.h"
+#include "tubecert/eval/sweep.h"
 #include "tubecert/io/user_number.h"
 #include "tubecert/problem.h"
 
@@ -164,13 +166,14 @@ Eigen::VectorXd initial_state(const std::string& text, const Problem& p) {
     if (!p.trajectory_x0)
       throw InputError(p.source_file, "--x0", "an initial state (the problem has no evaluation.trajectory_x0)",
                        "none");
-    return to_double(*p.trajectory_x0);
+    return eval::start_inside(design::to_polytope(p.X), *p.trajectory_x0);
   }
   const QVector exact = exact_vector(text, "--x0", p.n());
   // A start outside X breaks the state constraint at k = 0 (decided exactly, as for the file).
   if (!p.X.contains(exact))
     throw InputError("", "--x0", "an initial state inside X (constraints.X)", shown_value(text) + ", outside X");
-  return to_double(exact);
+  // The double the run starts from, by the grid's rule (eval::start_inside).
+  return eval::start_inside(design::to_polytope(p.X), exact);
 }
 
 }  // namespace tubecert::cli

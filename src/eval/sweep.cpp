@@ -29,6 +29,19 @@ QVector Grid::exact_point(Eigen::Index i) const {
   return x;
 }
 
+namespace {
+
+// y moved an ulp at a time towards `centre` until the double point lies in X (start_inside).
+void move_inside(const Polytope& X, const FilteredRows& filter, const Eigen::VectorXd& centre, Eigen::VectorXd& y) {
+  for (int moves = 0;; ++moves) {
+    if (filtered_contains(X, filter, y).holds) return;
+    if (moves == 64) throw std::logic_error("start_inside: cannot place a double start inside X near the point");
+    for (Eigen::Index c = 0; c < y.size(); ++c) y(c) = std::nextafter(y(c), centre(c));
+  }
+}
+
+}  // namespace
+
 Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& options) {
   if (step <= 0)
     throw InputError("", options.step_key, "a number > 0", to_decimal_string(step, 12));
@@ -94,14 +107,17 @@ Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& optio
       g.index(i, c) = kept[i * n + c];
       y(c) = to_double(lo(c) + Rational(g.index(i, c)) * step);
     }
-    for (int moves = 0;; ++moves) {
-      if (filtered_contains(X, filter, y).holds) break;
-      if (moves == 64) throw std::logic_error("make_grid: cannot place a double start inside X near a grid point");
-      for (Eigen::Index c = 0; c < n; ++c) y(c) = std::nextafter(y(c), centre(c));
-    }
+    move_inside(X, filter, centre, y);
     g.points.row(i) = y.transpose();
   }
   return g;
+}
+
+Eigen::VectorXd start_inside(const Polytope& X, const QVector& x) {
+  if (x.size() != X.dim() || !X.contains(x)) throw std::invalid_argument("start_inside: the point is not in X");
+  Eigen::VectorXd y = to_double(x);
+  move_inside(X, FilteredRows(X), to_double(X.interior_point()), y);
+  return y;
 }
 
 std::optional<Shard> parse_shard(const std::string& text) {

@@ -58,6 +58,13 @@ struct GridOptions {
   std::string step_key = "evaluation.grid_step";
 };
 
+/// The one rule for the double a run starts from, at an exact point x ∈ X (a grid point,
+/// --x0, evaluation.trajectory_x0): the nearest double to each coordinate, moved an ulp at a
+/// time towards X's interior point until the double point itself lies in X (decided exactly),
+/// so that x(0) ∈ X holds for the run as started. Throws std::invalid_argument when x ∉ X and
+/// std::logic_error when 64 moves do not suffice.
+Eigen::VectorXd start_inside(const Polytope& X, const QVector& x);
+
 /// X_δ for a bounded, full-dimensional X and δ > 0. Throws InputError (key step_key) when
 /// δ <= 0, when δ exceeds the narrowest side of X's bounding box (the grid would have a single
 /// point along that axis: no sweep or metric would mean anything), or when the lattice box
