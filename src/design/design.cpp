@@ -199,6 +199,10 @@ Design make_design(const Problem& problem, const DesignOptions& options) {
         "(M21b) experiment: {} simulated runs of {} steps (vertices of X and of Theta x Xi, r = +/-{:g}); "
         "max ||w(k)||_inf = {:.17g} taken exactly; an experiment, not a guarantee (see tubecert disturbance)",
         ex.runs, ex.steps, ex.r_max, ex.inf);
+    if (p.r_max > p.V.max_abs())
+      W_l1_source += fmt::format("; r_max = {} exceeds the bound {} of V: the experiment steps outside V, where the "
+                                 "outer signal r = v never goes",
+                                 to_decimal_string(p.r_max, 6), to_decimal_string(p.V.max_abs(), 6));
     W_l1_margin = widen_flat_box(lo, hi, options.flat_box_margin);
     if (W_l1_margin > 0) W_l1_source += widened_text(W_l1_margin, lo, hi);
     W_l1 = Polytope::box(lo, hi);

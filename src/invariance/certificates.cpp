@@ -1,6 +1,8 @@
 // Exact certificates (METHOD §6). See include/tubecert/invariance/certificates.h.
 #include "tubecert/invariance/certificates.h"
 
+#include "tubecert/geometry/polytope_text.h"
+
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -24,10 +26,8 @@ std::string vec_text(const QVector& v) {
 }
 
 std::string row_text(const Polytope& P, Eigen::Index i, const std::string& label) {
-  std::ostringstream o;
-  o << "row " << i << " of " << label << ": " << vec_text(P.A().row(i).transpose())
-    << "·x <= " << to_decimal_string(P.b()(i), kWhereDigits);
-  return o.str();
+  // Named by the inequality, not by a row index whose order the user cannot know.
+  return label + ": " + row_inequality_text(P, i, P.dim() == 1 ? "u" : "x", kWhereDigits);
 }
 
 Certificate vacuous(std::string name) {

@@ -101,13 +101,12 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
   }
   s.timings.tightening = lap();
   if (s.X_bar.is_empty()) {
-    // The numbers behind the verdict: per row a_iᵀx <= b_i of X, the support h_Z(a_i) that the
+    // The numbers behind the verdict: per row a_iᵀx <= b_i of X (named by its inequality), the support h_Z(a_i) that the
     // tightening subtracts; X̄ is empty when the tightened rows b_i − h_Z(a_i) have no common point.
     std::string rows;
     for (Eigen::Index i = 0; i < model.X.A().rows(); ++i) {
       const QVector a = model.X.A().row(i).transpose();
-      rows += "; row " + std::to_string(i) + ": b = " + to_decimal_string(model.X.b()(i), 6) +
-              ", h_Z(a) = " + to_decimal_string(s.Z_support(a), 6);
+      rows += "; " + row_inequality_text(model.X, i) + ": h_Z(a) = " + to_decimal_string(s.Z_support(a), 6);
     }
     throw InvarianceError("X ⊖ Z is empty: the tube Z does not fit inside the state constraints X (mRPI with s = " +
                           std::to_string(s.mrpi.s) + " terms" + rows + ")");

@@ -3,6 +3,8 @@
 
 #include <fmt/core.h>
 #include <fmt/format.h>
+#include <algorithm>
+#include <cmath>
 
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -193,6 +195,10 @@ std::string report_text_impl(const Problem& p, const eval::DisturbanceSetup& s, 
       "W_l1 by the experiment (M21b): {} runs x {} steps (every vertex of X, r = +/-{:.10g} held from k = 0, "
       "every vertex of Theta x Xi)\n",
       ex.runs, ex.steps, ex.r_max);
+  if (ex.r_max > std::max(std::abs(s.r_lo), std::abs(s.r_hi)))
+    os << fmt::format("  note: r_max = {:.10g} exceeds the bound of V = [{:.10g}, {:.10g}]: the experiment steps outside V, "
+                      "where the outer signal r = v never goes\n",
+                      ex.r_max, s.r_lo, s.r_hi);
   os << fmt::format("  hypercube: ||w||_inf <= {:.12g}\n", ex.inf);
   os << "  per-component box: ";
   for (Eigen::Index i = 0; i < n; ++i) os << fmt::format("{}|w{}| <= {:.12g}", i ? ", " : "", i + 1, ex.per_component(i));

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "tubecert/geometry/polytope_text.h"
 #include "tubecert/invariance/certificates.h"
 
 namespace tubecert::sim {
@@ -34,8 +35,11 @@ struct Eval {
   const char* label = "";
   Eigen::Index row = -1;          // -1: an interval (side in `side`)
   const char* side = "";
+  const Polytope* set = nullptr;  // the set of `row`, to name the row by its inequality
   std::string where() const {
-    return row >= 0 ? std::string(label) + " row " + std::to_string(row) : std::string(side);
+    if (row < 0) return side;
+    if (set && row < set->A().rows()) return std::string(label) + ": " + row_inequality_text(*set, row);
+    return std::string(label) + " row " + std::to_string(row);
   }
 };
 
@@ -85,10 +89,12 @@ Eval member(const Polytope& P, const FilteredRows& F, const char* label, bool ex
       e.holds = m.proves_inside();
       e.margin = m.estimate;
       e.row = m.row;
+      e.set = &P;
       return e;
     }
   }
   Eigen::Index row = -1;
+  e.set = &P;
   const Rational q = point_margin(P, exact_y(), &row);
   e.holds = q >= 0;
   e.exact = q;

@@ -85,7 +85,7 @@ check 0 'tubecert simulate-l1 tests/tutorial/draft.yaml --x0 0.2,0.9 --theta -0.
 check 0 'tubecert sets tests/tutorial/draft.yaml' \
   'RMPC-l1 model' '\[-0\.9883, 0\.9883\] x \[-1\.917, 1\.917\]'
 check 1 'tubecert sets tests/tutorial/wide_uncertainty.yaml' \
-  'rmpc_l1: X ⊖ Z is empty: the tube Z does not fit' 'row 0: b = 2, h_Z\(a\) = 3\.696' \
+  'rmpc_l1: X ⊖ Z is empty: the tube Z does not fit' 'x2 ≤ 2: h_Z\(a\) = 3\.696' \
   '\[-0\.2795, 0\.2795\] x \[-1\.043, 1\.043\]'
 
 # Step 5: the finished file

@@ -14,7 +14,7 @@
 // with margin −1.
 //
 // `where` names the outer row attaining the worst margin and the point of the inner set
-// attaining it, in decimals, e.g. "row 2 of Z: [1, -0.25]·x <= 0.75; worst point [0.5, 0.1]".
+// attaining it, in decimals, e.g. "Z: x1 − 0.25 x2 ≤ 0.75; worst point [0.5, 0.1]" (by its inequality).
 //
 // Points: point_margin(P, x) = min_i (g_i − f_iᵀx); a double x is taken exactly as the
 // rational it is (from_double), so trajectory checks are exact about the stored numbers.
