@@ -150,16 +150,23 @@ BOOST_AUTO_TEST_CASE(a_tube_that_does_not_fit_is_a_finding) {
 
 BOOST_AUTO_TEST_CASE(a_model_whose_tube_does_not_fit_does_not_hide_the_other) {
   // stabilised_km: the (M21a) W is flat and gets widened; the RMPC model's sets exist and are
-  // certified, the RMPC-L1 model's tube is wider than X: a finding (exit 1) with the numbers.
+  // certified, the RMPC-L1 model's tube does not fit: a finding (exit 1) with the numbers. It is
+  // found before any set: (k_g K − k_mᵀ) W ⊕ E_u is already wider than U (its tube is also wider
+  // than X, see the next check with the plant input left out).
   Run r = run("sets " + kSource + "/examples/stabilised_km.yaml --json");
   BOOST_TEST(r.status == 1);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   BOOST_TEST(j["rmpc"]["all_certificates_hold"].get<bool>());
   BOOST_TEST(j["rmpc"].contains("K_H"));
   const std::string why = j["rmpc_l1"]["finding"];
-  BOOST_TEST(why.find("X ⊖ Z is empty") != std::string::npos);
-  BOOST_TEST(why.find("h_Z(a) = ") != std::string::npos);
+  BOOST_TEST(why.find("is empty before any set is computed") != std::string::npos, why);
+  BOOST_TEST(why.find("wider than U = [-3, 3]") != std::string::npos, why);
   BOOST_TEST(j["all_certificates_hold"] == false);
+  Run off = run("--no-plant-input-tube sets " + kSource + "/examples/stabilised_km.yaml --json");
+  BOOST_TEST(off.status == 1);
+  const std::string why_off = nlohmann::json::parse(off.out)["rmpc_l1"]["finding"];
+  BOOST_TEST(why_off.find("X ⊖ Z is empty") != std::string::npos, why_off);
+  BOOST_TEST(why_off.find("h_Z(a) = ") != std::string::npos, why_off);
 }
 
 BOOST_AUTO_TEST_CASE(a_flat_W_given_in_the_file_is_bad_input) {  // never changed, unlike a computed one

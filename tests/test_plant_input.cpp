@@ -14,6 +14,7 @@
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/eval/disturbance.h"
 #include "tubecert/invariance/certificates.h"
+#include "tubecert/invariance/errors.h"
 #include "tubecert/invariance/pre.h"
 #include "tubecert/invariance/set_bundle.h"
 #include "tubecert/io/problem_file.h"
@@ -182,6 +183,25 @@ BOOST_AUTO_TEST_CASE(the_pendulum_tube_carries_the_plant_input) {
   for (const Certificate& c : certify_set_bundle(m, planted))
     if (c.name.rfind("Ū ⊕ (K − k_mᵀ) Z ⊆ U", 0) == 0) failed = !c.holds;
   BOOST_TEST(failed);
+}
+
+// Before any set is computed: an error set E that alone is as wide as U leaves no room for the
+// tube part (Z ⊇ W), so compute_set_bundle reports it without the mRPI search; one a little
+// narrower passes that check (and then fails, or not, on the real Z).
+BOOST_AUTO_TEST_CASE(an_error_set_wider_than_U_is_a_finding_before_any_set) {
+  const Problem p = io::load_problem(kPendulum);
+  const design::Design d = design::make_design(p);
+  SetModel m = d.rmpc_l1.set_model();
+  BOOST_REQUIRE(m.plant_input.has_value());
+  m.plant_input->E = interval(-3, 3);  // U = [−3, 3]: with any tube part, wider than U
+  try {
+    compute_set_bundle(m);
+    BOOST_FAIL("expected an InvarianceError");
+  } catch (const InvarianceError& e) {
+    BOOST_TEST(std::string(e.what()).find("is empty before any set is computed") != std::string::npos, e.what());
+  }
+  m.plant_input->E = interval(q(-1, 10), q(1, 10));
+  BOOST_CHECK_NO_THROW(compute_set_bundle(m));
 }
 
 BOOST_AUTO_TEST_SUITE_END()

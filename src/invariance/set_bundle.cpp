@@ -66,6 +66,26 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
     return d;
   };
   s.A_K = model.A + model.B * model.K;
+  if (model.plant_input) {
+    // Before any set: Z ⊇ W (the i = 0 term of (M20), scaled by (1 − α)⁻¹ >= 1, and 0 ∈ A_K^i W),
+    // and U ⊖ T for an interval T is empty iff T is wider than U. So when (P_x + P_v K) W ⊕ E is
+    // already wider than U, no Z can fit: the finding comes with these numbers, without the
+    // mRPI search.
+    const PlantInputModel& pi = *model.plant_input;
+    const QVector g = plant_gain(model).row(0).transpose();
+    const QVector one = QVector::Constant(1, Rational(1));
+    Rational hi = model.W.support(g), lo = -model.W.support(QVector(-g));
+    if (pi.E) {
+      hi += pi.E->support(one);
+      lo -= pi.E->support(QVector(-one));
+    }
+    if (hi - lo > pi.U.support(one) + pi.U.support(QVector(-one)))
+      throw InvarianceError("U ⊖ ((" + pi.gain_text + ") Z" + (pi.E ? " ⊕ " + pi.error_text : std::string()) +
+                            ") is empty before any set is computed: already (" + pi.gain_text + ") W" +
+                            (pi.E ? " ⊕ " + pi.error_text : std::string()) + " spans [" + to_decimal_string(lo, 6) +
+                            ", " + to_decimal_string(hi, 6) + "], wider than U = " + box_text(pi.U) +
+                            ", and Z contains W");
+  }
   MrpiOptions mo = opt.mrpi;
   mo.explicit_form = opt.explicit_sets == ExplicitSets::Always ||
                      (opt.explicit_sets == ExplicitSets::Auto && model.A.rows() <= 2);
