@@ -260,6 +260,7 @@ BOOST_AUTO_TEST_CASE(an_infeasible_start_ends_the_run_with_a_verified_verdict) {
   BOOST_TEST(r.violation->constraint == "QP");
   BOOST_TEST(r.violation->step == 0);
   BOOST_TEST(r.violation->proven);
-  BOOST_TEST(r.violation->detail.find("(proven for the QP as solved)") != std::string::npos);
+  // The start lies outside K_H: the exact fallback proves the tube QP itself infeasible.
+  BOOST_TEST(r.violation->detail.find("(proven for the tube QP itself)") != std::string::npos, r.violation->detail);
   BOOST_TEST(!f.sets[0].sets.K_H.contains(from_double(vec2(5, 2))));  // consistent with K_H
 }

@@ -40,7 +40,7 @@ BOOST_AUTO_TEST_CASE(boundary_points_of_K_H_get_a_verified_plan) {
   const auto& f = reference();
   for (std::size_t model = 0; model < 2; ++model) {
     const design::TubeSets& t = f.sets[model];
-    const control::ExactTubePlanner planner(t.sets, t.model.A, t.model.B, t.model.K);
+    const control::ExactTubePlanner planner(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
     const std::vector<QVector> pts = boundary_points(t.sets.K_H);
     BOOST_REQUIRE(pts.size() >= 20);
     for (const QVector& x : pts) {
@@ -59,7 +59,7 @@ BOOST_AUTO_TEST_CASE(boundary_points_of_K_H_get_a_verified_plan) {
 BOOST_AUTO_TEST_CASE(a_point_just_outside_K_H_is_refused_exactly) {
   const auto& f = reference();
   const design::TubeSets& t = f.sets[1];
-  const control::ExactTubePlanner planner(t.sets, t.model.A, t.model.B, t.model.K);
+  const control::ExactTubePlanner planner(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
   const Polytope& K = t.sets.K_H;
   int checked = 0;
   for (Eigen::Index r = 0; r < K.A().rows(); ++r) {
@@ -127,10 +127,10 @@ BOOST_AUTO_TEST_CASE(runs_from_the_boundary_of_K_H_use_the_exact_plan_and_hold) 
 BOOST_AUTO_TEST_CASE(a_planted_wrong_set_fails_the_verification) {
   const auto& f = reference();
   const design::TubeSets& t = f.sets[0];
-  const control::ExactTubePlanner good(t.sets, t.model.A, t.model.B, t.model.K);
+  const control::ExactTubePlanner good(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
   SetBundle wrong = t.sets;
   wrong.Xf_bar = wrong.Xf_bar.linear_map(QMatrix(QMatrix::Identity(2, 2) * Rational(1, 2)));
-  const control::ExactTubePlanner bad(wrong, t.model.A, t.model.B, t.model.K);
+  const control::ExactTubePlanner bad(wrong, t.model.A, t.model.B, t.model.K, t.model.plant_input);
   int failed = 0, planned = 0;
   for (const QVector& x : boundary_points(t.sets.K_H)) {
     const control::ExactPlanOutcome o = good.plan(x);

@@ -286,10 +286,14 @@ BOOST_AUTO_TEST_CASE(runs_from_K_H_keep_the_plant_input_in_U_only_with_the_plant
 }
 
 // The command line: the sweep's certificate line fails naming u(k) ∈ U, its step and margin,
-// when the tube leaves U out, and holds with it.
+// when the tube leaves U out, and holds with it. RMPC-L1's line fails either way here: the
+// fixture's E_u (±0.3, chosen so that the tube fits) is smaller than the input errors of real
+// runs, and the run certificate e_u(k) ∈ E_u, the premise of u(k) ∈ U, says so.
 BOOST_AUTO_TEST_CASE(sweep_fails_on_the_plant_input_without_the_plant_input_tube) {
   const tubecert_test::CliRun with = tubecert_test::run_cli("sweep " + kPendulum + " --grid-step 0.1");
-  BOOST_TEST(with.status == 0);
+  BOOST_TEST(with.status == 1);
+  BOOST_TEST(with.out.find("[ ok ] sweep RMPC: trajectory certificates") != std::string::npos);
+  BOOST_TEST(with.out.find("e_u(k) ∈ E_u at k = ") != std::string::npos);
   const tubecert_test::CliRun without =
       tubecert_test::run_cli("sweep " + kPendulum + " --grid-step 0.1 --no-plant-input-tube");
   BOOST_TEST(without.status == 1);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cli/command.h"
+#include "cli/evaluation.h"
 #include "cli/options.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
@@ -77,7 +78,13 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
       if (!suite.available(k))
         std::cerr << "tubecert: " << control::name(k) << " does not run: " << suite.unavailable_reason(k) << "\n";
     kinds = suite.available_of(kinds);
-    if (kinds.empty()) return int(kCertificateFailed);
+    if (kinds.empty()) {  // the controller asked for needs a tube that does not fit: a finding
+      const std::vector<io::CheckLine> lines = tube_fit_checks(sets);
+      if (g.json) std::cout << checks_json_text(lines) << "\n";
+      else
+        for (const io::CheckLine& c : lines) std::cout << "[FAIL] " << c.name << ": " << c.detail << "\n";
+      return int(kCertificateFailed);
+    }
     std::vector<io::NamedRun> runs;
     for (control::ControllerKind k : kinds) {
       runs.emplace_back(k, suite.run(k, x0));

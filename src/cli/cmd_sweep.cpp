@@ -115,9 +115,13 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
       if (!t.fits()) std::cerr << "tubecert: finding: " << a->file << ": " << t.failure << "\n";
     eval::SweepOptions so;
     so.controllers = P.suite->available_of(kinds);
-    if (so.controllers.empty())
-      throw InputError("", "--controllers", "at least one controller that can run",
-                       "none: " + P.suite->unavailable_reason(kinds.front()));
+    if (so.controllers.empty()) {  // every controller asked for needs a tube that does not fit: a finding
+      const std::vector<io::CheckLine> lines = tube_fit_checks(P.sets);
+      if (g.json) std::cout << checks_json_text(lines) << "\n";
+      else
+        for (const io::CheckLine& c : lines) std::cout << "[FAIL] " << c.name << ": " << c.detail << "\n";
+      return int(kCertificateFailed);
+    }
     so.threads = a->sweep.threads_within(g);
     so.shard = *shard;
     so.progress = progress_bar("sweep");

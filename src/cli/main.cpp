@@ -72,6 +72,11 @@ int report_error(bool json, const char* kind, const std::string& prefix, const s
   return status;
 }
 
+// --json among the words, for the outcomes before (or without) a complete parse.
+bool argv_has_json(int argc, char** argv) {
+  return std::any_of(argv + 1, argv + argc, [](const char* w) { return std::strcmp(w, "--json") == 0; });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -161,9 +166,10 @@ int main(int argc, char** argv) {
       known = known || c.name == arg;
     }
     if (known) break;
-    std::cerr << "tubecert: error: unknown command '" << tubecert::io::printable(arg, 60) << "' (the commands: " << names
-              << "; see --help)\n";
-    return kBadInput;
+    return report_error(argv_has_json(argc, argv), "usage", "error: ",
+                        "unknown command '" + tubecert::io::printable(arg, 60) + "' (the commands: " + names +
+                            "; see --help)",
+                        kBadInput);
   }
 
   try {
@@ -172,10 +178,8 @@ int main(int argc, char** argv) {
     // --help and --version print through CLI11; an error gets our prefix, its value shown safely.
     const int rc = e.get_exit_code() == 0 ? app.exit(e) : 1;
     if (rc != 0) {
-      // --json may not have been parsed: look for it among the words.
-      const bool json = std::any_of(argv + 1, argv + argc, [](const char* w) { return std::strcmp(w, "--json") == 0; });
-      report_error(json, "usage", "error: ", tubecert::io::printable(e.what(), 300) + " (see tubecert --help)",
-                   kBadInput);
+      report_error(argv_has_json(argc, argv), "usage", "error: ",
+                   tubecert::io::printable(e.what(), 300) + " (see tubecert --help)", kBadInput);
     }
     std::cout.flush();
     if (!std::cout) {
@@ -193,8 +197,8 @@ int main(int argc, char** argv) {
     struct rlimit rl {};
     rl.rlim_cur = rl.rlim_max = bytes >= 1.8e19 ? RLIM_INFINITY : static_cast<rlim_t>(bytes);
     if (::setrlimit(RLIMIT_AS, &rl) != 0) {
-      std::cerr << "tubecert: error: --memory-limit: cannot set the limit: " << std::strerror(errno) << "\n";
-      return kBadInput;
+      return report_error(global.json, "usage", "error: ",
+                          std::string("--memory-limit: cannot set the limit: ") + std::strerror(errno), kBadInput);
     }
     g_reserve = std::malloc(kOutOfMemoryReserve);  // within the limit; freed at the first failure
     std::set_new_handler(release_reserve_and_fail);
@@ -214,8 +218,7 @@ int main(int argc, char** argv) {
         if (status == kOk || status == kCertificateFailed) outputs.commit();  // a finding is a result too
         return status;
       }
-    std::cerr << "tubecert: no command given (see --help)\n";
-    return kBadInput;
+    return report_error(global.json, "usage", "", "no command given (see --help)", kBadInput);
   } catch (const tubecert::LimitError& e) {
     return report_error(global.json, "limit", "limit: ", e.what(), kInternal);
   } catch (const tubecert::IterationLimitError& e) {  // --max-mrpi-terms, --max-invariant-steps

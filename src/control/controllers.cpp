@@ -95,12 +95,14 @@ class MpcOuter final : public sim::OuterController {
     if (!o.in_K_H) {
       dec.qp_status = "infeasible";
       dec.infeasibility_verified = true;
+      dec.infeasibility_exact = true;
       dec.detail = o.detail;
       return dec;
     }
     if (!o.plan) {  // x ∈ K_H, so the QP is feasible: neither solver nor plan is a verdict
       dec.qp_status = dec.qp_status == "infeasible" ? "numerical_failure" : dec.qp_status;
       dec.infeasibility_verified = false;
+      dec.infeasibility_exact = false;
       dec.detail = o.detail;
       return dec;
     }
@@ -302,6 +304,10 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
     s.exact_margins = options_.exact_margins;
     if (is_tube(k)) {
       s.W = m.W;
+      if (has_l1_layer(k) && m.plant_input && m.plant_input->E) {
+        auto [elo, ehi] = m.plant_input->E->bounding_box();
+        s.input_error = sim::ClosedLoopSpec::InputError{Interval{elo(0), ehi(0)}, design.k_g};
+      }
       s.tube = sim::TubeSpec{ts.sets.Z, ts.sets.X_bar, Z_member[has_l1_layer(k) ? 1 : 0]};
     }
     // A model whose tube does not fit (a stand-in of compute_tube_sets_all) has no tube
@@ -349,8 +355,11 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
                                                             (1 - bo) * to_double(ts.sets.Z_zonotope->generators())});
         problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(
             mpc::MpcProblem::tube(pm, ms, Z, m.K_double, options_.problem));
-        if (ts.sets.explicit_sets && options_.exact_fallback)
-          planners_[slot(k)] = std::make_shared<const ExactTubePlanner>(ts.sets, m.A, m.B, m.K);
+        // "x ∉ K_H, so the tube QP is infeasible" rests on the sets being what they claim: the
+        // planner is used only when every set certificate was evaluated and holds.
+        if (ts.sets.explicit_sets && options_.exact_fallback && !ts.sets.certificates.empty() &&
+            ts.sets.all_certificates_hold() && ts.sets.K_bar.size() >= 2)
+          planners_[slot(k)] = std::make_shared<const ExactTubePlanner>(ts.sets, m.A, m.B, m.K, m.plant_input);
       } else {
         ms.state = backed_off_rows(m.X, bo);
         ms.v_lo = to_double(p.V.lo) + bo;

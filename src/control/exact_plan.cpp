@@ -35,10 +35,17 @@ void narrow(std::optional<Rational>& lo, std::optional<Rational>& hi, const Rati
 
 }  // namespace
 
-ExactTubePlanner::ExactTubePlanner(const SetBundle& sets, const QMatrix& A, const QMatrix& B, const QMatrix& K)
+ExactTubePlanner::ExactTubePlanner(const SetBundle& sets, const QMatrix& A, const QMatrix& B, const QMatrix& K,
+                                   const std::optional<PlantInputModel>& plant_input)
     : s_(sets), A_(A), B_(B), K_(K) {
+  if (sets.U_plant_bar && !plant_input)
+    throw std::invalid_argument("ExactTubePlanner: the sets carry the plant input; its map P_x, P_v is needed");
+  if (plant_input) {
+    plant_px_ = plant_input->Px.row(0).transpose();
+    plant_pv_ = plant_input->Pv(0, 0);
+  }
   if (!sets.explicit_sets) throw std::invalid_argument("ExactTubePlanner: needs Z and K_H as polytopes");
-  if (sets.K_bar.empty()) throw std::invalid_argument("ExactTubePlanner: no controllable sets");
+  if (sets.K_bar.size() < 2) throw std::invalid_argument("ExactTubePlanner: needs K̄_0..K̄_H with H >= 1");
   if (B.cols() != 1 || K.rows() != 1 || A.rows() != B.rows() || K.cols() != A.cols())
     throw std::invalid_argument("ExactTubePlanner: A n×n, B n×1 and K 1×n expected");
 }
@@ -121,11 +128,14 @@ std::string ExactTubePlanner::verify(const QVector& x, const ExactPlan& p) const
   for (std::size_t i = 0; i < H; ++i) {
     if (p.xbar[i + 1] != QVector(A_ * p.xbar[i] + B_.col(0) * p.v[i])) return "the dynamics at stage " + std::to_string(i);
     if (!inside(s.U_bar, QVector::Constant(1, p.v[i]))) return "v̄_" + std::to_string(i) + " ∈ V̄";
-    const MixedRows& m = s.plant_rows;
-    for (Eigen::Index r = 0; r < m.rows(); ++r)
-      if (m.Px.row(r).dot(p.xbar[i]) + m.Pu(r, 0) * p.v[i] > m.p(r))
-        return "the plant-input rows at stage " + std::to_string(i);
+    // The nominal plant input ū_i = P_x x̄_i + P_v v̄_i against Ū itself (not the rows derived
+    // from it that built the plan).
+    if (s.U_plant_bar) {
+      const Rational u = plant_px_.dot(p.xbar[i]) + plant_pv_ * p.v[i];
+      if (!inside(*s.U_plant_bar, QVector::Constant(1, u))) return "the plant input at stage " + std::to_string(i);
+    }
   }
+  if (p.applied != p.v[0] + K_.row(0).dot(QVector(x - p.xbar0))) return "the applied input v̄_0 + K (x − x̄0)";
   return "";
 }
 

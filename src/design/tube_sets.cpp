@@ -46,7 +46,8 @@ std::vector<TubeSets> compute_tube_sets_all(const Design& design, const SetBundl
     t.model = o.model;
     t.failure = o.failure;
     const Eigen::Index n = o.model.X.dim();
-    t.sets.explicit_sets = n <= 2;
+    t.sets.explicit_sets = options.explicit_sets == ExplicitSets::Always ||
+                           (options.explicit_sets == ExplicitSets::Auto && n <= 2);  // as compute_set_bundle
     t.sets.A_K = o.model.A + o.model.B * o.model.K;
     t.sets.K_H = Polytope::empty(n);
     // The nominal MPC's terminal set needs no tube: {x ∈ X : K x ∈ V}, maximal invariant.

@@ -251,6 +251,7 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
   for (const ControllerSweep& cs : sweep.controllers) {
     if (!control::is_tube(cs.kind)) continue;
     const design::TubeSets& ts = sets[cs.kind == control::ControllerKind::Rmpc ? 0 : 1];
+    if (!ts.fits()) throw std::invalid_argument("compute_metrics: the sweep ran a tube controller whose tube does not fit");
     Validation v;
     v.kind = cs.kind;
     // Membership of the rational grid point, exact in both forms: K_H as a Polytope by the

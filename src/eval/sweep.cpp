@@ -184,6 +184,10 @@ SweepResult run_sweep(const control::ControllerSuite& suite, const Grid& grid, c
   if (options.threads < 0) throw std::invalid_argument("run_sweep: threads must be >= 0");
   if (grid.size() > 0 && grid.dim() != suite.spec(control::ControllerKind::Lqr).plant.n())
     throw std::invalid_argument("run_sweep: the grid's dimension is not the plant's");
+  for (control::ControllerKind k : options.controllers)
+    if (!suite.available(k))
+      throw std::invalid_argument(std::string("run_sweep: ") + control::name(k) + " cannot run: " +
+                                  suite.unavailable_reason(k));
 
   SweepResult r;
   r.grid_step = grid.step;

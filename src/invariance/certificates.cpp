@@ -27,7 +27,9 @@ std::string vec_text(const QVector& v) {
 
 std::string row_text(const Polytope& P, Eigen::Index i, const std::string& label) {
   // Named by the inequality, not by a row index whose order the user cannot know.
-  return label + ": " + row_inequality_text(P, i, P.dim() == 1 ? "u" : "x", kWhereDigits);
+  // A 1-D set is an input bound: of the outer signal v (V, V̄) or of the plant input u.
+  const std::string var = P.dim() != 1 ? "x" : (label.rfind("V", 0) == 0 ? "v" : "u");
+  return label + ": " + row_inequality_text(P, i, var, kWhereDigits);
 }
 
 Certificate vacuous(std::string name) {

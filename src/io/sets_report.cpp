@@ -334,8 +334,9 @@ std::string sets_report_text(const design::Design& d, const std::vector<design::
   for (const auto& [key, reason] : findings) s += fmt::format("\n== {}: no sets ==\nFINDING: {}\n", key, reason);
   std::string verdict = all ? "All certificates hold." : "SOME CERTIFICATES FAIL.";
   if (!findings.empty())
-    verdict = fmt::format("FINDING: {} of the 2 models have no sets (above); {}", findings.size(),
-                          all ? "the certificates of the other hold." : "and some certificates fail.");
+    verdict = sets.empty() ? std::string("FINDING: no model has sets (above).")
+                           : fmt::format("FINDING: {} of the 2 models have no sets (above); {}", findings.size(),
+                                         all ? "the certificates of the other hold." : "and some certificates fail.");
   s += fmt::format("\n{} ({:.3f} s)\n", verdict, seconds);
   return s;
 }

@@ -166,7 +166,8 @@ const char* kWinW = "w(k) ∈ W";
 const char* kTube0 = "x(k) − x̄0*(k) ∈ Z";
 const char* kNominalInXbar = "x̄0*(k) ∈ X̄";
 const char* kTubeClaim = "x(k+1) − x̄1*(k) ∈ Z";
-enum CertId : std::size_t { cX, cV, cW, cTube0, cNominal, cClaim, cU };
+const char* kEinE = "e_u(k) ∈ E_u";
+enum CertId : std::size_t { cX, cV, cW, cTube0, cNominal, cClaim, cU, cE };
 
 // y = x_next − (Ã x + B̃ v) in double with the radius of its rounding: per component j,
 // the n+2 terms |x_next_j|, |Ã_jk x_k|, |B̃_j v| summed (S_j) and r_j = 2(n+4)u S_j + floor
@@ -214,6 +215,8 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
   const bool certify = spec.tube.has_value();
   if (certify)
     for (const char* c : {kXinX, kVinV, kWinW, kTube0, kNominalInXbar, kTubeClaim, kUinU}) log.declare(c);
+  const bool check_e = certify && spec.input_error && spec.l1;
+  if (check_e) log.declare(kEinE);
   if (certify && !spec.W) throw std::invalid_argument("run_closed_loop: a tube run needs its W");
   const std::shared_ptr<const RunFilters> filters = spec.filters ? spec.filters : prepare_filters(spec);
   const RunFilters& F = *filters;
@@ -235,7 +238,9 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     if (outer) {
       dec = outer->decide(x);
       if (!dec.solved) {
-        Violation viol{k, "QP", 0, dec.qp_status + (dec.infeasibility_verified ? " (proven for the QP as solved)" : "") +
+        Violation viol{k, "QP", 0, dec.qp_status + (!dec.infeasibility_verified ? ""
+                                        : dec.infeasibility_exact ? " (proven for the tube QP itself)"
+                                                                  : " (proven for the QP as solved)") +
                                        (dec.detail.empty() ? "" : ": " + dec.detail),
                        dec.infeasibility_verified};
         if (!run.violation) run.violation = viol;  // an earlier u(k) ∉ U stays the first violation
@@ -263,7 +268,20 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     auto w_exact = [&] { return QVector(exact(x_next) - (spec.A * exact(x) + spec.B.col(0) * from_double(v))); };
 
     const Eval mu = U.margin(u, ex);
-    if (certify) log.add(cU, mu, k);
+    bool e_in_E = true;
+    if (check_e) {
+      // e_u(k) = u_a(k) − k_g v(k), exact from the doubles, in E_u = [lo, hi].
+      const Rational e = from_double(inner->u_a()) - spec.input_error->k_g * from_double(v);
+      const Rational to_hi = spec.input_error->E.hi - e, to_lo = e - spec.input_error->E.lo;
+      Eval me;
+      me.side = to_hi <= to_lo ? "upper bound" : "lower bound";
+      me.exact = to_hi <= to_lo ? to_hi : to_lo;
+      me.margin = to_double(*me.exact);
+      me.holds = *me.exact >= 0;
+      log.add(cE, me, k);
+      e_in_E = me.holds;
+    }
+    if (certify) log.add(cU, mu, k, e_in_E);
     if (!mu.holds && u_ok) {
       u_ok = false;
       run.violation = Violation{k, kUinU, -mu.margin, mu.where()};

@@ -85,8 +85,10 @@ check 0 'tubecert simulate-l1 tests/tutorial/draft.yaml --x0 0.2,0.9 --theta -0.
 check 0 'tubecert sets tests/tutorial/draft.yaml' \
   'RMPC-l1 model' '\[-0\.9883, 0\.9883\] x \[-1\.917, 1\.917\]'
 check 1 'tubecert sets tests/tutorial/wide_uncertainty.yaml' \
-  'rmpc_l1: X ⊖ Z is empty: the tube Z does not fit' 'x2 ≤ 2: h_Z\(a\) = 3\.696' \
+  'rmpc_l1: U ⊖ \(\(k_g K\) Z ⊕ E_u\) is empty before any set is computed' 'wider than U = \[-4, 4\]' \
   '\[-0\.2795, 0\.2795\] x \[-1\.043, 1\.043\]'
+check 1 'tubecert --no-plant-input-tube sets tests/tutorial/wide_uncertainty.yaml' \
+  'rmpc_l1: X ⊖ Z is empty: the tube Z does not fit' 'x2 ≤ 2: h_Z\(a\) = 3\.696'
 
 # Step 5: the finished file
 check 0 'tubecert sets examples/tutorial.yaml --svg figs' \
@@ -95,7 +97,7 @@ check 0 'tubecert sets examples/tutorial.yaml --svg figs' \
 
 # Step 6: simulate, sweep, reproduce
 check 0 'tubecert simulate examples/tutorial.yaml' \
-  'MPC-L1 +no' 'RMPC-L1 +yes +yes .*7 certificates hold'
+  'MPC-L1 +no' 'RMPC-L1 +yes +yes .*8 certificates hold'
 check 0 'tubecert sweep examples/tutorial.yaml' \
   '1681 points' 'RMPC-L1 +feasible outside K_H: 0'
 check 0 'tubecert --out out reproduce examples/tutorial.yaml --no-adversarial' \

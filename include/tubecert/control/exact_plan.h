@@ -37,20 +37,25 @@ struct ExactPlanOutcome {
 
 class ExactTubePlanner {
  public:
-  /// The tube sets of one model (explicit_sets required; std::invalid_argument otherwise), its
-  /// dynamics A, B (n×1) and gain K (1×n), exactly.
-  ExactTubePlanner(const SetBundle& sets, const QMatrix& A, const QMatrix& B, const QMatrix& K);
+  /// The tube sets of one model (explicit_sets and H >= 1 required; std::invalid_argument
+  /// otherwise), its dynamics A, B (n×1), gain K (1×n) and, when the sets carry the plant input
+  /// (SetBundle::U_plant_bar), its map (SetModel::plant_input, required then), exactly.
+  ExactTubePlanner(const SetBundle& sets, const QMatrix& A, const QMatrix& B, const QMatrix& K,
+                   const std::optional<PlantInputModel>& plant_input = std::nullopt);
   /// x taken exactly (from_double of each entry).
   ExactPlanOutcome plan(const Eigen::VectorXd& x) const;
   /// The same for an exact x.
   ExactPlanOutcome plan(const QVector& x) const;
   /// The checks of the file comment on a given plan (empty string: all hold; otherwise the
-  /// first that fails). Independent of how the plan was found.
+  /// first that fails), and that `applied` is v̄_0 + K (x − x̄0). Independent of how the plan was
+  /// found: the plant input ū_i = P_x x̄_i + P_v v̄_i is checked against Ū itself.
   std::string verify(const QVector& x, const ExactPlan& plan) const;
 
  private:
   SetBundle s_;  // a copy: the planner outlives the caller's sets
   QMatrix A_, B_, K_;
+  QVector plant_px_;  // P_x as a vector (empty without a plant input)
+  Rational plant_pv_;
 };
 
 }  // namespace tubecert::control

@@ -26,10 +26,13 @@
 // steps (holds at every step, worst margin, its step):
 //   "x(k) ∈ X"        x(0) by the first QP's constraints; x(k+1) rests on w(k) ∈ W
 //   "v(k) ∈ V"        v = ū0* + K(x − x̄0*) ∈ V̄ ⊕ K Z ⊆ V
-//   "u(k) ∈ U"        the plant input (the seventh, last in the list): covered by the tube's
-//                     plant-input constraint (docs/method.md) when the design carries it, for
-//                     RMPC-ℓ1 on the premise e_u(k) ∈ E_u; checked at every step in any case, so
-//                     a design whose tube covers only v fails here
+//   "u(k) ∈ U"        the plant input (the seventh): covered by the tube's plant-input
+//                     constraint (docs/method.md) when the design carries it, for RMPC-ℓ1 on the
+//                     premise e_u(k) ∈ E_u (steps where it fails are not counted, see
+//                     premise_failed_steps); checked at every step in any case, so a design whose
+//                     tube covers only v fails here
+//   "e_u(k) ∈ E_u"    RMPC-ℓ1 with the plant input in the tube (ClosedLoopSpec::input_error): the
+//                     premise of the line above, an estimate like W_ℓ1, so it can fail on a run
 //   "w(k) ∈ W"        the premise of the tube (W or W_ℓ1)
 //   "x(k) − x̄0*(k) ∈ Z", "x̄0*(k) ∈ X̄"                        they hold by the QP's
 //                                                             constraints, so they check the solver
@@ -65,6 +68,9 @@ struct OuterDecision {
   std::string qp_status;      ///< "solved", "infeasible", "iteration_limit", ... ("" for no QP)
   int qp_iterations = 0;
   bool infeasibility_verified = false;  ///< an "infeasible" status proven (exact LP or certified Farkas check)
+  /// The proof is about the tube QP itself (x ∉ K_H, decided exactly), not only about the QP as
+  /// solved with its rows backed off.
+  bool infeasibility_exact = false;
   std::string detail;         ///< why not solved, in words
   // Tube controllers: the nominal plan of the step.
   bool has_plan = false;
@@ -123,6 +129,14 @@ struct ClosedLoopSpec {
   QMatrix A, B;                  ///< the prediction model of w(k): (A_m, b) or (A_m, b_ℓ1), exact
   std::optional<Polytope> W;     ///< the disturbance set the design assumed (W or W_ℓ1); required with `tube`
   std::optional<TubeSpec> tube;  ///< tube RMPC: its sets
+  /// RMPC-ℓ1 with the plant input in its tube: the input-error set E_u it assumed and k_g,
+  /// exactly. The run then certifies "e_u(k) ∈ E_u" (e_u = u_a − k_g v, exact from the doubles)
+  /// and takes it as the premise of "u(k) ∈ U".
+  struct InputError {
+    Interval E;
+    Rational k_g;
+  };
+  std::optional<InputError> input_error;
   RecordLevel record = RecordLevel::Full;
   /// true: every membership is decided and every margin computed in exact arithmetic.
   /// false: decided by the certified floating-point filter of geometry/filtered_rows.h first
