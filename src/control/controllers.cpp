@@ -100,7 +100,7 @@ class MpcOuter final : public sim::OuterController {
       return dec;
     }
     if (!o.plan) {  // x ∈ K_H, so the QP is feasible: neither solver nor plan is a verdict
-      dec.qp_status = dec.qp_status == "infeasible" ? "numerical_failure" : dec.qp_status;
+      dec.qp_status = dec.qp_status == "infeasible" ? mpc::to_string(mpc::QpStatus::NumericalFailure) : dec.qp_status;
       dec.infeasibility_verified = false;
       dec.infeasibility_exact = false;
       dec.detail = o.detail;
