@@ -206,6 +206,34 @@ BOOST_AUTO_TEST_CASE(an_error_set_wider_than_U_is_a_finding_before_any_set) {
 
 BOOST_AUTO_TEST_SUITE_END()
 
+BOOST_AUTO_TEST_SUITE(tightening_budget)
+
+// n >= 3: X̄ and Ū stay exact within the bit budget and are rounded beyond it; the report's
+// number is the exact offsets' bit length, and the rounded sets are inside the exact ones.
+BOOST_AUTO_TEST_CASE(exact_within_the_budget_rounded_beyond_it) {
+  const Problem p = io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/double_integrator4.yaml");
+  const design::Design d = design::make_design(p);
+  const SetModel m = d.rmpc.set_model();
+  SetBundleOptions exact;
+  exact.tightening_bit_budget = 100000;
+  const SetBundle a = compute_set_bundle(m, exact);
+  BOOST_TEST(a.tightening_round_bits == 0);
+  BOOST_TEST(a.tightening_exact_bits > 1);
+  BOOST_TEST(a.tightening_exact_bits == std::max(max_bit_length(a.X_bar.b()), max_bit_length(a.U_bar.b())));
+  SetBundleOptions tight;
+  tight.tightening_bit_budget = a.tightening_exact_bits - 1;  // one bit short: rounded
+  const SetBundle b = compute_set_bundle(m, tight);
+  BOOST_TEST(b.tightening_round_bits == 40);
+  BOOST_TEST(b.tightening_exact_bits == a.tightening_exact_bits);
+  BOOST_TEST(a.X_bar.contains(b.X_bar));
+  BOOST_TEST(a.K_bar.back().contains(b.K_bar.back()));
+  BOOST_TEST(b.all_certificates_hold());
+  tight.tightening_bit_budget = a.tightening_exact_bits;  // exactly at the budget: exact
+  BOOST_TEST(compute_set_bundle(m, tight).tightening_round_bits == 0);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
 BOOST_AUTO_TEST_SUITE(input_error_estimate)
 
 // The experiment's E_u is the extreme of u_a(k) − k_g r(k) over its own runs: recomputed here

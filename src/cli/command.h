@@ -29,6 +29,7 @@ struct GlobalOptions {
   int max_invariant_steps = MaxInvariantOptions{}.max_iterations;      // --max-invariant-steps
   double memory_limit_gib = 0;                                         // --memory-limit (0: none)
   bool plant_input_tube = true;  // off with --no-plant-input-tube (DesignOptions::plant_input_in_tube)
+  std::int64_t tightening_bit_budget = 0;  // --tightening-bit-budget (SetBundleOptions)
 };
 
 /// The design options of a command: the defaults with --no-plant-input-tube applied.
@@ -46,6 +47,7 @@ inline SetBundleOptions set_bundle_options(const GlobalOptions& g) {
   SetBundleOptions o;
   o.mrpi.max_terms = g.max_mrpi_terms;
   o.max_invariant.max_iterations = g.max_invariant_steps;
+  o.tightening_bit_budget = g.tightening_bit_budget;
   return o;
 }
 

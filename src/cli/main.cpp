@@ -95,6 +95,11 @@ int main(int argc, char** argv) {
   global.outputs = &outputs;
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
   app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json. Every file of a run appears only when the run finishes (exit 0 or 1); a failed run writes nothing");
+  app.add_option("--tightening-bit-budget", global.tightening_bit_budget,
+                 "n >= 3: keep X_bar and U_bar exact while their offsets need at most this many bits (0: always round "
+                 "them inwards to multiples of 2^-40, a certified inner approximation that the sets report declares)")
+      ->check(at_least(0))
+      ->capture_default_str();
   bool no_plant_input_tube = false;
   app.add_flag("--no-plant-input-tube", no_plant_input_tube,
                "Leave the plant-input bound U out of the tube sets (docs/method.md \"The plant input in the tube\"): "

@@ -1,6 +1,7 @@
 // The SetBundle stage: every set of the tube MPC for one model, with certificates.
 #include "tubecert/invariance/set_bundle.h"
 
+#include <algorithm>
 #include <chrono>
 #include <optional>
 #include <stdexcept>
@@ -113,7 +114,9 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
     if (pi.E && !Up.is_empty()) Up = tighten_state_constraints(Up, *pi.E);
     s.U_plant_bar = std::move(Up);
   }
-  if (model.A.rows() >= 3 && opt.tightening_round_bits > 0) {
+  s.tightening_exact_bits = std::max(max_bit_length(s.X_bar.b()), max_bit_length(s.U_bar.b()));
+  if (s.U_plant_bar) s.tightening_exact_bits = std::max(s.tightening_exact_bits, max_bit_length(s.U_plant_bar->b()));
+  if (model.A.rows() >= 3 && opt.tightening_round_bits > 0 && s.tightening_exact_bits > opt.tightening_bit_budget) {
     s.tightening_round_bits = opt.tightening_round_bits;
     s.X_bar = round_offsets_inward(s.X_bar, s.tightening_round_bits);
     s.U_bar = round_offsets_inward(s.U_bar, s.tightening_round_bits);

@@ -108,8 +108,10 @@ nlohmann::json model_json(const design::TubeSets& r, bool exact) {
                     : std::string("LQR gain dlqr(A_m, B, Q, R) in double, u = K x, used as the exact rational value of "
                                   "those doubles");
   j["K_significant_bits"] = r.model.gain_significant_bits;
-  if (!s.explicit_sets || s.tightening_round_bits > 0)
+  if (!s.explicit_sets || s.tightening_round_bits > 0) {
     j["tightening_round_bits"] = s.tightening_round_bits;
+    j["tightening_exact_bits"] = s.tightening_exact_bits;
+  }
   j["closed_loop_spectral_radius"] = r.model.closed_loop_radius;
   j["W"] = set_json(r.model.W, exact);
   j["W"]["source"] = r.model.W_source;
@@ -196,8 +198,13 @@ std::string model_text(const design::TubeSets& r) {
                        : std::string(),
                    r.model.closed_loop_radius);
   if (s.tightening_round_bits > 0)
-    t += fmt::format("X_bar and U_bar: offsets rounded down to multiples of 2^-{} (inner approximations, certified)\n",
-                     s.tightening_round_bits);
+    t += fmt::format("X_bar, V_bar{}: offsets rounded down to multiples of 2^-{}, since the exact ones need {} bits "
+                     "(more than the budget): inner approximations, certified, so K_H is an inner approximation of "
+                     "the exact K_H\n",
+                     s.U_plant_bar ? " and U_bar(u)" : "", s.tightening_round_bits, s.tightening_exact_bits);
+  else if (r.model.X.dim() >= 3)
+    t += fmt::format("X_bar, V_bar{}: exact (offsets of at most {} bits)\n", s.U_plant_bar ? " and U_bar(u)" : "",
+                     s.tightening_exact_bits);
   t += fmt::format("W = {}   source: {}\n", box_text(r.model.W, 8), r.model.W_source);
   t += "plant input u: " + r.model.plant_input_note + "\n";
   if (r.model.E_u && r.model.plant_input)

@@ -71,10 +71,17 @@ struct SetBundleOptions {
   /// mrpi.explicit_form is overridden by `explicit_sets`.
   MrpiOptions mrpi;
   ExplicitSets explicit_sets = ExplicitSets::Auto;
-  /// Offsets of X̄ and Ū rounded down to multiples of 2^−bits (round_offsets_inward) for n >= 3;
-  /// 0 keeps them exact. For n <= 2 they are always exact. The rounding is an inner
-  /// approximation, certified like the exact sets (X̄ ⊕ Z ⊆ X, Ū ⊕ K Z ⊆ U).
+  /// Offsets of X̄ and Ū rounded down to multiples of 2^−bits (round_offsets_inward) for n >= 3
+  /// when the exact ones need more than tightening_bit_budget bits; 0 keeps them exact. For
+  /// n <= 2 they are always exact. The rounding is an inner approximation, certified like the
+  /// exact sets (X̄ ⊕ Z ⊆ X, Ū ⊕ K Z ⊆ U), and declared (SetBundle::tightening_exact_bits).
   int tightening_round_bits = 40;
+  /// n >= 3: X̄ and Ū stay exact while every numerator and denominator of their offsets has at
+  /// most this many bits (the exact offsets b − h_Z(a) carry the powers of A_K of (M20): each
+  /// later set inherits their length); longer ones are rounded as above. 0 (the default, global
+  /// option --tightening-bit-budget): always round. Exact sets in n >= 3 put lattice points of
+  /// X's faces into K_H, where the tube controllers have no exact fallback yet (docs/sets.md).
+  std::int64_t tightening_bit_budget = 0;
   MaxInvariantOptions max_invariant;  // for both terminal sets
   /// Evaluate the certificates of §6 at the end (certify_set_bundle).
   bool certify = true;
@@ -95,6 +102,9 @@ struct SetBundle {
   std::optional<Zonotope> Z_zonotope;
   /// The rounding applied to X̄ and Ū (SetBundleOptions::tightening_round_bits; 0: exact).
   int tightening_round_bits = 0;
+  /// The bit length of the exact offsets of X̄ and Ū (the largest numerator or denominator), the
+  /// quantity SetBundleOptions::tightening_bit_budget is compared with.
+  std::int64_t tightening_exact_bits = 0;
   Polytope Z, X_bar, U_bar, Xf_bar, Xf_nominal;
   int Xf_bar_iterations = 0;      // Gilbert–Tan determinedness index of Xf_bar
   int Xf_nominal_iterations = 0;  // ... of Xf_nominal
