@@ -18,6 +18,8 @@
 #include "tubecert/invariance/pre.h"
 #include "tubecert/invariance/set_bundle.h"
 #include "tubecert/io/problem_file.h"
+#include "tubecert/mpc/solve_qp.h"
+#include "tubecert/mpc/sparse_mpc.h"
 
 using namespace tubecert;
 
@@ -311,6 +313,80 @@ BOOST_AUTO_TEST_CASE(runs_from_K_H_keep_the_plant_input_in_U_only_with_the_plant
     if (on) BOOST_TEST(u_failed == 0);
     else BOOST_TEST(u_failed > 0);
   }
+}
+
+// The mixed rows in the non-condensed QP (sparse backend) and in Ipopt's: the same plan as the
+// active-set solver's at states inside K_H where the plant-input rows are active.
+BOOST_AUTO_TEST_CASE(the_backends_agree_with_the_mixed_rows) {
+  const Problem p = io::load_problem(kPendulum);
+  const design::Design d = design::make_design(p);
+  const std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
+  const control::ControllerSuite dense(d, sets);
+  control::ControllerOptions so;
+  so.backend = mpc::Backend::Sparse;
+  so.exact_fallback = false;
+  const control::ControllerSuite sparse(d, sets, so);
+  const mpc::MpcProblem& prob = *dense.problem(control::ControllerKind::Rmpc);
+  int mixed_rows = 0;
+  for (const mpc::RowOrigin& o : prob.row_origins()) mixed_rows += o.kind == mpc::RowOrigin::Kind::Mixed;
+  BOOST_TEST(mixed_rows == 2 * prob.horizon());  // Ū's two rows at every stage i < H
+  const Polytope& K_H = sets[0].sets.K_H;
+  const QMatrix& V = K_H.vertices();
+  const QVector c = V.colwise().sum().transpose() / Rational(static_cast<long>(V.rows()));
+  int compared = 0, active = 0;
+  Eigen::VectorXd x_big;  // the state with the largest |v̄0|, for the planted row below
+  double v_big = 0;
+  for (Eigen::Index i = 0; i < V.rows(); i += std::max<Eigen::Index>(1, V.rows() / 12)) {
+    const Eigen::VectorXd x = to_double(QVector(c + (V.row(i).transpose() - c) * q(4, 5)));
+    const sim::OuterDecision a = dense.make_outer(control::ControllerKind::Rmpc)->decide(x);
+    if (std::abs(a.v0_star) > std::abs(v_big)) {
+      v_big = a.v0_star;
+      x_big = x;
+    }
+    const sim::OuterDecision b = sparse.make_outer(control::ControllerKind::Rmpc)->decide(x);
+    BOOST_REQUIRE(a.solved);
+    BOOST_REQUIRE(b.solved);
+    BOOST_TEST(std::abs(a.v - b.v) <= 1e-5, "x = " << x.transpose() << ": " << a.v << " vs " << b.v);
+    // Is a plant-input row active at stage 0? ū0 = −k_mᵀx̄0 + v̄0 at an end of Ū.
+    const double ubar = -to_double(p.k_m).dot(a.x0_star) + a.v0_star;
+    const auto [lo, hi] = sets[0].sets.U_plant_bar->bounding_box();
+    active += std::min(std::abs(ubar - to_double(lo(0))), std::abs(ubar - to_double(hi(0)))) < 1e-6;
+    ++compared;
+  }
+  BOOST_TEST(compared >= 8);
+  BOOST_TEST_MESSAGE(active << " of " << compared << " plans have a plant-input row active at stage 0");
+
+  // A mixed row that must bind: s (0.01 x̄1 + v) <= s 0.01 x̄0,1 + |v̄0| / 2 at every stage (s the
+  // sign of v̄0 in the plan without mixed rows at x_big), in the RMPC problem. Dense (active set) and
+  // non-condensed (sparse interior point) solutions agree, and the row is active.
+  // The plan without any mixed row first: the planted row cuts its v̄0, so the new optimum (the
+  // QP is strictly convex) has a mixed row active.
+  mpc::MpcSets ms = prob.sets();
+  ms.mixed = mpc::HRows{};
+  const mpc::TubeSet Zr = mpc::TubeSet::from_rows(prob.tube_rows());
+  const mpc::MpcProblem free = mpc::MpcProblem::tube(prob.model(), ms, Zr, prob.gain());
+  const Eigen::VectorXd x0 = x_big;
+  const mpc::QpResult r0 = mpc::solve_qp(free.make_qp(x0), mpc::Backend::ActiveSet);
+  BOOST_REQUIRE(r0.status == mpc::QpStatus::Solved);
+  const double v0 = r0.z(free.input_offset());
+  BOOST_REQUIRE(std::abs(v0) > 1e-3);
+  const double sgn = v0 > 0 ? 1.0 : -1.0;
+  ms.mixed.A.resize(1, 3);
+  ms.mixed.A << sgn * 0.01, 0.0, sgn;
+  ms.mixed.b = Eigen::VectorXd::Constant(1, sgn * 0.01 * r0.z(0) + std::abs(v0) / 2);
+  const mpc::MpcProblem bound = mpc::MpcProblem::tube(prob.model(), ms, Zr, prob.gain());
+  const mpc::Qp qp = bound.make_qp(x0);
+  const mpc::QpResult ra = mpc::solve_qp(qp, mpc::Backend::ActiveSet);
+  mpc::SparseMpcSolver sp(bound);
+  const mpc::QpResult rb = sp.solve(x0);
+  BOOST_REQUIRE(ra.status == mpc::QpStatus::Solved);
+  BOOST_REQUIRE(rb.status == mpc::QpStatus::Solved);
+  BOOST_TEST((ra.z - rb.z).lpNorm<Eigen::Infinity>() <= 1e-5);
+  double slack = INFINITY;
+  for (Eigen::Index r = 0; r < bound.num_rows(); ++r)
+    if (bound.row_origins()[static_cast<std::size_t>(r)].kind == mpc::RowOrigin::Kind::Mixed)
+      slack = std::min(slack, qp.d(r) - qp.C.row(r).dot(rb.z));
+  BOOST_TEST(std::abs(slack) <= 1e-6, "the planted mixed row is not active: slack " << slack);
 }
 
 // The command line: the sweep's certificate line fails naming u(k) ∈ U, its step and margin,
