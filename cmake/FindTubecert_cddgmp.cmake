@@ -1,6 +1,6 @@
 # Finds cddlib's GMP-rational build. Links libcddgmp ONLY: its pkg-config file also links
 # libcdd, which defines the same dd_* symbols in double and crashes the GMP build
-# (DEPENDENCIES.md). GMPRATIONAL selects the rational dd_* API. Defines Tubecert::cddgmp.
+# (docs/geometry.md). GMPRATIONAL selects the rational dd_* API. Defines Tubecert::cddgmp.
 find_path(TUBECERT_CDD_INCLUDE_DIR cdd.h PATH_SUFFIXES cddlib cdd)
 find_library(TUBECERT_CDDGMP_LIBRARY cddgmp)
 include(FindPackageHandleStandardArgs)

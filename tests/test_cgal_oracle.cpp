@@ -2,7 +2,7 @@
 // exact constructions computed by CGAL 5.5 and by the Polytope engine on random rational
 // inputs, degenerate ones included (duplicates, collinear and coplanar points). Any
 // disagreement is a bug in one of the two. The one translation unit of the project that
-// includes CGAL (it costs about 30 s and 1.3 GB to compile: DEPENDENCIES.md).
+// includes CGAL (it costs about 30 s and 1.3 GB to compile: docs/geometry.md, "Why the project's own kernels and not CGAL").
 #include <boost/test/unit_test.hpp>
 
 #include <CGAL/Simple_cartesian.h>

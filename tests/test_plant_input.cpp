@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cli_run.h"
+#include "test_polytope_util.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/eval/disturbance.h"
@@ -22,24 +23,10 @@
 #include "tubecert/mpc/sparse_mpc.h"
 
 using namespace tubecert;
+using tubecert::test::mat;
+using tubecert::test::qq;
 
 namespace {
-
-Rational q(long p, long d = 1) {
-  Rational r(p, d);
-  r.canonicalize();
-  return r;
-}
-
-QMatrix mat(Eigen::Index rows, Eigen::Index cols, std::initializer_list<Rational> v) {
-  QMatrix M(rows, cols);
-  Eigen::Index k = 0;
-  for (const Rational& x : v) {
-    M(k / cols, k % cols) = x;
-    ++k;
-  }
-  return M;
-}
 
 Polytope interval(const Rational& lo, const Rational& hi) {
   return Polytope::box(QVector::Constant(1, lo), QVector::Constant(1, hi));
@@ -51,7 +38,7 @@ MixedRows band(const QMatrix& Px, const Rational& Pu, const Rational& lo, const 
   r.Px = QMatrix(2, Px.cols());
   r.Px.row(0) = Px.row(0);
   r.Px.row(1) = -Px.row(0);
-  r.Pu = mat(2, 1, {Pu, Rational(-Pu)});
+  r.Pu = mat({{Pu}, {Rational(-Pu)}});
   r.p = QVector(2);
   r.p << hi, Rational(-lo);
   return r;
@@ -67,21 +54,21 @@ BOOST_AUTO_TEST_SUITE(pre_with_mixed_rows)
 // input must lie in [2x − 1, 2x + 1] ∩ [−1, 1] ∩ [−1 − x, 1 − x], non-empty iff |x| <= 2/3
 // (for x >= 0 the binding pair is 2x − 1 <= 1 − x). Without the mixed rows Pre is [−2, 2].
 BOOST_AUTO_TEST_CASE(scalar_case_by_hand) {
-  const QMatrix A = mat(1, 1, {1}), B = mat(1, 1, {1});
+  const QMatrix A = mat({{1}}), B = mat({{1}});
   const Polytope S = interval(-1, 1), U = interval(-1, 1), X = interval(-10, 10);
-  const MixedRows m = band(mat(1, 1, {-2}), 1, -1, 1);
+  const MixedRows m = band(mat({{-2}}), 1, -1, 1);
   BOOST_TEST((pre_set(S, A, B, U, X) == interval(-2, 2)));
-  BOOST_TEST((pre_set(S, A, B, U, X, m) == interval(q(-2, 3), q(2, 3))));
-  BOOST_TEST((pre_set_by_vertices(S, A, B, U, X, m) == interval(q(-2, 3), q(2, 3))));
+  BOOST_TEST((pre_set(S, A, B, U, X, m) == interval(qq(-2, 3), qq(2, 3))));
+  BOOST_TEST((pre_set_by_vertices(S, A, B, U, X, m) == interval(qq(-2, 3), qq(2, 3))));
   // The certificates see the mixed rows: the exact set passes both ways, a set 1/100 wider
   // fails "⊆ Pre" and a set 1/100 narrower fails "Pre ⊆".
-  BOOST_TEST(certify_subset_of_pre("in", interval(q(-2, 3), q(2, 3)), S, A, B, U, X, m).holds);
-  BOOST_TEST(certify_pre_subset_of("out", S, A, B, U, X, interval(q(-2, 3), q(2, 3)), m).holds);
-  const Certificate wide = certify_subset_of_pre("in", interval(q(-2, 3), q(2, 3) + q(1, 100)), S, A, B, U, X, m);
+  BOOST_TEST(certify_subset_of_pre("in", interval(qq(-2, 3), qq(2, 3)), S, A, B, U, X, m).holds);
+  BOOST_TEST(certify_pre_subset_of("out", S, A, B, U, X, interval(qq(-2, 3), qq(2, 3)), m).holds);
+  const Certificate wide = certify_subset_of_pre("in", interval(qq(-2, 3), qq(2, 3) + qq(1, 100)), S, A, B, U, X, m);
   BOOST_TEST(!wide.holds);
-  BOOST_TEST(!certify_pre_subset_of("out", S, A, B, U, X, interval(q(-2, 3), q(2, 3) - q(1, 100)), m).holds);
+  BOOST_TEST(!certify_pre_subset_of("out", S, A, B, U, X, interval(qq(-2, 3), qq(2, 3) - qq(1, 100)), m).holds);
   // Without the rows the wider set is fine: the certificate really used them.
-  BOOST_TEST(certify_subset_of_pre("in", interval(q(-2, 3), q(2, 3) + q(1, 100)), S, A, B, U, X).holds);
+  BOOST_TEST(certify_subset_of_pre("in", interval(qq(-2, 3), qq(2, 3) + qq(1, 100)), S, A, B, U, X).holds);
 }
 
 // With P_x = 0 the mixed rows are an input constraint: Pre with U and the rows u ∈ [a, b]
@@ -94,21 +81,21 @@ BOOST_AUTO_TEST_CASE(identities_and_two_methods_on_random_instances) {
   for (int trial = 0; trial < 24; ++trial) {
     QMatrix A(2, 2), B(2, 1);
     for (int i = 0; i < 2; ++i) {
-      for (int j = 0; j < 2; ++j) A(i, j) = q(d(rng), 8);
-      B(i, 0) = q(d(rng), 6);
+      for (int j = 0; j < 2; ++j) A(i, j) = qq(d(rng), 8);
+      B(i, 0) = qq(d(rng), 6);
     }
     QMatrix V(6, 2);
-    for (int i = 0; i < 6; ++i) V.row(i) << q(d(rng), 4), q(d(rng), 4);
+    for (int i = 0; i < 6; ++i) V.row(i) << qq(d(rng), 4), qq(d(rng), 4);
     const Polytope S = Polytope::from_vertices(V);
     if (S.is_empty() || S.num_facets() < 3) continue;
-    const Polytope U = interval(q(-3, 2), q(5, 4));
+    const Polytope U = interval(qq(-3, 2), qq(5, 4));
     const Polytope X = Polytope::box(QVector::Constant(2, Rational(-4)), QVector::Constant(2, Rational(4)));
-    const Rational a = q(-1 - (d(rng) + 12) % 4, 3), b = q(1 + (d(rng) + 12) % 4, 5);
+    const Rational a = qq(-1 - (d(rng) + 12) % 4, 3), b = qq(1 + (d(rng) + 12) % 4, 5);
     const MixedRows input_only = band(QMatrix::Zero(1, 2), 1, a, b);
     const Polytope narrowed = U.intersect(interval(a, b));
     BOOST_TEST_CONTEXT("trial " << trial) {
       BOOST_TEST((pre_set(S, A, B, U, X, input_only) == pre_set(S, A, B, narrowed, X)));
-      const MixedRows general = band(mat(1, 2, {q(d(rng), 5), q(d(rng), 7)}), q(1 + (d(rng) + 12) % 3, 2), -1, 1);
+      const MixedRows general = band(mat({{qq(d(rng), 5), qq(d(rng), 7)}}), qq(1 + (d(rng) + 12) % 3, 2), -1, 1);
       const Polytope p1 = pre_set(S, A, B, U, X, general);
       const Polytope p2 = pre_set_by_vertices(S, A, B, U, X, general);
       BOOST_TEST((p1 == p2));
@@ -124,9 +111,9 @@ BOOST_AUTO_TEST_CASE(identities_and_two_methods_on_random_instances) {
 }
 
 BOOST_AUTO_TEST_CASE(mixed_rows_of_the_wrong_shape_are_refused) {
-  const QMatrix A = mat(1, 1, {1}), B = mat(1, 1, {1});
-  MixedRows bad = band(mat(1, 1, {1}), 1, -1, 1);
-  bad.Pu = mat(1, 1, {1});  // one row for two offsets
+  const QMatrix A = mat({{1}}), B = mat({{1}});
+  MixedRows bad = band(mat({{1}}), 1, -1, 1);
+  bad.Pu = mat({{1}});  // one row for two offsets
   BOOST_CHECK_THROW(pre_set(interval(-1, 1), A, B, interval(-1, 1), interval(-2, 2), bad), std::invalid_argument);
 }
 
@@ -146,7 +133,7 @@ BOOST_AUTO_TEST_CASE(a_plant_input_equal_to_v_changes_no_set) {
   SetModel with = plain;
   PlantInputModel pi;
   pi.Px = QMatrix::Zero(1, 2);
-  pi.Pv = mat(1, 1, {1});
+  pi.Pv = mat({{1}});
   pi.U = plain.U;
   with.plant_input = pi;
   const SetBundle a = compute_set_bundle(plain), b = compute_set_bundle(with);
@@ -202,7 +189,7 @@ BOOST_AUTO_TEST_CASE(an_error_set_wider_than_U_is_a_finding_before_any_set) {
   } catch (const InvarianceError& e) {
     BOOST_TEST(std::string(e.what()).find("is empty before any set is computed") != std::string::npos, e.what());
   }
-  m.plant_input->E = interval(q(-1, 10), q(1, 10));
+  m.plant_input->E = interval(qq(-1, 10), qq(1, 10));
   BOOST_CHECK_NO_THROW(compute_set_bundle(m));
 }
 
@@ -259,7 +246,7 @@ BOOST_AUTO_TEST_CASE(the_experiment_records_the_extremes_of_its_runs) {
             s.r.assign(static_cast<std::size_t>(ex.steps), sign * ex.r_max);
             const sim::L1Run run = eval::simulate_scenario(setup, s);
             for (std::size_t k = 0; k < run.u_a.size(); ++k) {
-              const double e = run.u_a[k] - setup.design.k_g * run.r[k];
+              const double e = run.u_a[k] - setup.design.k_g * run.r[k];  // independently of eval::input_error
               lo = std::min(lo, e);
               hi = std::max(hi, e);
             }
@@ -297,7 +284,7 @@ BOOST_AUTO_TEST_CASE(runs_from_K_H_keep_the_plant_input_in_U_only_with_the_plant
     const QVector c = V.colwise().sum().transpose() / Rational(static_cast<long>(V.rows()));
     int runs = 0, u_failed = 0;
     for (Eigen::Index i = 0; i < V.rows(); i += std::max<Eigen::Index>(1, V.rows() / 24)) {
-      const QVector x = c + (V.row(i).transpose() - c) * q(9, 10);
+      const QVector x = c + (V.row(i).transpose() - c) * qq(9, 10);
       const Eigen::VectorXd x0 = to_double(x);
       const sim::ClosedLoopRun run = suite.run(control::ControllerKind::Rmpc, x0);
       const sim::RunCertificate* u = run.certificate("u(k) ∈ U");
@@ -337,7 +324,7 @@ BOOST_AUTO_TEST_CASE(the_backends_agree_with_the_mixed_rows) {
   Eigen::VectorXd x_big;  // the state with the largest |v̄0|, for the planted row below
   double v_big = 0;
   for (Eigen::Index i = 0; i < V.rows(); i += std::max<Eigen::Index>(1, V.rows() / 12)) {
-    const Eigen::VectorXd x = to_double(QVector(c + (V.row(i).transpose() - c) * q(4, 5)));
+    const Eigen::VectorXd x = to_double(QVector(c + (V.row(i).transpose() - c) * qq(4, 5)));
     const sim::OuterDecision a = dense.make_outer(control::ControllerKind::Rmpc)->decide(x);
     if (std::abs(a.v0_star) > std::abs(v_big)) {
       v_big = a.v0_star;

@@ -1,6 +1,6 @@
 // How a tubecert subcommand plugs into the program. Each src/cli/cmd_*.cpp defines one
 // command and registers it with TUBECERT_REGISTER_COMMAND; main.cpp knows none of them by
-// name. Exit statuses (DESIGN.md): 0 all certificates hold, 1 a certificate failed,
+// name. Exit statuses (docs/reliability.md "Exit statuses"): 0 all certificates hold, 1 a certificate failed,
 // 2 bad input or usage, 3 internal or numerical failure.
 #pragma once
 

@@ -47,12 +47,14 @@ bool is_mpc(ControllerKind k) { return k == ControllerKind::Mpc || k == Controll
 bool is_lqr(ControllerKind k) { return k == ControllerKind::Lqr || k == ControllerKind::LqrL1; }
 std::size_t slot(ControllerKind k) { return static_cast<std::size_t>(k); }
 
-// The rows of an exact polytope in double, each moved inwards by `backoff` (a distance).
-mpc::HRows backed_off_rows(const Polytope& P, double backoff) {
-  mpc::HRows r{P.A_double(), P.b_double()};
+// Rows in double, each moved inwards by `backoff` (a distance).
+mpc::HRows backed_off(mpc::HRows r, double backoff) {
   for (Eigen::Index i = 0; i < r.A.rows(); ++i) r.b(i) -= backoff * r.A.row(i).norm();
   return r;
 }
+
+// The rows of an exact polytope in double, backed off.
+mpc::HRows backed_off_rows(const Polytope& P, double backoff) { return backed_off({P.A_double(), P.b_double()}, backoff); }
 
 // v = K x.
 class LqrOuter final : public sim::OuterController {
@@ -336,8 +338,7 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
           const MixedRows& pr = ts.sets.plant_rows;
           QMatrix M(pr.rows(), pr.Px.cols() + 1);
           M << pr.Px, pr.Pu;
-          ms.mixed = mpc::HRows{to_double(M), to_double(pr.p)};
-          for (Eigen::Index i = 0; i < ms.mixed.A.rows(); ++i) ms.mixed.b(i) -= bo * ms.mixed.A.row(i).norm();
+          ms.mixed = backed_off({to_double(M), to_double(pr.p)}, bo);
         }
         // A box around X̄, twice as wide and never active, so that every variable is bounded.
         auto [xlo, xhi] = ts.sets.X_bar.bounding_box();
@@ -375,10 +376,14 @@ const sim::ClosedLoopSpec& ControllerSuite::spec(ControllerKind kind) const { re
 
 const mpc::MpcProblem* ControllerSuite::problem(ControllerKind kind) const { return problems_[slot(kind)].get(); }
 
-std::unique_ptr<sim::OuterController> ControllerSuite::make_outer(ControllerKind kind) const {
+void ControllerSuite::require_available(ControllerKind kind) const {
   if (!available(kind))
     throw std::invalid_argument(std::string("ControllerSuite: ") + name(kind) + " is not available: " +
                                 unavailable_reason(kind));
+}
+
+std::unique_ptr<sim::OuterController> ControllerSuite::make_outer(ControllerKind kind) const {
+  require_available(kind);
   if (is_lqr(kind)) return std::make_unique<LqrOuter>(gains_[slot(kind)].row(0));
   if (problems_[slot(kind)]) return std::make_unique<MpcOuter>(problems_[slot(kind)], options_, planners_[slot(kind)]);
   return nullptr;
@@ -398,9 +403,6 @@ std::vector<ControllerKind> ControllerSuite::available_of(const std::vector<Cont
 }
 
 sim::ClosedLoopRun ControllerSuite::run(ControllerKind kind, const Eigen::VectorXd& x0) const {
-  if (!available(kind))
-    throw std::invalid_argument(std::string("ControllerSuite: ") + name(kind) + " is not available: " +
-                                unavailable_reason(kind));
   std::unique_ptr<sim::OuterController> outer = make_outer(kind);
   return sim::run_closed_loop(specs_[slot(kind)], outer.get(), x0);
 }

@@ -9,15 +9,6 @@ namespace tubecert::control {
 
 namespace {
 
-// y ∈ P for the canonical rows of P, exactly.
-bool inside(const Polytope& P, const QVector& y) {
-  const QMatrix& F = P.A();
-  const QVector& g = P.b();
-  for (Eigen::Index i = 0; i < F.rows(); ++i)
-    if (F.row(i).dot(y) > g(i)) return false;
-  return true;
-}
-
 // Narrows [lo, hi] (nullopt: unbounded) by the rows c v <= r.
 void narrow(std::optional<Rational>& lo, std::optional<Rational>& hi, const Rational& c, const Rational& r,
             bool& empty) {
@@ -55,7 +46,7 @@ ExactPlanOutcome ExactTubePlanner::plan(const Eigen::VectorXd& x) const { return
 ExactPlanOutcome ExactTubePlanner::plan(const QVector& x) const {
   const SetBundle& s = s_;
   ExactPlanOutcome out;
-  out.in_K_H = inside(s.K_H, x);
+  out.in_K_H = s.K_H.contains(x);
   if (!out.in_K_H) {
     out.detail = "x ∉ K_H (exact membership): the tube QP itself is infeasible, K_H being its feasible set (M24)";
     return out;
@@ -121,18 +112,18 @@ std::string ExactTubePlanner::verify(const QVector& x, const ExactPlan& p) const
   const SetBundle& s = s_;
   const std::size_t H = s.K_bar.size() - 1;
   if (p.xbar.size() != H + 1 || p.v.size() != H) return "its length (H + 1 states, H inputs)";
-  if (!inside(s.Z, QVector(x - p.xbar0)) || p.xbar[0] != p.xbar0) return "x − x̄0 ∈ Z";
+  if (!s.Z.contains(QVector(x - p.xbar0)) || p.xbar[0] != p.xbar0) return "x − x̄0 ∈ Z";
   for (std::size_t i = 0; i <= H; ++i)
-    if (!inside(s.X_bar, p.xbar[i])) return "x̄_" + std::to_string(i) + " ∈ X̄";
-  if (!inside(s.Xf_bar, p.xbar[H])) return "x̄_H ∈ X̄f";
+    if (!s.X_bar.contains(p.xbar[i])) return "x̄_" + std::to_string(i) + " ∈ X̄";
+  if (!s.Xf_bar.contains(p.xbar[H])) return "x̄_H ∈ X̄f";
   for (std::size_t i = 0; i < H; ++i) {
     if (p.xbar[i + 1] != QVector(A_ * p.xbar[i] + B_.col(0) * p.v[i])) return "the dynamics at stage " + std::to_string(i);
-    if (!inside(s.U_bar, QVector::Constant(1, p.v[i]))) return "v̄_" + std::to_string(i) + " ∈ V̄";
+    if (!s.U_bar.contains(QVector::Constant(1, p.v[i]))) return "v̄_" + std::to_string(i) + " ∈ V̄";
     // The nominal plant input ū_i = P_x x̄_i + P_v v̄_i against Ū itself (not the rows derived
     // from it that built the plan).
     if (s.U_plant_bar) {
       const Rational u = plant_px_.dot(p.xbar[i]) + plant_pv_ * p.v[i];
-      if (!inside(*s.U_plant_bar, QVector::Constant(1, u))) return "the plant input at stage " + std::to_string(i);
+      if (!s.U_plant_bar->contains(QVector::Constant(1, u))) return "the plant input at stage " + std::to_string(i);
     }
   }
   if (p.applied != p.v[0] + K_.row(0).dot(QVector(x - p.xbar0))) return "the applied input v̄_0 + K (x − x̄0)";

@@ -60,8 +60,8 @@ DisturbanceSetup DisturbanceSetup::from_problem(const Problem& p) {
   s.theta_hi = to_double(p.theta_hi);
   s.xi_lo = to_double(p.Xi.lo);
   s.xi_hi = to_double(p.Xi.hi);
-  s.r_max = to_double(p.r_max != 0 ? p.r_max : (p.V.lo == 0 && p.V.hi == 0 ? p.U : p.V).max_abs());
   const bool V_set = !(p.V.lo == 0 && p.V.hi == 0);
+  s.r_max = to_double(p.r_max != 0 ? p.r_max : (V_set ? p.V : p.U).max_abs());
   s.r_lo = to_double(V_set ? p.V.lo : p.U.lo);
   s.r_hi = to_double(V_set ? p.V.hi : p.U.hi);
   s.steps = p.N;
@@ -144,6 +144,8 @@ bool ErrorStats::add(const sim::L1Run& run, const Scenario& s) {
 
 }  // namespace detail
 
+double input_error(const sim::L1Run& run, std::size_t k, double k_g) { return run.u_a[k] - k_g * run.r[k]; }
+
 double InputErrorRange::max_abs() const {
   if (!(hi >= lo)) return 0;
   return std::max(std::abs(lo), std::abs(hi));
@@ -153,7 +155,7 @@ bool InputErrorRange::add(const sim::L1Run& run, const Scenario& s, double k_g) 
   bool widened = false;
   const std::size_t steps = std::min(run.u_a.size(), run.r.size());
   for (std::size_t k = 0; k < steps; ++k) {
-    const double e = run.u_a[k] - k_g * run.r[k];
+    const double e = input_error(run, k, k_g);
     const Eigen::VectorXd w = k < run.w.size() ? run.w[k] : Eigen::VectorXd();
     if (e < lo) {
       lo = e;
@@ -321,7 +323,7 @@ RandomResult run_random(const DisturbanceSetup& setup, const RandomOptions& opt,
       const double e_max = experiment->e_u.max_abs();
       bool out_e = false;
       for (std::size_t k = 0; k < run.u_a.size() && k < run.r.size(); ++k)
-        if (std::abs(run.u_a[k] - setup.design.k_g * run.r[k]) > e_max) out_e = true;
+        if (std::abs(input_error(run, k, setup.design.k_g)) > e_max) out_e = true;
       res.runs_outside_E_u += out_e;
       bool out_cube = false, out_box = false;
       for (const Eigen::VectorXd& w : run.w) {

@@ -125,7 +125,7 @@ class Target {
     const sim::L1Run run = simulate_scenario(setup_, scenario_of(L_, z));
     if (!run.finite || static_cast<int>(run.w.size()) <= L_.k)
       return -std::numeric_limits<double>::infinity();
-    if (i_ == L_.n) return sign_ * (run.u_a[L_.k] - setup_.design.k_g * run.r[L_.k]);
+    if (i_ == L_.n) return sign_ * input_error(run, static_cast<std::size_t>(L_.k), setup_.design.k_g);
     return sign_ * run.w[L_.k](i_);
   }
 

@@ -37,6 +37,11 @@ void check_model(const SetModel& m) {
   }
 }
 
+// The rows a (P_x x̄ + P_v v̄) <= b on the pair (x̄, v̄) of Ū's canonical rows a ū <= b.
+MixedRows plant_input_rows(const Polytope& U_plant_bar, const PlantInputModel& pi) {
+  return MixedRows{U_plant_bar.A() * pi.Px, U_plant_bar.A() * pi.Pv, U_plant_bar.b()};
+}
+
 // The map z ↦ (P_x + P_v K) z of the plant input's tube part.
 QMatrix plant_gain(const SetModel& m) { return m.plant_input->Px + m.plant_input->Pv * m.K; }
 
@@ -156,11 +161,7 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
                             ") Z spans [" + to_decimal_string(-down, 6) + ", " + to_decimal_string(up, 6) + "]" + e +
                             ", U = " + box_text(pi.U) + ")");
     }
-    // Rows a (P_x x̄ + P_v v̄) <= b on the pair (x̄, v̄), from Ū_plant's canonical rows.
-    const Polytope& Up = *s.U_plant_bar;
-    s.plant_rows.Px = Up.A() * model.plant_input->Px;
-    s.plant_rows.Pu = Up.A() * model.plant_input->Pv;
-    s.plant_rows.p = Up.b();
+    s.plant_rows = plant_input_rows(*s.U_plant_bar, *model.plant_input);
   }
 
   stage.reset();
@@ -239,12 +240,7 @@ std::vector<Certificate> certify_set_bundle(const SetModel& model, const SetBund
   c.push_back(certify_sum_subset("K Xf ⊆ V", {{model.K, s.Xf_nominal}}, model.U, "V"));
   // The recursion (M24), two-sided, independent of the elimination that produced it. The
   // plant-input rows are rebuilt from the stored Ū_plant (not taken from s.plant_rows).
-  MixedRows rows;
-  if (model.plant_input) {
-    rows.Px = plant_set(s).A() * model.plant_input->Px;
-    rows.Pu = plant_set(s).A() * model.plant_input->Pv;
-    rows.p = plant_set(s).b();
-  }
+  const MixedRows rows = model.plant_input ? plant_input_rows(plant_set(s), *model.plant_input) : MixedRows{};
   if (!s.K_bar.empty()) {
     c.push_back(certify_subset("K̄_0 ⊆ X̄f", s.K_bar[0], s.Xf_bar, "X̄f"));
     c.push_back(certify_subset("X̄f ⊆ K̄_0", s.Xf_bar, s.K_bar[0], "K̄_0"));

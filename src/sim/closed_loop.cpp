@@ -124,6 +124,17 @@ Eval member_Z(const TubeSpec& tube, const FilteredRows& F, bool exact_margins, c
   return e;
 }
 
+// The margin of an exact t in the interval I: the distance to the nearer end (negative outside).
+Eval interval_margin(const Interval& I, const Rational& t) {
+  Eval e;
+  const Rational to_hi = I.hi - t, to_lo = t - I.lo;
+  e.side = to_hi <= to_lo ? "upper bound" : "lower bound";
+  e.exact = to_hi <= to_lo ? to_hi : to_lo;
+  e.margin = to_double(*e.exact);
+  e.holds = *e.exact >= 0;
+  return e;
+}
+
 // An interval with its ends as doubles when they are exactly doubles (then a double t is
 // compared exactly in double); exact rational comparison otherwise.
 struct FastInterval {
@@ -150,12 +161,7 @@ struct FastInterval {
       e.holds = t <= hi && t >= lo;
       return e;
     }
-    const Rational tq = from_double(t), to_hi = I->hi - tq, to_lo = tq - I->lo;
-    e.side = to_hi <= to_lo ? "upper bound" : "lower bound";
-    e.exact = to_hi <= to_lo ? to_hi : to_lo;
-    e.margin = to_double(*e.exact);
-    e.holds = *e.exact >= 0;
-    return e;
+    return interval_margin(*I, from_double(t));
   }
 };
 
@@ -271,13 +277,8 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     bool e_in_E = true;
     if (check_e) {
       // e_u(k) = u_a(k) − k_g v(k), exact from the doubles, in E_u = [lo, hi].
-      const Rational e = from_double(inner->u_a()) - spec.input_error->k_g * from_double(v);
-      const Rational to_hi = spec.input_error->E.hi - e, to_lo = e - spec.input_error->E.lo;
-      Eval me;
-      me.side = to_hi <= to_lo ? "upper bound" : "lower bound";
-      me.exact = to_hi <= to_lo ? to_hi : to_lo;
-      me.margin = to_double(*me.exact);
-      me.holds = *me.exact >= 0;
+      const Eval me =
+          interval_margin(spec.input_error->E, from_double(inner->u_a()) - spec.input_error->k_g * from_double(v));
       log.add(cE, me, k);
       e_in_E = me.holds;
     }

@@ -123,6 +123,7 @@ class ControllerSuite {
   std::array<std::shared_ptr<const mpc::MpcProblem>, 7> problems_;
   std::array<std::shared_ptr<const ExactTubePlanner>, 7> planners_;
   std::array<Eigen::MatrixXd, 7> gains_;
+  void require_available(ControllerKind kind) const;  // std::invalid_argument unless available
   std::array<bool, 7> available_{};
   std::array<std::string, 2> failures_;  // why each model's tube does not fit ("" when it does)
 };

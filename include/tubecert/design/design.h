@@ -1,4 +1,4 @@
-// The design stage (DESIGN.md data flow: Problem → Design): everything a validated problem
+// The design stage (docs/architecture.md "Data flow": Problem → Design): everything a validated problem
 // implies before any set is computed, derived in one place for every command, the
 // controllers and the sweep.
 //
@@ -11,7 +11,7 @@
 //       rmpc_l1  (A_m, b_ℓ1, W_ℓ1)   W_ℓ1 = disturbance.W_l1 of the problem, else the
 //                                           experiment (M21b), the box {‖w‖∞ <= max ‖w(k)‖∞}
 //     with the ancillary gain K = dlqr(A_m, B, Q, R) (u = K x, METHOD §0), computed in double
-//     and taken exactly as the rational those doubles are (DESIGN.md "Numbers"), the Riccati
+//     and taken exactly as the rational those doubles are (docs/geometry.md "Numbers"), the Riccati
 //     solution P_f of the same pair (terminal cost), and the outer-signal bound V (METHOD §4).
 #pragma once
 

@@ -1,4 +1,4 @@
-// The SetBundle stage of DESIGN.md for a Design: the exact sets of both tube models
+// The SetBundle stage (docs/architecture.md "Data flow") for a Design: the exact sets of both tube models
 // (invariance/set_bundle.h) with their certificates and timings.
 #pragma once
 

@@ -74,6 +74,9 @@ struct WorstCase {
 /// plant input of RMPC-ℓ1 is u = −k_mᵀx + k_g r + e_u, and E_u = [−max_abs, max_abs] sizes the
 /// tube's plant-input tightening (docs/method.md "The plant input in the tube"). Estimated
 /// like W_ℓ1, by the same runs; an estimate, not a guarantee.
+/// e_u(k) = u_a(k) − k_g r(k) of a run (k < run.steps()).
+double input_error(const sim::L1Run& run, std::size_t k, double k_g);
+
 struct InputErrorRange {
   double lo = std::numeric_limits<double>::infinity();    ///< min e_u(k)
   double hi = -std::numeric_limits<double>::infinity();   ///< max e_u(k)

@@ -1,4 +1,4 @@
-// Certified floating-point membership filter for an exact polytope (DESIGN.md "Numbers":
+// Certified floating-point membership filter for an exact polytope (docs/geometry.md "Numbers":
 // a certificate may be decided in floating point when its margin clears a proven rounding
 // bound, and falls back to exact otherwise; never a bare tolerance).
 //

@@ -1,5 +1,5 @@
 // Zonotopes: Z = {c + G λ : ‖λ‖∞ <= 1} with centre c ∈ Qⁿ and generators G ∈ Q^{n×m}, in
-// exact rational arithmetic (DESIGN.md "Numbers": the mRPI of a box W is a zonotope and should
+// exact rational arithmetic (docs/geometry.md "Numbers": the mRPI of a box W is a zonotope and should
 // stay one; its H-form has O(m^{n−1}) facets and is made only on request).
 //
 // What is cheap here and why:

@@ -1,6 +1,6 @@
 // The exceptions of the invariance module.
 //
-// Two channels (DESIGN.md "Errors and outcomes"):
+// Two channels (docs/reliability.md "Exit statuses"):
 //   - std::invalid_argument: API misuse (dimension mismatch, ε <= 0, a disturbance set W
 //     without the origin in its interior, a gain K that does not make A_K Schur stable, ...);
 //   - InvarianceError and its subclass below: an algorithm of this module could not deliver

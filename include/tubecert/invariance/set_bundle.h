@@ -1,5 +1,5 @@
 // All the sets of the tube MPC for one prediction model (METHOD §3, (M20), (M24)) with their
-// certificates (§6): the SetBundle stage of DESIGN.md.
+// certificates (§6): the SetBundle stage of docs/architecture.md "Data flow".
 //
 // Model x+ = A x + B u + w, w ∈ W, ancillary feedback u = K x (A_K = A + B K Schur), state
 // constraint X and input constraint U. In tubecert's composition (METHOD §4) A is A_m, B is

@@ -1,4 +1,4 @@
-// Result files written all-or-nothing (DESIGN.md "Outputs are written atomically").
+// Result files written all-or-nothing (docs/reliability.md "Outputs").
 //
 // A run stages every file it produces; nothing appears under its final name until commit().
 // Each staged file is a fresh temporary in the target's own directory, created exclusively

@@ -1,6 +1,6 @@
 // The exceptions of the lti module.
 //
-// Two kinds (DESIGN.md "Errors and outcomes"):
+// Two kinds (docs/reliability.md "Exit statuses"):
 //   - std::invalid_argument: API misuse (mismatched sizes, NaN entries, bad options);
 //   - the classes below: a mathematical property the caller needs does not hold, or a result
 //     cannot be certified. They say which property and give the numbers in what().
