@@ -8,6 +8,7 @@
 #include "tubecert/geometry/exact_poly.h"
 #include "tubecert/geometry/lp.h"
 #include "tubecert/io/user_number.h"
+#include "tubecert/limits.h"
 
 namespace tubecert {
 
@@ -111,6 +112,7 @@ std::string length(const QVector& v) { return fmt::format("length {}", v.size())
 Eigen::Index exact_rank(QMatrix M) {
   Eigen::Index rank = 0;
   for (Eigen::Index col = 0; col < M.cols() && rank < M.rows(); ++col) {
+    check_time_limit("an exact rank (column " + std::to_string(col + 1) + " of " + std::to_string(M.cols()) + ")");
     Eigen::Index piv = -1;
     for (Eigen::Index r = rank; r < M.rows(); ++r)
       if (M(r, col) != 0) {
@@ -284,6 +286,9 @@ class Checker {
     // ---- plant (M1), (M3), (M4)
     if (p.A.rows() == 0 || p.A.rows() != p.A.cols())
       fail("plant.A", "a non-empty square matrix", shape(p.A));
+    if (n_ > kMaxStates)
+      fail("plant.A", fmt::format("at most {} states (the toolkit's limit: docs/problem-file.md)", kMaxStates),
+           fmt::format("n = {}", n_));
     vector_length(p.b, n_, "plant.b");
     vector_length(p.c, n_, "plant.c");
     vector_length(p.k_m, n_, "plant.k_m");
@@ -442,6 +447,9 @@ void fill_defaults(Problem& p) {
   if (p.r_max == 0) p.r_max = p.V.max_abs();
 }
 
-void validate_problem(const Problem& p) { Checker(p).run(); }
+void validate_problem(const Problem& p) {
+  const LimitStage stage("the problem check");  // under --time-limit like every stage
+  Checker(p).run();
+}
 
 }  // namespace tubecert

@@ -126,6 +126,14 @@ struct Problem {
 /// member initialisers above. Fields already set are left alone.
 void fill_defaults(Problem& p);
 
+/// The largest state dimension a problem may have (docs/problem-file.md "Validation"). The
+/// toolkit's exact sets are practical up to about 6 states (examples/six_state.yaml, with 104
+/// vertices; a 7-state chain already needs hulls of millions of facets in the metrics), and
+/// validation's exact linear algebra stays fast well beyond; 12 leaves room for experiments
+/// without letting a small file (n = 150, n = 2000 through YAML aliases) keep the problem
+/// check busy for minutes.
+inline constexpr long kMaxStates = 12;
+
 /// Checks the semantic conditions listed in the header comment (the full list, with the
 /// key path each one reports, is in docs/problem-file.md "Validation"). Throws InputError
 /// with the key path (e.g. "plant.k_m") of the offending entry; p.source_file is the file

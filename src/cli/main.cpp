@@ -1,8 +1,6 @@
 // The tubecert program: wires io and the library stages; each subcommand is a cmd_*.cpp.
 #include <fmt/core.h>
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
@@ -14,6 +12,8 @@
 #include <stdexcept>
 
 #include "cli/command.h"
+#include "cli/memory_guard.h"
+#include "cli/mpi_sweep.h"
 #include "cli/options.h"
 #include "io/json_util.h"
 #include "tubecert/invariance/errors.h"
@@ -37,20 +37,6 @@ void write_result(const GlobalOptions& g, const std::string& file_name, const st
   if (g.out_dir.empty()) return;
   g.outputs->stage(std::filesystem::path(g.out_dir) / file_name, text, "--out");
 }
-namespace {
-// Under --memory-limit a failed allocation throws std::bad_alloc, and the unwinding that follows
-// may allocate again: nlohmann::json's destructor moves the children of a large array into a
-// vector of its own, and a second failure there, inside a noexcept destructor, would abort the
-// process (seen with simulate-l1 --steps 200000 --json). A reserve of address space, given back
-// at the first failure, lets the unwinding finish and the run end with its message (exit 3).
-constexpr std::size_t kOutOfMemoryReserve = std::size_t{32} << 20;
-void* g_reserve = nullptr;
-void release_reserve_and_fail() {
-  std::free(g_reserve);
-  g_reserve = nullptr;
-  throw std::bad_alloc();
-}
-}  // namespace
 
 }  // namespace tubecert::cli
 
@@ -195,25 +181,26 @@ int main(int argc, char** argv) {
   }
   global.plant_input_tube = !no_plant_input_tube;
 
-  if (memory_limit_gib > 0) {
-    // The address-space limit: past it every allocation fails with std::bad_alloc, which
-    // ends the run below (exit 3) instead of the machine swapping or the OOM killer.
-    const double bytes = memory_limit_gib * 1073741824.0;
-    struct rlimit rl {};
-    rl.rlim_cur = rl.rlim_max = bytes >= 1.8e19 ? RLIM_INFINITY : static_cast<rlim_t>(bytes);
-    if (::setrlimit(RLIMIT_AS, &rl) != 0) {
-      return report_error(global.json, "usage", "error: ",
-                          std::string("--memory-limit: cannot set the limit: ") + std::strerror(errno), kBadInput);
-    }
-    g_reserve = std::malloc(kOutOfMemoryReserve);  // within the limit; freed at the first failure
-    std::set_new_handler(release_reserve_and_fail);
+  if (memory_limit_gib > 0 && !install_memory_limit(memory_limit_gib * 1073741824.0, global.json)) {
+    // Past the limit every allocation fails; the run ends with exit 3 (cli/memory_guard.h).
+    return report_error(global.json, "usage", "error: ",
+                        std::string("--memory-limit: cannot set the limit: ") + std::strerror(errno), kBadInput);
   }
   tubecert::set_time_limit(time_limit);
   tubecert::set_size_limits(size_limits);
-  tubecert::io::install_signal_cleanup();  // SIGINT / SIGTERM: no temporary left, exit 128 + signal
+  tubecert::io::install_signal_cleanup();  // SIGINT, SIGTERM, SIGHUP, SIGPIPE: no temporary left, exit 128 + signal
   try {
     for (auto& [sub, run] : runners)
       if (sub && sub->parsed()) {
+        if (launched_ranks().size > 1) {
+          try {
+            refuse_under_launcher(sub->get_name());
+          } catch (const tubecert::InputError& e) {  // one message, from rank 0
+            return launched_ranks().rank == 0
+                       ? report_error(global.json, "bad_input", "error: ", e.what(), kBadInput, e.file(), e.key())
+                       : kBadInput;
+          }
+        }
         const int status = run(global);
         std::cout.flush();
         if (!std::cout) {  // e.g. > /dev/full: the report was not delivered, so neither is anything else
@@ -230,8 +217,9 @@ int main(int argc, char** argv) {
     return report_error(global.json, "limit", "limit: ", e.what(), kInternal);
   } catch (const std::bad_alloc&) {
     return report_error(global.json, "limit", "limit: ",
-                        std::string("out of memory") + (memory_limit_gib > 0 ? " (--memory-limit reached)" : "") +
-                            "; nothing was written (a coarser grid, fewer steps or a larger mrpi_epsilon need less)",
+                        memory_limit_gib > 0 ? std::string(out_of_memory_message())
+                                             : "out of memory; nothing was written (a coarser grid, fewer steps or a "
+                                               "larger mrpi_epsilon need less, or set --memory-limit)",
                         kInternal);
   } catch (const tubecert::InputError& e) {
     return report_error(global.json, "bad_input", "error: ", e.what(), kBadInput, e.file(), e.key());

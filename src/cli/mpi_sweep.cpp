@@ -1,7 +1,9 @@
 // The sweep under MPI (cli/mpi_sweep.h).
 #include "cli/mpi_sweep.h"
 
+#include <algorithm>
 #include <stdexcept>
+#include <utility>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -15,6 +17,43 @@
 #endif
 
 namespace tubecert::cli {
+
+namespace {
+int env_int(const char* name) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return -1;
+  char* end = nullptr;
+  const long x = std::strtol(v, &end, 10);
+  return *end == '\0' && x >= 0 && x <= 1 << 30 ? static_cast<int>(x) : -1;
+}
+}  // namespace
+
+LaunchedRanks launched_ranks() {
+  LaunchedRanks r;
+  for (const auto& [size, rank] : {std::pair{"OMPI_COMM_WORLD_SIZE", "OMPI_COMM_WORLD_RANK"},
+                                   std::pair{"PMI_SIZE", "PMI_RANK"}}) {
+    const int s = env_int(size);
+    if (s > 1) {
+      r.size = s;
+      r.rank = std::max(0, env_int(rank));
+      break;
+    }
+  }
+  return r;
+}
+
+void refuse_under_launcher(const std::string& command) {
+  const LaunchedRanks r = launched_ranks();
+  if (r.size <= 1 || (command == "sweep" && mpi_built())) return;
+  const std::string why =
+      command == "sweep"
+          ? "this tubecert was built without MPI, so every rank would sweep the whole grid (build with MPI, or "
+            "split the grid with --shard i/N and `tubecert merge`)"
+          : "only sweep splits its work over MPI ranks; every rank would run the whole command and the ranks "
+            "would race on --out (run it without mpirun, or with one process)";
+  throw InputError("", "mpirun", "one process for `" + command + "`: " + why,
+                   std::to_string(r.size) + " processes");
+}
 
 #ifdef TUBECERT_HAVE_MPI
 

@@ -262,6 +262,8 @@ ExperimentResult run_experiment(const DisturbanceSetup& setup, const ExperimentO
   for (Eigen::Index v = 0; v < setup.X_vertices.rows(); ++v) {
     for (double sign : {+1.0, -1.0}) {
       for (const Eigen::VectorXd& rho : rho_vertices) {
+        check_time_limit("the (M21b) experiment at run " + std::to_string(res.runs + 1) + " of " +
+                         std::to_string(2 * setup.X_vertices.rows() * static_cast<Eigen::Index>(rho_vertices.size())));
         Scenario s;
         s.x0 = setup.X_vertices.row(v).transpose();
         s.theta = rho.head(n);

@@ -1,5 +1,6 @@
 // The grid sweep of METHOD §5 (include/tubecert/eval/sweep.h).
 #include "tubecert/eval/sweep.h"
+#include "tubecert/limits.h"
 
 #include <algorithm>
 #include <atomic>
@@ -226,6 +227,8 @@ SweepResult run_sweep(const control::ControllerSuite& suite, const Grid& grid, c
     for (std::int64_t p = 0; p < m; ++p) {
       if (failed.load(std::memory_order_relaxed)) continue;  // an exception ends the sweep
       try {
+        check_time_limit("the sweep's runs at grid point " + std::to_string(r.point_ids[p]) + " (" +
+                         std::to_string(done.load() + 1) + " of " + std::to_string(m) + ")");
         const Eigen::VectorXd x0 = grid.points.row(r.point_ids[p]).transpose();
         for (std::size_t c = 0; c < nc; ++c) {
           const sim::ClosedLoopSpec& spec = suite.spec(r.controllers[c].kind);

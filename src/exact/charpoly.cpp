@@ -3,7 +3,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <stdexcept>
+#include <string>
 #include <utility>
+
+#include "tubecert/limits.h"
 
 namespace tubecert::exact {
 
@@ -20,6 +23,8 @@ FaddeevLeVerrier faddeev_leverrier(const QMatrix& A) {
   if (n == 0) return r;
   r.adjugate.push_back(QMatrix::Identity(n, n));
   for (Eigen::Index k = 1; k <= n; ++k) {
+    check_time_limit("the exact characteristic polynomial (Faddeev-LeVerrier step " + std::to_string(k) + " of " +
+                     std::to_string(n) + ")");
     QMatrix AM = A * r.adjugate.back();
     Rational tr = 0;
     for (Eigen::Index i = 0; i < n; ++i) tr += AM(i, i);
@@ -47,6 +52,7 @@ bool is_schur_polynomial(const QVector& p_in) {
   QVector p = p_in;
   while (p.size() > 1) {
     const Eigen::Index d = p.size() - 1;
+    check_time_limit("the exact Schur-Cohn test (degree " + std::to_string(d) + ")");
     if (abs(p(d)) >= abs(p(0))) return false;
     QVector q(d);
     for (Eigen::Index i = 0; i < d; ++i) q(i) = p(0) * p(i) - p(d) * p(d - i);

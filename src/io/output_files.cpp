@@ -54,8 +54,9 @@ void unregister_temporary(const std::string& p) {
 
 void on_signal(int sig) {
   unlink_staged_temporaries();
-  const char* msg = sig == SIGINT ? "tubecert: interrupted (SIGINT): nothing was written\n"
+  const char* msg = sig == SIGINT    ? "tubecert: interrupted (SIGINT): nothing was written\n"
                     : sig == SIGTERM ? "tubecert: terminated (SIGTERM): nothing was written\n"
+                    : sig == SIGPIPE ? "tubecert: standard output was closed (SIGPIPE): nothing was written\n"
                                      : "tubecert: hung up (SIGHUP): nothing was written\n";
   const ssize_t ignored = ::write(STDERR_FILENO, msg, std::strlen(msg));
   (void)ignored;
@@ -67,7 +68,7 @@ class BlockSignals {
  public:
   BlockSignals() {
     sigemptyset(&set_);
-    for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&set_, s);
+    for (int s : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) sigaddset(&set_, s);
     pthread_sigmask(SIG_BLOCK, &set_, &old_);
   }
   ~BlockSignals() { pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
@@ -98,7 +99,7 @@ void install_signal_cleanup() {
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
-  for (int s : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(s, &sa, nullptr);
+  for (int s : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) ::sigaction(s, &sa, nullptr);
 }
 
 OutputFiles::~OutputFiles() { discard(); }

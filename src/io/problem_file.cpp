@@ -343,6 +343,10 @@ class Reader {
       if (p.A.rows() != p.A.cols())
         fail(join(s, "A"), "a square matrix (n×n, n = number of states)",
              "a " + std::to_string(p.A.rows()) + "×" + std::to_string(p.A.cols()) + " matrix");
+      if (p.A.rows() > kMaxStates)  // before any other entry is read
+        fail(join(s, "A"),
+             "at most " + std::to_string(kMaxStates) + " states (the toolkit's limit: docs/problem-file.md)",
+             "n = " + std::to_string(p.A.rows()));
       p.b = vector(required(m, s, "b", "the input vector b"), join(s, "b"));
       if (has(m, "c")) p.c = vector(child(m, "c"), join(s, "c"));
       if (has(m, "k_m")) p.k_m = vector(child(m, "k_m"), join(s, "k_m"));
@@ -496,6 +500,33 @@ class DocumentStarts final : public YAML::EventHandler {
 
 }  // namespace
 
+namespace {
+// Whether the tree under `root`, every alias expanded, has at most `budget` bytes: each scalar
+// counts its length and one separator, each sequence or mapping one byte. Walked with an
+// explicit stack (a chain of aliases nests as deep as it likes) and stopped as soon as the
+// budget is spent, so the walk itself costs at most `budget` steps.
+bool expanded_size_within(const YAML::Node& root, std::size_t budget) {
+  std::vector<YAML::Node> stack{root};
+  while (!stack.empty()) {
+    const YAML::Node node = stack.back();
+    stack.pop_back();
+    const std::size_t cost = node.IsScalar() ? node.Scalar().size() + 1 : 1;
+    if (cost > budget) return false;
+    budget -= cost;
+    if (node.IsSequence()) {
+      for (const YAML::Node& c : node) stack.push_back(c);
+    } else if (node.IsMap()) {
+      for (const auto& kv : node) {
+        stack.push_back(kv.first);
+        stack.push_back(kv.second);
+      }
+    }
+    if (stack.size() > budget) return false;  // each waiting node costs at least one byte
+  }
+  return true;
+}
+}  // namespace
+
 Problem parse_problem(const std::string& yaml_text, const std::string& file_name) {
   Reader reader(file_name);
   // Every byte is untrusted: the text must be UTF-8 (reports and JSON carry its strings) and
@@ -524,6 +555,14 @@ Problem parse_problem(const std::string& yaml_text, const std::string& file_name
       throw InputError(file_name, "(document)", "one YAML document", "two or more documents");
     }
     root = YAML::Load(yaml_text);
+    // An alias repeats a node without repeating its text: a 50 KB file whose rows are aliases
+    // of one long row is a matrix of millions of entries. The document as expanded counts
+    // against the file-size cap.
+    if (!expanded_size_within(root, kMaxProblemFileBytes))
+      throw InputError(file_name, "(document)",
+                       "at most " + std::to_string(kMaxProblemFileBytes) +
+                           " bytes of YAML with its aliases expanded (the file-size cap)",
+                       "more: its aliases repeat large nodes");
   } catch (const YAML::Exception& e) {
     const std::string where = e.mark.is_null() ? std::string("(document)")
                                                : "line " + std::to_string(e.mark.line + 1) + ", column " +

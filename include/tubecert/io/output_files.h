@@ -62,10 +62,11 @@ class OutputFiles {
   std::vector<std::filesystem::path> created_dirs_;  // outermost first
 };
 
-/// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the temporaries of every
+/// Installs handlers for SIGINT, SIGTERM, SIGHUP and SIGPIPE (standard output piped into a
+/// reader that stopped, such as `head`) that remove the temporaries of every
 /// OutputFiles of the process (nothing half-written is left, nothing is published), print one
 /// line on stderr and end the process with status 128 + the signal (130 for SIGINT, 143 for
-/// SIGTERM). OutputFiles::commit blocks these signals while it renames, so a run is published
+/// SIGTERM, 141 for SIGPIPE). OutputFiles::commit blocks these signals while it renames, so a run is published
 /// whole or not at all.
 void install_signal_cleanup();
 
