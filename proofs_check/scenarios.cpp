@@ -2,6 +2,8 @@
 #include "proofs_check/scenarios.h"
 
 #include <cmath>
+
+#include <fmt/format.h>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -53,6 +55,25 @@ std::vector<Scenario> make_scenarios(const Problem& p, const ScenarioOptions& op
   std::mt19937_64 rng(opt.seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
 
+  // The scenarios are every (parameters, x0, reference) triple, each with its own copy of the
+  // reference: count them before anything is drawn, so that an absurd count is refused at once
+  // instead of filling memory.
+  const MatrixXd V = Polytope::from_halfspaces(p.X.A, p.X.b).vertices_double();  // one vertex per row
+  {
+    const double params = (opt.vertex_parameters ? std::ldexp(1.0, n + 1) : 0.0) + opt.random_parameters;
+    const double starts = (opt.vertex_initial_states ? static_cast<double>(V.rows()) : 0.0) + opt.random_initial_states;
+    const double refs = (opt.step_references ? 2.0 : 0.0) + (opt.zero_reference ? 1.0 : 0.0) + opt.random_references +
+                        static_cast<double>(opt.policies.size());
+    const double total = params * starts * refs, stored = total * (opt.steps + 1.0);
+    if (total > kMaxScenarios || stored > kMaxStoredSteps)
+      throw InputError("", "--random-parameters, --random-x0, --random-references",
+                       fmt::format("at most {} scenarios and {} stored reference steps in all (scenarios = parameter "
+                                   "points × initial states × references, each reference of --steps + 1 values)",
+                                   kMaxScenarios, kMaxStoredSteps),
+                       fmt::format("{:.0f} × {:.0f} × {:.0f} = {:.4g} scenarios, {:.4g} stored steps", params,
+                                   starts, refs, total, stored));
+  }
+
   // Θ×Ξ as a box of n+1 intervals.
   VectorXd lo(n + 1), hi(n + 1);
   for (int i = 0; i < n; ++i) {
@@ -80,7 +101,6 @@ std::vector<Scenario> make_scenarios(const Problem& p, const ScenarioOptions& op
   // Initial states: vertices of X, then uniform points of X.
   const MatrixXd Xa = to_double(p.X.A);
   const VectorXd Xb = to_double(p.X.b);
-  const MatrixXd V = Polytope::from_halfspaces(p.X.A, p.X.b).vertices_double();  // one vertex per row
   std::vector<std::pair<std::string, VectorXd>> x0s;
   if (opt.vertex_initial_states)
     for (Eigen::Index v = 0; v < V.rows(); ++v) x0s.emplace_back("vertex " + std::to_string(v), V.row(v).transpose());

@@ -41,6 +41,11 @@ struct NamedPolicy {
   ReferencePolicy policy;
 };
 
+/// The most scenarios make_scenarios builds, and the most reference steps they store together
+/// (8 bytes each: 10^8 is 800 MB); past either it throws InputError naming the count options.
+inline constexpr double kMaxScenarios = 1e6;
+inline constexpr double kMaxStoredSteps = 1e8;
+
 struct ScenarioOptions {
   std::uint64_t seed = 20240501;
   /// Transitions analysed per run (k = 0..steps−1; pointwise bounds at k = 0..steps).

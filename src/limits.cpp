@@ -48,11 +48,11 @@ bool time_limit_reached() {
   return d != 0 && now_ns() >= d;
 }
 
-void check_time_limit(const std::string& where) {
+void check_time_limit(const std::string& where, const char* cheaper) {
   if (!time_limit_reached()) return;
   throw LimitError(fmt::format("the time limit of {:g} s was reached in {}{}; nothing was delivered (raise --time-limit, "
-                               "or make the problem cheaper: a larger mrpi_epsilon, a shorter horizon, coarser data)",
-                               budget_s.load(), where, in_stage()));
+                               "or make it cheaper: {})",
+                               budget_s.load(), where, in_stage(), cheaper));
 }
 
 void set_size_limits(const SizeLimits& limits) { g_size_limits = limits; }

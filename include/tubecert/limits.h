@@ -27,8 +27,10 @@ class LimitError : public std::runtime_error {
 /// Sets the budget to `seconds` from now (<= 0: no limit, the default). Process-wide.
 void set_time_limit(double seconds);
 
-/// Throws LimitError when the budget is spent, naming `where` (e.g. "mrpi: term s = 340").
-void check_time_limit(const std::string& where);
+/// Throws LimitError when the budget is spent, naming `where` (e.g. "mrpi: term s = 340") and
+/// what makes that stage cheaper (`cheaper`; the default speaks of the exact set computations).
+void check_time_limit(const std::string& where,
+                      const char* cheaper = "a larger mrpi_epsilon, a shorter horizon, coarser data");
 
 /// Whether the budget is spent (cheap: one clock read).
 bool time_limit_reached();

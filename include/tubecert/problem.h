@@ -133,6 +133,12 @@ void fill_defaults(Problem& p);
 /// without letting a small file (n = 150, n = 2000 through YAML aliases) keep the problem
 /// check busy for minutes.
 inline constexpr long kMaxStates = 12;
+/// The largest simulation length mpc.N (every run keeps its steps), prediction horizon mpc.H
+/// (the exact Pre recursion runs H times) and evaluation.ball_sides (B(δ)'s polygon: at 4096
+/// sides its area is within 4·10⁻⁷ of the disc's, so more change no reported digit).
+inline constexpr long kMaxSimulationSteps = 200000;
+inline constexpr long kMaxHorizon = 1000;
+inline constexpr long kMaxBallSides = 4096;
 
 /// Checks the semantic conditions listed in the header comment (the full list, with the
 /// key path each one reports, is in docs/problem-file.md "Validation"). Throws InputError

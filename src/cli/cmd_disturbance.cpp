@@ -80,6 +80,17 @@ std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
     opt.adversarial.seed = a->seed;
     opt.adversarial.starts = a->starts;
     opt.adversarial.screen_samples = a->screen;
+    {
+      // The screened candidates of a target are kept together, each one run long: bounded up front.
+      constexpr long long kMaxScreenedSteps = 20000000;
+      const long long steps = opt.adversarial.steps > 0 ? opt.adversarial.steps : p.N;
+      if (static_cast<long long>(a->screen) * steps > kMaxScreenedSteps)
+        throw InputError("", "--screen",
+                         fmt::format("at most {} candidates per target at {} steps (--screen × steps <= {}: the "
+                                     "candidates of a target are kept while they are screened)",
+                                     kMaxScreenedSteps / steps, steps, kMaxScreenedSteps),
+                         std::to_string(a->screen));
+    }
     opt.adversarial.max_iterations = a->adv_iterations;
     opt.adversarial.switch_probability = a->switch_probability;
     if (a->method == "ipopt") {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "tubecert/geometry/rational.h"
+#include "tubecert/problem.h"
 
 namespace tubecert {
 struct Problem;
@@ -33,8 +34,8 @@ CLI::Validator at_least(const Rational& lo);
 CLI::Validator between(const Rational& lo, const Rational& hi);
 /// The most steps a run of simulate-l1, disturbance or proofs-check may take: every step is
 /// kept (about 1 KB of JSON each for simulate-l1), so an absurd count is refused up front
-/// instead of exhausting memory.
-inline constexpr int kMaxRunSteps = 200000;
+/// instead of exhausting memory. The same bound as the problem file's mpc.N.
+inline constexpr int kMaxRunSteps = static_cast<int>(kMaxSimulationSteps);
 /// A step-count option: an integer from 1 to kMaxRunSteps.
 CLI::Validator run_steps();
 

@@ -263,7 +263,9 @@ ExperimentResult run_experiment(const DisturbanceSetup& setup, const ExperimentO
     for (double sign : {+1.0, -1.0}) {
       for (const Eigen::VectorXd& rho : rho_vertices) {
         check_time_limit("the (M21b) experiment at run " + std::to_string(res.runs + 1) + " of " +
-                         std::to_string(2 * setup.X_vertices.rows() * static_cast<Eigen::Index>(rho_vertices.size())));
+                         std::to_string(2 * setup.X_vertices.rows() * static_cast<Eigen::Index>(rho_vertices.size())),
+                         "it runs 2 scenarios per vertex of X and of the box of (theta, xi): give disturbance.W_l1 and "
+                         "disturbance.E_u in the problem file instead, or fewer uncertain parameters");
         Scenario s;
         s.x0 = setup.X_vertices.row(v).transpose();
         s.theta = rho.head(n);

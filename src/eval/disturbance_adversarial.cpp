@@ -441,6 +441,10 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
         if (i == n)
           for (const Scenario& s : opt.input_error_warm_starts) cand.push_back(T.project(z_of(L, s)));
         for (int c = 0; c < opt.screen_samples; ++c) {
+          if ((c & 1023) == 0 && time_limit_reached())
+            check_time_limit("the adversarial search's screening at step k = " + std::to_string(k) + " (candidate " +
+                                 std::to_string(c) + " of " + std::to_string(opt.screen_samples) + ")",
+                             "fewer --screen candidates or --adv-steps");
           // The input-error targets draw from their own streams, so that adding them leaves
           // the candidates of the w targets as they were.
           const std::uint64_t stream_index =

@@ -200,6 +200,8 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
       c.cost_max = std::max(c.cost_max.value_or(o.cost), o.cost);
       c.reference_outside_U += o.reference_outside_U > 0;
     }
+    const LimitStage stage("the metrics (M22) of " + std::string(control::name(cs.kind)) + ": the hull of its " +
+                           std::to_string(ids.size()) + " feasible grid points and its approximation");
     c.hull = hull_of(ids).set;
     auto ap = approximations.find(ids);
     if (ap == approximations.end()) {
@@ -230,6 +232,9 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
         if (cs.points[p].feasible && from_double(cs.points[p].cost) <= zeta) ids.push_back(sweep.point_ids[p]);
       SublevelMetrics s;
       s.n_points = static_cast<std::int64_t>(ids.size());
+      const LimitStage stage("the sublevel set (M23) at zeta = " + zeta_key(zeta) + " of " +
+                             std::string(control::name(cs.kind)) + ": the hull of its " + std::to_string(ids.size()) +
+                             " grid points");
       const Measured& h = hull_of(ids);
       s.set = h.set;
       areas.push_back(h.volume);

@@ -228,7 +228,8 @@ SweepResult run_sweep(const control::ControllerSuite& suite, const Grid& grid, c
       if (failed.load(std::memory_order_relaxed)) continue;  // an exception ends the sweep
       try {
         check_time_limit("the sweep's runs at grid point " + std::to_string(r.point_ids[p]) + " (" +
-                         std::to_string(done.load() + 1) + " of " + std::to_string(m) + ")");
+                         std::to_string(done.load() + 1) + " of " + std::to_string(m) + ")",
+                         "a coarser grid step, fewer controllers, or shards (--shard i/N) run apart");
         const Eigen::VectorXd x0 = grid.points.row(r.point_ids[p]).transpose();
         for (std::size_t c = 0; c < nc; ++c) {
           const sim::ClosedLoopSpec& spec = suite.spec(r.controllers[c].kind);

@@ -13,6 +13,7 @@
 #include "polytope_nd.h"
 #include "tubecert/exact/linear_algebra.h"
 #include "tubecert/geometry/lp.h"
+#include "tubecert/limits.h"
 
 namespace tubecert::geometry_detail {
 
@@ -366,7 +367,15 @@ std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
   for (std::size_t f = 0; f < F.size(); ++f)
     if (!F[f].outside.empty()) work.push_back(f);
   std::vector<int> mark;  // 1 visible, 2 not visible (for the current point)
+  // The boundary can grow far beyond the facets the caller's limits allow (an n-D hull of many
+  // grid points): its simplices are counted against --max-facets (each facet is one or more of
+  // them), and the clock is read, as the hull grows, not only when it is done.
+  std::int64_t live = static_cast<std::int64_t>(F.size());
+  const std::string what = "the triangulated boundary of a convex hull in R^" + std::to_string(n) +
+                           " being built (quickhull; each boundary simplex counted as a facet)";
   while (!work.empty()) {
+    check_time_limit("an exact convex hull in R^" + std::to_string(n) + " of " + std::to_string(k) + " points");
+    check_facet_count(live, what);
     const std::size_t f0 = work.back();
     work.pop_back();
     if (!F[f0].alive || F[f0].outside.empty()) continue;
@@ -457,6 +466,7 @@ std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
     }
     for (std::size_t id : created)
       if (!F[id].outside.empty()) work.push_back(id);
+    live += static_cast<std::int64_t>(created.size()) - static_cast<std::int64_t>(visible.size());
   }
   // Facets: the distinct hyperplanes of the boundary simplices.
   std::vector<IntRow> facets;
