@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/json_util.h"
+#include "io/text_escape.h"
 
 namespace tubecert::proofs {
 
@@ -52,8 +53,8 @@ std::string proofs_report_text(const ProofsCheckReport& r) {
   const AnalysisQuantities& q = r.quantities;
   const Premises& pr = q.premises;
   std::string s;
-  s += fmt::format("tubecert proofs-check: {}{}\n", r.problem_name,
-                   r.problem_file.empty() ? "" : " (" + r.problem_file + ")");
+  s += fmt::format("tubecert proofs-check: {}{}\n", io::text_escape(r.problem_name),
+                   r.problem_file.empty() ? "" : " (" + io::text_escape(r.problem_file) + ")");
   s += fmt::format("seed {}; {} of {} scenarios run, {} transitions each (bounds at k = 0..{})\n", r.seed,
                    r.scenarios_run, r.scenarios_total, r.steps, r.steps);
   s += fmt::format("premises: lambda_theta < 1 (M10): {} (lambda_theta = {:.6g}); Assumption A2 (M13): {}; "

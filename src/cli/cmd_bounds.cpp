@@ -7,6 +7,7 @@
 
 #include "cli/command.h"
 #include "cli/options.h"
+#include "io/text_escape.h"
 #include "tubecert/adaptive/bounds.h"
 #include "tubecert/io/bounds_report.h"
 #include "tubecert/io/problem_file.h"
@@ -62,14 +63,14 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
     // can still be computed; input is bad (exit 2) only when it cannot be evaluated.
     int status = kOk;
     if (!b.lambda_condition_holds) {
-      std::cerr << "tubecert: finding: " << args->file
+      std::cerr << "tubecert: finding: " << io::text_escape(args->file)
                 << ": uncertainty.theta / l1.filter: lambda_theta = ||G|| L_theta < 1 (M10) fails, lambda_theta = "
                 << b.lambda_theta << "; the l1 design condition fails (widen the filter bandwidth or "
                 << "shrink Theta)\n";
       status = kCertificateFailed;
     }
     if (!b.assumption2_holds) {
-      std::cerr << "tubecert: finding: " << args->file
+      std::cerr << "tubecert: finding: " << io::text_escape(args->file)
                 << ": Assumption A2 (M13) fails: gamma0* and the bounds (M14)-(M18) are undefined (see the report; "
                 << "a smaller Lyapunov matrix R or a smaller Theta can restore it)\n";
       status = kCertificateFailed;

@@ -11,6 +11,7 @@
 
 #include "cli/command.h"
 #include "cli/evaluation.h"
+#include "io/text_escape.h"
 #include "tubecert/adaptive/bounds.h"
 #include "tubecert/io/bounds_report.h"
 #include "tubecert/io/disturbance_report.h"
@@ -185,8 +186,8 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       }
       std::cout << fmt::format(" total {:.2f} s", total);
       if (sweep) std::cout << fmt::format(" ({} QPs, {} threads)", sweep->qp_count, sweep->threads_used);
-      std::cout << "\nwrote " << (std::filesystem::path(g.out_dir) / "report.html").string() << ", report.md, report.json and "
-                << figures.size() << " figures\n";
+      std::cout << "\nwrote " << io::text_escape((std::filesystem::path(g.out_dir) / "report.html").string())
+                << ", report.md, report.json and " << figures.size() << " figures\n";
     }
     return pass ? int(kOk) : int(kCertificateFailed);
   };

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command.h"
+#include "io/text_escape.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/io/sets_report.h"
@@ -64,7 +65,7 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
         sets.push_back(std::move(*o.sets));
       } else {
         findings.emplace_back(o.model.key, o.failure);
-        std::cerr << "tubecert: finding: " << args->file << ": " << o.failure << "\n";
+        std::cerr << "tubecert: finding: " << io::text_escape(args->file) << ": " << o.failure << "\n";
       }
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -90,7 +91,7 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
     std::cout << (g.json ? json : io::sets_report_text(d, sets, total, findings));
     if (args->mpt3) (g.json ? std::cerr : std::cout) << io::sets_report_mpt3(sets, args->exact);
     if (!g.json)
-      for (const auto& f : figures) std::cout << "wrote " << f.string() << "\n";
+      for (const auto& f : figures) std::cout << "wrote " << io::text_escape(f.string()) << "\n";
     return all ? int(kOk) : int(kCertificateFailed);
   };
 }

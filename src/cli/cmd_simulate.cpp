@@ -9,6 +9,7 @@
 #include "cli/command.h"
 #include "cli/evaluation.h"
 #include "cli/options.h"
+#include "io/text_escape.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/problem_file.h"
@@ -65,7 +66,8 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
     bool all_hold = true;
     for (const design::TubeSets& t : sets)
       if (!t.fits()) {
-        std::cerr << "tubecert: finding: " << a->file << ": " << t.failure << " (its tube controller does not run)\n";
+        std::cerr << "tubecert: finding: " << io::text_escape(a->file) << ": " << t.failure
+                  << " (its tube controller does not run)\n";
         all_hold = false;
       }
     control::ControllerOptions opt;
@@ -99,7 +101,7 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
       g.outputs->stage(figure, io::simulate_figure_svg(d, sets, runs), "--svg");
     }
     std::cout << (g.json ? json : io::simulate_report_text(d, runs));
-    if (!g.json && !figure.empty()) std::cout << "wrote " << figure.string() << "\n";
+    if (!g.json && !figure.empty()) std::cout << "wrote " << io::text_escape(figure.string()) << "\n";
     return all_hold ? int(kOk) : int(kCertificateFailed);
   };
 }

@@ -8,6 +8,7 @@
 #include "cli/command.h"
 #include "cli/evaluation.h"
 #include "cli/mpi_sweep.h"
+#include "io/text_escape.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/io/sweep_report.h"
 
@@ -112,7 +113,7 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
     // A model whose tube does not fit: a finding (a failed check line below); its tube
     // controller does not run, the others do.
     for (const design::TubeSets& t : P.sets)
-      if (!t.fits()) std::cerr << "tubecert: finding: " << a->file << ": " << t.failure << "\n";
+      if (!t.fits()) std::cerr << "tubecert: finding: " << io::text_escape(a->file) << ": " << t.failure << "\n";
     eval::SweepOptions so;
     so.controllers = P.suite->available_of(kinds);
     if (so.controllers.empty()) {  // every controller asked for needs a tube that does not fit: a finding
@@ -169,10 +170,12 @@ std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
     StageTimer timer;
     std::vector<eval::SweepResult> parts;
     std::vector<std::string> fingerprints;
+    std::vector<std::pair<int, std::string>> shard_files;  // (shard index, its file), for the record check
     for (const std::string& f : a->parts) {
       fingerprints.emplace_back();
       parts.push_back(io::sweep_from_json(io::read_input_file(f, kMaxPartBytes, "partial result"), f,
                                           &fingerprints.back()));
+      shard_files.emplace_back(parts.back().shard.index, f);
     }
     eval::SweepResult r;
     try {
@@ -191,6 +194,11 @@ std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
     if (P.grid.size() != r.n_grid)
       throw InputError("", "parts", fmt::format("a grid of {} points at this step", P.grid.size()),
                        fmt::format("{} points", r.n_grid));
+    // Every record must be one that a run of the problem's N steps can produce (merge_shards
+    // checked that each shard is given once, so every index has its file).
+    std::vector<std::string> files(shard_files.size());
+    for (const auto& [index, f] : shard_files) files[static_cast<std::size_t>(index)] = f;
+    io::check_sweep_records(r, P.problem.N, files);
     return report_complete(g, P, r, a->points, timer);
   };
 }

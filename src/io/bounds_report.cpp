@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "io/json_util.h"
+#include "io/text_escape.h"
 
 namespace tubecert::io {
 
@@ -49,7 +50,8 @@ std::vector<NormRow> norm_rows(const TheoremBounds& B) {
 std::string bounds_report_text(const Problem& p, const TheoremBounds& B) {
   std::string o;
   auto line = [&](const std::string& s) { o += s + "\n"; };
-  line(fmt::format("tubecert bounds — {} ({})", p.name, p.source_file.empty() ? "in memory" : p.source_file));
+  line(fmt::format("tubecert bounds — {} ({})", text_escape(p.name),
+                   p.source_file.empty() ? "in memory" : text_escape(p.source_file)));
   line("Theorem bounds of the l1 adaptive layer (METHOD §2.5). l1 norms are certified upper bounds;");
   line("'+-' is the proven accuracy. All bounds below use the upper bounds.");
   line("");

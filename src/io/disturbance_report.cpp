@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "io/json_util.h"
+#include "io/text_escape.h"
 
 namespace tubecert::io {
 namespace {
@@ -179,7 +180,8 @@ void print_worst(std::ostream& os, const eval::WorstCase& wc, const std::string&
 std::string report_text_impl(const Problem& p, const eval::DisturbanceSetup& s, const eval::DisturbanceReport& rep) {
   std::ostringstream os;
   const Eigen::Index n = s.n();
-  os << "tubecert disturbance: " << p.name << (p.source_file.empty() ? "" : " (" + p.source_file + ")") << "\n";
+  os << "tubecert disturbance: " << text_escape(p.name)
+     << (p.source_file.empty() ? "" : " (" + text_escape(p.source_file) + ")") << "\n";
   os << fmt::format("k_g = {:.12g}, b_l1 = {}, references in [{:.10g}, {:.10g}] (V)\n\n", s.design.k_g,
                     vec_text(s.design.b_l1), s.r_lo, s.r_hi);
 

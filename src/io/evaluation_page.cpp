@@ -3,7 +3,8 @@
 // so that both always carry the same tables.
 //
 // Escaping. Every string that comes from the problem or the data is plain text here; the
-// writers escape it (HTML entities; in Markdown also '|', which would split a table cell).
+// writers escape it (io/text_escape.h: html_escape, and markdown_escape, which also keeps
+// Markdown's own syntax (links, images, emphasis, '|' of a table cell) from forming).
 // Figures are SVG markup made by evaluation_figures (already escaped) and are inlined as is.
 #include <fmt/core.h>
 
@@ -11,6 +12,7 @@
 #include <cmath>
 
 #include "io/svg_plot.h"
+#include "io/text_escape.h"
 #include "tubecert/io/evaluation_report.h"
 
 namespace tubecert::io {
@@ -45,35 +47,15 @@ class Writer {
 
 // ---- Markdown ------------------------------------------------------------------------------
 
-std::string md_escape(const std::string& s, bool in_table) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '\n': out += in_table ? " · " : " "; break;
-      case '|':
-        if (in_table) {
-          out += "\\|";
-          break;
-        }
-        [[fallthrough]];
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 class MarkdownWriter : public Writer {
  public:
   void heading(int level, const std::string& text) override {
-    out_ += std::string(static_cast<std::size_t>(level), '#') + " " + md_escape(text, false) + "\n\n";
+    out_ += std::string(static_cast<std::size_t>(level), '#') + " " + markdown_escape(text) + "\n\n";
   }
-  void paragraph(const std::string& text) override { out_ += md_escape(text, false) + "\n\n"; }
+  void paragraph(const std::string& text) override { out_ += markdown_escape(text) + "\n\n"; }
   void table(const Table& t) override {
     out_ += "|";
-    for (const std::string& h : t.header) out_ += " " + md_escape(h, true) + " |";
+    for (const std::string& h : t.header) out_ += " " + markdown_escape(h, true) + " |";
     out_ += "\n|";
     for (std::size_t i = 0; i < t.header.size(); ++i) out_ += i == 0 ? " --- |" : " ---: |";
     out_ += "\n";
@@ -81,14 +63,14 @@ class MarkdownWriter : public Writer {
       out_ += "|";
       for (const Cell& c : row) {
         const bool strong = c.css == "fail" || c.css == "finding";
-        out_ += " " + std::string(strong ? "**" : "") + md_escape(c.text, true) + (strong ? "**" : "") + " |";
+        out_ += " " + std::string(strong ? "**" : "") + markdown_escape(c.text, true) + (strong ? "**" : "") + " |";
       }
       out_ += "\n";
     }
     out_ += "\n";
   }
   void figure(const Figure& f) override {
-    out_ += fmt::format("![{}]({})\n\n*{}*\n\n", md_escape(f.title, false), f.file_name, md_escape(f.caption, false));
+    out_ += fmt::format("![{}]({})\n\n*{}*\n\n", markdown_escape(f.title), f.file_name, markdown_escape(f.caption));
   }
   std::string finish() override { return out_; }
 
@@ -116,8 +98,6 @@ figure svg { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figcaption { font-size: 0.92em; color: #333; max-width: 1100px; }
 .scroll { overflow-x: auto; }
 )";
-
-std::string html_escape(const std::string& s) { return svg::escape(s); }
 
 class HtmlWriter : public Writer {
  public:

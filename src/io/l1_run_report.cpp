@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/json_util.h"
+#include "io/text_escape.h"
 
 namespace tubecert::io {
 namespace {
@@ -88,7 +89,7 @@ std::string l1_run_report_text(const Problem& p, const eval::DisturbanceSetup& s
   const bool x0_in_X = sum.x0_in_X, theta_in = sum.theta_in;
   const Eigen::Index n = p.n();
   std::ostringstream os;
-  os << fmt::format("tubecert simulate-l1: {} — x0 = [", p.name);
+  os << fmt::format("tubecert simulate-l1: {} — x0 = [", text_escape(p.name));
   for (Eigen::Index i = 0; i < n; ++i) os << (i ? ", " : "") << fmt::format("{:.6g}", sc.x0(i));
   os << "], theta = [";
   for (Eigen::Index i = 0; i < n; ++i) os << (i ? ", " : "") << fmt::format("{:.6g}", sc.theta(i));

@@ -8,6 +8,7 @@
 
 #include "io/json_util.h"
 #include "io/svg_plot.h"
+#include "io/text_escape.h"
 #include "tubecert/geometry/polytope_text.h"
 
 namespace tubecert::io {
@@ -331,7 +332,7 @@ std::string sets_report_text(const design::Design& d, const std::vector<design::
   const Problem& p = d.problem;
   bool all = true;
   for (const design::TubeSets& t : sets) all = all && t.sets.all_certificates_hold();
-  std::string s = fmt::format("tubecert sets: {} ({})\n", p.name, p.source_file);
+  std::string s = fmt::format("tubecert sets: {} ({})\n", text_escape(p.name), text_escape(p.source_file));
   s += "Sets computed and certified in exact rational arithmetic; K is the double LQR gain (rounded as "
        "stated below) taken exactly as the rational it is.\n";
   s += fmt::format("X = {}; MPC input constraint V = [{}, {}] on the outer signal v (METHOD §4)\n",

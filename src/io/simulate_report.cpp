@@ -9,6 +9,7 @@
 
 #include "io/json_util.h"
 #include "io/svg_plot.h"
+#include "io/text_escape.h"
 
 namespace tubecert::io {
 namespace {
@@ -92,7 +93,8 @@ std::string simulate_runs_json(const std::vector<NamedRun>& runs, int indent) {
 
 std::string simulate_report_text(const design::Design& d, const std::vector<NamedRun>& runs) {
   const Problem& p = d.problem;
-  std::string t = fmt::format("tubecert simulate: {} ({}), N = {}, true theta = {}, xi = {}\n", p.name, p.source_file,
+  std::string t = fmt::format("tubecert simulate: {} ({}), N = {}, true theta = {}, xi = {}\n", text_escape(p.name),
+                              text_escape(p.source_file),
                               p.N, vec(to_double(p.theta_true)), to_double(p.xi_true));
   if (!runs.empty()) t += fmt::format("x0 = {}\n", vec(runs.front().second.x0));
   t += fmt::format("\n{:<8} {:>8} {:>8} {:>12} {:>12} {:>12} {:>6}  {}\n", "", "feasible", "(v in V)", "final |x(N)|",

@@ -7,23 +7,9 @@
 #include <array>
 #include <cmath>
 
-namespace tubecert::io::svg {
+#include "io/text_escape.h"
 
-std::string escape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+namespace tubecert::io::svg {
 
 const std::string& controller_colour(control::ControllerKind kind) {
   // LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1, RMPC-L1 (the tab10 colours; RMPC red, RMPC-L1 green
@@ -168,7 +154,7 @@ void Document::raw(std::string_view markup) { body_ += markup; }
 
 void Document::text(double x, double y, std::string_view text, std::string_view attributes) {
   body_ += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\"{}{}>{}</text>\n", x, y, attributes.empty() ? "" : " ",
-                       attributes, escape(text));
+                       attributes, xml_escape(text));
 }
 
 void Document::axes(const Frame& f, const AxisOptions& o) {

@@ -5,8 +5,9 @@
 // upwards, pixel y downwards. With log_y the y axis is log10 (ylo > 0 required). An
 // equal-scale frame gets the height that makes one data unit equally long on both axes.
 //
-// Text. Every string given to Document::text, legend and paragraph is XML-escaped here;
-// markup given to Document::raw is written as it is.
+// Text. Every string given to Document::text, legend and paragraph is XML-escaped here
+// (io::xml_escape of io/text_escape.h: entities, and visible escapes for the control
+// characters XML 1.0 cannot hold); markup given to Document::raw is written as it is.
 //
 // Ids. SVG ids (clip paths) are document-wide in an HTML page that inlines several SVGs, so
 // each Document takes a prefix that its ids start with; give each figure its own.
@@ -22,9 +23,6 @@
 #include "tubecert/control/controllers.h"
 
 namespace tubecert::io::svg {
-
-/// `text` with & < > " ' replaced by their entities (valid in XML and HTML).
-std::string escape(std::string_view text);
 
 /// The colour of a controller; one fixed palette in control::kAllControllers order.
 const std::string& controller_colour(control::ControllerKind kind);

@@ -7,6 +7,9 @@
 #include <functional>
 #include <initializer_list>
 #include <limits>
+#include <optional>
+#include <stdexcept>
+#include <utility>
 #include <nlohmann/json.hpp>
 
 #include "tubecert/problem.h"
@@ -85,7 +88,125 @@ const std::vector<Column>& columns() {
   return c;
 }
 
+// The two notions of feasibility of one record (PointOutcome::failure and failure_outer), as
+// run_closed_loop records them.
+struct Notion {
+  const char* flag;         // "feasible", "feasible_outer"
+  const char* failure;      // "failure", "failure_outer"
+  const char* step;         // "failure_step", "failure_outer_step"
+  const char* input_check;  // the violation that lets the run go on: "u(k) ∈ U", "v(k) ∈ V"
+};
+constexpr Notion kPlant{"feasible", "failure", "failure_step", "u(k) ∈ U"};
+constexpr Notion kOuter{"feasible_outer", "failure_outer", "failure_outer_step", "v(k) ∈ V"};
+constexpr const char* kQpFailure = "QP";
+constexpr const char* kStateFailure = "x(k+1) ∈ X";
+
+// A failure that ended the run: an unsolved QP at step k (k steps taken) or x(k+1) ∉ X (k + 1 taken).
+bool ends_run(const std::string& failure) { return failure == kQpFailure || failure == kStateFailure; }
+
+// The controllers whose outer layer solves a QP at every step (MPC and the tube RMPC).
+bool solves_qps(control::ControllerKind k) {
+  return control::is_tube(k) || k == control::ControllerKind::Mpc || k == control::ControllerKind::MpcL1;
+}
+
+// The first relation between the columns of one record that the record breaks: the column to
+// blame, the value it should have and why, and the value it has; nullopt when the record is one
+// that run_closed_loop and summarise_run can produce in a run of N steps.
+struct Contradiction {
+  const char* column;
+  std::string expected, why, got;
+};
+
+std::optional<Contradiction> contradiction(const eval::PointOutcome& o, control::ControllerKind kind, int N) {
+  using C = Contradiction;
+  const auto quoted = [](const std::string& s) { return json(s).dump(); };
+  const auto flag = [](bool b) { return std::string(b ? "true" : "false"); };
+  const auto num = [](std::int64_t v) { return std::to_string(v); };
+  const std::string who = control::name(kind);
+  if (o.steps > N)
+    return C{"steps", fmt::format("at most {}", N), fmt::format("the simulation has N = {} steps", N), num(o.steps)};
+  const auto failure_of = [&](const Notion* n) -> const std::string& {
+    return n == &kPlant ? o.failure : o.failure_outer;
+  };
+  const auto step_of = [&](const Notion* n) { return n == &kPlant ? o.failure_step : o.failure_outer_step; };
+  const auto flag_of = [&](const Notion* n) { return n == &kPlant ? o.feasible : o.feasible_outer; };
+  for (const Notion* n : {&kPlant, &kOuter}) {
+    const std::string& f = failure_of(n);
+    const int k = step_of(n);
+    if (!f.empty() && !ends_run(f) && f != n->input_check)
+      return C{n->failure, fmt::format("\"\", \"{}\", \"{}\" or \"{}\"", kQpFailure, kStateFailure, n->input_check),
+               "the failures a run records", quoted(f)};
+    if (f == kQpFailure && !solves_qps(kind)) return C{n->failure, "no \"QP\"", who + " solves no QP", quoted(f)};
+    if (flag_of(n) != f.empty())
+      return C{n->flag, flag(f.empty()),
+               f.empty() ? std::string("the record has no failure")
+                         : fmt::format("the record has the failure {} at step {}", quoted(f), k),
+               flag(flag_of(n))};
+    if (f.empty() && k != -1) return C{n->step, "-1", "the record has no failure", num(k)};
+    if (f == kQpFailure && k != o.steps)
+      return C{n->step, num(o.steps),
+               fmt::format("the run took {} steps, and an unsolved QP ends it before its step", o.steps), num(k)};
+    if (f == kStateFailure && k != o.steps - 1)
+      return C{n->step, num(o.steps - 1),
+               fmt::format("the run took {} steps, and x(k+1) outside X ends it after step k", o.steps), num(k)};
+    if (f == n->input_check && !(k >= 0 && k < o.steps))
+      return C{n->step, fmt::format("a step from 0 to {}", o.steps - 1), fmt::format("the run took {} steps", o.steps),
+               num(k)};
+  }
+  // The failure that ended the run is recorded for both notions unless an input violation came first.
+  for (const auto& [a, b] : {std::pair{&kPlant, &kOuter}, std::pair{&kOuter, &kPlant}}) {
+    const std::string &fa = failure_of(a), &fb = failure_of(b);
+    if (ends_run(fa) && (fb.empty() || (ends_run(fb) && (fb != fa || step_of(b) != step_of(a)))))
+      return C{b->failure, fmt::format("{} at step {} or \"{}\" earlier", quoted(fa), step_of(a), b->input_check),
+               fmt::format("{} records that failure as the one that ended the run", a->failure),
+               fb.empty() ? quoted(fb) : fmt::format("{} at step {}", quoted(fb), step_of(b))};
+  }
+  if (o.steps < N && (o.failure.empty() || o.failure_outer.empty()))
+    return C{o.failure.empty() ? "failure" : "failure_outer", "a failure",
+             fmt::format("the run stopped after {} of N = {} steps", o.steps, N), "\"\""};
+  if (o.verified && o.failure != kQpFailure)
+    return C{"verified", "false", "only an unsolved QP's infeasibility is verified", "true"};
+  if (o.reference_outside_U > o.steps)
+    return C{"reference_outside_U", fmt::format("at most {}", o.steps), fmt::format("the run took {} steps", o.steps),
+             num(o.reference_outside_U)};
+  const int qps = solves_qps(kind) ? o.steps + (o.failure == kQpFailure ? 1 : 0) : 0;
+  if (o.qp_count != qps)
+    return C{"qp_count", num(qps),
+             solves_qps(kind) ? std::string("one QP per step taken, and one for an unsolved QP")
+                              : who + " solves no QP",
+             num(o.qp_count)};
+  if (!control::is_tube(kind) && !o.certificates_hold)
+    return C{"certificates_hold", "true", who + " has no run certificates", "false"};
+  if (o.certificates_hold != o.failed_certificate.empty())
+    return C{"failed_certificate", o.certificates_hold ? "\"\"" : "the name of a failed certificate",
+             fmt::format("certificates_hold is {}", flag(o.certificates_hold)), quoted(o.failed_certificate)};
+  // Costs and the final error are those of a completed run: N steps and no failure that ended it.
+  const bool completed = o.steps == N && !ends_run(o.failure) && !ends_run(o.failure_outer);
+  for (const auto& [column, v] :
+       {std::pair{"cost", o.cost}, std::pair{"cost_outer", o.cost_outer}, std::pair{"final_error", o.final_error}})
+    if (v != 0 && !completed) return C{column, "0", "the run did not complete its N steps", json(v).dump()};
+  return std::nullopt;
+}
+
 }  // namespace
+
+void check_sweep_records(const eval::SweepResult& sweep, int N, const std::vector<std::string>& part_files) {
+  const auto count = static_cast<std::int64_t>(part_files.size());
+  if (count < 1) throw std::invalid_argument("check_sweep_records: no part files");
+  for (std::size_t c = 0; c < sweep.controllers.size(); ++c) {
+    const eval::ControllerSweep& cs = sweep.controllers[c];
+    for (std::size_t p = 0; p < cs.points.size(); ++p) {
+      const std::optional<Contradiction> bad = contradiction(cs.points[p], cs.kind, N);
+      if (!bad) continue;
+      const std::int64_t point = p < sweep.point_ids.size() ? sweep.point_ids[p] : static_cast<std::int64_t>(p);
+      // Point i of the whole grid is entry i / count of shard i mod count (eval/sweep.h).
+      throw InputError(part_files[static_cast<std::size_t>(point % count)],
+                       fmt::format("controllers[{}].{}[{}]", c, bad->column, point / count),
+                       fmt::format("{} ({} at grid point {}: {})", bad->expected, control::name(cs.kind), point, bad->why),
+                       bad->got);
+    }
+  }
+}
 
 std::string sweep_points_json(const eval::SweepResult& s, const std::string& fingerprint, int indent) {
   json j;

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "tubecert/eval/sweep.h"
 
@@ -22,5 +23,17 @@ std::string sweep_points_json(const eval::SweepResult& sweep, const std::string&
 /// malformed (wrong types, lengths, unknown controller names, counts out of range);
 /// *problem_fingerprint receives the file's fingerprint.
 eval::SweepResult sweep_from_json(const std::string& text, const std::string& file, std::string* problem_fingerprint);
+
+/// Checks that every record of `sweep` (one point of one controller) is one that a run of N
+/// steps can produce (N: the problem's simulation length), so that a part that contradicts
+/// itself is refused rather than reported from: steps <= N; feasible exactly when there is no
+/// failure (and likewise feasible_outer); the failure's step -1 without one, steps for an
+/// unsolved QP, steps - 1 for x(k+1) outside X, below steps for an input violation; a run of
+/// fewer than N steps has a failure of both notions; qp_count = steps (+1 for an unsolved QP)
+/// for MPC and RMPC, 0 otherwise; certificate columns only for the tube controllers; costs and
+/// the final error 0 unless the run completed. Grid point i lies in part_files[i mod count]
+/// (count = part_files.size(), shard 1 first), as entry i / count; the InputError names that
+/// file, the controller's column and that entry ("controllers[6].feasible[0]").
+void check_sweep_records(const eval::SweepResult& sweep, int N, const std::vector<std::string>& part_files);
 
 }  // namespace tubecert::io
