@@ -316,7 +316,8 @@ RandomResult run_random(const DisturbanceSetup& setup, const RandomOptions& opt,
   long proposed = 0, accepted = 0;
   for (int i = 0; i < opt.runs; ++i) {
     if (time_limit_reached())
-      check_time_limit("the randomised estimate of W_l1 at run " + std::to_string(i) + " of " + std::to_string(opt.runs));
+      check_time_limit("the randomised estimate of W_l1 at run " + std::to_string(i) + " of " + std::to_string(opt.runs),
+                       "fewer --runs or --steps, or --no-random");
     auto rng = detail::SplitMix64::stream(opt.seed, static_cast<std::uint64_t>(i));
     const Scenario s = detail::draw_scenario(setup, rng, res.steps, opt.switch_probability,
                                              opt.max_rejections, &proposed, &accepted);

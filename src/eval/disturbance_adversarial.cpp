@@ -463,7 +463,8 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
         for (std::size_t si = 0; si < nstarts; ++si) {
           if (time_limit_reached())
             check_time_limit("the adversarial search of W_l1 at step k = " + std::to_string(k) + " of " +
-                             std::to_string(steps));
+                                 std::to_string(steps),
+                             "fewer --starts, --screen or --adv-steps, or --no-adversarial");
           const std::vector<double>& start = cand[order[si]];
           T.reset_best();
           T.value_and_record(start);

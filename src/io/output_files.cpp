@@ -120,7 +120,30 @@ void OutputFiles::discard() noexcept {
 
 void OutputFiles::stage_removal(const std::filesystem::path& path) { removals_.push_back(path); }
 
-void OutputFiles::stage(const std::filesystem::path& path, const std::string& text, const std::string& option) {
+namespace {
+// The part of `p` that exists is left to the system to resolve (a ".." there follows the links
+// the system follows); the part below it that does not exist yet is normalised lexically, so
+// that `--out o/x/../y` creates o and o/y, not an o/x that nothing ever uses.
+std::filesystem::path normalise_missing_tail(const std::filesystem::path& p) {
+  std::filesystem::path prefix, tail;
+  bool missing = false;
+  std::error_code ec;
+  for (const std::filesystem::path& part : p) {
+    if (!missing && std::filesystem::exists(prefix / part, ec)) {
+      prefix /= part;
+      continue;
+    }
+    missing = true;
+    tail /= part;
+  }
+  if (tail.empty()) return p;
+  tail = tail.lexically_normal();
+  return tail == "." ? prefix : prefix / tail;
+}
+}  // namespace
+
+void OutputFiles::stage(const std::filesystem::path& given, const std::string& text, const std::string& option) {
+  const std::filesystem::path path = normalise_missing_tail(given);
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   std::error_code ec;
   std::vector<std::filesystem::path> missing;  // innermost first

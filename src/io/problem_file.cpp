@@ -86,10 +86,32 @@ class Reader {
     return std::string(" (did you mean \"") + best + "\"?)";
   }
 
+  /// A YAML tag that contradicts what the key holds (`R: !!str 0.055`, `b: !!map [..]`) is an
+  /// error, not ignored. yaml-cpp reports "?" for a plain untagged node and "!" for a quoted
+  /// scalar; a tag written in the file comes as its full name.
+  enum class Kind { Number, Text, Sequence, Mapping };
+  void check_tag(const YAML::Node& node, const std::string& path, Kind kind) const {
+    const std::string& tag = node.Tag();
+    if (tag == "?" || (tag == "!" && (kind == Kind::Number || kind == Kind::Text))) return;
+    const std::string base = "tag:yaml.org,2002:";
+    const char* agree = kind == Kind::Number     ? "!!int or !!float"
+                        : kind == Kind::Text     ? "!!str"
+                        : kind == Kind::Sequence ? "!!seq"
+                                                 : "!!map";
+    if (kind == Kind::Number && (tag == base + "int" || tag == base + "float")) return;
+    if (kind == Kind::Text && tag == base + "str") return;
+    if (kind == Kind::Sequence && tag == base + "seq") return;
+    if (kind == Kind::Mapping && tag == base + "map") return;
+    const std::string shown = tag.rfind(base, 0) == 0 ? "!!" + tag.substr(base.size()) : tag;
+    fail(path, std::string("no YAML tag, or one that agrees with the value (") + agree + ")",
+         "the tag " + printable(shown, 60));
+  }
+
   /// `node` must be a mapping whose keys are scalars from `allowed`, each once.
   void mapping(const YAML::Node& node, const std::string& path,
                std::initializer_list<const char*> allowed) const {
     if (!node.IsMap()) fail(path, "a mapping with keys from {" + list(allowed) + "}", describe(node));
+    check_tag(node, path, Kind::Mapping);
     std::vector<std::string> seen;
     for (auto it = node.begin(); it != node.end(); ++it) {
       if (!it->first.IsScalar()) fail(path, "plain keys", "a non-scalar key");
@@ -124,6 +146,7 @@ class Reader {
 
   Rational number(const YAML::Node& node, const std::string& path) const {
     if (!node.IsScalar()) fail(path, "a number", describe(node));
+    check_tag(node, path, Kind::Number);
     const UserNumber u = read_user_number(node.Scalar());  // the rule of io/user_number.h
     if (!u.value)
       fail(path, u.expected,
@@ -134,6 +157,7 @@ class Reader {
 
   int integer(const YAML::Node& node, const std::string& path) const {
     if (!node.IsScalar()) fail(path, "an integer", describe(node));
+    check_tag(node, path, Kind::Number);
     auto q = parse_decimal(node.Scalar());
     if (!q || q->get_den() != 1) fail(path, "an integer", describe(node));
     const mpz_class& z = q->get_num();
@@ -143,6 +167,7 @@ class Reader {
 
   std::string text(const YAML::Node& node, const std::string& path) const {
     if (!node.IsScalar()) fail(path, "a text scalar", describe(node));
+    check_tag(node, path, Kind::Text);
     return node.Scalar();
   }
 
@@ -151,6 +176,7 @@ class Reader {
   QVector vector(const YAML::Node& node, const std::string& path) const {
     if (!node.IsSequence()) fail(path, "a list of numbers", describe(node));
     if (node.size() == 0) fail(path, "a non-empty list of numbers", "an empty list");
+    check_tag(node, path, Kind::Sequence);
     QVector v(static_cast<Eigen::Index>(node.size()));
     for (std::size_t i = 0; i < node.size(); ++i) v(static_cast<Eigen::Index>(i)) = number(node[i], index(path, i));
     return v;
@@ -165,12 +191,14 @@ class Reader {
   QMatrix matrix(const YAML::Node& node, const std::string& path) const {
     if (!node.IsSequence()) fail(path, "a matrix (a list of rows, each a list of numbers)", describe(node));
     if (node.size() == 0) fail(path, "a non-empty matrix", "an empty list");
+    check_tag(node, path, Kind::Sequence);
     const std::size_t rows = node.size();
     std::size_t cols = 0;
     for (std::size_t i = 0; i < rows; ++i) {
       const YAML::Node row = node[i];
       if (!row.IsSequence()) fail(index(path, i), "a row (a list of numbers)", describe(row));
       if (row.size() == 0) fail(index(path, i), "a non-empty row", "an empty list");
+      check_tag(row, index(path, i), Kind::Sequence);
       if (i == 0) cols = row.size();
       if (row.size() != cols)
         fail(index(path, i), "a row of length " + std::to_string(cols) + " like row 0",

@@ -1,6 +1,8 @@
 // The numbers users write (include/tubecert/io/user_number.h).
 #include "tubecert/io/user_number.h"
 
+#include "io/text_escape.h"
+
 #include <fmt/format.h>
 
 #include <limits>
@@ -47,34 +49,12 @@ UserInteger read_user_integer(std::string_view text, std::int64_t lo, std::int64
 }
 
 std::string printable(std::string_view text, std::size_t max_bytes) {
-  std::string out;
-  const auto byte = [](char c) { return static_cast<unsigned char>(c); };
-  std::size_t i = 0;
-  for (; i < text.size() && i < max_bytes;) {
-    const unsigned char c = byte(text[i]);
-    // Length of a well-formed UTF-8 sequence starting at i (0: not one).
-    std::size_t len = 0;
-    if (c >= 0x20 && c < 0x7f) len = 1;
-    else if (c >= 0xc2 && c <= 0xdf) len = 2;
-    else if (c >= 0xe0 && c <= 0xef) len = 3;
-    else if (c >= 0xf0 && c <= 0xf4) len = 4;
-    if (len > 1) {
-      if (i + len > text.size()) len = 0;
-      for (std::size_t k = 1; k < len; ++k)
-        if ((byte(text[i + k]) & 0xc0) != 0x80) len = 0;
-      // Overlong forms and surrogates are not UTF-8 either.
-      if (len == 3 && ((c == 0xe0 && byte(text[i + 1]) < 0xa0) || (c == 0xed && byte(text[i + 1]) >= 0xa0))) len = 0;
-      if (len == 4 && ((c == 0xf0 && byte(text[i + 1]) < 0x90) || (c == 0xf4 && byte(text[i + 1]) >= 0x90))) len = 0;
-    }
-    if (len == 0) {
-      out += fmt::format("\\x{:02X}", c);
-      ++i;
-    } else {
-      out.append(text.substr(i, len));
-      i += len;
-    }
-  }
-  if (i < text.size()) out += fmt::format("… ({} bytes in all)", text.size());
+  // The terminal-text escape (io/text_escape.h), of at most max_bytes bytes cut where no UTF-8
+  // sequence is split.
+  std::size_t cut = std::min(text.size(), max_bytes);
+  while (cut > 0 && cut < text.size() && (static_cast<unsigned char>(text[cut]) & 0xc0) == 0x80) --cut;
+  std::string out = text_escape(text.substr(0, cut));
+  if (cut < text.size()) out += fmt::format("… ({} bytes in all)", text.size());
   return out;
 }
 

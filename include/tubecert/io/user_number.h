@@ -40,8 +40,9 @@ struct UserInteger {
 };
 UserInteger read_user_integer(std::string_view text, std::int64_t lo, std::int64_t hi);
 
-/// `text` as it may appear in a message: valid UTF-8 kept, every other byte and every control
-/// character written as \xNN, and cut after `max_bytes` bytes with the full length said.
+/// `text` as it may appear in a message: the terminal-text escape of io/text_escape.h (valid
+/// UTF-8 kept, every other byte and every C0 control as \xNN, C1 controls as \uNNNN), cut after
+/// at most `max_bytes` bytes (never inside a character) with the full length said.
 std::string printable(std::string_view text, std::size_t max_bytes = 80);
 
 }  // namespace tubecert::io

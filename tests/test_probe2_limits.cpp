@@ -1,0 +1,219 @@
+// The second hostile-input probe (issue 24), items 1-5, 12 and 14: limits that end a run with
+// exit 3 and a message naming the stage (never an abort), validation that is bounded, counts
+// refused up front, SIGPIPE and launchers, YAML tags and --out paths. The probe's inputs are
+// in tests/data/probe2/limits_*.yaml. docs/reliability.md "Second probe (issue 24)" lists them.
+#include <boost/test/unit_test.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "cli_run.h"
+#include "tubecert/geometry/polytope.h"
+#include "tubecert/limits.h"
+
+using tubecert_test::run_shell;
+
+namespace {
+
+const std::string kSource = TUBECERT_SOURCE_DIR;
+const std::string kRef = kSource + "/examples/reference.yaml";
+const std::string kProbe = kSource + "/tests/data/probe2/";
+
+struct Outcome {
+  int status;
+  std::string err;
+};
+
+// stderr of `tubecert <args>` (stdout discarded).
+Outcome run_err(const std::string& args) {
+  const auto r = run_shell(std::string(TUBECERT_CLI) + " " + args + " 2>&1 >/dev/null");
+  return {r.status, r.out};
+}
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("tubecert_probe2_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+std::string with_line(const std::string& from, const std::string& to, const std::string& name) {
+  std::string text = tubecert_test::read_file(kRef);
+  const auto at = text.find(from);
+  BOOST_REQUIRE(at != std::string::npos);
+  text.replace(at, from.size(), to);
+  const auto dir = std::filesystem::temp_directory_path() / "tubecert_probe2_files";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / (name + ".yaml");
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+bool contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+std::string fmt_limit(int mib) { return "--memory-limit " + std::to_string(mib / 1024.0); }
+
+}  // namespace
+
+// The test and the program share CMAKE_CXX_FLAGS: AddressSanitizer cannot run under an
+// address-space limit (docs/reliability.md "Sanitizers").
+#if defined(__SANITIZE_ADDRESS__)
+#define TUBECERT_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TUBECERT_TEST_ASAN 1
+#endif
+#endif
+
+// Item 1. Before: at some limits (which ones depends on the address-space layout; 72 MiB was
+// one) GMP's own allocation failure aborted, "GNU MP: Cannot reallocate memory", status 134.
+BOOST_AUTO_TEST_CASE(every_memory_limit_ends_with_a_result_or_the_out_of_memory_message) {
+#ifdef TUBECERT_TEST_ASAN
+  BOOST_TEST_MESSAGE("AddressSanitizer build: --memory-limit cannot be honoured; not scanned");
+#else
+  const std::string file = kProbe + "limits_three_state_h40.yaml";
+  const auto out = fresh_dir("oom_scan");
+  int limited = 0;
+  for (int mib = 64; mib <= 2048; mib += mib < 128 ? 2 : mib) {
+    const Outcome o = run_err(fmt_limit(mib) + " --out " + (out / "x").string() + " sets " + file);
+    BOOST_TEST_CONTEXT(mib << " MiB: " << o.err) {
+      BOOST_TEST((o.status == 0 || o.status == 3));
+      if (o.status == 3) {
+        ++limited;
+        BOOST_TEST(contains(o.err, "out of memory (--memory-limit reached); nothing was written"));
+        BOOST_TEST(!std::filesystem::exists(out / "x"));
+      }
+      BOOST_TEST(!contains(o.err, "GNU MP"));
+    }
+    std::filesystem::remove_all(out / "x");
+  }
+  BOOST_TEST(limited > 0);  // the scan reaches the limit somewhere (else it proves nothing)
+#endif
+}
+
+// Item 2. Before: minutes of exact linear algebra before any limit, under --time-limit 5.
+BOOST_AUTO_TEST_CASE(validation_is_bounded_by_the_state_cap_and_the_expanded_size) {
+  Outcome o = run_err("--time-limit 5 bounds " + kProbe + "limits_n150_diagonal.yaml");
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(contains(o.err, "plant.A: expected at most 12 states"), o.err);
+  BOOST_TEST(contains(o.err, "got n = 150"), o.err);
+  o = run_err("--time-limit 5 bounds " + kProbe + "limits_n2000_aliases.yaml");
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(contains(o.err, "with its aliases expanded"), o.err);
+}
+
+// Item 3. Before: the sweep's runs never read the clock (a fine grid ran to its end), and the
+// (M21b) experiment did not either.
+BOOST_AUTO_TEST_CASE(the_time_limit_names_the_stage_that_was_running) {
+  Outcome o = run_err("--time-limit 3 sweep " + kRef + " --grid-step 0.005 --controllers MPC");
+  BOOST_TEST(o.status == 3);
+  BOOST_TEST(contains(o.err, "the time limit of 3 s was reached in the sweep's runs at grid point"), o.err);
+  BOOST_TEST(contains(o.err, "a coarser grid step"), o.err);
+  // The experiment of a 7-state chain: 2 · 128 · 256 scenarios, here of 20000 steps each.
+  std::string text = tubecert_test::read_file(kProbe + "limits_chain7.yaml");
+  text.replace(text.find("  N: 15"), 7, "  N: 20000");
+  const auto f = fresh_dir("chain") / "chain_long.yaml";
+  std::ofstream(f) << text;
+  o = run_err("--time-limit 2 sets " + f.string());
+  BOOST_TEST(o.status == 3);
+  BOOST_TEST(contains(o.err, "in the (M21b) experiment at run"), o.err);
+  BOOST_TEST(contains(o.err, "disturbance.W_l1"), o.err);
+}
+
+// Item 4. Before: the hull of many points was checked against --max-facets only once built
+// (a 7-state sweep passed 6 GiB inside it).
+BOOST_AUTO_TEST_CASE(a_hull_that_grows_past_max_facets_stops_while_it_is_built) {
+  std::mt19937 rng(24);
+  std::uniform_int_distribution<int> coordinate(-1000, 1000);
+  tubecert::QMatrix V(300, 7);
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    for (Eigen::Index j = 0; j < V.cols(); ++j) V(i, j) = coordinate(rng);
+  const tubecert::SizeLimits saved = tubecert::size_limits();
+  tubecert::SizeLimits small = saved;
+  small.max_facets = 500;
+  tubecert::set_size_limits(small);
+  bool stopped = false;
+  try {
+    (void)tubecert::Polytope::from_vertices(V).num_facets();
+  } catch (const tubecert::LimitError& e) {
+    stopped = contains(e.what(), "being built (quickhull") && contains(e.what(), "max_facets = 500");
+    BOOST_TEST_MESSAGE(e.what());
+  }
+  tubecert::set_size_limits(saved);
+  BOOST_TEST(stopped);
+}
+
+// Item 4, counts. Before: each was accepted and allocated (2.9 GB to 3.7 GB) or ran on.
+BOOST_AUTO_TEST_CASE(counts_that_would_exhaust_the_machine_are_refused_up_front) {
+  struct Case {
+    std::string args, names;
+  };
+  const Case cases[] = {
+      {"disturbance " + kRef + " --screen 100000000", "--screen: expected at most 1333333 candidates"},
+      {"proofs-check " + kRef + " --random-parameters 2000000000", "expected at most 1000000 scenarios"},
+      {"proofs-check " + kRef + " --random-x0 1000 --random-references 1000", "expected at most 1000000 scenarios"},
+      {"bounds " + with_line("  N: 15 ", "  N: 2000000000 ", "n_huge"), "mpc.N: expected an integer from 1 to 200000"},
+      {"bounds " + with_line("  H: 9 ", "  H: 100000 ", "h_huge"), "mpc.H: expected an integer from 1 to 1000"},
+      {"bounds " + with_line("ball_sides: 32 ", "ball_sides: 10000000 ", "sides"),
+       "evaluation.ball_sides: expected an integer from 3 to 4096"},
+  };
+  for (const Case& c : cases) {
+    const Outcome o = run_err("--time-limit 20 " + c.args);
+    BOOST_TEST(o.status == 2, c.args);
+    BOOST_TEST(contains(o.err, c.names), o.err);
+  }
+}
+
+// Item 5. Before: the run died of SIGPIPE and left its staged temporary and --out directories.
+BOOST_AUTO_TEST_CASE(a_closed_pipe_cleans_up_like_the_other_signals) {
+  const auto root = fresh_dir("pipe");
+  const std::string cmd = "bash -c '" + std::string(TUBECERT_CLI) + " --out " + (root / "new" / "dir").string() +
+                          " sets " + kRef + " 2>" + (root / "err.txt").string() +
+                          " | true; echo ${PIPESTATUS[0]}'";
+  const auto r = run_shell(cmd);
+  BOOST_TEST(std::stoi(r.out) == 141, r.out);
+  BOOST_TEST(!std::filesystem::exists(root / "new"));
+  BOOST_TEST(contains(tubecert_test::read_file((root / "err.txt").string()), "(SIGPIPE): nothing was written"));
+}
+
+// Item 12. Before: every rank ran the whole command and printed its report.
+BOOST_AUTO_TEST_CASE(commands_that_do_not_split_over_ranks_are_refused_under_a_launcher) {
+  Outcome o = run_err("bounds " + kRef + "");
+  BOOST_TEST(o.status == 0);
+  const std::string env0 = "OMPI_COMM_WORLD_SIZE=3 OMPI_COMM_WORLD_RANK=0 ";
+  auto r = run_shell(env0 + TUBECERT_CLI + " bounds " + kRef + " 2>&1");
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(contains(r.out, "mpirun: expected one process for `bounds`"), r.out);
+  r = run_shell("OMPI_COMM_WORLD_SIZE=3 OMPI_COMM_WORLD_RANK=2 " + std::string(TUBECERT_CLI) + " bounds " + kRef +
+                " 2>&1");
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.out.empty(), r.out);  // one message, from rank 0
+#ifdef TUBECERT_MPIEXEC
+  setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
+  setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+  r = run_shell(std::string(TUBECERT_MPIEXEC) + " -n 2 --oversubscribe " + TUBECERT_CLI + " --json bounds " + kRef +
+                " 2>/dev/null");
+  BOOST_TEST(r.status == 2);
+  BOOST_TEST(r.out.find("\"exit_status\"") == r.out.rfind("\"exit_status\""), r.out);  // one JSON object
+#endif
+}
+
+// Item 14. Before: the tags were ignored, and o/x stayed behind.
+BOOST_AUTO_TEST_CASE(yaml_tags_must_agree_and_out_paths_are_normalised_below_what_exists) {
+  Outcome o = run_err("bounds " + with_line("  R: 0.055 ", "  R: !!str 0.055 ", "tag_str"));
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(contains(o.err, "mpc.R: expected no YAML tag, or one that agrees with the value (!!int or !!float), "
+                             "got the tag !!str"),
+             o.err);
+  o = run_err("bounds " + with_line("  b: [0.5, 0.5]", "  b: !!map [0.5, 0.5]", "tag_map"));
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(contains(o.err, "plant.b: expected no YAML tag"), o.err);
+  BOOST_TEST(run_err("bounds " + with_line("  R: 0.055 ", "  R: !!float 0.055 ", "tag_float")).status == 0);
+  const auto root = fresh_dir("dotdot");
+  BOOST_TEST(run_err("--out " + (root / "o" / "x" / ".." / "y").string() + " bounds " + kRef).status == 0);
+  BOOST_TEST(std::filesystem::exists(root / "o" / "y" / "bounds.json"));
+  BOOST_TEST(!std::filesystem::exists(root / "o" / "x"));
+}
