@@ -146,7 +146,11 @@ AnalysisQuantities analysis_quantities(const Problem& p, const TheoremBounds& B,
 }
 
 void set_gamma0(AnalysisQuantities& q, double g0) {
-  if (!(g0 > 0)) throw std::invalid_argument("set_gamma0: gamma0 must be positive");
+  // γ0 = 0 is allowed: it is γ0* when Θ × Ξ = {0} (ρ_max = 0, so a = 0 in (M13)). Then
+  // ρ̂ ≡ ρ = 0, ε ≡ 0 and x̃ ≡ 0 (M8), and (M14)-(M18) hold at γ0 = 0 itself, not only as the
+  // limit γ0 → γ0*; a γ0 = 0 of a problem with uncertainty only makes (M14) fail, as it should.
+  if (!(g0 >= 0) || !std::isfinite(g0))
+    throw std::invalid_argument("set_gamma0: gamma0 must be finite and non-negative");
   if (!q.c1 || !q.c2 || !(q.lambda_theta < 1.0))
     throw std::invalid_argument("set_gamma0: c1, c2 (lambda_theta < 1) are required");
   const double n = q.n, c1 = *q.c1, c2 = *q.c2, d = 1.0 - q.lambda_theta;

@@ -104,8 +104,9 @@ struct AnalysisQuantities {
 AnalysisQuantities analysis_quantities(const Problem& problem, const TheoremBounds& bounds,
                                        std::optional<double> gamma0 = std::nullopt);
 
-/// Sets γ0 and recomputes α, μ, (M15), γ1, γ2 and (M18); requires c1, c2 (λθ < 1) and
-/// g0 > 0, otherwise throws std::invalid_argument. Updates premises.gamma0_admissible.
+/// Sets γ0 and recomputes α, μ, (M15), γ1, γ2 and (M18); requires c1, c2 (λθ < 1) and a
+/// finite g0 ≥ 0, otherwise throws std::invalid_argument. (g0 = 0 is γ0* of a problem without
+/// uncertainty, Θ × Ξ = {0}.) Updates premises.gamma0_admissible.
 void set_gamma0(AnalysisQuantities& q, double g0);
 
 /// One evaluation of a claim value ≤ bound (see the file comment).

@@ -228,6 +228,36 @@ class Checker {
     throw InputError(p_.source_file, key, expected, got);
   }
 
+  /// The weights the tube MPCs can use (docs/problem-file.md, "mpc"). Q ⪰ 0 must make
+  /// (A_m, Q) observable: with A_m Schur stable, the nominal cost Σ x̄ᵢᵀQx̄ᵢ + R vᵢ² + x̄_HᵀP_f x̄_H
+  /// is strictly convex in the tube problem's x̄0 exactly then (an unobservable direction is in
+  /// the kernel of P_f as well, so the cost does not see it: Q = 0 is the extreme case). And
+  /// R / max_i Q_ii must be at most 10^10: above it the QP's Hessian, R on the inputs against
+  /// Q's part on x̄0, is too ill-conditioned for the solver (the reference example fails from
+  /// about 10^14). No lower limit: the Riccati solver and the QPs work down to the smallest R.
+  void check_mpc_weights(const QMatrix& Am) const {
+    QMatrix O(n_ * n_, n_);
+    QMatrix QA = p_.Q;
+    for (Eigen::Index k = 0; k < n_; ++k) {
+      O.middleRows(k * n_, n_) = QA;
+      if (k + 1 < n_) QA = QA * Am;
+    }
+    const Eigen::Index rank = exact_rank(O);
+    if (rank < n_)
+      fail("mpc.Q",
+           "a weight with (A_m, Q) observable, rank [Q; Q A_m; ...; Q A_m^(n-1)] = n (the tube MPCs' cost must be "
+           "strictly convex in the nominal start x̄0; e.g. Q positive definite)",
+           fmt::format("rank {} of {}{}", rank, n_, all_zero(p_.Q) ? " (Q = 0)" : ""));
+    Rational qmax(0);
+    for (Eigen::Index i = 0; i < n_; ++i) qmax = std::max(qmax, p_.Q(i, i));
+    if (p_.R > Rational(10000000000) * qmax)
+      fail("mpc.R",
+           fmt::format("a number at most 1e10 times the largest diagonal entry of mpc.Q ({}), so that the MPC "
+                       "QPs stay well-conditioned (docs/problem-file.md)",
+                       num(qmax)),
+           num(p_.R));
+  }
+
   void vector_length(const QVector& v, Eigen::Index len, const std::string& key) const {
     if (v.size() != len) fail(key, fmt::format("a vector of length {}", len), length(v));
   }
@@ -368,6 +398,7 @@ class Checker {
     if (!is_positive_semidefinite(p.Q, /*strict=*/false))
       fail("mpc.Q", "a positive semidefinite matrix", "a matrix with a negative eigenvalue (exact LDLᵀ)");
     if (p.R <= 0) fail("mpc.R", "a positive number", num(p.R));
+    check_mpc_weights(p.A_m());
     if (p.N < 1) fail("mpc.N", "a positive integer", std::to_string(p.N));
     if (p.H < 1) fail("mpc.H", "a positive integer", std::to_string(p.H));
     if (p.mrpi_epsilon <= 0) fail("mpc.mrpi_epsilon", "a positive number (M20)", num(p.mrpi_epsilon));

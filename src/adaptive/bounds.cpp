@@ -5,12 +5,15 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 #include "tubecert/adaptive/l1_controller.h"
 #include "tubecert/exact/charpoly.h"
 #include "tubecert/geometry/polytope.h"
+#include "tubecert/limits.h"
 #include "tubecert/lti/l1_norm.h"
 #include "tubecert/lti/riccati.h"
 #include "tubecert/lti/state_space.h"
@@ -41,6 +44,87 @@ NormEntry entry_from(const lti::L1NormResult& r, double scale, int noncausal_tap
   e.tail_bound = r.tail_bound;
   e.noncausal_taps = noncausal_taps;
   return e;
+}
+
+// The poles a certified quantity of the bounds can depend on, to say which one is too slow
+// when a norm needs more taps than lti::L1NormOptions::max_terms.
+struct PoleContext {
+  double filter_radius = 0;  // of A_c (l1.filter); for the first-order filter |1 − ω|
+  std::string filter_text;   // how the filter's pole is named in the message
+  double plant_radius = 0;   // of A_m = A − b k_mᵀ
+  double cbar_radius = 0;    // of the roots of c̄ (M16)
+};
+
+std::string format_g(double x, int digits) {
+  std::ostringstream s;
+  s << std::setprecision(digits) << x;
+  return s.str();
+}
+
+// Runs `f`, the certification of `what`. A TapLimitError becomes a LimitError that names the
+// quantity, the pole that makes its response decay too slowly and what to change; any other
+// certification failure keeps its type and gets the quantity as a prefix.
+template <class F>
+auto in_stage(const std::string& what, const PoleContext& poles, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const lti::TapLimitError& e) {
+    const double sr = e.spectral_radius();
+    // The candidate nearest to the system's spectral radius is the slow pole.
+    struct Candidate {
+      double radius;
+      std::string name, change;
+    };
+    const std::vector<Candidate> cands = {
+        {poles.filter_radius, poles.filter_text, "l1.filter (its pole farther inside the unit circle)"},
+        {poles.plant_radius,
+         "an eigenvalue of A_m = A - b k_m^T of modulus " + format_g(poles.plant_radius, 12),
+         "plant.A or plant.k_m (the eigenvalues of A_m farther inside the unit circle)"},
+        {poles.cbar_radius, "a root of l1.cbar of modulus " + format_g(poles.cbar_radius, 12),
+         "l1.cbar (its roots farther inside the unit circle)"}};
+    const Candidate* slow = &cands[0];
+    for (const Candidate& c : cands)
+      if (std::abs(c.radius - sr) < std::abs(slow->radius - sr)) slow = &c;
+    // The taps grow like 1/(1 − rho): the cap fits a pole about this far from the unit circle.
+    const double cap = lti::L1NormOptions{}.max_terms;
+    const double fits = (1.0 - e.rho()) * e.taps_needed() / cap;
+    std::ostringstream s;
+    s << "bounds: " << what << " was not certified within the cap of " << lti::L1NormOptions{}.max_terms
+      << " taps: its slowest pole, " << slow->name << ", is within " << format_g(1.0 - sr, 3)
+      << " of the unit circle, the certified tail bound decays like rho^k with rho = " << format_g(e.rho(), 12)
+      << " and would need about " << format_g(e.taps_needed(), 2) << " taps";
+    if (std::isfinite(fits) && fits > 0 && fits < 1)
+      s << " (the cap fits a pole of modulus up to about 1 - " << format_g(fits, 2) << ")";
+    s << "; change " << slow->change << "; a looser --l1-tol helps only logarithmically; nothing was computed ["
+      << e.what() << "]";
+    throw LimitError(s.str());
+  } catch (const lti::CertificationError& e) {
+    throw lti::CertificationError("bounds: " + what + ": " + e.what());
+  } catch (const LimitError&) {
+    throw;  // the time limit names its own stage
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {  // e.g. lti::dlyap finding no Schur form
+    throw std::runtime_error("bounds: " + what + ": " + e.what());
+  }
+}
+
+// The largest modulus of the roots of the monic c̄ (highest degree first), from its companion
+// matrix; 0 for degree 0.
+double cbar_root_radius(const QVector& cbar) {
+  const Eigen::Index d = cbar.size() - 1;
+  if (d <= 0) return 0.0;
+  MatrixXd M = MatrixXd::Zero(d, d);
+  const double lead = to_double(cbar(0));
+  for (Eigen::Index j = 0; j < d; ++j) M(0, j) = -to_double(cbar(j + 1)) / lead;
+  for (Eigen::Index i = 1; i < d; ++i) M(i, i - 1) = 1.0;
+  return lti::spectral_radius(M);
+}
+
+std::string vector_text(const VectorXd& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_g(v(i), 6);
+  return s + "]";
 }
 
 NormEntry norm_of(const lti::StateSpace& g, const BoundsOptions& opt, double scale = 1.0) {
@@ -187,16 +271,29 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
   const lti::StateSpace one = lti::StateSpace::gain(MatrixXd::Ones(1, 1));
   const lti::StateSpace one_minus_C = lti::parallel(one, C, -1.0);
   const lti::StateSpace G = lti::series(one_minus_C, H);  // (M10): H (1 − C)
-  B.G = norm_of(G, opt);
-  B.C = norm_of(C, opt);
-  B.kgHC = norm_of(lti::series(C, H), opt, B.k_g);
+  PoleContext poles;
+  poles.plant_radius = lti::spectral_radius(Am);
+  poles.filter_radius = C.states() > 0 ? lti::spectral_radius(C.A) : 0.0;
+  poles.filter_text = p.filter.kind == FilterSpec::Kind::FirstOrder
+                          ? "the filter pole 1 - omega = " + format_g(to_double(Rational(1 - p.filter.omega)), 12) +
+                                " (l1.filter.first_order.omega = " + format_g(to_double(p.filter.omega), 12) + ")"
+                          : "a pole of l1.filter of modulus " + format_g(poles.filter_radius, 12);
+  poles.cbar_radius = cbar_root_radius(p.cbar);
+  B.G = in_stage("the l1 norm of G(z) = H(z)(1 - C(z)) (M10)", poles, [&] { return norm_of(G, opt); });
+  B.C = in_stage("the l1 norm of the filter C(z) (M17)", poles, [&] { return norm_of(C, opt); });
+  B.kgHC = in_stage("the l1 norm of k_g H(z) C(z) (M12)", poles,
+                    [&] { return norm_of(lti::series(C, H), opt, B.k_g); });
   // H k_g (C − 1) = −k_g G, computed through its own composition (C − 1) then H.
-  B.H_kg_C_minus_1 = norm_of(lti::series(lti::parallel(C, one, -1.0), H), opt, B.k_g);
+  B.H_kg_C_minus_1 = in_stage("the l1 norm of H(z) k_g (C(z) - 1) (M18)", poles, [&] {
+    return norm_of(lti::series(lti::parallel(C, one, -1.0), H), opt, B.k_g);
+  });
   {
     MatrixXd kg(1, 1);
     kg(0, 0) = B.k_g;
     lti::StateSpace Ckg = lti::scale_output(C, kg);
-    B.H_one_minus_C_kg = norm_of(lti::series(lti::parallel(one, Ckg, -1.0), H), opt);
+    B.H_one_minus_C_kg = in_stage("the l1 norm of H(z)(1 - C(z) k_g) (the circulated form of (M18))", poles, [&] {
+      return norm_of(lti::series(lti::parallel(one, Ckg, -1.0), H), opt);
+    });
   }
 
   // (M16): c0 = N⁻ᵀ c̄ makes c0ᵀH(z) = c̄(z)/D(z); then
@@ -219,13 +316,14 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
       for (int k = 0; k < n; ++k) num[k] = to_double(N(i, k));
       lti::TransferFunction Ni{poly_from(num), poly_from(cbar_c)};
       lti::TransferFunction Fi{Ctf.num * Ni.num, Ctf.den * Ni.den};
-      NormEntry e = two_sided_norm(Fi, opt, c0_l1);
+      NormEntry e = in_stage("the l1 norm of H(z) H1(z) (M16, M18), row " + std::to_string(i + 1), poles,
+                             [&] { return two_sided_norm(Fi, opt, c0_l1); });
       if (e.value > worst.value) worst = e;
     }
     B.H_H1 = worst;  // proper by construction: noncausal_taps must be 0
     lti::Polynomial D = lti::characteristic_polynomial(Am);
     lti::TransferFunction H1tf{Ctf.num * D, Ctf.den * poly_from(cbar_c)};
-    B.H1 = two_sided_norm(H1tf, opt, c0_l1);
+    B.H1 = in_stage("the l1 norm of H1(z) (M16, M17)", poles, [&] { return two_sided_norm(H1tf, opt, c0_l1); });
   }
 
   // (M2), (M10) — with the certified upper bound of ‖G‖.
@@ -237,7 +335,8 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
 
   // (M11)
   const MatrixXd Rl = to_double(p.lyap_R);
-  LyapunovPart L = lyapunov_part(Am, b, Rl);
+  LyapunovPart L = in_stage("the Lyapunov matrix P = A_m^T P A_m + R + I (M11)", poles,
+                            [&] { return lyapunov_part(Am, b, Rl); });
   B.P = L.P;
   B.lyapunov_residual = L.residual;
   B.sigma2 = L.sigma2;
@@ -265,10 +364,14 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
     o.tolerance = opt.l1_tolerance;
     B.x_in = -1;
     for (Eigen::Index v = 0; v < V.rows(); ++v) {
-      const double peak = lti::free_response_peak(Am, V.row(v).transpose(), o).value;
-      if (peak > B.x_in) {
-        B.x_in = peak;
-        B.x_in_argmax = V.row(v).transpose();
+      const VectorXd x0 = V.row(v).transpose();
+      const lti::L1NormResult r =
+          in_stage("the free-response peak sup_k ||A_m^k x0|| (M12) from the vertex " + vector_text(x0) + " of X",
+                   poles, [&] { return lti::free_response_peak(Am, x0, o); });
+      B.x_in_error = std::max(B.x_in_error, r.error_bound);
+      if (r.value > B.x_in) {
+        B.x_in = r.value;
+        B.x_in_argmax = x0;
       }
     }
   }

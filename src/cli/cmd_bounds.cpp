@@ -52,9 +52,11 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
     double worst = 0;
     for (const NormEntry* e : {&b.G, &b.C, &b.kgHC, &b.H_kg_C_minus_1, &b.H_one_minus_C_kg, &b.H_H1, &b.H1})
       worst = std::max(worst, e->error);
+    worst = std::max(worst, b.x_in_error);  // the free-response peak (M12), by the same rule
     if (worst > opt.l1_tolerance)
-      std::cerr << fmt::format("tubecert: note: an l1 norm is certified to +-{:.3g} only, not to the requested "
-                               "--l1-tol {:g} (rounding in double limits the accuracy; the bounds stay proven)\n",
+      std::cerr << fmt::format("tubecert: note: an l1 norm or the free-response peak (M12) is certified to +-{:.3g} "
+                               "only, not to the requested --l1-tol {:g} (rounding in double limits the accuracy; "
+                               "the bounds stay proven)\n",
                                worst, opt.l1_tolerance);
     const std::string json = io::bounds_report_json(p, b) + "\n";
     write_result(g, "bounds.json", json);

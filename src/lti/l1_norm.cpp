@@ -127,7 +127,7 @@ struct Chosen {
 // radius and 1) and keeps the one whose geometric tail bound predicts the fewest taps.
 std::optional<Chosen> choose_certificate(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
                                          const Eigen::MatrixXd& C, double radius, double target,
-                                         double slack) {
+                                         double slack, std::string* failure = nullptr) {
   std::vector<double> radii{1.0};
   for (double f : {0.5, 0.2, 0.05, 0.01}) {
     const double r = radius + f * (1.0 - radius);
@@ -135,7 +135,13 @@ std::optional<Chosen> choose_certificate(const Eigen::MatrixXd& A, const Eigen::
   }
   std::optional<Chosen> best;
   for (double r : radii) {
-    const auto cert = certify_contraction(A, r, ContractionOptions{slack});
+    std::optional<ContractionCertificate> cert;
+    try {
+      cert = certify_contraction(A, r, ContractionOptions{slack});
+    } catch (const std::runtime_error& e) {  // the Lyapunov solve failed (lti::dlyap): none at r
+      if (failure && failure->empty()) *failure = e.what();
+      continue;
+    }
     if (!cert) continue;
     Chosen c{*cert, {}, 0};
     double bsum = 0;
@@ -248,6 +254,22 @@ long long next_check_after(long long k, long long last, LD tail, LD room, double
   return std::min(k + step, last);
 }
 
+// Taps after which a tail bound `tail` at tap k, decaying like rho^j, falls below `room`: the
+// prediction a TapLimitError reports (infinite when it cannot).
+double predicted_taps(long long k, LD tail, LD room, double rho) {
+  if (!(tail > room)) return static_cast<double>(k + 1);
+  if (!(rho > 0 && rho < 1) || !(room > 0)) return INFINITY;
+  const LD s = std::log(room / tail) / std::log(static_cast<LD>(rho));
+  return static_cast<double>(static_cast<LD>(k + 1) + std::ceil(s));
+}
+
+std::string taps_text(double taps) {
+  if (!std::isfinite(taps)) return "infinitely many";
+  std::ostringstream s;
+  s << std::setprecision(2) << taps;
+  return s.str();
+}
+
 }  // namespace
 
 void L1NormOptions::validate() const {
@@ -276,12 +298,15 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
   if (const auto nu = exact_nilpotency_index(g.A, opt.exact_fir_max_states)) return exact_fir(g, *nu);
 
   const double radius = spectral_radius(g.A);
-  const auto chosen = choose_certificate(g.A, g.B, g.C, radius, opt.tolerance, opt.contraction_slack);
+  std::string lyapunov_failure;
+  const auto chosen =
+      choose_certificate(g.A, g.B, g.C, radius, opt.tolerance, opt.contraction_slack, &lyapunov_failure);
   if (!chosen) {
     std::ostringstream s;
     s << "l1_norm: could not certify a contraction ‖A x‖_P <= rho ‖x‖_P with rho < 1 (spectral "
-         "radius " << std::setprecision(17) << radius << "); A is too close to instability or too "
-         "ill-conditioned for a double-precision certificate";
+         "radius " << std::setprecision(17) << radius << ", " << n << " states); A is too close to "
+         "instability or too ill-conditioned for a double-precision certificate";
+    if (!lyapunov_failure.empty()) s << " (" << lyapunov_failure << ")";
     throw CertificationError(s.str());
   }
   const ContractionCertificate& cert = chosen->cert;
@@ -372,12 +397,16 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt) {
         throw CertificationError(s.str());
       }
       if (k >= last) {
+        const LD tail_max = *std::max_element(tail.begin(), tail.end());
+        const double taps =
+            predicted_taps(k, tail_max, std::max(LD(target) - floor_max, LD(target) / 2), cert.rho);
         std::ostringstream s;
         s << "l1_norm: not certified within max_terms = " << opt.max_terms << " taps: partial sum "
           << static_cast<double>(lo_max) << ", tail bound " << static_cast<double>(up_max - lo_max)
           << " > tolerance " << target << " (rho = " << std::setprecision(12) << cert.rho
-          << "); raise L1NormOptions::max_terms";
-        throw CertificationError(s.str());
+          << ", spectral radius " << radius << "); the tail bound would need about " << taps_text(taps)
+          << " taps (L1NormOptions::max_terms)";
+        throw TapLimitError(s.str(), cert.rho, radius, taps);
       }
       next_check = next_check_after(k, last, *std::max_element(tail.begin(), tail.end()),
                                     std::max(LD(target) - floor_max, LD(target) / 2), cert.rho);
@@ -463,8 +492,15 @@ L1NormResult free_response_peak(const Eigen::MatrixXd& A, const Eigen::VectorXd&
   }
   const double radius = spectral_radius(A);
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
-  const auto chosen = choose_certificate(A, x0, I, radius, opt.tolerance, opt.contraction_slack);
-  if (!chosen) throw CertificationError("free_response_peak: could not certify a contraction of A");
+  std::string lyapunov_failure;
+  const auto chosen = choose_certificate(A, x0, I, radius, opt.tolerance, opt.contraction_slack, &lyapunov_failure);
+  if (!chosen) {
+    std::ostringstream s;
+    s << "free_response_peak: could not certify a contraction ‖A x‖_P <= rho ‖x‖_P with rho < 1 (spectral "
+         "radius " << std::setprecision(17) << radius << ", " << n << " states)";
+    if (!lyapunov_failure.empty()) s << " (" << lyapunov_failure << ")";
+    throw CertificationError(s.str());
+  }
   const ContractionCertificate& cert = chosen->cert;
   const Propagation prop(A, cert);
   const MatrixL N = state_to_output_l1(A, I, cert, prop, opt.max_terms);  // n×n
@@ -490,22 +526,32 @@ L1NormResult free_response_peak(const Eigen::MatrixXd& A, const Eigen::VectorXd&
     const VectorL err = (N * ((prop.a_abs * V) * (vk * (1 + prop.gn)))) * (prop.gn * (1 + prop.gn)) +
                         (N.rowwise().sum().array() + 1).matrix() * uf;
     const LD xP = prop.p_norm(x);
-    LD up_max = 0, lo_max = 0, tail_max = 0, row_gap = 0;
+    LD up_max = 0, lo_max = 0, tail_max = 0, row_gap = 0, floor_max = 0;
+    bool tails_below_peaks = true;
     for (Eigen::Index i = 0; i < n; ++i) {
       const auto ii = static_cast<std::size_t>(i);
       const LD tail_i = static_cast<LD>(chosen->dual[ii]) * xP + err(i);
       tail_max = std::max(tail_max, tail_i);
+      tails_below_peaks = tails_below_peaks && tail_i <= peak[ii] + err(i);
       row_up[ii] = std::max(peak[ii] + err(i), tail_i) * (1 + slack);
       row_lo[ii] = std::max(LD(0), (peak[ii] - err(i)) * (1 - slack));
       up_max = std::max(up_max, row_up[ii]);
       lo_max = std::max(lo_max, row_lo[ii]);
       row_gap = std::max(row_gap, row_up[ii] - row_lo[ii]);
+      // What the gap would be without the tail: the rounding bound alone, which only grows with k.
+      floor_max = std::max(floor_max, (peak[ii] + err(i)) * (1 + slack) - row_lo[ii]);
     }
     const double value = round_up(up_max);
     const double low = round_down(lo_max);
     const double errb = round_up((static_cast<LD>(value) - static_cast<LD>(low)) * (1 + 2 * kUL));
     const double target = std::max(opt.tolerance, opt.relative_tolerance * value);
-    if (errb <= target && static_cast<double>(row_gap * (1 + 4 * kUL)) <= target) {
+    // The rounding bound alone is above the target: no later step can meet it (the bound on the
+    // errors never decreases). Once no later state can exceed the peaks either, the value is
+    // final: return it at the accuracy reached (error_bound > tolerance says so) instead of
+    // running to max_terms.
+    const bool rounding_floor = static_cast<double>(floor_max * (1 + 4 * kUL)) > target;
+    if ((errb <= target && static_cast<double>(row_gap * (1 + 4 * kUL)) <= target) ||
+        (rounding_floor && tails_below_peaks)) {
       res.value = value;
       res.lower = low;
       res.error_bound = errb;
@@ -519,12 +565,22 @@ L1NormResult free_response_peak(const Eigen::MatrixXd& A, const Eigen::VectorXd&
       res.rounding = round_up(err.maxCoeff());
       res.tail_bound = describe(cert) + "; for every later step ‖A^k x0‖∞ <= max_i ‖e_i‖_{P^-1} ‖x_K‖_P = " +
                        fmt(res.tail, 6) + " after " + std::to_string(k + 1) + " steps";
+      if (errb > target)
+        res.tail_bound += "; accuracy " + fmt(errb, 3) + ", not the tolerance " + fmt(target, 3) +
+                          ": the rounding bound alone exceeds it (slow decay, rho = " + fmt(cert.rho, 10) + ")";
       return res;
     }
     if (k >= last) {
+      LD room = LD(target);
+      for (Eigen::Index i = 0; i < n; ++i) room = std::max(room, peak[static_cast<std::size_t>(i)]);
+      const double taps = predicted_taps(k, tail_max, room, cert.rho);
       std::ostringstream s;
-      s << "free_response_peak: not certified within max_terms = " << opt.max_terms << " steps";
-      throw CertificationError(s.str());
+      s << "free_response_peak: not certified within max_terms = " << opt.max_terms
+        << " steps: the bound on all later states is " << static_cast<double>(tail_max) << ", above the peak "
+        << static_cast<double>(lo_max) << " found (rho = " << std::setprecision(12) << cert.rho
+        << ", spectral radius " << radius << "); it would need about " << taps_text(taps)
+        << " steps (L1NormOptions::max_terms)";
+      throw TapLimitError(s.str(), cert.rho, radius, taps);
     }
     // Wait until the tail bound is predicted to fall below the peak found so far.
     next_check = next_check_after(k, last, tail_max, std::max(lo_max, LD(target)), cert.rho);

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -59,6 +60,54 @@ Eigen::MatrixXd sda(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Ei
   return H;
 }
 
+// The complex Schur form A = U T U* (U unitary, T upper triangular). Eigen's ComplexSchur
+// can fail to converge where its real QR iteration does not: measured on the companion matrix of
+// z^16 (z − 0.05) (17x17), the realisation of H1 (M16) of a 16-state plant. Then the real Schur
+// form A = U T Uᵀ (T quasi-triangular, 2x2 blocks for complex pairs) is made triangular by one
+// unitary rotation per 2x2 block, acting on rows and columns k, k+1 of T and columns k, k+1 of
+// U: its first column is the eigenvector (λ − t_{k+1,k+1}, t_{k+1,k}) of the block. False
+// when neither iteration converges or the factors do not reproduce A.
+bool complex_schur(const Eigen::MatrixXd& A, Eigen::MatrixXcd& T, Eigen::MatrixXcd& U) {
+  using C = std::complex<double>;
+  const Eigen::Index n = A.rows();
+  {
+    const Eigen::ComplexSchur<Eigen::MatrixXd> schur(A);
+    if (schur.info() == Eigen::Success) {
+      T = schur.matrixT();
+      U = schur.matrixU();
+      return true;
+    }
+  }
+  const Eigen::RealSchur<Eigen::MatrixXd> real(A);
+  if (real.info() != Eigen::Success) return false;
+  T = real.matrixT().cast<C>();
+  U = real.matrixU().cast<C>();
+  for (Eigen::Index m = n - 1; m >= 1; --m) {
+    const C sub = T(m, m - 1);
+    if (sub == C(0)) continue;
+    // An eigenvalue of the 2x2 block [[a, b], [c, d]] = T(m−1..m, m−1..m).
+    const C a = T(m - 1, m - 1), b = T(m - 1, m), c = T(m, m - 1), d = T(m, m);
+    const C half = 0.5 * (a - d);
+    const C lambda = 0.5 * (a + d) + std::sqrt(half * half + b * c);
+    const C mu = lambda - d;
+    const double rr = std::hypot(std::abs(mu), std::abs(sub));
+    if (!(rr > 0) || !std::isfinite(rr)) return false;
+    const C cs = mu / rr, sn = sub / rr;
+    // G = [[conj(cs), conj(sn)], [−sn, cs]] is unitary; G [mu; sub] = [rr; 0].
+    Eigen::Matrix2cd G;
+    G << std::conj(cs), std::conj(sn), -sn, cs;
+    T.block(m - 1, m - 1, 2, n - m + 1) = G * T.block(m - 1, m - 1, 2, n - m + 1);
+    T.block(0, m - 1, m + 1, 2) = T.block(0, m - 1, m + 1, 2) * G.adjoint();
+    U.block(0, m - 1, n, 2) = U.block(0, m - 1, n, 2) * G.adjoint();
+    T(m, m - 1) = C(0);
+  }
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = j + 1; i < n; ++i) T(i, j) = C(0);
+  // The factors must reproduce A (the rotations are backward stable; a loose check suffices).
+  const double err = (U * T * U.adjoint() - A.cast<C>()).norm();
+  return std::isfinite(err) && err <= 1e-10 * std::max(1.0, A.norm());
+}
+
 void check_symmetric(const Eigen::MatrixXd& M, const char* name, double tol) {
   const double norm = M.norm();
   require((M - M.transpose()).norm() <= tol * norm,
@@ -99,6 +148,19 @@ LqrResult dlqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::
   require(R.rows() == m && R.cols() == m, "dlqr: R must be m x m");
   require(A.allFinite() && B.allFinite() && Q.allFinite() && R.allFinite(),
           "dlqr: entries must be finite");
+  // The gain depends on Q and R only through their ratio, and P scales with them: solve with
+  // both divided by the power of two nearest their largest entry (exact), so that weights of any
+  // magnitude double holds (1e-200, 1e200: the norms and eigenvalue solvers below square
+  // entries) are as well-conditioned as their ratio allows.
+  {
+    const double big = std::max(Q.size() ? Q.cwiseAbs().maxCoeff() : 0.0, R.size() ? R.cwiseAbs().maxCoeff() : 0.0);
+    if (big > 0 && (big > 2.0 || big < 0.5)) {
+      const int e = std::ilogb(big);
+      LqrResult scaled = dlqr(A, B, std::ldexp(1.0, -e) * Q, std::ldexp(1.0, -e) * R, opt);
+      scaled.P *= std::ldexp(1.0, e);
+      return scaled;
+    }
+  }
   check_symmetric(Q, "Q", opt.symmetry_tolerance);
   check_symmetric(R, "R", opt.symmetry_tolerance);
   if (n > 0) {
@@ -133,26 +195,38 @@ LqrResult dlqr(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const Eigen::
   int it = 0;
   bool converged = false;
   Eigen::MatrixXd P = sda(A, B, sym(Q), R, opt, it, converged);
-  if (!P.allFinite())
-    throw RiccatiError("dlqr: the doubling iteration diverged; (A, B) is probably not stabilisable");
-  double residual = dare_residual(A, B, Q, R, P);
+  double residual = P.allFinite() ? dare_residual(A, B, Q, R, P) : INFINITY;
   int newton_steps = opt.refinement_steps;
-  if (!is_schur(A + B * lqr_gain(A, B, R, P))) {
-    // Doubling found a non-stabilising solution ((A, Q) has undetectable unstable modes, e.g.
-    // Q = 0): take a stabilising gain from the regularised Q + δI and run Newton from it, which
-    // converges monotonically to the stabilising solution when one exists.
+  if (!P.allFinite() || !is_schur(A + B * lqr_gain(A, B, R, P))) {
+    // The doubling diverged (a tiny R: G = B R⁻¹ Bᵀ is huge, measured at R = 1e-20 ‖Q‖) or found
+    // a non-stabilising solution ((A, Q) has undetectable unstable modes, e.g. Q = 0). Take a
+    // stabilising gain from a better-conditioned problem, the regularised Q + δI with R, then
+    // with R raised by factors of 10^4 (any stabilising gain will do), and K = 0 when A itself
+    // is Schur stable; then run Newton with the true Q, R from it: every iterate stays
+    // stabilising and P decreases monotonically to the stabilising solution when one exists.
     const double delta = kRegularisation * std::max(1.0, Q.norm());
-    int it2 = 0;
-    bool conv2 = false;
-    P = sda(A, B, sym(Q) + delta * I, R, opt, it2, conv2);
-    if (!P.allFinite() || !is_schur(A + B * lqr_gain(A, B, R, P)))
+    std::optional<Eigen::MatrixXd> start;  // a stabilising gain
+    double r_scale = 1.0;
+    for (int attempt = 0; attempt < 12 && !start; ++attempt, r_scale *= 1e4) {
+      int it2 = 0;
+      bool conv2 = false;
+      const Eigen::MatrixXd Rr = R * r_scale;
+      const Eigen::MatrixXd Pr = sda(A, B, sym(Q) + delta * I, Rr, opt, it2, conv2);
+      it += it2;
+      if (!Pr.allFinite()) continue;
+      const Eigen::MatrixXd K0 = lqr_gain(A, B, Rr, Pr);
+      if (K0.allFinite() && is_schur(A + B * K0)) start = K0;
+    }
+    if (!start && is_schur(A)) start = Eigen::MatrixXd::Zero(m, n);
+    if (!start)
       throw RiccatiError("dlqr: no stabilising gain found; (A, B) is probably not stabilisable");
-    it += it2;
-    // Full Newton from the stabilising gain (every iterate stays stabilising, P decreases).
+    // Full Newton from the stabilising gain.
+    Eigen::MatrixXd K = *start;
+    P = sym(dlyap(A + B * K, sym(Q + K.transpose() * R * K)));
     for (int s = 0; s < opt.max_iterations; ++s) {
-      const Eigen::MatrixXd K = lqr_gain(A, B, R, P);
+      K = lqr_gain(A, B, R, P);
       const Eigen::MatrixXd AK = A + B * K;
-      if (!is_schur(AK)) break;
+      if (!K.allFinite() || !is_schur(AK)) break;
       Eigen::MatrixXd Pn = sym(dlyap(AK, sym(Q + K.transpose() * R * K)));
       const double change = (Pn - P).norm();
       P = std::move(Pn);
@@ -205,10 +279,17 @@ Eigen::MatrixXd dlyap(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q) {
   // A = U T U*, T upper triangular. With X = U*PU and Qt = U*QU: X = T* X T + Qt.
   // Column j: (I − T_jj T*) X_j = Qt_j + T* Σ_{l<j} X_l T_lj; I − T_jj T* is lower triangular.
   using CM = Eigen::MatrixXcd;
-  const Eigen::ComplexSchur<Eigen::MatrixXd> schur(A);
-  if (schur.info() != Eigen::Success) throw std::runtime_error("dlyap: Schur decomposition failed");
-  const CM& T = schur.matrixT();
-  const CM& U = schur.matrixU();
+  CM T, U;
+  if (!complex_schur(A, T, U)) {
+    std::ostringstream s;
+    s << "dlyap: no Schur form of the " << n << "x" << n << " matrix A (spectral radius " << r
+      << ", Frobenius norm " << A.norm() << ") could be computed: Eigen's complex QR iteration did not "
+      << "converge, nor did the real one (or its triangularised factors did not reproduce A), so "
+      << "P = A^T P A + Q cannot be solved; A is too ill-conditioned for the solver, "
+      << "typically a realisation of high order with many repeated or clustered poles (a companion "
+      << "matrix); a system of lower order or with better separated poles avoids it";
+    throw std::runtime_error(s.str());
+  }
   const CM Ts = T.adjoint();
   const CM Qt = U.adjoint() * Q.cast<std::complex<double>>() * U;
   CM X = CM::Zero(n, n);

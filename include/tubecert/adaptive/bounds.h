@@ -77,6 +77,7 @@ struct TheoremBounds {
   // (M12)
   double r_inf = 0;
   double x_in = 0;       // sup_k ‖A_m^k x0‖∞ over the vertices x0 of X
+  double x_in_error = 0;  // its certified accuracy; above l1_tolerance only where rounding limits it
   Eigen::VectorXd x_in_argmax;  // the vertex of X attaining it
   MaybeValue c1, c2;
   // (M13)
@@ -100,7 +101,11 @@ struct TheoremBounds {
 };
 
 /// Evaluates every bound of METHOD §2.5 for a validated problem. Throws std::domain_error when
-/// a norm cannot be certified (unstable or improper system where a proper one is required).
+/// a norm cannot be certified (unstable or improper system where a proper one is required), and
+/// LimitError (tubecert/limits.h) when a norm or the free-response peak needs more taps than
+/// lti::L1NormOptions::max_terms allows (a pole too close to the unit circle): the message
+/// names the quantity, the pole and what to change in the problem. Other failures of a norm
+/// are prefixed with the quantity they concern.
 TheoremBounds compute_bounds(const Problem& problem, const BoundsOptions& options = {});
 
 /// c0 of (M16): c0 = N⁻ᵀ c̄, where (zI − A_m)⁻¹ b = N [z^{n−1}, …, 1]ᵀ / det(zI − A_m). Exact.

@@ -26,6 +26,24 @@
 
 namespace tubecert::lti {
 
+/// L1NormOptions::max_terms was reached before the norm (or the free-response peak) was
+/// certified: the CertificationError a caller can turn into a limit naming its stage. It carries
+/// the numbers that say why: `rho`, the certified contraction factor of the tail bound
+/// (‖A x‖_P <= rho ‖x‖_P), `spectral_radius` of A (the modulus of the slowest pole, <= rho), and
+/// `taps_needed`, the number of taps after which the geometric tail bound would fall below the
+/// tolerance (a prediction from rho; infinite when it cannot).
+class TapLimitError : public CertificationError {
+ public:
+  TapLimitError(const std::string& what, double rho, double spectral_radius, double taps_needed)
+      : CertificationError(what), rho_(rho), spectral_radius_(spectral_radius), taps_needed_(taps_needed) {}
+  double rho() const { return rho_; }
+  double spectral_radius() const { return spectral_radius_; }
+  double taps_needed() const { return taps_needed_; }
+
+ private:
+  double rho_, spectral_radius_, taps_needed_;
+};
+
 struct L1NormOptions {
   /// Certified when error_bound = value − lower <= max(tolerance, relative_tolerance · value),
   /// and the same holds for every row (row_norms[i] − row_lower[i]).
@@ -33,7 +51,7 @@ struct L1NormOptions {
   /// See tolerance; it matters only for norms above tolerance / relative_tolerance (= 1000 with
   /// the defaults), where an absolute 1e-9 would be below what double data can resolve.
   double relative_tolerance = 1e-12;
-  /// Cap on impulse-response taps; exceeding it is an error (CertificationError), never a truncation.
+  /// Cap on impulse-response taps; exceeding it is an error (TapLimitError), never a truncation.
   int max_terms = 10'000'000;
   /// Nilpotent A with at most this many states is detected and summed exactly (rationals).
   int exact_fir_max_states = 64;
@@ -87,7 +105,11 @@ TwoSidedL1Result l1_norm_two_sided(const TransferFunction& tf, const L1NormOptio
 /// iteration stops once the proven bound on ‖A^k x0‖∞ for all later k is below the maximum
 /// found. value is a proven upper bound, lower a proven lower bound; `terms` = steps examined,
 /// `row_norms` holds the per-component peaks (upper bounds), `tail_bound` describes the proof.
-/// Throws as l1_norm().
+/// One difference from l1_norm(): when the bound on the rounding errors alone exceeds the
+/// tolerance (a slow A, e.g. an eigenvalue 0.9999: the errors grow like 1/(1 − rho)²), the
+/// result is returned at the accuracy reached as soon as no later step can raise the bound
+/// (every component's tail bound is below its peak): error_bound is then above the tolerance
+/// and says so; value and lower stay proven. Throws as l1_norm() otherwise.
 L1NormResult free_response_peak(const Eigen::MatrixXd& A, const Eigen::VectorXd& x0,
                                 const L1NormOptions& opt = {});
 

@@ -57,8 +57,11 @@ double dare_residual(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const E
                      const Eigen::MatrixXd& R, const Eigen::MatrixXd& P);
 
 /// Discrete Lyapunov equation P = AᵀPA + Q (A Schur), by complex-Schur Bartels–Stewart in
-/// O(n³). Q need not be symmetric; for symmetric Q the result is symmetrised. Throws
-/// UnstableError if A is not Schur (spectral radius >= 1), std::invalid_argument on sizes.
+/// O(n³). Q need not be symmetric; for symmetric Q the result is symmetrised. Where Eigen's
+/// complex Schur iteration does not converge (high-order companion matrices with repeated
+/// poles), the real Schur form is triangularised instead. Throws UnstableError if A is not
+/// Schur (spectral radius >= 1), std::invalid_argument on sizes, std::runtime_error naming the
+/// matrix's size, spectral radius and norm when no Schur form can be computed.
 Eigen::MatrixXd dlyap(const Eigen::MatrixXd& A, const Eigen::MatrixXd& Q);
 
 /// Relative residual ‖AᵀPA + Q − P‖_F / (‖P‖_F + ‖AᵀPA‖_F + ‖Q‖_F) (0 when all vanish).
