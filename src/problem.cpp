@@ -399,8 +399,13 @@ class Checker {
       fail("mpc.Q", "a positive semidefinite matrix", "a matrix with a negative eigenvalue (exact LDLᵀ)");
     if (p.R <= 0) fail("mpc.R", "a positive number", num(p.R));
     check_mpc_weights(p.A_m());
-    if (p.N < 1) fail("mpc.N", "a positive integer", std::to_string(p.N));
-    if (p.H < 1) fail("mpc.H", "a positive integer", std::to_string(p.H));
+    // Upper bounds: every run keeps its N steps, and the exact Pre recursion runs H times.
+    if (p.N < 1 || p.N > kMaxSimulationSteps)
+      fail("mpc.N", fmt::format("an integer from 1 to {} (every run keeps its steps)", kMaxSimulationSteps),
+           std::to_string(p.N));
+    if (p.H < 1 || p.H > kMaxHorizon)
+      fail("mpc.H", fmt::format("an integer from 1 to {} (the exact Pre recursion (M24) runs H times)", kMaxHorizon),
+           std::to_string(p.H));
     if (p.mrpi_epsilon <= 0) fail("mpc.mrpi_epsilon", "a positive number (M20)", num(p.mrpi_epsilon));
 
     // ---- evaluation
@@ -413,7 +418,11 @@ class Checker {
         fail(fmt::format("evaluation.sublevels[{}]", i), "strictly increasing levels",
              fmt::format("{} after {}", num(p.sublevels[i]), num(p.sublevels[i - 1])));
     }
-    if (p.ball_sides < 3) fail("evaluation.ball_sides", "an integer >= 3 (M22)", std::to_string(p.ball_sides));
+    if (p.ball_sides < 3 || p.ball_sides > kMaxBallSides)
+      fail("evaluation.ball_sides",
+           fmt::format("an integer from 3 to {} (M22; with {} sides the polygon's area is within 4e-7 of the disc's)",
+                       kMaxBallSides, kMaxBallSides),
+           std::to_string(p.ball_sides));
     if (p.trajectory_x0) {
       vector_length(*p.trajectory_x0, n_, "evaluation.trajectory_x0");
       if (!in_X(*p.trajectory_x0))

@@ -517,8 +517,10 @@ BOOST_AUTO_TEST_CASE(mpc_and_evaluation_errors) {
   expect_error(with("  Q: {diag: [1, 0.1]}", "  Q: {diag: [1, -0.1]}"), "mpc.Q", "semidefinite");
   expect_error(with("  R: 0.055", "  R: 0"), "mpc.R", "positive");
   expect_error(with("  R: 0.055", "  R: -1"), "mpc.R", "positive");
-  expect_error(with("  N: 15", "  N: 0"), "mpc.N", "positive integer");
-  expect_error(with("  H: 9", "  H: -1"), "mpc.H", "positive integer");
+  expect_error(with("  N: 15", "  N: 0"), "mpc.N", "an integer from 1 to 200000");
+  expect_error(with("  N: 15", "  N: 200001"), "mpc.N", "an integer from 1 to 200000");
+  expect_error(with("  H: 9", "  H: -1"), "mpc.H", "an integer from 1 to 1000");
+  expect_error(with("  H: 9", "  H: 1001"), "mpc.H", "an integer from 1 to 1000");
   expect_error(with("  H: 9", "  H: 99999999999"), "mpc.H", "integer");
   expect_error(with("  mrpi_epsilon: 5e-5", "  mrpi_epsilon: 0"), "mpc.mrpi_epsilon", "positive");
   expect_error(with("  grid_step: 0.05", "  grid_step: 0"), "evaluation.grid_step", "positive");
@@ -528,7 +530,8 @@ BOOST_AUTO_TEST_CASE(mpc_and_evaluation_errors) {
                "increasing");
   expect_error(with("  sublevels: [10, 20, 30, 40, 50, 60]", "  sublevels: [0, 10]"), "evaluation.sublevels[0]",
                "positive");
-  expect_error(with("  ball_sides: 32", "  ball_sides: 2"), "evaluation.ball_sides", ">= 3");
+  expect_error(with("  ball_sides: 32", "  ball_sides: 2"), "evaluation.ball_sides", "from 3 to 4096");
+  expect_error(with("  ball_sides: 32", "  ball_sides: 4097"), "evaluation.ball_sides", "from 3 to 4096");
   expect_error(with("  trajectory_x0: [-3.0, -1.0]", "  trajectory_x0: [-3.0, -2.5]"), "evaluation.trajectory_x0",
                "inside X");
   expect_error(with("  trajectory_x0: [-3.0, -1.0]", "  trajectory_x0: [-3.0]"), "evaluation.trajectory_x0",
