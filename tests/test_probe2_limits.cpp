@@ -217,3 +217,20 @@ BOOST_AUTO_TEST_CASE(yaml_tags_must_agree_and_out_paths_are_normalised_below_wha
   BOOST_TEST(std::filesystem::exists(root / "o" / "y" / "bounds.json"));
   BOOST_TEST(!std::filesystem::exists(root / "o" / "x"));
 }
+
+// Item 14. Before: exit 0, "holds", with gamma0* = inf and every bound null in the JSON.
+BOOST_AUTO_TEST_CASE(an_infinite_bound_is_a_finding) {
+  const Outcome o = run_err("bounds " + kRef + " --r-inf 1e308");
+  BOOST_TEST(o.status == 1);
+  BOOST_TEST(contains(o.err, "exceed the range of double"), o.err);
+  BOOST_TEST(run_err("bounds " + kRef + " --r-inf 5").status == 0);
+}
+
+// Items 2 and 3 at the state cap. Before: `bounds --time-limit 5` ran 237 s (the exact
+// vertices of X, a 12-D box, and the check of their face lattice never read the clock).
+BOOST_AUTO_TEST_CASE(the_vertices_of_a_12_state_box_are_under_the_time_limit) {
+  const Outcome o = run_err("--time-limit 3 bounds " + kProbe + "limits_diag12.yaml");
+  BOOST_TEST(o.status == 3);
+  BOOST_TEST(contains(o.err, "the time limit of 3 s was reached in the check of an exact hull's face lattice"), o.err);
+  BOOST_TEST(contains(o.err, "in bounds: the vertices of X for (M12)"), o.err);
+}

@@ -358,12 +358,18 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
   B.r_inf = opt.r_inf ? *opt.r_inf : to_double(p.V.max_abs());
   {
     // sup_k ‖A_m^k x0‖∞ is certified by lti::free_response_peak; over a polytope of initial
-    // states the maximum is attained at a vertex (METHOD (M12)).
-    const MatrixXd V = Polytope::from_halfspaces(p.X.A, p.X.b).vertices_double();
+    // states the maximum is attained at a vertex (docs/method.md (M12)).
+    const MatrixXd V = [&] {
+      const LimitStage stage("bounds: the vertices of X for (M12)");
+      return Polytope::from_halfspaces(p.X.A, p.X.b).vertices_double();
+    }();
     lti::L1NormOptions o;
     o.tolerance = opt.l1_tolerance;
     B.x_in = -1;
     for (Eigen::Index v = 0; v < V.rows(); ++v) {
+      check_time_limit("the free-response peak (M12) at vertex " + std::to_string(v + 1) + " of the " +
+                           std::to_string(V.rows()) + " of X",
+                       "a state set X with fewer vertices (a box in n states has 2^n)");
       const VectorXd x0 = V.row(v).transpose();
       const lti::L1NormResult r =
           in_stage("the free-response peak sup_k ||A_m^k x0|| (M12) from the vertex " + vector_text(x0) + " of X",

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -75,6 +76,13 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
       std::cerr << "tubecert: finding: " << io::text_escape(args->file)
                 << ": Assumption A2 (M13) fails: gamma0* and the bounds (M14)-(M18) are undefined (see the report; "
                 << "a smaller Lyapunov matrix R or a smaller Theta can restore it)\n";
+      status = kCertificateFailed;
+    }
+    if (b.gamma0_star.value && !std::isfinite(*b.gamma0_star.value)) {
+      // An infinite bound proves nothing: it is reported as such, not as a bound that holds.
+      std::cerr << "tubecert: finding: " << io::text_escape(args->file) << ": gamma0* (M14) and the bounds after it "
+                << "exceed the range of double (||r|| = " << b.r_inf << "): infinite bounds prove nothing (a smaller "
+                << "--r-inf, V or Theta gives finite ones)\n";
       status = kCertificateFailed;
     }
     return status;

@@ -219,15 +219,24 @@ SweepResult run_sweep(const control::ControllerSuite& suite, const Grid& grid, c
 #endif
     // One outer controller per kind and thread, reset before every run (a cold start), so
     // the outcome of a point does not depend on which points the thread ran before.
+    // Built inside the region, so that a failure here is caught like a run's (an exception that
+    // left the region would end the process in std::terminate).
     std::vector<std::unique_ptr<sim::OuterController>> outers;
-    for (const ControllerSweep& c : r.controllers) outers.push_back(suite.make_outer(c.kind));
+    try {
+      for (const ControllerSweep& c : r.controllers) outers.push_back(suite.make_outer(c.kind));
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception(), error_point = -1;
+      failed = true;
+    }
 #ifdef TUBECERT_HAVE_OPENMP
 #pragma omp for schedule(dynamic, 8)
 #endif
     for (std::int64_t p = 0; p < m; ++p) {
       if (failed.load(std::memory_order_relaxed)) continue;  // an exception ends the sweep
       try {
-        check_time_limit("the sweep's runs at grid point " + std::to_string(r.point_ids[p]) + " (" +
+        if (time_limit_reached())
+          check_time_limit("the sweep's runs at grid point " + std::to_string(r.point_ids[p]) + " (" +
                          std::to_string(done.load() + 1) + " of " + std::to_string(m) + ")",
                          "a coarser grid step, fewer controllers, or shards (--shard i/N) run apart");
         const Eigen::VectorXd x0 = grid.points.row(r.point_ids[p]).transpose();

@@ -92,6 +92,11 @@ struct FaceChecker {
 
   bool complete(long d, const std::vector<Bits>& facets) {
     if (d <= 0) return true;
+    // The face lattice of a hull in many dimensions is large (a 12-D box has 4096 vertices):
+    // its check reads the clock like the hull itself.
+    if (time_limit_reached())
+      check_time_limit("the check of an exact hull's face lattice (faces of dimension " + std::to_string(d) + ")",
+                       "a polytope with fewer vertices and facets (a box in n states has 2^n vertices)");
     if (d == 1) return facets.size() == 2;  // a segment has its two end points
     // Point → facets through it, so that only facets sharing >= d−1 points are paired.
     const std::size_t F = facets.size();
@@ -374,7 +379,8 @@ std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
   const std::string what = "the triangulated boundary of a convex hull in R^" + std::to_string(n) +
                            " being built (quickhull; each boundary simplex counted as a facet)";
   while (!work.empty()) {
-    check_time_limit("an exact convex hull in R^" + std::to_string(n) + " of " + std::to_string(k) + " points");
+    if (time_limit_reached())
+      check_time_limit("an exact convex hull in R^" + std::to_string(n) + " of " + std::to_string(k) + " points");
     check_facet_count(live, what);
     const std::size_t f0 = work.back();
     work.pop_back();
