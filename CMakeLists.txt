@@ -50,6 +50,10 @@ list(FILTER TUBECERT_SOURCES EXCLUDE REGEX "/src/cli/")
 
 add_library(tubecert ${TUBECERT_SOURCES})
 add_library(tubecert::tubecert ALIAS tubecert)
+# The version in the envelope of every JSON result (src/io/json_envelope.h): on this one file
+# only, so that a new version does not rebuild the library.
+set_source_files_properties(src/io/json_envelope.cpp PROPERTIES
+  COMPILE_DEFINITIONS "TUBECERT_VERSION=\"${PROJECT_VERSION}\"")
 target_include_directories(tubecert PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

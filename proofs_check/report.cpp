@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 #include "io/text_escape.h"
 
@@ -117,8 +118,7 @@ std::string proofs_report_text(const ProofsCheckReport& r) {
 std::string proofs_report_json(const ProofsCheckReport& r) {
   const AnalysisQuantities& q = r.quantities;
   json j;
-  j["problem"] = r.problem_name;
-  j["problem_file"] = r.problem_file;
+  io::put_envelope(j, "proofs-check", r.problem_name, r.problem_file);
   j["violations"] = r.violations_premise_holds;
   j["violations_all_checks"] = r.violations_total;
   j["seed"] = r.seed;
@@ -153,6 +153,8 @@ std::string proofs_report_json(const ProofsCheckReport& r) {
   if (!r.checks.empty())
     j["tolerances"] = {{"identity_rel_tol", r.checks[static_cast<int>(CheckId::kPredictorErrorRecursion)].tolerance},
                        {"inequality_rel_tol", r.checks[static_cast<int>(CheckId::kLemma1)].tolerance}};
+  else
+    j["tolerances"] = nullptr;  // no check was evaluated
   json checks = json::array();
   for (const CheckResult& c : r.checks) {
     json o;

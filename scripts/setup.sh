@@ -18,6 +18,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   libcgal-dev
   libsuitesparse-dev
+  python3-jsonschema
 )
 
 if [ "${TUBECERT_SKIP_APT:-0}" != "1" ]; then

@@ -28,7 +28,11 @@ Run run(const std::string& args) { return tubecert_test::run_cli(args); }
 BOOST_AUTO_TEST_CASE(json_of_one_controller_matches_the_library_run) {
   const Run r = run("simulate " + kReference + " --controller rmpc-l1 --x0=-3,-1 --json");
   BOOST_REQUIRE_EQUAL(r.status, 0);
-  const nlohmann::json j = nlohmann::json::parse(r.out);
+  // One controller has the shape of all (docs/json.md): {"controllers": {"RMPC-L1": {…}}, …}.
+  const nlohmann::json top = nlohmann::json::parse(r.out);
+  BOOST_TEST(top.at("command").get<std::string>() == "simulate");
+  BOOST_REQUIRE_EQUAL(top.at("controllers").size(), 1u);
+  const nlohmann::json& j = top.at("controllers").at("RMPC-L1");
   for (const char* key : {"controller", "x0", "feasible", "feasible_outer", "violation", "final_error", "cost",
                           "cost_outer", "steps", "certificates"})
     BOOST_TEST(j.contains(key), key);
@@ -79,7 +83,7 @@ BOOST_AUTO_TEST_CASE(a_too_small_W_l1_in_the_problem_file_exits_1) {
   std::ofstream(f) << text;
   const Run r = run("simulate " + f.string() + " --controller RMPC-L1 --json");
   BOOST_TEST(r.status == 1);
-  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json j = nlohmann::json::parse(r.out).at("controllers").at("RMPC-L1");
   bool w_failed = false;
   for (const auto& c : j.at("certificates"))
     if (c.at("name").get<std::string>() == "w(k) ∈ W") w_failed = !c.at("holds").get<bool>();

@@ -358,16 +358,24 @@ BOOST_AUTO_TEST_CASE(sublevel_sets_and_subset_relations_both_ways) {
   BOOST_TEST(m.sublevel[1].first == "4.5");
   for (const auto& [zeta, row] : m.sublevel) {
     BOOST_TEST_CONTEXT("zeta " << zeta) {
-      BOOST_TEST(row[0].subset_of_rmpc_l1);
-      BOOST_TEST(!row[0].superset_of_rmpc_l1);
-      BOOST_TEST(!row[1].subset_of_rmpc_l1);
-      BOOST_TEST(!row[1].superset_of_rmpc_l1);
-      BOOST_TEST(row[2].subset_of_rmpc_l1);
-      BOOST_TEST(row[2].superset_of_rmpc_l1);
+      BOOST_TEST(row[0].subset_of_rmpc_l1.value());
+      BOOST_TEST(!row[0].superset_of_rmpc_l1.value());
+      BOOST_TEST(!row[1].subset_of_rmpc_l1.value());
+      BOOST_TEST(!row[1].superset_of_rmpc_l1.value());
+      BOOST_TEST(row[2].subset_of_rmpc_l1.value());
+      BOOST_TEST(row[2].superset_of_rmpc_l1.value());
       BOOST_TEST(*row[2].pct == 100.0);
       BOOST_TEST(*row[0].pct < 100.0);
     }
   }
+  // Without RMPC-L1 in the sweep there is nothing to compare with: not false, but not computed.
+  const eval::SweepResult no_ref = planted_sweep(g, {ControllerKind::Lqr, ControllerKind::Mpc}, {strip, right}, cost);
+  for (const auto& [zeta, row] : eval::compute_metrics(no_ref, g, synthetic_sets(X, X), p).sublevel)
+    for (const eval::SublevelMetrics& s : row) {
+      BOOST_TEST(!s.subset_of_rmpc_l1.has_value(), "zeta " << zeta);
+      BOOST_TEST(!s.superset_of_rmpc_l1.has_value(), "zeta " << zeta);
+      BOOST_TEST(!s.pct.has_value(), "zeta " << zeta);
+    }
   // ζ = 2: RMPC-L1's points with x1² + x2² <= 2 and x1 <= 1/2; the disc of radius √2 cut at
   // x1 = 1/2 keeps 72% of its area; the lattice hull lies inside that.
   const eval::SublevelMetrics& s = m.sublevel[0].second[2];

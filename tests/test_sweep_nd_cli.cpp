@@ -108,7 +108,7 @@ BOOST_AUTO_TEST_CASE(two_mass_drive_boundary_start_outside_K_H_is_proven_infeasi
   const std::string file = std::string(TUBECERT_SOURCE_DIR) + "/examples/two_mass_drive.yaml";
   const tubecert_test::CliRun r = run_cli("simulate " + file + " --x0 -1.5,-0.5,0,0.5 --controller RMPC --json");
   BOOST_TEST(r.status == 0);
-  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json j = nlohmann::json::parse(r.out)["controllers"]["RMPC"];
   BOOST_TEST(!j["feasible"].get<bool>());
   BOOST_TEST(j["all_certificates_hold"].get<bool>());
   BOOST_REQUIRE(!j["steps"].empty());

@@ -10,6 +10,7 @@
 #include "cli/evaluation.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/proofs_check/engine.h"
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 
 namespace tubecert::cli {
@@ -92,7 +93,7 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     bool pass = true;
     for (const io::CheckLine& c : lines) pass = pass && (c.holds || (c.finding_only && !a->strict));
     nlohmann::json j;
-    j["problem_file"] = a->file;
+    io::put_envelope(j, "certify", p);
     j["strict"] = a->strict;
     j["passed"] = pass;
     j["checks"] = nlohmann::json::parse(checks_json_text(lines));

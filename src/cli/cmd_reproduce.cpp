@@ -20,6 +20,7 @@
 #include "tubecert/io/simulate_report.h"
 #include "tubecert/proofs_check/engine.h"
 #include "tubecert/proofs_check/report.h"
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 
 namespace tubecert::cli {
@@ -47,10 +48,9 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     StageTimer timer;
     using nlohmann::json;
     json report;
-    report["tubecert_version"] = TUBECERT_VERSION;
-    report["problem_file"] = a->file;
     const Problem p = io::load_problem(a->file);
-    report["problem"] = p.name;
+    // The envelope (docs/json.md); each part below is the object of its own command, with its own.
+    io::put_envelope(report, "reproduce", p);
     const Rational step = a->sweep.step(p);
     // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
     const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step, a->sweep.grid_options());
@@ -76,15 +76,11 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
     {
       std::vector<design::TubeSets> fitting;
+      std::vector<std::pair<std::string, std::string>> findings;
       for (const design::TubeSets& t : sets)
         if (t.fits()) fitting.push_back(t);
-      json sj = json::parse(io::sets_report_json(d, fitting, false, timer.mark("sets")));
-      for (const design::TubeSets& t : sets)
-        if (!t.fits()) {
-          sj[t.model.key] = {{"sets", nullptr}, {"finding", t.failure}};
-          sj["all_certificates_hold"] = false;
-        }
-      report["sets"] = sj;
+        else findings.emplace_back(t.model.key, t.failure);
+      report["sets"] = json::parse(io::sets_report_json(d, fitting, false, timer.mark("sets"), findings));
     }
     for (io::CheckLine& c : set_checks(sets)) lines.push_back(std::move(c));
 
@@ -105,6 +101,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       copt.record = sim::RecordLevel::Summary;
       copt.exact_margins = false;
       const control::ControllerSuite suite(d, sets, copt);
+      e.unavailable = io::unavailable_controllers(suite);
       timer.mark("controllers and grid");
       eval::SweepOptions so;
       so.controllers = suite.available_of(so.controllers);
@@ -121,7 +118,8 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
         for (control::ControllerKind k : exact_suite.available_of(
                  {control::ControllerKind::Rmpc, control::ControllerKind::L1ac, control::ControllerKind::RmpcL1}))
           e.trajectories.emplace_back(k, exact_suite.run(k, x0));
-        report["trajectories"] = json::parse(io::simulate_runs_json(e.trajectories));
+        report["trajectories"] =
+            json::parse(io::simulate_report_json(p, e.trajectories, io::unavailable_controllers(exact_suite)));
         for (const auto& [k, run] : e.trajectories)
           if (control::is_tube(k))
             lines.push_back({fmt::format("trajectory {} from trajectory_x0: its certificates (METHOD §6)", control::name(k)),
@@ -138,7 +136,8 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     if (e.metrics) figures = io::evaluation_figures(e);
     timer.mark("figures");
     e.timings = timer.stages();
-    if (e.metrics) report["comparison"] = json::parse(io::comparison_json(e, true));
+    report["comparison"] = e.metrics ? json::parse(io::comparison_json(e, true)) : json(nullptr);
+    if (!report.contains("trajectories")) report["trajectories"] = nullptr;  // no evaluation.trajectory_x0
     report["checks"] = json::parse(checks_json_text(lines));
     report["timings"] = json::parse(timings_json_text(e.timings));
 

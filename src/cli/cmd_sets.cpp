@@ -8,14 +8,11 @@
 #include <memory>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
 #include "cli/command.h"
 #include "io/text_escape.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/io/sets_report.h"
-#include "io/json_util.h"
 
 namespace tubecert::cli {
 namespace {
@@ -72,14 +69,7 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
     bool all = findings.empty();
     for (const design::TubeSets& t : sets) all = all && t.sets.all_certificates_hold();
 
-    std::string json = io::sets_report_json(d, sets, args->exact, total);
-    if (!findings.empty()) {
-      nlohmann::json j = nlohmann::json::parse(json);
-      for (const auto& [key, reason] : findings) j[key] = {{"sets", nullptr}, {"finding", reason}};
-      j["all_certificates_hold"] = false;
-      json = io::dump_json(j, 2);
-    }
-    json += "\n";
+    const std::string json = io::sets_report_json(d, sets, args->exact, total, findings) + "\n";
     write_result(g, "sets.json", json);
     std::vector<std::filesystem::path> figures;
     if (!args->svg_dir.empty()) {

@@ -80,21 +80,21 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
       if (!suite.available(k))
         std::cerr << "tubecert: " << control::name(k) << " does not run: " << suite.unavailable_reason(k) << "\n";
     kinds = suite.available_of(kinds);
-    if (kinds.empty()) {  // the controller asked for needs a tube that does not fit: a finding
-      const std::vector<io::CheckLine> lines = tube_fit_checks(sets);
-      if (g.json) std::cout << checks_json_text(lines) << "\n";
-      else
-        for (const io::CheckLine& c : lines) std::cout << "[FAIL] " << c.name << ": " << c.detail << "\n";
-      return int(kCertificateFailed);
-    }
     std::vector<io::NamedRun> runs;
     for (control::ControllerKind k : kinds) {
       runs.emplace_back(k, suite.run(k, x0));
       all_hold = all_hold && runs.back().second.all_certificates_hold();
     }
-    const std::string json = (kinds.size() == 1 ? io::simulate_run_json(kinds[0], runs[0].second)
-                                                : io::simulate_runs_json(runs)) + "\n";
+    // One controller or all: the same shape ({"controllers": {NAME: run}}, docs/json.md); the
+    // controllers that cannot run are under "unavailable" with the reason.
+    const std::string json = io::simulate_report_json(p, runs, io::unavailable_controllers(suite)) + "\n";
     write_result(g, "simulate.json", json);
+    if (kinds.empty()) {  // the controller asked for needs a tube that does not fit: a finding
+      if (g.json) std::cout << json;
+      else
+        for (const io::CheckLine& c : tube_fit_checks(sets)) std::cout << "[FAIL] " << c.name << ": " << c.detail << "\n";
+      return int(kCertificateFailed);
+    }
     std::filesystem::path figure;
     if (!a->svg_dir.empty()) {
       figure = std::filesystem::path(a->svg_dir) / "simulate.svg";

@@ -60,19 +60,21 @@ int report_complete(const GlobalOptions& g, const Prepared& P, const eval::Sweep
   e.grid = &P.grid;
   e.sweep = &r;
   e.metrics = &metrics;
+  e.unavailable = io::unavailable_controllers(*P.suite);
   std::vector<control::ControllerKind> kinds;
   for (const eval::ControllerSweep& c : r.controllers) kinds.push_back(c.kind);
   e.checks = tube_fit_checks(P.sets);
   for (io::CheckLine& c : sweep_checks(r, P.grid, metrics, kinds)) e.checks.push_back(std::move(c));
   const std::string json = io::comparison_json(e, false) + "\n";
   write_result(g, "sweep.json", json);
-  if (points) write_result(g, "sweep-points.json", io::sweep_points_json(r, io::file_fingerprint(P.file_bytes)) + "\n");
+  if (points)
+    write_result(g, "sweep-points.json", io::sweep_points_json(r, io::file_fingerprint(P.file_bytes), P.problem) + "\n");
   bool all = true;
   for (const io::CheckLine& c : e.checks) all = all && c.holds;
   if (g.json) {
     std::cout << json;
   } else {
-    std::cout << io::comparison_text(e) << "\n";
+    if (!r.controllers.empty()) std::cout << io::comparison_text(e) << "\n";  // none: the failed check says why
     for (const io::CheckLine& c : e.checks) std::cout << (c.holds ? "[ ok ] " : "[FAIL] ") << c.name << ": " << c.detail << "\n";
     std::cout << "\ntimings:";
     for (const auto& [stage, s] : timer.stages()) std::cout << fmt::format(" {} {:.3f} s;", stage, s);
@@ -114,15 +116,10 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
     // controller does not run, the others do.
     for (const design::TubeSets& t : P.sets)
       if (!t.fits()) std::cerr << "tubecert: finding: " << io::text_escape(a->file) << ": " << t.failure << "\n";
+    // When every controller asked for needs such a tube, the sweep runs none: its result has the
+    // sweep's shape with no controller, the reasons under "unavailable", and the failed check.
     eval::SweepOptions so;
     so.controllers = P.suite->available_of(kinds);
-    if (so.controllers.empty()) {  // every controller asked for needs a tube that does not fit: a finding
-      const std::vector<io::CheckLine> lines = tube_fit_checks(P.sets);
-      if (g.json) std::cout << checks_json_text(lines) << "\n";
-      else
-        for (const io::CheckLine& c : lines) std::cout << "[FAIL] " << c.name << ": " << c.detail << "\n";
-      return int(kCertificateFailed);
-    }
     so.threads = a->sweep.threads_within(g);
     so.shard = *shard;
     so.progress = progress_bar("sweep");
@@ -131,7 +128,7 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
     if (!r) return int(kOk);  // a rank other than 0: rank 0 reports
     timer.mark("sweep");
     if (shard->count > 1) {
-      const std::string json = io::sweep_points_json(*r, io::file_fingerprint(P.file_bytes)) + "\n";
+      const std::string json = io::sweep_points_json(*r, io::file_fingerprint(P.file_bytes), P.problem) + "\n";
       write_result(g, fmt::format("sweep-shard-{}-of-{}.json", shard->index + 1, shard->count), json);
       if (g.json) std::cout << json;
       else

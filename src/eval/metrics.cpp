@@ -213,10 +213,11 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
     const Rational& area = ap->second.volume;
     c.area = to_double(area);
     c.area_pct_of_rmpc_l1 = pct(area);
-    if (control::is_tube(cs.kind) && area_K_H_rmpc && area_K_H_l1) {
-      const Rational& a = cs.kind == control::ControllerKind::Rmpc ? *area_K_H_rmpc : *area_K_H_l1;
-      c.area_K_H = to_double(a);
-      c.area_K_H_pct_of_rmpc_l1 = pct(a);
+    // Its own K_H's volume whenever that is known; the percentage only with RMPC-L1's too (pct).
+    const std::optional<Rational>& own = cs.kind == control::ControllerKind::Rmpc ? area_K_H_rmpc : area_K_H_l1;
+    if (control::is_tube(cs.kind) && own) {
+      c.area_K_H = to_double(*own);
+      c.area_K_H_pct_of_rmpc_l1 = pct(*own);
     }
     m.controllers.push_back(std::move(c));
   }

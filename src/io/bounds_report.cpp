@@ -4,6 +4,7 @@
 
 #include <sstream>
 
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 #include "io/text_escape.h"
 
@@ -135,7 +136,7 @@ std::string bounds_report_text(const Problem& p, const TheoremBounds& B) {
 std::string bounds_report_json(const Problem& p, const TheoremBounds& B, int indent) {
   using nlohmann::json;
   json j;
-  j["problem"] = p.name;
+  put_envelope(j, "bounds", p);
   j["A_m"] = to_json_matrix(B.A_m);
   j["k_g"] = B.k_g;
   j["k_g_exact"] = to_exact_string(B.k_g_exact);

@@ -1,6 +1,7 @@
 // The comparison JSON of docs/evaluation.md (io::comparison_json in evaluation_report.h).
 #include <nlohmann/json.hpp>
 
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 #include "tubecert/io/evaluation_report.h"
 
@@ -11,6 +12,7 @@ using nlohmann::json;
 namespace {
 
 json maybe(const std::optional<double>& v) { return v ? json(*v) : json(nullptr); }
+json maybe_bool(const std::optional<bool>& v) { return v ? json(*v) : json(nullptr); }
 
 json point_json(const eval::Grid& grid, std::int64_t id) {
   return {{"id", id}, {"x", to_json_vector(grid.points.row(id).transpose())}};
@@ -22,6 +24,8 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
   const eval::SweepResult& s = *e.sweep;
   const eval::Metrics& m = *e.metrics;
   json j;
+  // `merge` prints this object too: it is the unsplit sweep's result, byte for byte.
+  put_envelope(j, "sweep", e.design->problem);
   j["grid_step"] = to_double(s.grid_step);
   j["grid_step_exact"] = s.grid_step.get_str();
   j["n_grid"] = s.n_grid;
@@ -37,8 +41,8 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
     o["n_feasible_outer"] = c.n_feasible_outer;
     o["area"] = c.area;  // an n-D volume for n != 2 (top-level "measure")
     o["area_pct_of_rmpc_l1"] = maybe(c.area_pct_of_rmpc_l1);
-    if (c.area_K_H) {
-      o["area_K_H"] = *c.area_K_H;
+    if (control::is_tube(c.kind)) {  // null when not known (a K_H volume that was not computed)
+      o["area_K_H"] = maybe(c.area_K_H);
       o["area_K_H_pct_of_rmpc_l1"] = maybe(c.area_K_H_pct_of_rmpc_l1);
     }
     o["final_error_min"] = maybe(c.final_error_min);
@@ -49,6 +53,9 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
     cs[control::name(c.kind)] = std::move(o);
   }
   j["controllers"] = std::move(cs);
+  json why = json::object();
+  for (const auto& [k, reason] : e.unavailable) why[control::name(k)] = reason;
+  j["unavailable"] = std::move(why);
 
   json sub = json::object();
   for (const auto& [zeta, row] : m.sublevel) {
@@ -58,8 +65,8 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
       z[control::name(m.controllers[c].kind)] = {{"area", l.area},
                                                  {"n_points", l.n_points},
                                                  {"pct", maybe(l.pct)},
-                                                 {"subset_of_rmpc_l1", l.subset_of_rmpc_l1},
-                                                 {"superset_of_rmpc_l1", l.superset_of_rmpc_l1}};
+                                                 {"subset_of_rmpc_l1", maybe_bool(l.subset_of_rmpc_l1)},
+                                                 {"superset_of_rmpc_l1", maybe_bool(l.superset_of_rmpc_l1)}};
     }
     sub[zeta] = std::move(z);
   }
@@ -134,7 +141,8 @@ std::string comparison_text(const Evaluation& e) {
       t += fmt::format("{:<6}", zeta);
       for (const eval::SublevelMetrics& l : row)
         t += fmt::format(" {:>20}",
-                         fmt::format("{:.4g} {}{} {}", l.area, opt_num(l.pct, "{:.3g}"), l.pct ? "%" : "", l.subset_of_rmpc_l1 ? "⊆" : "⊄"));
+                         fmt::format("{:.4g} {}{} {}", l.area, opt_num(l.pct, "{:.3g}"), l.pct ? "%" : "",
+                                     !l.subset_of_rmpc_l1 ? "-" : *l.subset_of_rmpc_l1 ? "⊆" : "⊄"));
       t += "\n";
     }
   }

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 #include "io/text_escape.h"
 
@@ -60,8 +61,7 @@ json qvec_exact_json(const QVector& v) {
 
 json report_json_impl(const Problem& p, const eval::DisturbanceSetup& s, const eval::DisturbanceReport& rep) {
   json out;
-  out["problem"] = p.name;
-  out["file"] = p.source_file;
+  io::put_envelope(out, "disturbance", p);
   out["k_g"] = s.design.k_g;
   out["b_l1"] = io::to_json_vector(s.design.b_l1);
   out["reference_interval"] = {s.r_lo, s.r_hi};

@@ -139,6 +139,8 @@ class HtmlWriter : public Writer {
 
 std::string num(double v, int digits = 6) { return fmt::format("{:.{}g}", v, digits); }
 std::string pct(double v) { return fmt::format("{:.2f} %", v); }
+// A containment that was decided, or "—" when it was not (RMPC-L1 not swept).
+std::string yes_no(const std::optional<bool>& v) { return !v ? "—" : *v ? "yes" : "no"; }
 std::string opt(const std::optional<double>& v, int digits = 4) { return v ? num(*v, digits) : std::string("—"); }
 Cell num_cell(std::string s) { return Cell(std::move(s), "num"); }
 
@@ -234,7 +236,7 @@ void write_sublevel(Writer& w, const eval::Metrics& m) {
     std::vector<Cell> cells{Cell(zeta)};
     for (const eval::SublevelMetrics& s : row)
       cells.push_back(Cell(fmt::format("{}\n{} · ⊆ {} · ⊇ {}", num(s.area), s.pct ? pct(*s.pct) : "—",
-                                       s.subset_of_rmpc_l1 ? "yes" : "no", s.superset_of_rmpc_l1 ? "yes" : "no"),
+                                       yes_no(s.subset_of_rmpc_l1), yes_no(s.superset_of_rmpc_l1)),
                            "num"));
     t.rows.push_back(std::move(cells));
   }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 #include "io/text_escape.h"
 
@@ -50,7 +51,7 @@ std::string l1_run_report_json(const Problem& p, const eval::DisturbanceSetup& s
   const int max_step = sum.max_step, x_outside = sum.x_outside, u_outside = sum.u_outside;
   const bool x0_in_X = sum.x0_in_X, theta_in = sum.theta_in;
   json j;
-  j["problem"] = p.name;
+  io::put_envelope(j, "simulate-l1", p);
   j["x0"] = io::to_json_vector(sc.x0);
   j["theta"] = io::to_json_vector(sc.theta);
   j["xi"] = sc.xi;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 #include "io/svg_plot.h"
 #include "io/text_escape.h"
@@ -310,18 +311,20 @@ std::string svg_figure_impl(const Problem& p, const design::TubeSets& r) {
 }  // namespace
 
 std::string sets_report_json(const design::Design& d, const std::vector<design::TubeSets>& sets, bool exact,
-                             double seconds, int indent) {
+                             double seconds, const std::vector<std::pair<std::string, std::string>>& findings,
+                             int indent) {
   const Problem& p = d.problem;
-  bool all = true;
+  bool all = findings.empty();
   for (const design::TubeSets& t : sets) all = all && t.sets.all_certificates_hold();
   nlohmann::json j;
-  j["problem"] = p.name;
-  j["file"] = p.source_file;
+  put_envelope(j, "sets", p);
   j["numbers"] = "sets computed and certified in exact rational arithmetic; decimals are the nearest doubles; "
                  "K is a double LQR gain (see K_note) taken exactly";
   j["input_constraint"] = {{"V", {to_double(p.V.lo), to_double(p.V.hi)}},
                            {"note", "the MPC layer constrains its own signal v to V (METHOD §4)"}};
   for (const design::TubeSets& t : sets) j[t.model.key] = model_json(t, exact);
+  // A model whose tube does not fit has no sets: its entry says so, with the reason.
+  for (const auto& [key, reason] : findings) j[key] = {{"sets", nullptr}, {"finding", reason}};
   j["all_certificates_hold"] = all;
   j["seconds"] = seconds;
   return dump_json(j, indent);

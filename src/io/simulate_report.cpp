@@ -7,6 +7,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 #include "io/svg_plot.h"
 #include "io/text_escape.h"
@@ -81,14 +82,28 @@ std::string simulate_run_json(control::ControllerKind kind, const sim::ClosedLoo
   return dump_json(j, indent);
 }
 
-std::string simulate_runs_json(const std::vector<NamedRun>& runs, int indent) {
+std::string simulate_report_json(const Problem& problem, const std::vector<NamedRun>& runs,
+                                 const std::vector<UnavailableController>& unavailable, int indent) {
+  json j;
+  put_envelope(j, "simulate", problem);
   json all = json::object();
   for (const auto& [k, r] : runs) {
-    json j = run_json(r);
-    j["controller"] = control::name(k);
-    all[control::name(k)] = j;
+    json one = run_json(r);
+    one["controller"] = control::name(k);
+    all[control::name(k)] = std::move(one);
   }
-  return dump_json(json{{"controllers", all}}, indent);
+  j["controllers"] = std::move(all);
+  json why = json::object();
+  for (const auto& [k, reason] : unavailable) why[control::name(k)] = reason;
+  j["unavailable"] = std::move(why);
+  return dump_json(j, indent);
+}
+
+std::vector<UnavailableController> unavailable_controllers(const control::ControllerSuite& suite) {
+  std::vector<UnavailableController> out;
+  for (control::ControllerKind k : control::kAllControllers)
+    if (!suite.available(k)) out.emplace_back(k, suite.unavailable_reason(k));
+  return out;
 }
 
 std::string simulate_report_text(const design::Design& d, const std::vector<NamedRun>& runs) {

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tubecert/problem.h"
+#include "io/json_envelope.h"
 #include "io/json_util.h"
 
 namespace tubecert::io {
@@ -208,8 +209,11 @@ void check_sweep_records(const eval::SweepResult& sweep, int N, const std::vecto
   }
 }
 
-std::string sweep_points_json(const eval::SweepResult& s, const std::string& fingerprint, int indent) {
+namespace {
+
+json points_json(const eval::SweepResult& s, const std::string& fingerprint, const Problem* problem) {
   json j;
+  if (problem) put_envelope(j, "sweep", *problem);
   j["format"] = kFormat;
   j["problem_fingerprint"] = fingerprint;
   j["grid_step"] = s.grid_step.get_str();
@@ -229,7 +233,18 @@ std::string sweep_points_json(const eval::SweepResult& s, const std::string& fin
     cs.push_back(std::move(o));
   }
   j["controllers"] = std::move(cs);
-  return dump_json(j, indent);
+  return j;
+}
+
+}  // namespace
+
+std::string sweep_points_json(const eval::SweepResult& s, const std::string& fingerprint, int indent) {
+  return dump_json(points_json(s, fingerprint, nullptr), indent);
+}
+
+std::string sweep_points_json(const eval::SweepResult& s, const std::string& fingerprint, const Problem& problem,
+                              int indent) {
+  return dump_json(points_json(s, fingerprint, &problem), indent);
 }
 
 eval::SweepResult sweep_from_json(const std::string& text, const std::string& file, std::string* fingerprint) {
@@ -264,8 +279,15 @@ eval::SweepResult sweep_from_json(const std::string& text, const std::string& fi
     }
   };
   try {
-    only_keys(j, {"format", "problem_fingerprint", "grid_step", "n_grid", "n_points", "shard", "qp_count", "controllers"},
+    only_keys(j, {"format", "problem_fingerprint", "grid_step", "n_grid", "n_points", "shard", "qp_count", "controllers",
+                  "command", "problem", "problem_file", "tubecert_version"},
               "");
+    // The envelope (docs/json.md) is optional: a part ties itself to the problem by its
+    // fingerprint, not by a name or a path, which may differ between the machines of the shards.
+    if (j.contains("command") && j["command"] != "sweep")
+      throw bad("command", "\"sweep\" (a part written by tubecert sweep --shard)", j["command"].dump());
+    for (const char* key : {"problem", "problem_file", "tubecert_version"})
+      if (j.contains(key) && !j[key].is_string()) throw bad(key, "a string", j[key].dump());
     *fingerprint = j.at("problem_fingerprint").get<std::string>();
     const std::string step = j.at("grid_step").get<std::string>();
     const std::optional<Rational> q = parse_decimal(step);

@@ -55,8 +55,8 @@ struct SublevelMetrics {
   std::int64_t n_points = 0;
   double area = 0;
   std::optional<double> pct;  ///< 100 · area / (RMPC-L1's area at ζ); none when that is 0
-  bool subset_of_rmpc_l1 = false;  ///< V_δ(ζ) ⊆ RMPC-L1's V_δ(ζ)
-  bool superset_of_rmpc_l1 = false;  ///< RMPC-L1's V_δ(ζ) ⊆ V_δ(ζ)
+  /// V_δ(ζ) ⊆ RMPC-L1's V_δ(ζ), and RMPC-L1's ⊆ this; none when RMPC-L1 was not swept.
+  std::optional<bool> subset_of_rmpc_l1, superset_of_rmpc_l1;
 };
 
 struct Validation {

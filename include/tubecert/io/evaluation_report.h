@@ -34,6 +34,9 @@ struct Evaluation {
   std::vector<std::pair<std::string, double>> timings;  ///< stage → wall seconds, in run order
   std::string problem_file;            ///< as given on the command line
   std::string version;                 ///< tubecert's version
+  /// The controllers of the seven that cannot run on the problem (unavailable_controllers of
+  /// the sweep's suite): "unavailable" in the comparison JSON.
+  std::vector<UnavailableController> unavailable;
 };
 
 struct Figure {
@@ -51,8 +54,9 @@ struct Figure {
 ///   eval_final_error.svg        the final-error distribution per controller (log scale).
 std::vector<Figure> evaluation_figures(const Evaluation& evaluation);
 
-/// The comparison JSON object of docs/evaluation.md ("controllers", "sublevel", "K_H_area",
-/// "validation", "grid_step", "n_grid", "qp_count"; "timings" when with_timings) as text.
+/// The comparison JSON object of docs/evaluation.md and docs/json.md (the envelope of `sweep`,
+/// "controllers", "unavailable", "sublevel", "K_H_area", "validation", "grid_step", "n_grid",
+/// "qp_count"; "timings" when with_timings) as text. The problem is evaluation.design->problem.
 std::string comparison_json(const Evaluation& evaluation, bool with_timings, int indent = 2);
 
 /// The comparison as plain-text tables (the sweep's and merge's text output).

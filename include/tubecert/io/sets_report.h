@@ -10,10 +10,13 @@
 
 namespace tubecert::io {
 
-/// One JSON object: both models' sets, certificates, sources of W and K. `exact` adds every
-/// set as exact rationals under "exact"; `seconds` is the total wall time.
+/// One JSON object (docs/json.md): the envelope, both models' sets, certificates, sources of W
+/// and K. `exact` adds every set as exact rationals under "exact"; `seconds` is the total wall
+/// time. A model of `findings` (model key, reason: its tube does not fit) is given as
+/// {"sets": null, "finding": reason}, and all_certificates_hold is then false.
 std::string sets_report_json(const design::Design& design, const std::vector<design::TubeSets>& sets, bool exact,
-                             double seconds, int indent = 2);
+                             double seconds, const std::vector<std::pair<std::string, std::string>>& findings = {},
+                             int indent = 2);
 
 /// The text report.
 std::string sets_report_text(const design::Design& design, const std::vector<design::TubeSets>& sets,

@@ -14,10 +14,18 @@ namespace tubecert::io {
 
 using NamedRun = std::pair<control::ControllerKind, sim::ClosedLoopRun>;
 
-/// One controller's run as the JSON object of docs/controllers.md.
+/// A controller that cannot run on the problem, with the reason (its tube does not fit, or
+/// there is no nominal terminal set).
+using UnavailableController = std::pair<control::ControllerKind, std::string>;
+
+/// One controller's run as the JSON object of docs/controllers.md (an entry of "controllers" below).
 std::string simulate_run_json(control::ControllerKind kind, const sim::ClosedLoopRun& run, int indent = 2);
-/// {"controllers": {NAME: {…}, …}} for several runs.
-std::string simulate_runs_json(const std::vector<NamedRun>& runs, int indent = 2);
+/// The simulate object of docs/json.md, for one run or several: the envelope,
+/// "controllers": {NAME: {…}, …} and "unavailable": {NAME: reason, …}.
+std::string simulate_report_json(const Problem& problem, const std::vector<NamedRun>& runs,
+                                 const std::vector<UnavailableController>& unavailable, int indent = 2);
+/// The controllers of the seven that `suite` cannot run, in the order of kAllControllers.
+std::vector<UnavailableController> unavailable_controllers(const control::ControllerSuite& suite);
 
 /// The text report: per controller the verdicts, final error, cost, certificates.
 std::string simulate_report_text(const design::Design& design, const std::vector<NamedRun>& runs);

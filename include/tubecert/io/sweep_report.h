@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tubecert/eval/sweep.h"
+#include "tubecert/problem.h"
 
 namespace tubecert::io {
 
@@ -18,6 +19,10 @@ std::string file_fingerprint(const std::string& bytes);
 /// The sweep (one shard or the whole) with every point's outcome, columnar per controller.
 /// `problem_fingerprint` is file_fingerprint of the problem file.
 std::string sweep_points_json(const eval::SweepResult& sweep, const std::string& problem_fingerprint, int indent = -1);
+/// The same opened by the envelope of docs/json.md (command "sweep", the problem's name and
+/// file, the version): what `sweep --shard i/N` and `--points` write.
+std::string sweep_points_json(const eval::SweepResult& sweep, const std::string& problem_fingerprint,
+                              const Problem& problem, int indent = -1);
 
 /// Reads sweep_points_json back. Throws InputError naming `file` and the key on anything
 /// malformed (wrong types, lengths, unknown controller names, counts out of range);
