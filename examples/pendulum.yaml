@@ -21,7 +21,7 @@ plant:
 constraints:
   X: {box: {lo: [-0.5, -2], hi: [0.5, 2]}}
   U: {lo: -3, hi: 3}           # plant input u
-  V: {lo: -0.5, hi: 0.5}       # outer signal v = r (METHOD §4)
+  V: {lo: -0.5, hi: 0.5}       # outer signal v = r (docs/method.md §4)
 
 uncertainty:
   theta: {lo: [-1, -0.2], hi: [1, 0.2]}

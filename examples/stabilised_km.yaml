@@ -1,7 +1,7 @@
 # A second example (not from the literature): an open-loop unstable plant that the ℓ1
 # layer's static feedback k_m stabilises, a strictly proper filter, a non-box X and an
 # outer-signal bound V tighter than U. It exercises the paths the reference example does
-# not: k_m ≠ 0 (u and v differ, METHOD §4), an H-polytope X, a state-space filter.
+# not: k_m ≠ 0 (u and v differ, docs/method.md §4), an H-polytope X, a state-space filter.
 name: stabilised_km
 
 plant:
@@ -15,7 +15,7 @@ constraints:
   X: {A: [[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [-1, -1]],   # |x1| <= 4, |x2| <= 4,
       b: [4, 4, 4, 4, 5, 5]}                                   # |x1 + x2| <= 5
   U: {lo: -3, hi: 3}           # plant input u
-  V: {lo: -2, hi: 2}           # outer signal v = r (METHOD §4)
+  V: {lo: -2, hi: 2}           # outer signal v = r (docs/method.md §4)
 
 uncertainty:
   theta: {lo: [-0.05, -0.05], hi: [0.05, 0.05]}

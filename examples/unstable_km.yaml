@@ -1,5 +1,5 @@
 # A second problem for the ℓ1 analysis: an open-loop UNSTABLE plant made Schur stable by the
-# static feedback of the ℓ1 layer, k_m ≠ 0 (METHOD (M3)), with a STRICTLY PROPER filter C,
+# static feedback of the ℓ1 layer, k_m ≠ 0 (docs/method.md (M3)), with a STRICTLY PROPER filter C,
 # so that every premise of the theory, including the causality of H1 (M16), holds.
 # Format: docs/problem-file.md (as examples/reference.yaml). Numbers are read exactly.
 name: unstable_km
@@ -15,7 +15,7 @@ plant:                         # (M1)  x(k+1) = A x(k) + b (u(k) + θᵀx(k) + �
 constraints:
   X: {box: {lo: [-2, -2], hi: [2, 2]}}
   U: {lo: -10, hi: 10}         # plant input u = -k_mᵀx + u_a
-  V: {lo: -2, hi: 2}           # the outer controller's signal = the ℓ1 reference r (METHOD §4)
+  V: {lo: -2, hi: 2}           # the outer controller's signal = the ℓ1 reference r (docs/method.md §4)
 
 uncertainty:                   # (M2)
   # Small enough for the theory: λθ = ‖G‖ Lθ ≈ 2.81 · 0.06 < 1 (M10) and Assumption A2,

@@ -1,4 +1,4 @@
-// The inequalities of the ℓ1 analysis (METHOD §2.5 and the proof steps behind it), one
+// The inequalities of the ℓ1 analysis (docs/method.md §2.5 and the proof steps behind it), one
 // function per inequality, evaluated on observed data.
 //
 // Every check takes the quantities it tests as inputs — the analysis constants (γ0, P, μ,
@@ -6,7 +6,7 @@
 // caller (or a test) can feed deliberately wrong ones and see the check fail. Nothing here
 // simulates; proofs_check/engine.h runs the loop and calls these.
 //
-// Conventions (METHOD §2): ρ = [θ; ξ] the true parameters, ρ̂ = [θ̂; ξ̂] the estimate,
+// Conventions (docs/method.md §2): ρ = [θ; ξ] the true parameters, ρ̂ = [θ̂; ξ̂] the estimate,
 // ρ̃ = ρ̂ − ρ, φ(k) = [x(k); 1], ε(k) = ρ̃(k)ᵀφ(k) = θ̃ᵀx(k) + ξ̃, x̃ = x̂ − x (M8),
 // V_ρ = ρ̃ᵀρ̃, V_x = ln(1 + μ x̃ᵀP x̃), V = V_x + τ V_ρ. Norms: ‖·‖∞ for states (as in
 // (M14)–(M18)), Euclidean for ρ (projection and V_ρ).
@@ -99,7 +99,7 @@ struct AnalysisQuantities {
 
 /// The quantities for a validated problem. γ0 = `gamma0` when given (> 0, any value: the
 /// premise flag gamma0_admissible says whether it is ≥ γ0*), otherwise γ0*. The formulas
-/// are those of METHOD (M11)–(M18), evaluated here from the certified norms in `bounds`
+/// are those of docs/method.md (M11)–(M18), evaluated here from the certified norms in `bounds`
 /// (so at γ0 = γ0* they agree with bounds.xhat_bound, gamma1, … up to rounding).
 AnalysisQuantities analysis_quantities(const Problem& problem, const TheoremBounds& bounds,
                                        std::optional<double> gamma0 = std::nullopt);

@@ -3,7 +3,7 @@
 //
 // A run is the real implementation: adaptive::L1Controller (M3, M5, M6, with its predictor
 // (M8) and ideal model (M9)) driving sim::Plant (M1) with the scenario's θ, ξ. Alongside it
-// the reference system of the γ1/γ2 bounds (METHOD (M17)) is simulated with the same θ, ξ, r:
+// the reference system of the γ1/γ2 bounds (docs/method.md (M17)) is simulated with the same θ, ξ, r:
 //   x_ref(k+1) = A_m x_ref(k) + b (u_ref(k) + θᵀx_ref(k) + ξ),  x_ref(0) = x0,
 //   u_ref      = −C(z)[θᵀx_ref + ξ − k_g r]   (the filter C from zero initial state).
 // Reference-system and ideal-model signals are compared with the ℓ1 part u_a of the plant

@@ -11,7 +11,7 @@
 //                    with levels uniform in V and hold times uniform in 1..max_hold; then
 //                    every closed-loop ReferencePolicy given in `policies`.
 // References live in V, the bound on the outer controller's signal that is the ℓ1 layer's
-// reference (METHOD §4; V defaults to U), because ‖r‖ℓ∞ in the bounds is max |v| over V.
+// reference (docs/method.md §4; V defaults to U), because ‖r‖ℓ∞ in the bounds is max |v| over V.
 //
 // Reproducibility: everything random comes from one std::mt19937_64 seeded with `seed`,
 // drawn in the order parameters, initial states, references, so scenario i is the same for

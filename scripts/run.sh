@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up (scripts/setup.sh) and run the main job on the reference example: `tubecert
-# reproduce`, the whole evaluation of METHOD §5 with its report (bounds, disturbance sets,
+# reproduce`, the whole evaluation of docs/method.md §5 with its report (bounds, disturbance sets,
 # exact sets with certificates, proofs-check, the grid sweep of the seven controllers, the
 # metrics, the trajectory comparison, the figures). The report goes to ./out (override with
 # TUBECERT_OUT): report.html (open it in a browser), report.md, report.json, eval_*.svg.

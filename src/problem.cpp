@@ -294,10 +294,10 @@ class Checker {
     for (Eigen::Index i = 0; i < S.A.rows(); ++i) {
       const bool zero_row = all_zero(S.A.row(i));
       if (origin == Origin::Interior && !zero_row && S.b(i) <= 0)
-        fail(key, "the origin in the interior of the set (METHOD §1)",
+        fail(key, "the origin in the interior of the set (docs/method.md §1)",
              fmt::format("inequality {} of A x <= b has b[{}] = {} <= 0 (0 is not interior)", i, i, num(S.b(i))));
       if (origin == Origin::Member && S.b(i) < 0)
-        fail(key, "a set containing the origin (METHOD §3)",
+        fail(key, "a set containing the origin (docs/method.md §3)",
              fmt::format("inequality {} of A x <= b has b[{}] = {} < 0 (0 is outside)", i, i, num(S.b(i))));
     }
   }
@@ -305,7 +305,7 @@ class Checker {
   void input_interval(const Interval& I, const std::string& key) const {
     if (I.lo > I.hi) fail(key, "an interval with lo <= hi", fmt::format("[{}, {}]", num(I.lo), num(I.hi)));
     if (!(I.lo < 0 && 0 < I.hi))
-      fail(key, "an interval with 0 in its interior (lo < 0 < hi; METHOD §1)",
+      fail(key, "an interval with 0 in its interior (lo < 0 < hi; docs/method.md §1)",
            fmt::format("[{}, {}]", num(I.lo), num(I.hi)));
   }
 
@@ -331,7 +331,7 @@ class Checker {
       }
       const Eigen::Index r = exact_rank(ctrb);
       if (r < n_)
-        fail("plant.b", fmt::format("(A, b) controllable (rank [b, Ab, …, A^{}b] = {}; METHOD §1)", n_ - 1, n_),
+        fail("plant.b", fmt::format("(A, b) controllable (rank [b, Ab, …, A^{}b] = {}; docs/method.md §1)", n_ - 1, n_),
              fmt::format("rank {}", r));
     }
     const QMatrix Am = p.A_m();

@@ -1,4 +1,4 @@
-// Theorem bounds (METHOD §2.5): the H1 construction, cross-checks of the ℓ1 norms against
+// Theorem bounds (docs/method.md §2.5): the H1 construction, cross-checks of the ℓ1 norms against
 // direct simulation of the difference equations, and the absent-quantity logic.
 #include <boost/test/unit_test.hpp>
 

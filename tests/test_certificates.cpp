@@ -1,4 +1,4 @@
-// Certificates (METHOD §6): true on the computed sets, false on deliberately perturbed ones,
+// Certificates (docs/method.md §6): true on the computed sets, false on deliberately perturbed ones,
 // and margins equal to values worked out by hand.
 #include <boost/test/unit_test.hpp>
 

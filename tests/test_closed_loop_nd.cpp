@@ -3,7 +3,7 @@
 // certificates decide x ∈ Z exactly by Z's candidate-normal rows (double_integrator4: 112 and
 // 440 rows) or by LP (three_state: 110 556 rows would be needed, six_state: 27 983 088).
 // Runs from K̄_H must be feasible with every certificate holding (recursive feasibility,
-// METHOD §3), and a tube that is too small must be caught by either engine.
+// docs/method.md §3), and a tube that is too small must be caught by either engine.
 #include <boost/test/unit_test.hpp>
 
 #include "test_polytope_util.h"

@@ -44,7 +44,7 @@ BOOST_AUTO_TEST_CASE(certify_runs_the_model_that_fits_and_fails_on_the_one_that_
   BOOST_TEST(r.status == 1);
   BOOST_TEST(r.out.find("FAIL     sets rmpc_l1: the tube fits in the constraints and a terminal set exists: rmpc_l1: "
                         "U ⊖ ((k_g K − k_mᵀ) Z ⊕ E_u) is empty") != std::string::npos);
-  BOOST_TEST(r.out.find("PASS     sweep RMPC: trajectory certificates (METHOD §6) of every run: 1701 runs, 0 with a "
+  BOOST_TEST(r.out.find("PASS     sweep RMPC: trajectory certificates (docs/method.md §6) of every run: 1701 runs, 0 with a "
                         "failed certificate") != std::string::npos);
   BOOST_TEST(r.out.find("sweep RMPC-L1") == std::string::npos);
   BOOST_TEST(last_line(r.out).rfind("certify FAILED", 0) == 0);

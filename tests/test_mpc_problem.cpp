@@ -1,4 +1,4 @@
-// The condensed MPC / RMPC problems of METHOD §3 (tubecert/mpc/mpc_problem.h): the condensed
+// The condensed MPC / RMPC problems of docs/method.md §3 (tubecert/mpc/mpc_problem.h): the condensed
 // maps against step-by-step simulation, every QP row against the set rows on the simulated
 // trajectory, LQR = unconstrained MPC with the Riccati terminal cost, RMPC with a tiny Z =
 // nominal MPC, rows vs zonotope form of the same Z, size checks, and the reference QP solved

@@ -136,7 +136,7 @@ BOOST_AUTO_TEST_CASE(the_unchanged_shards_merge) {
   const Shards& s = shards();
   const Run r = run("merge " + kRef + " " + sh(s.file[0]) + " " + sh(s.file[1]), s.dir);
   BOOST_TEST(r.status == 0, r.err);
-  BOOST_TEST(r.out.find("validation (METHOD §5)") != std::string::npos);
+  BOOST_TEST(r.out.find("validation (docs/method.md §5)") != std::string::npos);
 }
 
 BOOST_AUTO_TEST_CASE(merge_refuses_records_that_contradict_themselves) {

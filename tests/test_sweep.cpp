@@ -1,4 +1,4 @@
-// The grid sweep and the metrics of METHOD §5 (eval/sweep.h, eval/metrics.h), the certified
+// The grid sweep and the metrics of docs/method.md §5 (eval/sweep.h, eval/metrics.h), the certified
 // floating-point filters they rest on (geometry/filtered_rows.h, mpc farkas_proves_infeasible),
 // and the partial-result JSON (io/sweep_report.h).
 #include <boost/test/unit_test.hpp>

@@ -1,5 +1,5 @@
 // The closed-loop commands in n >= 3 (Z kept as a zonotope). `tubecert sweep` on
-// examples/three_state.yaml: the grid of METHOD §5 in 3-D, the runs certified by Z's exact
+// examples/three_state.yaml: the grid of docs/method.md §5 in 3-D, the runs certified by Z's exact
 // membership test, the validation by that of K_H = K̄_H ⊕ Z (both by LP there). Two independent
 // answers to "is x0 in K_H?" must agree at every grid point: the RMPC's QP (floating point,
 // feasible iff a nominal plan from K̄_H and x0 − x̄0 ∈ Z exist) and the exact test of K̄_H ⊕ Z.

@@ -1,4 +1,4 @@
-// Theorem bounds of METHOD §2.5; see include/tubecert/adaptive/bounds.h.
+// Theorem bounds of docs/method.md §2.5; see include/tubecert/adaptive/bounds.h.
 #include "tubecert/adaptive/bounds.h"
 
 #include <Eigen/Eigenvalues>

@@ -1,4 +1,4 @@
-// tubecert bounds FILE: the theorem-bounds report (METHOD §2.5).
+// tubecert bounds FILE: the theorem-bounds report (docs/method.md §2.5).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -27,7 +27,7 @@ std::function<int(const GlobalOptions&)> setup_bounds(CLI::App& app) {
   auto args = std::make_shared<BoundsArgs>();
   CLI::App* sub = app.add_subcommand(
       "bounds",
-      "Theorem bounds of the l1 adaptive layer (METHOD §2.5): certified l1 norms, lambda_theta, tau, "
+      "Theorem bounds of the l1 adaptive layer (docs/method.md §2.5): certified l1 norms, lambda_theta, tau, "
       "gamma0*, (M15), gamma1, gamma2 and the modeling-error bound (M18) term by term");
   sub->add_option("file", args->file, "Problem file (YAML)")->required();
   sub->add_option("--gamma0", args->gamma0,

@@ -28,7 +28,7 @@ std::function<int(const GlobalOptions&)> setup_proofs_check(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "proofs-check",
       "Simulate the l1 loop over scenarios (vertices and random points of Theta x Xi and X, step and random "
-      "references) and evaluate every inequality of the l1 analysis (METHOD §2.5) at every step: evaluations, "
+      "references) and evaluate every inequality of the l1 analysis (docs/method.md §2.5) at every step: evaluations, "
       "minimum slack, tightness, violations");
   sub->add_option("file", a->file, "Problem file (YAML)")->required();
   sub->add_option("--seed", so.seed, "Seed of every random scenario")->capture_default_str();

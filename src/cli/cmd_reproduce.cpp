@@ -1,4 +1,4 @@
-// tubecert reproduce FILE --out DIR: the whole evaluation of METHOD §5 with its report
+// tubecert reproduce FILE --out DIR: the whole evaluation of docs/method.md §5 with its report
 // (docs/evaluation.md): bounds, disturbance sets, sets with certificates, proofs-check, the
 // sweep, the metrics, the trajectories, the figures, DIR/report.{json,md,html}.
 #include <fmt/format.h>
@@ -122,7 +122,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
             json::parse(io::simulate_report_json(p, e.trajectories, io::unavailable_controllers(exact_suite)));
         for (const auto& [k, run] : e.trajectories)
           if (control::is_tube(k))
-            lines.push_back({fmt::format("trajectory {} from trajectory_x0: its certificates (METHOD §6)", control::name(k)),
+            lines.push_back({fmt::format("trajectory {} from trajectory_x0: its certificates (docs/method.md §6)", control::name(k)),
                              run.all_certificates_hold(), false,
                              fmt::format("{}, final error {:.4g}", run.feasible ? "feasible" : "infeasible", run.final_error)});
         timer.mark("trajectories");

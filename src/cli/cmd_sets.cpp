@@ -1,5 +1,5 @@
 // tubecert sets FILE: the polytopic sets of the tube MPC for both prediction models
-// (METHOD §3, (M20), (M24)) with their certificates (§6). docs/sets.md, docs/certificates.md.
+// (docs/method.md §3, (M20), (M24)) with their certificates (§6). docs/sets.md, docs/certificates.md.
 // The models come from the design stage (design/design.h), the sets from
 // design::compute_tube_sets, the report from io/sets_report.h.
 #include <chrono>
@@ -31,7 +31,7 @@ std::function<int(const GlobalOptions&)> setup_sets(CLI::App& app) {
       "sets",
       "Exact tube-MPC sets for the models (b, W) and (b_l1, W_l1): mRPI outer approximation Z (M20), "
       "tightened X_bar, U_bar, terminal sets, robust controllable sets K_bar_j and K_H (M24), each "
-      "with its certificates (METHOD §6). Exit 1 if a certificate fails.");
+      "with its certificates (docs/method.md §6). Exit 1 if a certificate fails.");
   sub->add_option("file", args->file, "Problem file (YAML)")->required();
   sub->add_flag("--exact", args->exact,
                 "With --json: add every set as exact rationals under \"exact\"; with --mpt3: print fractions");

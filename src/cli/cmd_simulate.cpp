@@ -1,5 +1,5 @@
 // tubecert simulate FILE --controller NAME|all [--x0 …]: closed-loop runs of the seven
-// controllers of METHOD §4 with the trajectory certificates of §6 (docs/controllers.md).
+// controllers of docs/method.md §4 with the trajectory certificates of §6 (docs/controllers.md).
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -31,7 +31,7 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
   auto a = std::make_shared<SimulateArgs>();
   CLI::App* sub = app.add_subcommand(
       "simulate",
-      "Closed-loop runs of LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1 and RMPC-L1 (METHOD §4) on the plant with the true "
+      "Closed-loop runs of LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1 and RMPC-L1 (docs/method.md §4) on the plant with the true "
       "theta, xi: feasibility both ways (plant input in U, outer signal in V), final error, cost, and for RMPC and "
       "RMPC-L1 the trajectory certificates of §6 in exact arithmetic. Exit 1 if a certificate fails.");
   sub->add_option("file", a->file, "Problem file (YAML)")->required();

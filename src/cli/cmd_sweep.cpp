@@ -1,5 +1,5 @@
 // tubecert sweep FILE [--grid-step δ] [--threads T] [--shard i/N] and tubecert merge FILE
-// PART…: the grid evaluation of METHOD §5 (docs/evaluation.md).
+// PART…: the grid evaluation of docs/method.md §5 (docs/evaluation.md).
 #include <fmt/format.h>
 
 #include <iostream>
@@ -87,7 +87,7 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
   auto a = std::make_shared<SweepCmdArgs>();
   CLI::App* sub = app.add_subcommand(
       "sweep",
-      "The grid evaluation of METHOD §5: a certified closed-loop run of every controller from every point of the grid "
+      "The grid evaluation of docs/method.md §5: a certified closed-loop run of every controller from every point of the grid "
       "X_delta; feasibility, costs, final errors, certificate verdicts; the metrics (M22)-(M24) and the validation. "
       "Deterministic: the same JSON for any --threads and any --shard split. Exit 1 if a certificate or the "
       "validation fails.");

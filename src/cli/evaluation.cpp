@@ -125,12 +125,12 @@ std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const ev
                             x.size() > 1 ? x(1) : 0.0, cs->points[p].failed_certificate);
       }
     }
-    out.push_back({fmt::format("sweep {}: trajectory certificates (METHOD §6) of every run", control::name(k)),
+    out.push_back({fmt::format("sweep {}: trajectory certificates (docs/method.md §6) of every run", control::name(k)),
                    failed == 0, false, fmt::format("{} runs, {} with a failed certificate{}", runs, failed, first)});
   }
   if (metrics)
     for (const eval::Validation& v : metrics->validation)
-      out.push_back({fmt::format("sweep {}: every feasible grid point lies in K_H (validation, METHOD §5)",
+      out.push_back({fmt::format("sweep {}: every feasible grid point lies in K_H (validation, docs/method.md §5)",
                                  control::name(v.kind)),
                      v.feasible_outside_K_H.empty(), false,
                      fmt::format("{} feasible points outside K_H; {} of {} grid points in K_H were infeasible ({} on "
@@ -236,7 +236,7 @@ std::string timings_json_text(const std::vector<std::pair<std::string, double>>&
 }
 
 std::vector<io::CheckLine> proofs_check_lines(const proofs::ProofsCheckReport& rep) {
-  return {{"proofs-check: every inequality of the l1 analysis (METHOD §2.5) on simulated runs",
+  return {{"proofs-check: every inequality of the l1 analysis (docs/method.md §2.5) on simulated runs",
            rep.violations_premise_holds == 0, false,
            fmt::format("{} scenarios, {} checks, {} violations where the premise holds ({} in all)", rep.scenarios_run,
                        rep.checks.size(), rep.violations_premise_holds, rep.violations_total)}};

@@ -81,7 +81,7 @@ std::vector<io::CheckLine> sweep_checks(const eval::SweepResult& sweep, const ev
                                         const std::optional<eval::Metrics>& metrics,
                                         const std::vector<control::ControllerKind>& kinds);
 
-/// One line per set certificate of METHOD §6, for both tube models ("sets rmpc_l1: A_K Z ⊕ W ⊆ Z"),
+/// One line per set certificate of docs/method.md §6, for both tube models ("sets rmpc_l1: A_K Z ⊕ W ⊆ Z"),
 /// and for a model whose tube does not fit (a stand-in of compute_tube_sets_all) the failing
 /// line of tube_fit_checks instead.
 std::vector<io::CheckLine> set_checks(const std::vector<design::TubeSets>& sets);

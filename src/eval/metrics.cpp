@@ -1,4 +1,4 @@
-// The metrics of METHOD §5 (include/tubecert/eval/metrics.h).
+// The metrics of docs/method.md §5 (include/tubecert/eval/metrics.h).
 #include "tubecert/eval/metrics.h"
 
 #include <algorithm>

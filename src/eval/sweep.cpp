@@ -1,4 +1,4 @@
-// The grid sweep of METHOD §5 (include/tubecert/eval/sweep.h).
+// The grid sweep of docs/method.md §5 (include/tubecert/eval/sweep.h).
 #include "tubecert/eval/sweep.h"
 #include "tubecert/limits.h"
 

@@ -1,4 +1,4 @@
-// Exact certificates (METHOD §6). See include/tubecert/invariance/certificates.h.
+// Exact certificates (docs/method.md §6). See include/tubecert/invariance/certificates.h.
 #include "tubecert/invariance/certificates.h"
 
 #include "tubecert/geometry/polytope_text.h"

@@ -1,4 +1,4 @@
-// Constraint tightening X ⊖ Z, U ⊖ K Z and the admissible set {x ∈ X : K x ∈ U} (METHOD §3).
+// Constraint tightening X ⊖ Z, U ⊖ K Z and the admissible set {x ∈ X : K x ∈ U} (docs/method.md §3).
 #include "tubecert/invariance/tightening.h"
 
 #include <stdexcept>

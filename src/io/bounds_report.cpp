@@ -53,7 +53,7 @@ std::string bounds_report_text(const Problem& p, const TheoremBounds& B) {
   auto line = [&](const std::string& s) { o += s + "\n"; };
   line(fmt::format("tubecert bounds — {} ({})", text_escape(p.name),
                    p.source_file.empty() ? "in memory" : text_escape(p.source_file)));
-  line("Theorem bounds of the l1 adaptive layer (METHOD §2.5). l1 norms are certified upper bounds;");
+  line("Theorem bounds of the l1 adaptive layer (docs/method.md §2.5). l1 norms are certified upper bounds;");
   line("'+-' is the proven accuracy. All bounds below use the upper bounds.");
   line("");
   line("Model (M3, M4)");

@@ -146,7 +146,7 @@ std::string comparison_text(const Evaluation& e) {
       t += "\n";
     }
   }
-  t += "\nvalidation (METHOD §5)\n";
+  t += "\nvalidation (docs/method.md §5)\n";
   for (const eval::Validation& v : m.validation)
     t += fmt::format("  {:<8} feasible outside K_H: {}; in K_H but infeasible: {} (of {} grid points in K_H; {} of them on "
                      "the boundary of K_H)\n",

@@ -167,7 +167,7 @@ Figure sets_figure(const Evaluation& ev) {
   fig.caption = fmt::format(
       "The exact sets of the RMPC-L1 model (A_m, b_l1, W_l1) and the grid points x0 of X_δ (δ = {}) from which the "
       "RMPC-L1 run of N = {} steps is feasible (u(k) ∈ U, x(k+1) ∈ X, every QP feasible); grid points not drawn are "
-      "infeasible. Every feasible point should lie in K_H (the validation of METHOD §5); circled points do not.",
+      "infeasible. Every feasible point should lie in K_H (the validation of docs/method.md §5); circled points do not.",
       to_decimal_string(ev.grid->step, 6), ev.design->problem.N);
   finish(o, f.box.y + f.box.h + 50, fig.caption);
   fig.svg = o.str();

@@ -244,7 +244,7 @@ void write_sublevel(Writer& w, const eval::Metrics& m) {
 }
 
 void write_validation(Writer& w, const Evaluation& ev, const eval::Metrics& m) {
-  w.heading(2, "Validation (METHOD §5)");
+  w.heading(2, "Validation (docs/method.md §5)");
   w.paragraph("Every feasible RMPC (resp. RMPC-L1) grid point must lie in its K_H. Grid points in K_H whose run was "
               "infeasible are listed for information. Points are given as grid index (x1, x2).");
   if (m.validation.empty()) {

@@ -321,7 +321,7 @@ std::string sets_report_json(const design::Design& d, const std::vector<design::
   j["numbers"] = "sets computed and certified in exact rational arithmetic; decimals are the nearest doubles; "
                  "K is a double LQR gain (see K_note) taken exactly";
   j["input_constraint"] = {{"V", {to_double(p.V.lo), to_double(p.V.hi)}},
-                           {"note", "the MPC layer constrains its own signal v to V (METHOD §4)"}};
+                           {"note", "the MPC layer constrains its own signal v to V (docs/method.md §4)"}};
   for (const design::TubeSets& t : sets) j[t.model.key] = model_json(t, exact);
   // A model whose tube does not fit has no sets: its entry says so, with the reason.
   for (const auto& [key, reason] : findings) j[key] = {{"sets", nullptr}, {"finding", reason}};
@@ -338,7 +338,7 @@ std::string sets_report_text(const design::Design& d, const std::vector<design::
   std::string s = fmt::format("tubecert sets: {} ({})\n", text_escape(p.name), text_escape(p.source_file));
   s += "Sets computed and certified in exact rational arithmetic; K is the double LQR gain (rounded as "
        "stated below) taken exactly as the rational it is.\n";
-  s += fmt::format("X = {}; MPC input constraint V = [{}, {}] on the outer signal v (METHOD §4)\n",
+  s += fmt::format("X = {}; MPC input constraint V = [{}, {}] on the outer signal v (docs/method.md §4)\n",
                    box_text(design::to_polytope(p.X)), to_decimal_string(p.V.lo), to_decimal_string(p.V.hi));
   if (!p.k_m.isZero()) s += "Note: k_m != 0, so the plant input u = -k_m^T x + (v or u_a) is not the outer signal v.\n";
   for (const design::TubeSets& t : sets) s += model_text(t);

@@ -1,4 +1,4 @@
-// Benchmark: every set of both prediction models (METHOD §3, (M20), (M24)) with the
+// Benchmark: every set of both prediction models (docs/method.md §3, (M20), (M24)) with the
 // certificates of §6, in exact arithmetic, as `tubecert sets` computes them.
 //
 //   bench_sets [problem.yaml ...] [--repeat N] [--explicit] [--epsilon E]

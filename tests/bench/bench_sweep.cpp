@@ -1,4 +1,4 @@
-// Benchmark of the evaluation of METHOD §5 on the reference example: each stage's wall time
+// Benchmark of the evaluation of docs/method.md §5 on the reference example: each stage's wall time
 // (design, sets, controllers, grid, sweep with 1 and 2 threads, metrics), the QP count and
 // the time per QP, at δ = 0.1 and δ = 0.05 (or the steps given on the command line).
 //

@@ -10,7 +10,7 @@ plant:
 
 constraints:
   X: {box: {lo: [-2, -2], hi: [2, 2]}}   # |position| <= 2, |velocity| <= 2
-  U: {lo: -4, hi: 4}                     # |force| <= 4 (V defaults to U, METHOD §4)
+  U: {lo: -4, hi: 4}                     # |force| <= 4 (V defaults to U, docs/method.md §4)
 
 uncertainty:
   theta: {lo: [-0.1, -0.1], hi: [0.1, 0.1]}   # Θ; L_theta = 0.2 (M2)

@@ -1,4 +1,4 @@
-// The theorem bounds of the discrete-time ℓ1 adaptive controller (METHOD §2.5).
+// The theorem bounds of the discrete-time ℓ1 adaptive controller (docs/method.md §2.5).
 //
 // Every quantity is reported separately so a designer sees which term dominates. ℓ1 norms
 // are certified (lti::l1_norm): `value` is a proven upper bound and `error` the proven
@@ -23,7 +23,7 @@ struct BoundsOptions {
   /// γ0 > γ0*; the bounds are continuous in γ0). Must be > 0 when set.
   std::optional<double> gamma0;
   /// ‖r‖ℓ∞ used in c2, (M15) and (M18). Unset: max |v| over V, the bound on the outer
-  /// controller's signal that is the ℓ1 layer's reference (METHOD §4).
+  /// controller's signal that is the ℓ1 layer's reference (docs/method.md §4).
   std::optional<double> r_inf;
   /// Multiples s of the problem's Lyapunov design matrix R for the sensitivity table
   /// (γ0* and the (M18) total at s·R). Empty: no table.
@@ -100,7 +100,7 @@ struct TheoremBounds {
   std::vector<SensitivityRow> sensitivity;
 };
 
-/// Evaluates every bound of METHOD §2.5 for a validated problem. Throws std::domain_error when
+/// Evaluates every bound of docs/method.md §2.5 for a validated problem. Throws std::domain_error when
 /// a norm cannot be certified (unstable or improper system where a proper one is required), and
 /// LimitError (tubecert/limits.h) when a norm or the free-response peak needs more taps than
 /// lti::L1NormOptions::max_terms allows (a pole too close to the unit circle): the message

@@ -1,4 +1,4 @@
-// The discrete-time ℓ1 adaptive controller (METHOD §2): structure (M3), estimator (M5),
+// The discrete-time ℓ1 adaptive controller (docs/method.md §2): structure (M3), estimator (M5),
 // filtered control law (M6), with the predictor (M8) and the ideal model (M9) tracked
 // alongside for analysis.
 #pragma once
@@ -22,7 +22,7 @@ Rational exact_k_g(const Problem& p);
 /// b_ℓ1 = k_g b of (M4), exactly.
 QVector exact_b_l1(const Problem& p);
 
-/// Everything the ℓ1 loop needs, in double. Sign convention of the ℓ1 layer (METHOD §0):
+/// Everything the ℓ1 loop needs, in double. Sign convention of the ℓ1 layer (docs/method.md §0):
 /// u = −k_mᵀx + u_a, A_m = A − b k_mᵀ.
 struct L1Design {
   Eigen::MatrixXd A_m;       // n×n, Schur stable
@@ -41,7 +41,7 @@ struct L1Design {
 
 /// The ℓ1 adaptive controller as an object that takes x(k) and r(k) and returns u(k).
 ///
-/// Step k (METHOD §2.3), called with the measured x(k) and the reference r(k):
+/// Step k (docs/method.md §2.3), called with the measured x(k) and the reference r(k):
 ///   k ≥ 1: x̂(k)   = A_m x̂(k−1) + b (u_a(k−1) + ρ̂(k−1)ᵀφ(k−1))            (M8)
 ///          x_id(k) = A_m x_id(k−1) + b_ℓ1 r(k−1)                             (M9)
 ///          ρ̂(k)   from ρ̂(k−1), x(k−1), u_a(k−1), x(k) by (M5)

@@ -6,13 +6,13 @@
 //   - the ℓ1 loop in double (A_m, b, k_m, k_g, b_ℓ1 (M4), the filter C(z), Θ×Ξ, ρ̂0) together
 //     with the data its simulations need (vertices of X, the reference interval V);
 //   - k_g and b_ℓ1 exactly;
-//   - the two tube models of METHOD §4, each with its provenance:
+//   - the two tube models of docs/method.md §4, each with its provenance:
 //       rmpc     (A_m, b,    W)      W    = disturbance.W of the problem, else (M21a)
 //       rmpc_l1  (A_m, b_ℓ1, W_ℓ1)   W_ℓ1 = disturbance.W_l1 of the problem, else the
 //                                           experiment (M21b), the box {‖w‖∞ <= max ‖w(k)‖∞}
-//     with the ancillary gain K = dlqr(A_m, B, Q, R) (u = K x, METHOD §0), computed in double
+//     with the ancillary gain K = dlqr(A_m, B, Q, R) (u = K x, docs/method.md §0), computed in double
 //     and taken exactly as the rational those doubles are (docs/geometry.md "Numbers"), the Riccati
-//     solution P_f of the same pair (terminal cost), and the outer-signal bound V (METHOD §4).
+//     solution P_f of the same pair (terminal cost), and the outer-signal bound V (docs/method.md §4).
 #pragma once
 
 #include <Eigen/Core>
@@ -45,7 +45,7 @@ struct TubeModel {
   std::string W_key;           ///< the problem-file key that gives / would override W
   Rational W_margin;           ///< η of DesignOptions::flat_box_margin when a computed box was widened (0: not)
   Polytope X;                  ///< state constraints
-  Polytope V;                  ///< bound on the outer signal v (1-D), METHOD §4
+  Polytope V;                  ///< bound on the outer signal v (1-D), docs/method.md §4
   int H = 9;                   ///< prediction horizon
   Rational epsilon;            ///< ε of (M20)
   Polytope U;                  ///< the plant-input bound (1-D)

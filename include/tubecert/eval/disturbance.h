@@ -1,4 +1,4 @@
-// The disturbance sets of METHOD §4: W of the plain plant (M21a), and the one-step model
+// The disturbance sets of docs/method.md §4: W of the plain plant (M21a), and the one-step model
 // error set W_ℓ1 of the ℓ1 loop, estimated four ways — the published vertex/step experiment
 // (M21b), a randomised estimate with a scenario-style statement, and an adversarial search
 // that tries to break the experiment's box. docs/disturbance.md says what each guarantees.
@@ -7,7 +7,7 @@
 //   w(k) = x(k+1) − ( A_m x(k) + b_ℓ1 r(k) )                                      (M21b)
 // with x from the plant (M1) under the ℓ1 controller (M3, M5, M6), ρ̂(0) = rho_hat0, zero
 // filter state, and k = 0..N−1 for a run of N steps. The reference r(k) is the signal the
-// outer controller sends (r = v of METHOD §4); the estimators other than (M21b) let it range
+// outer controller sends (r = v of docs/method.md §4); the estimators other than (M21b) let it range
 // over the interval [r_lo, r_hi] = V of the problem (the bound on v; V defaults to U).
 // Simulation is in double; W (M21a) is exact.
 #pragma once

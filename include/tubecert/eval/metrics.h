@@ -1,4 +1,4 @@
-// The metrics of METHOD §5 from a sweep: the controllable-set approximation (M22), the
+// The metrics of docs/method.md §5 from a sweep: the controllable-set approximation (M22), the
 // cost sublevel sets (M23), the controllable-set comparison with K_H (M24), the validation
 // and the accuracy, in any dimension: for n ≠ 2 the "areas" of (M22), (M23) are n-D volumes
 // (B(δ) then a polytope inscribed in the ball, ball_polytope) and `planar` is false.

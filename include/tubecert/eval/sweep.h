@@ -1,4 +1,4 @@
-// The grid sweep of METHOD §5: for each controller and each point x0 of the grid X_δ a
+// The grid sweep of docs/method.md §5: for each controller and each point x0 of the grid X_δ a
 // closed-loop run of N steps (sim/closed_loop.h) with the true θ, ξ, reduced to what the
 // evaluation needs (feasibility both ways, costs, final error, certificate verdicts).
 //
@@ -73,7 +73,7 @@ Grid make_grid(const Polytope& X, const Rational& step, const GridOptions& optio
 
 /// The outcome of one controller from one grid point.
 struct PointOutcome {
-  bool feasible = false;        ///< METHOD §5 with the plant input: u(k) ∈ U
+  bool feasible = false;        ///< docs/method.md §5 with the plant input: u(k) ∈ U
   bool feasible_outer = false;  ///< ... with the outer signal: v(k) ∈ V
   /// The first violation that made the point infeasible ("" when feasible): "QP",
   /// "x(k+1) ∈ X", "u(k) ∈ U", and its step k. For "QP", verified tells whether the QP's

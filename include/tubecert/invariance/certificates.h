@@ -1,4 +1,4 @@
-// Certificates (METHOD §6): exact checks that a computed set is what it claims to be.
+// Certificates (docs/method.md §6): exact checks that a computed set is what it claims to be.
 //
 // Every check is a containment "inner ⊆ outer" evaluated in exact rational arithmetic on the
 // canonical H-representation of the outer set (rows scaled to max-norm 1, see polytope.h):

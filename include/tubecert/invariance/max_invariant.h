@@ -1,5 +1,5 @@
 // The maximal positively invariant set of an autonomous linear system inside a polytope
-// (Gilbert and Tan, IEEE TAC 36(9), 1991), as used for the terminal sets of METHOD §3.
+// (Gilbert and Tan, IEEE TAC 36(9), 1991), as used for the terminal sets of docs/method.md §3.
 //
 //   O∞ = {x : A^t x ∈ C for all t >= 0}
 // for x+ = A x and a bounded polytope C. With O_0 = C and O_{t+1} = O_t ∩ A⁻¹(O_t)

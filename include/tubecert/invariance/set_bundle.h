@@ -1,8 +1,8 @@
-// All the sets of the tube MPC for one prediction model (METHOD §3, (M20), (M24)) with their
+// All the sets of the tube MPC for one prediction model (docs/method.md §3, (M20), (M24)) with their
 // certificates (§6): the SetBundle stage of docs/architecture.md "Data flow".
 //
 // Model x+ = A x + B u + w, w ∈ W, ancillary feedback u = K x (A_K = A + B K Schur), state
-// constraint X and input constraint U. In tubecert's composition (METHOD §4) A is A_m, B is
+// constraint X and input constraint U. In tubecert's composition (docs/method.md §4) A is A_m, B is
 // b or b_ℓ1, and U is the bound V on the outer controller's signal v (V defaults to the
 // plant-input bound); the caller chooses. Everything is exact; K usually is a double LQR
 // gain taken exactly (from_double).
@@ -135,7 +135,7 @@ struct SetBundle {
 /// constraints contain no invariant point); IterationLimitError from the iterative parts.
 SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt = {});
 
-/// The certificates of METHOD §6 for the sets of `sets`, in this order:
+/// The certificates of docs/method.md §6 for the sets of `sets`, in this order:
 ///   A_K Z ⊕ W ⊆ Z (facet by facet on Z's H-form when explicit, otherwise through the premise
 ///   of (M20): certify_mrpi_premise);  X̄ ⊕ Z ⊆ X;  V̄ ⊕ K Z ⊆ V (support functions; V is
 ///   SetModel::U, the bound of the model input);  with a plant input: Ū ⊕ (P_x + P_v K) Z [⊕ E] ⊆ U;

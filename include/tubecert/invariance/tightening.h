@@ -1,4 +1,4 @@
-// Constraint tightening of tube MPC (METHOD §3): X̄ = X ⊖ Z and Ū = U ⊖ K Z.
+// Constraint tightening of tube MPC (docs/method.md §3): X̄ = X ⊖ Z and Ū = U ⊖ K Z.
 //
 // P ⊖ Q = {x : x + q ∈ P for all q ∈ Q}, evaluated row by row on P's canonical
 // H-representation: ā_i x <= b_i − h_Q(a_i). Exact. The result may be empty (the tube does

@@ -8,7 +8,7 @@
 
 namespace tubecert::io {
 
-/// Human-readable report: every quantity of METHOD §2.5 with its tag, each term separately.
+/// Human-readable report: every quantity of docs/method.md §2.5 with its tag, each term separately.
 std::string bounds_report_text(const Problem& problem, const TheoremBounds& bounds);
 
 /// One JSON object (docs/bounds.md lists the keys). Absent quantities are null with a

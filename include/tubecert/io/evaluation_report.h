@@ -1,4 +1,4 @@
-// The evaluation report of `tubecert reproduce` (METHOD §5): the figures (SVG), the page
+// The evaluation report of `tubecert reproduce` (docs/method.md §5): the figures (SVG), the page
 // (Markdown and one self-contained HTML file with the tables and the figures inline) and
 // the comparison JSON of docs/evaluation.md.
 #pragma once

@@ -1,4 +1,4 @@
-// Certified ℓ1 norms (the ℓ∞-induced gain, METHOD §0) of stable discrete-time LTI systems.
+// Certified ℓ1 norms (the ℓ∞-induced gain, docs/method.md §0) of stable discrete-time LTI systems.
 //
 // ‖G‖ℓ1 = max over output rows i of Σ_j Σ_{k>=0} |G_ij(k)|, G(0) = D, G(k) = C A^{k−1} B.
 //
@@ -77,7 +77,7 @@ struct L1NormResult {
   double rounding = 0;           // the bound on all rounding errors (max over rows)
 };
 
-/// ‖G‖ℓ1 = max over output rows i of Σ_j Σ_{k≥0} |G_ij(k)| (METHOD §0, the ℓ∞-induced gain).
+/// ‖G‖ℓ1 = max over output rows i of Σ_j Σ_{k≥0} |G_ij(k)| (docs/method.md §0, the ℓ∞-induced gain).
 /// Sums the impulse response until a PROVEN bound on the remaining tail is below the tolerance.
 /// Throws UnstableError (derived from std::domain_error) when A is not Schur stable, and
 /// CertificationError when the norm cannot be certified (max_terms reached, rounding bound above
@@ -91,7 +91,7 @@ L1NormResult l1_norm(const StateSpace& g, const L1NormOptions& opt = {});
 L1NormResult l1_norm(const TransferFunction& tf, const L1NormOptions& opt = {});
 
 /// The ℓ1 norm of the two-sided impulse response of a possibly improper SISO transfer function
-/// (METHOD (M16)–(M17): H1 is improper when the filter has direct feedthrough). With
+/// (docs/method.md (M16)–(M17): H1 is improper when the filter has direct feedthrough). With
 /// d = max(0, −relative degree), the response has d non-causal taps (at times −d..−1) and the
 /// causal ones; the sum of all their absolute values equals the ℓ1 norm of the proper
 /// z^{−d}·tf, which is what is certified (same options, same guarantees as l1_norm()).

@@ -1,7 +1,7 @@
-// The discrete algebraic Riccati equation (LQR gains, MPC terminal costs P_f, METHOD §3) and
+// The discrete algebraic Riccati equation (LQR gains, MPC terminal costs P_f, docs/method.md §3) and
 // the discrete Lyapunov equation (the P of (M11)).
 //
-// Sign convention (METHOD §0): state feedback u = K x, closed loop A + B K.
+// Sign convention (docs/method.md §0): state feedback u = K x, closed loop A + B K.
 #pragma once
 
 #include <Eigen/Core>

@@ -4,7 +4,7 @@
 // p outputs (A n×n, B n×m, C p×n, D p×m), all double. n = 0 is allowed and means a static
 // gain y = D u (A 0×0, B 0×m, C p×0). m = 0 or p = 0 are allowed too (empty systems).
 // Initial state zero unless a caller says otherwise. Transfer matrix G(z) = C (zI − A)⁻¹ B + D;
-// impulse response G(0) = D, G(k) = C A^{k−1} B for k ≥ 1 (METHOD §0).
+// impulse response G(0) = D, G(k) = C A^{k−1} B for k ≥ 1 (docs/method.md §0).
 //
 // Sign conventions: series(first, second) is second ∘ first; feedback() closes u = r + sign·K y
 // (sign = −1 is negative feedback). The MPC layer's state feedback u = K x is a static gain

@@ -18,7 +18,7 @@ constraints:
   X: {box: {lo: [-5, -2], hi: [5, 2]}}   # given "Sets": |x1| <= 5, |x2| <= 2
   U: {lo: -5, hi: 5}                     # given "Sets": |u| <= 5 (plant input)
   # V (bound on the MPC's output, the reference r of the ℓ1 layer) defaults to U
-  # (METHOD §4); given: the MPC and RMPC layers also impose |r| <= 5.
+  # (docs/method.md §4); given: the MPC and RMPC layers also impose |r| <= 5.
 
 uncertainty:                   # (M2)
   theta: {lo: [-0.05, -0.05], hi: [0.05, 0.05]}   # given "Sets": ‖θ‖∞ <= 0.05
@@ -42,7 +42,7 @@ mpc:
 evaluation:
   grid_step: 0.05              # given: δ = 0.05 (0.1 for quick runs)
   sublevels: [10, 20, 30, 40, 50, 60]    # given: ζ ∈ {10, …, 60} (M23)
-  ball_sides: 32               # B(δ) as the inscribed regular 32-gon, the METHOD §5 default (M22)
+  ball_sides: 32               # B(δ) as the inscribed regular 32-gon, the docs/method.md §5 default (M22)
   trajectory_x0: [-3.0, -1.0]  # given: single-trajectory comparison from x0
 
 disturbance:
