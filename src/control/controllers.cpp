@@ -1,8 +1,10 @@
 // The seven controllers of METHOD §4 (include/tubecert/control/controllers.h).
 #include "tubecert/control/controllers.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <tuple>
 #include <stdexcept>
 #include <utility>
 
@@ -47,7 +49,8 @@ bool is_mpc(ControllerKind k) { return k == ControllerKind::Mpc || k == Controll
 bool is_lqr(ControllerKind k) { return k == ControllerKind::Lqr || k == ControllerKind::LqrL1; }
 std::size_t slot(ControllerKind k) { return static_cast<std::size_t>(k); }
 
-// Rows in double, each moved inwards by `backoff` (a distance).
+// Rows in double, each moved inwards by `backoff` (a distance: constraint_backoff times the
+// suite's unit).
 mpc::HRows backed_off(mpc::HRows r, double backoff) {
   for (Eigen::Index i = 0; i < r.A.rows(); ++i) r.b(i) -= backoff * r.A.row(i).norm();
   return r;
@@ -55,6 +58,56 @@ mpc::HRows backed_off(mpc::HRows r, double backoff) {
 
 // The rows of an exact polytope in double, backed off.
 mpc::HRows backed_off_rows(const Polytope& P, double backoff) { return backed_off({P.A_double(), P.b_double()}, backoff); }
+
+// The interval [lo, hi] shrunk by `backoff` at each end, by at most a quarter of its width so
+// that a non-empty interval stays non-empty (a narrow V̄ or Ū relative to the unit).
+std::pair<double, double> backed_off_interval(double lo, double hi, double backoff) {
+  const double b = hi > lo ? std::min(backoff, (hi - lo) / 4) : 0.0;
+  return {lo + b, hi - b};
+}
+
+// The QP `qp` in units of `unit` (a power of two, so exactly): z = unit · z̃. H, C and E stay,
+// g, d, f and the bounds are divided by the unit.
+mpc::Qp in_unit(mpc::Qp qp, double unit) {
+  qp.g /= unit;
+  qp.d /= unit;
+  qp.f /= unit;
+  qp.lo /= unit;
+  qp.hi /= unit;
+  return qp;
+}
+
+// A result for the QP in units of `unit` mapped back to the QP itself (exactly): z and the
+// multipliers times the unit, the objective times its square; the active set and a Farkas
+// certificate are the same for both.
+void from_unit(mpc::QpResult& r, double unit) {
+  r.z *= unit;
+  r.lambda_rows *= unit;
+  r.lambda_bounds *= unit;
+  r.lambda_eq *= unit;
+  r.objective *= unit * unit;
+}
+
+// The sets in units of `unit` (every offset divided by it; exact for a power of two).
+mpc::MpcSets sets_in_unit(mpc::MpcSets s, double unit) {
+  s.state.b /= unit;
+  s.v_lo /= unit;
+  s.v_hi /= unit;
+  s.terminal.b /= unit;
+  s.box_lo /= unit;
+  s.box_hi /= unit;
+  s.mixed.b /= unit;
+  return s;
+}
+
+mpc::TubeSet tube_in_unit(mpc::TubeSet Z, double unit) {
+  if (Z.rows) Z.rows->b /= unit;
+  if (Z.zonotope) {
+    Z.zonotope->c /= unit;
+    Z.zonotope->G /= unit;
+  }
+  return Z;
+}
 
 // v = K x.
 class LqrOuter final : public sim::OuterController {
@@ -73,15 +126,17 @@ class LqrOuter final : public sim::OuterController {
 // Nominal MPC or tube RMPC: one condensed problem, its own solver state and warm start.
 class MpcOuter final : public sim::OuterController {
  public:
-  MpcOuter(std::shared_ptr<const mpc::MpcProblem> problem, const ControllerOptions& options,
-           std::shared_ptr<const ExactTubePlanner> exact = nullptr)
-      : problem_(std::move(problem)), exact_(std::move(exact)), options_(sized(options, *problem_)),
-        solver_(options_.qp.active_set) {
+  // `unit_problem` is `problem` in units of `unit` (the sparse backend solves it); `unit` is
+  // the suite's unit (ControllerSuite::unit()).
+  MpcOuter(std::shared_ptr<const mpc::MpcProblem> problem, std::shared_ptr<const mpc::MpcProblem> unit_problem,
+           double unit, const ControllerOptions& options, std::shared_ptr<const ExactTubePlanner> exact = nullptr)
+      : problem_(std::move(problem)), unit_problem_(std::move(unit_problem)), exact_(std::move(exact)),
+        unit_(unit), options_(sized(options, *problem_, unit)), solver_(options_.qp.active_set) {
     if (options_.backend == mpc::Backend::ActiveSet)
       solver_.setup(problem_->hessian(), problem_->constraint_matrix(), problem_->equality_matrix(),
                     problem_->lower_bounds(), problem_->upper_bounds());
     if (options_.backend == mpc::Backend::Sparse)
-      sparse_ = std::make_unique<mpc::SparseMpcSolver>(*problem_, options_.qp.sparse);
+      sparse_ = std::make_unique<mpc::SparseMpcSolver>(unit_problem_ ? *unit_problem_ : *problem_, options_.qp.sparse);
     g_.setZero(problem_->num_variables());
     d_.setZero(problem_->num_rows());
     f_.setZero(problem_->num_equalities());
@@ -193,8 +248,9 @@ class MpcOuter final : public sim::OuterController {
 
   mpc::QpResult solve(const Eigen::VectorXd& x, bool warm) {
     if (options_.backend == mpc::Backend::Ipopt) return ipopt(x);
-    if (options_.backend == mpc::Backend::Sparse) {  // no warm start
-      mpc::QpResult res = sparse_->solve(x);
+    if (options_.backend == mpc::Backend::Sparse) {  // no warm start; in the unit problem's units
+      mpc::QpResult res = unit_problem_ ? sparse_->solve(x / unit_) : sparse_->solve(x);
+      if (unit_problem_) from_unit(res, unit_);
       check_plan(problem_->make_qp(x), res,
                  "the sparse interior point's solution violates the QP's constraints beyond the active-set "
                  "feasibility tolerance");
@@ -207,10 +263,14 @@ class MpcOuter final : public sim::OuterController {
   // generator form every λ bound may be added and dropped (two_mass_drive's RMPC QP has 704
   // λ's and 92 rows, and hit the default cap of 1000 steps; Ipopt's approximate answer was then
   // taken, a plan outside the tube by 4.6e-8).
-  static ControllerOptions sized(ControllerOptions o, const mpc::MpcProblem& p) {
+  // The feasibility tolerance is a distance in the unit (ControllerSuite::unit()): with a
+  // power-of-two unit the active-set solver then takes every step it would take on the QP in
+  // units of the unit (the two differ by an exact scaling of z, g, d, f and the bounds).
+  static ControllerOptions sized(ControllerOptions o, const mpc::MpcProblem& p, double unit) {
     const Eigen::Index constraints = p.num_rows() + 2 * p.num_variables() + p.num_equalities();
     o.qp.active_set.max_iterations =
         static_cast<int>(std::max<Eigen::Index>(o.qp.active_set.max_iterations, 4 * constraints));
+    o.qp.active_set.feasibility_tolerance *= unit;
     return o;
   }
   // Ipopt's and the sparse interior point's "solved" are to their own tolerances, looser than
@@ -227,8 +287,10 @@ class MpcOuter final : public sim::OuterController {
     res.detail = refusal;
   }
   mpc::QpResult ipopt(const Eigen::VectorXd& x) const {
+    // Ipopt's tolerances are absolute: it solves the QP in units of the unit.
     const mpc::Qp qp = problem_->make_qp(x);
-    mpc::QpResult res = mpc::solve_qp(qp, mpc::Backend::Ipopt, options_.qp);
+    mpc::QpResult res = mpc::solve_qp(in_unit(qp, unit_), mpc::Backend::Ipopt, options_.qp);
+    from_unit(res, unit_);
     check_plan(qp, res, "Ipopt's solution violates the QP's constraints beyond the active-set feasibility tolerance");
     return res;
   }
@@ -248,7 +310,9 @@ class MpcOuter final : public sim::OuterController {
   }
 
   std::shared_ptr<const mpc::MpcProblem> problem_;
+  std::shared_ptr<const mpc::MpcProblem> unit_problem_;  // Backend::Sparse with unit != 1 only
   std::shared_ptr<const ExactTubePlanner> exact_;  // tube RMPC with explicit sets: the exact fallback
+  double unit_ = 1;
   ControllerOptions options_;
   mpc::ActiveSetSolver solver_;
   std::unique_ptr<mpc::SparseMpcSolver> sparse_;  // Backend::Sparse only
@@ -287,7 +351,24 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
   for (std::size_t i = 0; i < 2; ++i) failures_[i] = sets[i].failure;
   const Problem& p = design.problem;
   const sim::Plant plant = sim::Plant::from_problem(p);
-  const double bo = options_.constraint_backoff;
+  // The unit of the QPs' tolerances (unit()): the power of four L with s/8 < L <= s/2, s the
+  // largest |coordinate| of X's bounding box and of V (a power of two, so that scaling by it is
+  // exact; of four, so that L = 1 for every s in [2, 8), i.e. for every shipped example). The
+  // back-off is a distance of constraint_backoff units; the feasibility tolerance too
+  // (MpcOuter::sized).
+  {
+    const auto [qlo, qhi] = sets[0].model.X.bounding_box();
+    const Eigen::VectorXd xlo = to_double(qlo), xhi = to_double(qhi);
+    double size = std::max(std::abs(to_double(p.V.lo)), std::abs(to_double(p.V.hi)));
+    for (Eigen::Index j = 0; j < xlo.size(); ++j) size = std::max({size, std::abs(xlo(j)), std::abs(xhi(j))});
+    int e = 0;
+    std::frexp(size / 2, &e);  // size/2 = f · 2^e with f in [1/2, 1): 2^(e−1) <= size/2 < 2^e
+    const int k = e - 1;       // floor(log2(size/2)), rounded down to an even number
+    unit_ = std::ldexp(1.0, 2 * static_cast<int>(std::floor(k / 2.0)));
+    if (!(std::isfinite(unit_) && unit_ > 0)) unit_ = 1;
+  }
+  const double beta = options_.constraint_backoff;  // relative: the zonotope's shrink factor 1 − β
+  const double bo = beta * unit_;                    // a distance: the rows' and intervals' back-off
   for (ControllerKind k : kAllControllers) {
     const design::TubeSets& ts = has_l1_layer(k) ? sets[1] : sets[0];
     const design::TubeModel& m = ts.model;
@@ -330,8 +411,7 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
       if (is_tube(k)) {
         auto [lo, hi] = ts.sets.U_bar.bounding_box();
         ms.state = backed_off_rows(ts.sets.X_bar, bo);
-        ms.v_lo = to_double(lo(0)) + bo;
-        ms.v_hi = to_double(hi(0)) - bo;
+        std::tie(ms.v_lo, ms.v_hi) = backed_off_interval(to_double(lo(0)), to_double(hi(0)), bo);
         ms.terminal = backed_off_rows(ts.sets.Xf_bar, bo);
         if (!ts.sets.plant_rows.empty()) {
           // The plant input in the tube: rows over (x̄_i, v_i), backed off like the others.
@@ -343,19 +423,22 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
         // A box around X̄, twice as wide and never active, so that every variable is bounded.
         auto [xlo, xhi] = ts.sets.X_bar.bounding_box();
         const Eigen::VectorXd lo_d = to_double(xlo), hi_d = to_double(xhi);
-        const Eigen::VectorXd pad = (hi_d - lo_d).cwiseAbs() + Eigen::VectorXd::Ones(lo_d.size());
+        const Eigen::VectorXd pad = (hi_d - lo_d).cwiseAbs() + Eigen::VectorXd::Constant(lo_d.size(), unit_);
         ms.box_lo = lo_d - pad;
         ms.box_hi = hi_d + pad;
         // Z's H-form with every row backed off, or (Z kept as a zonotope) its generators
-        // scaled by 1 − backoff: an inner zonotope, c + (1 − β) G λ, whose distance to Z's
+        // scaled by 1 − β (unit-free): an inner zonotope, c + (1 − β) G λ, whose distance to Z's
         // boundary absorbs the rounding of the QP's solution.
         const mpc::TubeSet Z =
             ts.sets.explicit_sets
                 ? mpc::TubeSet::from_rows(backed_off_rows(ts.sets.Z, bo))
                 : mpc::TubeSet::from_zonotope(mpc::Zonotope{to_double(ts.sets.Z_zonotope->centre()),
-                                                            (1 - bo) * to_double(ts.sets.Z_zonotope->generators())});
+                                                            (1 - beta) * to_double(ts.sets.Z_zonotope->generators())});
         problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(
             mpc::MpcProblem::tube(pm, ms, Z, m.K_double, options_.problem));
+        if (options_.backend == mpc::Backend::Sparse && unit_ != 1)
+          unit_problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(mpc::MpcProblem::tube(
+              pm, sets_in_unit(ms, unit_), tube_in_unit(Z, unit_), m.K_double, options_.problem));
         // "x ∉ K_H, so the tube QP is infeasible" rests on the sets being what they claim: the
         // planner is used only when every set certificate was evaluated and holds.
         if (ts.sets.explicit_sets && options_.exact_fallback && !ts.sets.certificates.empty() &&
@@ -363,10 +446,12 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
           planners_[slot(k)] = std::make_shared<const ExactTubePlanner>(ts.sets, m.A, m.B, m.K, m.plant_input);
       } else {
         ms.state = backed_off_rows(m.X, bo);
-        ms.v_lo = to_double(p.V.lo) + bo;
-        ms.v_hi = to_double(p.V.hi) - bo;
+        std::tie(ms.v_lo, ms.v_hi) = backed_off_interval(to_double(p.V.lo), to_double(p.V.hi), bo);
         ms.terminal = backed_off_rows(ts.sets.Xf_nominal, bo);
         problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(mpc::MpcProblem::nominal(pm, ms, options_.problem));
+        if (options_.backend == mpc::Backend::Sparse && unit_ != 1)
+          unit_problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(
+              mpc::MpcProblem::nominal(pm, sets_in_unit(ms, unit_), options_.problem));
       }
     }
   }
@@ -385,7 +470,9 @@ void ControllerSuite::require_available(ControllerKind kind) const {
 std::unique_ptr<sim::OuterController> ControllerSuite::make_outer(ControllerKind kind) const {
   require_available(kind);
   if (is_lqr(kind)) return std::make_unique<LqrOuter>(gains_[slot(kind)].row(0));
-  if (problems_[slot(kind)]) return std::make_unique<MpcOuter>(problems_[slot(kind)], options_, planners_[slot(kind)]);
+  if (problems_[slot(kind)])
+    return std::make_unique<MpcOuter>(problems_[slot(kind)], unit_problems_[slot(kind)], unit_, options_,
+                                      planners_[slot(kind)]);
   return nullptr;
 }
 

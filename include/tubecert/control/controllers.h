@@ -11,8 +11,9 @@
 //
 // K is the model's LQR gain (u = K x), the terminal cost its Riccati solution P_f, the stage
 // cost (Q, R) the problem's. The QPs see the exact sets as double rows, each moved inwards by
-// ControllerOptions::constraint_backoff, so that a solution the QP solver accepts (to its
-// feasibility tolerance) lies inside the exact sets and the solver checks of the run
+// ControllerOptions::constraint_backoff times the problem's unit (ControllerSuite::unit(), so
+// that the tolerances scale with the data), so that a solution the QP solver accepts (to its
+// feasibility tolerance, in the same unit) lies inside the exact sets and the solver checks of the run
 // certificates (x − x̄0* ∈ Z, x̄0* ∈ X̄) are not failed by rounding (docs/controllers.md). When
 // Z is kept as a zonotope (n >= 3) the RMPC QPs take it in generator form with the generators
 // scaled by 1 − constraint_backoff, and the run certificates decide x ∈ Z exactly by Z's
@@ -65,11 +66,13 @@ struct ControllerOptions {
   mpc::MpcProblemOptions problem;
   /// Start each QP from the previous step's active set (changes iterations, not answers).
   bool warm_start = true;
-  /// Every inequality row a x <= b of a QP set becomes a x <= b − backoff·‖a‖₂ (a distance),
-  /// and the input interval shrinks by backoff at each end; a zonotope Z = c + G[−1, 1]^g
-  /// becomes c + (1 − backoff) G [−1, 1]^g. Must exceed the QP solver's
-  /// feasibility tolerance (ActiveSetOptions::feasibility_tolerance, in the decision space)
-  /// by a margin; it makes the controllers conservative by that distance.
+  /// Relative to the suite's unit L (ControllerSuite::unit(), a power of four between an eighth
+  /// and a half of the size of X and V; 1 on the shipped examples): every inequality row a x <= b of a QP
+  /// set becomes a x <= b − backoff·L·‖a‖₂ (a distance of backoff units), and the input
+  /// interval shrinks by backoff·L at each end (by at most a quarter of its width); a zonotope
+  /// Z = c + G[−1, 1]^g becomes c + (1 − backoff) G [−1, 1]^g. Must exceed the QP solver's
+  /// feasibility tolerance (ActiveSetOptions::feasibility_tolerance, in the same unit) by a
+  /// margin; it makes the controllers conservative by that distance.
   double constraint_backoff = 1e-7;
   /// What a run keeps (per-step plans or only the verdicts).
   sim::RecordLevel record = sim::RecordLevel::Full;
@@ -116,11 +119,21 @@ class ControllerSuite {
   /// The available ones of `kinds`, in their order.
   std::vector<ControllerKind> available_of(const std::vector<ControllerKind>& kinds) const;
   const ControllerOptions& options() const { return options_; }
+  /// The unit of the QPs' tolerances: the power of four L with s/8 < L <= s/2, s the largest
+  /// |coordinate| of X's bounding box and of V (L = 1 for s in [2, 8): the reference example,
+  /// s = 5, and every shipped example, whose QPs are those of absolute tolerances). The
+  /// back-off is constraint_backoff·L, the active-set feasibility tolerance (and the measure an
+  /// interior-point plan must meet) ActiveSetOptions::feasibility_tolerance·L, and Ipopt and the
+  /// sparse backend solve the QP with z, g, d, f and the bounds divided by L: a problem written in
+  /// other units (x, u, ξ scaled alike) gets the same relative tolerances, within a factor 4.
+  double unit() const { return unit_; }
 
  private:
   ControllerOptions options_;
   std::vector<sim::ClosedLoopSpec> specs_;  // indexed by ControllerKind
   std::array<std::shared_ptr<const mpc::MpcProblem>, 7> problems_;
+  std::array<std::shared_ptr<const mpc::MpcProblem>, 7> unit_problems_;  // Backend::Sparse, unit_ != 1
+  double unit_ = 1;
   std::array<std::shared_ptr<const ExactTubePlanner>, 7> planners_;
   std::array<Eigen::MatrixXd, 7> gains_;
   void require_available(ControllerKind kind) const;  // std::invalid_argument unless available
