@@ -1,4 +1,4 @@
-// The seven controllers of METHOD §4 (include/tubecert/control/controllers.h).
+// The seven controllers of docs/method.md §4 (include/tubecert/control/controllers.h).
 #include "tubecert/control/controllers.h"
 
 #include <algorithm>

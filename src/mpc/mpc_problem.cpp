@@ -1,4 +1,4 @@
-// Condensing of the MPC problems of METHOD §3 into the QP of qp.h (mpc_problem.h).
+// Condensing of the MPC problems of docs/method.md §3 into the QP of qp.h (mpc_problem.h).
 #include "tubecert/mpc/mpc_problem.h"
 
 #include <fmt/format.h>

@@ -215,7 +215,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
   ClosedLoopRun run;
   run.x0 = x0;
   run.x.push_back(x0);
-  // Certificates are the tube's claims (METHOD §6): only tube runs have them. The other
+  // Certificates are the tube's claims (docs/method.md §6): only tube runs have them. The other
   // controllers promise nothing, so a violation there is a verdict (infeasible), not a finding.
   CertificateLog log;
   const bool certify = spec.tube.has_value();

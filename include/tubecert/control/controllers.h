@@ -1,4 +1,4 @@
-// The seven controllers of METHOD §4, each built from a Design and its tube sets:
+// The seven controllers of docs/method.md §4, each built from a Design and its tube sets:
 //
 //   name      outer         inner   model B   W       sets (model's SetBundle)
 //   LQR       LQR  v = K x  none    b         W       —

@@ -1,4 +1,4 @@
-// The finite-horizon MPC problems of METHOD §3 (nominal MPC and tube RMPC) as condensed QPs
+// The finite-horizon MPC problems of docs/method.md §3 (nominal MPC and tube RMPC) as condensed QPs
 // in the form of qp.h.
 //
 // Prediction model (M19 without w): x̄_{i+1} = A x̄_i + B v_i, one input (B is n×1). Cost
@@ -25,7 +25,7 @@
 // ½ ε ‖λ‖² in the zonotope form). H = 2(ΨᵀQ̄Ψ + R·I_v) with Ψ the map z ↦ (x̄_0, …, x̄_H) and
 // Q̄ = blkdiag(Q, …, Q, P_f).
 //
-// Applied input (METHOD §3, sign convention u = K x of §0): nominal MPC v_0*; RMPC
+// Applied input (docs/method.md §3, sign convention u = K x of §0): nominal MPC v_0*; RMPC
 // v_0* + K (x − x̄0*).
 //
 // Row removal: a condensed row is dropped only when it is identically satisfied, i.e. its
@@ -64,7 +64,7 @@ struct Zonotope {
   Eigen::MatrixXd G;
 };
 
-/// The prediction model and cost of METHOD §3 (M19 without the disturbance).
+/// The prediction model and cost of docs/method.md §3 (M19 without the disturbance).
 struct PredictionModel {
   Eigen::MatrixXd A;    // n×n (A_m)
   Eigen::MatrixXd B;    // n×1 (b or b_ℓ1)
@@ -228,7 +228,7 @@ class MpcProblem {
 
   /// The constant of the objective: xᵀ Φᵀ Q̄ Φ x (nominal MPC), 0 (tube).
   double objective_constant(const Eigen::Ref<const Eigen::VectorXd>& x) const;
-  /// J of METHOD §3 at z for the state x (without the ½ ε ‖λ‖² of the zonotope form).
+  /// J of docs/method.md §3 at z for the state x (without the ½ ε ‖λ‖² of the zonotope form).
   double cost(const Eigen::Ref<const Eigen::VectorXd>& z, const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
   // ---- decoding ----

@@ -1,7 +1,7 @@
-// Closed-loop runs of any controller of METHOD §4 on the plant (M1), with the trajectory
+// Closed-loop runs of any controller of docs/method.md §4 on the plant (M1), with the trajectory
 // certificates of §6 evaluated at every step in exact arithmetic.
 //
-// Composition (METHOD §4). An outer controller (LQR, nominal MPC or tube RMPC) maps x(k) to
+// Composition (docs/method.md §4). An outer controller (LQR, nominal MPC or tube RMPC) maps x(k) to
 // its signal v(k); without an ℓ1 layer the plant input is u(k) = −k_mᵀx(k) + v(k), with one
 // it is u(k) = −k_mᵀx(k) + u_a(k) where v(k) is the reference r(k) of (M6). No outer
 // controller means v ≡ 0 (the "ℓ1 AC" row of the table).
@@ -123,7 +123,7 @@ struct ClosedLoopSpec {
   Polytope X;                    ///< state constraints (exact)
   Interval U;                    ///< plant-input bound
   Interval V;                    ///< outer-signal bound
-  Eigen::MatrixXd Q;             ///< stage weights of V_N (METHOD §5)
+  Eigen::MatrixXd Q;             ///< stage weights of V_N (docs/method.md §5)
   double R = 1;
   int N = 15;                    ///< steps
   QMatrix A, B;                  ///< the prediction model of w(k): (A_m, b) or (A_m, b_ℓ1), exact
