@@ -35,6 +35,11 @@ inline CliRun run_shell(const std::string& command) {
 /// Runs `tubecert <args>` through the shell (stderr discarded).
 inline CliRun run_cli(const std::string& args) { return run_shell(std::string(TUBECERT_CLI) + " " + args + " 2>/dev/null"); }
 
+/// Runs `tubecert <args>` through the shell; `out` holds its stderr (stdout discarded).
+inline CliRun run_cli_stderr(const std::string& args) {
+  return run_shell(std::string(TUBECERT_CLI) + " " + args + " 2>&1 >/dev/null");
+}
+
 inline std::string read_file(const std::string& path) {
   std::ifstream f(path);
   std::stringstream s;

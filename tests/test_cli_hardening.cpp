@@ -40,7 +40,7 @@ struct Outcome {
   std::string err;
 };
 Outcome run_err(const std::string& args) {
-  const tubecert_test::CliRun r = tubecert_test::run_shell(std::string(TUBECERT_CLI) + " " + args + " 2>&1 >/dev/null");
+  const tubecert_test::CliRun r = tubecert_test::run_cli_stderr(args);
   return {r.status, r.out};
 }
 

@@ -29,7 +29,7 @@ struct Outcome {
 
 // stderr of `tubecert <args>` (stdout discarded).
 Outcome run_err(const std::string& args) {
-  const auto r = run_shell(std::string(TUBECERT_CLI) + " " + args + " 2>&1 >/dev/null");
+  const tubecert_test::CliRun r = tubecert_test::run_cli_stderr(args);
   return {r.status, r.out};
 }
 

@@ -22,10 +22,7 @@ namespace {
 
 const std::string kProbe = std::string(TUBECERT_SOURCE_DIR) + "/tests/data/probe2/";
 
-// `tubecert <args>` with stderr captured and stdout discarded.
-CliRun run_cli_stderr(const std::string& args) {
-  return run_shell(std::string(TUBECERT_CLI) + " " + args + " 2>&1 >/dev/null");
-}
+using tubecert_test::run_cli_stderr;
 
 bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
