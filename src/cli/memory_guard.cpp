@@ -84,9 +84,12 @@ void* gmp_reallocate(void* old, std::size_t, std::size_t n) {
 
 void gmp_free(void* p, std::size_t) { std::free(p); }
 
+std::terminate_handler g_previous_terminate = nullptr;
 void on_terminate() {
   if (g_failed) end_out_of_memory();
-  std::abort();  // not ours: the usual end (the SIGABRT handler passes it on)
+  // Not ours: the usual end, with the runtime's own message (the SIGABRT handler passes it on).
+  if (g_previous_terminate) g_previous_terminate();
+  std::abort();
 }
 
 void on_abort(int) {
@@ -124,7 +127,7 @@ bool install_memory_limit(double bytes, bool json) {
   g_reserve = std::malloc(kReserve);  // within the limit
   std::set_new_handler(on_new_failure);
   ::mp_set_memory_functions(gmp_allocate, gmp_reallocate, gmp_free);
-  std::set_terminate(on_terminate);
+  g_previous_terminate = std::set_terminate(on_terminate);
   struct sigaction sa {};
   sa.sa_handler = on_abort;
   sigemptyset(&sa.sa_mask);
