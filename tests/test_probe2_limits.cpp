@@ -4,6 +4,8 @@
 // in tests/data/probe2/limits_*.yaml. docs/reliability.md "Second probe (issue 24)" lists them.
 #include <boost/test/unit_test.hpp>
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -233,4 +235,24 @@ BOOST_AUTO_TEST_CASE(the_vertices_of_a_12_state_box_are_under_the_time_limit) {
   BOOST_TEST(o.status == 3);
   BOOST_TEST(contains(o.err, "the time limit of 3 s was reached in the check of an exact hull's face lattice"), o.err);
   BOOST_TEST(contains(o.err, "in bounds: the vertices of X for (M12)"), o.err);
+}
+
+// Item 4, merge. Before: parts were parsed whole whatever their size (the 1 GiB part cap
+// admitted about 25 GB of JSON tree). Two sparse 1 GiB files stand for the parts: refused
+// before a byte is read.
+BOOST_AUTO_TEST_CASE(merge_refuses_parts_that_cannot_fit_in_memory) {
+  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (memory > 48.0 * 1073741824.0) {
+    BOOST_TEST_MESSAGE("more than 48 GiB of memory: two 1 GiB parts may fit; not checked");
+    return;
+  }
+  const auto dir = fresh_dir("merge_big");
+  for (const char* name : {"a.json", "b.json"}) {
+    std::ofstream(dir / name).close();
+    std::filesystem::resize_file(dir / name, std::uintmax_t{1} << 30);  // sparse: no disk used
+  }
+  const Outcome o = run_err("merge " + kRef + " " + (dir / "a.json").string() + " " + (dir / "b.json").string());
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(contains(o.err, "parts: expected partial results that merge can hold in this machine's"), o.err);
+  std::filesystem::remove_all(dir);
 }

@@ -1,6 +1,9 @@
 // tubecert sweep FILE [--grid-step δ] [--threads T] [--shard i/N] and tubecert merge FILE
 // PART…: the grid evaluation of docs/method.md §5 (docs/evaluation.md).
 #include <fmt/format.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include <iostream>
 #include <memory>
@@ -146,6 +149,30 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
 // any sweep of the grid limit's size that a machine like ours can run.
 constexpr std::size_t kMaxPartBytes = std::size_t{1} << 30;
 
+// The parts are parsed whole (a JSON tree): up to about 24 bytes of memory per byte of JSON
+// (the issue-24 probe: an 80 MB part took 1.9 GB; the reference example's shards take about 5).
+// Without --memory-limit (under it an allocation past the limit ends the run cleanly, exit 3),
+// parts that could not fit in the machine's memory at that rate are refused up front, before
+// the machine swaps or its out-of-memory killer ends the run.
+void require_parts_fit_in_memory(const std::vector<std::string>& parts, double memory_limit_gib) {
+  constexpr double kBytesPerByte = 24;
+  if (memory_limit_gib > 0) return;
+  double total = 0;
+  for (const std::string& f : parts) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(f, ec);
+    if (!ec) total += static_cast<double>(size);
+  }
+  const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  if (memory > 0 && kBytesPerByte * total > memory)
+    throw InputError("", "parts",
+                     fmt::format("partial results that merge can hold in this machine's {:.3g} GB of memory (about "
+                                 "{:g} bytes per byte of JSON: at most {:.3g} GB of parts; a coarser grid gives smaller "
+                                 "parts, or give --memory-limit to try anyway)",
+                                 memory / 1e9, kBytesPerByte, memory / kBytesPerByte / 1e9),
+                     fmt::format("{} parts of {:.3g} GB together", parts.size(), total / 1e9));
+}
+
 struct MergeArgs {
   std::string file;
   std::vector<std::string> parts;
@@ -168,6 +195,7 @@ std::function<int(const GlobalOptions&)> setup_merge(CLI::App& app) {
     std::vector<eval::SweepResult> parts;
     std::vector<std::string> fingerprints;
     std::vector<std::pair<int, std::string>> shard_files;  // (shard index, its file), for the record check
+    require_parts_fit_in_memory(a->parts, g.memory_limit_gib);
     for (const std::string& f : a->parts) {
       fingerprints.emplace_back();
       parts.push_back(io::sweep_from_json(io::read_input_file(f, kMaxPartBytes, "partial result"), f,
