@@ -70,7 +70,7 @@ std::string fmt_limit(int mib) { return "--memory-limit " + std::to_string(mib /
 #endif
 #endif
 
-// Item 1. Before: at some limits (which ones depends on the address-space layout; 72 MiB was
+// Item 1. Before: at some limits (which ones depends on the address-space layout; 0.07 GiB was
 // one) GMP's own allocation failure aborted, "GNU MP: Cannot reallocate memory", status 134.
 BOOST_AUTO_TEST_CASE(every_memory_limit_ends_with_a_result_or_the_out_of_memory_message) {
 #ifdef TUBECERT_TEST_ASAN
