@@ -110,9 +110,10 @@ BOOST_AUTO_TEST_CASE(validation_is_bounded_by_the_state_cap_and_the_expanded_siz
 // Item 3. Before: the sweep's runs never read the clock (a fine grid ran to its end), and the
 // (M21b) experiment did not either.
 BOOST_AUTO_TEST_CASE(the_time_limit_names_the_stage_that_was_running) {
-  Outcome o = run_err("--time-limit 3 sweep " + kRef + " --grid-step 0.005 --controllers MPC");
+  // 5 s: the design and the sets before the sweep take about 1 s on a loaded 2-core machine.
+  Outcome o = run_err("--time-limit 5 sweep " + kRef + " --grid-step 0.005 --controllers MPC");
   BOOST_TEST(o.status == 3);
-  BOOST_TEST(contains(o.err, "the time limit of 3 s was reached in the sweep's runs at grid point"), o.err);
+  BOOST_TEST(contains(o.err, "the time limit of 5 s was reached in the sweep's runs at grid point"), o.err);
   BOOST_TEST(contains(o.err, "a coarser grid step"), o.err);
   // The experiment of a 7-state chain: 2 · 128 · 256 scenarios, here of 20000 steps each.
   std::string text = tubecert_test::read_file(kProbe + "limits_chain7.yaml");
