@@ -28,7 +28,7 @@ constexpr int kStatus = 3;
 // (nlohmann::json's destructor moves the children of a large array into a vector of its own; a
 // second failure inside that noexcept destructor would abort).
 constexpr std::size_t kReserve = std::size_t{32} << 20;
-void* g_reserve = nullptr;
+std::atomic<void*> g_reserve{nullptr};  // atomic: allocations fail on any thread
 std::atomic<bool> g_failed{false};
 // Formatted while memory is plentiful: the end below must not allocate.
 std::string* g_stderr_line = nullptr;
@@ -46,9 +46,7 @@ void write_all(int fd, const std::string* s) {
 
 void give_back_reserve() noexcept {
   g_failed = true;
-  void* r = g_reserve;
-  g_reserve = nullptr;
-  std::free(r);
+  std::free(g_reserve.exchange(nullptr));  // once, whichever thread comes first
 }
 
 // Async-signal-safe: unlink, write and _exit only.
