@@ -99,8 +99,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   double time_limit = 3600;
   app.add_option("--time-limit", time_limit,
-                 "Wall-clock budget in seconds for the long exact computations (mRPI, terminal sets, Pre); "
-                 "when reached the run stops with exit status 3 and a message saying where (0: no limit)")
+                 "Wall-clock budget in seconds; every long stage reads the clock (the problem check, the (M21b) "
+                 "experiment, mRPI, terminal sets, Pre, exact n-D hulls, the W_l1 estimators, the sweep's runs, "
+                 "proofs-check); when reached the run stops with exit status 3 and a message naming the stage and "
+                 "what makes it cheaper (0: no limit)")
       ->check(at_least(0))
       ->capture_default_str();
 
