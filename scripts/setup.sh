@@ -18,7 +18,8 @@ packages=(
   libopenmpi-dev openmpi-bin
   libcgal-dev
   libsuitesparse-dev
-  python3-jsonschema
+  python3-jsonschema python3-numpy
+  chromium
 )
 
 if [ "${TUBECERT_SKIP_APT:-0}" != "1" ]; then
