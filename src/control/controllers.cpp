@@ -441,7 +441,7 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
               pm, sets_in_unit(ms, unit_), tube_in_unit(Z, unit_), m.K_double, options_.problem));
         // "x ∉ K_H, so the tube QP is infeasible" rests on the sets being what they claim: the
         // planner is used only when every set certificate was evaluated and holds.
-        if (ts.sets.explicit_sets && options_.exact_fallback && !ts.sets.certificates.empty() &&
+        if ((ts.sets.explicit_sets || ts.sets.Z_zonotope) && options_.exact_fallback && !ts.sets.certificates.empty() &&
             ts.sets.all_certificates_hold() && ts.sets.K_bar.size() >= 2)
           planners_[slot(k)] = std::make_shared<const ExactTubePlanner>(ts.sets, m.A, m.B, m.K, m.plant_input);
       } else {

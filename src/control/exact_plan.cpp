@@ -35,7 +35,8 @@ ExactTubePlanner::ExactTubePlanner(const SetBundle& sets, const QMatrix& A, cons
     plant_px_ = plant_input->Px.row(0).transpose();
     plant_pv_ = plant_input->Pv(0, 0);
   }
-  if (!sets.explicit_sets) throw std::invalid_argument("ExactTubePlanner: needs Z and K_H as polytopes");
+  if (!sets.explicit_sets && !sets.Z_zonotope)
+    throw std::invalid_argument("ExactTubePlanner: needs Z and K_H as polytopes, or Z as a zonotope");
   if (sets.K_bar.size() < 2) throw std::invalid_argument("ExactTubePlanner: needs K̄_0..K̄_H with H >= 1");
   if (B.cols() != 1 || K.rows() != 1 || A.rows() != B.rows() || K.cols() != A.cols())
     throw std::invalid_argument("ExactTubePlanner: A n×n, B n×1 and K 1×n expected");
@@ -43,39 +44,41 @@ ExactTubePlanner::ExactTubePlanner(const SetBundle& sets, const QMatrix& A, cons
 
 ExactPlanOutcome ExactTubePlanner::plan(const Eigen::VectorXd& x) const { return plan(QVector(from_double(x))); }
 
+const ZonotopeSumLp& ExactTubePlanner::sum_lp() const {
+  std::call_once(sum_lp_once_, [&] { sum_lp_ = std::make_unique<ZonotopeSumLp>(s_.K_bar.back(), *s_.Z_zonotope); });
+  return *sum_lp_;
+}
+
 ExactPlanOutcome ExactTubePlanner::plan(const QVector& x) const {
   const SetBundle& s = s_;
   ExactPlanOutcome out;
-  out.in_K_H = s.K_H.contains(x);
-  if (!out.in_K_H) {
-    out.detail = "x ∉ K_H (exact membership): the tube QP itself is infeasible, K_H being its feasible set (M24)";
-    return out;
-  }
-  const Eigen::Index n = x.size();
   const int H = static_cast<int>(s.K_bar.size()) - 1;
-  // x̄0: max t s.t. F x̄ + t <= g (K̄_H), −A_Z x̄ + t <= b_Z − A_Z x (x − x̄ ∈ Z), t <= 1.
-  const Polytope& KH = s.K_bar.back();
-  const QMatrix& F = KH.A();
-  const QMatrix& AZ = s.Z.A();
-  const Eigen::Index r1 = F.rows(), r2 = AZ.rows();
-  QMatrix L = QMatrix::Zero(r1 + r2 + 1, n + 1);
-  QVector rhs(r1 + r2 + 1);
-  L.block(0, 0, r1, n) = F;
-  rhs.head(r1) = KH.b();
-  L.block(r1, 0, r2, n) = -AZ;
-  rhs.segment(r1, r2) = s.Z.b() - AZ * x;
-  L.col(n).head(r1 + r2).setConstant(Rational(1));
-  L(r1 + r2, n) = 1;
-  rhs(r1 + r2) = 1;
-  QVector c = QVector::Zero(n + 1);
-  c(n) = 1;
-  const LpResult lp = lp_maximize(L, rhs, c);
-  if (!lp.optimal() || lp.value < 0) {
-    out.detail = "x ∈ K_H but no point of K̄_H ∩ (x − Z) was found (the sets disagree with K_H = K̄_H ⊕ Z)";
-    return out;
-  }
   ExactPlan p;
-  p.xbar0 = lp.x.head(n);
+  if (s.explicit_sets) {
+    out.in_K_H = s.K_H.contains(x);
+    if (!out.in_K_H) {
+      out.detail = "x ∉ K_H (exact membership): the tube QP itself is infeasible, K_H being its feasible set (M24)";
+      return out;
+    }
+    const std::optional<QVector> xbar0 = largest_slack_start(x);
+    if (!xbar0) {
+      out.detail = "x ∈ K_H but no point of K̄_H ∩ (x − Z) was found (the sets disagree with K_H = K̄_H ⊕ Z)";
+      return out;
+    }
+    p.xbar0 = *xbar0;
+  } else {
+    // x = x̄0 + c + G λ with x̄0 ∈ K̄_H and ‖λ‖∞ <= 1 exists iff x ∈ K̄_H ⊕ Z = K_H.
+    std::optional<ZonotopeSumLp::Representation> rep = sum_lp().represent(x);
+    out.in_K_H = rep.has_value();
+    if (!rep) {
+      out.detail =
+          "x ∉ K_H (exact: no x̄0 ∈ K̄_H with x − x̄0 ∈ Z, by the exact simplex over K̄_H's vertices and Z's "
+          "generators): the tube QP itself is infeasible, K_H being its feasible set (M24)";
+      return out;
+    }
+    p.xbar0 = std::move(rep->point);
+    p.z_weights = std::move(rep->lambda);
+  }
   p.xbar.push_back(p.xbar0);
   for (int i = 0; i < H; ++i) {
     const QVector& xi = p.xbar.back();
@@ -108,11 +111,45 @@ ExactPlanOutcome ExactTubePlanner::plan(const QVector& x) const {
   return out;
 }
 
+std::optional<QVector> ExactTubePlanner::largest_slack_start(const QVector& x) const {
+  const SetBundle& s = s_;
+  const Eigen::Index n = x.size();
+  // x̄0: max t s.t. F x̄ + t <= g (K̄_H), −A_Z x̄ + t <= b_Z − A_Z x (x − x̄ ∈ Z), t <= 1.
+  const Polytope& KH = s.K_bar.back();
+  const QMatrix& F = KH.A();
+  const QMatrix& AZ = s.Z.A();
+  const Eigen::Index r1 = F.rows(), r2 = AZ.rows();
+  QMatrix L = QMatrix::Zero(r1 + r2 + 1, n + 1);
+  QVector rhs(r1 + r2 + 1);
+  L.block(0, 0, r1, n) = F;
+  rhs.head(r1) = KH.b();
+  L.block(r1, 0, r2, n) = -AZ;
+  rhs.segment(r1, r2) = s.Z.b() - AZ * x;
+  L.col(n).head(r1 + r2).setConstant(Rational(1));
+  L(r1 + r2, n) = 1;
+  rhs(r1 + r2) = 1;
+  QVector c = QVector::Zero(n + 1);
+  c(n) = 1;
+  const LpResult lp = lp_maximize(L, rhs, c);
+  if (!lp.optimal() || lp.value < 0) return std::nullopt;
+  return QVector(lp.x.head(n));
+}
+
+bool ExactTubePlanner::in_Z(const QVector& d, const QVector& weights) const {
+  if (s_.explicit_sets) return s_.Z.contains(d);
+  const Zonotope& Z = *s_.Z_zonotope;
+  if (weights.size() == 0) return ZonotopeSumLp(Z).represent(d).has_value();  // a plan without its witness
+  if (weights.size() != Z.num_generators()) return false;
+  for (Eigen::Index j = 0; j < weights.size(); ++j)
+    if (weights(j) > 1 || weights(j) < -1) return false;
+  return QVector(Z.centre() + Z.generators() * weights) == d;
+}
+
 std::string ExactTubePlanner::verify(const QVector& x, const ExactPlan& p) const {
   const SetBundle& s = s_;
   const std::size_t H = s.K_bar.size() - 1;
   if (p.xbar.size() != H + 1 || p.v.size() != H) return "its length (H + 1 states, H inputs)";
-  if (!s.Z.contains(QVector(x - p.xbar0)) || p.xbar[0] != p.xbar0) return "x − x̄0 ∈ Z";
+  if (p.xbar[0] != p.xbar0 || !in_Z(QVector(x - p.xbar0), p.z_weights)) return "x − x̄0 ∈ Z";
   for (std::size_t i = 0; i <= H; ++i)
     if (!s.X_bar.contains(p.xbar[i])) return "x̄_" + std::to_string(i) + " ∈ X̄";
   if (!s.Xf_bar.contains(p.xbar[H])) return "x̄_H ∈ X̄f";

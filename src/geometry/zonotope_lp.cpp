@@ -513,6 +513,10 @@ bool ZonotopeSumLp::prove_outside(const Eigen::VectorXd& a, const QVector& y, do
 }
 
 bool ZonotopeSumLp::exact_contains(const QVector& y, const Eigen::VectorXd& hint) const {
+  return exact_weights(y, hint).has_value();
+}
+
+std::optional<QVector> ZonotopeSumLp::exact_weights(const QVector& y, const Eigen::VectorXd& hint) const {
   const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0), N = p_ + g_;
   BoundedLp<Rational> lp;
   lp.M.resize(m, N);
@@ -531,7 +535,30 @@ bool ZonotopeSumLp::exact_contains(const QVector& y, const Eigen::VectorXd& hint
   const SimplexOutcome<Rational> r = bounded_simplex<ExactArith>(lp, start, std::numeric_limits<std::int64_t>::max());
   if (r.status == SimplexStatus::kFailed)
     throw std::logic_error("ZonotopeSumLp: the exact simplex found a singular basis");  // B is kept nonsingular
-  return r.status == SimplexStatus::kOptimal;
+  if (r.status != SimplexStatus::kOptimal) return std::nullopt;
+  return QVector(r.z);
+}
+
+std::optional<ZonotopeSumLp::Representation> ZonotopeSumLp::represent(const QVector& y) const {
+  if (y.size() != n_) throw std::invalid_argument("ZonotopeSumLp::represent: the point has the wrong size");
+  const Eigen::VectorXd yd = to_double(y);
+  Eigen::VectorXd hint;
+  if (yd.allFinite()) {
+    const Eigen::VectorXd d = yd - qd_;
+    hint = prove_from_shot(*this, ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, qd_, d), p_, d, y, false).weights;
+  }
+  const std::optional<QVector> z = exact_weights(y, hint);
+  if (!z) return std::nullopt;
+  const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0);
+  Representation rep;
+  rep.lambda = z->tail(g_);
+  rep.point = QVector::Zero(n_);
+  for (Eigen::Index j = 0; j < p_; ++j) {
+    if ((*z)(j) == 0) continue;
+    for (Eigen::Index k = 0; k < n_; ++k) rep.point(k) += (*z)(j) * Rational(Mi_[static_cast<std::size_t>(j * m + k)]);
+  }
+  rep.point /= Rational(D_);
+  return rep;
 }
 
 ZonotopeSumLp::Decision ZonotopeSumLp::decide(const Eigen::VectorXd& y, const std::function<QVector()>& exact_y,

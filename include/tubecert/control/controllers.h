@@ -80,8 +80,8 @@ struct ControllerOptions {
   /// floating point with bounded rounding (mpc::farkas_proves_infeasible); otherwise, and when
   /// false, the exact LP of mpc::verify_infeasibility decides.
   bool fast_infeasibility_proofs = true;
-  /// Tube RMPC with its sets as polytopes (n <= 2 by default): where the backed-off QP gives no
-  /// plan, decide x ∈ K_H exactly and use an exact plan (control/exact_plan.h) when it holds; a
+  /// Tube RMPC (Z as a polytope or, n >= 3 by default, as a zonotope): where the backed-off QP
+  /// gives no plan, decide x ∈ K_H exactly and use an exact plan (control/exact_plan.h) when it holds; a
   /// state outside K_H is then proven infeasible for the tube QP itself. False: the QP's verdict
   /// stands (a proof about the backed-off QP only).
   bool exact_fallback = true;

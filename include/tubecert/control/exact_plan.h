@@ -10,14 +10,21 @@
 // and then checks x − x̄0 ∈ Z, x̄_i ∈ X̄ (i = 0..H), v̄_i ∈ V̄, the mixed rows and x̄_H ∈ X̄f.
 // A state outside K_H is a proof that the tube QP itself is infeasible there.
 //
-// Only for sets formed as polytopes (SetBundle::explicit_sets, n <= 2 by default).
+// Both forms of the sets: with Z and K_H as polytopes (SetBundle::explicit_sets, n <= 2 by
+// default) x̄0 comes from the exact LP above and x ∈ K_H from K_H's rows; with Z kept as a
+// zonotope c + G λ (n >= 3) one exact representation x = x̄0 + c + G λ, x̄0 ∈ K̄_H, ‖λ‖∞ <= 1
+// (geometry/zonotope_lp.h, the exact simplex over K̄_H's vertices and Z's generators) decides
+// x ∈ K_H = K̄_H ⊕ Z and gives x̄0 with its witness λ, which verify() checks exactly.
 #pragma once
 
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/zonotope_lp.h"
 #include "tubecert/invariance/set_bundle.h"
 
 namespace tubecert::control {
@@ -27,6 +34,9 @@ struct ExactPlan {
   std::vector<Rational> v;    ///< v̄_0 … v̄_{H−1}
   std::vector<QVector> xbar;  ///< x̄_0 … x̄_H
   Rational applied;           ///< v̄_0 + K (x − x̄0), exact
+  /// Z as a zonotope c + G λ: the weights λ with x − x̄0 = c + G λ, ‖λ‖∞ <= 1 (empty when Z is
+  /// a polytope, whose rows decide x − x̄0 ∈ Z).
+  QVector z_weights;
 };
 
 struct ExactPlanOutcome {
@@ -37,8 +47,8 @@ struct ExactPlanOutcome {
 
 class ExactTubePlanner {
  public:
-  /// The tube sets of one model (explicit_sets and H >= 1 required; std::invalid_argument
-  /// otherwise), its dynamics A, B (n×1), gain K (1×n) and, when the sets carry the plant input
+  /// The tube sets of one model (Z and K_H as polytopes, or Z as a zonotope, and H >= 1
+  /// required; std::invalid_argument otherwise), its dynamics A, B (n×1), gain K (1×n) and, when the sets carry the plant input
   /// (SetBundle::U_plant_bar), its map (SetModel::plant_input, required then), exactly.
   ExactTubePlanner(const SetBundle& sets, const QMatrix& A, const QMatrix& B, const QMatrix& K,
                    const std::optional<PlantInputModel>& plant_input = std::nullopt);
@@ -52,7 +62,18 @@ class ExactTubePlanner {
   std::string verify(const QVector& x, const ExactPlan& plan) const;
 
  private:
+  // Z as a zonotope: x ∈ K̄_H ⊕ Z with its representation. Built at the first call (it needs
+  // K̄_H's vertices, which a run that never falls back should not pay for), once, thread-safe.
+  const ZonotopeSumLp& sum_lp() const;
+  // Z and K_H as polytopes: the x̄0 of largest common slack in K̄_H ∩ (x − Z) (an exact LP).
+  std::optional<QVector> largest_slack_start(const QVector& x) const;
+  // d ∈ Z, exactly: Z's rows, or the weights λ (d = c + G λ, ‖λ‖∞ <= 1; none given: an exact
+  // representation is searched).
+  bool in_Z(const QVector& d, const QVector& weights) const;
+
   SetBundle s_;  // a copy: the planner outlives the caller's sets
+  mutable std::once_flag sum_lp_once_;
+  mutable std::unique_ptr<ZonotopeSumLp> sum_lp_;
   QMatrix A_, B_, K_;
   QVector plant_px_;  // P_x as a vector (empty without a plant input)
   Rational plant_pv_;

@@ -31,6 +31,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "tubecert/geometry/polytope.h"
@@ -78,6 +79,16 @@ class ZonotopeSumLp {
   /// point outside, whatever the weights. With `strict`, the solved λ's must lie strictly inside
   /// (−1, 1): then every point near y has such a representation too, which proves y interior.
   bool prove_inside(const Eigen::VectorXd& weights, const QVector& y, bool strict = false) const;
+  /// An exact representation of y ∈ P ⊕ Z: y = p + c + G λ with p = Vᵀμ ∈ P (μ >= 0, 1ᵀμ = 1
+  /// over P's vertices V) and ‖λ‖∞ <= 1, all rational; nullopt iff y lies outside the set. Found
+  /// by the exact simplex of step 4 (phase 1, started from a ray shot's weights), whatever
+  /// the position of y: it is the witness a caller can check by itself (the exact tube plan's
+  /// x̄0 and x − x̄0 ∈ Z, control/exact_plan.h). Without P, p is the zero vector.
+  struct Representation {
+    QVector point;   ///< p = Vᵀμ, a point of P
+    QVector lambda;  ///< the generators' weights, each in [−1, 1]
+  };
+  std::optional<Representation> represent(const QVector& y) const;
   /// Step 3 alone: true iff the normal a, rounded to integers, satisfies aᵀy > h(a) exactly
   /// (then *violation, if given, is (aᵀy − h(a))/‖a‖∞). Never true for a point of the set.
   bool prove_outside(const Eigen::VectorXd& a, const QVector& y, double* violation = nullptr) const;
@@ -85,6 +96,8 @@ class ZonotopeSumLp {
  private:
   void build(const Polytope* P, const Zonotope& Z);
   bool exact_contains(const QVector& y, const Eigen::VectorXd& hint) const;
+  // The weights (μ, λ) of an exact feasible point of the system of step 4, or nullopt.
+  std::optional<QVector> exact_weights(const QVector& y, const Eigen::VectorXd& hint) const;
 
   Eigen::Index n_ = 0, p_ = 0, g_ = 0;
   // Double data: columns [vertices | generators], and the last row 1ᵀμ when p_ > 0.
