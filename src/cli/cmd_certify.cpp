@@ -6,8 +6,10 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "cli/check_run.h"
 #include "cli/command.h"
 #include "cli/evaluation.h"
+#include "cli/options.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/proofs_check/engine.h"
 #include "io/json_envelope.h"
@@ -22,6 +24,8 @@ struct CertifyArgs {
   bool strict = false;
   bool no_adversarial = false;
   bool no_sweep = false;
+  std::vector<std::string> runs;  // --run FILE: run logs certified like check-run
+  std::string run_model;          // --run-model (default: each log's own, else rmpc)
 };
 
 std::string status_word(const io::CheckLine& c) { return c.holds ? "PASS" : c.finding_only ? "FINDING" : "FAIL"; }
@@ -44,12 +48,21 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
   sub->add_flag("--strict", a->strict, "Also fail when a stronger W_l1 estimator finds an error outside W_l1");
   sub->add_flag("--no-adversarial", a->no_adversarial, "Skip the adversarial W_l1 search (the slowest check)");
   sub->add_flag("--no-sweep", a->no_sweep, "Skip the grid sweep of the tube controllers");
+  sub->add_option("--run", a->runs,
+                  "A run log (CSV or JSON, docs/check-run.md) to certify as check-run does; one check line per log, "
+                  "failing when a certificate of the log fails (repeatable)");
+  sub->add_option("--run-model", a->run_model,
+                  "The tube model of the --run logs: rmpc or rmpc_l1 (default: each log's own '# model:', else rmpc)")
+      ->check(one_of({"rmpc", "rmpc_l1"}));
   return [a](const GlobalOptions& g) {
     StageTimer timer;
     const Problem p = io::load_problem(a->file);
     const Rational step = a->sweep.step(p);
     // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
     const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step, a->sweep.grid_options());
+    // The run logs too: a bad log is bad input before any work.
+    std::vector<LoggedRun> logged;
+    for (const std::string& f : a->runs) logged.push_back(read_logged_run(p, f, a->run_model));
     // The premises of the theory: the same verdicts as `bounds` and `reproduce`.
     std::vector<io::CheckLine> lines = bounds_checks(compute_bounds(p, BoundsOptions{}));
     timer.mark("bounds");
@@ -78,6 +91,12 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     // input u(k) ∈ U among them) and the validation of their K_H.
     const std::vector<control::ControllerKind> tubes =
         suite.available_of({control::ControllerKind::Rmpc, control::ControllerKind::RmpcL1});
+    for (LoggedRun& run : logged) {
+      certify_logged_run(run, p, d, sets, suite);
+      lines.push_back({"run log " + run.log_path, run.result && run.result->all_certificates_hold(), false,
+                       io::check_run_summary(run.report())});
+    }
+    if (!logged.empty()) timer.mark("run logs");
     if (!a->no_sweep && !tubes.empty()) {
       eval::SweepOptions so;
       so.controllers = tubes;

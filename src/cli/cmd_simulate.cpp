@@ -13,7 +13,9 @@
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/problem_file.h"
+#include "tubecert/io/run_log_file.h"
 #include "tubecert/io/simulate_report.h"
+#include "tubecert/sim/run_log.h"
 
 namespace tubecert::cli {
 namespace {
@@ -45,6 +47,8 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
       ->capture_default_str();
   sub->add_flag("--cold", a->cold, "Solve every QP from scratch (no warm start from the previous step)");
   sub->add_option("--svg", a->svg_dir, "Write the trajectory figure simulate.svg into DIR (2-D problems)");
+  sub->footer("With --out DIR, each run is also written as DIR/simulate-NAME.csv, a run log that check-run reads "
+              "(docs/check-run.md).");
   return [a](const GlobalOptions& g) {
     const Problem p = io::load_problem(a->file);
     require_planar_for_svg(p, a->svg_dir);
@@ -82,7 +86,20 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
     kinds = suite.available_of(kinds);
     std::vector<io::NamedRun> runs;
     for (control::ControllerKind k : kinds) {
-      runs.emplace_back(k, suite.run(k, x0));
+      if (g.out_dir.empty()) {
+        runs.emplace_back(k, suite.run(k, x0));
+      } else {
+        // --out also writes each run as a run log (docs/check-run.md) that check-run reads back:
+        // the same run as suite.run, with the log filled on the way.
+        sim::RunLog log;
+        const std::unique_ptr<sim::OuterController> outer = suite.make_outer(k);
+        runs.emplace_back(k, sim::run_closed_loop(suite.spec(k), outer.get(), x0, &log));
+        log.controller = control::name(k);
+        log.model = control::has_l1_layer(k) ? "rmpc_l1" : "rmpc";
+        write_result(g, std::string("simulate-") + control::name(k) + ".csv",
+                     io::run_log_csv(log, "tubecert simulate, problem " + p.name + " (" + a->file + "), controller " +
+                                              control::name(k)));
+      }
       all_hold = all_hold && runs.back().second.all_certificates_hold();
     }
     // One controller or all: the same shape ({"controllers": {NAME: run}}, docs/json.md); the

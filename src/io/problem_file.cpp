@@ -365,7 +365,7 @@ class Reader {
     {
       const std::string s = "plant";
       YAML::Node m = required(root, "", s, "the plant section");
-      mapping(m, s, {"A", "b", "c", "k_m"});
+      mapping(m, s, {"A", "b", "c", "k_m", "sample_time"});
       p.A = matrix(required(m, s, "A", "the state matrix A"), join(s, "A"));
       // n comes from A; later shapes are checked against it, so A must be square first.
       if (p.A.rows() != p.A.cols())
@@ -378,6 +378,11 @@ class Reader {
       p.b = vector(required(m, s, "b", "the input vector b"), join(s, "b"));
       if (has(m, "c")) p.c = vector(child(m, "c"), join(s, "c"));
       if (has(m, "k_m")) p.k_m = vector(child(m, "k_m"), join(s, "k_m"));
+      // The sampling period in seconds: only check-run reads it (logs with timestamps,
+      // io/run_log_file.h), so it is checked here and not kept in the Problem.
+      if (has(m, "sample_time") && number(child(m, "sample_time"), join(s, "sample_time")) <= 0)
+        fail(join(s, "sample_time"), "a positive number (the sample time in seconds)",
+             describe(child(m, "sample_time")));
     }
     const Eigen::Index n = p.A.rows();
 

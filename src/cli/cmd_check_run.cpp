@@ -1,0 +1,148 @@
+// tubecert check-run FILE LOG [--model rmpc|rmpc_l1]: a trajectory recorded elsewhere (or by
+// simulate --out) certified against the computed tube, with the certificates of simulate
+// (docs/check-run.md). Exit 0 every certificate holds, 1 one fails (or the tube does not fit),
+// 2 a bad log (the message names the file, the row and the column).
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cli/check_run.h"
+#include "cli/command.h"
+#include "cli/options.h"
+#include "io/text_escape.h"
+#include "tubecert/io/problem_file.h"
+
+namespace tubecert::cli {
+
+io::CheckRunReport LoggedRun::report() const {
+  io::CheckRunReport r;
+  r.log_file = log_path;
+  r.file = &file;
+  r.model = model;
+  r.model_source = model_source;
+  r.v_note = v_note;
+  r.result = result ? &*result : nullptr;
+  r.finding = finding;
+  r.plant_input_in_tube = plant_input_in_tube;
+  return r;
+}
+
+namespace {
+
+// "rmpc", "rmpc_l1" from the spellings a log may use (RMPC-L1, rmpc-l1, ...); "" otherwise.
+std::string model_key(const std::string& text) {
+  std::string s;
+  for (char c : text) s += c == '-' ? '_' : static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  if (s == "rmpc_ℓ1") s = "rmpc_l1";
+  return s == "rmpc" || s == "rmpc_l1" ? s : "";
+}
+
+bool zero(const QVector& v) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (v(i) != 0) return false;
+  return true;
+}
+
+}  // namespace
+
+LoggedRun read_logged_run(const Problem& p, const std::string& log_path, const std::string& model) {
+  LoggedRun run;
+  run.log_path = log_path;
+  io::RunLogReadOptions ro;
+  ro.n = p.n();
+  ro.problem_file = p.source_file;
+  if (!p.source_file.empty()) ro.sample_time = io::read_sample_time(p.source_file);
+  run.file = io::read_run_log(log_path, ro);
+  sim::RunLog& log = run.file.log;
+  if (!model.empty()) {
+    run.model = model;
+    run.model_source = "--model";
+  } else if (!log.model.empty()) {
+    run.model = model_key(log.model);
+    if (run.model.empty())
+      throw InputError(log_path, "model", "rmpc or rmpc_l1 (the log's own \"model:\")", log.model);
+    run.model_source = "the log";
+  } else {
+    run.model = "rmpc";
+    run.model_source = "the default";
+  }
+  // Without v: v = u + k_mᵀx for model rmpc, which is u itself (exactly) when k_m = 0. With the
+  // ℓ1 layer v is its reference r, which the plant input does not determine.
+  if (!log.has_v()) {
+    if (run.model == "rmpc" && zero(p.k_m)) {
+      log.v = log.u;
+      run.v_note = "the log has no v column: v(k) = u(k) (model rmpc with k_m = 0, so u = −k_mᵀx + v = v)";
+    } else {
+      throw InputError(log_path, run.file.format == "csv" ? "header" : "columns",
+                       run.model == "rmpc_l1"
+                           ? "a column v (the outer signal, the reference r of the l1 layer: model rmpc_l1's w(k) "
+                             "needs it, and the plant input u does not give it)"
+                           : "a column v (the outer signal: with k_m != 0 it differs from the plant input u)",
+                       "no column v");
+    }
+  }
+  return run;
+}
+
+void certify_logged_run(LoggedRun& run, const Problem& p, const design::Design& d,
+                        const std::vector<design::TubeSets>& sets, const control::ControllerSuite& suite) {
+  const bool l1 = run.model == "rmpc_l1";
+  const control::ControllerKind kind = l1 ? control::ControllerKind::RmpcL1 : control::ControllerKind::Rmpc;
+  const design::TubeSets& ts = sets[l1 ? 1 : 0];
+  const design::TubeModel& tm = l1 ? d.rmpc_l1 : d.rmpc;
+  run.plant_input_in_tube =
+      tm.plant_input.has_value() || (!l1 && zero(p.k_m) && p.V.lo >= p.U.lo && p.V.hi <= p.U.hi);
+  if (!ts.fits() || !suite.available(kind)) {
+    run.finding = ts.fits() ? suite.unavailable_reason(kind) : ts.failure;
+    return;
+  }
+  sim::CheckRunOptions o;
+  o.sets = &ts.sets;
+  o.k_m = p.k_m;
+  run.result = sim::check_run_log(suite.spec(kind), run.file.log, o);
+}
+
+namespace {
+
+struct CheckRunArgs {
+  std::string file, log, model;
+};
+
+std::function<int(const GlobalOptions&)> setup_check_run(CLI::App& app) {
+  auto a = std::make_shared<CheckRunArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "check-run",
+      "Certify a run recorded elsewhere (a log: CSV with a header row, or JSON; docs/check-run.md) against the tube "
+      "of a model, with the trajectory certificates of simulate in exact arithmetic: x(k) in X, u(k) in U, v(k) in V, "
+      "w(k) in W (the premise), and with the nominal columns x(k) - xbar(k) in Z, xbar(k) in X_bar and the tube's "
+      "claim; without them x(0) in K_H and what recursive feasibility gives for the log's start. Exit 0 every "
+      "certificate holds, 1 one fails, 2 a bad log (the message names the file, the row and the column).");
+  sub->add_option("file", a->file, "Problem file (YAML)")->required();
+  sub->add_option("log", a->log, "Run log (CSV or JSON, docs/check-run.md)")->required();
+  sub->add_option("--model", a->model,
+                  "The tube model: rmpc (B = b, W) or rmpc_l1 (B = b_l1, W_l1) (default: the log's own '# model:' "
+                  "line, else rmpc)")
+      ->check(one_of({"rmpc", "rmpc_l1"}));
+  return [a](const GlobalOptions& g) {
+    const Problem p = io::load_problem(a->file);
+    LoggedRun run = read_logged_run(p, a->log, a->model);  // a bad log fails before any set is computed
+    const design::Design d = design::make_design(p, design_options(g));
+    const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
+    const control::ControllerSuite suite(d, sets);  // exact margins at every step, as simulate
+    certify_logged_run(run, p, d, sets, suite);
+    const io::CheckRunReport r = run.report();
+    const std::string json = io::check_run_report_json(p, r) + "\n";
+    write_result(g, "check-run.json", json);
+    std::cout << (g.json ? json : io::check_run_report_text(p, r));
+    if (!run.result) {
+      std::cerr << "tubecert: finding: " << io::text_escape(a->file) << ": model " << run.model
+                << ": the tube does not fit, so the log cannot be certified against it: " << run.finding << "\n";
+      return int(kCertificateFailed);
+    }
+    return run.result->all_certificates_hold() ? int(kOk) : int(kCertificateFailed);
+  };
+}
+
+}  // namespace
+TUBECERT_REGISTER_COMMAND("check-run", setup_check_run);
+}  // namespace tubecert::cli
