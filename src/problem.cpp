@@ -311,6 +311,36 @@ class Checker {
 
   bool in_X(const QVector& x) const { return p_.X.contains(x); }
 
+  /// The floor of mpc.mrpi_epsilon (docs/problem-file.md "Validation"): ε >= 2^-52 r, r the
+  /// half-width of the largest cube about the origin inside X (r = min_i b_i / ‖a_i‖₁, exact;
+  /// 2 on the reference example, so the floor is 4.4e-16 there). Z reaches the controllers'
+  /// double-precision QPs and runs through X ⊖ Z and the input bounds, whose offsets lie at X's
+  /// scale, where doubles of magnitude r are 2^-53 r to 2^-52 r apart: a finer precision of Z is
+  /// below what they resolve, while the number s of mRPI terms, and the exact sum's cost, keep
+  /// growing like log ε / log ρ(A_K) (ε = 1e-300 on the reference: s = 344, minutes of exact
+  /// Minkowski sums). The floor scales with the units of X, as ε does.
+  void mrpi_epsilon_floor() const {
+    constexpr int kMrpiEpsilonFloorBits = 52;  // the double's fraction bits: 2^-52 is its relative spacing
+    Rational r = -1;
+    for (Eigen::Index i = 0; i < p_.X.A.rows(); ++i) {
+      Rational l1 = 0;
+      for (Eigen::Index j = 0; j < p_.X.A.cols(); ++j) l1 += abs(p_.X.A(i, j));
+      if (l1 == 0) continue;  // 0 <= b_i: no constraint
+      const Rational ri = p_.X.b(i) / l1;
+      if (r < 0 || ri < r) r = ri;
+    }
+    if (r <= 0) return;  // X is validated before: bounded with 0 interior, so r > 0 here
+    Rational least = r;
+    for (int k = 0; k < kMrpiEpsilonFloorBits; ++k) least /= 2;
+    if (p_.mrpi_epsilon < least)
+      fail("mpc.mrpi_epsilon",
+           fmt::format("a number at least {} = 2^-52 · {}, the half-width of the largest cube about the origin "
+                       "inside constraints.X (a finer precision of Z (M20) is below what a double resolves at "
+                       "X's scale, and every halving of ε costs more exact mRPI terms)",
+                       to_decimal_string(least, 3), num(r)),
+           num(p_.mrpi_epsilon));
+  }
+
   void run() const {
     const Problem& p = p_;
     // ---- plant (M1), (M3), (M4)
@@ -407,6 +437,7 @@ class Checker {
       fail("mpc.H", fmt::format("an integer from 1 to {} (the exact Pre recursion (M24) runs H times)", kMaxHorizon),
            std::to_string(p.H));
     if (p.mrpi_epsilon <= 0) fail("mpc.mrpi_epsilon", "a positive number (M20)", num(p.mrpi_epsilon));
+    mrpi_epsilon_floor();
 
     // ---- evaluation
     if (p.grid_step <= 0) fail("evaluation.grid_step", "a positive number", num(p.grid_step));

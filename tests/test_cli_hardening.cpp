@@ -151,16 +151,16 @@ BOOST_AUTO_TEST_CASE(the_problem_name_is_escaped_in_every_figure) {
 }
 
 BOOST_AUTO_TEST_CASE(runaway_work_ends_at_the_time_limit_with_a_message) {
-  // ε = 1e-300 needs s = 344 terms whose exact sum takes many minutes: with a 2 s budget the
-  // run stops in the mRPI stage with exit 3, says where and what to change, and writes nothing.
-  std::string text = read_file(kRef);
-  text.replace(text.find("mrpi_epsilon: 5e-5"), 18, "mrpi_epsilon: 1e-300");
-  const std::string f = write("tiny_eps", text);
-  const auto out = temp_dir("tiny_eps_out");
+  // A slow pole (A_K's spectral radius near 0.97) needs s = 194 mRPI terms at the reference's
+  // ε, whose exact sum takes about 11 s and the set certificates minutes more: with a 2 s budget
+  // the run stops in the mRPI stage with exit 3, says where and what to change, and writes
+  // nothing. (This was ε = 1e-300 on the reference, which validation now refuses.)
+  const std::string f = kSource + "/tests/data/probe2/limits_slow_pole.yaml";
+  const auto out = temp_dir("slow_pole_out");
   const Outcome o = run_err("--time-limit 2 --out " + out.string() + " sets " + f);
   BOOST_TEST(o.status == 3);
   BOOST_TEST(o.err.find("time limit of 2 s") != std::string::npos, o.err);
-  BOOST_TEST(o.err.find("mRPI") != std::string::npos, o.err);
+  BOOST_TEST(o.err.find("the mRPI sum (M20) at term") != std::string::npos, o.err);
   BOOST_TEST(o.err.find("mrpi_epsilon") != std::string::npos, o.err);
   BOOST_TEST(std::filesystem::is_empty(out));
   BOOST_TEST(run_cli("--time-limit nan sets " + kRef).status == 2);

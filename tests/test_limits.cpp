@@ -5,9 +5,11 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "cli_run.h"
 #include "tubecert/geometry/polytope.h"
+#include "tubecert/invariance/certificates.h"
 #include "tubecert/invariance/mrpi.h"
 #include "tubecert/limits.h"
 
@@ -199,4 +201,39 @@ BOOST_AUTO_TEST_CASE(the_explicit_Z_is_refused_before_it_is_formed_when_its_face
   BOOST_TEST(has(m, "would have up to 6 facets"), m);
   o.explicit_form = false;  // the generator form needs no H-form
   BOOST_TEST(mrpi_outer_approximation(A_K, W, Rational(1, 100), o).Z_zonotope.has_value());
+}
+
+// The set certificates solve one exact LP per vertex or row; with a Z of hundreds of mRPI terms
+// (tests/data/probe2/limits_slow_pole.yaml) `sets --time-limit 60` ran past 120 s in
+// K_H ⊆ K̄_{H-1} ⊕ Z without reading the clock. Each loop now does, naming the certificate.
+BOOST_AUTO_TEST_CASE(the_set_certificates_read_the_clock) {
+  struct TimeGuard {
+    ~TimeGuard() { set_time_limit(0); }
+  } restore;
+  const Polytope S = Polytope::box(vec({-1, -1}), vec({1, 1})), T = Polytope::box(vec({-2, -2}), vec({2, 2}));
+  const QMatrix A = QMatrix::Identity(2, 2) / Rational(2);
+  const QMatrix B = QMatrix::Constant(2, 1, Rational(1));
+  const Polytope U = Polytope::box(vec({-1}), vec({1}));
+  const auto all = [&] {
+    return std::vector<Certificate>{
+        certify_subset_of_sum("T ⊆ S ⊕ S", T, S, S),
+        certify_sum_subset("S ⊕ S ⊆ T", {MappedPolytope{QMatrix(), S}, MappedPolytope{QMatrix(), S}}, T, "T"),
+        certify_subset_of_pre("S ⊆ Pre(T)", S, T, A, B, U, T),
+        certify_pre_subset_of("Pre(S) ⊆ T", S, A, B, U, T, T)};
+  };
+  // Without a budget every one is decided (and holds).
+  for (const Certificate& c : all()) BOOST_TEST(c.holds, c.name);
+  set_time_limit(1e-6);
+  while (!time_limit_reached()) {
+  }
+  BOOST_TEST(has(limit_message([&] { certify_subset_of_sum("T ⊆ S ⊕ S", T, S, S); }),
+                 "the certificate T ⊆ S ⊕ S at vertex 1 of 4"));
+  BOOST_TEST(has(limit_message([&] {
+                   certify_sum_subset("S ⊕ S ⊆ T", {MappedPolytope{QMatrix(), S}, MappedPolytope{QMatrix(), S}}, T, "T");
+                 }),
+                 "the certificate S ⊕ S ⊆ T at row 1 of 4"));
+  BOOST_TEST(has(limit_message([&] { certify_subset_of_pre("S ⊆ Pre(T)", S, T, A, B, U, T); }),
+                 "the certificate S ⊆ Pre(T) at vertex 1 of 4"));
+  BOOST_TEST(has(limit_message([&] { certify_pre_subset_of("Pre(S) ⊆ T", S, A, B, U, T, T); }),
+                 "the certificate Pre(S) ⊆ T at row 1 of 4"));
 }

@@ -147,15 +147,14 @@ BOOST_AUTO_TEST_CASE(the_signal_cleanup_removes_staged_temporaries_and_spares_pu
 }
 
 BOOST_AUTO_TEST_CASE(cli_a_run_stopped_by_a_signal_exits_128_plus_the_signal_and_writes_nothing) {
-  // A long run (ε = 1e-300 takes minutes), stopped after two seconds (its handlers are long installed) by each signal.
+  // A long run (a slow pole: 194 mRPI terms and their certificates take minutes), stopped after
+  // two seconds (its handlers are long installed) by each signal.
   const fs::path d = fresh_dir("signal_cli");
-  std::string text = read_file(kReference);
-  text.replace(text.find("mrpi_epsilon: 5e-5"), 18, "mrpi_epsilon: 1e-300");
-  std::ofstream(d / "slow.yaml") << text;
+  const std::string slow = std::string(TUBECERT_SOURCE_DIR) + "/tests/data/probe2/limits_slow_pole.yaml";
   for (const auto& [sig, status] : {std::pair{"INT", 130}, std::pair{"TERM", 143}}) {
     const fs::path out = d / (std::string("out_") + sig);
     const std::string script = "sh -c '" + std::string(TUBECERT_CLI) + " --out " + out.string() + " sets " +
-                               (d / "slow.yaml").string() + " >/dev/null 2>&1 & p=$!; sleep 2; kill -" + sig +
+                               slow + " >/dev/null 2>&1 & p=$!; sleep 2; kill -" + sig +
                                " $p; wait $p; exit $?'";
     BOOST_TEST(status_of(script) == status, sig);
     BOOST_TEST((!fs::exists(out) || fs::is_empty(out)), sig);

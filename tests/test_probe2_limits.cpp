@@ -229,6 +229,38 @@ BOOST_AUTO_TEST_CASE(an_infinite_bound_is_a_finding) {
   BOOST_TEST(run_err("bounds " + kRef + " --r-inf 5").status == 0);
 }
 
+// Item 14. Before: mrpi_epsilon 1e-300 was accepted and ran past 100 s (s = 344 exact mRPI
+// terms), bounded only by --time-limit. Now ε has a floor: 2^-52 times the half-width r of the
+// largest cube about the origin inside X (reference: r = 2, 4.44e-16), refused at validation.
+BOOST_AUTO_TEST_CASE(an_mrpi_epsilon_below_the_floor_is_refused_naming_the_floor) {
+  const std::string tiny = with_line("mrpi_epsilon: 5e-5", "mrpi_epsilon: 1e-300", "eps_1e-300");
+  Outcome o = run_err("sets " + tiny);
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(contains(o.err, tiny + ": mpc.mrpi_epsilon: expected a number at least 4.44e-16 = 2^-52 · 2,"), o.err);
+  BOOST_TEST(contains(o.err, "got 1e-300"), o.err);
+  // --json: the error object names the key.
+  const tubecert_test::CliRun j = tubecert_test::run_cli("sets " + tiny + " --json");
+  BOOST_TEST(j.status == 2);
+  BOOST_TEST(contains(j.out, "\"key\": \"mpc.mrpi_epsilon\""), j.out);
+  BOOST_TEST(contains(j.out, "\"kind\": \"bad_input\""), j.out);
+  // The floor is exact: 2^-52 · 2 = 4.440892098500626e-16 (4.4408920985e-16 is just below it, 4.4409e-16 above).
+  o = run_err("bounds " + with_line("mrpi_epsilon: 5e-5", "mrpi_epsilon: 4.4408920985e-16", "eps_below"));
+  BOOST_TEST(o.status == 2, o.err);
+  BOOST_TEST(contains(o.err, "mpc.mrpi_epsilon"), o.err);
+  o = run_err("bounds " + with_line("mrpi_epsilon: 5e-5", "mrpi_epsilon: 4.4409e-16", "eps_above"));
+  BOOST_TEST(o.status == 0, o.err);
+  // A non-box X: stabilised_km's |x1 + x2| <= 5 gives r = 5/2 (the floor 5.55e-16).
+  std::string text = tubecert_test::read_file(kSource + "/examples/stabilised_km.yaml");
+  text.replace(text.find("  H: 6"), 6, "  H: 6\n  mrpi_epsilon: 5e-16");
+  const auto f = fresh_dir("eps_nonbox") / "stabilised_eps.yaml";
+  std::ofstream(f) << text;
+  o = run_err("bounds " + f.string());
+  BOOST_TEST(o.status == 2);
+  BOOST_TEST(contains(o.err, "at least 5.55e-16 = 2^-52 · 2.5,"), o.err);
+  // The floor scales with X: the reference in units 1e-8 (ε = 5e-13, X's cube 2e-8) runs.
+  BOOST_TEST(tubecert_test::run_cli("bounds " + kProbe + "units_scaled_1e-8.yaml").status == 0);
+}
+
 // Items 2 and 3 at the state cap. Before: `bounds --time-limit 5` ran 237 s (the exact
 // vertices of X, a 12-D box, and the check of their face lattice never read the clock).
 BOOST_AUTO_TEST_CASE(the_vertices_of_a_12_state_box_are_under_the_time_limit) {

@@ -11,6 +11,7 @@
 #include "tubecert/exact/affine_rows.h"
 #include "tubecert/geometry/lp.h"
 #include "tubecert/invariance/mrpi.h"
+#include "tubecert/limits.h"
 
 namespace tubecert {
 namespace {
@@ -30,6 +31,14 @@ std::string row_text(const Polytope& P, Eigen::Index i, const std::string& label
   // A 1-D set is an input bound: of the outer signal v (V, V̄) or of the plant input u.
   const std::string var = P.dim() != 1 ? "x" : (label.rfind("V", 0) == 0 ? "v" : "u");
   return label + ": " + row_inequality_text(P, i, var, kWhereDigits);
+}
+
+// The certificates solve one exact LP per vertex or row of a set; with a Z of many mRPI terms
+// (a slow pole) each can take seconds, so every loop reads the clock (--time-limit).
+void check_clock(const std::string& name, const char* item, Eigen::Index k, Eigen::Index count) {
+  if (time_limit_reached())
+    check_time_limit("the certificate " + name + " at " + item + " " + std::to_string(k + 1) + " of " +
+                     std::to_string(count));
 }
 
 Certificate vacuous(std::string name) {
@@ -90,6 +99,7 @@ Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytop
   Eigen::Index worst = -1;
   QVector worst_point;
   for (Eigen::Index i = 0; i < F.rows(); ++i) {
+    check_clock(c.name, "row", i, F.rows());
     const QVector f = F.row(i).transpose();
     Rational slack = g(i);
     QVector point = QVector::Zero(n);
@@ -209,6 +219,7 @@ Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Pol
   const exact::AffineRows slack_of_S(F * A, S.b());  // v ↦ g − F A v, in integers
   const QMatrix& V = K.vertices();
   for (Eigen::Index k = 0; k < V.rows(); ++k) {
+    check_clock(c.name, "vertex", k, V.rows());
     const QVector v = V.row(k).transpose();
     QVector rhs(rs + ru + rm);
     rhs.head(rs) = slack_of_S.evaluate(v);
@@ -242,6 +253,7 @@ Certificate certify_pre_subset_of(std::string name, const Polytope& S, const QMa
   Certificate c{std::move(name), true, Rational(0), ""};
   Eigen::Index worst = -1;
   for (Eigen::Index i = 0; i < K.A().rows(); ++i) {
+    check_clock(c.name, "row", i, K.A().rows());
     QVector obj = QVector::Zero(n + m);
     obj.head(n) = K.A().row(i).transpose();
     LpResult r = lp_maximize(L.A, L.b, obj);
@@ -281,6 +293,7 @@ Certificate certify_subset_of_sum(std::string name, const Polytope& P, const Pol
   const QMatrix& PA = P.A();
   const QVector& Pb = P.b();
   for (Eigen::Index k = 0; k < V.rows(); ++k) {
+    check_clock(c.name, "vertex", k, V.rows());
     const QVector v = V.row(k).transpose();
     // Fast path: with c the sum of P's normals tight at v (a direction in the normal cone
     // of v), v = argmax_{Q1} cᵀx + argmax_{Q2} cᵀx proves v ∈ Q1 ⊕ Q2 on its boundary, where
