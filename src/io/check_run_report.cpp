@@ -92,9 +92,9 @@ std::string check_run_report_text(const Problem& p, const CheckRunReport& r) {
                        : std::string("not evaluated");
     if (!c.holds) t += fmt::format("; fails at {} step(s), first at k = {}", s.failing_steps, s.first_failing_step);
     if (c.premise_failed_steps) {
-      const bool claim = c.name == sim::kCertTubeClaim || c.name == sim::kCertXinX;
-      t += fmt::format("; not covered at {} step(s), first k = {} ({} failed)", c.premise_failed_steps,
-                       s.first_premise_failed_step, claim ? "its premise w(k) ∈ W" : "its premise e_u(k) ∈ E_u");
+      const char* premise = c.name == sim::kCertXinX ? "w(k−1) ∈ W" : c.name == sim::kCertTubeClaim ? "w(k) ∈ W" : "e_u(k) ∈ E_u";
+      t += fmt::format("; not covered at {} step(s), first k = {} (its premise {} failed)", c.premise_failed_steps,
+                       s.first_premise_failed_step, premise);
     }
     t += "\n";
   }

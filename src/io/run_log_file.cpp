@@ -259,7 +259,8 @@ Table read_csv(std::string_view text, const std::string& file, Eigen::Index n) {
     t.line.push_back(line_no);
     if (cells.size() != slot.size())
       t.fail(fmt::format("row {} (line {})", row + 1, line_no),
-             fmt::format("{} cells, as the header has columns", slot.size()), fmt::format("{} cells", cells.size()));
+             fmt::format("{} cells (the header has {} columns)", slot.size(), slot.size()),
+             fmt::format("{} cells", cells.size()));
     for (std::size_t j = 0; j < cells.size(); ++j) {
       if (slot[j] < 0) continue;
       Column& c = t.columns[static_cast<std::size_t>(slot[j])];
@@ -311,7 +312,10 @@ class JsonReader final : public nlohmann::json_sax<json> {
   }
   bool binary(binary_t&) override { t_.fail("(document)", "JSON text", "binary data"); }
   bool start_object(std::size_t) override {
-    if (depth_ != 0) t_.fail(depth_ == 1 ? key_ : cell_key(), "an array of numbers (a column) or a text", "an object");
+    if (depth_ != 0)
+      t_.fail(depth_ == 1 ? key_ : cell_key(),
+              depth_ == 1 ? "an array of numbers (a column) or a text" : "a number, null (an empty cell) or a text",
+              "an object");
     ++depth_;
     return true;
   }
@@ -349,7 +353,7 @@ class JsonReader final : public nlohmann::json_sax<json> {
     if (column_ >= 0) {
       const std::size_t len = t_.columns[static_cast<std::size_t>(column_)].values.size();
       if (first_length_ && len != *first_length_)
-        t_.fail("column " + key_, fmt::format("{} entries, as the column {} has", *first_length_, first_name_),
+        t_.fail("column " + key_, fmt::format("{} entries (as many as column {})", *first_length_, first_name_),
                 fmt::format("{}", len));
       if (!first_length_) first_length_ = len, first_name_ = key_;
     }
@@ -501,14 +505,23 @@ RunLogFile assemble(Table& t, const RunLogReadOptions& opt) {
              "a problem file with plant.sample_time for a log with timestamps (column t), or a column k",
              printable(opt.problem_file, 100) + " gives no plant.sample_time");
     const double ts = to_double(*opt.sample_time);
+    // Equally spaced, but by another step: the log's sample time and the problem's disagree.
+    if (R >= 2) {
+      const double d0 = T->values[1] - T->values[0];
+      bool equal = d0 > 0;
+      for (std::size_t i = 2; i < R && equal; ++i) equal = std::abs(T->values[i] - T->values[i - 1] - d0) <= 0.01 * d0;
+      if (equal && !(std::abs(d0 - ts) <= 0.01 * ts))
+        t.fail(t.where(1, T->name), fmt::format("timestamps spaced by the sample time {:.6g} s of plant.sample_time", ts),
+               fmt::format("timestamps equally spaced by {:.6g} s: the log's sample time and the problem's differ", d0));
+    }
     for (std::size_t i = 1; i < R; ++i) {
       const double dt = T->values[i] - T->values[i - 1];
       if (!(std::abs(dt - ts) <= 0.01 * ts)) {
         const double steps_seen = dt / ts;
         t.fail(t.where(i, T->name),
-               fmt::format("t = {} (the row before + the sample time {} s of plant.sample_time, within 1 %)",
+               fmt::format("t = {:.10g} (the row before + the sample time {:.6g} s of plant.sample_time, within 1 %)",
                            T->values[i - 1] + ts, ts),
-               fmt::format("t = {}, a step of {} s{}", T->values[i], dt,
+               fmt::format("t = {:.10g}, a step of {:.6g} s{}", T->values[i], dt,
                            std::abs(steps_seen - std::round(steps_seen)) < 0.01 && std::round(steps_seen) >= 2
                                ? fmt::format(": {} samples (a gap)", std::round(steps_seen))
                                : ": another sample time, or timestamps not equally spaced"));

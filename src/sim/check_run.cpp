@@ -56,7 +56,7 @@ CheckRunResult check_run_log(const ClosedLoopSpec& spec, const RunLog& log, cons
   if (log.rows() == 0) throw std::invalid_argument("check_run_log: an empty log");
   if (log.steps() > log.rows() || log.steps() + 1 < log.rows())
     throw std::invalid_argument("check_run_log: a log has an input on every row but perhaps the last");
-  if (!log.has_v() || log.v.size() != log.steps())
+  if (log.v.size() != log.steps())
     throw std::invalid_argument("check_run_log: the log needs v(k) at every step");
   const bool nominal = log.has_nominal();
   const bool with_vbar = nominal && log.has_vbar();
