@@ -29,12 +29,7 @@ const std::string kRef = kSource + "/examples/reference.yaml";
 const std::string kSchemas = kSource + "/docs/schema/";
 const std::vector<std::string> kEnvelope = {"command", "problem", "problem_file", "tubecert_version"};
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("tubecert_test_json_schema_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return tubecert_test::fresh_temp_dir("test_json_schema", name); }
 
 // Single quotes for the shell (paths of the build and the temporary directory).
 std::string sh(const std::string& s) {
@@ -67,6 +62,7 @@ const std::map<std::string, Output>& outputs() {
   static const std::map<std::string, Output> all = [] {
     const fs::path dir = temp_dir("outputs");
     const fs::path parts = dir / "parts";
+    const fs::path logs = dir / "logs";  // simulate --out's run logs, read back by check-run
     struct Run {
       std::string label, args, schema;
     };
@@ -79,6 +75,9 @@ const std::map<std::string, Output>& outputs() {
         {"simulate", "simulate " + kRef, "simulate.schema.json"},
         {"simulate-one", "simulate " + kRef + " --controller RMPC-L1", "simulate.schema.json"},
         {"simulate-l1", "simulate-l1 " + kRef, "simulate-l1.schema.json"},
+        {"simulate-logs", "--out " + sh(logs.string()) + " simulate " + kRef, "simulate.schema.json"},
+        {"check-run", "check-run " + kRef + " " + sh((logs / "simulate-RMPC-L1.csv").string()), "check-run.schema.json"},
+        {"check-run-plain", "check-run " + kRef + " " + sh((logs / "simulate-MPC.csv").string()), "check-run.schema.json"},
         {"proofs-check", "proofs-check " + kRef, "proofs-check.schema.json"},
         {"sweep", "sweep " + kRef + grid, "sweep.schema.json"},
         {"sweep-MPC", "sweep " + kRef + grid + " --controllers MPC", "sweep.schema.json"},
@@ -184,7 +183,8 @@ BOOST_AUTO_TEST_CASE(every_schema_requires_the_envelope) {
                                           {"disturbance", "disturbance"}, {"simulate", "simulate"},
                                           {"simulate-l1", "simulate-l1"}, {"proofs-check", "proofs-check"},
                                           {"sweep", "sweep"},             {"sweep-points", "sweep"},
-                                          {"certify", "certify"},         {"reproduce", "reproduce"}}) {
+                                          {"certify", "certify"},         {"reproduce", "reproduce"},
+                                          {"check-run", "check-run"}}) {
     BOOST_TEST_CONTEXT(schema) {
       const json s = json::parse(read_file(kSchemas + schema + ".schema.json"));
       BOOST_TEST(s["$schema"] == "http://json-schema.org/draft-07/schema#");
@@ -331,6 +331,10 @@ BOOST_AUTO_TEST_CASE(a_dropped_key_or_a_changed_type_fails_validation) {
       {"sweep", "null where computed",
        [](json& j) { j["sublevel"]["10"]["MPC"]["subset_of_rmpc_l1"] = nullptr; }, "None is not of type 'boolean'"},
       {"certify", "check verdict as text", [](json& j) { j["checks"][0]["holds"] = "yes"; }, "checks/0/holds"},
+      {"check-run", "first failing step as text", [](json& j) { j["certificates"][0]["first_failing_step"] = "3"; },
+       "certificates/0/first_failing_step"},
+      {"check-run-plain", "statement dropped", [](json& j) { j["recursive_feasibility"].erase("statement"); },
+       "recursive_feasibility"},
       {"proofs-check", "nested key dropped", [](json& j) { j["checks"][0].erase("min_slack"); }, "'min_slack' is a required"},
       {"disturbance", "vector entry as text", [](json& j) { j["W"]["lo"][0] = "x"; }, "W/lo/0"},
       {"simulate-l1", "version not a version", [](json& j) { j["tubecert_version"] = 1; }, "is not of type 'string'"},
