@@ -195,3 +195,42 @@ BOOST_AUTO_TEST_CASE(runs_from_the_boundary_of_K_H_use_the_exact_plan_with_Z_a_z
     }
   }
 }
+
+// ZonotopeSumLp::represent, both of its paths (the crossover from a vertex in double, and the
+// exact simplex where the crossover leaves the bounds): every representation it returns is
+// checked exactly here (x = p + c + G λ, p ∈ K̄_H, ‖λ‖∞ <= 1), and it returns none exactly where
+// the membership decision (a separate proof: a separating normal or the exact simplex) says
+// outside. Points: support points of K_H, the same pushed out by 1e-9 and pulled in by 1/1000.
+BOOST_AUTO_TEST_CASE(exact_representations_in_K_H_are_valid_and_exist_exactly_inside) {
+  for (const Example* f : {&exact_four_state(), &exact_three_state()}) {
+    for (const design::TubeSets& t : f->sets) {
+      const Polytope& K = t.sets.K_bar.back();
+      const Zonotope& Z = *t.sets.Z_zonotope;
+      const ZonotopeSumLp sum(K, Z);
+      const Eigen::Index n = Z.dim();
+      int inside = 0, outside = 0;
+      for (const QVector& a : directions(n, 6)) {
+        const QVector on = support_point(t.sets, a);
+        for (const QVector& x : {on, QVector(on + a * (Rational(1, 1000000000) / a.squaredNorm())),
+                                 QVector(on * Rational(999, 1000))}) {
+          const std::optional<ZonotopeSumLp::Representation> rep = sum.represent(x);
+          const bool holds = sum.decide(x, false).holds;
+          BOOST_TEST_CONTEXT(t.model.key << " n = " << n << " x = " << to_double(x).transpose()) {
+            BOOST_TEST(rep.has_value() == holds);
+            if (!rep) {
+              ++outside;
+              continue;
+            }
+            ++inside;
+            BOOST_TEST(K.contains(rep->point));
+            BOOST_TEST(rep->lambda.size() == Z.num_generators());
+            BOOST_TEST(rep->lambda.cwiseAbs().maxCoeff() <= Rational(1));
+            BOOST_TEST((rep->point + Z.centre() + Z.generators() * rep->lambda == x));
+          }
+        }
+      }
+      BOOST_TEST(inside == 12);
+      BOOST_TEST(outside == 6);
+    }
+  }
+}

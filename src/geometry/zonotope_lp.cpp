@@ -539,15 +539,91 @@ std::optional<QVector> ZonotopeSumLp::exact_weights(const QVector& y, const Eige
   return QVector(r.z);
 }
 
+std::optional<QVector> ZonotopeSumLp::crossover_weights(const QVector& y, const Eigen::VectorXd& yd,
+                                                        Eigen::VectorXd& vertex) const {
+  const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0), N = p_ + g_;
+  // A vertex of {z : M z = y − c, bounds} in double: phase 1 of the bounded simplex.
+  BoundedLp<double> lp;
+  lp.M = Md_;
+  lp.b.resize(m);
+  lp.b.head(n_) = yd - cd_;
+  if (p_ > 0) lp.b(n_) = 1;
+  lp.l.resize(N);
+  lp.u.setOnes(N);
+  for (Eigen::Index j = 0; j < N; ++j) lp.l(j) = j < p_ ? 0.0 : -1.0;
+  lp.c.setZero(N);
+  const SimplexOutcome<double> d = bounded_simplex<DoubleArith>(lp, {}, pivot_cap(m, N));
+  if (d.status != SimplexStatus::kOptimal) return std::nullopt;
+  vertex = d.z;
+  // The basis: the weights strictly inside their bounds first, then the others by their
+  // distance from a bound (largest first), taken while independent (pivoted QR in double).
+  std::vector<Eigen::Index> order(static_cast<std::size_t>(N));
+  Eigen::VectorXd room(N);
+  for (Eigen::Index j = 0; j < N; ++j) {
+    order[static_cast<std::size_t>(j)] = j;
+    room(j) = std::min(d.z(j) - lp.l(j), lp.u(j) - d.z(j));
+  }
+  // Ties (weights at a bound) by their value above the lower bound: a vertex weight μ_j = 1
+  // comes before the vertices at 0 (one μ is needed for the row 1ᵀμ = 1).
+  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    if (room(a) != room(b)) return room(a) > room(b);
+    return d.z(a) - lp.l(a) > d.z(b) - lp.l(b);
+  });
+  std::vector<Eigen::Index> basis;
+  Eigen::MatrixXd Q(m, 0);
+  for (Eigen::Index j : order) {
+    if (static_cast<Eigen::Index>(basis.size()) == m) break;
+    Eigen::VectorXd col = Md_.col(j);
+    const double norm = col.norm();
+    if (!(norm > 0)) continue;
+    for (Eigen::Index k = 0; k < Q.cols(); ++k) col -= Q.col(k).dot(col) * Q.col(k);
+    if (col.norm() <= 1e-9 * norm) continue;
+    Q.conservativeResize(m, Q.cols() + 1);
+    Q.col(Q.cols() - 1) = col / col.norm();
+    basis.push_back(j);
+  }
+  if (static_cast<Eigen::Index>(basis.size()) != m) return std::nullopt;
+  // The others at their nearest bound, exactly; the basic weights solved for exactly.
+  std::vector<char> is_basic(static_cast<std::size_t>(N), 0);
+  for (Eigen::Index j : basis) is_basic[static_cast<std::size_t>(j)] = 1;
+  QVector z = QVector::Zero(N);
+  QVector rhs(m);
+  for (Eigen::Index r = 0; r < n_; ++r) rhs(r) = Rational(D_) * (y(r) - c_(r));
+  if (p_ > 0) rhs(n_) = 1;
+  for (Eigen::Index j = 0; j < N; ++j) {
+    if (is_basic[static_cast<std::size_t>(j)]) continue;
+    const bool up = lp.u(j) - d.z(j) < d.z(j) - lp.l(j);
+    const int bound = up ? 1 : j < p_ ? 0 : -1;
+    if (bound == 0) continue;
+    z(j) = bound;
+    for (Eigen::Index r = 0; r < m; ++r) {
+      const mpz_class& M = Mi_[static_cast<std::size_t>(j * m + r)];
+      if (sgn(M) != 0) rhs(r) -= bound > 0 ? Rational(M) : Rational(-M);
+    }
+  }
+  QMatrix B(m, m);
+  for (Eigen::Index k = 0; k < m; ++k)
+    for (Eigen::Index r = 0; r < m; ++r) B(r, k) = Rational(Mi_[static_cast<std::size_t>(basis[static_cast<std::size_t>(k)] * m + r)]);
+  const std::optional<QVector> zB = exact::solve_square(B, rhs);
+  if (!zB) return std::nullopt;
+  for (Eigen::Index k = 0; k < m; ++k) {
+    const Eigen::Index j = basis[static_cast<std::size_t>(k)];
+    if ((*zB)(k) > 1 || (*zB)(k) < (j < p_ ? 0 : -1)) return std::nullopt;
+    z(j) = (*zB)(k);
+  }
+  return z;
+}
+
 std::optional<ZonotopeSumLp::Representation> ZonotopeSumLp::represent(const QVector& y) const {
   if (y.size() != n_) throw std::invalid_argument("ZonotopeSumLp::represent: the point has the wrong size");
   const Eigen::VectorXd yd = to_double(y);
-  Eigen::VectorXd hint;
-  if (yd.allFinite()) {
-    const Eigen::VectorXd d = yd - qd_;
-    hint = prove_from_shot(*this, ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, qd_, d), p_, d, y, false).weights;
-  }
-  const std::optional<QVector> z = exact_weights(y, hint);
+  // First a crossover from a vertex found in double (one exact square solve); where it does not
+  // give weights within their bounds, the exact simplex decides.
+  // The exact simplex starts with the nonbasic weights at the bounds nearest that vertex.
+  std::optional<QVector> z;
+  Eigen::VectorXd vertex;
+  if (yd.allFinite()) z = crossover_weights(y, yd, vertex);
+  if (!z) z = exact_weights(y, vertex);
   if (!z) return std::nullopt;
   const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0);
   Representation rep;

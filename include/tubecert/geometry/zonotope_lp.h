@@ -98,6 +98,10 @@ class ZonotopeSumLp {
   bool exact_contains(const QVector& y, const Eigen::VectorXd& hint) const;
   // The weights (μ, λ) of an exact feasible point of the system of step 4, or nullopt.
   std::optional<QVector> exact_weights(const QVector& y, const Eigen::VectorXd& hint) const;
+  // Weights from a vertex of the system found in double, with the basic ones solved for exactly
+  // and the others at their bounds; nullopt when they leave their bounds (nothing is decided).
+  // `vertex` receives the vertex in double (empty when the double simplex failed).
+  std::optional<QVector> crossover_weights(const QVector& y, const Eigen::VectorXd& yd, Eigen::VectorXd& vertex) const;
 
   Eigen::Index n_ = 0, p_ = 0, g_ = 0;
   // Double data: columns [vertices | generators], and the last row 1ᵀμ when p_ > 0.
