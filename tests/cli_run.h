@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -38,6 +39,25 @@ inline CliRun run_cli(const std::string& args) { return run_shell(std::string(TU
 /// Runs `tubecert <args>` through the shell; `out` holds its stderr (stdout discarded).
 inline CliRun run_cli_stderr(const std::string& args) {
   return run_shell(std::string(TUBECERT_CLI) + " " + args + " 2>&1 >/dev/null");
+}
+
+/// The exit status and stderr of `tubecert <args>` (stdout discarded).
+struct Outcome {
+  int status;
+  std::string err;
+};
+inline Outcome run_err(const std::string& args) {
+  const CliRun r = run_cli_stderr(args);
+  return {r.status, r.out};
+}
+
+/// A fresh, empty directory <system temp>/tubecert_<tag>_<name> (whatever was there is removed).
+/// `tag` names the test file, `name` the use, so tests that CTest runs in parallel never share one.
+inline std::filesystem::path fresh_temp_dir(const std::string& tag, const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("tubecert_" + tag + "_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
 }
 
 inline std::string read_file(const std::string& path) {

@@ -13,35 +13,22 @@
 
 #include "cli_run.h"
 
+using tubecert_test::Outcome;
 using tubecert_test::read_file;
 using tubecert_test::run_cli;
+using tubecert_test::run_err;
 
 namespace {
 
 const std::string kSource = TUBECERT_SOURCE_DIR;
 const std::string kRef = kSource + "/examples/reference.yaml";
 
-std::filesystem::path temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("tubecert_test_cli_hardening_" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::filesystem::path temp_dir(const std::string& name) { return tubecert_test::fresh_temp_dir("test_cli_hardening", name); }
 
 std::string write(const std::string& name, const std::string& bytes) {
   const auto f = temp_dir(name) / "problem.yaml";
   std::ofstream(f, std::ios::binary) << bytes;
   return f.string();
-}
-
-// Exit status and stderr of `tubecert <args>` (stdout discarded).
-struct Outcome {
-  int status;
-  std::string err;
-};
-Outcome run_err(const std::string& args) {
-  const tubecert_test::CliRun r = tubecert_test::run_cli_stderr(args);
-  return {r.status, r.out};
 }
 
 }  // namespace

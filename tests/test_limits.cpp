@@ -145,9 +145,7 @@ BOOST_AUTO_TEST_CASE(zero_means_no_limit) {
 }
 
 BOOST_AUTO_TEST_CASE(the_cli_reports_a_reached_limit_with_exit_3_and_writes_nothing) {
-  const auto out = std::filesystem::temp_directory_path() / "tubecert_test_limits_out";
-  std::filesystem::remove_all(out);
-  std::filesystem::create_directories(out);
+  const auto out = tubecert_test::fresh_temp_dir("test_limits", "out");
   const auto r = tubecert_test::run_shell(std::string(TUBECERT_CLI) + " --max-facets 5 --out " + out.string() +
                                           " sets " + kRef + " 2>&1 >/dev/null");
   BOOST_TEST(r.status == 3);

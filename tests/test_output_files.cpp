@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_run.h"
 #include "tubecert/io/output_files.h"
 
 using namespace tubecert;
@@ -23,12 +24,7 @@ namespace {
 
 const std::string kReference = std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml";
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "tubecert_test_output_files" / name;
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh_dir(const std::string& name) { return tubecert_test::fresh_temp_dir("test_output_files", name); }
 
 std::string read_file(const fs::path& path) {
   std::ifstream f(path);

@@ -16,6 +16,8 @@
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/limits.h"
 
+using tubecert_test::Outcome;
+using tubecert_test::run_err;
 using tubecert_test::run_shell;
 
 namespace {
@@ -24,26 +26,13 @@ const std::string kSource = TUBECERT_SOURCE_DIR;
 const std::string kRef = kSource + "/examples/reference.yaml";
 const std::string kProbe = kSource + "/tests/data/probe2/";
 
-struct Outcome {
-  int status;
-  std::string err;
-};
+std::filesystem::path fresh_dir(const std::string& name) { return tubecert_test::fresh_temp_dir("test_probe2_limits", name); }
 
-// stderr of `tubecert <args>` (stdout discarded).
-Outcome run_err(const std::string& args) {
-  const tubecert_test::CliRun r = tubecert_test::run_cli_stderr(args);
-  return {r.status, r.out};
-}
-
-std::filesystem::path fresh_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("tubecert_probe2_" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
-
-std::string with_line(const std::string& from, const std::string& to, const std::string& name) {
-  std::string text = tubecert_test::read_file(kRef);
+// A copy of `source` (the reference example by default) with the text `from` replaced by `to`,
+// written as <name>.yaml; returns its path.
+std::string with_line(const std::string& from, const std::string& to, const std::string& name,
+                      const std::string& source = kRef) {
+  std::string text = tubecert_test::read_file(source);
   const auto at = text.find(from);
   BOOST_REQUIRE(at != std::string::npos);
   text.replace(at, from.size(), to);
@@ -116,11 +105,7 @@ BOOST_AUTO_TEST_CASE(the_time_limit_names_the_stage_that_was_running) {
   BOOST_TEST(contains(o.err, "the time limit of 5 s was reached in the sweep's runs at grid point"), o.err);
   BOOST_TEST(contains(o.err, "a coarser grid step"), o.err);
   // The experiment of a 7-state chain: 2 · 128 · 256 scenarios, here of 20000 steps each.
-  std::string text = tubecert_test::read_file(kProbe + "limits_chain7.yaml");
-  text.replace(text.find("  N: 15"), 7, "  N: 20000");
-  const auto f = fresh_dir("chain") / "chain_long.yaml";
-  std::ofstream(f) << text;
-  o = run_err("--time-limit 2 sets " + f.string());
+  o = run_err("--time-limit 2 sets " + with_line("  N: 15", "  N: 20000", "chain_long", kProbe + "limits_chain7.yaml"));
   BOOST_TEST(o.status == 3);
   BOOST_TEST(contains(o.err, "in the (M21b) experiment at run"), o.err);
   BOOST_TEST(contains(o.err, "disturbance.W_l1"), o.err);
@@ -250,11 +235,8 @@ BOOST_AUTO_TEST_CASE(an_mrpi_epsilon_below_the_floor_is_refused_naming_the_floor
   o = run_err("bounds " + with_line("mrpi_epsilon: 5e-5", "mrpi_epsilon: 4.4409e-16", "eps_above"));
   BOOST_TEST(o.status == 0, o.err);
   // A non-box X: stabilised_km's |x1 + x2| <= 5 gives r = 5/2 (the floor 5.55e-16).
-  std::string text = tubecert_test::read_file(kSource + "/examples/stabilised_km.yaml");
-  text.replace(text.find("  H: 6"), 6, "  H: 6\n  mrpi_epsilon: 5e-16");
-  const auto f = fresh_dir("eps_nonbox") / "stabilised_eps.yaml";
-  std::ofstream(f) << text;
-  o = run_err("bounds " + f.string());
+  o = run_err("bounds " + with_line("  H: 6", "  H: 6\n  mrpi_epsilon: 5e-16", "stabilised_eps",
+                                     kSource + "/examples/stabilised_km.yaml"));
   BOOST_TEST(o.status == 2);
   BOOST_TEST(contains(o.err, "at least 5.55e-16 = 2^-52 · 2.5,"), o.err);
   // The floor scales with X: the reference in units 1e-8 (ε = 5e-13, X's cube 2e-8) runs.

@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <initializer_list>
 #include <string>
 
 #include "cli_run.h"
@@ -26,6 +27,17 @@ using tubecert_test::run_cli_stderr;
 
 bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
+enum class Stream { Out, Err };
+
+// Runs `tubecert <args>` and reads its stdout (Stream::Out) or stderr (Stream::Err): the exit
+// status must be `status` and the text must hold each of `parts`. Returns the run, for more.
+CliRun expect_run(Stream stream, const std::string& args, int status, std::initializer_list<std::string> parts) {
+  const CliRun r = stream == Stream::Out ? run_cli(args) : run_cli_stderr(args);
+  BOOST_TEST(r.status == status, args << ":\n" << r.out);
+  for (const std::string& part : parts) BOOST_TEST(has(r.out, part), args << ": no \"" << part << "\" in\n" << r.out);
+  return r;
+}
+
 // The companion matrix of z^(n-1) (z - a): what realize() makes of H1 (M16) of an (n-1)-state
 // plant with the default c̄(z) = z^(n-2) and a first-order filter with pole a.
 Eigen::MatrixXd companion_with_pole(int n, double a) {
@@ -44,15 +56,11 @@ Eigen::MatrixXd companion_with_pole(int n, double a) {
 // x̃ ≡ 0) and every check holds at it.
 BOOST_AUTO_TEST_CASE(a_plant_without_uncertainty_passes_proofs_check_and_certify) {
   const std::string file = kProbe + "numerics_no_uncertainty.yaml";
-  const CliRun p = run_cli("proofs-check " + file);
-  BOOST_TEST(p.status == 0, p.out);
-  BOOST_TEST(has(p.out, "gamma0 = 0 (gamma0*), gamma0* = 0"), p.out);
-  BOOST_TEST(has(p.out, "gamma0 >= gamma0*: yes"), p.out);
-  BOOST_TEST(has(p.out, "violations of checks whose premise holds: 0 (all checks: 0)"), p.out);
-  const CliRun c = run_cli("certify " + file + " --no-adversarial --no-sweep");
-  BOOST_TEST(c.status == 0, c.out);
-  BOOST_TEST(has(c.out, "PASS     proofs-check: every inequality of the l1 analysis"), c.out);
-  BOOST_TEST(has(c.out, "certify PASSED"), c.out);
+  expect_run(Stream::Out, "proofs-check " + file, 0,
+             {"gamma0 = 0 (gamma0*), gamma0* = 0", "gamma0 >= gamma0*: yes",
+              "violations of checks whose premise holds: 0 (all checks: 0)"});
+  expect_run(Stream::Out, "certify " + file + " --no-adversarial --no-sweep", 0,
+             {"PASS     proofs-check: every inequality of the l1 analysis", "certify PASSED"});
 }
 
 // ---- item 7: slow poles and high-order realisations ------------------------------------------
@@ -107,9 +115,7 @@ BOOST_AUTO_TEST_CASE(a_filter_pole_near_the_unit_circle_is_a_limit_naming_it) {
   }
   // The working end measured for the reference example: ω = 5e-6 is certified within the cap
   // (exit 1: Assumption A2 fails there, a finding with every bound reported).
-  const CliRun edge = run_cli_stderr("bounds " + kProbe + "numerics_omega_edge.yaml");
-  BOOST_TEST(edge.status == 1, edge.out);
-  BOOST_TEST(has(edge.out, "tubecert: finding:"), edge.out);
+  const CliRun edge = expect_run(Stream::Err, "bounds " + kProbe + "numerics_omega_edge.yaml", 1, {"tubecert: finding:"});
   BOOST_TEST(!has(edge.out, "limit"), edge.out);
 }
 
@@ -158,10 +164,8 @@ BOOST_AUTO_TEST_CASE(an_eigenvalue_near_one_gives_the_peak_at_the_accuracy_reach
   BOOST_TEST(r.terms < 1000000);
   BOOST_TEST(has(r.tail_bound, "the rounding bound alone exceeds it"));
 
-  const CliRun b = run_cli_stderr("bounds " + kProbe + "numerics_eigenvalue_9999.yaml");
-  BOOST_TEST(b.status == 1, b.out);  // Assumption A2 fails: a finding
-  BOOST_TEST(has(b.out, "tubecert: note: an l1 norm or the free-response peak (M12) is certified to +-1.62e-10 only"),
-             b.out);
+  const CliRun b = expect_run(Stream::Err, "bounds " + kProbe + "numerics_eigenvalue_9999.yaml", 1,  // A2 fails: a finding
+                              {"tubecert: note: an l1 norm or the free-response peak (M12) is certified to +-1.62e-10 only"});
   BOOST_TEST(!has(b.out, "max_terms"), b.out);
   BOOST_TEST(!has(b.out, "internal error"), b.out);
 }
@@ -199,12 +203,10 @@ BOOST_AUTO_TEST_CASE(dlqr_handles_weights_of_any_magnitude) {
 
 // R = 1e-20 said "(A, B) is probably not stabilisable" (exit 3); it now runs, certificates and all.
 BOOST_AUTO_TEST_CASE(a_tiny_input_weight_runs) {
-  const CliRun r = run_cli("simulate " + kProbe + "numerics_R_1e-20.yaml");
-  BOOST_TEST(r.status == 0, r.out);
+  const CliRun r = expect_run(Stream::Out, "simulate " + kProbe + "numerics_R_1e-20.yaml", 0, {});
   BOOST_TEST(!has(r.out, "[FAIL]"), r.out);
   // The upper end of the documented range runs too.
-  const CliRun top = run_cli("simulate " + kProbe + "numerics_R_1e10.yaml");
-  BOOST_TEST(top.status == 0, top.out);
+  expect_run(Stream::Out, "simulate " + kProbe + "numerics_R_1e10.yaml", 0, {});
 }
 
 // R = 1e20 ended in "QP: H must be positive definite" and R = 1e200 in "dlqr: R must be positive
@@ -227,12 +229,8 @@ BOOST_AUTO_TEST_CASE(an_input_weight_beyond_the_range_is_refused_with_it) {
 // positive definite" (exit 3): the tube MPC's cost does not depend on x̄0. So does any Q with
 // (A_m, Q) unobservable. Refused at validation, naming observability.
 BOOST_AUTO_TEST_CASE(a_state_weight_the_tube_cost_cannot_see_is_refused) {
-  const CliRun z = run_cli_stderr("sets " + kProbe + "numerics_Q_zero.yaml");
-  BOOST_TEST(z.status == 2, z.out);
-  BOOST_TEST(has(z.out, "mpc.Q: expected a weight with (A_m, Q) observable"), z.out);
-  BOOST_TEST(has(z.out, "got rank 0 of 2 (Q = 0)"), z.out);
-  const CliRun u = run_cli_stderr("simulate " + kProbe + "numerics_Q_unobservable.yaml");
-  BOOST_TEST(u.status == 2, u.out);
-  BOOST_TEST(has(u.out, "mpc.Q: expected a weight with (A_m, Q) observable"), u.out);
-  BOOST_TEST(has(u.out, "got rank 1 of 2"), u.out);
+  expect_run(Stream::Err, "sets " + kProbe + "numerics_Q_zero.yaml", 2,
+             {"mpc.Q: expected a weight with (A_m, Q) observable", "got rank 0 of 2 (Q = 0)"});
+  expect_run(Stream::Err, "simulate " + kProbe + "numerics_Q_unobservable.yaml", 2,
+             {"mpc.Q: expected a weight with (A_m, Q) observable", "got rank 1 of 2"});
 }

@@ -39,12 +39,7 @@ const std::string kHostile = kSource + "/tests/data/probe2/outputs_hostile_name.
 const std::string kHostileName =
     "\x1b[31mred\x07 ![x](http://evil/a.png) <script>alert(1)</script> *bold* www.evil.example";
 
-fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("tubecert_test_probe2_outputs_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path temp_dir(const std::string& name) { return tubecert_test::fresh_temp_dir("test_probe2_outputs", name); }
 
 // A path as one shell word (the paths here hold no single quote).
 std::string sh(const fs::path& path) { return "'" + path.string() + "'"; }

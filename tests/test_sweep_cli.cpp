@@ -17,12 +17,7 @@ namespace {
 
 const std::string kRef = std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml";
 
-std::filesystem::path temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("tubecert_test_sweep_cli_" + name);
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
-}
+std::filesystem::path temp_dir(const std::string& name) { return tubecert_test::fresh_temp_dir("test_sweep_cli", name); }
 
 // The reference problem with extra lines appended to its (last) disturbance section.
 std::string reference_with(const std::string& extra, const std::string& name) {
