@@ -63,4 +63,9 @@ add_test(NAME package_consumer
 # docs/tutorial.md: every command it shows, with its exit status and key output.
 add_test(NAME tutorial
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tutorial/run_tutorial.sh $<TARGET_FILE:tubecert_cli> ${PROJECT_SOURCE_DIR})
+# docs/check-run.md: examples/saturated_lqr.py (Python, NumPy) writes a run log; check-run certifies it.
+add_test(NAME check_run_python_example
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_run/run_python_example.sh $<TARGET_FILE:tubecert_cli> ${PROJECT_SOURCE_DIR})
+# The report page: its HTML and, with Chromium, the rendered page (tests/report/).
+add_subdirectory(report)
 add_subdirectory(fuzz)

@@ -322,6 +322,14 @@ BOOST_AUTO_TEST_CASE(a_u_outside_U_fails_u_in_U_alone) {
   BOOST_TEST(o.j["violation"]["step"] == 3);
   BOOST_TEST(o.j["violation"]["constraint"] == "u(k) ∈ U");
   BOOST_TEST(o.j["violation"]["amount"] == 1.0);
+  // --fast: the filter decides first; the same verdicts and first failing steps.
+  const Out f = check(kRef, log, " --fast");
+  BOOST_TEST(f.status == 1);
+  BOOST_REQUIRE_EQUAL(f.j["certificates"].size(), o.j["certificates"].size());
+  for (std::size_t i = 0; i < o.j["certificates"].size(); ++i) {
+    BOOST_TEST(f.j["certificates"][i]["holds"] == o.j["certificates"][i]["holds"]);
+    BOOST_TEST(f.j["certificates"][i]["first_failing_step"] == o.j["certificates"][i]["first_failing_step"]);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(a_bad_log_is_exit_2_naming_the_file_the_row_and_the_column) {

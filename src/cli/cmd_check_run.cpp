@@ -106,6 +106,7 @@ namespace {
 
 struct CheckRunArgs {
   std::string file, log, model;
+  bool fast = false;
 };
 
 std::function<int(const GlobalOptions&)> setup_check_run(CLI::App& app) {
@@ -123,12 +124,17 @@ std::function<int(const GlobalOptions&)> setup_check_run(CLI::App& app) {
                   "The tube model: rmpc (B = b, W) or rmpc_l1 (B = b_l1, W_l1) (default: the log's own '# model:' "
                   "line, else rmpc)")
       ->check(one_of({"rmpc", "rmpc_l1"}));
+  sub->add_flag("--fast", a->fast,
+                "Decide each membership by the certified floating-point filter first, exactly only where it cannot "
+                "(the same verdicts; the margins are then estimates, marked ~; what certify --run does): for long logs");
   return [a](const GlobalOptions& g) {
     const Problem p = io::load_problem(a->file);
     LoggedRun run = read_logged_run(p, a->log, a->model);  // a bad log fails before any set is computed
     const design::Design d = design::make_design(p, design_options(g));
     const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
-    const control::ControllerSuite suite(d, sets);  // exact margins at every step, as simulate
+    control::ControllerOptions copt;
+    copt.exact_margins = !a->fast;  // by default exact margins at every step, as simulate
+    const control::ControllerSuite suite(d, sets, copt);
     certify_logged_run(run, p, d, sets, suite);
     const io::CheckRunReport r = run.report();
     const std::string json = io::check_run_report_json(p, r) + "\n";
