@@ -140,7 +140,10 @@ BOOST_AUTO_TEST_CASE(counts_that_would_exhaust_the_machine_are_refused_up_front)
     std::string args, names;
   };
   const Case cases[] = {
-      {"disturbance " + kRef + " --screen 100000000", "--screen: expected at most 1333333 candidates"},
+      // 2·10⁷ words a target: 714285 candidates of 2n + 1 + 15 + 8 = 28 words (was 1333333 of 15 steps,
+      // which left 2·10⁷ candidates, 2.16 GB, at --adv-steps 1).
+      {"disturbance " + kRef + " --screen 100000000", "--screen: expected at most 714285 candidates per target at 15 steps"},
+      {"disturbance " + kRef + " --no-random --adv-steps 1 --screen 20000000", "at most 1428571 candidates per target at 1 steps"},
       {"proofs-check " + kRef + " --random-parameters 2000000000", "expected at most 1000000 scenarios"},
       {"proofs-check " + kRef + " --random-x0 1000 --random-references 1000", "expected at most 1000000 scenarios"},
       {"bounds " + with_line("  N: 15 ", "  N: 2000000000 ", "n_huge"), "mpc.N: expected an integer from 1 to 200000"},

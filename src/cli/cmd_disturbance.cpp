@@ -16,6 +16,14 @@
 namespace tubecert::cli {
 namespace {
 
+// The adversarial search keeps all the candidates of one target while it screens them (to
+// sort them and start from the best): each is z = (θ, ξ, x0, r(0..k)), at most 2n + 1 + steps
+// doubles, plus about 8 words of bookkeeping (its vector's header and heap block, its score,
+// its place in the order; measured: 2·10⁷ candidates of 6 doubles took 2.16 GB, 108 bytes
+// each). At most kMaxScreenedWords words per target: 160 MB, whatever the steps.
+constexpr long long kScreenedWordsOverhead = 8;
+constexpr long long kMaxScreenedWords = 20000000;
+
 struct DisturbanceArgs {
   std::string file;
   int steps = 0;
@@ -81,14 +89,16 @@ std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
     opt.adversarial.starts = a->starts;
     opt.adversarial.screen_samples = a->screen;
     {
-      // The screened candidates of a target are kept together, each one run long: bounded up front.
-      constexpr long long kMaxScreenedSteps = 20000000;
+      // The screened candidates of a target are kept together: bounded up front (kMaxScreenedWords).
       const long long steps = opt.adversarial.steps > 0 ? opt.adversarial.steps : p.N;
-      if (static_cast<long long>(a->screen) * steps > kMaxScreenedSteps)
+      const long long words = 2 * static_cast<long long>(p.n()) + 1 + steps + kScreenedWordsOverhead;
+      if (static_cast<long long>(a->screen) * words > kMaxScreenedWords)
         throw InputError("", "--screen",
-                         fmt::format("at most {} candidates per target at {} steps (--screen × steps <= {}: the "
-                                     "candidates of a target are kept while they are screened)",
-                                     kMaxScreenedSteps / steps, steps, kMaxScreenedSteps),
+                         fmt::format("at most {} candidates per target at {} steps (--screen × (2n + 1 + steps + {}) "
+                                     "<= {}: the candidates of a target, {} words each with their bookkeeping, are "
+                                     "kept while they are screened: at most {} MB)",
+                                     kMaxScreenedWords / words, steps, kScreenedWordsOverhead, kMaxScreenedWords, words,
+                                     kMaxScreenedWords * 8 / 1000000),
                          std::to_string(a->screen));
     }
     opt.adversarial.max_iterations = a->adv_iterations;

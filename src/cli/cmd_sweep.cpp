@@ -149,13 +149,17 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
 // any sweep of the grid limit's size that a machine like ours can run.
 constexpr std::size_t kMaxPartBytes = std::size_t{1} << 30;
 
-// The parts are parsed whole (a JSON tree): up to about 24 bytes of memory per byte of JSON
-// (the issue-24 probe: an 80 MB part took 1.9 GB; the reference example's shards take about 5).
+// The parts are parsed whole (a JSON tree of nlohmann::json nodes, 16 bytes each plus the heap
+// blocks of their strings, arrays and objects): up to about 24 bytes of memory per byte of JSON,
+// measured on the issue-24 probe, whose 80 MB part took 1.9 GB (23.8 a byte); the reference
+// example's two shards at δ = 0.05, 10.3 MB together, took 59 MB resident (5.7 a byte, the
+// program's own 13 MB included).
+constexpr double kMergeBytesPerJsonByte = 24;
+
 // Without --memory-limit (under it an allocation past the limit ends the run cleanly, exit 3),
-// parts that could not fit in the machine's memory at that rate are refused up front, before
-// the machine swaps or its out-of-memory killer ends the run.
+// parts that could not fit in the machine's memory at kMergeBytesPerJsonByte are refused up
+// front, before the machine swaps or its out-of-memory killer ends the run.
 void require_parts_fit_in_memory(const std::vector<std::string>& parts, double memory_limit_gib) {
-  constexpr double kBytesPerByte = 24;
   if (memory_limit_gib > 0) return;
   double total = 0;
   for (const std::string& f : parts) {
@@ -164,12 +168,12 @@ void require_parts_fit_in_memory(const std::vector<std::string>& parts, double m
     if (!ec) total += static_cast<double>(size);
   }
   const double memory = static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
-  if (memory > 0 && kBytesPerByte * total > memory)
+  if (memory > 0 && kMergeBytesPerJsonByte * total > memory)
     throw InputError("", "parts",
                      fmt::format("partial results that merge can hold in this machine's {:.3g} GB of memory (about "
                                  "{:g} bytes per byte of JSON: at most {:.3g} GB of parts; a coarser grid gives smaller "
                                  "parts, or give --memory-limit to try anyway)",
-                                 memory / 1e9, kBytesPerByte, memory / kBytesPerByte / 1e9),
+                                 memory / 1e9, kMergeBytesPerJsonByte, memory / kMergeBytesPerJsonByte / 1e9),
                      fmt::format("{} parts of {:.3g} GB together", parts.size(), total / 1e9));
 }
 
