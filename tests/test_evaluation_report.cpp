@@ -1,6 +1,9 @@
 // The evaluation report (io/evaluation_report.h): figures and page built from the reference
-// problem's real design and tube sets plus a synthetic sweep and synthetic metrics (planted
-// values whose place in the output is known), so these tests do not depend on the sweep.
+// problem's real design, tube sets, bounds, disturbance estimates (the experiment and a small
+// random estimate) and runs from x0 = (-3, -1) of all seven controllers, plus a synthetic
+// sweep and synthetic metrics (planted values whose place in the output is known), so these
+// tests do not depend on the sweep. The rendered page is checked in a browser by the CTest
+// test report_page_browser (tests/report/).
 #include <boost/test/unit_test.hpp>
 
 #include <fmt/core.h>
@@ -12,6 +15,7 @@
 #include <map>
 #include <regex>
 
+#include "tubecert/adaptive/bounds.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/io/evaluation_report.h"
@@ -45,11 +49,15 @@ struct Data {
   eval::SweepResult sweep;
   eval::Metrics metrics;
   std::vector<io::NamedRun> runs;
+  TheoremBounds bounds;
+  eval::DisturbanceReport disturbance;
 
   io::Evaluation evaluation() const {
     io::Evaluation e;
     e.design = &design, e.sets = &sets, e.grid = &grid, e.sweep = &sweep, e.metrics = &metrics;
     e.trajectories = runs;
+    e.bounds = &bounds;
+    e.disturbance = &disturbance;
     e.checks = {{"sets rmpc_l1: A_K Z ⊕ W ⊆ Z", true, false, "margin 1.2e-3"},
                 {"W_l1 estimator: sampled bound", false, true, "exceeded at 2 of 100 samples"},
                 {"sweep certificates", false, false, "3 points fail x − x̄0* ∈ Z"}};
@@ -166,12 +174,18 @@ Data make_data() {
   v_l1.n_in_K_H = 6000;
   v_l1.feasible_outside_K_H = outside_rmpc_l1;
   d.metrics.validation = {v_rmpc, v_l1};
-  // The trajectories, as `reproduce` gets them.
+  // The trajectories, as `reproduce` gets them: every controller.
   const control::ControllerSuite suite(d.design, d.sets);
   Eigen::VectorXd x0(2);
   x0 << -3, -1;
-  for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::L1ac, ControllerKind::RmpcL1})
-    d.runs.emplace_back(k, suite.run(k, x0));
+  for (ControllerKind k : control::kAllControllers) d.runs.emplace_back(k, suite.run(k, x0));
+  d.design.problem.trajectory_x0 = QVector(2);
+  *d.design.problem.trajectory_x0 << -3, -1;
+  d.bounds = compute_bounds(d.design.problem);
+  eval::DisturbanceOptions dopt;
+  dopt.random.runs = 30;
+  dopt.run_adversarial = false;
+  d.disturbance = eval::estimate_disturbances(d.design.problem, d.design.loop, dopt);
   return d;
 }
 
@@ -241,6 +255,40 @@ double line_y(const std::string& svg, const std::string& id) {
   return std::stod(m[1].str());
 }
 
+// The d="…" of the first <path> of class `cls` in an SVG ("" when there is none).
+std::string path_d(const std::string& svg, const std::string& cls) {
+  const std::regex re("<path d=\"([^\"]*)\"[^>]*class=\"" + cls + "\"");
+  std::smatch m;
+  return std::regex_search(svg, m, re) ? m[1].str() : std::string();
+}
+
+const io::Figure& figure(const std::vector<io::Figure>& figs, const std::string& name) {
+  for (const io::Figure& f : figs)
+    if (f.file_name == name) return f;
+  BOOST_FAIL("no figure " << name);
+  return figs.front();
+}
+
+// The <polygon> elements of an SVG that are filled (fill other than "none").
+std::vector<std::string> filled_polygons(const std::string& svg) {
+  std::vector<std::string> out;
+  const std::regex re("<polygon [^>]*>");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), re); it != std::sregex_iterator(); ++it)
+    if ((*it)[0].str().find("fill=\"none\"") == std::string::npos) out.push_back((*it)[0].str());
+  return out;
+}
+
+// Positions of `needles` in `hay`, each after the previous; "" or the first out of order.
+std::string out_of_order(const std::string& hay, const std::vector<std::string>& needles) {
+  std::size_t at = 0;
+  for (const std::string& n : needles) {
+    const std::size_t i = hay.find(n, at);
+    if (i == std::string::npos) return n;
+    at = i + n.size();
+  }
+  return "";
+}
+
 // The part of `page` from `from` to the next `to` (or the end).
 std::string section(const std::string& page, const std::string& from, const std::string& to) {
   const std::size_t a = page.find(from);
@@ -251,39 +299,136 @@ std::string section(const std::string& page, const std::string& from, const std:
 
 }  // namespace
 
-BOOST_AUTO_TEST_CASE(five_figures_in_order_each_well_formed_and_small) {
+
+const std::vector<std::string> kFigureOrder{
+    "eval_trajectories.svg",  "eval_states.svg",     "eval_inputs.svg",        "eval_tubes.svg",
+    "eval_controllable_sets.svg", "eval_sets_rmpc_l1.svg", "eval_sets_rmpc.svg", "eval_sublevel_sets.svg",
+    "eval_final_error.svg",   "eval_disturbance.svg", "eval_estimates.svg"};
+
+BOOST_AUTO_TEST_CASE(figures_in_order_each_titled_once_well_formed_and_small) {
   const std::vector<io::Figure> figs = io::evaluation_figures(data().evaluation());
-  const std::vector<std::string> names{"eval_sets_rmpc_l1.svg", "eval_controllable_sets.svg", "eval_sublevel_sets.svg",
-                                       "eval_trajectories.svg", "eval_final_error.svg"};
-  BOOST_REQUIRE_EQUAL(figs.size(), names.size());
+  BOOST_REQUIRE_EQUAL(figs.size(), kFigureOrder.size());
   for (std::size_t i = 0; i < figs.size(); ++i) {
     const io::Figure& f = figs[i];
-    BOOST_TEST(f.file_name == names[i]);
+    BOOST_TEST(f.file_name == kFigureOrder[i]);
     BOOST_TEST(!f.title.empty());
-    BOOST_TEST(!f.caption.empty());
+    BOOST_TEST(f.caption.size() > 80u, f.file_name);
     BOOST_TEST(f.svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0) == 0u, f.file_name);
     BOOST_TEST(unbalanced_tags(f.svg, false) == "", f.file_name);
-    BOOST_TEST(f.svg.find(i + 1 < figs.size() ? "state x1" : "final error") != std::string::npos, f.file_name);
+    // One <title> with the problem's name; the caption is the page's, not repeated in the SVG.
+    BOOST_TEST(count(f.svg, "<title>") == 1u, f.file_name);
+    BOOST_TEST(f.svg.find("<title>reference: ") != std::string::npos, f.file_name);
+    BOOST_TEST(f.svg.find(f.caption.substr(0, 50)) == std::string::npos, f.file_name);
     BOOST_TEST(f.svg.size() < 200'000u, f.file_name << ": " << f.svg.size() << " bytes");
-    BOOST_TEST_MESSAGE(f.file_name << ": " << f.svg.size() << " bytes");
   }
   // The sets figure draws the ~16000 lattice points of δ = 0.05 as a few hundred dashed runs.
   BOOST_TEST(data().grid.size() > 16000);
-  BOOST_TEST(figs[0].svg.size() < 60'000u);
-  // The 25 planted points outside K_H are circled.
-  BOOST_TEST(count(figs[0].svg, "class=\"outside-K_H\"") == 25u);
-  // Without trajectories there are four figures and no trajectory figure.
+  BOOST_TEST(figure(figs, "eval_sets_rmpc_l1.svg").svg.size() < 60'000u);
+  // Without trajectories: none of the figures of the runs from trajectory_x0.
   io::Evaluation e = data().evaluation();
   e.trajectories.clear();
-  const auto four = io::evaluation_figures(e);
-  BOOST_REQUIRE_EQUAL(four.size(), 4u);
-  for (const io::Figure& f : four) BOOST_TEST(f.file_name != "eval_trajectories.svg");
+  std::vector<std::string> names;
+  for (const io::Figure& f : io::evaluation_figures(e)) names.push_back(f.file_name);
+  BOOST_TEST(names == (std::vector<std::string>{"eval_controllable_sets.svg", "eval_sets_rmpc_l1.svg", "eval_sets_rmpc.svg",
+                                                "eval_sublevel_sets.svg", "eval_final_error.svg", "eval_disturbance.svg"}),
+             boost::test_tools::per_element());
+  // Without the disturbance report either: no eval_disturbance.svg.
+  e.disturbance = nullptr;
+  BOOST_TEST(io::evaluation_figures(e).size() == 5u);
+}
+
+BOOST_AUTO_TEST_CASE(sets_are_outlines_so_the_legend_names_every_colour_on_the_page) {
+  const auto figs = io::evaluation_figures(data().evaluation());
+  for (const char* name : {"eval_sets_rmpc_l1.svg", "eval_sets_rmpc.svg", "eval_controllable_sets.svg",
+                           "eval_sublevel_sets.svg", "eval_trajectories.svg", "eval_tubes.svg"}) {
+    const std::vector<std::string> filled = filled_polygons(figure(figs, name).svg);
+    BOOST_TEST(filled.empty(), name << ": " << (filled.empty() ? "" : filled.front()));
+  }
+  // The tube bands of eval_states.svg are the only fills: one per state and tube controller,
+  // alone in their panel.
+  BOOST_TEST(filled_polygons(figure(figs, "eval_states.svg").svg).size() == 4u);
+}
+
+BOOST_AUTO_TEST_CASE(the_validation_exceptions_are_marked_in_the_sets_figures) {
+  const auto figs = io::evaluation_figures(data().evaluation());
+  // RMPC-L1: the 25 planted feasible points outside K_H, circled.
+  const std::string& l1 = figure(figs, "eval_sets_rmpc_l1.svg").svg;
+  BOOST_TEST(count(l1, "class=\"outside-K_H\"") == 25u);
+  BOOST_TEST(l1.find("feasible, outside K_H (25)") != std::string::npos);
+  // RMPC: its two planted points in K_H whose run was infeasible, crossed (two strokes each).
+  const std::string& r = figure(figs, "eval_sets_rmpc.svg").svg;
+  BOOST_TEST(count(path_d(r, "infeasible-in-K_H"), "M") == 4u);
+  BOOST_TEST(r.find("in K_H, infeasible (2)") != std::string::npos);
+  BOOST_TEST(count(r, "class=\"outside-K_H\"") == 0u);
+}
+
+BOOST_AUTO_TEST_CASE(trajectories_mark_x0_the_direction_every_controller_and_where_runs_stopped) {
+  const auto figs = io::evaluation_figures(data().evaluation());
+  const std::string& svg = figure(figs, "eval_trajectories.svg").svg;
+  BOOST_TEST(count(svg, "class=\"x0\"") == 2u);  // in both panels
+  BOOST_TEST(svg.find(">x0</text>") != std::string::npos);
+  std::size_t stopped = 0;
+  for (const auto& [k, run] : data().runs) {
+    BOOST_TEST(svg.find(std::string(">") + control::name(k)) != std::string::npos, control::name(k));
+    stopped += run.completed ? 0 : 1;
+  }
+  BOOST_TEST(count(svg, "class=\"arrow\"") >= data().runs.size());
+  BOOST_TEST(count(svg, "class=\"stopped\"") == 2 * stopped);
+  BOOST_TEST(stopped > 0u);  // LQR leaves X from (-3, -1): the figure must show where
+}
+
+BOOST_AUTO_TEST_CASE(tubes_show_the_nominal_state_and_every_few_cross_sections) {
+  const auto figs = io::evaluation_figures(data().evaluation());
+  const io::Figure& t = figure(figs, "eval_tubes.svg");
+  for (const auto& [k, run] : data().runs) {
+    if (!control::is_tube(k)) continue;
+    std::vector<int> plans;
+    for (const sim::StepRecord& s : run.steps)
+      if (s.has_plan) plans.push_back(s.k);
+    BOOST_REQUIRE_EQUAL(plans.size(), 15u);
+    // Every third of the 15 plans and the last: k = 0, 3, 6, 9, 12 and 14.
+    BOOST_TEST(t.caption.find(std::string(control::name(k)) + ": k = 0, 3, 6, 9, 12, 14") != std::string::npos, t.caption);
+    BOOST_TEST(t.svg.find(std::string(">") + control::name(k) + ": nominal x̄0*(k)") != std::string::npos);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(signals_over_time_have_a_panel_per_state_and_the_bounds) {
+  const auto figs = io::evaluation_figures(data().evaluation());
+  const std::string& x = figure(figs, "eval_states.svg").svg;
+  for (const char* title : {"x1(k), every controller", "x2(k), every controller", "x1(k), RMPC with its tube",
+                            "x2(k), RMPC-L1 with its tube"})
+    BOOST_TEST(x.find(title) != std::string::npos, title);
+  const std::string& u = figure(figs, "eval_inputs.svg").svg;
+  BOOST_TEST(u.find("plant input u(k)") != std::string::npos);
+  BOOST_TEST(u.find("U = [-5, 5] (plant-input bound)") != std::string::npos);
+  BOOST_TEST(u.find("V = [-5, 5] (outer-signal bound)") != std::string::npos);
+  const std::string& w = figure(figs, "eval_disturbance.svg").svg;
+  for (const char* title : {">w1(k)<", ">w2(k)<", ">e_u(k) = u_a(k) − k_g r(k)<"}) BOOST_TEST(w.find(title) != std::string::npos, title);
+  BOOST_TEST(w.find("W_l1 used (the experiment&#39;s box)") != std::string::npos);
+  BOOST_TEST(w.find("random estimate: its worst run") != std::string::npos);
+  BOOST_TEST(figure(figs, "eval_disturbance.svg").caption.find("Not run here: the adversarial search") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(estimates_are_drawn_only_when_the_replay_gives_the_recorded_run) {
+  const auto figs = io::evaluation_figures(data().evaluation());
+  const io::Figure& est = figure(figs, "eval_estimates.svg");
+  for (const char* title : {"θ̂1(k)", "θ̂2(k)", "ξ̂(k)"}) BOOST_TEST(est.svg.find(title) != std::string::npos, title);
+  BOOST_TEST(est.caption.find("Not drawn") == std::string::npos);
+  BOOST_TEST(est.svg.find(">RMPC-L1<") != std::string::npos);
+  // A run whose recorded reference differs from the one it was run with cannot be replayed.
+  Data d = data();
+  for (auto& [k, run] : d.runs)
+    if (k == ControllerKind::L1ac) run.v[3] += 1e-3;
+  const auto changed = io::evaluation_figures(d.evaluation());
+  const io::Figure& e2 = figure(changed, "eval_estimates.svg");
+  BOOST_TEST(e2.caption.find("Not drawn (the replay did not reproduce the run): L1AC.") != std::string::npos, e2.caption);
+  BOOST_TEST(e2.svg.find(">L1AC<") == std::string::npos);
 }
 
 BOOST_AUTO_TEST_CASE(log_scale_places_larger_final_errors_higher) {
   const auto figs = io::evaluation_figures(data().evaluation());
-  const std::string& svg = figs.back().svg;
-  BOOST_REQUIRE(figs.back().file_name == "eval_final_error.svg");
+  const io::Figure& fe = figure(figs, "eval_final_error.svg");
+  const std::string& svg = fe.svg;
   // The max final errors decrease with k: the marks go down (pixel y grows), and on a log
   // axis the pixel distance from LQR's mark is the same per decade for every controller.
   std::vector<double> y, max;
@@ -304,28 +449,118 @@ BOOST_AUTO_TEST_CASE(log_scale_places_larger_final_errors_higher) {
     BOOST_TEST(line_y(svg, "fe-median-" + n) > line_y(svg, "fe-max-" + n), n);
   }
   // LQR's 0 and 1e-17 are clamped to the floor 1e-16, which the caption says.
-  BOOST_TEST(figs.back().caption.find("1e-16") != std::string::npos);
+  BOOST_TEST(fe.caption.find("below 1e-16") != std::string::npos);
   BOOST_TEST(svg.find("1e-16") != std::string::npos);
-  const double floor_y = line_y(svg, "fe-min-LQR");
-  BOOST_TEST(floor_y > line_y(svg, "fe-min-RMPC-L1"));
+  BOOST_TEST(line_y(svg, "fe-min-LQR") > line_y(svg, "fe-min-RMPC-L1"));
 }
 
-BOOST_AUTO_TEST_CASE(html_is_one_self_contained_file_with_the_figures_inline) {
+BOOST_AUTO_TEST_CASE(a_controller_with_one_final_error_gets_one_label) {
+  Data d = data();
+  for (eval::ControllerSweep& cs : d.sweep.controllers)
+    for (eval::PointOutcome& p : cs.points) {
+      if (cs.kind == ControllerKind::Mpc && p.feasible) p.final_error = 0.125;
+      if (cs.kind == ControllerKind::Lqr && p.feasible) p.final_error = std::max(p.final_error, 1e-3);  // none clamped
+    }
+  const auto figs = io::evaluation_figures(d.evaluation());
+  const io::Figure& fe = figure(figs, "eval_final_error.svg");
+  BOOST_TEST(count(fe.svg, ">all 0.125<") == 1u);
+  BOOST_TEST(count(fe.svg, ">all ") == 1u);
+  // The other six: a max and a min label each.
+  const std::regex max_re(">max [0-9]"), min_re(">min [0-9]");
+  BOOST_TEST(std::distance(std::sregex_iterator(fe.svg.begin(), fe.svg.end(), max_re), std::sregex_iterator()) == 6);
+  BOOST_TEST(std::distance(std::sregex_iterator(fe.svg.begin(), fe.svg.end(), min_re), std::sregex_iterator()) == 6);
+  // Nothing clamped: the caption does not talk about a floor ("0 of the … values").
+  BOOST_TEST(fe.caption.find("below") == std::string::npos, fe.caption);
+  BOOST_TEST(fe.svg.find("floor") == std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(page_sections_in_order_in_both_formats) {
+  const io::Evaluation e = data().evaluation();
+  const auto figs = io::evaluation_figures(e);
+  const std::string html = io::report_html(e, figs), md = io::report_markdown(e, figs);
+  BOOST_TEST(out_of_order(html, {"<h1>", "id=\"verdict\"", "id=\"contents\"", "<h2 id=\"problem\">", "<h2 id=\"bounds\">",
+                                 "<h2 id=\"disturbance\">", "<h2 id=\"sets\">", "<h2 id=\"comparison\">", "<h2 id=\"sublevel\">",
+                                 "<h2 id=\"validation\">", "<h2 id=\"trajectories\">", "<h2 id=\"figures\">",
+                                 "<figure id=\"fig-eval_trajectories\">", "<figure id=\"fig-eval_estimates\">",
+                                 "<h2 id=\"timings\">", "<h2 id=\"checks\">", "<details class=\"checks\""}) == "");
+  BOOST_TEST(out_of_order(md, {"# tubecert reproduce: reference", "**Verdict: FAIL.**", "**Contents:**",
+                               "## The problem at a glance", "## Bounds of the l1 adaptive layer",
+                               "## Disturbance sets W, W\\_l1 and E\\_u", "## Tube sets and their certificates",
+                               "## Controller comparison over the grid", "## Cost sublevel sets", "## Validation",
+                               "## Runs from trajectory\\_x0", "## Figures", "### Figure 1: Trajectories in the state plane",
+                               "### Figure 11: ", "## Sweep and timings", "## All checks"}) == "");
+  // The contents link every section and figure (in Markdown: by the headings' anchors).
+  for (const char* id : {"problem", "bounds", "disturbance", "sets", "comparison", "sublevel", "validation", "trajectories",
+                         "figures", "timings", "checks"})
+    BOOST_TEST(html.find(std::string("<a href=\"#") + id + "\">") != std::string::npos, id);
+  for (const io::Figure& f : figs)
+    BOOST_TEST(html.find("<a href=\"#fig-" + f.file_name.substr(0, f.file_name.size() - 4) + "\">") != std::string::npos);
+  BOOST_TEST(md.find("(#runs-from-trajectory_x0)") != std::string::npos);
+  BOOST_TEST(md.find("(#all-checks)") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(the_verdict_comes_first_with_the_counts_and_links_to_the_failing_lines) {
+  const io::Evaluation e = data().evaluation();
+  const std::string html = io::report_html(e, {}), md = io::report_markdown(e, {});
+  const std::string box = section(html, "<section id=\"verdict\"", "</section>");
+  BOOST_TEST(box.find("class=\"verdict fail\"") != std::string::npos);
+  BOOST_TEST(box.find("<div class=\"word\">FAIL</div>") != std::string::npos);
+  BOOST_TEST(box.find("3 checks: 1 PASS, 1 FAIL, 1 FINDING.") != std::string::npos);
+  // The failure first, then the finding, each linked to its row of the check table.
+  BOOST_TEST(out_of_order(box, {"<a href=\"#check-3\">sweep certificates</a>: 3 points fail",
+                                "<a href=\"#check-2\">W_l1 estimator: sampled bound</a>"}) == "");
+  BOOST_TEST(box.find("#check-1") == std::string::npos);
+  BOOST_TEST(html.find("<tr id=\"check-3\" class=\"row-fail\">") != std::string::npos);
+  BOOST_TEST(md.find("**Verdict: FAIL.** 3 checks: 1 PASS, 1 FAIL, 1 FINDING.") != std::string::npos);
+  BOOST_TEST(md.find("- **FAIL** [sweep certificates](#all-checks): 3 points fail") != std::string::npos);
+  // Findings only: FINDING; everything holding: PASS, and nothing listed.
+  io::Evaluation f = e;
+  f.checks.pop_back();
+  BOOST_TEST(io::report_html(f, {}).find("<div class=\"word\">FINDING</div>") != std::string::npos);
+  f.checks.pop_back();
+  const std::string pass = io::report_html(f, {});
+  BOOST_TEST(pass.find("<div class=\"word\">PASS</div>") != std::string::npos);
+  BOOST_TEST(section(pass, "<section id=\"verdict\"", "</section>").find("<ul>") == std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(the_check_table_is_last_collapsed_and_filterable) {
+  const io::Evaluation e = data().evaluation();
+  const auto figs = io::evaluation_figures(e);
+  const std::string html = io::report_html(e, figs);
+  const std::size_t details = html.find("<details class=\"checks\" id=\"checks-table\">");
+  BOOST_REQUIRE(details != std::string::npos);
+  BOOST_TEST(details > html.rfind("</figure>"));
+  BOOST_TEST(html.find("<details", details + 1) == std::string::npos);
+  BOOST_TEST(html.find("<summary>Show all 3 checks (1 PASS, 1 FAIL, 1 FINDING)</summary>") != std::string::npos);
+  BOOST_TEST(html.find("<input type=\"radio\" name=\"check-filter\" id=\"filter-all\" checked>") != std::string::npos);
+  for (const char* s : {"fail", "finding", "pass"})
+    BOOST_TEST(html.find(std::string("<input type=\"radio\" name=\"check-filter\" id=\"filter-") + s + "\">") != std::string::npos);
+  // The filter is CSS: choosing FAIL hides the rows that passed and the findings.
+  BOOST_TEST(html.find("#filter-fail:checked ~ .scroll tr.row-pass, #filter-fail:checked ~ .scroll tr.row-finding") !=
+             std::string::npos);
+  BOOST_TEST(html.find("<tr id=\"check-1\" class=\"row-pass\"><td class=\"num\">1</td><td class=\"pass\">PASS</td>"
+                       "<td>sets rmpc_l1: A_K Z ⊕ W ⊆ Z</td>") != std::string::npos);
+  BOOST_TEST(html.find("<td class=\"finding\">FINDING</td><td>W_l1 estimator") != std::string::npos);
+  BOOST_TEST(html.find("<td class=\"fail\">FAIL</td><td>sweep certificates") != std::string::npos);
+  // Printing expands it.
+  BOOST_TEST(html.find("@media print") != std::string::npos);
+  BOOST_TEST(html.find("details.checks::details-content { content-visibility: visible; display: block; }") != std::string::npos);
+  const std::string md = io::report_markdown(e, figs);
+  BOOST_TEST(md.find("| 3 | **FAIL** | sweep certificates |") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(html_is_one_self_contained_file_with_unique_ids_and_links_that_resolve) {
   const io::Evaluation e = data().evaluation();
   const auto figs = io::evaluation_figures(e);
   const std::string html = io::report_html(e, figs);
   BOOST_TEST(html.rfind("<!DOCTYPE html>", 0) == 0u);
   BOOST_TEST(unbalanced_tags(html, true) == "");
-  BOOST_TEST(html.find("src=") == std::string::npos);
-  BOOST_TEST(html.find("<script") == std::string::npos);
-  BOOST_TEST(html.find("<link") == std::string::npos);
-  BOOST_TEST(html.find("<img") == std::string::npos);
-  BOOST_TEST(html.find("@import") == std::string::npos);
+  for (const char* bad : {"src=", "<script", "<link", "<img", "@import", "<iframe"}) BOOST_TEST(html.find(bad) == std::string::npos, bad);
   BOOST_TEST(html.find("<style>") != std::string::npos);
   // "http" only in the SVG namespaces, one per figure.
   BOOST_TEST(count(html, "http") == figs.size());
   BOOST_TEST(count(html, "xmlns=\"http://www.w3.org/2000/svg\"") == figs.size());
-  // url(…) only to ids in the page (clip paths), and every such id unique in the page.
+  // url(…) only to ids in the page (clip paths), and every id unique in the page.
   const std::regex url_re("url\\(([^)]*)\\)");
   for (auto it = std::sregex_iterator(html.begin(), html.end(), url_re); it != std::sregex_iterator(); ++it)
     BOOST_TEST((*it)[1].str().front() == '#');
@@ -334,9 +569,20 @@ BOOST_AUTO_TEST_CASE(html_is_one_self_contained_file_with_the_figures_inline) {
   for (auto it = std::sregex_iterator(html.begin(), html.end(), id_re); it != std::sregex_iterator(); ++it)
     ++ids[(*it)[1].str()];
   for (const auto& [id, n] : ids) BOOST_TEST(n == 1, id);
-  for (const io::Figure& f : figs) {
-    BOOST_TEST(html.find(f.svg) != std::string::npos, f.file_name);
-    BOOST_TEST(html.find("<figure id=\"" + f.file_name + "\">") != std::string::npos, f.file_name);
+  // Every in-page link names an id.
+  const std::regex href_re("href=\"#([^\"]*)\"");
+  std::size_t links = 0;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), href_re); it != std::sregex_iterator(); ++it, ++links)
+    BOOST_TEST(ids.count((*it)[1].str()) == 1u, (*it)[1].str());
+  BOOST_TEST(links > figs.size() + 10);
+  // Each figure inline once, with one caption (the figcaption; none inside the SVG).
+  BOOST_TEST(count(html, "<figcaption>") == figs.size());
+  for (std::size_t i = 0; i < figs.size(); ++i) {
+    const io::Figure& f = figs[i];
+    BOOST_TEST(count(html, f.svg) == 1u, f.file_name);
+    const std::string fig = section(html, "<figure id=\"fig-" + f.file_name.substr(0, f.file_name.size() - 4) + "\">", "</figure>");
+    BOOST_TEST(fig.find(fmt::format("<figcaption><b>Figure {}. ", i + 1)) != std::string::npos, f.file_name);
+    BOOST_TEST(count(fig, "<figcaption>") == 1u, f.file_name);
   }
 }
 
@@ -344,7 +590,10 @@ BOOST_AUTO_TEST_CASE(markdown_references_the_figures_by_file_name) {
   const io::Evaluation e = data().evaluation();
   const auto figs = io::evaluation_figures(e);
   const std::string md = io::report_markdown(e, figs);
-  for (const io::Figure& f : figs) BOOST_TEST(md.find("](" + f.file_name + ")") != std::string::npos, f.file_name);
+  for (const io::Figure& f : figs) {
+    BOOST_TEST(md.find("](" + f.file_name + ")") != std::string::npos, f.file_name);
+    BOOST_TEST(count(md, "](" + f.file_name + ")") == 1u, f.file_name);
+  }
   BOOST_TEST(md.find("<svg") == std::string::npos);
 }
 
@@ -352,27 +601,32 @@ BOOST_AUTO_TEST_CASE(tables_carry_every_controller_and_the_planted_numbers) {
   const io::Evaluation e = data().evaluation();
   const auto figs = io::evaluation_figures(e);
   const std::string md = io::report_markdown(e, figs), html = io::report_html(e, figs);
-  const std::string md_cs = section(md, "## Controllable sets", "\n## ");
-  const std::string html_cs = section(html, "<h2>Controllable sets", "<h2>");
+  const std::string md_cs = section(md, "## Controller comparison", "\n## ");
+  const std::string html_cs = section(html, "<h2 id=\"comparison\">", "<h2");
   for (ControllerKind k : control::kAllControllers) {
     const std::string n = control::name(k);
-    BOOST_TEST(md_cs.find("\n| " + n + " |") != std::string::npos, n);
+    BOOST_TEST(count(md_cs, "\n| " + n + " |") == 2u, n);  // the sets table and the accuracy table
     BOOST_TEST(html_cs.find("<td>" + n + "</td>") != std::string::npos, n);
   }
   // MPC's planted area, in the table of both and in the figure's legend.
   BOOST_TEST(md_cs.find("12.3456") != std::string::npos);
   BOOST_TEST(html_cs.find("12.3456") != std::string::npos);
-  BOOST_TEST(figs[1].svg.find("12.3456") != std::string::npos);
+  BOOST_TEST(figure(figs, "eval_controllable_sets.svg").svg.find("12.3456") != std::string::npos);
   // Its percentage of RMPC-L1's K_H, with two decimals.
   const std::string p = fmt::format("{:.2f} %", 100 * kPlantedArea / *data().metrics.area_K_H_rmpc_l1);
   BOOST_TEST(md_cs.find(p) != std::string::npos, p);
-  // The sublevel table has a row per ζ and a column per controller.
+  // r ∉ U: LQR-L1's planted 77; "—" for the controllers without an ℓ1 layer.
+  BOOST_TEST(md_cs.find("| LQR-L1 |") != std::string::npos);
+  BOOST_TEST(std::regex_search(md_cs, std::regex("\\| LQR-L1 \\|[^\\n]*\\| 77 \\|")));
+  BOOST_TEST(std::regex_search(md_cs, std::regex("\\| RMPC \\|[^\\n]*\\| — \\| 0 \\|")));
+  // The sublevel table: a row per ζ, a column per controller; RMPC-L1's own set "=", LQR's
+  // (off-centre) no mark.
   const std::string md_sub = section(md, "## Cost sublevel sets", "\n## ");
   for (const Rational& z : data().design.problem.sublevels)
     BOOST_TEST(md_sub.find("\n| " + z.get_str() + " |") != std::string::npos, z.get_str());
-  BOOST_TEST(count(md_sub, "⊆ yes") > 0u);
-  BOOST_TEST(count(md_sub, "⊆ no") > 0u);
-  // QP count, L1 reference counts, timings.
+  BOOST_TEST(count(md_sub, " (100.0 %) = |") == data().design.problem.sublevels.size());
+  BOOST_TEST(count(md_sub, " ⊆ |") > 0u);
+  // QP count, timings, version and file.
   for (const std::string* page : {&md, &html}) {
     BOOST_TEST(page->find("987654") != std::string::npos);
     BOOST_TEST(page->find("100.125") != std::string::npos);
@@ -380,27 +634,92 @@ BOOST_AUTO_TEST_CASE(tables_carry_every_controller_and_the_planted_numbers) {
     BOOST_TEST(page->find("0.1.0") != std::string::npos);
     BOOST_TEST(page->find("examples/reference.yaml") != std::string::npos);
   }
-  const std::string md_l1 = section(md, "### ℓ1 controllers", "\n## ");
-  BOOST_TEST(md_l1.find("| 77 |") != std::string::npos);
-  BOOST_TEST(md_l1.find("\n| RMPC |") == std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(the_problem_bounds_disturbance_and_sets_are_summarised) {
+  const io::Evaluation e = data().evaluation();
+  const std::string md = io::report_markdown(e, {});
+  const std::string problem = section(md, "## The problem at a glance", "\n## ");
+  // (Markdown's brackets escaped.)
+  for (const char* row : {"| A, b | \\[1 0.5; -0.5 -0.2\\], b = (0.5, 0.5) |", "| X | \\[-5, 5\\] × \\[-2, 2\\] |",
+                          "| U, V | \\[-5, 5\\], V = \\[-5, 5\\] |", "| N, H | N = 15, H = 9 |"})
+    BOOST_TEST(problem.find(row) != std::string::npos, row);
+  BOOST_TEST(problem.find("| W\\_ℓ1 |") != std::string::npos);
+  BOOST_TEST(problem.find("| E\\_u |") != std::string::npos);
+  const std::string bounds = section(md, "## Bounds of the l1", "\n## ");
+  BOOST_TEST(bounds.find(fmt::format("| λ\\_θ = ‖G‖ L\\_θ | {:.6g} | M10 |", data().bounds.lambda_theta)) != std::string::npos);
+  const std::string dist = section(md, "## Disturbance sets", "\n## ");
+  const auto& ex = data().disturbance.experiment;
+  BOOST_TEST(dist.find(fmt::format("| (M21b) experiment | {} | {:.4g} |", ex.runs, ex.inf)) != std::string::npos, dist);
+  BOOST_TEST(dist.find("| random estimate | 30 |") != std::string::npos);
+  BOOST_TEST(dist.find("| adversarial search") == std::string::npos);  // not run
+  const std::string sets = section(md, "## Tube sets", "\n## ");
+  for (std::size_t m = 0; m < 2; ++m) {
+    const std::size_t n = data().sets[m].sets.certificates.size();
+    BOOST_TEST(sets.find(fmt::format("{0} of {0} hold", n)) != std::string::npos);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(columns_and_symbols_are_explained_where_they_appear) {
+  const io::Evaluation e = data().evaluation();
+  const std::string md = io::report_markdown(e, {});
+  const std::string cs = section(md, "## Controller comparison", "\n## ");
+  for (const char* term : {"- **feasible**: ", "- **feasible (outer)**: ", "- **area K\\_N,δ**: ", "- **% RL1**: ",
+                           "- **r ∉ U**: ", "- **V\\_N**: ", "- **‖x(N)‖**: ", "- **certificate failures**: "})
+    BOOST_TEST(cs.find(term) != std::string::npos, term);
+  const std::string tr = section(md, "## Runs from trajectory", "\n## ");
+  BOOST_TEST(tr.find("N = 15 is the simulation length; H = 9 the MPCs' prediction horizon") != std::string::npos);
+  BOOST_TEST(tr.find("- **V\\_N, V\\_N (v)**: ") != std::string::npos);
+  BOOST_TEST(section(md, "## Cost sublevel sets", "\n## ").find("- **⊆, ⊇, =**: ") != std::string::npos);
+  BOOST_TEST(section(md, "## Bounds of the l1", "\n## ").find("- **tag**: ") != std::string::npos);
+  const std::string html = io::report_html(e, {});
+  BOOST_TEST(html.find("<dt>feasible (outer)</dt><dd>the same with the outer signal v(k) ∈ V") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(the_trajectory_table_has_every_controller_and_where_each_run_stopped) {
+  const io::Evaluation e = data().evaluation();
+  const std::string tr = section(io::report_markdown(e, {}), "## Runs from trajectory", "\n## ");
+  for (const auto& [k, run] : data().runs) {
+    const std::string name = control::name(k);
+    std::smatch m;
+    BOOST_REQUIRE_MESSAGE(std::regex_search(tr, m, std::regex("\\n\\| " + name + " \\|([^\\n]*)")), name);
+    const std::string row = m[1].str();
+    BOOST_TEST(row.find(run.feasible ? " yes |" : " **no** |") == 0u, name << ": " << row);
+    if (!run.completed)
+      BOOST_TEST(row.find(fmt::format("stopped after {} steps; {} fails at k = {}", run.u.size(), run.violation->constraint,
+                                      run.violation->step)) != std::string::npos,
+                 name << ": " << row);
+    else if (run.feasible && run.feasible_outer)
+      BOOST_TEST(row.find("ran all 15 steps |") != std::string::npos, name << ": " << row);
+    BOOST_TEST(row.find(control::is_tube(k) ? fmt::format("{0} of {0} hold", run.certificates.size()) : "| — |") !=
+                   std::string::npos,
+               name << ": " << row);
+  }
 }
 
 BOOST_AUTO_TEST_CASE(checks_and_validation_are_marked) {
   const io::Evaluation e = data().evaluation();
-  const std::string md = io::report_markdown(e, {}), html = io::report_html(e, {});
-  BOOST_TEST(html.find("<td class=\"pass\">PASS</td><td>sets rmpc_l1: A_K Z ⊕ W ⊆ Z</td>") != std::string::npos);
-  BOOST_TEST(html.find("<td class=\"finding\">FINDING</td><td>W_l1 estimator") != std::string::npos);
-  BOOST_TEST(html.find("<td class=\"fail\">FAIL</td><td>sweep certificates") != std::string::npos);
-  BOOST_TEST(md.find("| **FAIL** | sweep certificates |") != std::string::npos);
-  BOOST_TEST(md.find("Checks: 1 PASS, 1 FAIL, 1 FINDING") != std::string::npos);
+  const std::string md = io::report_markdown(e, {});
   // RMPC-L1's 25 points outside K_H: FAIL, 20 listed, then the rest counted.
   const std::string val = section(md, "## Validation", "\n## ");
   BOOST_TEST(val.find("| RMPC-L1 | 6000 | 25 | **FAIL** |") != std::string::npos);
   BOOST_TEST(val.find("| RMPC | 5000 | 0 | PASS | 2 |") != std::string::npos);
   BOOST_TEST(val.find("… and 5 more") != std::string::npos);
+  BOOST_TEST(val.find("grid points: index (x1, x2)") != std::string::npos);
   const std::int64_t first = data().metrics.validation[1].feasible_outside_K_H.front();
   BOOST_TEST(val.find(fmt::format("#{} ({:.6g}, {:.6g})", first, data().grid.points(first, 0),
                                   data().grid.points(first, 1))) != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(volumes_not_areas_in_n_dimensions) {
+  Data d = data();
+  d.metrics.planar = false;
+  const std::string md = io::report_markdown(d.evaluation(), {});
+  const std::string cs = section(md, "## Controller comparison", "\n## ");
+  BOOST_TEST(cs.find("Volume of X: 40.") != std::string::npos);
+  BOOST_TEST(cs.find("| volume K\\_N,δ |") != std::string::npos);
+  BOOST_TEST(cs.find("area") == std::string::npos, cs);
+  BOOST_TEST(section(md, "## Cost sublevel sets", "\n## ").find("the volume of V\\_δ(ζ)") != std::string::npos);
 }
 
 BOOST_AUTO_TEST_CASE(text_from_the_problem_is_escaped) {
@@ -408,7 +727,7 @@ BOOST_AUTO_TEST_CASE(text_from_the_problem_is_escaped) {
   d.design.problem.name = "<script>alert(1)</script> & \"co\" | x";
   io::Evaluation e = d.evaluation();
   e.problem_file = "a<b>.yaml";
-  e.checks.push_back({"check <b>bold</b>", true, false, "x < y & z"});
+  e.checks.push_back({"check <b>bold</b>", false, false, "x < y & z"});
   const auto figs = io::evaluation_figures(e);
   const std::string html = io::report_html(e, figs), md = io::report_markdown(e, figs);
   BOOST_TEST(html.find("<script") == std::string::npos);
@@ -419,6 +738,7 @@ BOOST_AUTO_TEST_CASE(text_from_the_problem_is_escaped) {
   BOOST_TEST(unbalanced_tags(html, true) == "");
   for (const io::Figure& f : figs) {
     BOOST_TEST(f.svg.find("<script") == std::string::npos, f.file_name);
+    BOOST_TEST(f.svg.find("&lt;script&gt;alert(1)") != std::string::npos, f.file_name);
     BOOST_TEST(unbalanced_tags(f.svg, false) == "", f.file_name);
   }
   BOOST_TEST(md.find("<script") == std::string::npos);
@@ -430,8 +750,9 @@ BOOST_AUTO_TEST_CASE(only_dimension_free_figures_unless_planar) {
   Data d = data();
   d.design.problem.A = QMatrix::Zero(3, 3);  // a 3-state problem as far as the report can tell
   const io::Evaluation e = d.evaluation();
-  // None of the planar figures; the final errors are the same in any n (and the grid here is
-  // 2-D, so there is no 3-D slice to draw either; test_sweep_nd_cli draws one).
+  // None of the planar figures, and none of the runs (they have 2 states, not the problem's 3);
+  // the final errors are the same in any n (the grid here is 2-D, so there is no 3-D slice to
+  // draw either; tests/report draws them for the 3-state example).
   const std::vector<io::Figure> figs = io::evaluation_figures(e);
   BOOST_REQUIRE(figs.size() == 1);
   BOOST_TEST(figs[0].file_name == "eval_final_error.svg");
@@ -441,7 +762,8 @@ BOOST_AUTO_TEST_CASE(only_dimension_free_figures_unless_planar) {
   BOOST_TEST(io::evaluation_figures(none).empty());
 }
 
-// Writes the page and the figures to a temporary directory (scripts/check_report.sh opens it).
+// Writes the page and the figures to a temporary directory (to look at:
+// scripts/check_report.sh checks it in a browser and takes a screenshot).
 BOOST_AUTO_TEST_CASE(writes_the_report_for_viewing) {
   const fs::path dir = fs::temp_directory_path() / "tubecert_test_evaluation_report";
   fs::create_directories(dir);

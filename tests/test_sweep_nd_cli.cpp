@@ -64,7 +64,6 @@ BOOST_AUTO_TEST_CASE(three_state_report_draws_a_slice) {
   // n = 3: the slice x3 = 0 of the controllable sets and the final errors; no 2-D-only figure.
   const std::string svg = tubecert_test::read_file((dir / "eval_controllable_sets_slice.svg").string());
   BOOST_TEST(svg.find("the slice x3 = 0") != std::string::npos);
-  BOOST_TEST(svg.find("a section, not a projection") != std::string::npos);
   // K_H (kept as K̄_H ⊕ Z) through all 128 of its ray-shot boundary points, for both tube models.
   BOOST_TEST(svg.find("RMPC K_H (through 128 boundary points)") != std::string::npos);
   BOOST_TEST(svg.find("RMPC-L1 K_H (through 128 boundary points)") != std::string::npos);
@@ -72,6 +71,8 @@ BOOST_AUTO_TEST_CASE(three_state_report_draws_a_slice) {
   BOOST_TEST(!std::filesystem::exists(dir / "eval_controllable_sets.svg"));
   const std::string md = tubecert_test::read_file((dir / "report.md").string());
   BOOST_TEST(md.find("Volume of X: 216") != std::string::npos);
+  // The caption is the page's (the figure keeps a <title>).
+  BOOST_TEST(md.find("The slice x3 = 0 (a section, not a projection)") != std::string::npos);
   std::filesystem::remove_all(dir);
 }
 

@@ -3,6 +3,8 @@
 // sweep, the metrics, the trajectories, the figures, DIR/report.{json,md,html}.
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -30,7 +32,25 @@ struct ReproduceArgs {
   std::string file;
   SweepArgs sweep;
   bool no_adversarial = false;
+  std::vector<std::string> slices;  ///< --slice i,j (1-based axes), each occurrence one pair
 };
+
+// The --slice pairs as 0-based (i, j), i < j, each once; InputError for anything else.
+std::vector<std::pair<int, int>> parse_slices(const std::vector<std::string>& texts, const Problem& p) {
+  std::vector<std::pair<int, int>> out;
+  const std::string expected = fmt::format("two different axes i,j between 1 and n = {}, e.g. --slice 1,3", p.n());
+  for (const std::string& t : texts) {
+    int i = 0, j = 0;
+    char comma = 0, extra = 0;
+    if (std::sscanf(t.c_str(), "%d %c %d %c", &i, &comma, &j, &extra) != 3 || comma != ',' || i < 1 || j < 1 || i > p.n() ||
+        j > p.n() || i == j)
+      throw InputError("", "--slice", expected, t);
+    if (p.n() < 3) throw InputError("", "--slice", "a problem with n >= 3 states (a 2-D problem is drawn whole)", t);
+    const std::pair<int, int> pair{std::min(i, j) - 1, std::max(i, j) - 1};
+    if (std::find(out.begin(), out.end(), pair) == out.end()) out.push_back(pair);
+  }
+  return out;
+}
 
 std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
   auto a = std::make_shared<ReproduceArgs>();
@@ -43,12 +63,17 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
   sub->add_option("file", a->file, "Problem file (YAML)")->required();
   a->sweep.add_to(sub);
   sub->add_flag("--no-adversarial", a->no_adversarial, "Skip the adversarial W_l1 search (the slowest stage)");
+  sub->add_option("--slice", a->slices,
+                  "n >= 3: draw the controllable sets on the slice through axes i and j (1-based, e.g. 1,3; the other "
+                  "coordinates at the grid value nearest 0); repeat for more slices (default: 1,2)")
+      ->allow_extra_args(false);
   return [a](const GlobalOptions& g) {
     if (g.out_dir.empty()) throw InputError("", "--out", "a directory for the report (reproduce writes files)", "none");
     StageTimer timer;
     using nlohmann::json;
     json report;
     const Problem p = io::load_problem(a->file);
+    const std::vector<std::pair<int, int>> slices = parse_slices(a->slices, p);
     // The envelope (docs/json.md); each part below is the object of its own command, with its own.
     io::put_envelope(report, "reproduce", p);
     const Rational step = a->sweep.step(p);
@@ -91,6 +116,9 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
 
     io::Evaluation e;
     e.design = &d;
+    e.bounds = &bounds;
+    e.disturbance = &dist;
+    e.slices = slices;
     e.problem_file = a->file;
     e.version = TUBECERT_VERSION;
     std::optional<eval::SweepResult> sweep;
@@ -115,8 +143,9 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       if (p.trajectory_x0) {
         const control::ControllerSuite exact_suite(d, sets);  // full records, exact margins
         const Eigen::VectorXd x0 = eval::start_inside(design::to_polytope(p.X), *p.trajectory_x0);
+        // Every controller that can run (the page's trajectory table and the signals over time).
         for (control::ControllerKind k : exact_suite.available_of(
-                 {control::ControllerKind::Rmpc, control::ControllerKind::L1ac, control::ControllerKind::RmpcL1}))
+                 std::vector<control::ControllerKind>(control::kAllControllers.begin(), control::kAllControllers.end())))
           e.trajectories.emplace_back(k, exact_suite.run(k, x0));
         report["trajectories"] =
             json::parse(io::simulate_report_json(p, e.trajectories, io::unavailable_controllers(exact_suite)));

@@ -1,7 +1,13 @@
-// The figures of the evaluation report (include/tubecert/io/evaluation_report.h).
+// The figures of the evaluation report (include/tubecert/io/evaluation_report.h): the sets and
+// the grid, the controllable and sublevel sets, the final errors; the signals over time are in
+// src/io/evaluation_signals.cpp.
 //
-// Every figure carries its title, axis labels, a legend and its caption inside the SVG, so
-// that it reads on its own. Controllers have one colour each everywhere (svg::controller_colour).
+// Every figure carries its name in the SVG's <title>, axis labels and a legend; its caption is
+// Figure::caption, which the report page shows once, as the figcaption. Controllers have one
+// colour and one dash pattern everywhere (src/io/report_figures.h). Sets are outlines, so that
+// every colour on the page is one the legend shows; a state-plane frame keeps equal scales
+// unless that makes it flatter than 0.4 or taller than 1 times its width, and then says so on
+// its axes.
 #include <fmt/core.h>
 
 #include <algorithm>
@@ -9,14 +15,50 @@
 #include <numbers>
 #include <tuple>
 
+#include "io/report_figures.h"
 #include "io/svg_plot.h"
 #include "tubecert/geometry/zonotope_lp.h"
 #include "tubecert/io/evaluation_report.h"
 
 namespace tubecert::io {
+
+namespace figures {
+
+svg::Style style(std::string fill, double fill_opacity, std::string stroke, double width, std::string dash) {
+  svg::Style s;
+  s.fill = std::move(fill), s.fill_opacity = fill_opacity, s.stroke = std::move(stroke), s.stroke_width = width;
+  s.dash = std::move(dash);
+  return s;
+}
+
+void draw_set(svg::Document& o, const svg::Frame& f, const Polytope& P, const svg::Style& style) {
+  if (!P.is_empty()) o.polygon(f, P.vertices_double(), style);
+}
+
+const std::string& controller_dash(control::ControllerKind kind) {
+  // LQR, MPC, RMPC, L1AC, LQR-L1, MPC-L1, RMPC-L1: distinct dashes as well as colours, so that
+  // sets and paths that nearly coincide stay distinguishable.
+  static const std::array<std::string, 7> kDash{"", "9 3", "", "3 3", "12 3 3 3", "6 2 2 2", ""};
+  for (std::size_t i = 0; i < control::kAllControllers.size(); ++i)
+    if (control::kAllControllers[i] == kind) return kDash[i];
+  return kDash[0];
+}
+
+std::string figure_title(const Evaluation& ev, const std::string& what) {
+  return (ev.design ? ev.design->problem.name : std::string("(no problem)")) + ": " + what;
+}
+
+std::string short_number(double v) { return fmt::format("{:.6g}", v == 0 ? 0.0 : v); }
+
+}  // namespace figures
+
 namespace {
 
 using control::ControllerKind;
+using figures::draw_set;
+using figures::figure_title;
+using figures::short_number;
+using figures::style;
 
 /// Final errors below this are drawn at it on the log axis (exact zeros among them).
 constexpr double kFinalErrorFloor = 1e-16;
@@ -32,18 +74,7 @@ std::int64_t grid_id(const eval::SweepResult& s, std::size_t i) {
   return i < s.point_ids.size() ? s.point_ids[i] : static_cast<std::int64_t>(i);
 }
 
-svg::Style make_style(std::string fill, double fill_opacity, std::string stroke, double width, std::string dash = "") {
-  svg::Style s;
-  s.fill = std::move(fill), s.fill_opacity = fill_opacity, s.stroke = std::move(stroke), s.stroke_width = width;
-  s.dash = std::move(dash);
-  return s;
-}
-
-void draw_set(svg::Document& o, const svg::Frame& f, const Polytope& P, const svg::Style& style) {
-  if (!P.is_empty()) o.polygon(f, P.vertices_double(), style);
-}
-
-// The data box of X, padded.
+// The data box of X on the axes (i, j), padded.
 struct DataBox {
   double xlo, xhi, ylo, yhi;
 };
@@ -55,61 +86,60 @@ DataBox box_of(const Polytope& X) {
   return {xlo, xhi, ylo, yhi};
 }
 
-svg::AxisOptions state_axes(std::string title) {
+svg::Frame plane_frame(double x, double y, double w, const DataBox& b) {
+  return svg::Frame::legible(x, y, w, b.xlo, b.xhi, b.ylo, b.yhi);
+}
+
+svg::AxisOptions state_axes(const svg::Frame& f, std::string title, int i = 0, int j = 1) {
   svg::AxisOptions a;
   a.title = std::move(title);
-  a.x_label = "state x1";
-  a.y_label = "state x2";
+  a.x_label = fmt::format("state x{}", i + 1);
+  a.y_label = fmt::format("state x{}", j + 1);
   a.origin_axes = true;
+  a.note = svg::scale_note(f, fmt::format("x{}", i + 1), fmt::format("x{}", j + 1));
   return a;
 }
 
-// Title line at the top; the caption under everything, then the final height.
-void finish(svg::Document& o, double y, const std::string& caption) {
-  y = o.paragraph(20, y + 8, o.width() - 40, caption, 12);
-  o.set_height(y + 6);
-}
+// The space under a frame for its tick labels, axis label and (when there is one) scale note.
+double below(const svg::Frame& f) { return f.y_stretch != 1 ? 72 : 54; }
 
-std::string fmt_area(double a) { return fmt::format("{:.6g}", a); }
+std::string measure_word(const eval::Metrics& m) { return m.planar ? "area" : "volume"; }
 
 // Every controller's K_N,δ (M22), seen through `view` (the identity in 2-D, a slice in n-D),
 // outlined in its colour and dash, with its legend entry.
 template <class View, class Label>
 void draw_approximations(svg::Document& o, const svg::Frame& f, const eval::Metrics& m, View view,
                          std::vector<svg::LegendEntry>& legend, Label label) {
-  // Distinct dashes as well as colours: sets that nearly coincide stay distinguishable.
-  static const char* kDash[7] = {"", "9 3", "", "3 3", "12 3 3 3", "6 2 2 2", ""};
   for (const eval::ControllerMetrics& c : m.controllers) {
-    const auto i = static_cast<std::size_t>(std::find(control::kAllControllers.begin(), control::kAllControllers.end(),
-                                                      c.kind) -
-                                            control::kAllControllers.begin());
-    const svg::Style st = make_style("none", 1, svg::controller_colour(c.kind), 2, i < 7 ? kDash[i] : "");
+    const svg::Style st = style("none", 1, svg::controller_colour(c.kind), 2, figures::controller_dash(c.kind));
     draw_set(o, f, view(c.approximation), st);
     legend.push_back({label(c), st, svg::LegendEntry::Kind::Line});
   }
 }
 
-// ---- eval_sets_rmpc_l1.svg ----------------------------------------------------------------
+// The style of a K_H outline: thick, dotted, in the tube controller's colour.
+svg::Style K_H_style(ControllerKind kind) { return style("none", 1, svg::controller_colour(kind), 3, "1 4"); }
 
-Figure sets_figure(const Evaluation& ev) {
-  const design::TubeSets& ts = (*ev.sets)[1];
+// ---- eval_sets_rmpc_l1.svg, eval_sets_rmpc.svg --------------------------------------------------
+
+Figure sets_figure(const Evaluation& ev, std::size_t model) {
+  const design::TubeSets& ts = (*ev.sets)[model];
+  const ControllerKind kind = model == 0 ? ControllerKind::Rmpc : ControllerKind::RmpcL1;
+  const std::string cname = control::name(kind);
   const SetBundle& s = ts.sets;
-  const DataBox b = box_of(ts.model.X);
-  const svg::Frame f = svg::Frame::equal_scale(75, 60, 600, b.xlo, b.xhi, b.ylo, b.yhi);
-  svg::Document o(f.box.x + f.box.w + 300, 0, "ev-sets");
-  o.text(20, 26, fmt::format("{}: RMPC-L1 sets and its feasible grid points", ev.design->problem.name),
-         "font-size=\"16\" font-weight=\"bold\"");
-  o.axes(f, state_axes(""));
+  const svg::Frame f = plane_frame(75, 30, 600, box_of(ts.model.X));
+  svg::Document o(f.box.x + f.box.w + 330, 0, model == 0 ? "ev-sets-rmpc" : "ev-sets");
+  o.set_title(figure_title(ev, fmt::format("{} sets and its feasible grid points", cname)));
+  o.axes(f, state_axes(f, ""));
   o.begin_clip(f);
-  const svg::Style sX = make_style("none", 1, "#222222", 1.6), sXbar = make_style("none", 1, "#1f5fbf", 1.4, "6 4");
-  const svg::Style sKH = make_style("#bdbdbd", 0.45, "#636363", 1.4), sXf = make_style("#ff9800", 0.55, "#e65100", 1.4);
-  const svg::Style sZ = make_style("#e53935", 0.6, "#b71c1c", 1.4);
-  draw_set(o, f, ts.model.X, sX);
-  draw_set(o, f, s.K_H, sKH);
-  // The feasible points of RMPC-L1, as vertical runs of consecutive lattice points.
-  const eval::ControllerSweep* cs = find_sweep(*ev.sweep, ControllerKind::RmpcL1);
-  const std::string& colour = svg::controller_colour(ControllerKind::RmpcL1);
+  const svg::Style sX = style("none", 1, "#000000", 1.6), sXbar = style("none", 1, "#1f5fbf", 1.4, "6 4");
+  const svg::Style sKH = style("none", 1, "#444444", 2.4), sXf = style("none", 1, "#e65100", 1.8, "10 3");
+  const svg::Style sZ = style("none", 1, "#c2185b", 1.8);
+  // The feasible points of the controller, as vertical runs of consecutive lattice points.
+  const eval::ControllerSweep* cs = find_sweep(*ev.sweep, kind);
+  const std::string& colour = svg::controller_colour(kind);
   std::int64_t n_feasible = 0;
+  const double delta = to_double(ev.grid->step);
   if (cs) {
     std::vector<std::tuple<std::int64_t, std::int64_t, std::int64_t>> lattice;  // j1, j2, id
     for (std::size_t i = 0; i < cs->points.size(); ++i)
@@ -129,47 +159,55 @@ Figure sets_figure(const Evaluation& ev) {
         runs.push_back({ev.grid->points(id, 0), ev.grid->points(id, 1), 1});
       }
     }
-    const double delta = to_double(ev.grid->step);
     const double px_step = delta / (f.xhi - f.xlo) * f.box.w;
-    o.point_runs(f, runs, delta, std::clamp(0.6 * px_step, 0.8, 4.0), colour);
+    o.point_runs(f, runs, delta, std::clamp(0.5 * px_step, 0.8, 4.0), colour);
   }
+  draw_set(o, f, ts.model.X, sX);
+  draw_set(o, f, s.K_H, sKH);
   draw_set(o, f, s.X_bar, sXbar);
   draw_set(o, f, s.Xf_bar, sXf);
   draw_set(o, f, s.Z, sZ);
-  // Feasible points outside K_H (the validation's exceptions), circled.
-  std::size_t n_outside = 0;
-  for (const eval::Validation& v : ev.metrics->validation) {
-    if (v.kind != ControllerKind::RmpcL1) continue;
-    Eigen::MatrixXd P(static_cast<Eigen::Index>(v.feasible_outside_K_H.size()), 2);
+  // The validation's exceptions: feasible outside K_H circled, in K_H but infeasible crossed.
+  std::size_t n_outside = 0, n_infeasible = 0;
+  auto rows_of = [&](const std::vector<std::int64_t>& ids) {
+    Eigen::MatrixXd P(static_cast<Eigen::Index>(ids.size()), 2);
     Eigen::Index r = 0;
-    for (std::int64_t id : v.feasible_outside_K_H)
+    for (std::int64_t id : ids)
       if (id >= 0 && id < ev.grid->size()) P.row(r++) = ev.grid->points.row(id).head<2>();
-    n_outside = static_cast<std::size_t>(r);
-    o.circles(f, P.topRows(r), 4, make_style("none", 1, "#000000", 1.5), "class=\"outside-K_H\"");
+    return Eigen::MatrixXd(P.topRows(r));
+  };
+  const svg::Style sOut = style("none", 1, "#000000", 1.5), sInf = style("none", 1, "#000000", 1.6);
+  for (const eval::Validation& v : ev.metrics->validation) {
+    if (v.kind != kind) continue;
+    const Eigen::MatrixXd out = rows_of(v.feasible_outside_K_H), inf = rows_of(v.in_K_H_infeasible);
+    n_outside = static_cast<std::size_t>(out.rows()), n_infeasible = static_cast<std::size_t>(inf.rows());
+    o.circles(f, out, 4, sOut, "class=\"outside-K_H\"");
+    o.crosses(f, inf, 7, sInf, "class=\"infeasible-in-K_H\"");
   }
   o.end_clip();
+  const auto area = model == 0 ? ev.metrics->area_K_H_rmpc : ev.metrics->area_K_H_rmpc_l1;
   std::vector<svg::LegendEntry> legend{
-      {"X (state constraints)", sX, svg::LegendEntry::Kind::Swatch},
-      {"X̄ = X ⊖ Z", sXbar, svg::LegendEntry::Kind::Swatch},
-      {fmt::format("K_H (H = {}), area {}", ts.model.H, fmt_area(ev.metrics->area_K_H_rmpc_l1.value_or(0))), sKH,
-       svg::LegendEntry::Kind::Swatch},
-      {"X̄f (terminal set)", sXf, svg::LegendEntry::Kind::Swatch},
-      {"Z (tube cross-section)", sZ, svg::LegendEntry::Kind::Swatch},
-      {fmt::format("feasible grid point ({})", n_feasible), make_style(colour, 1, "none", 0),
-       svg::LegendEntry::Kind::Marker},
-      {fmt::format("feasible, outside K_H ({})", n_outside), make_style("none", 1, "#000000", 1.5),
-       svg::LegendEntry::Kind::Circle},
+      {"X (state constraints)", sX, svg::LegendEntry::Kind::Line},
+      {"X̄ = X ⊖ Z (tightened)", sXbar, svg::LegendEntry::Kind::Line},
+      {fmt::format("K_H (H = {}), area {}", ts.model.H, area ? short_number(*area) : std::string("—")), sKH,
+       svg::LegendEntry::Kind::Line},
+      {"X̄f (terminal set)", sXf, svg::LegendEntry::Kind::Line},
+      {"Z (tube cross-section)", sZ, svg::LegendEntry::Kind::Line},
+      {fmt::format("feasible grid point ({})", n_feasible), style(colour, 1, "none", 0), svg::LegendEntry::Kind::Marker},
+      {fmt::format("feasible, outside K_H ({})", n_outside), sOut, svg::LegendEntry::Kind::Circle},
+      {fmt::format("in K_H, infeasible ({})", n_infeasible), sInf, svg::LegendEntry::Kind::Cross},
   };
-  o.legend(f.box.x + f.box.w + 20, f.box.y, legend, 1, 0, "Legend");
+  const double ly = o.legend(f.box.x + f.box.w + 24, f.box.y, legend, 1, 0, "Legend");
+  o.set_height(std::max(f.box.y + f.box.h + below(f), ly + 10));
   Figure fig;
-  fig.file_name = "eval_sets_rmpc_l1.svg";
-  fig.title = "RMPC-L1: sets and feasible grid points";
+  fig.file_name = model == 0 ? "eval_sets_rmpc.svg" : "eval_sets_rmpc_l1.svg";
+  fig.title = fmt::format("{}: sets and feasible grid points", cname);
   fig.caption = fmt::format(
-      "The exact sets of the RMPC-L1 model (A_m, b_l1, W_l1) and the grid points x0 of X_δ (δ = {}) from which the "
-      "RMPC-L1 run of N = {} steps is feasible (u(k) ∈ U, x(k+1) ∈ X, every QP feasible); grid points not drawn are "
-      "infeasible. Every feasible point should lie in K_H (the validation of docs/method.md §5); circled points do not.",
-      to_decimal_string(ev.grid->step, 6), ev.design->problem.N);
-  finish(o, f.box.y + f.box.h + 50, fig.caption);
+      "The exact sets of the {} model ({}) as outlines, and the grid points x0 of X_δ (δ = {}) from which the {} run "
+      "of N = {} steps is feasible (u(k) ∈ U, x(k+1) ∈ X, every QP feasible), as small squares; grid points not drawn "
+      "are infeasible. The validation of docs/method.md §5: every feasible point should lie in K_H (circled points do "
+      "not), and a point of K_H whose run was infeasible is crossed.",
+      cname, model == 0 ? "A_m, b, W" : "A_m, b_l1, W_l1", to_decimal_string(ev.grid->step, 6), cname, ev.design->problem.N);
   fig.svg = o.str();
   return fig;
 }
@@ -178,179 +216,195 @@ Figure sets_figure(const Evaluation& ev) {
 
 Figure controllable_sets_figure(const Evaluation& ev) {
   const eval::Metrics& m = *ev.metrics;
-  const DataBox b = box_of(ev.design->rmpc.X);
-  const svg::Frame f = svg::Frame::equal_scale(75, 60, 600, b.xlo, b.xhi, b.ylo, b.yhi);
-  svg::Document o(f.box.x + f.box.w + 360, 0, "ev-cs");
-  o.text(20, 26, fmt::format("{}: controllable-set approximations of the seven controllers", ev.design->problem.name),
-         "font-size=\"16\" font-weight=\"bold\"");
-  o.axes(f, state_axes(""));
+  const svg::Frame f = plane_frame(75, 30, 600, box_of(ev.design->rmpc.X));
+  svg::Document o(f.box.x + f.box.w + 370, 0, "ev-cs");
+  o.set_title(figure_title(ev, "controllable-set approximations of the seven controllers"));
+  o.axes(f, state_axes(f, ""));
   o.begin_clip(f);
-  const svg::Style sX = make_style("none", 1, "#222222", 1.2);
+  const svg::Style sX = style("none", 1, "#000000", 1.2);
   draw_set(o, f, ev.design->rmpc.X, sX);
   std::vector<svg::LegendEntry> legend{{"X (state constraints)", sX, svg::LegendEntry::Kind::Line}};
   draw_approximations(o, f, m, [](const Polytope& P) { return P; }, legend, [](const eval::ControllerMetrics& c) {
     // No percentage without RMPC-L1's K_H (its tube does not fit): "0.00 %" would be false.
     return c.area_pct_of_rmpc_l1
-               ? fmt::format("{} K_N,δ: area {} ({:.2f} %)", control::name(c.kind), fmt_area(c.area), *c.area_pct_of_rmpc_l1)
-               : fmt::format("{} K_N,δ: area {}", control::name(c.kind), fmt_area(c.area));
+               ? fmt::format("{} K_N,δ: area {} ({:.2f} %)", control::name(c.kind), short_number(c.area), *c.area_pct_of_rmpc_l1)
+               : fmt::format("{} K_N,δ: area {}", control::name(c.kind), short_number(c.area));
   });
   const std::pair<ControllerKind, std::pair<const Polytope*, double>> kh[2] = {
       {ControllerKind::Rmpc, {&(*ev.sets)[0].sets.K_H, m.area_K_H_rmpc.value_or(0)}},
       {ControllerKind::RmpcL1, {&(*ev.sets)[1].sets.K_H, m.area_K_H_rmpc_l1.value_or(0)}}};
   for (const auto& [kind, set] : kh) {
     if (!(*ev.sets)[kind == ControllerKind::Rmpc ? 0 : 1].fits()) continue;  // no K_H: the tube does not fit
-    const std::string& c = svg::controller_colour(kind);
-    const svg::Style st = make_style(c, 0.10, c, 1.2, "2 3");
+    const svg::Style st = K_H_style(kind);
     draw_set(o, f, *set.first, st);
-    legend.push_back({fmt::format("{} K_H: area {}", control::name(kind), fmt_area(set.second)), st,
-                      svg::LegendEntry::Kind::Swatch});
+    legend.push_back({fmt::format("{} K_H: area {}", control::name(kind), short_number(set.second)), st,
+                      svg::LegendEntry::Kind::Line});
   }
   o.end_clip();
-  const double ly = o.legend(f.box.x + f.box.w + 20, f.box.y, legend, 1, 0, "Legend");
-  o.text(f.box.x + f.box.w + 20, ly + 14, fmt::format("area X = {}", fmt_area(m.area_X)), "font-size=\"11\"");
+  const double ly = o.legend(f.box.x + f.box.w + 24, f.box.y, legend, 1, 0, "Legend");
+  o.text(f.box.x + f.box.w + 24, ly + 14, fmt::format("area X = {}", short_number(m.area_X)), "font-size=\"11\"");
+  o.set_height(std::max(f.box.y + f.box.h + below(f), ly + 30));
   Figure fig;
   fig.file_name = "eval_controllable_sets.svg";
   fig.title = "Controllable sets of the seven controllers";
   fig.caption = fmt::format(
       "For each controller, K_N,δ = (conv(feasible grid points) ⊕ B(δ)) ∩ X (M22), with B(δ) the regular {}-gon in "
-      "the circle of radius δ = {}; for RMPC and RMPC-L1 also the robust controllable set K_H (M24), shaded and dotted. "
-      "Percentages are of the area of RMPC-L1's K_H.",
+      "the circle of radius δ = {}, as an outline in the controller's colour and dash; for RMPC and RMPC-L1 also the "
+      "robust controllable set K_H (M24), thick and dotted. Percentages are of the area of RMPC-L1's K_H.",
       m.ball_sides, to_decimal_string(ev.grid->step, 6));
-  finish(o, f.box.y + f.box.h + 50, fig.caption);
   fig.svg = o.str();
   return fig;
 }
 
-// ---- eval_controllable_sets_slice.svg (n >= 3) ---------------------------------------------
+// ---- eval_controllable_sets_slice[_xi_xj].svg (n >= 3) ----------------------------------------
 
-// The slice {x : x_j = c_j for j >= 2} of P as a polygon in (x1, x2): P's rows with the fixed
-// coordinates moved to the right-hand side (exact; empty when the plane misses P).
-Polytope slice_2d(const Polytope& P, const QVector& c) {
+// The slice {x : x_k = c_k for k ∉ {i, j}} of P as a polygon in (x_i, x_j): P's rows with the
+// fixed coordinates moved to the right-hand side (exact; empty when the plane misses P).
+Polytope slice_2d(const Polytope& P, const QVector& c, int i, int j) {
   const Eigen::Index n = P.dim();
   QVector b = P.b();
-  for (Eigen::Index j = 2; j < n; ++j) b -= P.A().col(j) * c(j);
-  return Polytope::from_halfspaces(P.A().leftCols(2), b);
+  for (Eigen::Index k = 0; k < n; ++k)
+    if (k != i && k != j) b -= P.A().col(k) * c(k);
+  QMatrix A(P.A().rows(), 2);
+  A.col(0) = P.A().col(i), A.col(1) = P.A().col(j);
+  return Polytope::from_halfspaces(A, b);
 }
 
-// The slice's fixed coordinates: per coordinate j >= 2, the lattice value origin_j + kδ nearest
-// to 0 with k >= 0 (0 itself when it is on the grid).
-QVector slice_point(const eval::Grid& g) {
+// The slice's fixed coordinates: per coordinate k ∉ {i, j}, the lattice value origin_k + mδ
+// nearest to 0 with m >= 0 (0 itself when it is on the grid).
+QVector slice_point(const eval::Grid& g, int i, int j) {
   QVector c = QVector::Zero(g.dim());
-  for (Eigen::Index j = 2; j < g.dim(); ++j) {
-    const Rational k = -g.origin(j) / g.step;
+  for (Eigen::Index k = 0; k < g.dim(); ++k) {
+    if (k == i || k == j) continue;
+    const Rational q = -g.origin(k) / g.step;
     mpz_class fl;
-    mpz_fdiv_q(fl.get_mpz_t(), k.get_num_mpz_t(), k.get_den_mpz_t());  // floor
+    mpz_fdiv_q(fl.get_mpz_t(), q.get_num_mpz_t(), q.get_den_mpz_t());  // floor
     Rational cand(fl);
-    if ((k - cand) * 2 > 1) cand += 1;
+    if ((q - cand) * 2 > 1) cand += 1;
     if (cand < 0) cand = 0;
-    c(j) = g.origin(j) + cand * g.step;
+    c(k) = g.origin(k) + cand * g.step;
   }
   return c;
 }
 
-Figure controllable_sets_slice_figure(const Evaluation& ev) {
+std::string slice_file_name(int i, int j) {
+  return i == 0 && j == 1 ? std::string("eval_controllable_sets_slice.svg")
+                          : fmt::format("eval_controllable_sets_slice_x{}_x{}.svg", i + 1, j + 1);
+}
+
+Figure controllable_sets_slice_figure(const Evaluation& ev, int i, int j) {
   const eval::Metrics& m = *ev.metrics;
   const eval::Grid& g = *ev.grid;
   const Eigen::Index n = g.dim();
-  const QVector c = slice_point(g);
+  const QVector c = slice_point(g, i, j);
   std::string plane;
-  for (Eigen::Index j = 2; j < n; ++j) plane += fmt::format("{}x{} = {}", j > 2 ? ", " : "", j + 1, to_decimal_string(c(j), 6));
-  const Polytope X = slice_2d(ev.design->rmpc.X, c);
-  const DataBox b = box_of(X);
-  const svg::Frame f = svg::Frame::equal_scale(75, 60, 600, b.xlo, b.xhi, b.ylo, b.yhi);
-  svg::Document o(f.box.x + f.box.w + 380, 0, "ev-slice");
-  o.text(20, 26, fmt::format("{}: controllable sets, the slice {}", ev.design->problem.name, plane),
-         "font-size=\"16\" font-weight=\"bold\"");
-  o.axes(f, state_axes(""));
+  for (Eigen::Index k = 0; k < n; ++k)
+    if (k != i && k != j) plane += fmt::format("{}x{} = {}", plane.empty() ? "" : ", ", k + 1, to_decimal_string(c(k), 6));
+  const Polytope X = slice_2d(ev.design->rmpc.X, c, i, j);
+  const svg::Frame f = plane_frame(75, 30, 600, box_of(X));
+  svg::Document o(f.box.x + f.box.w + 400, 0, fmt::format("ev-slice-{}-{}", i + 1, j + 1));
+  o.set_title(figure_title(ev, fmt::format("controllable sets, the slice {}", plane)));
+  o.axes(f, state_axes(f, fmt::format("the slice {}", plane), i, j));
   o.begin_clip(f);
-  const svg::Style sX = make_style("none", 1, "#222222", 1.2);
+  const svg::Style sX = style("none", 1, "#000000", 1.2);
   draw_set(o, f, X, sX);
   std::vector<svg::LegendEntry> legend{{"X (state constraints)", sX, svg::LegendEntry::Kind::Line}};
-  draw_approximations(o, f, m, [&](const Polytope& P) { return P.is_empty() ? Polytope::empty(2) : slice_2d(P, c); },
-                      legend, [](const eval::ControllerMetrics& cm) {
-                        return fmt::format("{} K_N,δ (volume {})", control::name(cm.kind), fmt_area(cm.area));
-                      });
+  draw_approximations(
+      o, f, m, [&](const Polytope& P) { return P.is_empty() ? Polytope::empty(2) : slice_2d(P, c, i, j); }, legend,
+      [](const eval::ControllerMetrics& cm) {
+        return fmt::format("{} K_N,δ (volume {})", control::name(cm.kind), short_number(cm.area));
+      });
+  bool K_H_drawn = false, K_bar_drawn = false;
   for (std::size_t t = 0; t < 2; ++t) {
     const ControllerKind kind = t == 0 ? ControllerKind::Rmpc : ControllerKind::RmpcL1;
     const std::string& col = svg::controller_colour(kind);
-    const svg::Style st = make_style(col, 0.10, col, 1.2, "2 3");
     if (!(*ev.sets)[t].fits()) continue;  // no K_H: the tube does not fit
     const SetBundle& sb = (*ev.sets)[t].sets;
     if (sb.explicit_sets) {
-      draw_set(o, f, slice_2d(sb.K_H, c), st);
-      legend.push_back({fmt::format("{} K_H", control::name(kind)), st, svg::LegendEntry::Kind::Swatch});
+      draw_set(o, f, slice_2d(sb.K_H, c, i, j), K_H_style(kind));
+      legend.push_back({fmt::format("{} K_H", control::name(kind)), K_H_style(kind), svg::LegendEntry::Kind::Line});
+      K_H_drawn = true;
       continue;
     }
     // K_H = K̄_H ⊕ Z is kept as the sum: its slice is drawn through boundary points found by
     // ray shots in the plane (double, geometry/zonotope_lp.h), from a point of K̄_H's slice
     // (inside K_H since 0 ∈ Z); K̄_H's own slice is drawn too.
-    const Polytope Kb = slice_2d(sb.K_bar.back(), c);
+    const Polytope Kb = slice_2d(sb.K_bar.back(), c, i, j);
     if (!Kb.is_empty() && sb.Z_zonotope) {
       const ZonotopeSumLp lp(sb.K_bar.back(), *sb.Z_zonotope);
       Eigen::VectorXd from = to_double(c);
-      from.head(2) = to_double(QVector(Kb.interior_point()));
+      const Eigen::VectorXd inner = to_double(QVector(Kb.interior_point()));
+      from(i) = inner(0), from(j) = inner(1);
       constexpr int kRays = 128;
       Eigen::MatrixXd pts(kRays, 2);
       Eigen::Index k = 0;
       for (int r = 0; r < kRays; ++r) {
         Eigen::VectorXd d = Eigen::VectorXd::Zero(n);
-        d(0) = std::cos(2 * std::numbers::pi * r / kRays);
-        d(1) = std::sin(2 * std::numbers::pi * r / kRays);
+        d(i) = std::cos(2 * std::numbers::pi * r / kRays);
+        d(j) = std::sin(2 * std::numbers::pi * r / kRays);
         const double len = lp.ray(from, d);
-        if (std::isfinite(len)) pts.row(k++) = (from.head(2) + len * d.head(2)).transpose();
+        if (std::isfinite(len)) pts.row(k++) << from(i) + len * d(i), from(j) + len * d(j);
       }
       if (k >= 3) {
-        const svg::Style sk = make_style(col, 0.06, col, 1.6);
+        const svg::Style sk = K_H_style(kind);
         draw_set(o, f, Polytope::from_vertices(from_double(Eigen::MatrixXd(pts.topRows(k)))), sk);
         legend.push_back({fmt::format("{} K_H (through {} boundary points)", control::name(kind), k), sk,
-                          svg::LegendEntry::Kind::Swatch});
+                          svg::LegendEntry::Kind::Line});
+        K_H_drawn = true;
       }
     }
-    draw_set(o, f, Kb, st);
-    legend.push_back({fmt::format("{} K̄_H (inside K_H)", control::name(kind)), st, svg::LegendEntry::Kind::Swatch});
+    const svg::Style sb_style = style("none", 1, col, 1.2, "2 3");
+    draw_set(o, f, Kb, sb_style);
+    legend.push_back({fmt::format("{} K̄_H (inside K_H)", control::name(kind)), sb_style, svg::LegendEntry::Kind::Line});
+    K_bar_drawn = true;
   }
   // RMPC-L1's feasible grid points on the slice.
+  std::size_t on_slice = 0;
   if (const eval::ControllerSweep* cs = find_sweep(*ev.sweep, ControllerKind::RmpcL1)) {
-    std::vector<Eigen::Index> rows;
+    std::vector<std::int64_t> ids;
     for (std::size_t p = 0; p < cs->points.size(); ++p) {
       if (!cs->points[p].feasible) continue;
-      const QVector y = g.exact_point(grid_id(*ev.sweep, p));
+      const std::int64_t id = grid_id(*ev.sweep, p);
+      const QVector y = g.exact_point(id);
       bool on = true;
-      for (Eigen::Index j = 2; j < n && on; ++j) on = y(j) == c(j);
-      if (on) rows.push_back(static_cast<Eigen::Index>(p));
+      for (Eigen::Index k = 0; k < n && on; ++k) on = k == i || k == j || y(k) == c(k);
+      if (on) ids.push_back(id);
     }
-    Eigen::MatrixXd P(static_cast<Eigen::Index>(rows.size()), 2);
-    for (std::size_t r = 0; r < rows.size(); ++r)
-      P.row(static_cast<Eigen::Index>(r)) = g.points.row(grid_id(*ev.sweep, static_cast<std::size_t>(rows[r]))).head(2);
-    const svg::Style sp = make_style(svg::controller_colour(ControllerKind::RmpcL1), 1, "none", 0);
+    Eigen::MatrixXd P(static_cast<Eigen::Index>(ids.size()), 2);
+    for (std::size_t r = 0; r < ids.size(); ++r)
+      P.row(static_cast<Eigen::Index>(r)) << g.points(ids[r], i), g.points(ids[r], j);
+    const svg::Style sp = style(svg::controller_colour(ControllerKind::RmpcL1), 1, "none", 0);
     if (P.rows() > 0) o.circles(f, P, 2.5, sp, "class=\"feasible\"");
-    legend.push_back({fmt::format("RMPC-L1 feasible grid points on the slice ({})", P.rows()), sp,
-                      svg::LegendEntry::Kind::Swatch});
+    on_slice = ids.size();
+    legend.push_back({fmt::format("RMPC-L1 feasible grid points on the slice ({})", on_slice), sp,
+                      svg::LegendEntry::Kind::Dot});
   }
   o.end_clip();
-  const double ly = o.legend(f.box.x + f.box.w + 20, f.box.y, legend, 1, 0, "Legend");
-  o.text(f.box.x + f.box.w + 20, ly + 14, fmt::format("volume X = {}", fmt_area(m.area_X)), "font-size=\"11\"");
+  const double ly = o.legend(f.box.x + f.box.w + 24, f.box.y, legend, 1, 0, "Legend");
+  o.text(f.box.x + f.box.w + 24, ly + 14, fmt::format("volume X = {}", short_number(m.area_X)), "font-size=\"11\"");
+  o.set_height(std::max(f.box.y + f.box.h + below(f), ly + 30));
   Figure fig;
-  fig.file_name = "eval_controllable_sets_slice.svg";
-  fig.title = "Controllable sets: a 2-D slice";
+  fig.file_name = slice_file_name(i, j);
+  fig.title = fmt::format("Controllable sets: the slice {}", plane);
+  std::string K_H_text = K_H_drawn && K_bar_drawn
+                             ? "K_H, kept as the sum K̄_H ⊕ Z, through boundary points found by ray shots in the plane "
+                               "(a drawing inscribed in the true slice, not a certified set), and K̄_H itself (dotted)"
+                         : K_H_drawn ? "the robust controllable set K_H (M24)"
+                                     : "K̄_H, whose sum with Z is K_H";
   fig.caption = fmt::format(
-      "The slice {} (a section, not a projection) of the {}-D sets: X, each controller's K_N,δ = "
-      "(conv(feasible grid points) ⊕ B(δ)) ∩ X (M22) with δ = {}, and for RMPC and RMPC-L1 {} (shaded, dotted); the "
-      "dots are RMPC-L1's feasible grid points that lie on the slice. Volumes are of the {}-D sets.",
-      plane, n, to_decimal_string(ev.grid->step, 6),
-      (*ev.sets)[1].sets.explicit_sets ? "the robust controllable set K_H (M24)"
-                                       : "K̄_H, whose sum with Z is K_H (K_H itself is kept as that sum and not drawn)",
-      n);
-  finish(o, f.box.y + f.box.h + 50, fig.caption);
+      "The slice {} (a section, not a projection) of the {}-D sets, in the plane of x{} and x{}: X, each controller's "
+      "K_N,δ = (conv(feasible grid points) ⊕ B(δ)) ∩ X (M22) with δ = {} as an outline, and for RMPC and RMPC-L1 {}; "
+      "the dots are RMPC-L1's {} feasible grid points that lie on the slice. Volumes are of the {}-D sets.",
+      plane, n, i + 1, j + 1, to_decimal_string(ev.grid->step, 6), K_H_text, on_slice, n);
   fig.svg = o.str();
   return fig;
 }
 
 // ---- eval_sublevel_sets.svg ---------------------------------------------------------------
 
-// A light-to-dark ramp for the sublevels (viridis, reversed: small ζ dark).
+// A dark-to-light ramp for the sublevels (viridis: small ζ dark).
 std::string zeta_colour(std::size_t i, std::size_t count) {
-  static const char* kRamp[6] = {"#440154", "#414487", "#2a788e", "#22a884", "#7ad151", "#e3c800"};
+  static const char* kRamp[6] = {"#440154", "#414487", "#2a788e", "#22a884", "#7ad151", "#d4b800"};
   if (count <= 1) return kRamp[0];
   const std::size_t k = (i * 5 + (count - 1) / 2) / (count - 1);
   return kRamp[std::min<std::size_t>(k, 5)];
@@ -363,47 +417,42 @@ Figure sublevel_figure(const Evaluation& ev) {
   for (ControllerKind k : {ControllerKind::L1ac, ControllerKind::RmpcL1})
     for (std::size_t i = 0; i < m.controllers.size(); ++i)
       if (m.controllers[i].kind == k) shown.emplace_back(k, i);
-  const double panel_w = 440, gap = 90;
+  const double panel_w = 440, gap = 95;
   const double width = 75 + std::max<double>(1, static_cast<double>(shown.size())) * (panel_w + gap);
   svg::Document o(width, 0, "ev-sub");
-  o.text(20, 26, fmt::format("{}: cost sublevel sets V_δ(ζ) of L1AC and RMPC-L1", ev.design->problem.name),
-         "font-size=\"16\" font-weight=\"bold\"");
-  double bottom = 70;
+  o.set_title(figure_title(ev, "cost sublevel sets V_δ(ζ) of L1AC and RMPC-L1"));
+  double bottom = 60;
   const std::size_t nz = m.sublevel.size();
   for (std::size_t p = 0; p < shown.size(); ++p) {
-    const svg::Frame f =
-        svg::Frame::equal_scale(75 + static_cast<double>(p) * (panel_w + gap), 70, panel_w, b.xlo, b.xhi, b.ylo, b.yhi);
-    o.axes(f, state_axes(control::name(shown[p].first)));
+    const svg::Frame f = plane_frame(75 + static_cast<double>(p) * (panel_w + gap), 36, panel_w, b);
+    o.axes(f, state_axes(f, control::name(shown[p].first)));
     o.begin_clip(f);
-    draw_set(o, f, ev.design->rmpc.X, make_style("none", 1, "#222222", 1.2));
-    // Largest ζ first, so that the smaller sets are drawn over it.
+    draw_set(o, f, ev.design->rmpc.X, style("none", 1, "#000000", 1.2));
     for (std::size_t z = nz; z-- > 0;) {
       const std::vector<eval::SublevelMetrics>& row = m.sublevel[z].second;
       if (shown[p].second >= row.size()) continue;
-      const std::string c = zeta_colour(z, nz);
-      draw_set(o, f, row[shown[p].second].set, make_style(c, 0.18, c, 1.6));
+      draw_set(o, f, row[shown[p].second].set, style("none", 1, zeta_colour(z, nz), 2));
     }
     o.end_clip();
-    bottom = std::max(bottom, f.box.y + f.box.h);
+    bottom = std::max(bottom, f.box.y + f.box.h + below(f));
   }
-  std::vector<svg::LegendEntry> legend;
+  std::vector<svg::LegendEntry> legend{{"X", style("none", 1, "#000000", 1.2), svg::LegendEntry::Kind::Line}};
   for (std::size_t z = 0; z < nz; ++z) {
-    const std::string c = zeta_colour(z, nz);
     std::string label = "ζ = " + m.sublevel[z].first;
     for (const auto& [kind, i] : shown)
       if (i < m.sublevel[z].second.size())
-        label += fmt::format("; {} {}", control::name(kind), fmt_area(m.sublevel[z].second[i].area));
-    legend.push_back({label, make_style(c, 0.18, c, 1.6), svg::LegendEntry::Kind::Swatch});
+        label += fmt::format("; {} {}", control::name(kind), short_number(m.sublevel[z].second[i].area));
+    legend.push_back({label, style("none", 1, zeta_colour(z, nz), 2), svg::LegendEntry::Kind::Line});
   }
-  const double y = o.legend(75, bottom + 50, legend, 2, 380, "Sublevel ζ (areas)");
+  const double y = o.legend(75, bottom, legend, 2, 400, "Sublevel ζ (areas)");
+  o.set_height(y + 10);
   Figure fig;
   fig.file_name = "eval_sublevel_sets.svg";
   fig.title = "Cost sublevel sets of L1AC and RMPC-L1";
   fig.caption =
       "V_δ(ζ) = conv{feasible grid points x0 with V_N(x0) <= ζ} (M23), V_N the cost of the run with the plant input "
-      "and the LQR weights Q, R; one colour per ζ, the same in both panels. The sublevel table of the report gives "
-      "the areas relative to RMPC-L1 and the subset relations for all seven controllers.";
-  finish(o, y + 4, fig.caption);
+      "and the LQR weights Q, R, as outlines; one colour per ζ (dark: small ζ), the same in both panels. The sublevel "
+      "table gives the areas relative to RMPC-L1 and the subset relations for all seven controllers.";
   fig.svg = o.str();
   return fig;
 }
@@ -427,7 +476,7 @@ Figure final_error_figure(const Evaluation& ev) {
   std::vector<ErrorColumn> cols;
   double lo = 1, hi = 1;
   bool any = false;
-  std::size_t clamped = 0;
+  std::size_t clamped = 0, total = 0;
   for (const eval::ControllerSweep& cs : ev.sweep->controllers) {
     ErrorColumn c{cs.kind, {}, 0};
     for (const eval::PointOutcome& p : cs.points) {
@@ -443,19 +492,19 @@ Figure final_error_figure(const Evaluation& ev) {
       any = true;
     }
     clamped += c.clamped;
+    total += c.values.size();
     cols.push_back(std::move(c));
   }
   // Whole decades around the data with room for the labels below min and above max, at least two.
   double a = std::floor(std::log10(lo) - 0.5), bdec = std::ceil(std::log10(hi) + 0.3);
   if (bdec - a < 2) a -= 1, bdec += 1;
-  const double col_w = 100;
+  const double col_w = 110;
   svg::Frame f;
-  f.box = {90, 60, col_w * static_cast<double>(std::max<std::size_t>(cols.size(), 1)), 420};
+  f.box = {90, 30, col_w * static_cast<double>(std::max<std::size_t>(cols.size(), 1)), 420};
   f.xlo = 0, f.xhi = static_cast<double>(std::max<std::size_t>(cols.size(), 1));
   f.ylo = std::pow(10.0, a), f.yhi = std::pow(10.0, bdec), f.log_y = true;
   svg::Document o(f.box.x + f.box.w + 40, 0, "ev-fe");
-  o.text(20, 26, fmt::format("{}: final error ‖x(N)‖ over the feasible grid points", ev.design->problem.name),
-         "font-size=\"16\" font-weight=\"bold\"");
+  o.set_title(figure_title(ev, "final error ‖x(N)‖ over the feasible grid points"));
   svg::AxisOptions ax;
   ax.y_label = "final error ‖x(N)‖₂ (log scale)";
   ax.x_tick_labels = false;
@@ -475,39 +524,42 @@ Figure final_error_figure(const Evaluation& ev) {
       o.text(cx, f.box.y + f.box.h / 2 + 13, "point", "text-anchor=\"middle\" font-size=\"10\" fill=\"#555\"");
       continue;
     }
-    // Density: a histogram on 60 bins of log10 over the axis, drawn as a mirrored outline.
-    constexpr int kBins = 60;
-    std::vector<double> count(kBins, 0);
-    for (double v : c.values) {
-      const int bin = std::clamp(static_cast<int>((std::log10(v) - la) / (lb - la) * kBins), 0, kBins - 1);
-      count[bin] += 1;
-    }
-    const double peak = *std::max_element(count.begin(), count.end());
-    const double half = 0.42 * col_w;
-    // Only over the occupied bins (an empty bin at either end would draw a line along the axis).
-    int first = 0, last = kBins - 1;
-    while (count[first] == 0) ++first;
-    while (count[last] == 0) --last;
-    const int nb = last - first + 1;
-    Eigen::MatrixXd violin(2 * nb, 2);
-    for (int i = first; i <= last; ++i) {
-      const double w = std::max(count[i] / peak * half, 0.5);
-      const double y = f.box.y + f.box.h - (i + 0.5) / kBins * f.box.h;
-      violin.row(i - first) << cx + w, y;
-      violin.row(2 * nb - 1 - (i - first)) << cx - w, y;
-    }
-    std::string pts;
-    for (Eigen::Index i = 0; i < violin.rows(); ++i)
-      pts += fmt::format("{}{:.1f},{:.1f}", i ? " " : "", violin(i, 0), violin(i, 1));
-    o.raw(fmt::format("<polygon points=\"{}\" fill=\"{}\" fill-opacity=\"0.30\" stroke=\"{}\" stroke-width=\"0.8\"/>\n",
-                      pts, colour, colour));
-    // Quartile box, median, min and max.
-    const double q1 = f.py(quantile(c.values, 0.25)), q3 = f.py(quantile(c.values, 0.75));
+    const double vmin = c.values.front(), vmax = c.values.back();
+    const double ymin = f.py(vmin), ymax = f.py(vmax);
     const double med = f.py(quantile(c.values, 0.5));
-    const double ymin = f.py(c.values.front()), ymax = f.py(c.values.back());
-    o.line(cx, ymin, cx, ymax, make_style("none", 1, "#333333", 1));
-    o.raw(fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"16\" height=\"{:.1f}\" fill=\"white\" stroke=\"#333\"/>\n",
-                      cx - 8, q3, std::max(q1 - q3, 0.5)));
+    // One value, or all within a pixel: a single mark and a single label.
+    const bool single = ymin - ymax < 1.5;
+    if (!single) {
+      // Density: a fine histogram of log10 over the occupied range, smoothed by a Gaussian of
+      // three bins, drawn as a mirrored outline.
+      constexpr int kBins = 240;
+      std::vector<double> count(kBins, 0);
+      auto bin_of = [&](double v) { return std::clamp(static_cast<int>((std::log10(v) - la) / (lb - la) * kBins), 0, kBins - 1); };
+      for (double v : c.values) count[static_cast<std::size_t>(bin_of(v))] += 1;
+      const int first = bin_of(vmin), last = bin_of(vmax);
+      std::vector<double> smooth(kBins, 0);
+      constexpr double kSigma = 3;
+      for (int i = first; i <= last; ++i)
+        for (int j = std::max(first, i - 12); j <= std::min(last, i + 12); ++j)
+          smooth[static_cast<std::size_t>(i)] += count[static_cast<std::size_t>(j)] * std::exp(-0.5 * (i - j) * (i - j) / (kSigma * kSigma));
+      const double peak = *std::max_element(smooth.begin(), smooth.end());
+      const double half = 0.42 * col_w;
+      std::string pts;
+      auto point = [&](int i, double side) {
+        const double w = std::max(smooth[static_cast<std::size_t>(i)] / peak * half, 0.6);
+        const double y = std::clamp(f.box.y + f.box.h - (i + 0.5) / kBins * f.box.h, ymax, ymin);
+        pts += fmt::format("{}{:.1f},{:.1f}", pts.empty() ? "" : " ", cx + side * w, y);
+      };
+      for (int i = first; i <= last; ++i) point(i, 1);
+      for (int i = last; i >= first; --i) point(i, -1);
+      o.raw(fmt::format("<polygon class=\"violin\" points=\"{}\" fill=\"{}\" fill-opacity=\"0.30\" stroke=\"{}\" "
+                        "stroke-width=\"0.8\"/>\n",
+                        pts, colour, colour));
+      const double q1 = f.py(quantile(c.values, 0.25)), q3 = f.py(quantile(c.values, 0.75));
+      o.line(cx, ymin, cx, ymax, style("none", 1, "#333333", 1));
+      o.raw(fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"16\" height=\"{:.1f}\" fill=\"white\" stroke=\"#333\"/>\n",
+                        cx - 8, q3, std::max(q1 - q3, 0.5)));
+    }
     o.raw(fmt::format("<line id=\"fe-median-{0}\" x1=\"{1:.1f}\" y1=\"{2:.2f}\" x2=\"{3:.1f}\" y2=\"{2:.2f}\" "
                       "stroke=\"black\" stroke-width=\"2.5\"/>\n",
                       name, cx - 12, med, cx + 12));
@@ -517,39 +569,40 @@ Figure final_error_figure(const Evaluation& ev) {
     o.raw(fmt::format("<line id=\"fe-max-{0}\" x1=\"{1:.1f}\" y1=\"{2:.2f}\" x2=\"{3:.1f}\" y2=\"{2:.2f}\" "
                       "stroke=\"{4}\" stroke-width=\"2\"/>\n",
                       name, cx - 18, ymax, cx + 18, colour));
-    o.text(cx, ymax - 5, fmt::format("max {:.2g}", c.values.back()), "text-anchor=\"middle\" font-size=\"10\"");
-    o.text(cx, ymin + 13, c.clamped ? fmt::format("{} below {:g}", c.clamped, kFinalErrorFloor)
-                                    : fmt::format("min {:.2g}", c.values.front()),
-           "text-anchor=\"middle\" font-size=\"10\"");
+    if (single) {
+      o.text(cx, ymax - 6, fmt::format("all {:.3g}", vmax), "text-anchor=\"middle\" font-size=\"10\"");
+    } else {
+      o.text(cx, ymax - 5, fmt::format("max {:.2g}", vmax), "text-anchor=\"middle\" font-size=\"10\"");
+      o.text(cx, ymin + 13, c.clamped ? fmt::format("{} below {:g}", c.clamped, kFinalErrorFloor) : fmt::format("min {:.2g}", vmin),
+             "text-anchor=\"middle\" font-size=\"10\"");
+    }
   }
   if (clamped) {
     const double yf = f.py(kFinalErrorFloor);
-    o.line(f.box.x, yf, f.box.x + f.box.w, yf, make_style("none", 1, "#777777", 1, "5 4"));
+    o.line(f.box.x, yf, f.box.x + f.box.w, yf, style("none", 1, "#777777", 1, "5 4"));
     o.text(f.box.x + f.box.w - 4, yf - 4, fmt::format("floor {:g}: smaller errors and 0 drawn here", kFinalErrorFloor),
            "text-anchor=\"end\" font-size=\"10\" fill=\"#555\"");
   }
-  // Legend of the glyphs.
   const double ly = f.box.y + f.box.h + 50;
   std::vector<svg::LegendEntry> legend{
-      {"distribution (histogram on log scale)", make_style("#888888", 0.3, "#888888", 0.8), svg::LegendEntry::Kind::Swatch},
-      {"quartiles 25 %–75 %", make_style("white", 1, "#333333", 1), svg::LegendEntry::Kind::Swatch},
-      {"median", make_style("none", 1, "black", 2.5), svg::LegendEntry::Kind::Line},
-      {"min and max (controller colour)", make_style("none", 1, "#555555", 2), svg::LegendEntry::Kind::Line},
+      {"distribution (smoothed histogram on the log scale)", style("#888888", 0.3, "#888888", 0.8), svg::LegendEntry::Kind::Swatch},
+      {"quartiles 25 %–75 %", style("white", 1, "#333333", 1), svg::LegendEntry::Kind::Swatch},
+      {"median", style("none", 1, "black", 2.5), svg::LegendEntry::Kind::Line},
+      {"min and max (controller colour); one value: \"all\"", style("none", 1, "#555555", 2), svg::LegendEntry::Kind::Line},
   };
-  const double y = o.legend(f.box.x, ly, legend, 2, 300);
+  const double y = o.legend(f.box.x, ly, legend, 2, 360);
+  o.set_height(y + 10);
   Figure fig;
   fig.file_name = "eval_final_error.svg";
   fig.title = "Final error per controller";
   fig.caption = fmt::format(
-      "For each controller, the final error ‖x(N)‖ (Euclidean, N = {}) of the runs from its feasible grid points; "
-      "n is their number. Errors below {:g} (exact zeros among them) are drawn at {:g}: {} of the {} values shown.",
-      ev.design->problem.N, kFinalErrorFloor, kFinalErrorFloor, clamped,
-      [&] {
-        std::size_t t = 0;
-        for (const ErrorColumn& c : cols) t += c.values.size();
-        return t;
-      }());
-  finish(o, y + 4, fig.caption);
+      "For each controller, the final error ‖x(N)‖ (Euclidean, N = {}) of the runs from its feasible grid points "
+      "({} values in all); n is their number per controller. A controller whose errors all agree to the pixel shows one "
+      "mark labelled \"all\".",
+      ev.design->problem.N, total);
+  if (clamped)
+    fig.caption += fmt::format(" {} of the values are below {:g} (exact zeros among them) and are drawn at {:g}.", clamped,
+                               kFinalErrorFloor, kFinalErrorFloor);
   fig.svg = o.str();
   return fig;
 }
@@ -559,26 +612,33 @@ Figure final_error_figure(const Evaluation& ev) {
 std::vector<Figure> evaluation_figures(const Evaluation& ev) {
   std::vector<Figure> figures;
   if (!ev.design || !ev.sets || ev.sets->size() < 2 || !ev.grid || !ev.sweep || !ev.metrics) return figures;
-  if (ev.design->problem.n() != 2 || ev.grid->dim() != 2) {
-    // n >= 3: a 2-D slice of the controllable sets, and the final errors (any n).
-    if (ev.grid->dim() >= 3 && !slice_2d(ev.design->rmpc.X, slice_point(*ev.grid)).is_empty())
-      figures.push_back(controllable_sets_slice_figure(ev));
-    figures.push_back(final_error_figure(ev));
-    return figures;
-  }
-  if ((*ev.sets)[1].fits()) figures.push_back(sets_figure(ev));
-  figures.push_back(controllable_sets_figure(ev));
-  figures.push_back(sublevel_figure(ev));
-  if (!ev.trajectories.empty()) {
-    Figure fig;
-    fig.file_name = "eval_trajectories.svg";
-    fig.title = "Trajectories of RMPC, L1AC and RMPC-L1";
-    fig.caption = "Closed-loop runs from trajectory_x0 with the true θ, ξ; the tube x̄0*(k) ⊕ Z of the tube "
-                  "controllers is shaded, and the right panel zooms in near the origin.";
-    fig.svg = simulate_figure_svg(*ev.design, *ev.sets, ev.trajectories);
-    figures.push_back(std::move(fig));
+  auto append = [&](std::vector<Figure> more) {
+    for (Figure& f : more) figures.push_back(std::move(f));
+  };
+  const bool planar = ev.design->problem.n() == 2 && ev.grid->dim() == 2;
+  std::vector<Figure> plane = planar ? figures::plane_trajectory_figures(ev) : std::vector<Figure>{};
+  // The runs from trajectory_x0 first: the state plane, the states and inputs over time, the tubes.
+  if (!plane.empty()) figures.push_back(std::move(plane.front()));
+  append(figures::time_series_figures(ev));
+  for (std::size_t i = 1; i < plane.size(); ++i) figures.push_back(std::move(plane[i]));
+  // The sets and the grid.
+  if (planar) {
+    figures.push_back(controllable_sets_figure(ev));
+    if ((*ev.sets)[1].fits()) figures.push_back(sets_figure(ev, 1));
+    if ((*ev.sets)[0].fits()) figures.push_back(sets_figure(ev, 0));
+    figures.push_back(sublevel_figure(ev));
+  } else if (ev.grid->dim() >= 3 && ev.design->problem.n() == ev.grid->dim()) {
+    std::vector<std::pair<int, int>> slices = ev.slices;
+    if (slices.empty()) slices.emplace_back(0, 1);
+    for (const auto& [i, j] : slices) {
+      if (i < 0 || j <= i || j >= ev.grid->dim()) continue;
+      if (!slice_2d(ev.design->rmpc.X, slice_point(*ev.grid, i, j), i, j).is_empty())
+        figures.push_back(controllable_sets_slice_figure(ev, i, j));
+    }
   }
   figures.push_back(final_error_figure(ev));
+  // The ℓ1 layer: the estimators' worst runs and the adaptive estimates.
+  append(figures::estimator_figures(ev));
   return figures;
 }
 

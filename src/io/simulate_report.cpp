@@ -9,6 +9,7 @@
 
 #include "io/json_envelope.h"
 #include "io/json_util.h"
+#include "io/report_figures.h"
 #include "io/svg_plot.h"
 #include "io/text_escape.h"
 
@@ -159,82 +160,10 @@ std::string simulate_report_text(const design::Design& d, const std::vector<Name
 
 // ---- SVG ------------------------------------------------------------------------------------
 
-namespace {
-
-svg::Style outline(const std::string& colour, double width, const std::string& dash = "") {
-  svg::Style s;
-  s.stroke = colour, s.stroke_width = width, s.dash = dash;
-  return s;
-}
-
-void panel(svg::Document& o, const svg::Frame& f, const design::Design& d, const std::vector<design::TubeSets>& sets,
-           const std::vector<NamedRun>& runs, const std::string& title, bool tubes) {
-  svg::AxisOptions axes;
-  axes.title = title;
-  axes.x_label = "state x1";
-  axes.y_label = "state x2";
-  o.axes(f, axes);
-  o.begin_clip(f);
-  o.polygon(f, d.rmpc.X.vertices_double(), outline("#222222", 1.5));
-  if (sets[0].fits()) o.polygon(f, sets[0].sets.X_bar.vertices_double(), outline("#d62728", 1, "6 3"));
-  if (sets[1].fits()) o.polygon(f, sets[1].sets.X_bar.vertices_double(), outline("#2ca02c", 1, "6 3"));
-  for (const auto& [k, r] : runs) {
-    const std::string& colour = svg::controller_colour(k);
-    if (tubes && control::is_tube(k)) {
-      const Eigen::MatrixXd Z = sets[control::has_l1_layer(k) ? 1 : 0].sets.Z.vertices_double();
-      svg::Style tube = outline(colour, 0.7);
-      tube.fill = colour, tube.fill_opacity = 0.12, tube.stroke_opacity = 0.5;
-      for (const sim::StepRecord& s : r.steps)
-        if (s.has_plan) o.polygon(f, Z, tube, s.x0_star(0), s.x0_star(1));
-    }
-    Eigen::MatrixXd P(static_cast<Eigen::Index>(r.x.size()), 2);
-    for (std::size_t i = 0; i < r.x.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = r.x[i].head<2>().transpose();
-    o.polyline(f, P, outline(colour, 1.6));
-    svg::Style dot;
-    dot.fill = colour, dot.stroke = "none";
-    o.circles(f, P, 2, dot);
-  }
-  Eigen::MatrixXd origin = Eigen::MatrixXd::Zero(1, 2);
-  o.circles(f, origin, 3, outline("black", 1));
-  o.end_clip();
-}
-
-}  // namespace
-
 std::string simulate_figure_svg(const design::Design& d, const std::vector<design::TubeSets>& sets,
                                 const std::vector<NamedRun>& runs) {
-  const Eigen::MatrixXd XV = d.rmpc.X.vertices_double();
-  const double xlo = XV.col(0).minCoeff(), xhi = XV.col(0).maxCoeff();
-  const auto [bxlo, bxhi] = svg::padded(xlo, xhi, 0.05);
-  const auto [bylo, byhi] = svg::padded(XV.col(1).minCoeff(), XV.col(1).maxCoeff(), 0.05);
-  const svg::Frame big = svg::Frame::equal_scale(70, 40, 520, bxlo, bxhi, bylo, byhi);
-  // Zoom: the last third of every completed trajectory, around the origin.
-  double r = 0;
-  for (const auto& [k, run] : runs)
-    if (run.completed)
-      for (std::size_t i = run.x.size() * 2 / 3; i < run.x.size(); ++i) r = std::max(r, run.x[i].head<2>().lpNorm<Eigen::Infinity>());
-  r = std::clamp(1.3 * r, 1e-3, 0.25 * (xhi - xlo));
-  const svg::Frame zoom = svg::Frame::equal_scale(big.box.x + big.box.w + 90, 40, 300, -r, r, -r, r);
-  const double W = zoom.box.x + zoom.box.w + 30;
-  double ly = std::max(big.box.h, zoom.box.h) + 40 + 60;
-  svg::Document o(W, ly, "sim", 13);
-  panel(o, big, d, sets, runs, fmt::format("{}: closed-loop trajectories from x0", d.problem.name), true);
-  panel(o, zoom, d, sets, runs, "zoom near the origin (tubes not drawn)", false);
-  // Legend and caption.
-  std::vector<svg::LegendEntry> legend;
-  for (const auto& [k, run] : runs)
-    legend.push_back({fmt::format("{}{}", control::name(k), run.feasible ? "" : " (infeasible)"),
-                      outline(svg::controller_colour(k), 3), svg::LegendEntry::Kind::Line});
-  const int columns = std::max(1, static_cast<int>((W - 60) / 165));
-  ly = o.legend(60, ly, legend, columns, 165) + 12;
-  const std::string caption =
-      fmt::format("Black: X. Dashed: X̄ = X ⊖ Z (red: model (b, W); green: (b_l1, W_l1)). Shaded: the tube "
-                  "x̄0*(k) ⊕ Z of RMPC / RMPC-L1 at every step. Dots: x(k), k = 0..N (N = {}); the circle marks the "
-                  "origin. Plant with the true theta, xi.",
-                  d.problem.N);
-  ly = o.paragraph(60, ly, W - 90, caption, 11);
-  o.set_height(ly + 10);
-  return o.str();
+  return figures::trajectory_plane_svg(d, sets, runs, fmt::format("{}: closed-loop trajectories from x0", d.problem.name),
+                                       true, figures::trajectory_plane_caption(d, runs, true));
 }
 
 }  // namespace tubecert::io

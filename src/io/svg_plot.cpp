@@ -85,6 +85,24 @@ Frame Frame::equal_scale(double x, double y, double w, double xlo, double xhi, d
   return f;
 }
 
+Frame Frame::legible(double x, double y, double w, double xlo, double xhi, double ylo, double yhi, double min_ratio,
+                     double max_ratio) {
+  Frame f = equal_scale(x, y, w, xlo, xhi, ylo, yhi);
+  const double ratio = f.box.h / f.box.w;
+  if (!(ratio >= min_ratio && ratio <= max_ratio) && std::isfinite(ratio) && ratio > 0) {
+    const double h = w * std::clamp(ratio, min_ratio, max_ratio);
+    f.y_stretch = h / f.box.h;
+    f.box.h = h;
+  }
+  return f;
+}
+
+std::string scale_note(const Frame& f, const std::string& x_name, const std::string& y_name) {
+  if (std::abs(f.y_stretch - 1) < 1e-9) return "";
+  return fmt::format("not to scale: a unit of {} is drawn {:.3g} times as long as a unit of {}", y_name, f.y_stretch,
+                     x_name);
+}
+
 std::string Style::attributes() const {
   std::string s = fmt::format("fill=\"{}\" stroke=\"{}\" stroke-width=\"{:g}\"", fill, stroke, stroke_width);
   if (fill != "none" && fill_opacity != 1) s += fmt::format(" fill-opacity=\"{:.2f}\"", fill_opacity);
@@ -159,8 +177,15 @@ void Document::text(double x, double y, std::string_view text, std::string_view 
 
 void Document::axes(const Frame& f, const AxisOptions& o) {
   const Box& b = f.box;
-  const std::vector<double> xt = linear_ticks(f.xlo, f.xhi, o.x_ticks);
-  const std::vector<double> yt = f.log_y ? log_ticks(f.ylo, f.yhi, o.y_ticks) : linear_ticks(f.ylo, f.yhi, o.y_ticks);
+  // At least four labelled ticks on a linear axis (a short axis with the default target gets
+  // three, too few to read a scale from).
+  auto ticks = [](double lo, double hi, int target) {
+    std::vector<double> t = linear_ticks(lo, hi, target);
+    for (int k = 2; t.size() < 4 && k <= 4; k *= 2) t = linear_ticks(lo, hi, target * k);
+    return t;
+  };
+  const std::vector<double> xt = ticks(f.xlo, f.xhi, o.x_ticks);
+  const std::vector<double> yt = f.log_y ? log_ticks(f.ylo, f.yhi, o.y_ticks) : ticks(f.ylo, f.yhi, o.y_ticks);
   body_ += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"white\"/>\n", b.x, b.y,
                        b.w, b.h);
   body_ += "<g stroke=\"#e4e4e4\" stroke-width=\"1\">\n";
@@ -191,6 +216,9 @@ void Document::axes(const Frame& f, const AxisOptions& o) {
   if (!o.x_label.empty())
     text(b.x + b.w / 2, b.y + b.h + 2 * o.font_size + 12, o.x_label,
          fmt::format("text-anchor=\"middle\" font-size=\"{:g}\"", label_size));
+  if (!o.note.empty())
+    text(b.x + b.w / 2, b.y + b.h + 2 * o.font_size + 12 + label_size + 4, o.note,
+         fmt::format("text-anchor=\"middle\" font-size=\"{:g}\" fill=\"#555\" font-style=\"italic\"", o.font_size - 1));
   if (!o.y_label.empty()) {
     const double lx = b.x - 4.2 * o.font_size, ly = b.y + b.h / 2;
     text(lx, ly, o.y_label,
@@ -242,6 +270,36 @@ void Document::circles(const Frame& f, const Eigen::MatrixXd& P, double r, const
   for (Eigen::Index i = 0; i < P.rows(); ++i)
     body_ += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:g}\" {}{}{}/>\n", f.px(P(i, 0)), f.py(P(i, 1)), r, a,
                          attributes.empty() ? "" : " ", attributes);
+}
+
+void Document::crosses(const Frame& f, const Eigen::MatrixXd& P, double size, const Style& style,
+                       std::string_view attributes) {
+  if (P.rows() == 0) return;
+  const double h = size / 2;
+  std::string d;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    const double x = f.px(P(i, 0)), y = f.py(P(i, 1));
+    d += fmt::format("M{:.1f} {:.1f}l{:g} {:g}M{:.1f} {:.1f}l{:g} {:g}", x - h, y - h, size, size, x - h, y + h, size, -size);
+  }
+  Style s = style;
+  s.fill = "none";
+  body_ += fmt::format("<path d=\"{}\" {}{}{}/>\n", d, s.attributes(), attributes.empty() ? "" : " ", attributes);
+}
+
+void Document::arrows(const Frame& f, const Eigen::MatrixXd& P, const std::string& colour, double size,
+                      double min_length) {
+  std::string d;
+  for (Eigen::Index i = 0; i + 1 < P.rows(); ++i) {
+    const double x1 = f.px(P(i, 0)), y1 = f.py(P(i, 1)), x2 = f.px(P(i + 1, 0)), y2 = f.py(P(i + 1, 1));
+    const double dx = x2 - x1, dy = y2 - y1, len = std::hypot(dx, dy);
+    if (!(len >= min_length)) continue;
+    const double ux = dx / len, uy = dy / len;  // along the segment
+    const double mx = (x1 + x2) / 2 + ux * size / 2, my = (y1 + y2) / 2 + uy * size / 2;  // the tip
+    const double bx = mx - ux * size, by = my - uy * size;
+    d += fmt::format("M{:.1f} {:.1f}L{:.1f} {:.1f}L{:.1f} {:.1f}z", mx, my, bx - uy * size * 0.45, by + ux * size * 0.45,
+                     bx + uy * size * 0.45, by - ux * size * 0.45);
+  }
+  if (!d.empty()) body_ += fmt::format("<path class=\"arrow\" d=\"{}\" fill=\"{}\" stroke=\"none\"/>\n", d, colour);
 }
 
 void Document::squares(const Frame& f, const Eigen::MatrixXd& P, double size, const std::string& colour) {
@@ -302,6 +360,22 @@ double Document::legend(double x, double y, const std::vector<LegendEntry>& entr
       case LegendEntry::Kind::Circle:
         body_ += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"4\" {}/>\n", ex + 11, ey + 6, e.style.attributes());
         break;
+      case LegendEntry::Kind::Cross: {
+        Style s = e.style;
+        s.fill = "none";
+        body_ += fmt::format("<path d=\"M{0:.1f} {1:.1f}l8 8M{0:.1f} {2:.1f}l8 -8\" {3}/>\n", ex + 7, ey + 2, ey + 10,
+                             s.attributes());
+        break;
+      }
+      case LegendEntry::Kind::Dot:
+        body_ += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3\" fill=\"{}\" stroke=\"none\"/>\n", ex + 11, ey + 6,
+                             e.style.fill == "none" ? e.style.stroke : e.style.fill);
+        break;
+      case LegendEntry::Kind::Arrow:
+        line(ex, ey + 6, ex + 22, ey + 6, e.style);
+        body_ += fmt::format("<path d=\"M{:.1f} {:.1f}l-8 -4v8z\" fill=\"{}\" stroke=\"none\"/>\n", ex + 16, ey + 6,
+                             e.style.stroke);
+        break;
     }
     text(ex + 28, ey + 10, e.label, fmt::format("font-size=\"{:g}\"", fs));
   }
@@ -321,9 +395,10 @@ double Document::paragraph(double x, double y, double width, std::string_view te
 
 std::string Document::str() const {
   return fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0:.0f}\" height=\"{1:.0f}\" viewBox=\"0 0 "
-                     "{0:.0f} {1:.0f}\" font-family=\"sans-serif\" font-size=\"{2:g}\">\n"
+                     "{0:.0f} {1:.0f}\" font-family=\"sans-serif\" font-size=\"{2:g}\">\n{4}"
                      "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n{3}</svg>\n",
-                     width_, height_, font_size_, body_);
+                     width_, height_, font_size_, body_,
+                     title_.empty() ? std::string() : "<title>" + xml_escape(title_) + "</title>\n");
 }
 
 }  // namespace tubecert::io::svg

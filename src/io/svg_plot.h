@@ -49,12 +49,24 @@ struct Frame {
   Box box;
   double xlo = 0, xhi = 1, ylo = 0, yhi = 1;
   bool log_y = false;
+  /// Pixels per unit of y over pixels per unit of x: 1 for an equal-scale frame; otherwise the
+  /// state-plane figure says on its axes that the scales differ (scale_note).
+  double y_stretch = 1;
 
   double px(double x) const;
   double py(double y) const;
   /// Width w at (x, y); the height follows from the data box with equal scales.
   static Frame equal_scale(double x, double y, double w, double xlo, double xhi, double ylo, double yhi);
+  /// Equal scales when that gives a height between min_ratio·w and max_ratio·w; otherwise the
+  /// height is clamped to the nearer bound (a box of sides 1 and 4 gives no 4:1 figure) and
+  /// y_stretch records the distortion.
+  static Frame legible(double x, double y, double w, double xlo, double xhi, double ylo, double yhi,
+                       double min_ratio = 0.4, double max_ratio = 1.0);
 };
+
+/// "" for an equal-scale frame; otherwise a line for the axes ("not to scale: a unit of x2 is
+/// drawn 0.25 times as long as a unit of x1").
+std::string scale_note(const Frame& frame, const std::string& x_name, const std::string& y_name);
 
 /// Presentation attributes of a shape.
 struct Style {
@@ -75,10 +87,12 @@ struct AxisOptions {
   bool x_tick_labels = true;     ///< off for a categorical x axis the caller labels itself
   bool origin_axes = false;      ///< grey lines x = 0 and y = 0 when inside the frame
   double font_size = 11;
+  std::string note;              ///< a smaller line under the x label (e.g. scale_note)
 };
 
 struct LegendEntry {
-  enum class Kind { Swatch, Line, Marker, Circle };  ///< box, line, small square, small circle
+  /// box, line, small square, open circle, cross (×), filled dot, line with an arrowhead
+  enum class Kind { Swatch, Line, Marker, Circle, Cross, Dot, Arrow };
   std::string label;
   Style style;
   Kind kind = Kind::Swatch;
@@ -100,6 +114,9 @@ class Document {
   Document(double width, double height, std::string id_prefix, double font_size = 13);
 
   double width() const { return width_; }
+  /// The <title> element (the figure's name for a reader and for assistive technology; the
+  /// report page gives the caption in its figcaption).
+  void set_title(std::string title) { title_ = std::move(title); }
   double height() const { return height_; }
   void set_height(double height) { height_ = height; }
 
@@ -121,6 +138,13 @@ class Document {
   /// A circle of radius r pixels at every row of P.
   void circles(const Frame& frame, const Eigen::MatrixXd& P, double r, const Style& style,
                std::string_view attributes = "");
+  /// A cross (×) of `size` pixels at every row of P, all in one <path>.
+  void crosses(const Frame& frame, const Eigen::MatrixXd& P, double size, const Style& style,
+               std::string_view attributes = "");
+  /// An arrowhead at the middle of every segment P(i) → P(i+1) at least min_length pixels
+  /// long, pointing along it: the direction of travel of a path.
+  void arrows(const Frame& frame, const Eigen::MatrixXd& P, const std::string& colour, double size = 7,
+              double min_length = 18);
   /// A filled square of side `size` pixels at every row of P, all in one <path>.
   void squares(const Frame& frame, const Eigen::MatrixXd& P, double size, const std::string& colour);
   /// Equally spaced points as small squares, each run one dashed segment (a lattice of
@@ -141,6 +165,7 @@ class Document {
  private:
   double width_, height_, font_size_;
   std::string id_prefix_;
+  std::string title_;
   std::string body_;
   int clips_ = 0;
 };

@@ -1,6 +1,7 @@
 // The evaluation report of `tubecert reproduce` (docs/method.md §5): the figures (SVG), the page
 // (Markdown and one self-contained HTML file with the tables and the figures inline) and
-// the comparison JSON of docs/evaluation.md.
+// the comparison JSON of docs/evaluation.md. docs/evaluation.md "The report page" describes
+// the page section by section.
 #pragma once
 
 #include <string>
@@ -11,6 +12,10 @@
 #include "tubecert/eval/metrics.h"
 #include "tubecert/eval/sweep.h"
 #include "tubecert/io/simulate_report.h"
+
+namespace tubecert {
+struct TheoremBounds;
+}
 
 namespace tubecert::io {
 
@@ -29,7 +34,9 @@ struct Evaluation {
   const eval::Grid* grid = nullptr;
   const eval::SweepResult* sweep = nullptr;             ///< complete (not a shard)
   const eval::Metrics* metrics = nullptr;
-  std::vector<NamedRun> trajectories;  ///< RMPC, L1AC, RMPC-L1 from trajectory_x0 (RecordLevel::Full); may be empty
+  /// The runs from trajectory_x0 of every controller that can run, in kAllControllers order
+  /// (RecordLevel::Full, exact margins); empty without evaluation.trajectory_x0.
+  std::vector<NamedRun> trajectories;
   std::vector<CheckLine> checks;       ///< sets, W_ℓ1 estimators, proofs-check, sweep certificates
   std::vector<std::pair<std::string, double>> timings;  ///< stage → wall seconds, in run order
   std::string problem_file;            ///< as given on the command line
@@ -37,21 +44,39 @@ struct Evaluation {
   /// The controllers of the seven that cannot run on the problem (unavailable_controllers of
   /// the sweep's suite): "unavailable" in the comparison JSON.
   std::vector<UnavailableController> unavailable;
+  /// The bounds of docs/method.md §2.5 (the page's bounds table); null: the table is left out.
+  const TheoremBounds* bounds = nullptr;
+  /// W, W_ℓ1 and E_u with the three estimators (the page's disturbance table and the w(k),
+  /// e_u(k) figure, whose worst runs are re-simulated from their scenarios); null: left out.
+  const eval::DisturbanceReport* disturbance = nullptr;
+  /// n >= 3: the pairs of axes (0-based, i < j) of the slice figures (reproduce --slice);
+  /// empty: (x1, x2).
+  std::vector<std::pair<int, int>> slices;
 };
 
 struct Figure {
-  std::string file_name;  ///< e.g. "sets_rmpc_l1_grid.svg"
-  std::string title;
-  std::string caption;    ///< one or two sentences (also inside the SVG)
+  std::string file_name;  ///< e.g. "eval_sets_rmpc_l1.svg"
+  std::string title;      ///< also the SVG's <title> (with the problem's name)
+  std::string caption;    ///< what is drawn, every mark and colour; the page's figcaption (not in the SVG)
   std::string svg;
 };
 
-/// The figures of the evaluation (2-D problems; none otherwise), in this order:
-///   eval_sets_rmpc_l1.svg       RMPC-L1's X, X̄, K_H, X̄f, Z with its feasible grid points;
-///   eval_controllable_sets.svg  the seven controllable sets overlaid ((M22), and K_H for RMPC, RMPC-L1);
-///   eval_sublevel_sets.svg      the sublevel sets (M23) of L1AC and RMPC-L1 for every ζ;
-///   eval_trajectories.svg       RMPC, L1AC, RMPC-L1 from trajectory_x0 with a zoom (when given);
-///   eval_final_error.svg        the final-error distribution per controller (log scale).
+/// The figures of the evaluation, in the page's order (each when its data exist):
+///   eval_trajectories.svg   n = 2: the state plane, every controller from trajectory_x0, x0 marked,
+///                           arrows along the paths, with a zoom near the origin;
+///   eval_states.svg         x_i(k) per state against X's bounds, and per tube controller the
+///                           nominal x̄0*_i(k) with the tube band x̄0*(k) ⊕ Z projected on the axis;
+///   eval_inputs.svg         the plant input u(k) against U and the outer signal v(k) against V;
+///   eval_tubes.svg          n = 2: per tube controller, x(k), x̄0*(k) and every k-th x̄0*(k) ⊕ Z;
+///   eval_controllable_sets.svg  n = 2: the seven K_N,δ (M22) and K_H (M24) as outlines;
+///   eval_controllable_sets_slice[_xi_xj].svg  n >= 3: the same on 2-D slices (Evaluation::slices);
+///   eval_sets_rmpc_l1.svg, eval_sets_rmpc.svg  n = 2: a model's exact sets with its grid points
+///                           (feasible, and the validation's exceptions marked);
+///   eval_sublevel_sets.svg  n = 2: V_δ(ζ) (M23) of L1AC and RMPC-L1;
+///   eval_final_error.svg    the final-error distribution per controller (log scale, any n);
+///   eval_disturbance.svg    w(k) of the worst runs of the three estimators against W_ℓ1, and e_u(k)
+///                           against E_u;
+///   eval_estimates.svg      θ̂(k), ξ̂(k) of the ℓ1 controllers against the true values and Θ, Ξ.
 std::vector<Figure> evaluation_figures(const Evaluation& evaluation);
 
 /// The comparison JSON object of docs/evaluation.md and docs/json.md (the envelope of `sweep`,
