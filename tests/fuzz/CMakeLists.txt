@@ -7,7 +7,7 @@
 # CMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link,address,undefined (the docs give the command).
 option(TUBECERT_FUZZ "Build the libFuzzer harnesses (clang only)" OFF)
 
-set(TUBECERT_FUZZ_HARNESSES fuzz_problem_file fuzz_polytope fuzz_qp fuzz_zonotope)
+set(TUBECERT_FUZZ_HARNESSES fuzz_problem_file fuzz_polytope fuzz_qp fuzz_zonotope fuzz_run_log)
 
 if(TUBECERT_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(WARNING "TUBECERT_FUZZ needs clang (libFuzzer); only the replay drivers are built")
