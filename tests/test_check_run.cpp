@@ -261,6 +261,26 @@ BOOST_AUTO_TEST_CASE(an_exact_plan_round_trips_as_fractions) {
   same_certificates(run["certificates"], check(kRef, js).j["certificates"]);
 }
 
+// Three states: Z kept as a zonotope (its margins estimates, the verdicts exact), K_H by LP.
+BOOST_AUTO_TEST_CASE(in_three_states_the_round_trip_holds_too) {
+  const fs::path dir = temp_dir("three_state");
+  const std::string problem = kSource + "/examples/three_state.yaml";
+  const CliRun r = run_cli("--json --out " + sh(dir.string()) + " simulate " + sh(problem) + " --x0=0.3,0.2,0.1");
+  BOOST_REQUIRE_EQUAL(r.status, 0);
+  const json runs = json::parse(r.out)["controllers"];
+  for (const std::string name : {"RMPC", "RMPC-L1"}) {
+    BOOST_TEST_CONTEXT(name) {
+      const Out o = check(problem, dir / ("simulate-" + name + ".csv"));
+      BOOST_TEST(o.status == 0);
+      same_certificates(runs[name]["certificates"], o.j["certificates"]);
+      BOOST_TEST((*certificate(o.j["certificates"], "x(k) − x̄0*(k) ∈ Z"))["margin_exact"] == false);
+    }
+  }
+  const Out lqr = check(problem, dir / "simulate-LQR.csv");
+  BOOST_TEST((*certificate(lqr.j["certificates"], "x(0) ∈ K_H"))["holds"] == true);
+  BOOST_TEST((*certificate(lqr.j["certificates"], "x(0) ∈ K_H"))["margin_exact"] == false);
+}
+
 // ---- planted logs ---------------------------------------------------------------------------
 
 BOOST_AUTO_TEST_CASE(a_step_pushed_out_of_Z_fails_there_and_leaves_the_claim_not_covered) {
@@ -526,6 +546,14 @@ BOOST_AUTO_TEST_CASE(v_is_u_only_where_the_model_says_so) {
   BOOST_TEST(a.status == 0);
   BOOST_TEST(a.j["v_note"].is_string());
   same_certificates(check(kRef, simulated().dir / "simulate-RMPC.csv").j["certificates"], a.j["certificates"]);
+  // Without ua, RMPC-L1's e_u(k) is taken from u + k_m'x: with k_m = 0 that is u_a itself.
+  const fs::path no_ua = dir / "no_ua.csv";
+  auto drop_ua = [](Cells& c) { c.erase(c.begin() + 5); };
+  rewrite(simulated().dir / "simulate-RMPC-L1.csv", no_ua, [&](Cells&, Cells& c) { return drop_ua(c), true; }, drop_ua);
+  const Out l1 = check(kRef, no_ua);
+  BOOST_TEST(l1.status == 0);
+  BOOST_TEST(certificate(l1.j["certificates"], "e_u(k) ∈ E_u") != nullptr);
+  same_certificates(check(kRef, simulated().dir / "simulate-RMPC-L1.csv").j["certificates"], l1.j["certificates"]);
   // Model rmpc_l1 needs v (the l1 layer's reference is not the plant input).
   const Out b = check(kRef, no_v, " --model rmpc_l1");
   BOOST_TEST(b.status == 2);
