@@ -9,6 +9,7 @@
 #   - every in-page link (the contents, the verdict's links) resolves to an element;
 #   - the verdict box lies entirely within the first screen and says PASS, FINDING or FAIL;
 #   - the check table is collapsed, and its status filter hides the rows of the other statuses;
+#   - the browser supports ::details-content, through which the print stylesheet expands it;
 # at two window sizes (1280×900 and 1024×768). It also writes a screenshot of the first
 # screen next to the page (REPORT-first-screen.png), to look at.
 #
@@ -111,6 +112,9 @@ cat > "$work/probe.html" <<'EOF'
       r.verdict = w ? w.textContent.trim() : '';
       if (['PASS', 'FINDING', 'FAIL'].indexOf(r.verdict) < 0) r.problems.push('the verdict says "' + r.verdict + '"');
     }
+    // The print stylesheet expands the collapsed check table through ::details-content.
+    if (!(window.CSS && CSS.supports('selector(::details-content)')))
+      r.problems.push('this browser does not support ::details-content: a printout would leave the check table collapsed');
     var pre = document.createElement('pre');
     pre.id = 'tubecert-browser-check';
     pre.textContent = JSON.stringify(r);

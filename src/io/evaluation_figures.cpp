@@ -419,8 +419,10 @@ Figure sublevel_figure(const Evaluation& ev) {
       if (m.controllers[i].kind == k) shown.emplace_back(k, i);
   const double panel_w = 440, gap = 95;
   const double width = 75 + std::max<double>(1, static_cast<double>(shown.size())) * (panel_w + gap);
+  std::string names;
+  for (const auto& [kind, i] : shown) names += (names.empty() ? "" : " and ") + std::string(control::name(kind));
   svg::Document o(width, 0, "ev-sub");
-  o.set_title(figure_title(ev, "cost sublevel sets V_δ(ζ) of L1AC and RMPC-L1"));
+  o.set_title(figure_title(ev, "cost sublevel sets V_δ(ζ) of " + (names.empty() ? std::string("no controller") : names)));
   double bottom = 60;
   const std::size_t nz = m.sublevel.size();
   for (std::size_t p = 0; p < shown.size(); ++p) {
@@ -448,11 +450,12 @@ Figure sublevel_figure(const Evaluation& ev) {
   o.set_height(y + 10);
   Figure fig;
   fig.file_name = "eval_sublevel_sets.svg";
-  fig.title = "Cost sublevel sets of L1AC and RMPC-L1";
+  fig.title = "Cost sublevel sets of " + (names.empty() ? std::string("no controller") : names);
   fig.caption =
       "V_δ(ζ) = conv{feasible grid points x0 with V_N(x0) <= ζ} (M23), V_N the cost of the run with the plant input "
-      "and the LQR weights Q, R, as outlines; one colour per ζ (dark: small ζ), the same in both panels. The sublevel "
+      "and the LQR weights Q, R, as outlines; one colour per ζ (dark: small ζ), the same in every panel. The sublevel "
       "table gives the areas relative to RMPC-L1 and the subset relations for all seven controllers.";
+  if (shown.size() < 2) fig.caption += " Only the controllers that ran are drawn (L1AC and RMPC-L1 when both run).";
   fig.svg = o.str();
   return fig;
 }

@@ -735,11 +735,26 @@ std::vector<Figure> plane_trajectory_figures(const Evaluation& ev) {
   if (tube_runs.empty()) return out;
   const design::Design& d = *ev.design;
   const Eigen::MatrixXd XV = d.rmpc.X.vertices_double();
-  const auto [bxlo, bxhi] = svg::padded(XV.col(0).minCoeff(), XV.col(0).maxCoeff(), 0.05);
-  const auto [bylo, byhi] = svg::padded(XV.col(1).minCoeff(), XV.col(1).maxCoeff(), 0.05);
+  const double xlo = XV.col(0).minCoeff(), xhi = XV.col(0).maxCoeff(), ylo = XV.col(1).minCoeff(), yhi = XV.col(1).maxCoeff();
+  // The frame fits what is drawn of the tubes and the runs (X when they fill most of it), so
+  // that small tubes in a large X stay readable.
+  double dxlo = INFINITY, dxhi = -INFINITY, dylo = INFINITY, dyhi = -INFINITY;
+  auto take = [&](double x, double y) {
+    if (std::isfinite(x) && std::isfinite(y)) dxlo = std::min(dxlo, x), dxhi = std::max(dxhi, x), dylo = std::min(dylo, y), dyhi = std::max(dyhi, y);
+  };
+  for (const auto& [k, run] : tube_runs) {
+    const Eigen::MatrixXd Z = (*ev.sets)[control::has_l1_layer(k) ? 1 : 0].sets.Z.vertices_double();
+    for (const Eigen::VectorXd& x : run.x) take(x(0), x(1));
+    for (const sim::StepRecord& s : run.steps)
+      if (s.has_plan && s.x0_star.size() == 2)
+        for (Eigen::Index r = 0; r < Z.rows(); ++r) take(s.x0_star(0) + Z(r, 0), s.x0_star(1) + Z(r, 1));
+  }
+  const bool fit = dxlo <= dxhi && (dxhi - dxlo < 0.6 * (xhi - xlo) || dyhi - dylo < 0.6 * (yhi - ylo));
+  const auto [bxlo, bxhi] = fit ? svg::padded(dxlo, dxhi, 0.08) : svg::padded(xlo, xhi, 0.05);
+  const auto [bylo, byhi] = fit ? svg::padded(dylo, dyhi, 0.08) : svg::padded(ylo, yhi, 0.05);
   const double pw = 480, gap = 95;
-  svg::Document o(80 + static_cast<double>(tube_runs.size()) * (pw + gap), 0, "ev-tubes", 13);
-  o.set_title(figure_title(ev, "the tubes of RMPC and RMPC-L1 from trajectory_x0"));
+  svg::Document o(std::max(80 + static_cast<double>(tube_runs.size()) * (pw + gap), 850.0), 0, "ev-tubes", 13);
+  o.set_title(figure_title(ev, "the tubes of the tube controllers from trajectory_x0"));
   double bottom = 0;
   bool note = false;
   for (std::size_t i = 0; i < tube_runs.size(); ++i) {
@@ -780,8 +795,8 @@ std::vector<Figure> plane_trajectory_figures(const Evaluation& ev) {
       "Each tube controller's run from x0 (black square): the state x(k) with arrows in the direction of travel, the "
       "nominal state x̄0*(k) its QP plans (small squares, dashed), and the tube x̄0*(k) ⊕ Z as outlines at every few "
       "steps ({}). The tube's claim (docs/method.md §6): x(k) ∈ x̄0*(k) ⊕ Z and x̄0*(k) ∈ X̄ (dashed) at every step, "
-      "checked on this run by its certificates.",
-      steps);
+      "checked on this run by its certificates.{}",
+      steps, fit ? " The frame fits the tubes and the runs; X and X̄ may lie partly outside it." : "");
   t.svg = o.str();
   out.push_back(std::move(t));
   return out;
