@@ -686,8 +686,8 @@ BOOST_AUTO_TEST_CASE(the_trajectory_table_has_every_controller_and_where_each_ru
     const std::string row = m[1].str();
     BOOST_TEST(row.find(run.feasible ? " yes |" : " **no** |") == 0u, name << ": " << row);
     if (!run.completed)
-      BOOST_TEST(row.find(fmt::format("stopped after {} steps; {} fails at k = {}", run.u.size(), run.violation->constraint,
-                                      run.violation->step)) != std::string::npos,
+      BOOST_TEST(row.find(fmt::format("stopped after {} step{}; {} fails at k = {}", run.u.size(), run.u.size() == 1 ? "" : "s",
+                                      run.violation->constraint, run.violation->step)) != std::string::npos,
                  name << ": " << row);
     else if (run.feasible && run.feasible_outer)
       BOOST_TEST(row.find("ran all 15 steps |") != std::string::npos, name << ": " << row);

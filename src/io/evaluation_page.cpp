@@ -136,7 +136,13 @@ class MarkdownWriter : public Writer {
     out_ += "|";
     for (const std::string& h : t.header) out_ += " " + markdown_escape(h, true) + " |";
     out_ += "\n|";
-    for (std::size_t i = 0; i < t.header.size(); ++i) out_ += i == 0 ? " --- |" : " ---: |";
+    // Numbers right-aligned: a column whose every cell is a number (or a dash).
+    for (std::size_t i = 0; i < t.header.size(); ++i) {
+      bool numeric = i > 0 && !t.rows.empty();
+      for (const auto& row : t.rows)
+        numeric = numeric && i < row.size() && (row[i].css == "num" || row[i].css == "dim" || row[i].text == "—");
+      out_ += numeric ? " ---: |" : " --- |";
+    }
     out_ += "\n";
     for (const auto& row : t.rows) {
       out_ += "|";
@@ -746,7 +752,8 @@ std::string stop_text(const sim::ClosedLoopRun& r, int N) {
   };
   const int steps = static_cast<int>(r.u.size());
   if (r.completed && r.feasible && r.feasible_outer) return fmt::format("ran all {} steps", N);
-  std::string s = r.completed ? fmt::format("ran all {} steps", N) : fmt::format("stopped after {} steps", steps);
+  std::string s = r.completed ? fmt::format("ran all {} steps", N)
+                              : fmt::format("stopped after {} step{}", steps, steps == 1 ? "" : "s");
   if (r.violation) s += "; " + viol(*r.violation);
   if (r.violation_outer && (!r.violation || r.violation_outer->constraint != r.violation->constraint ||
                             r.violation_outer->step != r.violation->step))
