@@ -136,13 +136,13 @@ void draw_panel(svg::Document& o, const svg::Frame& f, const Panel& p, const std
     o.circles(f, D, 5.5, style("none", 1, "#000000", 1.5), "class=\"maximum\"");
   }
   o.end_clip();
-  // Bounds left out of the frame (they would squash the signals), named in its corner.
+  // Bounds left out of the frame (they would squash the signals), named under the axis label.
   std::string names;
   for (const HLine* h : far)
     if (names.find(h->far_label) == std::string::npos) names += (names.empty() ? "" : "; ") + h->far_label;
   if (!names.empty())
-    o.text(f.box.x + f.box.w, f.box.y - 7, names + " off the frame",
-           "text-anchor=\"end\" font-size=\"10\" fill=\"#555\" font-style=\"italic\"");
+    o.text(f.box.x, f.box.y + f.box.h + 50, "off the frame: " + names,
+           "font-size=\"10\" fill=\"#555\" font-style=\"italic\"");
 }
 
 // Panels in a grid of `cols` columns of w × h pixels from `top`; t from t_lo to t_hi.
@@ -159,7 +159,7 @@ double draw_grid(svg::Document& o, double top, const std::vector<Panel>& panels,
     std::vector<const HLine*> far;
     std::tie(f.ylo, f.yhi) = y_range(panels[i], &far);
     draw_panel(o, f, panels[i], x_label, far);
-    bottom = std::max(bottom, f.box.y + f.box.h + 42);
+    bottom = std::max(bottom, f.box.y + f.box.h + 56);
   }
   return bottom;
 }
