@@ -51,6 +51,33 @@ BOOST_AUTO_TEST_CASE(three_state_sweep_validates_with_the_implicit_K_H) {
       // The points of K_H that are not `feasible` are exactly those where u = v − k_mᵀx left U.
       BOOST_TEST(v["in_K_H_infeasible"].size() ==
                  static_cast<std::size_t>(v["n_in_K_H"].get<int>() - o["n_feasible"].get<int>()));
+      // X̄, V̄, Ū rounded inwards (their exact offsets need 3285 / 2189 bits, more than the
+      // default budget): K_H lies strictly inside X, so every grid point on X's faces is outside
+      // it and counted as exposed to the rounding: 5³ − 3³ = 98.
+      BOOST_TEST(v["rounding_exposed_outside_K_H"].get<int>() == 98);
+    }
+  }
+}
+
+// With the sets exact (--tightening-bit-budget above their 3285 bits) the lattice points of X's
+// faces that the exact K_H contains are feasible (the exact fallback plans them), nothing is
+// declared rounded, and K_H holds more grid points than the rounded one.
+BOOST_AUTO_TEST_CASE(three_state_sweep_with_exact_sets_plans_the_faces_of_X) {
+  const std::string file = std::string(TUBECERT_SOURCE_DIR) + "/examples/three_state.yaml";
+  const std::string args = "sweep " + file + " --grid-step 1.5 --controllers RMPC,RMPC-L1 --json";
+  const tubecert_test::CliRun rounded = run_cli(args);
+  const tubecert_test::CliRun exact = run_cli("--tightening-bit-budget 4096 " + args);
+  BOOST_REQUIRE(rounded.status == 0);
+  BOOST_REQUIRE(exact.status == 0);
+  const nlohmann::json jr = nlohmann::json::parse(rounded.out), je = nlohmann::json::parse(exact.out);
+  for (const char* c : {"RMPC", "RMPC-L1"}) {
+    BOOST_TEST_CONTEXT(c) {
+      const nlohmann::json& v = je["validation"][c];
+      BOOST_TEST(!v.contains("rounding_exposed_outside_K_H"));
+      BOOST_TEST(v["holds"].get<bool>());
+      BOOST_TEST(v["in_K_H_infeasible"].empty());
+      BOOST_TEST(v["n_in_K_H"].get<int>() > jr["validation"][c]["n_in_K_H"].get<int>());
+      BOOST_TEST(je["controllers"][c]["n_feasible_outer"].get<int>() == v["n_in_K_H"].get<int>());
     }
   }
 }

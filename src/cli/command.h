@@ -29,7 +29,7 @@ struct GlobalOptions {
   int max_invariant_steps = MaxInvariantOptions{}.max_iterations;      // --max-invariant-steps
   double memory_limit_gib = 0;                                         // --memory-limit (0: none)
   bool plant_input_tube = true;  // off with --no-plant-input-tube (DesignOptions::plant_input_in_tube)
-  std::int64_t tightening_bit_budget = 0;  // --tightening-bit-budget (SetBundleOptions)
+  std::int64_t tightening_bit_budget = SetBundleOptions::kDefaultTighteningBitBudget;  // --tightening-bit-budget
 };
 
 /// The design options of a command: the defaults with --no-plant-input-tube applied.

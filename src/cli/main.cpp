@@ -82,8 +82,9 @@ int main(int argc, char** argv) {
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
   app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json. Every file of a run appears only when the run finishes (exit 0 or 1); a failed run writes nothing");
   app.add_option("--tightening-bit-budget", global.tightening_bit_budget,
-                 "n >= 3: keep X_bar and U_bar exact while their offsets need at most this many bits (0: always round "
-                 "them inwards to multiples of 2^-40, a certified inner approximation that the sets report declares)")
+                 "n >= 3: keep X_bar, V_bar and U_bar exact while their offsets need at most this many bits; longer "
+                 "ones are rounded inwards to multiples of 2^-40, a certified inner approximation that the sets and "
+                 "sweep reports declare (0: always round)")
       ->check(at_least(0))
       ->capture_default_str();
   bool no_plant_input_tube = false;

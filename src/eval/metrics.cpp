@@ -273,6 +273,11 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
       sum_member.emplace(ts.sets.K_bar.back(), *ts.sets.Z_zonotope);
     }
     std::int64_t on_boundary = 0;
+    const int round_bits = ts.sets.tightening_round_bits;
+    v.round_bits = round_bits;
+    if (round_bits > 0) v.rounding_exposed_outside_K_H = 0;
+    const Rational exposed_width(mpz_class(1), mpz_class(1) << round_bits);
+    const Polytope& X = ts.model.X;
     for (std::size_t p = 0; p < cs.points.size(); ++p) {
       const std::int64_t id = sweep.point_ids[p];
       const Eigen::VectorXd y = grid.points.row(id).transpose();
@@ -290,6 +295,15 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
         if (in && !cs.points[p].feasible) on_boundary += sum_member->on_boundary(y, r, point);
       }
       v.n_in_K_H += in;
+      if (!in && round_bits > 0) {
+        const QVector x = grid.exact_point(id);
+        bool exposed = false;
+        for (Eigen::Index i = 0; i < X.A().rows() && !exposed; ++i) {
+          const Rational slack = X.b()(i) - X.A().row(i).dot(x);
+          exposed = slack >= 0 && slack < exposed_width;
+        }
+        v.rounding_exposed_outside_K_H += exposed;
+      }
       if (cs.points[p].feasible && !in) v.feasible_outside_K_H.push_back(id);
       if (!cs.points[p].feasible && in) {
         v.in_K_H_infeasible.push_back(id);

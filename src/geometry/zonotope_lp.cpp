@@ -619,10 +619,17 @@ std::optional<ZonotopeSumLp::Representation> ZonotopeSumLp::represent(const QVec
   const Eigen::VectorXd yd = to_double(y);
   // First a crossover from a vertex found in double (one exact square solve); where it does not
   // give weights within their bounds, the exact simplex decides.
-  // The exact simplex starts with the nonbasic weights at the bounds nearest that vertex.
+  // The exact simplex starts with the nonbasic weights at the bounds nearest that vertex. Before
+  // both, a point clearly outside is proven so by a ray shot's separating normal (step 3).
   std::optional<QVector> z;
   Eigen::VectorXd vertex;
-  if (yd.allFinite()) z = crossover_weights(y, yd, vertex);
+  if (yd.allFinite()) {
+    const Eigen::VectorXd d = yd - qd_;
+    if (prove_from_shot(*this, ray_shot(Md_, n_, p_, cd_, box_lo_, box_hi_, qd_, d), p_, d, y, false).verdict ==
+        ShotProof::Verdict::kOutside)
+      return std::nullopt;
+    z = crossover_weights(y, yd, vertex);
+  }
   if (!z) z = exact_weights(y, vertex);
   if (!z) return std::nullopt;
   const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0);

@@ -88,6 +88,8 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
                                   {"feasible_outside_K_H", std::move(out)},
                                   {"in_K_H_infeasible", std::move(in)},
                                   {"in_K_H_infeasible_on_boundary", v.in_K_H_infeasible_on_boundary}};
+    if (v.rounding_exposed_outside_K_H >= 0)
+      val[control::name(v.kind)]["rounding_exposed_outside_K_H"] = v.rounding_exposed_outside_K_H;
   }
   j["validation"] = std::move(val);
   if (with_timings) {
@@ -147,11 +149,17 @@ std::string comparison_text(const Evaluation& e) {
     }
   }
   t += "\nvalidation (docs/method.md §5)\n";
-  for (const eval::Validation& v : m.validation)
+  for (const eval::Validation& v : m.validation) {
     t += fmt::format("  {:<8} feasible outside K_H: {}; in K_H but infeasible: {} (of {} grid points in K_H; {} of them on "
                      "the boundary of K_H)\n",
                      control::name(v.kind), v.feasible_outside_K_H.size(), v.in_K_H_infeasible.size(), v.n_in_K_H,
                      v.in_K_H_infeasible_on_boundary);
+    if (v.rounding_exposed_outside_K_H >= 0)
+      t += fmt::format("  {:<8} K_H is an inner approximation (X_bar, V_bar, U_bar rounded inwards, see `sets`): {} grid "
+                       "points outside it lie on or within 2^-{} of a face of X, where the exact K_H may hold them "
+                       "(--tightening-bit-budget keeps the sets exact)\n",
+                       "", v.rounding_exposed_outside_K_H, v.round_bits);
+  }
   return t;
 }
 

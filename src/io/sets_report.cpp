@@ -200,10 +200,12 @@ std::string model_text(const design::TubeSets& r) {
                        : std::string(),
                    r.model.closed_loop_radius);
   if (s.tightening_round_bits > 0)
-    t += fmt::format("X_bar, V_bar{}: offsets rounded down to multiples of 2^-{}, since the exact ones need {} bits "
-                     "(more than the budget): inner approximations, certified, so K_H is an inner approximation of "
-                     "the exact K_H\n",
-                     s.U_plant_bar ? " and U_bar(u)" : "", s.tightening_round_bits, s.tightening_exact_bits);
+    t += fmt::format("X_bar, V_bar{0}: offsets rounded down to multiples of 2^-{1}, since the exact ones need {2} bits "
+                     "(more than the budget, --tightening-bit-budget): inner approximations, certified, so K_H is an "
+                     "inner approximation of the exact K_H; it contains the exact K_H of the problem with every offset "
+                     "of X, V{3} reduced by 2^-{1}, and misses lattice points on X's faces that the exact K_H holds\n",
+                     s.U_plant_bar ? " and U_bar(u)" : "", s.tightening_round_bits, s.tightening_exact_bits,
+                     s.U_plant_bar ? " and U" : "");
   else if (r.model.X.dim() >= 3)
     t += fmt::format("X_bar, V_bar{}: exact (offsets of at most {} bits)\n", s.U_plant_bar ? " and U_bar(u)" : "",
                      s.tightening_exact_bits);

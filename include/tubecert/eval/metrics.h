@@ -67,6 +67,11 @@ struct Validation {
   /// ControllerOptions::constraint_backoff, so boundary points may be refused.
   std::int64_t in_K_H_infeasible_on_boundary = 0;
   std::int64_t n_in_K_H = 0;
+  /// With X̄, V̄, Ū rounded (SetBundle::tightening_round_bits > 0, n >= 3): the grid points
+  /// outside K_H that lie within 2^−bits of a face of X (0 <= b_i − a_iᵀx < 2^−bits, exactly):
+  /// the lattice points that the rounding can take out of the exact K_H. −1 when the sets are exact.
+  std::int64_t rounding_exposed_outside_K_H = -1;
+  int round_bits = 0;  ///< the rounding's bits (0: the sets are exact)
 };
 
 struct Metrics {

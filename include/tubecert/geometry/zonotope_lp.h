@@ -80,9 +80,10 @@ class ZonotopeSumLp {
   /// (−1, 1): then every point near y has such a representation too, which proves y interior.
   bool prove_inside(const Eigen::VectorXd& weights, const QVector& y, bool strict = false) const;
   /// An exact representation of y ∈ P ⊕ Z: y = p + c + G λ with p = Vᵀμ ∈ P (μ >= 0, 1ᵀμ = 1
-  /// over P's vertices V) and ‖λ‖∞ <= 1, all rational; nullopt iff y lies outside the set. Found
-  /// by the exact simplex of step 4 (phase 1, started from a ray shot's weights), whatever
-  /// the position of y: it is the witness a caller can check by itself (the exact tube plan's
+  /// over P's vertices V) and ‖λ‖∞ <= 1, all rational; nullopt iff y lies outside the set. A point
+  /// clearly outside is proven so by step 3; otherwise the weights come from a crossover (a
+  /// vertex of the system found in double, its basic weights solved for exactly) or, where that
+  /// leaves the bounds, from the exact simplex of step 4, whatever the position of y: it is the witness a caller can check by itself (the exact tube plan's
   /// x̄0 and x − x̄0 ∈ Z, control/exact_plan.h). Without P, p is the zero vector.
   struct Representation {
     QVector point;   ///< p = Vᵀμ, a point of P

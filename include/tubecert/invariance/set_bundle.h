@@ -78,10 +78,13 @@ struct SetBundleOptions {
   int tightening_round_bits = 40;
   /// n >= 3: X̄ and Ū stay exact while every numerator and denominator of their offsets has at
   /// most this many bits (the exact offsets b − h_Z(a) carry the powers of A_K of (M20): each
-  /// later set inherits their length); longer ones are rounded as above. 0 (the default, global
-  /// option --tightening-bit-budget): always round. Exact sets in n >= 3 put lattice points of
-  /// X's faces into K_H, where the tube controllers have no exact fallback yet (docs/sets.md).
-  std::int64_t tightening_bit_budget = 0;
+  /// later set inherits their length); longer ones are rounded as above (the global option
+  /// --tightening-bit-budget; 0: always round). Rounded, K_H is an inner approximation: it
+  /// contains the exact K_H of the problem whose X, V and U offsets are each reduced by 2^−bits
+  /// (every set of the chain is monotone in X̄, V̄, Ū), and lattice points on X's faces that
+  /// the exact K_H contains fall out of it (docs/sets.md).
+  static constexpr std::int64_t kDefaultTighteningBitBudget = 128;
+  std::int64_t tightening_bit_budget = kDefaultTighteningBitBudget;
   MaxInvariantOptions max_invariant;  // for both terminal sets
   /// Evaluate the certificates of §6 at the end (certify_set_bundle).
   bool certify = true;
