@@ -5,7 +5,7 @@
 
 #include <stdexcept>
 
-#include "tubecert/geometry/exact_poly.h"
+#include "tubecert/exact/charpoly.h"
 #include "tubecert/geometry/lp.h"
 #include "tubecert/io/user_number.h"
 #include "tubecert/limits.h"

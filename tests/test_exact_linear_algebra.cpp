@@ -10,7 +10,6 @@
 #include "tubecert/exact/affine_rows.h"
 #include "tubecert/exact/charpoly.h"
 #include "tubecert/exact/linear_algebra.h"
-#include "tubecert/geometry/exact_poly.h"
 
 using namespace tubecert;
 using namespace tubecert::test;

@@ -6,7 +6,7 @@
 #include <random>
 #include <string>
 
-#include "tubecert/geometry/exact_poly.h"
+#include "tubecert/exact/charpoly.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/problem.h"
 

@@ -1,4 +1,7 @@
-// Budgets for the long exact computations (issue 12, "limits instead of runaway work").
+// Budgets for the long exact computations. Exact sets can grow without bound (a slow pole makes
+// the mRPI sum need thousands of terms, a Pontryagin difference can multiply facets, rationals
+// can gain bits at every step), so a run that the machine cannot finish must stop early, say
+// why and what to change, instead of running for hours or meeting the out-of-memory killer.
 //
 // Two kinds, both process-wide and set by the CLI's global options:
 //   * a wall-clock budget (--time-limit): the iterative constructions (the mRPI index search

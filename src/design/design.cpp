@@ -9,7 +9,7 @@
 #include <utility>
 
 #include "tubecert/adaptive/l1_controller.h"
-#include "tubecert/geometry/exact_poly.h"
+#include "tubecert/exact/charpoly.h"
 #include "tubecert/geometry/polytope_text.h"
 #include "tubecert/lti/riccati.h"
 

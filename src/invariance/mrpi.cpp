@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "tubecert/geometry/exact_poly.h"
+#include "tubecert/exact/charpoly.h"
 #include "tubecert/limits.h"
 
 namespace tubecert {
