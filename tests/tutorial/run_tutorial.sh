@@ -6,8 +6,10 @@
 # Each command runs exactly as the tutorial prints it ("$ tubecert ..."), from a scratch
 # directory holding copies of the problem files at their repository paths (so --out
 # writes nothing into the source tree). Each must end with the exit status the tutorial
-# states and print the key strings its text relies on. Finally every "$ tubecert" line of
-# docs/tutorial.md must be one of the commands run here, and the other way round.
+# states and print the key strings its text relies on. Every "$ tubecert" line of
+# docs/tutorial.md must be one of the commands run here, and the other way round; and every
+# output block and every number the page quotes must be what the commands print
+# (check_quotes.py).
 set -u
 
 if [ $# -ne 2 ]; then
@@ -26,6 +28,10 @@ mkdir -p "$WORK/examples" "$WORK/tests/tutorial"
 cp "$SRC/examples/tutorial.yaml" "$WORK/examples/"
 cp "$SRC"/tests/tutorial/*.yaml "$WORK/tests/tutorial/"
 cd "$WORK" || exit 2
+# Each command's output, for the check of the quoted numbers below (kept in
+# $TUBECERT_TUTORIAL_OUTPUTS when set, e.g. to update the page from a run).
+OUTPUTS=${TUBECERT_TUTORIAL_OUTPUTS:-$WORK/.outputs}
+mkdir -p "$OUTPUTS"
 
 tubecert() { "$TUBECERT" "$@"; }
 
@@ -44,6 +50,9 @@ check() {
   out=$(eval "$line" 2>&1)
   status=$?
   t1=$(date +%s.%N)
+  local n=$((${#ran[@]} - 1))
+  printf '%s\n' "$line" >"$OUTPUTS/$n.cmd"
+  printf '%s\n' "$out" >"$OUTPUTS/$n.out"
   local ok=1
   if [ "$status" -ne "$want" ]; then
     ok=0
@@ -123,6 +132,12 @@ for r in "${ran[@]}"; do
   for d in "${documented[@]}"; do [ "$d" = "$r" ] && found=1; done
   [ $found -eq 1 ] || { echo "FAIL  this script runs \$ $r, which docs/tutorial.md does not show"; failures=$((failures + 1)); }
 done
+
+# Every block quoted after a command is in its output, and every number of the prose is printed.
+if ! python3 "$SRC/tests/tutorial/check_quotes.py" "$TUTORIAL" "$OUTPUTS"; then
+  echo "FAIL  docs/tutorial.md quotes output that the commands do not print (lines above)"
+  failures=$((failures + 1))
+fi
 
 end_all=$(date +%s.%N)
 printf '%d commands, %d failures, %.1f s\n' "${#ran[@]}" "$failures" "$(awk "BEGIN{print $end_all - $start_all}")"
