@@ -33,7 +33,7 @@ struct DisturbanceArgs {
   double switch_probability = eval::RandomOptions{}.switch_probability;
   int starts = eval::AdversarialOptions{}.starts;
   int screen = eval::AdversarialOptions{}.screen_samples;
-  int adv_iterations = eval::AdversarialOptions{}.max_iterations;
+  int adv_iterations = 0;  // 0: the method's default
   int adv_steps = 0;
   std::string method = "auto";
   bool no_random = false, no_adversarial = false, strict = false;
@@ -59,17 +59,22 @@ std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
                   "Per-step probability that a random reference switches to a new level")
       ->check(between(0, 1))
       ->capture_default_str();
-  sub->add_option("--starts", a->starts, "Adversarial: local searches per target")->check(greater_than(0))->capture_default_str();
+  sub->add_option("--starts", a->starts,
+                  "Adversarial: local searches per target (0: the method's default, 8 for lbfgs, 2 for ipopt and pattern)")
+      ->check(at_least(0))
+      ->capture_default_str();
   sub->add_option("--screen", a->screen, "Adversarial: random candidates screened per target")
       ->check(at_least(0))
       ->capture_default_str();
-  sub->add_option("--adv-iter", a->adv_iterations, "Adversarial: Ipopt iteration limit per local search")
-      ->check(greater_than(0))
+  sub->add_option("--adv-iter", a->adv_iterations,
+                  fmt::format("Adversarial: iteration limit per local search of lbfgs or ipopt (0: {} for lbfgs, {} for ipopt)",
+                              eval::AdversarialOptions{}.lbfgs_max_iterations, eval::AdversarialOptions{}.max_iterations))
+      ->check(at_least(0))
       ->capture_default_str();
   sub->add_option("--adv-steps", a->adv_steps, fmt::format("Adversarial: steps k searched (default: as --steps; at most {})", kMaxRunSteps))
       ->check(run_steps());
-  sub->add_option("--method", a->method, "Adversarial local search: auto, ipopt or pattern")
-      ->check(one_of({"auto", "ipopt", "pattern"}))
+  sub->add_option("--method", a->method, "Adversarial local search: auto (= lbfgs: projected L-BFGS with exact gradients, in parallel), lbfgs, ipopt or pattern")
+      ->check(one_of({"auto", "lbfgs", "ipopt", "pattern"}))
       ->capture_default_str();
   sub->add_flag("--no-random", a->no_random, "Skip the randomised estimate");
   sub->add_flag("--no-adversarial", a->no_adversarial, "Skip the adversarial search");
@@ -101,12 +106,14 @@ std::function<int(const GlobalOptions&)> setup_disturbance(CLI::App& app) {
                                      kMaxScreenedWords * 8 / 1000000),
                          std::to_string(a->screen));
     }
-    opt.adversarial.max_iterations = a->adv_iterations;
+    if (a->adv_iterations > 0) opt.adversarial.max_iterations = opt.adversarial.lbfgs_max_iterations = a->adv_iterations;
     opt.adversarial.switch_probability = a->switch_probability;
     if (a->method == "ipopt") {
       if (!eval::ipopt_available())
-        throw InputError("", "--method", "auto or pattern (this tubecert was built without Ipopt)", "ipopt");
+        throw InputError("", "--method", "auto, lbfgs or pattern (this tubecert was built without Ipopt)", "ipopt");
       opt.adversarial.method = eval::AdversarialOptions::Method::Ipopt;
+    } else if (a->method == "lbfgs") {
+      opt.adversarial.method = eval::AdversarialOptions::Method::QuasiNewton;
     } else if (a->method == "pattern") {
       opt.adversarial.method = eval::AdversarialOptions::Method::PatternSearch;
     }

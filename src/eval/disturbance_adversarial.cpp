@@ -17,8 +17,13 @@
 // is re-simulated with simulate_scenario, and the reported values are those of the
 // re-simulation of the reported scenario.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <exception>
 #include <limits>
+#include <memory>
+#include <mutex>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -29,6 +34,10 @@
 #include "mpc/ipopt_lock.h"
 #include "tubecert/eval/disturbance.h"
 #include "tubecert/limits.h"
+
+#ifdef TUBECERT_HAVE_OPENMP
+#include <omp.h>
+#endif
 
 #ifdef TUBECERT_HAVE_IPOPT
 #pragma GCC diagnostic push
@@ -122,6 +131,7 @@ class Target {
   // e_u(k) = u_a(k) − k_g r(k).
   double value(const std::vector<double>& z) {
     ++*evaluations_;
+    if (fast_) return fast_->evaluate(z.data(), i_, sign_, nullptr);
     const sim::L1Run run = simulate_scenario(setup_, scenario_of(L_, z));
     if (!run.finite || static_cast<int>(run.w.size()) <= L_.k)
       return -std::numeric_limits<double>::infinity();
@@ -184,6 +194,10 @@ class Target {
     return z;
   }
 
+  /// Evaluate with the allocation-free simulation of `g` (its value may differ from
+  /// simulate_scenario's by rounding; every outcome is re-simulated anyway).
+  void use_fast_evaluation(detail::LoopGradient* g) { fast_ = g; }
+
   double best_value() const { return best_value_; }
   const std::vector<double>& best_z() const { return best_z_; }
   void reset_best() {
@@ -198,6 +212,7 @@ class Target {
   int i_;
   double sign_;
   long* evaluations_;
+  detail::LoopGradient* fast_ = nullptr;
   std::vector<double> lo_, hi_;
   Eigen::VectorXd center_;
   double best_value_ = -std::numeric_limits<double>::infinity();
@@ -373,28 +388,156 @@ class AdversaryNlp : public Ipopt::TNLP {
 };
 #endif
 
+// ---- one target --------------------------------------------------------------------------------
+
+// What the search of one target leaves: the scenarios to re-simulate (in order) and its counts.
+struct TargetOutcome {
+  std::vector<Scenario> outcomes;
+  long evaluations = 0;
+  int local_searches = 0, converged = 0, other = 0;
+};
+
+struct TargetSpec {
+  int k = 0;
+  int component = 0;
+  double sign = 1;
+  std::uint64_t stream_index = 0;
+};
+
+enum class LocalMethod { QuasiNewton, Ipopt, Pattern };
+// Local searches per target when AdversarialOptions::starts = 0 (the header documents both).
+constexpr int kDefaultStarts = 2, kQuasiNewtonStarts = 8;
+
+#ifdef TUBECERT_HAVE_IPOPT
+using IpoptApp = Ipopt::SmartPtr<Ipopt::IpoptApplication>;
+#else
+using IpoptApp = void*;
+#endif
+
+TargetOutcome search_target(const DisturbanceSetup& setup, const AdversarialOptions& opt, const TargetSpec& spec,
+                            LocalMethod method, [[maybe_unused]] IpoptApp* app) {
+  TargetOutcome out;
+  const Eigen::Index n = setup.n();
+  const int k = spec.k;
+  Target T(setup, opt, spec.component, spec.sign, k, &out.evaluations);
+  const Layout& L = T.layout();
+  std::unique_ptr<detail::LoopGradient> grad;
+  if (method == LocalMethod::QuasiNewton) {
+    grad = std::make_unique<detail::LoopGradient>(setup, k);
+    T.use_fast_evaluation(grad.get());
+  }
+  // Candidates: warm starts, then seeded random scenarios; keep the best `starts` (ties: the
+  // earlier candidate first, as a stable sort of all of them would).
+  struct Kept {
+    double f;
+    std::vector<double> z;
+  };
+  std::vector<Kept> kept;
+  const std::size_t nstarts_max = static_cast<std::size_t>(
+      opt.starts > 0 ? opt.starts : method == LocalMethod::QuasiNewton ? kQuasiNewtonStarts : kDefaultStarts);
+  auto offer = [&](std::vector<double> z) {
+    const double f = T.value(z);
+    if (kept.size() == nstarts_max && !(f > kept.back().f)) return;
+    auto pos = std::find_if(kept.begin(), kept.end(), [&](const Kept& c) { return f > c.f; });
+    kept.insert(pos, Kept{f, std::move(z)});
+    if (kept.size() > nstarts_max) kept.pop_back();
+  };
+  for (const Scenario& s : opt.warm_starts) offer(T.project(z_of(L, s)));
+  if (spec.component == n)
+    for (const Scenario& s : opt.input_error_warm_starts) offer(T.project(z_of(L, s)));
+  for (int c = 0; c < opt.screen_samples; ++c) {
+    if ((c & 1023) == 0 && time_limit_reached())
+      check_time_limit("the adversarial search's screening at step k = " + std::to_string(k) + " (candidate " +
+                           std::to_string(c) + " of " + std::to_string(opt.screen_samples) + ")",
+                       "fewer --screen candidates or --adv-steps");
+    auto rng = detail::SplitMix64::stream(opt.seed, (spec.stream_index << 32) + static_cast<std::uint64_t>(c));
+    offer(z_of(L, detail::draw_scenario(setup, rng, k + 1, opt.switch_probability, opt.max_rejections)));
+  }
+  const int steps = opt.steps > 0 ? opt.steps : setup.steps;
+  auto time_check = [&]() {
+    if (time_limit_reached())
+      check_time_limit("the adversarial search of W_l1 at step k = " + std::to_string(k) + " of " +
+                           std::to_string(steps),
+                       "fewer --starts, --screen or --adv-steps, or --no-adversarial");
+  };
+  for (const Kept& cand : kept) {
+    time_check();
+    const std::vector<double>& start = cand.z;
+    T.reset_best();
+    T.value_and_record(start);
+    std::vector<double> final_z;
+    switch (method) {
+      case LocalMethod::QuasiNewton: {
+        // Exact gradients; the best point the solver evaluated is kept by its own value (it is
+        // re-simulated below like every outcome).
+        std::vector<double> best = start;
+        double best_f = -std::numeric_limits<double>::infinity();
+        const detail::ValueGradient f = [&](const std::vector<double>& z, std::vector<double>* g) {
+          ++out.evaluations;
+          const double v = grad->evaluate(z.data(), spec.component, spec.sign, g ? g->data() : nullptr);
+          if (v > best_f && T.feasible(z)) best_f = v, best = z;
+          return v;
+        };
+        const detail::Projection P = [&](std::vector<double> z) { return T.project(std::move(z)); };
+        detail::LbfgsOptions lo;
+        lo.max_iterations = opt.lbfgs_max_iterations;
+        lo.tolerance = opt.lbfgs_tolerance;
+        const detail::LbfgsResult r = detail::maximize_projected_lbfgs(f, P, T.lo(), T.hi(), start, lo, time_check);
+        ++(r.converged ? out.converged : out.other);
+        final_z = polish(T, r.z, opt);
+        if (best != r.z) T.value_and_record(best);
+        break;
+      }
+      case LocalMethod::Ipopt: {
+#ifdef TUBECERT_HAVE_IPOPT
+        Ipopt::SmartPtr<AdversaryNlp> nlp = new AdversaryNlp(T, setup, start);
+        std::unique_lock<std::mutex> lock(mpc::ipopt_mutex());  // MUMPS is not thread-safe
+        const Ipopt::ApplicationReturnStatus st = (*app)->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+        if (st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level)
+          ++out.converged;
+        else
+          ++out.other;
+        lock.unlock();
+        final_z = polish(T, nlp->final_point(), opt);
+#endif
+        break;
+      }
+      case LocalMethod::Pattern: final_z = pattern_search(T, start, opt); break;
+    }
+    ++out.local_searches;
+    // Re-simulate the projected final point and the best feasible point seen; keep both.
+    out.outcomes.push_back(scenario_of(L, T.project(final_z)));
+    if (!T.best_z().empty()) out.outcomes.push_back(scenario_of(L, T.best_z()));
+  }
+  return out;
+}
+
 }  // namespace
 
 AdversarialResult run_adversarial(const DisturbanceSetup& setup, const AdversarialOptions& opt) {
   if (opt.steps < 0) throw std::invalid_argument("AdversarialOptions.steps must be >= 0");
   if (opt.screen_samples < 0) throw std::invalid_argument("AdversarialOptions.screen_samples must be >= 0");
-  if (opt.starts < 1) throw std::invalid_argument("AdversarialOptions.starts must be >= 1");
+  if (opt.starts < 0) throw std::invalid_argument("AdversarialOptions.starts must be >= 0");
   if (opt.max_iterations < 1) throw std::invalid_argument("AdversarialOptions.max_iterations must be >= 1");
+  if (opt.lbfgs_max_iterations < 1) throw std::invalid_argument("AdversarialOptions.lbfgs_max_iterations must be >= 1");
   if (!(opt.tolerance > 0)) throw std::invalid_argument("AdversarialOptions.tolerance must be > 0");
+  if (!(opt.lbfgs_tolerance > 0)) throw std::invalid_argument("AdversarialOptions.lbfgs_tolerance must be > 0");
   if (!(opt.fd_relative_step > 0)) throw std::invalid_argument("AdversarialOptions.fd_relative_step must be > 0");
+  if (opt.threads < 0) throw std::invalid_argument("AdversarialOptions.threads must be >= 0");
   if (!(opt.pattern_initial_step > 0) || !(opt.pattern_min_step > 0) || opt.pattern_max_evaluations < 1)
     throw std::invalid_argument("AdversarialOptions: pattern-search steps must be > 0 and the budget >= 1");
   if (!(opt.switch_probability >= 0 && opt.switch_probability <= 1))
     throw std::invalid_argument("AdversarialOptions.switch_probability must be in [0, 1]");
-  bool use_ipopt = false;
+  LocalMethod method = LocalMethod::QuasiNewton;
   switch (opt.method) {
-    case AdversarialOptions::Method::Auto: use_ipopt = ipopt_available(); break;
+    case AdversarialOptions::Method::Auto:
+    case AdversarialOptions::Method::QuasiNewton: method = LocalMethod::QuasiNewton; break;
     case AdversarialOptions::Method::Ipopt:
       if (!ipopt_available())
         throw std::invalid_argument("AdversarialOptions: Method::Ipopt requested, but tubecert was built without Ipopt");
-      use_ipopt = true;
+      method = LocalMethod::Ipopt;
       break;
-    case AdversarialOptions::Method::PatternSearch: use_ipopt = false; break;
+    case AdversarialOptions::Method::PatternSearch: method = LocalMethod::Pattern; break;
   }
   const Eigen::Index n = setup.n();
   const int steps = opt.steps > 0 ? opt.steps : setup.steps;
@@ -405,13 +548,15 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
   if (!(opt.polish_snap_fraction >= 0) || !(opt.polish_initial_step > 0))
     throw std::invalid_argument("AdversarialOptions: polish_snap_fraction must be >= 0 and polish_initial_step > 0");
   AdversarialResult res;
-  res.method = use_ipopt ? "ipopt" : "pattern-search";
+  res.method = method == LocalMethod::QuasiNewton ? "projected-lbfgs"
+               : method == LocalMethod::Ipopt     ? "ipopt"
+                                                  : "pattern-search";
   res.max_inf_per_step = Eigen::VectorXd::Zero(steps);
   detail::ErrorStats stats(n);
 
+  IpoptApp app{};
 #ifdef TUBECERT_HAVE_IPOPT
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
-  if (use_ipopt) {
+  if (method == LocalMethod::Ipopt) {
     app = IpoptApplicationFactory();
     app->Options()->SetStringValue("sb", "yes");
     app->Options()->SetIntegerValue("print_level", 0);
@@ -427,81 +572,80 @@ AdversarialResult run_adversarial(const DisturbanceSetup& setup, const Adversari
   }
 #endif
 
-  int target_index = 0;
-  for (int k = 0; k < steps; ++k) {
-    // Components 0..n−1 of w(k), then (i = n) the input error e_u(k).
+  // The targets in their reporting order: for every k, components 0..n−1 of w(k), then (i = n)
+  // the input error e_u(k); signs + then −. The input-error targets draw their candidates
+  // from seed streams of their own, so that adding them leaves the w targets' candidates as
+  // they were.
+  std::vector<TargetSpec> specs;
+  {
+    int target_index = 0;
     const Eigen::Index last = opt.input_error_targets ? n : n - 1;
-    for (Eigen::Index i = 0; i <= last; ++i) {
-      for (double sign : {+1.0, -1.0}) {
-        Target T(setup, opt, static_cast<int>(i), sign, k, &res.evaluations);
-        const Layout& L = T.layout();
-        // Candidates: warm starts, then seeded random scenarios; keep the best `starts`.
-        std::vector<std::vector<double>> cand;
-        for (const Scenario& s : opt.warm_starts) cand.push_back(T.project(z_of(L, s)));
-        if (i == n)
-          for (const Scenario& s : opt.input_error_warm_starts) cand.push_back(T.project(z_of(L, s)));
-        for (int c = 0; c < opt.screen_samples; ++c) {
-          if ((c & 1023) == 0 && time_limit_reached())
-            check_time_limit("the adversarial search's screening at step k = " + std::to_string(k) + " (candidate " +
-                                 std::to_string(c) + " of " + std::to_string(opt.screen_samples) + ")",
-                             "fewer --screen candidates or --adv-steps");
-          // The input-error targets draw from their own streams, so that adding them leaves
-          // the candidates of the w targets as they were.
-          const std::uint64_t stream_index =
-              i < n ? static_cast<std::uint64_t>(target_index)
-                    : 0x80000000ULL + 2 * static_cast<std::uint64_t>(k) + (sign < 0 ? 1 : 0);
-          auto rng = detail::SplitMix64::stream(opt.seed, (stream_index << 32) + static_cast<std::uint64_t>(c));
-          cand.push_back(z_of(L, detail::draw_scenario(setup, rng, k + 1, opt.switch_probability,
-                                                       opt.max_rejections)));
+    for (int k = 0; k < steps; ++k)
+      for (Eigen::Index i = 0; i <= last; ++i)
+        for (double sign : {+1.0, -1.0}) {
+          TargetSpec t;
+          t.k = k;
+          t.component = static_cast<int>(i);
+          t.sign = sign;
+          t.stream_index = i < n ? static_cast<std::uint64_t>(target_index++)
+                                 : 0x80000000ULL + 2 * static_cast<std::uint64_t>(k) + (sign < 0 ? 1 : 0);
+          specs.push_back(t);
         }
-        std::vector<double> fc(cand.size());
-        for (std::size_t c = 0; c < cand.size(); ++c) fc[c] = T.value(cand[c]);
-        std::vector<std::size_t> order(cand.size());
-        std::iota(order.begin(), order.end(), 0);
-        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return fc[a] > fc[b]; });
-        const std::size_t nstarts = std::min<std::size_t>(opt.starts, order.size());
-        for (std::size_t si = 0; si < nstarts; ++si) {
-          if (time_limit_reached())
-            check_time_limit("the adversarial search of W_l1 at step k = " + std::to_string(k) + " of " +
-                                 std::to_string(steps),
-                             "fewer --starts, --screen or --adv-steps, or --no-adversarial");
-          const std::vector<double>& start = cand[order[si]];
-          T.reset_best();
-          T.value_and_record(start);
-          std::vector<double> final_z;
-          if (use_ipopt) {
-#ifdef TUBECERT_HAVE_IPOPT
-            Ipopt::SmartPtr<AdversaryNlp> nlp = new AdversaryNlp(T, setup, start);
-            std::unique_lock<std::mutex> lock(mpc::ipopt_mutex());  // MUMPS is not thread-safe
-            const Ipopt::ApplicationReturnStatus st = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
-            if (st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level)
-              ++res.solver_converged;
-            else
-              ++res.solver_other;
-            lock.unlock();
-            final_z = polish(T, nlp->final_point(), opt);
-#endif
-          } else {
-            final_z = pattern_search(T, start, opt);
-          }
-          ++res.local_searches;
-          // Re-simulate the projected final point and the best feasible point seen; keep both.
-          std::vector<std::vector<double>> outcomes{T.project(final_z)};
-          if (!T.best_z().empty()) outcomes.push_back(T.best_z());
-          for (const auto& z : outcomes) {
-            const Scenario s = scenario_of(L, z);
-            const sim::L1Run run = simulate_scenario(setup, s);
-            ++res.evaluations;
-            stats.add(run, s);
-            res.e_u.add(run, s, setup.design.k_g);
-            for (std::size_t j = 0; j < run.w.size(); ++j)
-              res.max_inf_per_step(j) = std::max(res.max_inf_per_step(j), run.w[j].lpNorm<Eigen::Infinity>());
-          }
-        }
-        if (i < n) ++target_index;
-        ++res.targets;
-      }
+  }
+  const auto count = static_cast<std::int64_t>(specs.size());
+  std::vector<TargetOutcome> outcomes(specs.size());
+  std::atomic<bool> failed{false};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  std::int64_t error_target = count;
+  auto run_one = [&](std::int64_t t) {
+    if (failed.load(std::memory_order_relaxed)) return;
+    try {
+      outcomes[static_cast<std::size_t>(t)] = search_target(setup, opt, specs[static_cast<std::size_t>(t)], method, &app);
+    } catch (...) {
+      // The first failing target in target order is the one reported (deterministic).
+      const std::lock_guard<std::mutex> lock(error_mutex);
+      if (t < error_target) error = std::current_exception(), error_target = t;
+      failed = true;
     }
+  };
+  res.threads = 1;
+  if (method == LocalMethod::Ipopt) {
+    for (std::int64_t t = 0; t < count; ++t) run_one(t);
+  } else {
+#ifdef TUBECERT_HAVE_OPENMP
+    const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+    int used = 1;
+    // Later steps cost more (longer runs, more variables): hand them out first.
+#pragma omp parallel num_threads(threads)
+    {
+#pragma omp single
+      used = omp_get_num_threads();
+#pragma omp for schedule(dynamic, 1)
+      for (std::int64_t j = 0; j < count; ++j) run_one(count - 1 - j);
+    }
+    res.threads = used;
+#else
+    for (std::int64_t t = 0; t < count; ++t) run_one(t);
+#endif
+  }
+  if (error) std::rethrow_exception(error);
+
+  for (std::size_t t = 0; t < specs.size(); ++t) {
+    const TargetOutcome& o = outcomes[t];
+    res.evaluations += o.evaluations;
+    res.local_searches += o.local_searches;
+    res.solver_converged += o.converged;
+    res.solver_other += o.other;
+    for (const Scenario& s : o.outcomes) {
+      const sim::L1Run run = simulate_scenario(setup, s);
+      ++res.evaluations;
+      stats.add(run, s);
+      res.e_u.add(run, s, setup.design.k_g);
+      for (std::size_t j = 0; j < run.w.size(); ++j)
+        res.max_inf_per_step(j) = std::max(res.max_inf_per_step(j), run.w[j].lpNorm<Eigen::Infinity>());
+    }
+    ++res.targets;
   }
   res.max_inf = stats.max_inf;
   res.worst = stats.argmax;

@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <limits>
+#include <vector>
 
 #include "tubecert/eval/disturbance.h"
 
@@ -55,6 +57,71 @@ struct ErrorStats {
   /// Adds every step of a run; returns true if the run raised max_inf.
   bool add(const sim::L1Run& run, const Scenario& s);
 };
+
+/// The objective of one adversarial target with its exact gradient, by forward sensitivities
+/// through the plain-double ℓ1 loop (plant M1, estimator M5, filter and control law M6).
+///
+/// The decision vector for target step k is z = [θ (n) | ξ | x0 (n) | r(0..k)] (dimension
+/// 2n + 2 + k); evaluate() runs the loop for k + 1 steps from z and returns s·w_i(k) for
+/// i < n, or s·e_u(k) = s·(u_a(k) − k_g r(k)) for i = n. The loop is piecewise polynomial in
+/// z: its only kinks are the clips of the projection Π of (M5). On a piece the derivative is
+/// exact (up to rounding); where a component of ρ̂ is clipped the derivative of that
+/// component is 0, and at a pre-clip value exactly on a bound it is the interior one (a
+/// one-sided derivative). One evaluation with the gradient costs about as much as one
+/// simulation with d = 2n + 2 + k tangent directions carried along, with no allocation
+/// after construction (one object per thread).
+///
+/// The value follows the order of operations of simulate_l1_loop but not Eigen's summation
+/// order, so it may differ from simulate_scenario by rounding: callers that report a value
+/// re-simulate with simulate_scenario.
+class LoopGradient {
+ public:
+  LoopGradient(const DisturbanceSetup& setup, int k);
+  Eigen::Index dim() const { return dim_; }
+  /// s·w_i(k) (i < n) or s·e_u(k) (i = n); grad (dim() entries) when non-null. Returns −∞
+  /// (and a zero gradient) when the run is not finite.
+  double evaluate(const double* z, int component, double sign, double* grad);
+
+ private:
+  const DisturbanceSetup& setup_;
+  int k_;
+  Eigen::Index n_, m_, dim_;
+  std::vector<double> x_, xp_, xn_, rho_, s_, sn_;
+  std::vector<double> Dx_, Dxp_, Dxn_, Drho_, Ds_, Dsn_, Dua_, Duap_, Dv_, Deta_, Dg_, Dm_;
+};
+
+/// Box-constrained maximisation by a projected limited-memory BFGS method in the coordinates
+/// u = (z − lo) / (hi − lo) (variables with lo = hi stay fixed).
+///
+/// Each iteration takes the L-BFGS direction on the free variables (those not on a bound
+/// that the gradient pushes against; the pairs are restricted to them), falls back to the
+/// steepest ascent when that is not an ascent direction, and searches along the projected
+/// arc z(α) = P(z + α d) with an Armijo condition (backtracking by halves). Pairs with
+/// sᵀy <= 10⁻¹⁰ |s||y| are skipped (the function has kinks). `project` maps a box point
+/// into the feasible set (identity when the set is the box; for a general X it may move the
+/// x0 block); it must be idempotent on feasible points.
+struct LbfgsOptions {
+  int max_iterations = 40;
+  int memory = 8;
+  /// Converged when the projected gradient in the u coordinates has ∞-norm <= tolerance·max(1, |f|).
+  double tolerance = 1e-8;
+  /// Also converged when an accepted step raised f by at most this relative amount twice in a row.
+  double f_tolerance = 1e-13;
+  int max_backtracks = 40;
+};
+struct LbfgsResult {
+  std::vector<double> z;       ///< the final iterate (feasible)
+  double f = -std::numeric_limits<double>::infinity();
+  int iterations = 0;
+  bool converged = false;      ///< a stationarity test held (else: iteration limit or no ascent step found)
+};
+using ValueGradient = std::function<double(const std::vector<double>& z, std::vector<double>* grad)>;
+using Projection = std::function<std::vector<double>(std::vector<double> z)>;
+/// `stop` (may be empty) is called once per iteration (the time limit: it may throw).
+LbfgsResult maximize_projected_lbfgs(const ValueGradient& f, const Projection& project,
+                                     const std::vector<double>& lo, const std::vector<double>& hi,
+                                     std::vector<double> z0, const LbfgsOptions& opt,
+                                     const std::function<void()>& stop = {});
 
 /// The step/component of the largest |w_i(k)| of a run.
 WorstCase worst_of_run(const sim::L1Run& run, const Scenario& s);

@@ -236,6 +236,10 @@ std::string report_text_impl(const Problem& p, const eval::DisturbanceSetup& s, 
         ar.method == "ipopt"
             ? fmt::format("; Ipopt converged {}, stopped otherwise {}; gradients by central differences",
                           ar.solver_converged, ar.solver_other)
+        : ar.method == "projected-lbfgs"
+            ? fmt::format("; projected L-BFGS converged {}, stopped otherwise {} (iteration limit or no ascent step "
+                          "at a kink); exact gradients; {} threads",
+                          ar.solver_converged, ar.solver_other, ar.threads)
             : std::string("; derivative-free compass search"));
     os << fmt::format("  max ||w(k)||_inf = {:.12g} (re-simulated in double from the inputs below); per component ",
                       ar.max_inf);

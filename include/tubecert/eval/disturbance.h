@@ -175,8 +175,9 @@ RandomResult run_random(const DisturbanceSetup& setup, const RandomOptions& opt,
 
 struct AdversarialOptions {
   enum class Method {
-    Auto,          // Ipopt when built with it, else PatternSearch
-    Ipopt,         // interior point, L-BFGS Hessian, central finite-difference gradients
+    Auto,          // QuasiNewton
+    QuasiNewton,   // projected L-BFGS with exact gradients (forward sensitivities), in parallel
+    Ipopt,         // interior point, L-BFGS Hessian, central finite-difference gradients (serial: one lock)
     PatternSearch  // derivative-free compass search (always available)
   };
   Method method = Method::Auto;
@@ -188,9 +189,10 @@ struct AdversarialOptions {
   bool input_error_targets = true;
   /// Per target, this many random candidates (drawn like the random estimator's runs with
   /// their own seed stream) plus the warm starts are evaluated, and local searches start
-  /// from the best `starts` of them.
+  /// from the best `starts` of them (0: the method's default, 8 for QuasiNewton, whose local
+  /// searches are cheap, and 2 for Ipopt and PatternSearch).
   int screen_samples = 32;
-  int starts = 2;
+  int starts = 0;
   std::uint64_t seed = 1;
   /// Scenarios to add to every target's candidates (their reference is cut or extended with
   /// its last value to length k+1), e.g. the experiment's and the random estimate's argmax.
@@ -204,6 +206,14 @@ struct AdversarialOptions {
   /// Ipopt: iteration limit and convergence tolerance ("tol") per local solve.
   int max_iterations = 40;
   double tolerance = 1e-8;
+  /// QuasiNewton: iteration limit per local search and the convergence test on the projected
+  /// gradient (∞-norm in coordinates scaled to the unit box, relative to max(1, |f|)).
+  int lbfgs_max_iterations = 100;
+  double lbfgs_tolerance = 1e-9;
+  /// Threads for the targets (QuasiNewton and PatternSearch; Ipopt runs in one): 0 = all
+  /// (OpenMP's default). The result does not depend on it: every target is searched alone
+  /// and the results are combined in target order.
+  int threads = 0;
   /// Central finite-difference step for the gradient, as a fraction of each variable's
   /// interval width (the simulation is piecewise smooth: projection and clipping are kinks).
   double fd_relative_step = 1e-6;
@@ -222,7 +232,7 @@ struct AdversarialOptions {
 };
 
 struct AdversarialResult {
-  std::string method;     // "ipopt" or "pattern-search"
+  std::string method;     // "projected-lbfgs", "ipopt" or "pattern-search"
   /// Largest ‖w(j)‖∞ of a plain-double re-simulation (simulate_scenario) of a reported
   /// scenario: re-simulating worst.scenario gives exactly worst.w at worst.step.
   double max_inf = 0;
@@ -231,8 +241,12 @@ struct AdversarialResult {
   /// max_inf_per_step(k): the largest ‖w(k)‖∞ among the re-simulated results (all targets).
   Eigen::VectorXd max_inf_per_step;
   int targets = 0, local_searches = 0;
-  long evaluations = 0;   // simulations run (including finite differences)
-  int solver_converged = 0, solver_other = 0;  // Ipopt: solves ending Solve_Succeeded/Acceptable vs otherwise
+  long evaluations = 0;   // simulations run (including finite differences; an exact gradient counts as one)
+  /// Ipopt: solves ending Solve_Succeeded/Acceptable vs otherwise. QuasiNewton: searches whose
+  /// stationarity test held (projected gradient or no further gain) vs those that stopped at
+  /// the iteration limit or found no ascent step (at a kink). PatternSearch: 0, 0.
+  int solver_converged = 0, solver_other = 0;
+  int threads = 1;        // threads the targets ran on
   InputErrorRange e_u;    // the input error over all re-simulated results (all targets)
 };
 
