@@ -115,6 +115,7 @@ if(TUBECERT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+add_subdirectory(python)  # the Python module tubecert (pybind11; python/CMakeLists.txt, docs/python.md)
 
 # ---- install + exported package config ---------------------------------------------------
 include(CMakePackageConfigHelpers)

@@ -19,6 +19,7 @@ packages=(
   libcgal-dev
   libsuitesparse-dev
   python3-jsonschema python3-numpy
+  pybind11-dev python3-dev python3-pytest python3-matplotlib
   chromium
 )
 
