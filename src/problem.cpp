@@ -12,21 +12,18 @@
 
 namespace tubecert {
 
-namespace {
-std::string input_error_message(const std::string& file, const std::string& key,
-                                const std::string& expected, const std::string& got) {
+std::string input_error_message(const std::string& file, const std::string& key, const std::string& expected,
+                                const std::string& got) {
   std::string msg;
   if (!file.empty()) msg += io::printable(file, 200) + ": ";
   if (!key.empty()) msg += io::printable(key, 200) + ": ";
   msg += "expected " + expected + ", got " + io::printable(got, 200);  // a user's bytes, shown safely
   return msg;
 }
-}  // namespace
 
 InputError::InputError(std::string file, std::string key, std::string expected, std::string got)
-    : std::runtime_error(input_error_message(file, key, expected, got)),
-      file_(std::move(file)),
-      key_(std::move(key)),
+    : Error(ErrorKind::BadInput, input_error_message(file, key, expected, got), file, key),  // copies: the
+      // message is formed from file and key in the same call
       expected_(std::move(expected)),
       got_(std::move(got)) {}
 

@@ -19,12 +19,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "tubecert/error.h"
+
 namespace tubecert {
 
-/// A limit was reached: the computation stopped and delivered nothing.
-class LimitError : public std::runtime_error {
+/// A limit was reached (ErrorKind::Limit, exit status 3): the computation stopped and
+/// delivered nothing.
+class LimitError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit LimitError(const std::string& what) : Error(ErrorKind::Limit, what) {}
 };
 
 /// Sets the budget to `seconds` from now (<= 0: no limit, the default). Process-wide.

@@ -12,23 +12,27 @@
 #include <string>
 #include <vector>
 
+#include "tubecert/error.h"
 #include "tubecert/geometry/rational.h"
 
 namespace tubecert {
 
-/// Bad input: names the file, the key path inside it, what was expected and what came.
-/// The CLI maps it to exit status 2. what() is the full one-line message.
-class InputError : public std::runtime_error {
+/// Bad input (ErrorKind::BadInput, exit status 2): names the file, the key path inside it, what
+/// was expected and what came. what() is the full one-line message.
+class InputError : public Error {
  public:
   InputError(std::string file, std::string key, std::string expected, std::string got);
-  const std::string& file() const { return file_; }
-  const std::string& key() const { return key_; }
   const std::string& expected() const { return expected_; }
   const std::string& got() const { return got_; }
 
  private:
-  std::string file_, key_, expected_, got_;
+  std::string expected_, got_;
 };
+
+/// The one-line message of an InputError: "file: key: expected …, got …" (file and key left
+/// out when empty; the user's bytes shown printable). io::OutputError words its message the same way.
+std::string input_error_message(const std::string& file, const std::string& key, const std::string& expected,
+                                const std::string& got);
 
 /// A closed interval [lo, hi], lo <= hi.
 struct Interval {

@@ -12,11 +12,15 @@
 #include <vector>
 
 #include "tubecert/design/tube_sets.h"
+#include "tubecert/error.h"
 #include "tubecert/io/output_files.h"
 
 namespace tubecert::cli {
 
 enum ExitStatus : int { kOk = 0, kCertificateFailed = 1, kBadInput = 2, kInternal = 3 };
+// The statuses a command returns agree with those of the error kinds (tubecert/error.h).
+static_assert(exit_status(ErrorKind::Finding) == kCertificateFailed && exit_status(ErrorKind::BadInput) == kBadInput &&
+              exit_status(ErrorKind::Limit) == kInternal && exit_status(ErrorKind::Internal) == kInternal);
 
 /// Options every command shares. Filled by main.cpp before the command runs.
 struct GlobalOptions {
@@ -53,7 +57,8 @@ inline SetBundleOptions set_bundle_options(const GlobalOptions& g) {
 
 /// A command: `setup` adds its subcommand and options to the app and returns the function
 /// that runs it (called only when that subcommand was chosen). Its return is the exit status.
-/// Errors: throw tubecert::InputError for bad input (exit 2); anything else escaping is 3.
+/// Errors: throw a tubecert::Error of the kind that fits (InputError for bad input, exit 2);
+/// cli/exit_status.h maps every exception to its status; one outside tubecert::Error is 3.
 struct Command {
   std::string name;
   std::function<std::function<int(const GlobalOptions&)>(CLI::App& app)> setup;

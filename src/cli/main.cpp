@@ -12,11 +12,12 @@
 #include <stdexcept>
 
 #include "cli/command.h"
+#include "cli/exit_status.h"
 #include "cli/memory_guard.h"
 #include "cli/mpi_sweep.h"
 #include "cli/options.h"
 #include "io/json_util.h"
-#include "tubecert/invariance/errors.h"
+#include "tubecert/error.h"
 #include "tubecert/io/user_number.h"
 #include "tubecert/limits.h"
 #include "tubecert/problem.h"
@@ -56,6 +57,10 @@ int report_error(bool json, const char* kind, const std::string& prefix, const s
     std::cout.flush();
   }
   return status;
+}
+
+int report_error(bool json, const tubecert::cli::ErrorOutcome& o) {
+  return report_error(json, o.kind.c_str(), o.prefix, o.message, o.status, o.file, o.key);
 }
 
 // --json among the words, for the outcomes before (or without) a complete parse.
@@ -198,10 +203,9 @@ int main(int argc, char** argv) {
         if (launched_ranks().size > 1) {
           try {
             refuse_under_launcher(sub->get_name());
-          } catch (const tubecert::InputError& e) {  // one message, from rank 0
-            return launched_ranks().rank == 0
-                       ? report_error(global.json, "bad_input", "error: ", e.what(), kBadInput, e.file(), e.key())
-                       : kBadInput;
+          } catch (const tubecert::Error&) {  // bad input: one message, from rank 0
+            const ErrorOutcome o = classify_exception(std::current_exception(), out_of_memory_message());
+            return launched_ranks().rank == 0 ? report_error(global.json, o) : o.status;
           }
         }
         const int status = run(global);
@@ -214,24 +218,14 @@ int main(int argc, char** argv) {
         return status;
       }
     return report_error(global.json, "usage", "", "no command given (see --help)", kBadInput);
-  } catch (const tubecert::LimitError& e) {
-    return report_error(global.json, "limit", "limit: ", e.what(), kInternal);
-  } catch (const tubecert::IterationLimitError& e) {  // --max-mrpi-terms, --max-invariant-steps
-    return report_error(global.json, "limit", "limit: ", e.what(), kInternal);
-  } catch (const std::bad_alloc&) {
-    return report_error(global.json, "limit", "limit: ",
-                        memory_limit_gib > 0 ? std::string(out_of_memory_message())
-                                             : "out of memory; nothing was written (a coarser grid, fewer steps or a "
-                                               "larger mrpi_epsilon need less, or set --memory-limit)",
-                        kInternal);
-  } catch (const tubecert::InputError& e) {
-    return report_error(global.json, "bad_input", "error: ", e.what(), kBadInput, e.file(), e.key());
-  } catch (const std::filesystem::filesystem_error& e) {
-    // A path the user gave that the system refuses (too long, a loop of links…): bad usage.
-    return report_error(global.json, "bad_input", "error: ",
-                        tubecert::io::printable(e.path1().string(), 60) + ": " + e.code().message(), kBadInput,
-                        tubecert::io::printable(e.path1().string(), 60));
-  } catch (const std::exception& e) {
-    return report_error(global.json, "internal", "internal error: ", e.what(), kInternal);
+  } catch (const std::exception&) {
+    // Every kind of failure, mapped in one place (cli/exit_status.h): bad input 2, a limit 3
+    // (the memory limit among them), an output that cannot be written 2, internal 3.
+    return report_error(global.json,
+                        classify_exception(std::current_exception(),
+                                           memory_limit_gib > 0
+                                               ? out_of_memory_message()
+                                               : "out of memory; nothing was written (a coarser grid, fewer steps or "
+                                                 "a larger mrpi_epsilon need less, or set --memory-limit)"));
   }
 }

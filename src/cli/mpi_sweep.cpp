@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "cli/exit_status.h"
+#include "cli/memory_guard.h"
 #include "tubecert/io/sweep_report.h"
 #include "tubecert/problem.h"
 
@@ -103,9 +105,12 @@ std::optional<eval::SweepResult> mpi_sweep(const control::ControllerSuite& suite
   eval::SweepResult part;
   try {
     part = eval::run_sweep(suite, grid, options);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "tubecert: internal error on MPI rank %d: %s\n", rank, e.what());
-    MPI_Abort(MPI_COMM_WORLD, 3);
+  } catch (const std::exception&) {  // its status and wording as in main (cli/exit_status.h)
+    const ErrorOutcome o = classify_exception(std::current_exception(), out_of_memory_message());
+    std::string what = o.prefix;  // "internal error: " -> "internal error on MPI rank r: "
+    if (what.size() >= 2 && what.compare(what.size() - 2, 2, ": ") == 0) what.resize(what.size() - 2);
+    std::fprintf(stderr, "tubecert: %s on MPI rank %d: %s\n", what.c_str(), rank, o.message.c_str());
+    MPI_Abort(MPI_COMM_WORLD, o.status);
   }
   const std::string text = io::sweep_points_json(part, "");
   // Rank 0 gathers the texts: their lengths first, then the bytes.

@@ -17,7 +17,8 @@
 namespace tubecert::io {
 
 OutputError::OutputError(const std::filesystem::path& path, const std::string& option, const std::string& reason)
-    : InputError(path.string(), option, "a writable output location", reason) {}
+    : Error(ErrorKind::Output, input_error_message(path.string(), option, "a writable output location", reason),
+            path.string(), option) {}
 
 namespace {
 

@@ -18,9 +18,10 @@
 
 namespace tubecert::io {
 
-/// An output that cannot be written: the path, the option that chose it, the reason.
-/// It is bad usage (the CLI exits 2), like any other InputError.
-class OutputError : public InputError {
+/// An output that cannot be written (ErrorKind::Output): file() is the path, key() the option
+/// that chose it, and the message gives the reason. The CLI exits 2, as for bad usage: the
+/// location is the user's choice; the JSON error object's kind is "output".
+class OutputError : public Error {
  public:
   OutputError(const std::filesystem::path& path, const std::string& option, const std::string& reason);
 };

@@ -4,10 +4,17 @@
 //   - std::invalid_argument: API misuse (mismatched sizes, NaN entries, bad options);
 //   - the classes below: a mathematical property the caller needs does not hold, or a result
 //     cannot be certified. They say which property and give the numbers in what().
+// CertificationError and RiccatiError are tubecert::Error of kind Internal (TapLimitError, a
+// CertificationError, is of kind Limit). UnstableError, ImproperError and IllPosedLoopError stay
+// std::domain_error, as their callers catch them: a property of the caller's system, which the
+// problem check establishes before any of these functions runs, so one reaching the program is
+// an internal failure (exit status 3), the status of every exception outside tubecert::Error.
 #pragma once
 
 #include <stdexcept>
 #include <string>
+
+#include "tubecert/error.h"
 
 namespace tubecert::lti {
 
@@ -33,16 +40,16 @@ class IllPosedLoopError : public std::domain_error {
 
 /// A quantity that must come with a certificate (an ℓ1 norm with a proven error bound, a
 /// contraction certificate) could not be certified within the limits of its Options.
-class CertificationError : public std::runtime_error {
+class CertificationError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit CertificationError(const std::string& what, ErrorKind kind = ErrorKind::Internal) : Error(kind, what) {}
 };
 
 /// The discrete algebraic Riccati equation has no stabilising solution that the solver could
 /// find to its residual tolerance ((A, B) not stabilisable, or a numerically hopeless case).
-class RiccatiError : public std::runtime_error {
+class RiccatiError : public Error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit RiccatiError(const std::string& what) : Error(ErrorKind::Internal, what) {}
 };
 
 }  // namespace tubecert::lti

@@ -31,11 +31,11 @@ namespace tubecert::lti {
 /// the numbers that say why: `rho`, the certified contraction factor of the tail bound
 /// (‖A x‖_P <= rho ‖x‖_P), `spectral_radius` of A (the modulus of the slowest pole, <= rho), and
 /// `taps_needed`, the number of taps after which the geometric tail bound would fall below the
-/// tolerance (a prediction from rho; infinite when it cannot).
+/// tolerance (a prediction from rho; infinite when it cannot). Its kind is ErrorKind::Limit.
 class TapLimitError : public CertificationError {
  public:
   TapLimitError(const std::string& what, double rho, double spectral_radius, double taps_needed)
-      : CertificationError(what), rho_(rho), spectral_radius_(spectral_radius), taps_needed_(taps_needed) {}
+      : CertificationError(what, ErrorKind::Limit), rho_(rho), spectral_radius_(spectral_radius), taps_needed_(taps_needed) {}
   double rho() const { return rho_; }
   double spectral_radius() const { return spectral_radius_; }
   double taps_needed() const { return taps_needed_; }
