@@ -175,5 +175,5 @@ def test_no_growth_over_1000_calls(reference_sets):
     assert (sys.getrefcount(reference_sets), sys.getrefcount(m)) == refs
     assert sys.getallocatedblocks() - blocks < 1000  # Python objects: nothing kept per call
     grown = _rss_bytes() - rss
-    # One run keeps ~40 kB (15 steps of plans and certificates): a leak of the runs would be 40 MB.
+    # A run kept alive costs ~13 kB of resident memory (measured): leaking the runs would add ~13 MiB.
     assert grown < 8 * 2**20, f"resident memory grew by {grown / 2**20:.1f} MiB over 1000 calls"

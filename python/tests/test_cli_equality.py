@@ -140,3 +140,18 @@ def test_sweep_equals_the_cli_json(reference_sets):
     for name, e in j["validation"].items():
         mine = m.validation[name].to_dict()
         assert mine == e, name
+
+
+def _without_seconds(o):
+    if isinstance(o, dict):
+        return {k: _without_seconds(v) for k, v in o.items() if "seconds" not in k}
+    if isinstance(o, list):
+        return [_without_seconds(v) for v in o]
+    return o
+
+
+def test_disturbance_equals_the_cli_json(reference):
+    j = run_cli("disturbance", REFERENCE, "--no-adversarial", "--runs", "200")
+    d = tubecert.disturbance(reference, adversarial=False, runs=200)
+    assert _without_seconds(d.to_dict()) == _without_seconds(j)
+    assert _without_seconds(d.W_l1.to_dict()) == _without_seconds(j["W_l1"]) and d.random is not None
