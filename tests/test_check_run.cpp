@@ -608,6 +608,54 @@ BOOST_AUTO_TEST_CASE(out_writes_the_printed_object) {
   BOOST_TEST(read_file((dir / "check-run.json").string()) == r.out);
 }
 
+// --svg: the figure of simulate for the logged run (with the nominal columns, the tube outlines
+// x̄(k) ⊕ Z are drawn); refused before anything is computed in three states.
+BOOST_AUTO_TEST_CASE(svg_draws_the_logged_run_with_its_tube) {
+  const fs::path dir = temp_dir("svg");
+  const CliRun r = run_cli("check-run " + sh(kRef) + " " + sh((simulated().dir / "simulate-RMPC-L1.csv").string()) +
+                           " --model rmpc_l1 --svg " + sh(dir.string()));
+  BOOST_TEST(r.status == 0);
+  const std::string svg = read_file((dir / "check-run.svg").string());
+  BOOST_TEST(svg.find("<svg") == 0u);
+  BOOST_TEST(svg.find("RMPC-L1") != std::string::npos);
+  BOOST_TEST(svg.find("tube x̄0*(k) ⊕ Z (outline") != std::string::npos);
+  // The same log without its nominal columns: no tube to draw.
+  const fs::path bare = dir / "bare.csv";
+  {
+    std::ifstream in(simulated().dir / "simulate-RMPC-L1.csv");
+    std::ofstream out(bare);
+    std::string line;
+    std::vector<std::size_t> keep;
+    bool header = true;
+    while (std::getline(in, line)) {
+      if (line.rfind("#", 0) == 0) continue;
+      const Cells c = split(line);
+      if (header) {
+        for (std::size_t i = 0; i < c.size(); ++i)
+          if (c[i].rfind("xbar", 0) != 0 && c[i] != "vbar") keep.push_back(i);
+        header = false;
+      }
+      Cells kept;
+      for (std::size_t i : keep) kept.push_back(i < c.size() ? c[i] : "");
+      out << join(kept) << "\n";
+    }
+  }
+  const fs::path dir2 = temp_dir("svg_bare");
+  BOOST_TEST(run_cli("check-run " + sh(kRef) + " " + sh(bare.string()) + " --model rmpc_l1 --svg " + sh(dir2.string()))
+                 .status == 0);
+  const std::string bare_svg = read_file((dir2 / "check-run.svg").string());
+  BOOST_TEST(bare_svg.find("tube x̄0*(k) ⊕ Z (outline") == std::string::npos);
+  auto polygons = [](const std::string& t) {
+    std::size_t n = 0;
+    for (std::size_t at = t.find("<polygon"); at != std::string::npos; at = t.find("<polygon", at + 1)) ++n;
+    return n;
+  };
+  BOOST_TEST(polygons(svg) > polygons(bare_svg));  // the tube outlines
+  const CliRun three = run_cli("check-run " + sh(kSource + "/examples/three_state.yaml") + " " + sh(bare.string()) +
+                               " --svg " + sh(dir2.string()));
+  BOOST_TEST(three.status == 2);
+}
+
 BOOST_AUTO_TEST_CASE(certify_gates_on_run_logs) {
   const fs::path dir = temp_dir("certify");
   const fs::path good = simulated().dir / "simulate-RMPC-L1.csv", bad = dir / "bad.csv";

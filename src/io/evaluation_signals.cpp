@@ -38,7 +38,7 @@ struct HLine {
   svg::Style style;
   /// A bound that may stay outside the frame when it would squash the signals (a tenth of the
   /// frame or less): then the panel's title names it instead.
-  std::string far_label;
+  std::string far_label{};  // a default: most lines are given as {y, style}
 };
 
 struct Band {  ///< the area between lo(t) and hi(t)
@@ -705,7 +705,11 @@ std::string trajectory_plane_svg(const design::Design& d, const std::vector<desi
   for (const auto& [k, run] : runs) stopped = stopped || !run.completed;
   if (stopped) legend.push_back({"a run stopped here", style("none", 1, "#333333", 2), svg::LegendEntry::Kind::Cross});
   bool any_tube = false;
-  for (const auto& [k, run] : runs) any_tube = any_tube || (tubes && control::is_tube(k));
+  // Only what is drawn is listed: a tube controller's run without a plan (a logged run
+  // without nominal columns, check-run --svg) has no tube.
+  for (const auto& [k, run] : runs)
+    if (tubes && control::is_tube(k))
+      for (const sim::StepRecord& s : run.steps) any_tube = any_tube || s.has_plan;
   if (any_tube) {
     legend.push_back({"nominal x̄0*(k) (squares, dashed)", style("none", 1, "#555555", 1.2, "4 3"), svg::LegendEntry::Kind::Line});
     legend.push_back({"tube x̄0*(k) ⊕ Z (outline, every few steps)", style("none", 1, "#555555", 1.1),
