@@ -76,6 +76,16 @@ if(OpenMP_CXX_FOUND)
   target_compile_definitions(tubecert PRIVATE TUBECERT_HAVE_OPENMP=1)
 endif()
 target_compile_options(tubecert PRIVATE -Wall -Wextra)
+# GCC 12 warns -Wrestrict inside std::string (a memcpy in char_traits.h reached from operator+
+# and insert, "accessing 9223372036854775809 or more bytes ... may overlap") where the sizes
+# cannot overlap: a false positive of that release's range analysis. Off for GCC 12 only, on the
+# files where it appears.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set_source_files_properties(src/eval/metrics.cpp src/io/evaluation_page.cpp src/io/output_files.cpp
+                              src/io/run_log_file.cpp src/io/sets_report.cpp src/io/svg_plot.cpp
+                              PROPERTIES COMPILE_OPTIONS -Wno-restrict)
+endif()
 set_target_properties(tubecert PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- proofs_check: the analysis checker, its own library (tubecert::proofs_check) ----------

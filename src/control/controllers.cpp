@@ -372,34 +372,38 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
   for (ControllerKind k : kAllControllers) {
     const design::TubeSets& ts = has_l1_layer(k) ? sets[1] : sets[0];
     const design::TubeModel& m = ts.model;
-    sim::ClosedLoopSpec s{plant};
-    s.k_m = to_double(p.k_m);
-    if (has_l1_layer(k)) s.l1 = design.loop.design;
-    s.X = m.X;
-    s.U = p.U;
-    s.V = p.V;
-    s.Q = to_double(p.Q);
-    s.R = to_double(p.R);
-    s.N = p.N;
-    s.A = m.A;
-    s.B = m.B;
-    s.record = options_.record;
-    s.exact_margins = options_.exact_margins;
-    if (is_tube(k)) {
-      s.W = m.W;
-      if (has_l1_layer(k) && m.plant_input && m.plant_input->E) {
-        auto [elo, ehi] = m.plant_input->E->bounding_box();
-        s.input_error = sim::ClosedLoopSpec::InputError{Interval{elo(0), ehi(0)}, design.k_g};
-      }
-      s.tube = sim::TubeSpec{ts.sets.Z, ts.sets.X_bar, Z_member[has_l1_layer(k) ? 1 : 0]};
-    }
     // A model whose tube does not fit (a stand-in of compute_tube_sets_all) has no tube
     // controller, and no nominal MPC when it has no nominal terminal set either.
     available_[slot(k)] = (!is_tube(k) || ts.fits()) && (!is_mpc(k) || ts.nominal_terminal_set);
-    if (!available_[slot(k)]) {
-      s.W.reset();
-      s.tube.reset();
+    const bool with_tube = is_tube(k) && available_[slot(k)];
+    std::optional<sim::ClosedLoopSpec::InputError> input_error;
+    if (is_tube(k) && has_l1_layer(k) && m.plant_input && m.plant_input->E) {
+      auto [elo, ehi] = m.plant_input->E->bounding_box();
+      input_error = sim::ClosedLoopSpec::InputError{Interval{elo(0), ehi(0)}, design.k_g};
     }
+    // Every member named (designated initialisers), so that a member added to ClosedLoopSpec
+    // without a default is a warning here rather than a silently default one.
+    sim::ClosedLoopSpec s{
+        .plant = plant,
+        .k_m = to_double(p.k_m),
+        .l1 = has_l1_layer(k) ? std::optional<adaptive::L1Design>(design.loop.design) : std::nullopt,
+        .X = m.X,
+        .U = p.U,
+        .V = p.V,
+        .Q = to_double(p.Q),
+        .R = to_double(p.R),
+        .N = p.N,
+        .A = m.A,
+        .B = m.B,
+        .W = with_tube ? std::optional<Polytope>(m.W) : std::nullopt,
+        .tube = with_tube ? std::optional<sim::TubeSpec>(
+                                sim::TubeSpec{ts.sets.Z, ts.sets.X_bar, Z_member[has_l1_layer(k) ? 1 : 0]})
+                          : std::nullopt,
+        .input_error = input_error,
+        .record = options_.record,
+        .exact_margins = options_.exact_margins,
+        .filters = nullptr,
+    };
     s.filters = sim::prepare_filters(s);
     specs_.push_back(std::move(s));  // kAllControllers is in enum order
     gains_[slot(k)] = m.K_double;

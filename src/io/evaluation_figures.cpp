@@ -103,8 +103,6 @@ svg::AxisOptions state_axes(const svg::Frame& f, std::string title, int i = 0, i
 // The space under a frame for its tick labels, axis label and (when there is one) scale note.
 double below(const svg::Frame& f) { return f.y_stretch != 1 ? 72 : 54; }
 
-std::string measure_word(const eval::Metrics& m) { return m.planar ? "area" : "volume"; }
-
 // Every controller's K_N,δ (M22), seen through `view` (the identity in 2-D, a slice in n-D),
 // outlined in its colour and dash, with its legend entry.
 template <class View, class Label>
