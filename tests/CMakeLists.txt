@@ -69,3 +69,9 @@ add_test(NAME check_run_python_example
 # The report page: its HTML and, with Chromium, the rendered page (tests/report/).
 add_subdirectory(report)
 add_subdirectory(fuzz)
+# The layer order of docs/architecture.md ("Modules, in dependency order") on every #include of
+# src/, include/ and proofs_check/; the second test plants an upward include and passes only if
+# the check reports it.
+add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layering_catches_a_planted_include
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR} --plant)
