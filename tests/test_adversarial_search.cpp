@@ -95,6 +95,15 @@ BOOST_AUTO_TEST_CASE(value_agrees_with_simulate_scenario_and_gradient_with_centr
             const double ref = sign * (i < n ? run.w[k](i) : input_error(run, k, s.design.k_g));
             BOOST_TEST(std::abs(f - ref) <= 1e-12 * (1 + std::abs(ref)));
             BOOST_TEST(G.evaluate(z.data(), i, sign, nullptr) == f);  // the gradient does not change the value
+            // Reverse mode against forward sensitivities (two derivations of the same derivative).
+            std::vector<double> gf(G.dim());
+            BOOST_TEST(G.evaluate_forward(z.data(), i, sign, gf.data()) == f);
+            double gscale = 1e-300, gdiff = 0;
+            for (Eigen::Index j = 0; j < G.dim(); ++j) {
+              gscale = std::max(gscale, std::abs(gf[j]));
+              gdiff = std::max(gdiff, std::abs(gf[j] - g[j]));
+            }
+            BOOST_TEST(gdiff <= 1e-10 * gscale);
             // Central differences with a step of 1e-6 of each variable's interval width.
             std::vector<double> zp = z;
             double worst = 0, scale = 1e-12;

@@ -407,6 +407,7 @@ struct TargetSpec {
 enum class LocalMethod { QuasiNewton, Ipopt, Pattern };
 // Local searches per target when AdversarialOptions::starts = 0 (the header documents both).
 constexpr int kDefaultStarts = 2, kQuasiNewtonStarts = 8;
+constexpr int kQuasiNewtonPolish = 20;
 
 #ifdef TUBECERT_HAVE_IPOPT
 using IpoptApp = Ipopt::SmartPtr<Ipopt::IpoptApplication>;
@@ -484,7 +485,11 @@ TargetOutcome search_target(const DisturbanceSetup& setup, const AdversarialOpti
         lo.tolerance = opt.lbfgs_tolerance;
         const detail::LbfgsResult r = detail::maximize_projected_lbfgs(f, P, T.lo(), T.hi(), start, lo, time_check);
         ++(r.converged ? out.converged : out.other);
-        final_z = polish(T, r.z, opt);
+        // The snap onto near bounds and a short compass search (at most kQuasiNewtonPolish
+        // evaluations: the projected steps reach the bounds themselves).
+        AdversarialOptions po = opt;
+        po.polish_max_evaluations = std::min(opt.polish_max_evaluations, kQuasiNewtonPolish);
+        final_z = polish(T, r.z, po);
         if (best != r.z) T.value_and_record(best);
         break;
       }

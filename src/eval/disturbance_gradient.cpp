@@ -21,9 +21,192 @@ LoopGradient::LoopGradient(const DisturbanceSetup& setup, int k)
   Dx_.resize(n * d), Dxp_.resize(n * d), Dxn_.resize(n * d), Drho_.resize((n + 1) * d), Ds_.resize(m * d);
   Dsn_.resize(m * d), Dua_.resize(d), Duap_.resize(d), Dv_.resize(d), Deta_.resize(d);
   Dg_.resize(d), Dm_.resize(d);
+  const auto T = static_cast<std::size_t>(k) + 2;
+  hx_.resize(T * n), hrho_.resize(T * (n + 1)), hg_.resize(T), hq_.resize(T), hpass_.resize(T * (n + 1));
+  ax_.resize(T * n), aua_.resize(T), arho_.resize(T * (n + 1)), as_.resize(T * m);
 }
 
+// ---- reverse mode ------------------------------------------------------------------------------
+
 double LoopGradient::evaluate(const double* z, int component, double sign, double* grad) {
+  if (!grad) return evaluate_forward(z, component, sign, nullptr);
+  const Eigen::Index n = n_, m = m_, d = dim_;
+  const int K = k_;
+  const adaptive::L1Design& D = setup_.design;
+  const adaptive::Filter& C = D.filter;
+  const Eigen::MatrixXd& A = setup_.A;
+  const Eigen::MatrixXd& Am = D.A_m;
+  const double bb = D.b.squaredNorm();
+  const Eigen::Index i_xi = n;
+  auto i_r = [n](int t) { return 2 * n + 1 + t; };
+  const Eigen::Index N1 = n + 1;
+  // Forward, recording x(t) (t = 0..k+1), ρ̂(t) after the update of step t, g(t), q(t) and
+  // which components of Π passed (not clipped).
+  double* X = hx_.data();
+  double* R = hrho_.data();
+  for (Eigen::Index i = 0; i < n; ++i) X[i] = z[n + 1 + i];
+  for (Eigen::Index i = 0; i <= n; ++i) R[i] = D.rho_hat0(i);
+  std::fill(s_.begin(), s_.end(), 0.0);
+  double ua_prev = 0, ua = 0;
+  auto fail = [&]() {
+    std::fill(grad, grad + d, 0.0);
+    return -std::numeric_limits<double>::infinity();
+  };
+  for (int t = 0; t <= K; ++t) {
+    const double r = z[i_r(t)];
+    const double* x = X + t * n;
+    double* rho = R + t * N1;
+    if (t > 0) {
+      const double* xp = X + (t - 1) * n;
+      const double* rp = R + (t - 1) * N1;
+      double e = 0, eta_prev = 0, q = 1;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        double amx = 0;
+        for (Eigen::Index j = 0; j < n; ++j) amx += Am(i, j) * xp[j];
+        const double di = x[i] - amx - D.b(i) * ua_prev;
+        e += (D.b(i) / bb) * di;
+        eta_prev += rp[i] * xp[i];
+        q += xp[i] * xp[i];
+      }
+      eta_prev += rp[n];
+      e -= eta_prev;
+      const double g = e / q;
+      hg_[t] = g, hq_[t] = q;
+      for (Eigen::Index i = 0; i <= n; ++i) {
+        const double phi = i < n ? xp[i] : 1.0;
+        const double pre = rp[i] + phi * g;
+        const double lo = D.rho_lo(i), hi = D.rho_hi(i);
+        hpass_[t * N1 + i] = (pre >= lo && pre <= hi) && lo != hi;
+        rho[i] = std::clamp(pre, lo, hi);
+      }
+    }
+    double eta = 0;
+    for (Eigen::Index i = 0; i < n; ++i) eta += rho[i] * x[i];
+    eta += rho[n];
+    const double v = D.k_g * r - eta;
+    double cs = 0;
+    for (Eigen::Index i = 0; i < m; ++i) cs += C.cc()(i) * s_[i];
+    ua = cs + C.dc() * v;
+    for (Eigen::Index i = 0; i < m; ++i) {
+      double a = 0;
+      for (Eigen::Index j = 0; j < m; ++j) a += C.Ac()(i, j) * s_[j];
+      sn_[i] = a + C.bc()(i) * v;
+    }
+    std::swap(s_, sn_);
+    if (t == K && component == n) break;  // e_u(k) needs no x(k+1)
+    double kx = 0, tx = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      kx += D.k_m(i) * x[i];
+      tx += z[i] * x[i];
+    }
+    const double mm = (-kx + ua) + tx + z[i_xi];
+    double* xn = X + (t + 1) * n;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double ax = 0;
+      for (Eigen::Index j = 0; j < n; ++j) ax += A(i, j) * x[j];
+      xn[i] = ax + D.b(i) * mm;
+      if (!std::isfinite(xn[i])) return fail();
+    }
+    ua_prev = ua;
+  }
+  double f = 0;
+  std::fill(grad, grad + d, 0.0);
+  std::fill(ax_.begin(), ax_.end(), 0.0);
+  std::fill(aua_.begin(), aua_.end(), 0.0);
+  std::fill(arho_.begin(), arho_.end(), 0.0);
+  std::fill(as_.begin(), as_.end(), 0.0);
+  const double rk = z[i_r(K)];
+  if (component == n) {
+    f = sign * (ua - D.k_g * rk);
+    aua_[K] += sign;
+    grad[i_r(K)] -= sign * D.k_g;
+  } else {
+    const Eigen::Index i = component;
+    const double* xk = X + K * n;
+    double ideal = 0;
+    for (Eigen::Index j = 0; j < n; ++j) ideal += Am(i, j) * xk[j];
+    ideal += D.b_l1(i) * rk;
+    f = sign * (X[(K + 1) * n + i] - ideal);
+    ax_[(K + 1) * n + i] += sign;
+    for (Eigen::Index j = 0; j < n; ++j) ax_[K * n + j] -= sign * Am(i, j);
+    grad[i_r(K)] -= sign * D.b_l1(i);
+  }
+  if (!std::isfinite(f)) return fail();
+  // Reverse: step t's operations in the opposite order, t = k … 0.
+  for (int t = K; t >= 0; --t) {
+    const double* x = X + t * n;
+    const double* rho = R + t * N1;
+    double* ax = ax_.data() + t * n;
+    const double* axn = ax_.data() + (t + 1) * n;
+    double* as = as_.data() + t * m;
+    const double* asn = as_.data() + (t + 1) * m;
+    double* ar = arho_.data() + t * N1;
+    // x(t+1) = A x(t) + b m(t);  m = −k_mᵀx + u_a + θᵀx + ξ
+    double am = 0;
+    for (Eigen::Index i = 0; i < n; ++i) am += D.b(i) * axn[i];
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double a = 0;
+      for (Eigen::Index i = 0; i < n; ++i) a += A(i, j) * axn[i];
+      ax[j] += a + am * (z[j] - D.k_m(j));
+      grad[j] += am * x[j];
+    }
+    grad[i_xi] += am;
+    aua_[t] += am;
+    // s(t+1) = A_c s(t) + b_c v(t);  u_a(t) = c_cᵀ s(t) + d_c v(t)
+    double av = C.dc() * aua_[t];
+    for (Eigen::Index i = 0; i < m; ++i) av += C.bc()(i) * asn[i];
+    for (Eigen::Index j = 0; j < m; ++j) {
+      double a = 0;
+      for (Eigen::Index i = 0; i < m; ++i) a += C.Ac()(i, j) * asn[i];
+      as[j] += a + C.cc()(j) * aua_[t];
+    }
+    // v = k_g r − η̂,  η̂ = ρ̂ᵀ[x; 1]
+    grad[i_r(t)] += D.k_g * av;
+    const double aeta = -av;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      ar[i] += aeta * x[i];
+      ax[i] += aeta * rho[i];
+    }
+    ar[n] += aeta;
+    if (t == 0) break;  // ρ̂(0) is a constant
+    // (M5): ρ̂_i(t) = Π(ρ̂_i(t−1) + φ_i g),  g = e / q,  q = 1 + |x(t−1)|²,
+    //       e = b0ᵀ(x(t) − A_m x(t−1) − b u_a(t−1)) − ρ̂(t−1)ᵀ[x(t−1); 1]
+    const double* xp = X + (t - 1) * n;
+    const double* rp = R + (t - 1) * N1;
+    double* axp = ax_.data() + (t - 1) * n;
+    double* arp = arho_.data() + (t - 1) * N1;
+    const double g = hg_[t], q = hq_[t];
+    double ag = 0;
+    for (Eigen::Index i = 0; i <= n; ++i) {
+      if (!hpass_[t * N1 + i]) continue;
+      const double a = ar[i];
+      arp[i] += a;
+      if (i < n) {
+        axp[i] += a * g;
+        ag += a * xp[i];
+      } else {
+        ag += a;
+      }
+    }
+    const double ae = ag / q, aq = -ag * g / q;
+    for (Eigen::Index i = 0; i < n; ++i) axp[i] += 2 * aq * xp[i];
+    for (Eigen::Index i = 0; i < n; ++i) ax[i] += ae * (D.b(i) / bb);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double a = 0;
+      for (Eigen::Index i = 0; i < n; ++i) a += Am(i, j) * (D.b(i) / bb);
+      axp[j] -= ae * a + ae * rp[j];
+      arp[j] -= ae * xp[j];
+    }
+    arp[n] -= ae;
+    double bb0 = 0;
+    for (Eigen::Index i = 0; i < n; ++i) bb0 += (D.b(i) / bb) * D.b(i);
+    aua_[t - 1] -= ae * bb0;
+  }
+  for (Eigen::Index j = 0; j < n; ++j) grad[n + 1 + j] += ax_[j];
+  return f;
+}
+
+double LoopGradient::evaluate_forward(const double* z, int component, double sign, double* grad) {
   const Eigen::Index n = n_, m = m_, d = dim_;
   const adaptive::L1Design& D = setup_.design;
   const adaptive::Filter& C = D.filter;

@@ -67,9 +67,7 @@ struct ErrorStats {
 /// z: its only kinks are the clips of the projection Π of (M5). On a piece the derivative is
 /// exact (up to rounding); where a component of ρ̂ is clipped the derivative of that
 /// component is 0, and at a pre-clip value exactly on a bound it is the interior one (a
-/// one-sided derivative). One evaluation with the gradient costs about as much as one
-/// simulation with d = 2n + 2 + k tangent directions carried along, with no allocation
-/// after construction (one object per thread).
+/// one-sided derivative). No allocation after construction (one object per thread).
 ///
 /// The value follows the order of operations of simulate_l1_loop but not Eigen's summation
 /// order, so it may differ from simulate_scenario by rounding: callers that report a value
@@ -80,7 +78,12 @@ class LoopGradient {
   Eigen::Index dim() const { return dim_; }
   /// s·w_i(k) (i < n) or s·e_u(k) (i = n); grad (dim() entries) when non-null. Returns −∞
   /// (and a zero gradient) when the run is not finite.
+  /// The gradient by reverse mode (one forward pass that records the trajectory, one
+  /// backward pass: a few simulations' worth of work for any number of variables).
   double evaluate(const double* z, int component, double sign, double* grad);
+  /// The same by forward sensitivities (d tangent directions carried along): an independent
+  /// derivation, kept for the tests.
+  double evaluate_forward(const double* z, int component, double sign, double* grad);
 
  private:
   const DisturbanceSetup& setup_;
@@ -88,6 +91,8 @@ class LoopGradient {
   Eigen::Index n_, m_, dim_;
   std::vector<double> x_, xp_, xn_, rho_, s_, sn_;
   std::vector<double> Dx_, Dxp_, Dxn_, Drho_, Ds_, Dsn_, Dua_, Duap_, Dv_, Deta_, Dg_, Dm_;
+  std::vector<double> hx_, hrho_, hg_, hq_, ax_, aua_, arho_, as_;  // reverse mode: record, adjoints
+  std::vector<char> hpass_;
 };
 
 /// Box-constrained maximisation by a projected limited-memory BFGS method in the coordinates

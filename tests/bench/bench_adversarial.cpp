@@ -1,5 +1,5 @@
 // Timing of the adversarial search of W_l1 and E_u (docs/performance.md).
-//   bench_adversarial [FILE] [--method qn|ipopt|pattern|all] [--threads T] [--starts K] [--repeat R]
+//   bench_adversarial [FILE] [--method qn|ipopt|pattern|all] [--threads T] [--starts K] [--polish E] [--repeat R]
 // FILE defaults to the reference example. Prints the cost of one simulation, of one exact
 // gradient, and for each method the wall and CPU time of run_adversarial with the warm starts
 // `tubecert disturbance` gives it (the experiment's and the random estimate's worst cases),
@@ -30,12 +30,14 @@ int main(int argc, char** argv) {
   std::string file = std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml";
   std::string which = "all";
   int threads = 0, starts = eval::AdversarialOptions{}.starts, repeat = 1;
+  int polish = eval::AdversarialOptions{}.polish_max_evaluations;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--method" && i + 1 < argc) which = argv[++i];
     else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (a == "--starts" && i + 1 < argc) starts = std::atoi(argv[++i]);
     else if (a == "--repeat" && i + 1 < argc) repeat = std::atoi(argv[++i]);
+    else if (a == "--polish" && i + 1 < argc) polish = std::atoi(argv[++i]);
     else file = a;
   }
   const Problem p = io::load_problem(file);
@@ -81,6 +83,7 @@ int main(int argc, char** argv) {
     ao.method = method;
     ao.threads = threads;
     ao.starts = starts;
+    ao.polish_max_evaluations = polish;
     // The warm starts estimate_disturbances gives it.
     ao.warm_starts.push_back(ex.argmax.scenario);
     for (const eval::WorstCase& wc : ex.argmax_per_component) ao.warm_starts.push_back(wc.scenario);

@@ -225,7 +225,8 @@ struct AdversarialOptions {
   /// After each Ipopt solve: variables within polish_snap_fraction × width of a bound are
   /// tried on the bound (the maximisers are often vertices, which an interior-point method
   /// only approaches), then a compass search from polish_initial_step × width with
-  /// polish_max_evaluations evaluations. 0 evaluations switches the polish off.
+  /// polish_max_evaluations evaluations. 0 evaluations switches the polish off. QuasiNewton
+  /// polishes its results the same way with at most 20 compass evaluations.
   double polish_snap_fraction = 1e-3;
   double polish_initial_step = 1e-3;
   int polish_max_evaluations = 200;
