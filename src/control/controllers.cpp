@@ -445,7 +445,13 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
               pm, sets_in_unit(ms, unit_), tube_in_unit(Z, unit_), m.K_double, options_.problem));
         // "x ∉ K_H, so the tube QP is infeasible" rests on the sets being what they claim: the
         // planner is used only when every set certificate was evaluated and holds.
-        if ((ts.sets.explicit_sets || ts.sets.Z_zonotope) && options_.exact_fallback && !ts.sets.certificates.empty() &&
+        // With Z a zonotope the fallback is taken where the sets are exact (X̄, V̄, Ū not rounded):
+        // there K_H reaches X's faces and the backed-off QP refuses its boundary. Rounded sets
+        // lie strictly inside, where no refusal was seen (three_state, six_state), and deciding
+        // every refused point outside K_H exactly costs (six_state at grid step 2: sweep stage
+        // 18.1 s with it, 11.8 s without). There a refusal stays "proven for the QP as solved".
+        const bool planner_form = ts.sets.explicit_sets || (ts.sets.Z_zonotope && ts.sets.tightening_round_bits == 0);
+        if (planner_form && options_.exact_fallback && !ts.sets.certificates.empty() &&
             ts.sets.all_certificates_hold() && ts.sets.K_bar.size() >= 2)
           planners_[slot(k)] = std::make_shared<const ExactTubePlanner>(ts.sets, m.A, m.B, m.K, m.plant_input);
       } else {
