@@ -82,8 +82,9 @@ target_compile_options(tubecert PRIVATE -Wall -Wextra)
 # files where it appears.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  set_source_files_properties(src/eval/metrics.cpp src/io/evaluation_page.cpp src/io/output_files.cpp
-                              src/io/run_log_file.cpp src/io/sets_report.cpp src/io/svg_plot.cpp
+  set_source_files_properties(src/eval/metrics.cpp src/geometry/polytope_text.cpp src/geometry/rational.cpp
+                              src/io/evaluation_page.cpp src/io/output_files.cpp src/io/run_log_file.cpp
+                              src/io/sets_report.cpp src/io/svg_plot.cpp
                               PROPERTIES COMPILE_OPTIONS -Wno-restrict)
 endif()
 set_target_properties(tubecert PROPERTIES POSITION_INDEPENDENT_CODE ON)
