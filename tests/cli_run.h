@@ -51,10 +51,13 @@ inline Outcome run_err(const std::string& args) {
   return {r.status, r.out};
 }
 
-/// A fresh, empty directory <system temp>/tubecert_<tag>_<name> (whatever was there is removed).
-/// `tag` names the test file, `name` the use, so tests that CTest runs in parallel never share one.
+/// A fresh, empty directory <system temp>/tubecert_<build>_<tag>_<name> (whatever was there is
+/// removed). `tag` names the test file, `name` the use, so tests that CTest runs in parallel never
+/// share one; <build> is the name of the build directory (of TUBECERT_CLI), so the suites of two
+/// build trees (build, build-sanitize) run at once do not either.
 inline std::filesystem::path fresh_temp_dir(const std::string& tag, const std::string& name) {
-  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("tubecert_" + tag + "_" + name);
+  const std::string build = std::filesystem::path(TUBECERT_CLI).parent_path().filename().string();
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("tubecert_" + build + "_" + tag + "_" + name);
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

@@ -147,7 +147,9 @@ BOOST_AUTO_TEST_CASE(runaway_work_ends_at_the_time_limit_with_a_message) {
   const Outcome o = run_err("--time-limit 2 --out " + out.string() + " sets " + f);
   BOOST_TEST(o.status == 3);
   BOOST_TEST(o.err.find("time limit of 2 s") != std::string::npos, o.err);
-  BOOST_TEST(o.err.find("the mRPI sum (M20) at term") != std::string::npos, o.err);
+  // The mRPI generators or their sum, whichever the machine reaches in 2 s (a sanitized build is
+  // still in the generators): both are this stage.
+  BOOST_TEST(o.err.find("in model rmpc, the mRPI set Z (M20)") != std::string::npos, o.err);
   BOOST_TEST(o.err.find("mrpi_epsilon") != std::string::npos, o.err);
   BOOST_TEST(std::filesystem::is_empty(out));
   BOOST_TEST(run_cli("--time-limit nan sets " + kRef).status == 2);

@@ -251,7 +251,12 @@ BOOST_AUTO_TEST_CASE(an_mrpi_epsilon_below_the_floor_is_refused_naming_the_floor
 BOOST_AUTO_TEST_CASE(the_vertices_of_a_12_state_box_are_under_the_time_limit) {
   const Outcome o = run_err("--time-limit 3 bounds " + kProbe + "limits_diag12.yaml");
   BOOST_TEST(o.status == 3);
-  BOOST_TEST(contains(o.err, "the time limit of 3 s was reached in the check of an exact hull's face lattice"), o.err);
+  // At 3 s a normal build is in the face-lattice check (which did not read the clock before: the
+  // run then ended minutes later, in a later stage); a sanitized build, slower, is still in the
+  // hull itself, which always read it.
+  BOOST_TEST((contains(o.err, "the time limit of 3 s was reached in the check of an exact hull's face lattice") ||
+              contains(o.err, "the time limit of 3 s was reached in an exact convex hull in R^12")),
+             o.err);
   BOOST_TEST(contains(o.err, "in bounds: the vertices of X for (M12)"), o.err);
 }
 
