@@ -207,8 +207,11 @@ BOOST_AUTO_TEST_CASE(implicit_and_explicit_set_bundles_agree_in_3d) {
       BOOST_TEST(a.K_H_contains(x) == b.K_H.contains(x));
     }
 
-  // With the default rounding the sets are inner approximations, still certified.
-  const SetBundle c = compute_set_bundle(m, SetBundleOptions{});
+  // Rounded (budget 0: always; this model's offsets fit the default budget of 128 bits, so by
+  // default they stay exact) the sets are inner approximations, still certified.
+  SetBundleOptions rounding;
+  rounding.tightening_bit_budget = 0;
+  const SetBundle c = compute_set_bundle(m, rounding);
   BOOST_TEST(c.tightening_round_bits == 40);
   BOOST_TEST(c.all_certificates_hold());
   BOOST_TEST(b.X_bar.contains(c.X_bar));
