@@ -43,10 +43,10 @@ if(TUBECERT_WITH_MPI)
   find_package(MPI COMPONENTS CXX)       # OpenMPI from Debian (libopenmpi-dev); optional
 endif()
 
-# ---- the library: every .cpp under src/ except the CLI ----------------------------------
+# ---- the library: every .cpp under src/ except the CLI and the certify layer --------------
 file(GLOB_RECURSE TUBECERT_SOURCES CONFIGURE_DEPENDS
      "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
-list(FILTER TUBECERT_SOURCES EXCLUDE REGEX "/src/cli/")
+list(FILTER TUBECERT_SOURCES EXCLUDE REGEX "/src/(cli|certify)/")
 
 add_library(tubecert ${TUBECERT_SOURCES})
 add_library(tubecert::tubecert ALIAS tubecert)
@@ -106,6 +106,17 @@ target_link_libraries(tubecert_proofs_check PUBLIC tubecert PRIVATE nlohmann_jso
 target_compile_options(tubecert_proofs_check PRIVATE -Wall -Wextra)
 set_target_properties(tubecert_proofs_check PROPERTIES EXPORT_NAME proofs_check POSITION_INDEPENDENT_CODE ON)
 
+# ---- certify: the verdict of every stage, its own library (tubecert::certify) --------------
+# Above proofs_check, whose verdict is one of its lines; certify, reproduce, tune and the Python
+# module call it.
+file(GLOB TUBECERT_CERTIFY_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/certify/*.cpp")
+add_library(tubecert_certify ${TUBECERT_CERTIFY_SOURCES})
+add_library(tubecert::certify ALIAS tubecert_certify)
+target_include_directories(tubecert_certify PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tubecert_certify PUBLIC tubecert tubecert_proofs_check PRIVATE fmt::fmt)
+target_compile_options(tubecert_certify PRIVATE -Wall -Wextra)
+set_target_properties(tubecert_certify PROPERTIES EXPORT_NAME certify POSITION_INDEPENDENT_CODE ON)
+
 # ---- the command-line program ----------------------------------------------------------
 file(GLOB TUBECERT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp")
 add_executable(tubecert_cli ${TUBECERT_CLI_SOURCES})
@@ -117,7 +128,7 @@ if(MPI_CXX_FOUND)
   target_link_libraries(tubecert_cli PRIVATE MPI::MPI_CXX)
   target_compile_definitions(tubecert_cli PRIVATE TUBECERT_HAVE_MPI=1)
 endif()
-target_link_libraries(tubecert_cli PRIVATE tubecert tubecert_proofs_check CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(tubecert_cli PRIVATE tubecert tubecert_proofs_check tubecert_certify CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_options(tubecert_cli PRIVATE -Wall -Wextra)
 target_compile_definitions(tubecert_cli PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
 
@@ -130,7 +141,7 @@ add_subdirectory(python)  # the Python module tubecert (pybind11; python/CMakeLi
 
 # ---- install + exported package config ---------------------------------------------------
 include(CMakePackageConfigHelpers)
-install(TARGETS tubecert tubecert_proofs_check EXPORT tubecertTargets
+install(TARGETS tubecert tubecert_proofs_check tubecert_certify EXPORT tubecertTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS tubecert_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

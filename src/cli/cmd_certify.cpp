@@ -6,12 +6,11 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "cli/check_run.h"
 #include "cli/command.h"
 #include "cli/evaluation.h"
 #include "cli/options.h"
+#include "tubecert/certify/certify.h"
 #include "tubecert/io/problem_file.h"
-#include "tubecert/proofs_check/engine.h"
 #include "io/json_envelope.h"
 #include "io/json_util.h"
 
@@ -55,79 +54,41 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
                   "The tube model of the --run logs: rmpc or rmpc_l1 (default: each log's own '# model:', else rmpc)")
       ->check(one_of({"rmpc", "rmpc_l1"}));
   return [a](const GlobalOptions& g) {
-    StageTimer timer;
     const Problem p = io::load_problem(a->file);
-    const Rational step = a->sweep.step(p);
-    // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
-    const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step, a->sweep.grid_options());
-    // The run logs too: a bad log is bad input before any work.
-    std::vector<LoggedRun> logged;
-    for (const std::string& f : a->runs) logged.push_back(read_logged_run(p, f, a->run_model));
-    // The premises of the theory: the same verdicts as `bounds` and `reproduce`.
-    std::vector<io::CheckLine> lines = bounds_checks(compute_bounds(p, BoundsOptions{}));
-    timer.mark("bounds");
-    const design::Design d = design::make_design(p, design_options(g));
-    timer.mark("design");
-    // Both models; one whose tube does not fit is a failing line and its tube controller does not run.
-    const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
-    for (io::CheckLine& c : set_checks(sets)) lines.push_back(std::move(c));
-    timer.mark("sets");
-
-    eval::DisturbanceOptions dopt;
-    dopt.run_adversarial = !a->no_adversarial;
-    const eval::DisturbanceReport dist = eval::estimate_disturbances(p, d.loop, dopt);
-    for (io::CheckLine& c : disturbance_checks(d, dist)) lines.push_back(std::move(c));
-    timer.mark("disturbance");
-
-    const proofs::ProofsCheckReport rep = proofs::run_proofs_check(p);
-    for (io::CheckLine& c : proofs_check_lines(rep)) lines.push_back(std::move(c));
-    timer.mark("proofs-check");
-
-    control::ControllerOptions copt;
-    copt.record = sim::RecordLevel::Summary;
-    copt.exact_margins = false;
-    const control::ControllerSuite suite(d, sets, copt);
-    // The tube controllers whose tube fits: their runs from the grid (certificates, the plant
-    // input u(k) ∈ U among them) and the validation of their K_H.
-    const std::vector<control::ControllerKind> tubes =
-        suite.available_of({control::ControllerKind::Rmpc, control::ControllerKind::RmpcL1});
-    for (LoggedRun& run : logged) {
-      certify_logged_run(run, p, d, sets, suite);
-      lines.push_back({"run log " + run.log_path, run.result && run.result->all_certificates_hold(), false,
-                       io::check_run_summary(run.report())});
-    }
-    if (!logged.empty()) timer.mark("run logs");
-    if (!a->no_sweep && !tubes.empty()) {
-      eval::SweepOptions so;
-      so.controllers = tubes;
-      so.threads = a->sweep.threads_within(g);
-      so.progress = progress_bar(tubes.size() == 2 ? "certify: sweep RMPC, RMPC-L1"
-                                                   : std::string("certify: sweep ") + control::name(tubes[0]));
-      const eval::SweepResult r = eval::run_sweep(suite, grid, so);
-      const eval::Metrics m = eval::compute_metrics(r, grid, sets, p);
-      for (io::CheckLine& c : sweep_checks(r, grid, m, so.controllers)) lines.push_back(std::move(c));
-      timer.mark("sweep");
-    }
-
-    bool pass = true;
-    for (const io::CheckLine& c : lines) pass = pass && (c.holds || (c.finding_only && !a->strict));
+    certify::Options o;
+    o.grid_step = a->sweep.step(p);
+    o.grid = a->sweep.grid_options();
+    // The run logs first: a bad log is bad input before any work (certify() checks the grid
+    // before its first stage).
+    std::vector<certify::LoggedRun> logged;
+    for (const std::string& f : a->runs) logged.push_back(certify::read_logged_run(p, f, a->run_model));
+    o.design = design_options(g);
+    o.sets = set_bundle_options(g);
+    o.adversarial = !a->no_adversarial;
+    o.sweep = !a->no_sweep;
+    o.strict = a->strict;
+    o.threads = a->sweep.threads_within(g);
+    o.run_logs = &logged;
+    o.progress = progress_bar("certify: sweep of the tube controllers");
+    const certify::Report rep = certify::certify(p, o);
+    const std::vector<io::CheckLine>& lines = rep.checks;
+    const bool pass = rep.passed();
     nlohmann::json j;
     io::put_envelope(j, "certify", p);
     j["strict"] = a->strict;
     j["passed"] = pass;
     j["checks"] = nlohmann::json::parse(checks_json_text(lines));
-    j["timings"] = nlohmann::json::parse(timings_json_text(timer.stages()));
+    j["timings"] = nlohmann::json::parse(timings_json_text(rep.timings));
     const std::string json = io::dump_json(j, 2) + "\n";
     write_result(g, "certify.json", json);
     if (g.json) {
       std::cout << json;
     } else {
       for (const io::CheckLine& c : lines) std::cout << fmt::format("{:<8} {}: {}\n", status_word(c), c.name, c.detail);
-      std::size_t failed = 0, findings = 0;
-      for (const io::CheckLine& c : lines) (c.holds ? failed : c.finding_only ? findings : failed) += !c.holds;
       std::cout << fmt::format("certify {}: {} checks, {} failed, {} findings{}; ", pass ? "PASSED" : "FAILED", lines.size(),
-                               failed, findings, a->strict ? " (--strict: findings fail)" : " (findings fail only with --strict)");
-      for (const auto& [stage, s] : timer.stages()) std::cout << fmt::format("{} {:.2f} s ", stage, s);
+                               eval::count_failed(lines), eval::count_findings(lines),
+                               a->strict ? " (--strict: findings fail)" : " (findings fail only with --strict)");
+      for (const auto& [stage, s] : rep.timings) std::cout << fmt::format("{} {:.2f} s ", stage, s);
       std::cout << "\n";
     }
     return pass ? int(kOk) : int(kCertificateFailed);

@@ -15,6 +15,7 @@
 #include "cli/evaluation.h"
 #include "io/text_escape.h"
 #include "tubecert/adaptive/bounds.h"
+#include "tubecert/certify/certify.h"
 #include "tubecert/io/bounds_report.h"
 #include "tubecert/io/disturbance_report.h"
 #include "tubecert/io/problem_file.h"
@@ -69,102 +70,65 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       ->allow_extra_args(false);
   return [a](const GlobalOptions& g) {
     if (g.out_dir.empty()) throw InputError("", "--out", "a directory for the report (reproduce writes files)", "none");
-    StageTimer timer;
+    StageTimer problem_timer;
     using nlohmann::json;
     json report;
     const Problem p = io::load_problem(a->file);
     const std::vector<std::pair<int, int>> slices = parse_slices(a->slices, p);
     // The envelope (docs/json.md); each part below is the object of its own command, with its own.
     io::put_envelope(report, "reproduce", p);
-    const Rational step = a->sweep.step(p);
-    // The grid now, before minutes of work: a step too fine for the grid limit is bad input.
-    const eval::Grid grid = eval::make_grid(design::to_polytope(p.X), step, a->sweep.grid_options());
-    timer.mark("problem");
-    std::vector<io::CheckLine> lines;
-
-    const TheoremBounds bounds = compute_bounds(p, BoundsOptions{});
-    report["bounds"] = json::parse(io::bounds_report_json(p, bounds));
-    for (io::CheckLine& c : bounds_checks(bounds)) lines.push_back(std::move(c));
-    timer.mark("bounds");
-
-    const design::Design d = design::make_design(p, design_options(g));
-    timer.mark("design");
-    eval::DisturbanceOptions dopt;
-    dopt.run_adversarial = !a->no_adversarial;
-    const eval::DisturbanceReport dist = eval::estimate_disturbances(p, d.loop, dopt);
-    report["disturbance"] = json::parse(io::disturbance_report_json(p, d.loop, dist));
-    for (io::CheckLine& c : disturbance_checks(d, dist)) lines.push_back(std::move(c));
-    timer.mark("disturbance");
-
-    // Both models; one whose tube does not fit is a finding (a failing line with its numbers)
-    // and a stand-in: its tube controller does not run, everything else does.
-    const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
+    const std::pair<std::string, double> problem_stage{"problem", problem_timer.mark("problem")};
+    certify::Options o;
+    o.grid_step = a->sweep.step(p);
+    o.grid = a->sweep.grid_options();
+    o.design = design_options(g);
+    o.sets = set_bundle_options(g);
+    o.adversarial = !a->no_adversarial;
+    o.sweep_all_controllers = true;  // the comparison of the seven
+    o.trajectories = true;
+    o.threads = a->sweep.threads_within(g);
+    o.progress = progress_bar("sweep");
+    const certify::Report rep = certify::certify(p, o);
+    const std::vector<io::CheckLine>& lines = rep.checks;
+    const design::Design& d = *rep.design;
+    report["bounds"] = json::parse(io::bounds_report_json(p, rep.bounds));
+    report["disturbance"] = json::parse(io::disturbance_report_json(p, d.loop, rep.disturbance));
     {
+      // A model whose tube does not fit is a finding (a failing line with its numbers) and a
+      // stand-in: its tube controller did not run, everything else did.
       std::vector<design::TubeSets> fitting;
       std::vector<std::pair<std::string, std::string>> findings;
-      for (const design::TubeSets& t : sets)
+      for (const design::TubeSets& t : rep.sets)
         if (t.fits()) fitting.push_back(t);
         else findings.emplace_back(t.model.key, t.failure);
-      report["sets"] = json::parse(io::sets_report_json(d, fitting, false, timer.mark("sets"), findings));
+      report["sets"] = json::parse(io::sets_report_json(d, fitting, false, stage_seconds(rep.timings, "sets"), findings));
     }
-    for (io::CheckLine& c : set_checks(sets)) lines.push_back(std::move(c));
-
-    const proofs::ProofsCheckReport rep = proofs::run_proofs_check(p);
-    report["proofs_check"] = json::parse(proofs::proofs_report_json(rep));
-    for (io::CheckLine& c : proofs_check_lines(rep)) lines.push_back(std::move(c));
-    timer.mark("proofs-check");
+    report["proofs_check"] = json::parse(proofs::proofs_report_json(rep.proofs));
 
     io::Evaluation e;
     e.design = &d;
-    e.bounds = &bounds;
-    e.disturbance = &dist;
+    e.bounds = &rep.bounds;
+    e.disturbance = &rep.disturbance;
     e.slices = slices;
     e.problem_file = a->file;
     e.version = TUBECERT_VERSION;
-    std::optional<eval::SweepResult> sweep;
-    std::optional<eval::Metrics> metrics;
-    std::vector<io::Figure> figures;
-    {
-      control::ControllerOptions copt;
-      copt.record = sim::RecordLevel::Summary;
-      copt.exact_margins = false;
-      const control::ControllerSuite suite(d, sets, copt);
-      e.unavailable = io::unavailable_controllers(suite);
-      timer.mark("controllers and grid");
-      eval::SweepOptions so;
-      so.controllers = suite.available_of(so.controllers);
-      so.threads = a->sweep.threads_within(g);
-      so.progress = progress_bar("sweep");
-      sweep = eval::run_sweep(suite, grid, so);
-      timer.mark("sweep");
-      metrics = eval::compute_metrics(*sweep, grid, sets, p);
-      for (io::CheckLine& c : sweep_checks(*sweep, grid, metrics, so.controllers)) lines.push_back(std::move(c));
-      timer.mark("metrics");
-      if (p.trajectory_x0) {
-        const control::ControllerSuite exact_suite(d, sets);  // full records, exact margins
-        const Eigen::VectorXd x0 = eval::start_inside(design::to_polytope(p.X), *p.trajectory_x0);
-        // Every controller that can run (the page's trajectory table and the signals over time).
-        for (control::ControllerKind k : exact_suite.available_of(
-                 std::vector<control::ControllerKind>(control::kAllControllers.begin(), control::kAllControllers.end())))
-          e.trajectories.emplace_back(k, exact_suite.run(k, x0));
-        report["trajectories"] =
-            json::parse(io::simulate_report_json(p, e.trajectories, io::unavailable_controllers(exact_suite)));
-        for (const auto& [k, run] : e.trajectories)
-          if (control::is_tube(k))
-            lines.push_back({fmt::format("trajectory {} from trajectory_x0: its certificates (docs/method.md §6)", control::name(k)),
-                             run.all_certificates_hold(), false,
-                             fmt::format("{}, final error {:.4g}", run.feasible ? "feasible" : "infeasible", run.final_error)});
-        timer.mark("trajectories");
-      }
-      e.sets = &sets;
-      e.grid = &grid;
-      e.sweep = &*sweep;
-      e.metrics = &*metrics;
+    e.unavailable = rep.unavailable;
+    e.trajectories = rep.trajectories;
+    if (p.trajectory_x0) report["trajectories"] = json::parse(io::simulate_report_json(p, e.trajectories, rep.unavailable));
+    if (rep.metrics) {
+      e.sets = &rep.sets;
+      e.grid = &rep.grid;
+      e.sweep = &*rep.sweep;
+      e.metrics = &*rep.metrics;
     }
     e.checks = lines;
+    std::vector<io::Figure> figures;
+    StageTimer timer;
     if (e.metrics) figures = io::evaluation_figures(e);
     timer.mark("figures");
-    e.timings = timer.stages();
+    e.timings = rep.timings;
+    e.timings.insert(e.timings.begin(), problem_stage);
+    e.timings.push_back(timer.stages().back());
     report["comparison"] = e.metrics ? json::parse(io::comparison_json(e, true)) : json(nullptr);
     if (!report.contains("trajectories")) report["trajectories"] = nullptr;  // no evaluation.trajectory_x0
     report["checks"] = json::parse(checks_json_text(lines));
@@ -192,13 +156,8 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       }
     }
 
-    bool pass = true;
-    std::size_t failed = 0, findings = 0;
-    for (const io::CheckLine& c : lines) {
-      pass = pass && (c.holds || c.finding_only);
-      failed += !c.holds && !c.finding_only;
-      findings += !c.holds && c.finding_only;
-    }
+    const bool pass = rep.passed();
+    const std::size_t failed = eval::count_failed(lines), findings = eval::count_findings(lines);
     if (g.json) {
       std::cout << io::dump_json(report, 2) << "\n";
     } else {
@@ -213,7 +172,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
         total += s;
       }
       std::cout << fmt::format(" total {:.2f} s", total);
-      if (sweep) std::cout << fmt::format(" ({} QPs, {} threads)", sweep->qp_count, sweep->threads_used);
+      if (rep.sweep) std::cout << fmt::format(" ({} QPs, {} threads)", rep.sweep->qp_count, rep.sweep->threads_used);
       std::cout << "\nwrote " << io::text_escape((std::filesystem::path(g.out_dir) / "report.html").string())
                 << ", report.md, report.json and " << figures.size() << " figures\n";
     }

@@ -109,7 +109,7 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
     if (kinds.empty()) {  // the controller asked for needs a tube that does not fit: a finding
       if (g.json) std::cout << json;
       else
-        for (const io::CheckLine& c : tube_fit_checks(sets)) std::cout << "[FAIL] " << c.name << ": " << c.detail << "\n";
+        for (const io::CheckLine& c : eval::tube_fit_checks(sets)) std::cout << "[FAIL] " << c.name << ": " << c.detail << "\n";
       return int(kCertificateFailed);
     }
     std::filesystem::path figure;

@@ -66,8 +66,8 @@ int report_complete(const GlobalOptions& g, const Prepared& P, const eval::Sweep
   e.unavailable = io::unavailable_controllers(*P.suite);
   std::vector<control::ControllerKind> kinds;
   for (const eval::ControllerSweep& c : r.controllers) kinds.push_back(c.kind);
-  e.checks = tube_fit_checks(P.sets);
-  for (io::CheckLine& c : sweep_checks(r, P.grid, metrics, kinds)) e.checks.push_back(std::move(c));
+  e.checks = eval::tube_fit_checks(P.sets);
+  for (io::CheckLine& c : eval::sweep_checks(r, P.grid, metrics, kinds)) e.checks.push_back(std::move(c));
   const std::string json = io::comparison_json(e, false) + "\n";
   write_result(g, "sweep.json", json);
   if (points)
@@ -137,8 +137,8 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
       else
         std::cout << fmt::format("shard {}/{}: {} of {} grid points, {} QPs, {:.3f} s\n", shard->index + 1, shard->count,
                                  r->point_ids.size(), r->n_grid, r->qp_count, r->seconds);
-      bool all = tube_fit_checks(P.sets).empty();
-      for (const io::CheckLine& c : sweep_checks(*r, P.grid, std::nullopt, so.controllers)) all = all && c.holds;
+      bool all = eval::tube_fit_checks(P.sets).empty();
+      for (const io::CheckLine& c : eval::sweep_checks(*r, P.grid, std::nullopt, so.controllers)) all = all && c.holds;
       return all ? int(kOk) : int(kCertificateFailed);
     }
     return report_complete(g, P, *r, a->points, timer);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tubecert/design/tube_sets.h"
+#include "tubecert/eval/checks.h"
 #include "tubecert/eval/metrics.h"
 #include "tubecert/eval/sweep.h"
 #include "tubecert/io/simulate_report.h"
@@ -19,13 +20,8 @@ struct TheoremBounds;
 
 namespace tubecert::io {
 
-/// One verdict of `certify` and of the report's check table.
-struct CheckLine {
-  std::string name;    ///< e.g. "sets rmpc_l1: A_K Z ⊕ W ⊆ Z"
-  bool holds = true;
-  bool finding_only = false;  ///< a finding that fails `certify` only with --strict
-  std::string detail;  ///< margin, counts, where it failed
-};
+/// One verdict of `certify` and of the report's check table (eval/checks.h).
+using CheckLine = eval::CheckLine;
 
 /// Everything `tubecert reproduce` computed, by reference (the caller owns it).
 struct Evaluation {

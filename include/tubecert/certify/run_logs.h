@@ -1,5 +1,5 @@
-// A run log certified against a tube model: what `check-run` and `certify --run` share
-// (src/cli/cmd_check_run.cpp; docs/check-run.md).
+// A run log certified against a tube model: what `tubecert check-run` and the run-log lines of
+// certify::certify share (docs/check-run.md).
 #pragma once
 
 #include <optional>
@@ -12,7 +12,7 @@
 #include "tubecert/io/run_log_file.h"
 #include "tubecert/sim/check_run.h"
 
-namespace tubecert::cli {
+namespace tubecert::certify {
 
 struct LoggedRun {
   io::RunLogFile file;
@@ -36,4 +36,4 @@ LoggedRun read_logged_run(const Problem& problem, const std::string& log_path, c
 void certify_logged_run(LoggedRun& run, const Problem& problem, const design::Design& design,
                         const std::vector<design::TubeSets>& sets, const control::ControllerSuite& suite);
 
-}  // namespace tubecert::cli
+}  // namespace tubecert::certify
