@@ -43,6 +43,13 @@ if(TUBECERT_WITH_MPI)
   find_package(MPI COMPONENTS CXX)       # OpenMPI from Debian (libopenmpi-dev); optional
 endif()
 
+# ---- warnings: one set for every target of ours (the library, the program, tests, benchmarks,
+# the Python module); CI builds with TUBECERT_WERROR=ON (.ci/run), so a warning fails it.
+option(TUBECERT_WERROR "Treat compiler warnings as errors" OFF)
+function(tubecert_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra $<$<BOOL:${TUBECERT_WERROR}>:-Werror>)
+endfunction()
+
 # ---- the library: every .cpp under src/ except the CLI and the certify layer --------------
 file(GLOB_RECURSE TUBECERT_SOURCES CONFIGURE_DEPENDS
      "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
@@ -75,7 +82,7 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(tubecert PRIVATE OpenMP::OpenMP_CXX)
   target_compile_definitions(tubecert PRIVATE TUBECERT_HAVE_OPENMP=1)
 endif()
-target_compile_options(tubecert PRIVATE -Wall -Wextra)
+tubecert_warnings(tubecert)
 # GCC 12 warns -Wrestrict inside std::string (a memcpy in char_traits.h reached from operator+
 # and insert, "accessing 9223372036854775809 or more bytes ... may overlap") where the sizes
 # cannot overlap: a false positive of that release's range analysis. Off for GCC 12 only, on the
@@ -103,7 +110,7 @@ target_include_directories(tubecert_proofs_check PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tubecert_proofs_check PUBLIC tubecert PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
-target_compile_options(tubecert_proofs_check PRIVATE -Wall -Wextra)
+tubecert_warnings(tubecert_proofs_check)
 set_target_properties(tubecert_proofs_check PROPERTIES EXPORT_NAME proofs_check POSITION_INDEPENDENT_CODE ON)
 
 # ---- certify: the verdict of every stage, its own library (tubecert::certify) --------------
@@ -114,7 +121,7 @@ add_library(tubecert_certify ${TUBECERT_CERTIFY_SOURCES})
 add_library(tubecert::certify ALIAS tubecert_certify)
 target_include_directories(tubecert_certify PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tubecert_certify PUBLIC tubecert tubecert_proofs_check PRIVATE fmt::fmt)
-target_compile_options(tubecert_certify PRIVATE -Wall -Wextra)
+tubecert_warnings(tubecert_certify)
 set_target_properties(tubecert_certify PROPERTIES EXPORT_NAME certify POSITION_INDEPENDENT_CODE ON)
 
 # ---- the command-line program ----------------------------------------------------------
@@ -129,7 +136,7 @@ if(MPI_CXX_FOUND)
   target_compile_definitions(tubecert_cli PRIVATE TUBECERT_HAVE_MPI=1)
 endif()
 target_link_libraries(tubecert_cli PRIVATE tubecert tubecert_proofs_check tubecert_certify CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
-target_compile_options(tubecert_cli PRIVATE -Wall -Wextra)
+tubecert_warnings(tubecert_cli)
 target_compile_definitions(tubecert_cli PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
 
 # ---- tests: one Boost.Test executable per tests/test_*.cpp ------------------------------

@@ -48,7 +48,7 @@ pybind11_add_module(tubecert_python MODULE ${TUBECERT_PY_SOURCES})
 target_link_libraries(tubecert_python PRIVATE tubecert)
 target_include_directories(tubecert_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(tubecert_python PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
-target_compile_options(tubecert_python PRIVATE -Wall -Wextra)
+tubecert_warnings(tubecert_python)
 set_target_properties(tubecert_python PROPERTIES
   OUTPUT_NAME _tubecert
   LIBRARY_OUTPUT_DIRECTORY "${TUBECERT_PYTHON_PKG}")

@@ -29,8 +29,15 @@ foreach(src ${TUBECERT_TEST_SOURCES})
     endif()
   endif()
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE tubecert tubecert_proofs_check tubecert_test_main fmt::fmt
+  target_link_libraries(${name} PRIVATE tubecert tubecert_proofs_check tubecert_certify tubecert_test_main fmt::fmt
                         nlohmann_json::nlohmann_json yaml-cpp)
+  tubecert_warnings(${name})
+  # The GCC 12 false positive of -Wrestrict inside std::string (CMakeLists.txt) also appears in
+  # tests that build strings with operator+.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+     AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${name} PRIVATE -Wno-restrict)
+  endif()
   target_compile_definitions(${name} PRIVATE
     TUBECERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TUBECERT_CLI="$<TARGET_FILE:tubecert_cli>")
@@ -47,6 +54,7 @@ if(TUBECERT_BUILD_BENCHMARKS)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
     target_link_libraries(${name} PRIVATE tubecert fmt::fmt)
+    tubecert_warnings(${name})
     target_compile_definitions(${name} PRIVATE TUBECERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
   # Exact hull engines compared (lrslib, Normaliz, PPL, CGAL); skipped unless all are installed.
