@@ -248,24 +248,16 @@ QVector h1_c0(const QMatrix& A_m, const QVector& b, const QVector& cbar) {
   return lu.solve(cbar);  // Nᵀ c0 = c̄  ⇔  c0ᵀ N = c̄ᵀ
 }
 
-TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
-  if (opt.gamma0 && !(*opt.gamma0 > 0))
-    throw std::invalid_argument("BoundsOptions::gamma0 must be positive");
-  if (opt.r_inf && !(*opt.r_inf >= 0))
-    throw std::invalid_argument("BoundsOptions::r_inf must be non-negative");
-  TheoremBounds B;
+namespace {
+
+// compute_bounds by equation group: each part fills its fields of B from the problem and the
+// parts before it.
+
+// The loop's transfer functions and their certified ℓ1 norms: G (M10), C (M17), k_g H C (M12),
+// H k_g (C − 1) and H (1 − C k_g) (M18).
+PoleContext loop_norms(const Problem& p, const BoundsOptions& opt, const MatrixXd& Am, const VectorXd& b,
+                       TheoremBounds& B) {
   const int n = static_cast<int>(p.n());
-  const QMatrix Am_q = p.A_m();
-  const MatrixXd Am = to_double(Am_q);
-  const VectorXd b = to_double(p.b);
-  B.A_m = Am;
-
-  // (M4) exactly: k_g = 1 / (cᵀ (I − A_m)⁻¹ b).
-  B.k_g_exact = adaptive::exact_k_g(p);
-  B.k_g = to_double(B.k_g_exact);
-  B.b_l1 = to_double(adaptive::exact_b_l1(p));
-
-  // Transfer functions, as state-space systems.
   const lti::StateSpace H(Am, b, MatrixXd::Identity(n, n), MatrixXd::Zero(n, 1));  // (M4)
   const lti::StateSpace C = filter_system(p.filter);
   const lti::StateSpace one = lti::StateSpace::gain(MatrixXd::Ones(1, 1));
@@ -296,7 +288,15 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
     });
   }
 
-  // (M16): c0 = N⁻ᵀ c̄ makes c0ᵀH(z) = c̄(z)/D(z); then
+  return poles;
+}
+
+// (M16): the norms of H H1 and H1 through c0.
+void h1_norms(const Problem& p, const BoundsOptions& opt, const QMatrix& Am_q, const MatrixXd& Am,
+              const PoleContext& poles, TheoremBounds& B) {
+  const int n = static_cast<int>(p.n());
+  const lti::StateSpace C = filter_system(p.filter);
+  // c0 = N⁻ᵀ c̄ makes c0ᵀH(z) = c̄(z)/D(z); then
   //   H H1 = C(z) · [N_i(z)/c̄(z)]_i · c0ᵀ  and  H1 = C(z) D(z)/c̄(z) · c0ᵀ,
   // so each ℓ1 norm factors as ‖c0‖₁ times the norm of a column (resp. scalar) system.
   {
@@ -326,14 +326,11 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
     B.H1 = in_stage("the l1 norm of H1(z) (M16, M17)", poles, [&] { return two_sided_norm(H1tf, opt, c0_l1); });
   }
 
-  // (M2), (M10) — with the certified upper bound of ‖G‖.
-  B.L_theta = to_double(p.L_theta());
-  B.L_xi = to_double(p.L_xi());
-  B.lambda_theta = B.G.value * B.L_theta;
-  B.lambda_xi = B.G.value * B.L_xi;
-  B.lambda_condition_holds = B.lambda_theta < 1.0;
+}
 
-  // (M11)
+// (M11) the Lyapunov part and ρ_max.
+void lyapunov_terms(const Problem& p, const MatrixXd& Am, const VectorXd& b, const PoleContext& poles, TheoremBounds& B) {
+  const int n = static_cast<int>(p.n());
   const MatrixXd Rl = to_double(p.lyap_R);
   LyapunovPart L = in_stage("the Lyapunov matrix P = A_m^T P A_m + R + I (M11)", poles,
                             [&] { return lyapunov_part(Am, b, Rl); });
@@ -354,7 +351,11 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
     B.rho_max = to_double(Rational(4 * rho));
   }
 
-  // (M12): ‖x_in‖ over the vertices of X, and ‖r‖.
+}
+
+// (M12): the free-response peak ‖x_in‖ over the vertices of X, and ‖r‖.
+void initial_state_terms(const Problem& p, const BoundsOptions& opt, const MatrixXd& Am, const PoleContext& poles,
+                         TheoremBounds& B) {
   B.r_inf = opt.r_inf ? *opt.r_inf : to_double(p.V.max_abs());
   {
     // sup_k ‖A_m^k x0‖∞ is certified by lti::free_response_peak; over a polytope of initial
@@ -381,6 +382,11 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
       }
     }
   }
+}
+
+// (M13)–(M18): c1, c2, Assumption A2, γ0*, the chosen γ0 and the bounds at it.
+void gamma_and_error_bounds(const Problem& p, const BoundsOptions& opt, TheoremBounds& B) {
+  const int n = static_cast<int>(p.n());
   const std::string lambda_fail =
       "lambda_theta = " + std::to_string(B.lambda_theta) + " >= 1: condition (M10) fails";
   if (B.lambda_condition_holds) {
@@ -440,7 +446,10 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
     M.total = absent(why);
   }
 
-  // LQR gains and Riccati matrices for (A_m, b) and (A_m, b_ℓ1).
+}
+
+// The LQR gains and Riccati matrices for (A_m, b) and (A_m, b_ℓ1).
+void lqr_gains(const Problem& p, const MatrixXd& Am, const VectorXd& b, TheoremBounds& B) {
   {
     const MatrixXd Q = to_double(p.Q);
     MatrixXd R(1, 1);
@@ -453,7 +462,13 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
     B.lqr_l1 = lqr(B.b_l1);
   }
 
-  // Sensitivity of γ0* and the (M18) total to the Lyapunov design matrix R.
+}
+
+// The sensitivity of γ0* and of the (M18) total to the Lyapunov design matrix R.
+void lyapunov_sensitivity(const Problem& p, const BoundsOptions& opt, const MatrixXd& Am, const VectorXd& b,
+                          TheoremBounds& B) {
+  const int n = static_cast<int>(p.n());
+  const MatrixXd Rl = to_double(p.lyap_R);
   for (double s : opt.lyapunov_scales) {
     if (!(s > 0)) throw std::invalid_argument("BoundsOptions::lyapunov_scales must be positive");
     LyapunovPart Ls = lyapunov_part(Am, b, s * Rl);
@@ -466,6 +481,40 @@ TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
     }
     B.sensitivity.push_back(row);
   }
+}
+
+}  // namespace
+
+TheoremBounds compute_bounds(const Problem& p, const BoundsOptions& opt) {
+  if (opt.gamma0 && !(*opt.gamma0 > 0))
+    throw std::invalid_argument("BoundsOptions::gamma0 must be positive");
+  if (opt.r_inf && !(*opt.r_inf >= 0))
+    throw std::invalid_argument("BoundsOptions::r_inf must be non-negative");
+  TheoremBounds B;
+  const QMatrix Am_q = p.A_m();
+  const MatrixXd Am = to_double(Am_q);
+  const VectorXd b = to_double(p.b);
+  B.A_m = Am;
+
+  // (M4) exactly: k_g = 1 / (cᵀ (I − A_m)⁻¹ b).
+  B.k_g_exact = adaptive::exact_k_g(p);
+  B.k_g = to_double(B.k_g_exact);
+  B.b_l1 = to_double(adaptive::exact_b_l1(p));
+
+  const PoleContext poles = loop_norms(p, opt, Am, b, B);
+  h1_norms(p, opt, Am_q, Am, poles, B);
+  // (M2), (M10) — with the certified upper bound of ‖G‖.
+  B.L_theta = to_double(p.L_theta());
+  B.L_xi = to_double(p.L_xi());
+  B.lambda_theta = B.G.value * B.L_theta;
+  B.lambda_xi = B.G.value * B.L_xi;
+  B.lambda_condition_holds = B.lambda_theta < 1.0;
+
+  lyapunov_terms(p, Am, b, poles, B);
+  initial_state_terms(p, opt, Am, poles, B);
+  gamma_and_error_bounds(p, opt, B);
+  lqr_gains(p, Am, b, B);
+  lyapunov_sensitivity(p, opt, Am, b, B);
   return B;
 }
 

@@ -35,12 +35,10 @@ std::shared_ptr<const RunFilters> prepare_filters(const ClosedLoopSpec& spec) {
   return f;
 }
 
-ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer, const Eigen::VectorXd& x0) {
-  return run_closed_loop(spec, outer, x0, nullptr);
-}
+namespace {
 
-ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer, const Eigen::VectorXd& x0,
-                              RunLog* log) {
+// The spec's dimensions and the preconditions of a run (std::invalid_argument: a caller's bug).
+void check_spec(const ClosedLoopSpec& spec, const OuterController* outer, const Eigen::VectorXd& x0) {
   const Eigen::Index n = spec.plant.n();
   if (x0.size() != n || spec.k_m.size() != n || spec.X.dim() != n || spec.A.rows() != n || spec.A.cols() != n ||
       spec.B.rows() != n || spec.B.cols() != 1 || spec.Q.rows() != n || spec.Q.cols() != n)
@@ -49,6 +47,77 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
   if (spec.l1 && spec.l1->n() != n) throw std::invalid_argument("run_closed_loop: the l1 design has another n");
   if (spec.tube && !outer) throw std::invalid_argument("run_closed_loop: a tube run needs its RMPC controller");
   if (spec.N < 0) throw std::invalid_argument("run_closed_loop: N must be >= 0");
+}
+
+// The run ends at step k with `viol`; an earlier violation (u(k) ∉ U, v(k) ∉ V) stays the first.
+void end_with(ClosedLoopRun& run, const Violation& viol) {
+  if (!run.violation) run.violation = viol;
+  if (!run.violation_outer) run.violation_outer = viol;
+}
+
+// The record of step k with the decision's QP status (the rest is filled by the caller).
+StepRecord step_record(int k, const Eigen::VectorXd& x, const OuterDecision& dec) {
+  StepRecord s;
+  s.k = k;
+  s.x = x;
+  s.qp_status = dec.qp_status;
+  s.qp_iterations = dec.qp_iterations;
+  return s;
+}
+
+// The outer controller found no input at step k: the run ends there, with the refusal's proof
+// status in the violation.
+void end_at_refusal(ClosedLoopRun& run, RunLog* log, bool full, int k, const Eigen::VectorXd& x,
+                    const OuterDecision& dec) {
+  const Violation viol{k, "QP",
+                       0,
+                       dec.qp_status + (!dec.infeasibility_verified ? ""
+                                        : dec.infeasibility_exact ? " (proven for the tube QP itself)"
+                                                                  : " (proven for the QP as solved)") +
+                           (dec.detail.empty() ? "" : ": " + dec.detail),
+                       dec.infeasibility_verified};
+  end_with(run, viol);
+  if (log) log->notes.push_back("the run ended at k = " + std::to_string(k) + ": QP " + viol.detail);
+  if (full) run.steps.push_back(step_record(k, x, dec));
+}
+
+// Step k into the run log: the inputs, u_a, the plan, the next state.
+void log_step(RunLog& log, int k, double u, double v, const double* u_a, const NominalPlan* plan,
+              const Eigen::VectorXd& x_next) {
+  log.u.push_back(u);
+  log.v.push_back(v);
+  if (u_a) log.u_a.push_back(*u_a);
+  if (plan) {
+    log.xbar.push_back(plan->x0_star);
+    log.vbar.push_back(*plan->v0_star);
+    log.xbar_exact.push_back(plan->x0_star_exact);
+    log.vbar_exact.push_back(plan->x0_star_exact ? plan->v0_star_exact : std::nullopt);
+  }
+  log.k.push_back(k + 1);
+  log.x.push_back(x_next);
+}
+
+// A plan the log cannot hold in the same columns at every step (it should not happen: every
+// step of a tube run has one) leaves the nominal columns out; so do exact columns never filled.
+void finish_log(RunLog& log) {
+  if (log.xbar.size() != log.u.size()) {
+    log.xbar.clear(), log.vbar.clear(), log.xbar_exact.clear(), log.vbar_exact.clear();
+  }
+  bool any = false;
+  for (const auto& q : log.xbar_exact) any = any || q.has_value();
+  if (!any) log.xbar_exact.clear(), log.vbar_exact.clear();
+}
+
+}  // namespace
+
+ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer, const Eigen::VectorXd& x0) {
+  return run_closed_loop(spec, outer, x0, nullptr);
+}
+
+ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer, const Eigen::VectorXd& x0,
+                              RunLog* log) {
+  check_spec(spec, outer, x0);
+  const Eigen::Index n = spec.plant.n();
 
   ClosedLoopRun run;
   run.x0 = x0;
@@ -78,22 +147,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     if (outer) {
       dec = outer->decide(x);
       if (!dec.solved) {
-        Violation viol{k, "QP", 0, dec.qp_status + (!dec.infeasibility_verified ? ""
-                                        : dec.infeasibility_exact ? " (proven for the tube QP itself)"
-                                                                  : " (proven for the QP as solved)") +
-                                       (dec.detail.empty() ? "" : ": " + dec.detail),
-                       dec.infeasibility_verified};
-        if (!run.violation) run.violation = viol;  // an earlier u(k) ∉ U stays the first violation
-        if (!run.violation_outer) run.violation_outer = viol;
-        if (log) log->notes.push_back("the run ended at k = " + std::to_string(k) + ": QP " + viol.detail);
-        if (full) {
-          StepRecord s;
-          s.k = k;
-          s.x = x;
-          s.qp_status = dec.qp_status;
-          s.qp_iterations = dec.qp_iterations;
-          run.steps.push_back(std::move(s));
-        }
+        end_at_refusal(run, log, full, k, x, dec);
         break;
       }
     }
@@ -118,19 +172,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     in.plan = plan ? &*plan : nullptr;
     in.u_a = inner ? &u_a : nullptr;
     const StepVerdicts sv = certifier.step(in);
-    if (log) {
-      log->u.push_back(u);
-      log->v.push_back(v);
-      if (inner) log->u_a.push_back(u_a);
-      if (plan) {
-        log->xbar.push_back(plan->x0_star);
-        log->vbar.push_back(*plan->v0_star);
-        log->xbar_exact.push_back(plan->x0_star_exact);
-        log->vbar_exact.push_back(plan->x0_star_exact ? plan->v0_star_exact : std::nullopt);
-      }
-      log->k.push_back(k + 1);
-      log->x.push_back(x_next);
-    }
+    if (log) log_step(*log, k, u, v, inner ? &u_a : nullptr, plan ? &*plan : nullptr, x_next);
 
     if (!sv.u.holds && u_ok) {
       u_ok = false;
@@ -141,13 +183,9 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
       run.violation_outer = Violation{k, kCertVinV, -sv.v.margin, sv.v.where()};
     }
     if (full) {
-      StepRecord s;
-      s.k = k;
-      s.x = x;
+      StepRecord s = step_record(k, x, dec);
       s.u = u;
       s.v = v;
-      s.qp_status = dec.qp_status;
-      s.qp_iterations = dec.qp_iterations;
       s.has_plan = dec.has_plan;
       s.x0_star = dec.x0_star;
       s.predicted = std::move(dec.predicted);
@@ -156,15 +194,11 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     }
     run.x.push_back(x_next);
     if (!sv.finite_next) {
-      const Violation viol{k, "x(k+1) ∈ X", INFINITY, "a non-finite state"};
-      if (!run.violation) run.violation = viol;
-      if (!run.violation_outer) run.violation_outer = viol;
+      end_with(run, Violation{k, "x(k+1) ∈ X", INFINITY, "a non-finite state"});
       break;
     }
     if (!sv.x_next.holds) {
-      const Violation viol{k, "x(k+1) ∈ X", -sv.x_next.margin, sv.x_next.where()};
-      if (!run.violation) run.violation = viol;
-      if (!run.violation_outer) run.violation_outer = viol;
+      end_with(run, Violation{k, "x(k+1) ∈ X", -sv.x_next.margin, sv.x_next.where()});
       break;
     }
     if (k + 1 == spec.N) run.completed = true;
@@ -174,16 +208,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
   run.feasible_outer = run.completed && !run.violation_outer;
   if (run.completed) run.final_error = run.x.back().norm();
   run.certificates = certifier.take();
-  // A plan the log cannot hold in the same columns at every step (it should not happen: every
-  // step of a tube run has one) leaves the nominal columns out.
-  if (log && log->xbar.size() != log->u.size()) {
-    log->xbar.clear(), log->vbar.clear(), log->xbar_exact.clear(), log->vbar_exact.clear();
-  }
-  if (log) {
-    bool any = false;
-    for (const auto& q : log->xbar_exact) any = any || q.has_value();
-    if (!any) log->xbar_exact.clear(), log->vbar_exact.clear();
-  }
+  if (log) finish_log(*log);
   return run;
 }
 
