@@ -170,7 +170,7 @@ BOOST_AUTO_TEST_CASE(the_envelope_has_the_same_names_and_types_everywhere) {
     BOOST_TEST_CONTEXT(part) {
       BOOST_REQUIRE(rep[part].is_object());
       BOOST_TEST(rep[part]["command"] == command);
-      for (const std::string& key : {"problem", "problem_file", "tubecert_version"}) BOOST_TEST(rep[part][key] == rep[key]);
+      for (const char* key : {"problem", "problem_file", "tubecert_version"}) BOOST_TEST(rep[part][key] == rep[key]);
     }
   }
   // merge reports the unsplit sweep, byte for byte.
@@ -195,7 +195,7 @@ BOOST_AUTO_TEST_CASE(every_schema_requires_the_envelope) {
         BOOST_TEST(required, key);
       }
       BOOST_TEST(s["properties"]["command"]["const"] == command);
-      for (const std::string& key : {"problem", "problem_file", "tubecert_version"})
+      for (const std::string key : {"problem", "problem_file", "tubecert_version"})
         BOOST_TEST(s["properties"][key]["$ref"] == "common.schema.json#/definitions/" + key);
       BOOST_TEST(s["properties"].size() >= s["required"].size());
     }
@@ -349,7 +349,7 @@ BOOST_AUTO_TEST_CASE(a_dropped_key_or_a_changed_type_fails_validation) {
       t.change(j);
       const fs::path f = dir / (t.output + ".json");
       write(f, j);
-      for (const std::string& resolver : {"", "refresolver"}) {
+      for (const std::string resolver : {"", "refresolver"}) {
         const CliRun v = validate(o.schema, f, resolver);
         BOOST_TEST(v.status == 1, "resolver '" << resolver << "': " << v.out);
         BOOST_TEST(v.out.find(t.expected) != std::string::npos, "resolver '" << resolver << "': " << v.out);
