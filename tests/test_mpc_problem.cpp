@@ -287,6 +287,9 @@ BOOST_AUTO_TEST_CASE(every_row_is_a_set_row_on_the_trajectory) {
               BOOST_TEST_REQUIRE(c.Zrows.has_value());
               direct = set_row_value(*c.Zrows, o.set_row, x - xbar0);
               break;
+            case RowOrigin::Kind::Mixed:  // the cases here have no mixed (plant-input) rows
+              BOOST_FAIL("row " << r << ": a mixed row in a case without the plant input in the tube");
+              break;
           }
           BOOST_TEST(std::abs(slack(r) - direct) <= 1e-12 * std::max(1.0, X.cwiseAbs().maxCoeff()),
                      "row " << r << " (stage " << o.stage << ", set row " << o.set_row << "): " << slack(r)
