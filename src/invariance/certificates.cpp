@@ -3,12 +3,15 @@
 
 #include "tubecert/geometry/polytope_text.h"
 
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "invariance/elimination.h"
 #include "tubecert/exact/affine_rows.h"
+#include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/geometry/lp.h"
 #include "tubecert/invariance/mrpi.h"
 #include "tubecert/limits.h"
@@ -48,6 +51,42 @@ Certificate vacuous(std::string name) {
 Certificate outer_empty(std::string name, const std::string& label) {
   return {std::move(name), false, Rational(-1), label + " is empty but the inner set is not"};
 }
+
+// The rows of P tight at its vertices, decided exactly: each slack b_i − a_iᵀv is evaluated in
+// double with the proven bound of FilteredRows (geometry/filtered_rows.h: the rows and the vertex
+// rounded to nearest, |v − ṽ| <= 2u|ṽ| + floor), and only a slack the bound cannot separate
+// from 0 is evaluated exactly. So the result is exactly {i : a_iᵀv = b_i}, as comparing every
+// product in rationals would give (a slow-pole K_H has hundreds of facets and vertices with
+// rationals of thousands of bits: those comparisons were most of `sets` on the pendulum).
+class TightRows {
+ public:
+  explicit TightRows(const Polytope& P)
+      : P_(P), A_(P.A_double()), absA_(A_.cwiseAbs()), b_(P.b_double()), V_(P.vertices_double()) {}
+
+  // The indices i with a_iᵀv = b_i for vertex k of P (v = P.vertices().row(k)).
+  std::vector<Eigen::Index> at(Eigen::Index k) const {
+    const Eigen::Index n = A_.cols();
+    const double c = 2.0 * static_cast<double>(n + 4) * kUnitRoundoff;
+    const double floor = static_cast<double>(n + 1) * kUnderflowFloor;
+    const Eigen::VectorXd y = V_.row(k).transpose();
+    const Eigen::VectorXd ay = y.cwiseAbs();
+    const Eigen::VectorXd r = ay * (2 * kUnitRoundoff) + Eigen::VectorXd::Constant(n, kUnderflowFloor);
+    std::vector<Eigen::Index> tight;
+    for (Eigen::Index i = 0; i < A_.rows(); ++i) {
+      const double s = b_(i) - A_.row(i).dot(y);
+      const double e = c * (std::abs(b_(i)) + absA_.row(i).dot(ay)) + floor + (1 + c) * absA_.row(i).dot(r);
+      if (std::isfinite(s) && std::isfinite(e) && std::abs(s) > e) continue;  // proven not 0
+      if (P_.A().row(i).dot(P_.vertices().row(k)) == P_.b()(i)) tight.push_back(i);
+    }
+    return tight;
+  }
+
+ private:
+  const Polytope& P_;
+  Eigen::MatrixXd A_, absA_;
+  Eigen::VectorXd b_;
+  Eigen::MatrixXd V_;
+};
 
 }  // namespace
 
@@ -291,7 +330,7 @@ Certificate certify_subset_of_sum(std::string name, const Polytope& P, const Pol
   bool first = true;
   const QMatrix& V = P.vertices();
   const QMatrix& PA = P.A();
-  const QVector& Pb = P.b();
+  const TightRows tight(P);
   for (Eigen::Index k = 0; k < V.rows(); ++k) {
     check_clock(c.name, "vertex", k, V.rows());
     const QVector v = V.row(k).transpose();
@@ -300,8 +339,7 @@ Certificate certify_subset_of_sum(std::string name, const Polytope& P, const Pol
     // the LP below would give exactly t* = 0 (every split of a boundary point of the sum
     // has its parts on the boundaries of Q1 and Q2). Otherwise the LP decides.
     QVector dir = QVector::Zero(n);
-    for (Eigen::Index i = 0; i < PA.rows(); ++i)
-      if (PA.row(i).dot(v.transpose()) == Pb(i)) dir += PA.row(i).transpose();
+    for (Eigen::Index i : tight.at(k)) dir += PA.row(i).transpose();
     if (!dir.isZero()) {
       const QVector q1 = Q1.support_vertex(dir);
       const QVector q2 = Q2.support_vertex(dir);
