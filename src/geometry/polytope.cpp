@@ -612,8 +612,11 @@ Rational Polytope::volume() const {
   const Eigen::Index n = dim();
   if (n == 0 || !is_full_dimensional()) return 0;
   if (n == 1) return impl_->V(1, 0) - impl_->V(0, 0);
-  if (n == 2) return pl::twice_area(impl_->poly) / 2;
-  return geometry_detail::volume_nd(vertices(), A(), b());
+  Impl& I = *impl_;
+  std::call_once(I.vol_once, [&] {
+    I.volume = n == 2 ? pl::twice_area(I.poly) / 2 : geometry_detail::volume_nd(vertices(), A(), b());
+  });
+  return I.volume;
 }
 
 std::pair<QVector, QVector> Polytope::bounding_box() const {

@@ -48,6 +48,11 @@ struct Polytope::Impl {
   std::vector<mpz_class> hv_X, hv_W;
   void ensure_homogeneous_vertices();
 
+  // The volume, computed on first use (Polytope::volume): the reports ask for it more than once
+  // per set, and in 2-D with long rationals one evaluation costs milliseconds.
+  std::once_flag vol_once;
+  Rational volume;
+
   // n >= 3 from points: the extreme points found by the certified hull (set by compute_h).
   bool has_hull_vertices = false;
   QMatrix hull_vertices;

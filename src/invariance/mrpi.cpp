@@ -123,7 +123,13 @@ Polytope mrpi_partial_sum(const QMatrix& A_K, const Polytope& W, int s, bool red
     if (time_limit_reached()) check_time_limit("the mRPI sum (M20) at term " + std::to_string(i) + " of " + std::to_string(s));
     P = (A_K * P).eval();
     F = F.minkowski_sum(W.linear_map(P));
-    if (reduce) F = F.remove_redundancy();
+    // In 2-D the canonical polygon (its vertices) is the reduced form the next sum works on; its
+    // rows are left until someone asks for them (each step's rows cost exact divisions of
+    // rationals that grow with i: most of the mRPI stage of a slow pole).
+    if (reduce) {
+      if (F.dim() == 2) (void)F.vertices();
+      else F = F.remove_redundancy();
+    }
   }
   return F;
 }
