@@ -6,6 +6,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <random>
+#include <thread>
 
 #include "test_polytope_util.h"
 #include "tubecert/geometry/zonotope_rows.h"
@@ -113,4 +114,36 @@ BOOST_AUTO_TEST_CASE(flat_zonotopes_and_the_facet_limit) {
   set_size_limits(l);
   BOOST_CHECK_NO_THROW(ZonotopeSumRows{z});
   set_size_limits(SizeLimits{});
+}
+
+BOOST_AUTO_TEST_CASE(the_cached_exact_rows_give_the_same_verdicts_in_copies_and_threads) {
+  // Points on the boundary of P ⊕ Z leave their tight rows to the exact test; those rows' exact
+  // normals and supports are computed once and kept. A copy shares them, two threads may fill
+  // them at once, and every answer equals that of a fresh object (whose cache is empty).
+  std::mt19937 rng(15);
+  const Zonotope z = random_zonotope(rng, 4, 6);
+  const Polytope P = random_full_polytope(rng, 4, 8);
+  const ZonotopeSumRows rows(P, z);
+  const Polytope K = P.minkowski_sum(z.to_polytope());
+  std::vector<QVector> pts;
+  for (Eigen::Index i = 0; i < K.vertices().rows() && pts.size() < 12; ++i) pts.push_back(K.vertices().row(i).transpose());
+  for (const QVector& p : probe_points(rng, K, K.interior_point())) pts.push_back(p);
+  std::vector<Rational> fresh;
+  for (const QVector& y : pts) fresh.push_back(*ZonotopeSumRows(P, z).decide(y, true).exact_margin);
+  const ZonotopeSumRows copy = rows;
+  std::vector<Rational> a(pts.size()), b(pts.size());
+  std::thread t1([&] {
+    for (std::size_t i = 0; i < pts.size(); ++i) a[i] = *rows.decide(pts[i], true).exact_margin;
+  });
+  std::thread t2([&] {
+    for (std::size_t i = pts.size(); i-- > 0;) b[i] = *copy.decide(pts[i], true).exact_margin;
+  });
+  t1.join();
+  t2.join();
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    BOOST_TEST((a[i] == fresh[i]));
+    BOOST_TEST((b[i] == fresh[i]));
+    BOOST_TEST((*rows.decide(pts[i], true).exact_margin == fresh[i]));  // from the filled cache
+  }
+  BOOST_TEST((fresh[0] == 0));  // a vertex of the sum: on its boundary
 }

@@ -271,10 +271,16 @@ std::vector<mpz_class> ZonotopeSumRows::exact_normal(std::int64_t row) const {
   return a;
 }
 
-Rational ZonotopeSumRows::row_margin(std::int64_t row, const QVector& y) const {
-  if (row < 0 || row >= rows()) throw std::out_of_range("ZonotopeSumRows::row_margin: no such row");
-  if (y.size() != n_) throw std::invalid_argument("ZonotopeSumRows::row_margin: y has the wrong size");
-  const std::vector<mpz_class> a = exact_normal(row);
+const ZonotopeSumRows::ExactRow& ZonotopeSumRows::exact_row(std::int64_t row) const {
+  {
+    std::lock_guard<std::mutex> lock(cache_->mutex);
+    if (cache_->rows.size() != static_cast<std::size_t>(rows())) cache_->rows.resize(static_cast<std::size_t>(rows()));
+    if (const ExactRow* e = cache_->rows[static_cast<std::size_t>(row)].get()) return *e;
+  }
+  // Computed outside the lock (two threads may both compute a row; the first stored is kept).
+  auto e = std::make_unique<ExactRow>();
+  e->a = exact_normal(row);
+  const std::vector<mpz_class>& a = e->a;
   auto dot = [&](const auto& v) {
     Rational s = 0;
     for (Eigen::Index k = 0; k < n_; ++k) s += v(k) * Rational(a[static_cast<std::size_t>(k)]);
@@ -297,9 +303,22 @@ Rational ZonotopeSumRows::row_margin(std::int64_t row, const QVector& y) const {
     for (Eigen::Index j = 1; j < V_.rows(); ++j) best = std::max(best, Rational(dot(V_.row(j).transpose())));
     h += best;
   }
-  mpz_class norm = 0;
-  for (const mpz_class& x : a) norm = std::max(norm, mpz_class(abs(x)));
-  return (h - dot(y)) / Rational(norm);
+  e->h = std::move(h);
+  e->norm = 0;
+  for (const mpz_class& x : a) e->norm = std::max(e->norm, mpz_class(abs(x)));
+  std::lock_guard<std::mutex> lock(cache_->mutex);
+  std::unique_ptr<ExactRow>& slot = cache_->rows[static_cast<std::size_t>(row)];
+  if (!slot) slot = std::move(e);
+  return *slot;
+}
+
+Rational ZonotopeSumRows::row_margin(std::int64_t row, const QVector& y) const {
+  if (row < 0 || row >= rows()) throw std::out_of_range("ZonotopeSumRows::row_margin: no such row");
+  if (y.size() != n_) throw std::invalid_argument("ZonotopeSumRows::row_margin: y has the wrong size");
+  const ExactRow& e = exact_row(row);
+  Rational ay = 0;
+  for (Eigen::Index k = 0; k < n_; ++k) ay += y(k) * Rational(e.a[static_cast<std::size_t>(k)]);
+  return (e.h - ay) / Rational(e.norm);
 }
 
 ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, const Eigen::VectorXd& r,

@@ -33,6 +33,8 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -86,6 +88,21 @@ class ZonotopeSumRows {
   // facet limit, which throws LimitError instead).
   bool build(const Polytope* P, const Zonotope& Z, std::int64_t max_rows = -1);
   std::vector<mpz_class> exact_normal(std::int64_t row) const;
+  // The exact data of one row: the normal a (integers), h(a) and ‖a‖∞.
+  struct ExactRow {
+    std::vector<mpz_class> a;
+    Rational h;
+    mpz_class norm;
+  };
+  // Row `row`'s exact data, computed on first use and kept (a point on the boundary leaves the
+  // same tight rows to the exact test again and again: a grid on X's faces, every step of a run
+  // along a face). Thread-safe; copies of this object share the cache (the rows are the same).
+  const ExactRow& exact_row(std::int64_t row) const;
+  struct ExactCache {
+    std::mutex mutex;
+    std::vector<std::unique_ptr<ExactRow>> rows;
+  };
+  std::shared_ptr<ExactCache> cache_ = std::make_shared<ExactCache>();
 
   Eigen::Index n_ = 0;
   // Exact data: directions as integer columns (normals only), Z's centre and generators, P's vertices.
