@@ -43,9 +43,10 @@ set(TUBECERT_PYTHON_PKG "${TUBECERT_PYTHON_DIR}/tubecert")
 
 file(GLOB TUBECERT_PY_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
 pybind11_add_module(tubecert_python MODULE ${TUBECERT_PY_SOURCES})
-# The static library is compiled with -fPIC (POSITION_INDEPENDENT_CODE ON in the top
-# CMakeLists.txt), so it links into this shared module.
-target_link_libraries(tubecert_python PRIVATE tubecert)
+# The static libraries are compiled with -fPIC (POSITION_INDEPENDENT_CODE ON in the top
+# CMakeLists.txt), so they link into this shared module. tubecert::certify (certify.cpp) brings
+# tubecert::proofs_check and tubecert with it.
+target_link_libraries(tubecert_python PRIVATE tubecert::certify tubecert)
 target_include_directories(tubecert_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(tubecert_python PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
 tubecert_warnings(tubecert_python)

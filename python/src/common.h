@@ -18,6 +18,8 @@
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/design.h"
 #include "tubecert/design/tube_sets.h"
+#include "tubecert/eval/metrics.h"
+#include "tubecert/eval/sweep.h"
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/rational.h"
 #include "tubecert/geometry/zonotope.h"
@@ -91,8 +93,17 @@ struct SetsHolder {
   std::array<std::shared_ptr<MemberCache>, 2> K_H_member{std::make_shared<MemberCache>(), std::make_shared<MemberCache>()};
 };
 
+// ---- the sweep's results (sim.cpp; also certify.cpp) ------------------------------------------
+
+/// The metrics with the keys of `sweep --json` (each K_{N,δ} as a Set).
+py::dict metrics_dict(const eval::Metrics& m, const eval::Grid& grid);
+/// A sweep as tubecert.sweep returns it (before the Record): grid_step, n_grid, qp_count,
+/// points, per-controller arrays under runs, and metrics when given.
+py::dict sweep_dict(const eval::SweepResult& r, const eval::Grid& grid, const eval::Metrics* metrics);
+
 void init_problem(py::module_& m);
 void init_sets(py::module_& m);
 void init_sim(py::module_& m);
+void init_certify(py::module_& m);
 
 }  // namespace tubecert::python

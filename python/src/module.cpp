@@ -1,5 +1,5 @@
 // The module tubecert._tubecert: conversions, the exception classes, and the registration of
-// every part (problem.cpp, sets.cpp, sim.cpp). docs/python.md describes the Python API.
+// every part (problem.cpp, sets.cpp, sim.cpp, certify.cpp). docs/python.md describes the Python API.
 #include <cmath>
 #include <limits>
 #include <string>
@@ -203,4 +203,5 @@ PYBIND11_MODULE(_tubecert, m) {
   tubecert::python::init_problem(m);
   tubecert::python::init_sets(m);
   tubecert::python::init_sim(m);
+  tubecert::python::init_certify(m);
 }

@@ -7,6 +7,8 @@
 #include "tubecert/io/bounds_report.h"
 #include "tubecert/io/disturbance_report.h"
 #include "tubecert/io/problem_file.h"
+#include "tubecert/io/run_log_file.h"
+#include "tubecert/io/user_number.h"
 
 namespace tubecert::python {
 namespace {
@@ -35,9 +37,19 @@ py::dict halfspace_dict(const HalfspaceSet& s) {
   return d;
 }
 
+/// plant.sample_time of a Problem object: the library keeps it out of the Problem (only
+/// check-run reads it), so load and from_dict store it in the object's __dict__ as
+/// "_sample_time" (a Fraction, or absent).
+py::object sample_time_of(py::handle self) {
+  py::object d = py::reinterpret_borrow<py::object>(self).attr("__dict__");
+  if (d.contains("_sample_time")) return d["_sample_time"];
+  return py::none();
+}
+
 /// The problem as a dict with the problem file's keys (docs/problem-file.md), every number an
 /// exact fractions.Fraction (integers: int). Problem.from_dict reads it back to the same problem.
-py::dict problem_dict(const Problem& p) {
+py::dict problem_dict(py::object self) {
+  const Problem& p = self.cast<const Problem&>();
   py::dict d;
   d["name"] = p.name;
   py::dict plant;
@@ -45,6 +57,8 @@ py::dict problem_dict(const Problem& p) {
   plant["b"] = fraction_list(p.b);
   plant["c"] = fraction_list(p.c);
   plant["k_m"] = fraction_list(p.k_m);
+  py::object ts = sample_time_of(self);
+  if (!ts.is_none()) plant["sample_time"] = ts;
   d["plant"] = plant;
   py::dict constraints;
   constraints["X"] = halfspace_dict(p.X);
@@ -118,7 +132,8 @@ PySet make_set(const Polytope& P, std::string name) {
 void init_problem(py::module_& m) {
   py::class_<Problem, ProblemPtr>(m, "Problem",
                                   "A validated problem (docs/problem-file.md), exact. tubecert.load(path) or "
-                                  "Problem.from_dict(d) make one; to_dict() gives its keys back.")
+                                  "Problem.from_dict(d) make one; to_dict() gives its keys back.",
+                                  py::dynamic_attr())
       .def_readonly("name", &Problem::name)
       .def_readonly("source_file", &Problem::source_file)
       .def_property_readonly("n", [](const Problem& p) { return p.n(); }, "State dimension.")
@@ -137,6 +152,8 @@ void init_problem(py::module_& m) {
       .def_property_readonly("X",
                              [](const Problem& p) { return make_set(design::to_polytope(p.X), "X"); },
                              "The state constraint X as a set.")
+      .def_property_readonly("sample_time", [](py::object self) { return sample_time_of(self); },
+                             "plant.sample_time as a Fraction (seconds), None when the file or dict has none.")
       .def("to_dict", &problem_dict,
            "The problem file's keys with every number an exact fractions.Fraction (integers as int); "
            "Problem.from_dict reads it back. Defaults are written out.")
@@ -148,10 +165,26 @@ void init_problem(py::module_& m) {
   m.def(
       "load",
       [](const std::string& path) {
-        py::gil_scoped_release release;
-        return std::make_shared<Problem>(io::load_problem(path));
+        ProblemPtr p;
+        std::optional<Rational> ts;
+        {
+          py::gil_scoped_release release;
+          p = std::make_shared<Problem>(io::load_problem(path));
+          ts = io::read_sample_time(path);  // a file load_problem accepted: a valid number or none
+        }
+        py::object o = py::cast(p);
+        if (ts) o.attr("_sample_time") = to_fraction(*ts);
+        return o;
       },
       py::arg("path"), "Reads and validates a problem file (YAML). Raises tubecert.InputError.");
+  m.def(
+      "_user_number",
+      [](const std::string& text) {
+        const io::UserNumber u = io::read_user_number(text);
+        if (!u.value) throw py::value_error("expected " + u.expected + ", got \"" + text + "\"");
+        return to_fraction(*u.value);
+      },
+      py::arg("text"), "A number as a problem file reads it (\"0.1\" is 1/10).");
   m.def(
       "_parse_problem",
       [](const std::string& text, const std::string& file) {
@@ -231,8 +264,17 @@ void init_problem(py::module_& m) {
       .def("__repr__", [](const design::TubeModel& t) { return "<tubecert.TubeModel " + t.key + ">"; });
 
   py::class_<design::Design, DesignPtr>(m, "Design",
-                                        "Everything a problem implies before any set is computed (design/design.h).")
-      .def_property_readonly("problem", [](const design::Design& d) { return std::make_shared<Problem>(d.problem); })
+                                        "Everything a problem implies before any set is computed (design/design.h).",
+                                        py::dynamic_attr())
+      .def_property_readonly(
+          "problem",
+          [](py::object self) -> py::object {
+            // The Problem the design was made from (kept by design() and certify()), else a copy.
+            py::object d = self.attr("__dict__");
+            if (d.contains("_problem")) return d["_problem"];
+            return py::cast(std::make_shared<Problem>(self.cast<const design::Design&>().problem));
+          },
+          "The Problem the design was made from.")
       .def_property_readonly("k_g", [](const design::Design& d) { return to_double(d.k_g); })
       .def_property_readonly("k_g_exact", [](const design::Design& d) { return to_fraction(d.k_g); })
       .def_property_readonly("b_l1", [](const design::Design& d) { return qarray(d.b_l1); })
@@ -247,12 +289,19 @@ void init_problem(py::module_& m) {
 
   m.def(
       "design",
-      [](const Problem& p, bool plant_input_in_tube, int gain_significant_bits) {
+      [](ProblemPtr problem, bool plant_input_in_tube, int gain_significant_bits) {
+        const Problem& p = *problem;
         design::DesignOptions o;
         o.plant_input_in_tube = plant_input_in_tube;
         o.gain_significant_bits = gain_significant_bits;
-        py::gil_scoped_release release;
-        return std::make_shared<design::Design>(design::make_design(p, o));
+        DesignPtr d;
+        {
+          py::gil_scoped_release release;
+          d = std::make_shared<design::Design>(design::make_design(p, o));
+        }
+        py::object out = py::cast(d);
+        out.attr("_problem") = py::cast(problem);  // the caller's object (the registered instance)
+        return out;
       },
       py::arg("problem"), py::arg("plant_input_in_tube") = true,
       py::arg("gain_significant_bits") = design::DesignOptions{}.gain_significant_bits,

@@ -40,7 +40,7 @@ QVector point_arg(py::handle x, Eigen::Index n, const char* what) { return to_qv
 py::object certificate_list(const std::vector<Certificate>& certs) {
   py::list l;
   for (const Certificate& c : certs) l.append(py::cast(c));
-  return std::move(l);
+  return l;
 }
 
 }  // namespace
@@ -123,6 +123,19 @@ void init_sets(py::module_& m) {
                              [](const PyZonotope& z) { return array(Eigen::MatrixXd(to_double(z.Z.generators()))); },
                              "(n, num_generators) float64, one column per generator.")
       .def_property_readonly("num_generators", [](const PyZonotope& z) { return z.Z.num_generators(); })
+      .def(
+          "bounding_box",
+          [](const PyZonotope& z) {
+            Eigen::VectorXd lo(z.Z.dim()), hi(z.Z.dim());
+            for (Eigen::Index j = 0; j < z.Z.dim(); ++j) {
+              QVector e = QVector::Zero(z.Z.dim());
+              e(j) = 1;
+              hi(j) = to_double(z.Z.support(e));
+              lo(j) = -to_double(z.Z.support(QVector(-e)));
+            }
+            return py::make_tuple(array(lo), array(hi));
+          },
+          "(lo, hi) float64 arrays: the exact supports along ±e_j, rounded to nearest (the JSON's bounding_box).")
       .def_property_readonly("volume", [](const PyZonotope&) { return py::none(); },
                              "None, as in the CLI's JSON (the exact volume sums a term per n generators).")
       .def("exact",
@@ -235,6 +248,27 @@ void init_sets(py::module_& m) {
             return v.holder->K_H_member[v.index]->contains(*v.s().Z_zonotope, &v.s().K_bar.back(), q);
           },
           py::arg("x"), "x ∈ K_H = K̄_H ⊕ Z, exact (in every dimension).")
+      .def(
+          "K_H_bounding_box",
+          [](const ModelView& v) -> py::object {
+            if (!v.t().fits() || v.s().K_bar.empty() || v.s().K_bar.back().is_empty()) return py::none();
+            const SetBundle& b = v.s();
+            const Eigen::Index n = b.X_bar.dim();
+            Eigen::VectorXd lo(n), hi(n);
+            {
+              py::gil_scoped_release release;
+              for (Eigen::Index j = 0; j < n; ++j) {
+                QVector e = QVector::Zero(n);
+                e(j) = 1;
+                const QVector f = -e;
+                hi(j) = to_double(Rational(b.K_bar.back().support(e) + b.Z_support(e)));
+                lo(j) = -to_double(Rational(b.K_bar.back().support(f) + b.Z_support(f)));
+              }
+            }
+            return py::make_tuple(array(lo), array(hi));
+          },
+          "(lo, hi) float64 arrays of K_H = K̄_H ⊕ Z in every dimension (exact supports rounded to nearest: "
+          "the JSON's K_H.bounding_box for n >= 3); None when the tube does not fit or K_H is empty.")
       .def_property_readonly("mrpi", [](const ModelView& v) -> py::object {
         if (!v.t().fits()) return py::none();
         const MrpiResult& r = v.s().mrpi;
@@ -244,7 +278,7 @@ void init_sets(py::module_& m) {
         d["epsilon"] = to_double(r.epsilon);
         d["M"] = to_double(r.M);
         d["achieved_precision"] = to_double(r.achieved_precision);
-        return std::move(d);
+        return d;
       })
       .def_property_readonly("certificates", [](const ModelView& v) { return certificate_list(v.s().certificates); })
       .def_property_readonly("all_certificates_hold", [](const ModelView& v) {
@@ -311,6 +345,7 @@ void init_sets(py::module_& m) {
         return h;
       },
       py::arg("design"), py::arg("explicit") = false,
+      py::keep_alive<0, 1>(),  // sets.design is the caller's Design (with its problem)
       "The exact sets of both models with their certificates (the CLI's `sets`). A model whose tube does not "
       "fit is a result (fits False, failure), not an exception.");
 }

@@ -50,7 +50,7 @@ py::object violation(const std::optional<sim::Violation>& v) {
   d["amount"] = v->amount;
   d["detail"] = v->detail;
   d["proven"] = v->proven;
-  return std::move(d);
+  return d;
 }
 
 PyRun run_one(const SetsHolder& h, const std::string& name, py::handle x0) {
@@ -96,6 +96,8 @@ py::list grid_points(const eval::Grid& grid, const std::vector<std::int64_t>& id
   return l;
 }
 
+}  // namespace
+
 py::dict metrics_dict(const eval::Metrics& m, const eval::Grid& grid) {
   py::dict d;
   d["planar"] = m.planar;
@@ -105,6 +107,20 @@ py::dict metrics_dict(const eval::Metrics& m, const eval::Grid& grid) {
   kh["RMPC"] = m.area_K_H_rmpc;
   kh["RMPC-L1"] = m.area_K_H_rmpc_l1;
   d["K_H_area"] = kh;
+  // K_H's volume proven in [lo, hi] when it is an n-D sum (K̄_H ⊕ Z, n >= 3) and not exact.
+  auto enclosure = [](const std::optional<eval::Metrics::VolumeEnclosure>& b) -> py::object {
+    if (!b) return py::none();
+    py::dict e;
+    e["lo"] = b->lo;
+    e["hi"] = b->hi;
+    e["method"] = b->method;
+    return e;
+  };
+  py::dict khb;
+  khb["RMPC"] = enclosure(m.K_H_bounds_rmpc);
+  khb["RMPC-L1"] = enclosure(m.K_H_bounds_rmpc_l1);
+  d["K_H_area_bounds"] = khb;
+  d["ball_sides"] = m.ball_sides;
   py::dict cs;
   for (const eval::ControllerMetrics& c : m.controllers) {
     py::dict e;
@@ -156,7 +172,51 @@ py::dict metrics_dict(const eval::Metrics& m, const eval::Grid& grid) {
   return d;
 }
 
-}  // namespace
+py::dict sweep_dict(const eval::SweepResult& r, const eval::Grid& grid, const eval::Metrics* metrics) {
+  py::dict out;
+  out["grid_step"] = to_double(r.grid_step);
+  out["grid_step_exact"] = to_fraction(r.grid_step);
+  out["n_grid"] = r.n_grid;
+  out["qp_count"] = r.qp_count;
+  out["points"] = array(grid.points);
+  py::dict per;
+  for (const eval::ControllerSweep& c : r.controllers) {
+    const std::size_t np = c.points.size();
+    py::array_t<bool> feas(np), feas_o(np), certs(np);
+    py::array_t<double> cost(np), cost_o(np), ferr(np);
+    py::array_t<std::int64_t> steps(np), fstep(np);
+    py::list failure, failed_cert;
+    for (std::size_t i = 0; i < np; ++i) {
+      const eval::PointOutcome& o = c.points[i];
+      const auto j = static_cast<py::ssize_t>(i);
+      feas.mutable_at(j) = o.feasible;
+      feas_o.mutable_at(j) = o.feasible_outer;
+      certs.mutable_at(j) = o.certificates_hold;
+      cost.mutable_at(j) = o.cost;
+      cost_o.mutable_at(j) = o.cost_outer;
+      ferr.mutable_at(j) = o.final_error;
+      steps.mutable_at(j) = o.steps;
+      fstep.mutable_at(j) = o.failure_step;
+      failure.append(o.failure);
+      failed_cert.append(o.failed_certificate);
+    }
+    py::dict e;
+    e["feasible"] = feas;
+    e["feasible_outer"] = feas_o;
+    e["cost"] = cost;
+    e["cost_outer"] = cost_o;
+    e["final_error"] = ferr;
+    e["steps"] = steps;
+    e["failure"] = failure;
+    e["failure_step"] = fstep;
+    e["certificates_hold"] = certs;
+    e["failed_certificate"] = failed_cert;
+    per[control::name(c.kind)] = e;
+  }
+  out["runs"] = per;
+  if (metrics) out["metrics"] = metrics_dict(*metrics, grid);
+  return out;
+}
 
 void init_sim(py::module_& m) {
   py::class_<sim::RunCertificate>(m, "RunCertificate",
@@ -240,7 +300,7 @@ void init_sim(py::module_& m) {
         if (controller.is_none() || (py::isinstance<py::str>(controller) && (py::str(controller).cast<std::string>() == "all"))) {
           py::dict out;
           for (control::ControllerKind k : control::kAllControllers) out[control::name(k)] = run_one(*sets, control::name(k), x0);
-          return std::move(out);
+          return out;
         }
         if (py::isinstance<py::str>(controller)) return py::cast(run_one(*sets, controller.cast<std::string>(), x0));
         py::dict out;
@@ -249,7 +309,7 @@ void init_sim(py::module_& m) {
           PyRun r = run_one(*sets, name, x0);
           out[py::str(r.controller)] = std::move(r);
         }
-        return std::move(out);
+        return out;
       },
       py::arg("sets"), py::arg("controller") = "all", py::arg("x0") = py::none(),
       "Closed-loop runs (the CLI's `simulate`): controller a name (a Run), a list of names or 'all' (a dict "
@@ -302,48 +362,7 @@ void init_sim(py::module_& m) {
           r = count == 1 ? std::move(parts.front()) : eval::merge_shards(std::move(parts));
           metrics = eval::compute_metrics(r, grid, h->sets, p);
         }
-        py::dict out;
-        out["grid_step"] = to_double(r.grid_step);
-        out["grid_step_exact"] = to_fraction(r.grid_step);
-        out["n_grid"] = r.n_grid;
-        out["qp_count"] = r.qp_count;
-        out["points"] = array(grid.points);
-        py::dict per;
-        for (const eval::ControllerSweep& c : r.controllers) {
-          const std::size_t np = c.points.size();
-          py::array_t<bool> feas(np), feas_o(np), certs(np);
-          py::array_t<double> cost(np), cost_o(np), ferr(np);
-          py::array_t<std::int64_t> steps(np), fstep(np);
-          py::list failure, failed_cert;
-          for (std::size_t i = 0; i < np; ++i) {
-            const eval::PointOutcome& o = c.points[i];
-            const auto j = static_cast<py::ssize_t>(i);
-            feas.mutable_at(j) = o.feasible;
-            feas_o.mutable_at(j) = o.feasible_outer;
-            certs.mutable_at(j) = o.certificates_hold;
-            cost.mutable_at(j) = o.cost;
-            cost_o.mutable_at(j) = o.cost_outer;
-            ferr.mutable_at(j) = o.final_error;
-            steps.mutable_at(j) = o.steps;
-            fstep.mutable_at(j) = o.failure_step;
-            failure.append(o.failure);
-            failed_cert.append(o.failed_certificate);
-          }
-          py::dict e;
-          e["feasible"] = feas;
-          e["feasible_outer"] = feas_o;
-          e["cost"] = cost;
-          e["cost_outer"] = cost_o;
-          e["final_error"] = ferr;
-          e["steps"] = steps;
-          e["failure"] = failure;
-          e["failure_step"] = fstep;
-          e["certificates_hold"] = certs;
-          e["failed_certificate"] = failed_cert;
-          per[control::name(c.kind)] = e;
-        }
-        out["runs"] = per;
-        out["metrics"] = metrics_dict(*metrics, grid);
+        py::dict out = sweep_dict(r, grid, &*metrics);
         py::dict unavailable;
         for (control::ControllerKind k : kinds)
           if (!suite->available(k)) unavailable[control::name(k)] = suite->unavailable_reason(k);

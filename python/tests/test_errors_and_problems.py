@@ -109,3 +109,28 @@ def test_a_tube_that_does_not_fit_is_a_finding_not_an_exception():
     run = tubecert.simulate(sets, "RMPC-L1")
     assert not run.available and run.unavailable_reason
     assert tubecert.simulate(sets, "RMPC").available
+
+
+def test_sample_time_is_kept_by_load_and_from_dict(tmp_path, reference):
+    # The library checks plant.sample_time but keeps it out of its Problem (only check-run reads
+    # it); the Python Problem keeps it, so to_dict gives it back.
+    assert reference.sample_time is None and "sample_time" not in reference.to_dict()["plant"]
+    path = write_variant(tmp_path, "  k_m: [0, 0]", "  sample_time: 0.01\n  k_m: [0, 0]")
+    p = tubecert.load(path)
+    assert p.sample_time == Fraction(1, 100)
+    d = p.to_dict()
+    assert d["plant"]["sample_time"] == Fraction(1, 100)
+    again = tubecert.Problem.from_dict(d)
+    assert again.sample_time == Fraction(1, 100) and again.to_dict() == d
+    for value, exact in [(0.02, Fraction(1, 50)), ("1/3", Fraction(1, 3)), (2, Fraction(2)), (Fraction(1, 7), Fraction(1, 7))]:
+        d["plant"]["sample_time"] = value
+        assert tubecert.Problem.from_dict(d).sample_time == exact
+    d["plant"]["sample_time"] = -1
+    with pytest.raises(tubecert.InputError) as info:
+        tubecert.Problem.from_dict(d)
+    assert info.value.key == "plant.sample_time"
+    # A design and its sets give back the Problem they were made from, sample_time and all.
+    design = tubecert.design(p)
+    assert design.problem is p
+    assert tubecert.tube_sets(design).design.problem.sample_time == Fraction(1, 100)
+    assert tubecert.tube_sets(tubecert.design(p)).design.problem is p

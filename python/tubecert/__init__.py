@@ -7,6 +7,7 @@ through it. The first certified set:
     problem = tubecert.load("examples/reference.yaml")
     sets = tubecert.tube_sets(tubecert.design(problem))
     print(sets.rmpc.Z.vertices, sets.rmpc.all_certificates_hold)
+    print(tubecert.certify(problem).passed)     # the verdict of `tubecert certify`
 
 Attribute names follow the keys of the CLI's JSON (docs/json.md). Numbers: float64 NumPy
 arrays for the nearest doubles, fractions.Fraction for the exact values (exact()).
@@ -21,6 +22,8 @@ from fractions import Fraction as _Fraction
 
 from . import _tubecert
 from ._tubecert import (  # noqa: F401  (re-exported)
+    CertifyReport,
+    Check,
     Design,
     InputError,
     LimitError,
@@ -35,6 +38,7 @@ from ._tubecert import (  # noqa: F401  (re-exported)
     TubeSets,
     Zonotope,
     __version__,
+    certify,
     design,
     ipopt_available,
     load,
@@ -44,10 +48,10 @@ from ._tubecert import (  # noqa: F401  (re-exported)
 )
 
 __all__ = [
-    "Design", "InputError", "LimitError", "ModelSets", "Problem", "Record", "Run", "RunCertificate",
-    "Set", "SetCertificate", "TubecertError", "TubeModel", "TubeSets", "Zonotope", "__version__",
-    "bounds", "design", "disturbance", "ipopt_available", "load", "set_time_limit", "simulate",
-    "sweep", "tube_sets",
+    "CertifyReport", "Check", "Design", "InputError", "LimitError", "ModelSets", "Problem", "Record",
+    "Run", "RunCertificate", "Set", "SetCertificate", "TubecertError", "TubeModel", "TubeSets",
+    "Zonotope", "__version__", "bounds", "certify", "design", "disturbance", "ipopt_available",
+    "load", "set_time_limit", "simulate", "sweep", "tube_sets",
 ]
 
 
@@ -123,6 +127,44 @@ def sweep(sets, grid_step=None, controllers=None, threads=0, progress=None):
     return Record(r)
 
 
+# ---- the products of certify as Records -----------------------------------------------------------
+
+def _report_bounds(self):
+    """The bounds stage (the keys of `bounds --json`) as a Record."""
+    return Record(_json.loads(self._bounds_json()))
+
+
+def _report_disturbance(self):
+    """The disturbance stage (the keys of `disturbance --json`; the adversarial search only
+    when certify ran it) as a Record."""
+    return Record(_json.loads(self._disturbance_json()))
+
+
+def _report_proofs_check(self):
+    """The proofs-check stage (the keys of `proofs-check --json`) as a Record."""
+    return Record(_json.loads(self._proofs_check_json()))
+
+
+def _report_sweep(self):
+    """The sweep of the tube controllers as tubecert.sweep returns it (points, runs[NAME],
+    metrics), or None when certify ran no sweep."""
+    r = self._sweep()
+    return None if r is None else Record(r)
+
+
+def _report_metrics(self):
+    """The sweep's metrics and validation (the keys of `sweep --json`), or None without a sweep."""
+    r = self._sweep()
+    return None if r is None or "metrics" not in r else Record(r["metrics"])
+
+
+CertifyReport.bounds = property(_report_bounds)
+CertifyReport.disturbance = property(_report_disturbance)
+CertifyReport.proofs_check = property(_report_proofs_check)
+CertifyReport.sweep = property(_report_sweep)
+CertifyReport.metrics = property(_report_metrics)
+
+
 # ---- Problem.from_dict ---------------------------------------------------------------------------
 
 def _plain(v, path):
@@ -156,8 +198,15 @@ def _from_dict(d, file="<dict>"):
     """
     if not isinstance(d, dict):
         raise TypeError("Problem.from_dict: expected a dict")
-    text = _json.dumps(_plain(d, ""), ensure_ascii=True)
-    return _tubecert._parse_problem(text, file)
+    plain = _plain(d, "")
+    text = _json.dumps(plain, ensure_ascii=True)
+    problem = _tubecert._parse_problem(text, file)
+    # plant.sample_time is validated by the reader but not kept in the library's Problem (only
+    # check-run reads it): the object keeps it, read from the same text the reader saw.
+    ts = plain.get("plant", {}).get("sample_time") if isinstance(plain.get("plant"), dict) else None
+    if ts is not None:
+        problem._sample_time = _tubecert._user_number(ts if isinstance(ts, str) else _json.dumps(ts))
+    return problem
 
 
 Problem.from_dict = staticmethod(_from_dict)
