@@ -38,6 +38,9 @@ foreach(src ${TUBECERT_TEST_SOURCES})
      AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
     target_compile_options(${name} PRIVATE -Wno-restrict)
   endif()
+  if(name MATCHES "^test_tune")
+    target_link_libraries(${name} PRIVATE tubecert_tune)  # the design search (docs/tune.md)
+  endif()
   target_compile_definitions(${name} PRIVATE
     TUBECERT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TUBECERT_CLI="$<TARGET_FILE:tubecert_cli>")
@@ -80,6 +83,10 @@ add_subdirectory(fuzz)
 # The layer order of docs/architecture.md ("Modules, in dependency order") on every #include of
 # src/, include/ and proofs_check/; the second test plants an upward include and passes only if
 # the check reports it.
+# The JSON outputs of tests/golden/cases.txt are those kept in tests/golden/outputs (a refactoring
+# leaves them as they were; tests/golden/compare_json.py says what is compared and how).
+add_test(NAME golden_json
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/compare_json.py $<TARGET_FILE:tubecert_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR})
 add_test(NAME layering_catches_a_planted_include
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.py ${PROJECT_SOURCE_DIR} --plant)
