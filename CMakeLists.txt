@@ -50,10 +50,10 @@ function(tubecert_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra $<$<BOOL:${TUBECERT_WERROR}>:-Werror>)
 endfunction()
 
-# ---- the library: every .cpp under src/ except the CLI and the certify layer --------------
+# ---- the library: every .cpp under src/ except the CLI and the certify and tune layers ------
 file(GLOB_RECURSE TUBECERT_SOURCES CONFIGURE_DEPENDS
      "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
-list(FILTER TUBECERT_SOURCES EXCLUDE REGEX "/src/(cli|certify)/")
+list(FILTER TUBECERT_SOURCES EXCLUDE REGEX "/src/(cli|certify|tune)/")
 
 add_library(tubecert ${TUBECERT_SOURCES})
 add_library(tubecert::tubecert ALIAS tubecert)
@@ -91,7 +91,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
    AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   set_source_files_properties(src/eval/metrics.cpp src/geometry/polytope_text.cpp src/geometry/rational.cpp
                               src/io/evaluation_page.cpp src/io/output_files.cpp src/io/run_log_file.cpp
-                              src/io/sets_report.cpp src/io/svg_plot.cpp
+                              src/io/sets_report.cpp src/io/svg_plot.cpp src/io/problem_writer.cpp src/io/tune_section.cpp
                               PROPERTIES COMPILE_OPTIONS -Wno-restrict)
 endif()
 set_target_properties(tubecert PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -124,6 +124,15 @@ target_link_libraries(tubecert_certify PUBLIC tubecert tubecert_proofs_check PRI
 tubecert_warnings(tubecert_certify)
 set_target_properties(tubecert_certify PROPERTIES EXPORT_NAME certify POSITION_INDEPENDENT_CODE ON)
 
+# ---- tune: the design search under certificates (tubecert::tune, docs/tune.md) -------------
+file(GLOB TUBECERT_TUNE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/tune/*.cpp")
+add_library(tubecert_tune ${TUBECERT_TUNE_SOURCES})
+add_library(tubecert::tune ALIAS tubecert_tune)
+target_include_directories(tubecert_tune PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tubecert_tune PUBLIC tubecert_certify PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+tubecert_warnings(tubecert_tune)
+set_target_properties(tubecert_tune PROPERTIES EXPORT_NAME tune POSITION_INDEPENDENT_CODE ON)
+
 # ---- the command-line program ----------------------------------------------------------
 file(GLOB TUBECERT_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp")
 add_executable(tubecert_cli ${TUBECERT_CLI_SOURCES})
@@ -135,7 +144,7 @@ if(MPI_CXX_FOUND)
   target_link_libraries(tubecert_cli PRIVATE MPI::MPI_CXX)
   target_compile_definitions(tubecert_cli PRIVATE TUBECERT_HAVE_MPI=1)
 endif()
-target_link_libraries(tubecert_cli PRIVATE tubecert tubecert_proofs_check tubecert_certify CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(tubecert_cli PRIVATE tubecert tubecert_proofs_check tubecert_certify tubecert_tune CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json)
 tubecert_warnings(tubecert_cli)
 target_compile_definitions(tubecert_cli PRIVATE TUBECERT_VERSION="${PROJECT_VERSION}")
 
@@ -148,7 +157,7 @@ add_subdirectory(python)  # the Python module tubecert (pybind11; python/CMakeLi
 
 # ---- install + exported package config ---------------------------------------------------
 include(CMakePackageConfigHelpers)
-install(TARGETS tubecert tubecert_proofs_check tubecert_certify EXPORT tubecertTargets
+install(TARGETS tubecert tubecert_proofs_check tubecert_certify tubecert_tune EXPORT tubecertTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS tubecert_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -34,6 +34,7 @@ struct GlobalOptions {
   double memory_limit_gib = 0;                                         // --memory-limit (0: none)
   bool plant_input_tube = true;  // off with --no-plant-input-tube (DesignOptions::plant_input_in_tube)
   std::int64_t tightening_bit_budget = SetBundleOptions::kDefaultTighteningBitBudget;  // --tightening-bit-budget
+  double time_limit = 3600;  // --time-limit in seconds (0: none); main.cpp sets the process-wide budget from it
 };
 
 /// The design options of a command: the defaults with --no-plant-input-tube applied.

@@ -194,6 +194,7 @@ int main(int argc, char** argv) {
     return report_error(global.json, "usage", "error: ",
                         std::string("--memory-limit: cannot set the limit: ") + std::strerror(errno), kBadInput);
   }
+  global.time_limit = time_limit;
   tubecert::set_time_limit(time_limit);
   tubecert::set_size_limits(size_limits);
   tubecert::io::install_signal_cleanup();  // SIGINT, SIGTERM, SIGHUP, SIGPIPE: no temporary left, exit 128 + signal

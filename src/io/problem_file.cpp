@@ -20,6 +20,7 @@
 #include <sstream>
 #include <vector>
 
+#include "tubecert/io/tune_section.h"
 #include "tubecert/io/user_number.h"
 
 namespace tubecert::io {
@@ -356,7 +357,7 @@ class Reader {
     Problem p;
     p.source_file = file_;
     if (!root.IsDefined() || root.IsNull()) fail("", "a problem file (a YAML mapping)", "an empty document");
-    mapping(root, "", {"name", "plant", "constraints", "uncertainty", "l1", "mpc", "evaluation", "disturbance"});
+    mapping(root, "", {"name", "plant", "constraints", "uncertainty", "l1", "mpc", "evaluation", "disturbance", "tune"});
 
     p.name = has(root, "name") ? text(child(root, "name"), "name")
                                : std::filesystem::path(file_).stem().string();
@@ -480,7 +481,88 @@ class Reader {
     if (r_max) p.r_max = *r_max;
     else if (V) p.r_max = V->max_abs();  // the default follows the file's V (fill_defaults saw V = U)
     validate_problem(p);
+    // The tune: section is read by `tubecert tune` (tune()); every command checks its form so
+    // that a typo in it is an error wherever the file is used.
+    if (has(root, "tune")) (void)tune(root, n);
     return p;
+  }
+
+  /// The `tune:` section (io/tune_section.h; docs/problem-file.md "tune"), for n states.
+  TuneSection tune(const YAML::Node& root, Eigen::Index n) const {
+    TuneSection t;
+    if (!has(root, "tune")) return t;
+    t.present = true;
+    const std::string s = "tune";
+    YAML::Node m = child(root, s);
+    mapping(m, s, {"vary", "objective", "model", "budget", "seed"});
+    if (has(m, "vary")) {
+      const std::string vp = join(s, "vary");
+      YAML::Node v = child(m, "vary");
+      if (!v.IsMap()) fail(vp, "a mapping from problem-file keys to ranges {lo, hi}", describe(v));
+      check_tag(v, vp, Kind::Mapping);
+      if (v.size() == 0) fail(vp, "at least one key with its range {lo, hi}", "an empty mapping");
+      for (auto it = v.begin(); it != v.end(); ++it) {
+        if (!it->first.IsScalar()) fail(vp, "plain keys", "a non-scalar key");
+        const std::string kt = it->first.Scalar();
+        const std::string kp = join(vp, kt);
+        const std::optional<TuneKey> key = parse_tune_key(kt);
+        if (!key)
+          fail(kp, "a key the search can vary (" + tune_key_list() + ")", "unknown key \"" + printable(kt, 60) + "\"");
+        for (const TuneRange& o : t.vary)
+          if (o.key == *key) fail(kp, "each key at most once", key->name() + " twice");
+        mapping(it->second, kp, {"lo", "hi", "scale"});
+        TuneRange r;
+        r.key = *key;
+        r.lo = number(required(it->second, kp, "lo", "the lower end of the range"), join(kp, "lo"));
+        r.hi = number(required(it->second, kp, "hi", "the upper end of the range"), join(kp, "hi"));
+        if (has(it->second, "scale")) {
+          const std::string sc = text(child(it->second, "scale"), join(kp, "scale"));
+          if (sc == "lin" || sc == "linear") r.scale = TuneScale::Linear;
+          else if (sc == "log") r.scale = TuneScale::Log;
+          else fail(join(kp, "scale"), "lin or log", describe(child(it->second, "scale")));
+        }
+        check_tune_range(r, n, file_, kp);
+        t.vary.push_back(r);
+      }
+    }
+    if (has(m, "objective")) {
+      const std::string op = join(s, "objective");
+      YAML::Node o = child(m, "objective");
+      std::vector<std::pair<std::string, std::string>> names;  // (name, key path)
+      if (o.IsSequence()) {
+        check_tag(o, op, Kind::Sequence);
+        if (o.size() < 1 || o.size() > 2) fail(op, "one objective or a list of two (the Pareto front)", describe(o));
+        for (std::size_t i = 0; i < o.size(); ++i) names.emplace_back(text(o[i], index(op, i)), index(op, i));
+      } else {
+        names.emplace_back(text(o, op), op);
+      }
+      std::string known;
+      for (const std::string& k : tune_objective_names()) known += (known.empty() ? "" : ", ") + k;
+      for (const auto& [name, where] : names) {
+        bool ok = false;
+        for (const std::string& k : tune_objective_names()) ok = ok || k == name;
+        if (!ok) fail(where, "one of the objectives {" + known + "}", "\"" + printable(name, 60) + "\"");
+        for (const std::string& prev : t.objectives)
+          if (prev == name) fail(where, "two different objectives", "\"" + name + "\" twice");
+        t.objectives.push_back(name);
+      }
+    }
+    if (has(m, "model")) {
+      const std::string mk = text(child(m, "model"), join(s, "model"));
+      if (mk != "rmpc" && mk != "rmpc_l1") fail(join(s, "model"), "rmpc or rmpc_l1", describe(child(m, "model")));
+      t.model = mk;
+    }
+    if (has(m, "budget")) {
+      const int b = integer(child(m, "budget"), join(s, "budget"));
+      if (b < 1 || b > 100000) fail(join(s, "budget"), "an integer from 1 to 100000 (candidates to evaluate)", describe(child(m, "budget")));
+      t.budget = b;
+    }
+    if (has(m, "seed")) {
+      const int sd = integer(child(m, "seed"), join(s, "seed"));
+      if (sd < 0) fail(join(s, "seed"), "a non-negative integer", describe(child(m, "seed")));
+      t.seed = sd;
+    }
+    return t;
   }
 
  private:
@@ -560,8 +642,9 @@ bool expanded_size_within(const YAML::Node& root, std::size_t budget) {
 }
 }  // namespace
 
-Problem parse_problem(const std::string& yaml_text, const std::string& file_name) {
-  Reader reader(file_name);
+namespace {
+// The YAML document of a problem file, checked (UTF-8, one document, the expanded-size cap).
+YAML::Node load_root(const std::string& yaml_text, const std::string& file_name) {
   // Every byte is untrusted: the text must be UTF-8 (reports and JSON carry its strings) and
   // hold one YAML document (a second one, even a broken one, would otherwise be ignored).
   if (const std::size_t bad = first_invalid_utf8(yaml_text); bad != std::string::npos)
@@ -602,7 +685,25 @@ Problem parse_problem(const std::string& yaml_text, const std::string& file_name
                                                      std::to_string(e.mark.column + 1);
     throw InputError(file_name, where, "valid YAML", e.msg);
   }
-  return reader.problem(root);
+  return root;
+}
+}  // namespace
+
+Problem parse_problem(const std::string& yaml_text, const std::string& file_name) {
+  const YAML::Node root = load_root(yaml_text, file_name);
+  return Reader(file_name).problem(root);
+}
+
+ProblemWithTune parse_problem_with_tune(const std::string& yaml_text, const std::string& file_name) {
+  const YAML::Node root = load_root(yaml_text, file_name);
+  const Reader reader(file_name);
+  ProblemWithTune r{reader.problem(root), {}};
+  r.tune = reader.tune(root, r.problem.n());
+  return r;
+}
+
+ProblemWithTune load_problem_with_tune(const std::string& path) {
+  return parse_problem_with_tune(read_input_file(path, kMaxProblemFileBytes, "problem file"), path);
 }
 
 std::string read_input_file(const std::string& path, std::size_t max_bytes, const std::string& what) {
