@@ -34,7 +34,8 @@ struct TuneArgs {
   std::string gate = "model";     // --gate model|all
   std::int64_t budget = 0;        // 0: not given
   bool budget_given = false;
-  std::int64_t seed = -1;         // -1: not given
+  std::int64_t seed = 0;
+  bool seed_given = false;
   int threads = 0;
   bool sweep = false;
   bool adversarial = false;
@@ -179,7 +180,8 @@ std::function<int(const GlobalOptions&)> setup_tune(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--budget", a->budget, "Candidates to evaluate, the shipped design included (default: the tune: section's, else 60)")
       ->each([a](const std::string&) { a->budget_given = true; });
-  sub->add_option("--seed", a->seed, "Seed of the global stage's shift (default: the tune: section's, else 1)");
+  sub->add_option("--seed", a->seed, "Seed of the global stage's shift (default: the tune: section's, else 1)")
+      ->each([a](const std::string&) { a->seed_given = true; });
   sub->add_option("--threads", a->threads, "Candidates evaluated at once (0: all cores; at most 1024)")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
@@ -202,8 +204,8 @@ std::function<int(const GlobalOptions&)> setup_tune(CLI::App& app) {
     if (a->budget_given && a->budget > 100000)
       throw InputError("", "--budget", "at most 100000 candidates", std::to_string(a->budget));
     o.budget = a->budget_given ? static_cast<int>(a->budget) : pt.tune.budget ? static_cast<int>(*pt.tune.budget) : 60;
-    if (a->seed < -1) throw InputError("", "--seed", "a non-negative integer", std::to_string(a->seed));
-    o.seed = a->seed >= 0 ? static_cast<std::uint64_t>(a->seed) : pt.tune.seed ? static_cast<std::uint64_t>(*pt.tune.seed) : 1;
+    if (a->seed_given && a->seed < 0) throw InputError("", "--seed", "a non-negative integer", std::to_string(a->seed));
+    o.seed = a->seed_given ? static_cast<std::uint64_t>(a->seed) : pt.tune.seed ? static_cast<std::uint64_t>(*pt.tune.seed) : 1;
     o.threads = a->threads;
     o.sweep = a->sweep;
     o.adversarial = a->adversarial;
