@@ -113,6 +113,18 @@ BOOST_AUTO_TEST_CASE(trajectory_lines_are_the_runs_certificates) {
     const tc::sim::ClosedLoopRun run = suite.run(k, x0);
     BOOST_TEST(c->holds == run.all_certificates_hold());
     BOOST_TEST(run.all_certificates_hold());
+    // Every certificate the run reports has a typed id, and the id finds it.
+    for (const tc::sim::RunCertificate& rc : run.certificates) {
+      bool typed = false;
+      for (int i = 0; i <= static_cast<int>(tc::sim::RunCertificateId::X0inKH); ++i) {
+        const auto id = static_cast<tc::sim::RunCertificateId>(i);
+        if (rc.name == tc::sim::certificate_name(id)) typed = run.certificate(id) == &rc;
+      }
+      BOOST_TEST(typed, rc.name);
+    }
+    // The ℓ1 layer's estimate is recorded at every step of RMPC-L1 (n + 1 entries), and not for RMPC.
+    for (const tc::sim::StepRecord& s : run.steps)
+      BOOST_TEST(s.rho_hat.size() == (k == tc::control::ControllerKind::RmpcL1 ? p.n() + 1 : 0));
     ++lines;
   }
   BOOST_TEST(lines == 2);

@@ -108,10 +108,10 @@ BOOST_AUTO_TEST_CASE(runs_from_K_H_stay_feasible_and_keep_their_tube) {
       BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
         BOOST_TEST(r.completed);
         BOOST_TEST(r.feasible_outer);
-        const sim::RunCertificate* w = r.certificate("w(k) ∈ W");
+        const sim::RunCertificate* w = r.certificate(sim::RunCertificateId::WinW);
         BOOST_REQUIRE(w);
         for (const sim::RunCertificate& c : r.certificates)
-          if (c.name != "w(k) ∈ W") BOOST_TEST(c.holds, c.name << " margin " << c.margin);
+          if (c.name != sim::certificate_name(sim::RunCertificateId::WinW)) BOOST_TEST(c.holds, c.name << " margin " << c.margin);
         if (!w->holds) ++premise_failed;
         // Without the l1 layer w = b(θᵀx + ξ) ∈ W (M21a) whenever x ∈ X.
         if (k == ControllerKind::Rmpc) BOOST_TEST(w->holds);
@@ -134,8 +134,8 @@ BOOST_AUTO_TEST_CASE(a_tube_smaller_than_the_rpi_set_is_caught) {
   const sim::ClosedLoopRun r = suite.run(ControllerKind::Rmpc, x0);
   BOOST_REQUIRE(!r.steps.empty());
   BOOST_REQUIRE(r.steps.front().has_plan);
-  const sim::RunCertificate* claim = r.certificate("x(k+1) − x̄1*(k) ∈ Z");
-  const sim::RunCertificate* w = r.certificate("w(k) ∈ W");
+  const sim::RunCertificate* claim = r.certificate(sim::RunCertificateId::TubeClaim);
+  const sim::RunCertificate* w = r.certificate(sim::RunCertificateId::WinW);
   BOOST_REQUIRE(claim && w);
   BOOST_TEST(w->holds);       // the premise holds ...
   BOOST_TEST(!claim->holds);  // ... and still the next state leaves the (too small) tube
@@ -153,7 +153,7 @@ BOOST_AUTO_TEST_CASE(a_disturbance_set_too_small_fails_its_certificate) {
   f.sets = design::compute_tube_sets(f.d);
   const control::ControllerSuite suite(f.d, f.sets);
   const sim::ClosedLoopRun r = suite.run(ControllerKind::RmpcL1, vec2(-3, -1));
-  const sim::RunCertificate* wc = r.certificate("w(k) ∈ W");
+  const sim::RunCertificate* wc = r.certificate(sim::RunCertificateId::WinW);
   BOOST_REQUIRE(wc);
   BOOST_TEST(!wc->holds);
   BOOST_TEST(!r.all_certificates_hold());

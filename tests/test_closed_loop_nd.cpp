@@ -76,11 +76,11 @@ void check_runs_from_K_bar_H(const Example& f, ZonotopeMembership::Method method
         for (const sim::RunCertificate& c : r.certificates) {
           // W_ℓ1 comes from an experiment, so w(k) ∈ W_ℓ1 may fail for RMPC-L1 (a finding); for
           // RMPC, W is the (M21a) bound and must hold.
-          if (c.name == "w(k) ∈ W" && k == ControllerKind::RmpcL1) continue;
+          if (c.name == sim::certificate_name(sim::RunCertificateId::WinW) && k == ControllerKind::RmpcL1) continue;
           BOOST_TEST(c.holds, c.name << " margin " << c.margin);
           BOOST_TEST(c.evaluations > 0);
         }
-        const sim::RunCertificate* z0 = r.certificate("x(k) − x̄0*(k) ∈ Z");
+        const sim::RunCertificate* z0 = r.certificate(sim::RunCertificateId::Tube0);
         BOOST_REQUIRE(z0);
         BOOST_TEST(!z0->margin_exact);  // an estimate; the verdict is exact
       }
@@ -99,8 +99,8 @@ void check_shrunk_tube_is_caught(Example f) {
   const control::ControllerSuite suite(f.d, f.sets, opt);
   const Eigen::VectorXd x0 = sample_points(f.sets[0].sets.K_bar.back(), 1, 0.9, 3).front();
   const sim::ClosedLoopRun r = suite.run(ControllerKind::Rmpc, x0);
-  const sim::RunCertificate* claim = r.certificate("x(k+1) − x̄1*(k) ∈ Z");
-  const sim::RunCertificate* w = r.certificate("w(k) ∈ W");
+  const sim::RunCertificate* claim = r.certificate(sim::RunCertificateId::TubeClaim);
+  const sim::RunCertificate* w = r.certificate(sim::RunCertificateId::WinW);
   BOOST_REQUIRE(claim && w);
   BOOST_TEST(w->holds);
   BOOST_TEST(!claim->holds);

@@ -287,7 +287,7 @@ BOOST_AUTO_TEST_CASE(runs_from_K_H_keep_the_plant_input_in_U_only_with_the_plant
       const QVector x = c + (V.row(i).transpose() - c) * qq(9, 10);
       const Eigen::VectorXd x0 = to_double(x);
       const sim::ClosedLoopRun run = suite.run(control::ControllerKind::Rmpc, x0);
-      const sim::RunCertificate* u = run.certificate("u(k) ∈ U");
+      const sim::RunCertificate* u = run.certificate(sim::RunCertificateId::UinU);
       BOOST_REQUIRE(u != nullptr);
       ++runs;
       if (!u->holds) ++u_failed;

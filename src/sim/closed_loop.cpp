@@ -190,6 +190,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
       s.x0_star = dec.x0_star;
       s.predicted = std::move(dec.predicted);
       if (sv.finite_next) s.w = certifier.model_error(x, v, x_next);
+      if (inner) s.rho_hat = inner->rho_hat();
       run.steps.push_back(std::move(s));
     }
     run.x.push_back(x_next);

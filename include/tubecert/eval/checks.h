@@ -31,7 +31,8 @@ struct CheckLine {
 
 /// The pass rule of certify and reproduce: every line holds, or is a finding and !strict.
 bool passes(const std::vector<CheckLine>& lines, bool strict);
-/// Lines that fail the verdict whatever `strict` is, and findings that do not hold.
+/// The lines that do not hold and are not findings (they fail the verdict whatever `strict`
+/// is), and the findings that do not hold (they fail it only when strict).
 std::size_t count_failed(const std::vector<CheckLine>& lines);
 std::size_t count_findings(const std::vector<CheckLine>& lines);
 

@@ -23,7 +23,7 @@
 
 namespace tubecert::sim {
 
-inline constexpr const char* kCertX0inKH = "x(0) ∈ K_H";
+inline constexpr const char* kCertX0inKH = certificate_name(RunCertificateId::X0inKH);
 
 struct CheckRunOptions {
   /// The model's sets: K_H for x(0) ∈ K_H (used when the log has no nominal columns).

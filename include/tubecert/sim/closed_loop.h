@@ -161,6 +161,9 @@ struct StepRecord {
   Eigen::VectorXd x0_star;                 ///< x̄0*(k) (tube RMPC)
   std::vector<Eigen::VectorXd> predicted;  ///< the plan x̄0*…x̄H*
   Eigen::VectorXd w;                       ///< w(k) rounded to double
+  /// ρ̂(k) = [θ̂(k); ξ̂(k)], the ℓ1 layer's estimate used at step k (controllers with the ℓ1
+  /// layer; empty otherwise).
+  Eigen::VectorXd rho_hat;
 };
 
 /// The first violation of one notion of feasibility.
@@ -171,6 +174,25 @@ struct Violation {
   std::string detail;
   bool proven = false;     ///< "QP": the QP's infeasibility was proven (not a solver failure)
 };
+
+/// The trajectory certificates of docs/method.md §6 as a type: certificate_name(id) is the
+/// RunCertificate::name a run reports (the same strings as sim::kCert* in run_certificates.h).
+enum class RunCertificateId { XinX, VinV, WinW, Tube0, NominalInXbar, TubeClaim, UinU, EinE, X0inKH };
+
+constexpr const char* certificate_name(RunCertificateId id) noexcept {
+  switch (id) {
+    case RunCertificateId::XinX: return "x(k) ∈ X";
+    case RunCertificateId::VinV: return "v(k) ∈ V";
+    case RunCertificateId::WinW: return "w(k) ∈ W";
+    case RunCertificateId::Tube0: return "x(k) − x̄0*(k) ∈ Z";
+    case RunCertificateId::NominalInXbar: return "x̄0*(k) ∈ X̄";
+    case RunCertificateId::TubeClaim: return "x(k+1) − x̄1*(k) ∈ Z";
+    case RunCertificateId::UinU: return "u(k) ∈ U";
+    case RunCertificateId::EinE: return "e_u(k) ∈ E_u";
+    case RunCertificateId::X0inKH: return "x(0) ∈ K_H";  // check-run, a log without the plans
+  }
+  return "";
+}
 
 /// One certificate aggregated over the steps of a run.
 struct RunCertificate {
@@ -198,6 +220,8 @@ struct ClosedLoopRun {
   std::vector<RunCertificate> certificates;
   bool all_certificates_hold() const;
   const RunCertificate* certificate(const std::string& name) const;
+  /// The certificate `id`, or null when the run has none of that kind.
+  const RunCertificate* certificate(RunCertificateId id) const { return certificate(certificate_name(id)); }
 };
 
 /// Runs `outer` (nullptr: v ≡ 0) on `spec` from x0. Throws std::invalid_argument on size

@@ -27,15 +27,15 @@
 
 namespace tubecert::sim {
 
-/// The certificate names, as in RunCertificate::name.
-inline constexpr const char* kCertXinX = "x(k) ∈ X";
-inline constexpr const char* kCertVinV = "v(k) ∈ V";
-inline constexpr const char* kCertWinW = "w(k) ∈ W";
-inline constexpr const char* kCertTube0 = "x(k) − x̄0*(k) ∈ Z";
-inline constexpr const char* kCertNominalInXbar = "x̄0*(k) ∈ X̄";
-inline constexpr const char* kCertTubeClaim = "x(k+1) − x̄1*(k) ∈ Z";
-inline constexpr const char* kCertUinU = "u(k) ∈ U";
-inline constexpr const char* kCertEinE = "e_u(k) ∈ E_u";
+/// The certificate names, as in RunCertificate::name (certificate_name of the ids).
+inline constexpr const char* kCertXinX = certificate_name(RunCertificateId::XinX);
+inline constexpr const char* kCertVinV = certificate_name(RunCertificateId::VinV);
+inline constexpr const char* kCertWinW = certificate_name(RunCertificateId::WinW);
+inline constexpr const char* kCertTube0 = certificate_name(RunCertificateId::Tube0);
+inline constexpr const char* kCertNominalInXbar = certificate_name(RunCertificateId::NominalInXbar);
+inline constexpr const char* kCertTubeClaim = certificate_name(RunCertificateId::TubeClaim);
+inline constexpr const char* kCertUinU = certificate_name(RunCertificateId::UinU);
+inline constexpr const char* kCertEinE = certificate_name(RunCertificateId::EinE);
 
 /// One membership decided: the verdict, the margin (exact, or the filter's estimate) and where
 /// the margin is attained.
