@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <optional>
 #include <tuple>
 #include <stdexcept>
 #include <utility>
@@ -129,12 +130,15 @@ class MpcOuter final : public sim::OuterController {
   // `unit_problem` is `problem` in units of `unit` (the sparse backend solves it); `unit` is
   // the suite's unit (ControllerSuite::unit()).
   MpcOuter(std::shared_ptr<const mpc::MpcProblem> problem, std::shared_ptr<const mpc::MpcProblem> unit_problem,
-           double unit, const ControllerOptions& options, std::shared_ptr<const ExactTubePlanner> exact = nullptr)
+           double unit, const ControllerOptions& options, std::shared_ptr<const ExactTubePlanner> exact = nullptr,
+           std::shared_ptr<const mpc::ZonotopeFacets> facets = nullptr)
       : problem_(std::move(problem)), unit_problem_(std::move(unit_problem)), exact_(std::move(exact)),
         unit_(unit), options_(sized(options, *problem_, unit)), solver_(options_.qp.active_set) {
     if (options_.backend == mpc::Backend::ActiveSet)
       solver_.setup(problem_->hessian(), problem_->constraint_matrix(), problem_->equality_matrix(),
                     problem_->lower_bounds(), problem_->upper_bounds());
+    if (options_.backend == mpc::Backend::ActiveSet && facets)
+      cuts_ = std::make_unique<mpc::TubeCutSolver>(*problem_, std::move(facets), options_.qp.active_set);
     if (options_.backend == mpc::Backend::Sparse)
       sparse_ = std::make_unique<mpc::SparseMpcSolver>(unit_problem_ ? *unit_problem_ : *problem_, options_.qp.sparse);
     g_.setZero(problem_->num_variables());
@@ -142,7 +146,10 @@ class MpcOuter final : public sim::OuterController {
     f_.setZero(problem_->num_equalities());
   }
 
-  void reset() override { warm_.clear(); }
+  void reset() override {
+    warm_.clear();
+    cut_warm_.clear();  // the facet pool is kept
+  }
 
   sim::OuterDecision decide(const Eigen::VectorXd& x) override {
     sim::OuterDecision dec = decide_by_qp(x);
@@ -187,11 +194,64 @@ class MpcOuter final : public sim::OuterController {
   }
 
  private:
+  // The tube QP with Z's facet rows on demand (mpc/tube_cuts.h): a decision when it solves or
+  // proves infeasibility, nullopt otherwise (the λ form then decides; `iterations` is what
+  // this cost). The facet rows are valid inequalities of the QP's Z, so the QP over the facets
+  // used is a relaxation of the λ form: a proof that it is infeasible is one for the λ form, and
+  // a solution that meets every facet of Z (to the feasibility tolerance) is the λ form's
+  // feasible set's optimum of J.
+  std::optional<sim::OuterDecision> decide_by_cuts(const Eigen::VectorXd& x, int& iterations) {
+    const mpc::QpResult& r = cuts_->solve(g_, d_, f_, options_.warm_start ? std::span<const mpc::ActiveConstraint>(cut_warm_)
+                                                                          : std::span<const mpc::ActiveConstraint>());
+    iterations = r.iterations;
+    sim::OuterDecision dec;
+    dec.qp_iterations = iterations;
+    if (r.status == mpc::QpStatus::Solved) {
+      problem_->decode(cuts_->full_z(), x, sol_);
+      dec.qp_status = "solved";
+      dec.v = sol_.applied_input;
+      dec.has_plan = true;
+      dec.x0_star = sol_.xbar0;
+      dec.v0_star = sol_.v(0);
+      if (options_.record == sim::RecordLevel::Full) {
+        dec.predicted.reserve(sol_.trajectory.cols());
+        for (Eigen::Index i = 0; i < sol_.trajectory.cols(); ++i) dec.predicted.push_back(sol_.trajectory.col(i));
+      }
+      cut_warm_ = r.active_set;
+      return dec;
+    }
+    cut_warm_.clear();
+    if (r.status != mpc::QpStatus::Infeasible) return std::nullopt;
+    const mpc::Qp qp = cuts_->make_qp();
+    const char* what = " for the QP as solved (over its rows and the facet rows of Z used, valid inequalities of Z: a "
+                       "proof for the QP with Z's generators too), whose rows are backed off by constraint_backoff: not "
+                       "a proof about the exact tube QP";
+    dec.solved = false;
+    dec.qp_status = "infeasible";
+    dec.infeasibility_verified = true;
+    if (r.has_farkas && options_.fast_infeasibility_proofs && mpc::farkas_proves_infeasible(qp, r.farkas)) {
+      dec.detail = std::string("the solver's Farkas certificate proves it (floating point with bounded rounding)") + what;
+      return dec;
+    }
+    mpc::Farkas none{Eigen::VectorXd::Zero(qp.num_rows()), Eigen::VectorXd::Zero(qp.num_variables()),
+                     Eigen::VectorXd::Zero(qp.num_variables()), Eigen::VectorXd::Zero(qp.num_equalities())};
+    const mpc::InfeasibilityVerdict verdict = mpc::verify_infeasibility(qp, r.has_farkas ? r.farkas : none);
+    if (!verdict.infeasible) return std::nullopt;
+    dec.detail = std::string(r.has_farkas && verdict.certificate_proves
+                                 ? "the exact LP and the solver's Farkas certificate both prove it"
+                                 : "the exact LP proves it") +
+                 what;
+    return dec;
+  }
+
   sim::OuterDecision decide_by_qp(const Eigen::VectorXd& x) {
     sim::OuterDecision dec;
     problem_->fill(x, g_, d_, f_);
+    int cut_iterations = 0;
+    if (cuts_)
+      if (std::optional<sim::OuterDecision> c = decide_by_cuts(x, cut_iterations)) return std::move(*c);
     mpc::QpResult res = solve(x, options_.warm_start);
-    int iterations = res.iterations;
+    int iterations = cut_iterations + res.iterations;
     if (res.status == mpc::QpStatus::Infeasible && res.has_farkas && options_.fast_infeasibility_proofs &&
         mpc::farkas_proves_infeasible(problem_->make_qp(x), res.farkas)) {
       dec.solved = false;
@@ -316,6 +376,8 @@ class MpcOuter final : public sim::OuterController {
   ControllerOptions options_;
   mpc::ActiveSetSolver solver_;
   std::unique_ptr<mpc::SparseMpcSolver> sparse_;  // Backend::Sparse only
+  std::unique_ptr<mpc::TubeCutSolver> cuts_;       // ControllerOptions::tube_facet_cuts (n = 3, Z a zonotope)
+  std::vector<mpc::ActiveConstraint> cut_warm_;
   Eigen::VectorXd g_, d_, f_;
   std::vector<mpc::ActiveConstraint> warm_;
   mpc::MpcSolution sol_;
@@ -440,6 +502,9 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
                                                             (1 - beta) * to_double(ts.sets.Z_zonotope->generators())});
         problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(
             mpc::MpcProblem::tube(pm, ms, Z, m.K_double, options_.problem));
+        if (options_.tube_facet_cuts && options_.backend == mpc::Backend::ActiveSet &&
+            problems_[slot(k)]->tube_form() == mpc::TubeForm::Zonotope && problems_[slot(k)]->state_dim() == 3)
+          facets_[slot(k)] = mpc::ZonotopeFacets::of(problems_[slot(k)]->tube_zonotope().G);
         if (options_.backend == mpc::Backend::Sparse && unit_ != 1)
           unit_problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(mpc::MpcProblem::tube(
               pm, sets_in_unit(ms, unit_), tube_in_unit(Z, unit_), m.K_double, options_.problem));
@@ -482,7 +547,7 @@ std::unique_ptr<sim::OuterController> ControllerSuite::make_outer(ControllerKind
   if (is_lqr(kind)) return std::make_unique<LqrOuter>(gains_[slot(kind)].row(0));
   if (problems_[slot(kind)])
     return std::make_unique<MpcOuter>(problems_[slot(kind)], unit_problems_[slot(kind)], unit_, options_,
-                                      planners_[slot(kind)]);
+                                      planners_[slot(kind)], facets_[slot(kind)]);
   return nullptr;
 }
 

@@ -39,6 +39,7 @@
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/mpc/mpc_problem.h"
 #include "tubecert/mpc/solve_qp.h"
+#include "tubecert/mpc/tube_cuts.h"
 #include "tubecert/sim/closed_loop.h"
 
 namespace tubecert::control {
@@ -85,6 +86,11 @@ struct ControllerOptions {
   /// state outside K_H is then proven infeasible for the tube QP itself. False: the QP's verdict
   /// stands (a proof about the backed-off QP only).
   bool exact_fallback = true;
+  /// Tube RMPC with Z kept as a zonotope in 3-D and the active-set backend: solve the QP in
+  /// (x̄0, v) with Z's facet rows generated on demand (mpc/tube_cuts.h) instead of one λ per
+  /// generator; the same feasible set, without the ½ε‖λ‖² regularisation. Whenever that solve
+  /// neither solves nor proves infeasibility, the λ form decides as before. False: the λ form only.
+  bool tube_facet_cuts = true;
   /// Exact margins for every membership (true), or the certified floating-point filter first
   /// with the same verdicts and estimated margins (false; sim::ClosedLoopSpec::exact_margins).
   bool exact_margins = true;
@@ -135,6 +141,7 @@ class ControllerSuite {
   std::array<std::shared_ptr<const mpc::MpcProblem>, 7> unit_problems_;  // Backend::Sparse, unit_ != 1
   double unit_ = 1;
   std::array<std::shared_ptr<const ExactTubePlanner>, 7> planners_;
+  std::array<std::shared_ptr<const mpc::ZonotopeFacets>, 7> facets_;  // tube_facet_cuts: Z's facet rows
   std::array<Eigen::MatrixXd, 7> gains_;
   void require_available(ControllerKind kind) const;  // std::invalid_argument unless available
   std::array<bool, 7> available_{};
