@@ -292,7 +292,8 @@ std::string figure_svg(const Problem& base, const Result& r) {
                   dot_style("none", kShipped, 2.5));
     doc.end_clip();
     double y = doc.legend(80, 480, legend, 2, 300, legend_heading);
-    doc.paragraph(80, y + 6, 560, note, 10);
+    y = doc.paragraph(80, y + 6, 560, note, 10);
+    doc.set_height(y + 16);
     return doc.str();
   }
 
@@ -372,8 +373,8 @@ std::string figure_svg(const Problem& base, const Result& r) {
     }
   }
   double y = doc.legend(left, legend_y, legend, cols, cols == 1 ? 0 : 330, legend_heading);
-  doc.paragraph(left, y + 6, width - left - 30, note, 10);
-  doc.set_height(y + 50);
+  y = doc.paragraph(left, y + 6, width - left - 30, note, 10);
+  doc.set_height(y + 16);
   return doc.str();
 }
 

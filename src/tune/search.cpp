@@ -405,11 +405,47 @@ class Searcher {
     return best;
   }
 
-  // Compass search from the best accepted candidate: poll ±h along every coordinate in one
-  // batch; move to the best poll point that improves, otherwise halve h.
+  // The coordinates of a candidate in the unit cube (undefined values at 0).
+  std::vector<double> unit_of(const Candidate& c) const {
+    std::vector<double> u(o_.vary.size(), 0.0);
+    for (std::size_t d = 0; d < u.size(); ++d)
+      if (c.values[d]) u[d] = detail::unit_of(o_.vary[d], *c.values[d]);
+    return u;
+  }
+
+  // Compass searches while the budget lasts: the first from the best accepted candidate, each
+  // further one (after the previous one's step fell below min_step) from the best accepted
+  // candidate farther than 0.15 in every-coordinate distance from where the earlier ones started
+  // and ended (the objectives are rugged: set volumes have kinks where a facet appears).
   void local_stage() {
-    std::optional<int> centre = best_index();
-    if (!centre) return;
+    std::vector<std::vector<double>> visited;
+    while (remaining() > 0 && !deadline_passed()) {
+      std::optional<int> start;
+      const Objective ob = o_.objectives[0];
+      for (const Candidate& c : res_.candidates) {
+        if (c.status != Status::Accepted || !c.in_box || !c.objectives[0]) continue;
+        const std::vector<double> u = unit_of(c);
+        bool far = true;
+        for (const auto& v : visited) {
+          double dist = 0;
+          for (std::size_t d = 0; d < u.size(); ++d) dist = std::max(dist, std::abs(u[d] - v[d]));
+          far = far && dist > 0.15;
+        }
+        if (!far) continue;
+        if (!start || better(ob, *c.objectives[0], *res_.candidates[static_cast<std::size_t>(*start)].objectives[0]))
+          start = c.index;
+      }
+      if (!start) return;
+      visited.push_back(unit_of(res_.candidates[static_cast<std::size_t>(*start)]));
+      const int end = compass(*start);
+      visited.push_back(unit_of(res_.candidates[static_cast<std::size_t>(end)]));
+    }
+  }
+
+  // Compass search from candidate `from`: poll ±h along every coordinate in one batch; move to
+  // the best poll point that improves, otherwise halve h. Returns where it ended.
+  int compass(int from) {
+    std::optional<int> centre = from;
     const Objective ob = o_.objectives[0];
     double h = 0.25;
     while (remaining() > 0 && h >= o_.min_step && !deadline_passed()) {
@@ -453,6 +489,7 @@ class Searcher {
       else
         h /= 2;
     }
+    return *centre;
   }
 
   void finish() {

@@ -6,7 +6,9 @@
 // design first, then a global stage (a Halton sequence over the unit cube of the varied keys,
 // shifted by a SplitMix64 stream of the seed: Cranley–Patterson rotation), then a local stage
 // (a compass search from the best accepted candidate: all 2d neighbours at step h in one batch,
-// move to the best that improves, else halve h). Candidates of one batch run in parallel; the
+// move to the best that improves, else halve h; when h falls below Options::min_step another
+// compass search starts from the best accepted candidate away from the earlier ones; budget
+// left when there is none goes to more global points). Candidates of one batch run in parallel; the
 // next batch depends only on the results of the previous ones, in candidate order, so the
 // result is the same for any number of threads. The budget counts evaluated candidates
 // (the shipped design among them); a candidate whose values, rounded as they are written
