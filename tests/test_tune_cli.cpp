@@ -137,6 +137,20 @@ BOOST_AUTO_TEST_CASE(the_json_is_the_same_for_any_thread_count) {
   BOOST_TEST(read_file((d1 / "tuned.yaml").string()) == read_file((d2 / "tuned.yaml").string()));
 }
 
+// --time-limit bounds the search (75 % of it): the candidates that did not start are counted, the
+// chosen design still gets its full certify run.
+BOOST_AUTO_TEST_CASE(the_time_limit_stops_the_search) {
+  const tubecert_test::CliRun r =
+      run_cli("--json --time-limit 8 tune '" + kScalar + "' --budget 100000 --threads 2");
+  BOOST_TEST(r.status == 0);
+  const json j = json::parse(r.out);
+  BOOST_TEST(j["stopped_by_deadline"] == true);
+  BOOST_TEST(j["counts"]["not_started"].get<int>() > 0);
+  BOOST_TEST(j["candidates"].size() < 100000u);
+  BOOST_TEST(j["timings"]["search"].get<double>() < 7.5);
+  BOOST_TEST(j["final"].size() == 1u);
+}
+
 BOOST_AUTO_TEST_CASE(two_objectives_give_the_pareto_front) {
   const fs::path d = temp_dir("pareto");
   const tubecert_test::CliRun r = run_cli("--json --out '" + d.string() + "' tune '" + kScalar +

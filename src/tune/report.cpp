@@ -165,7 +165,9 @@ std::string result_json(const Problem& base, const Result& r, const std::vector<
                      {"findings", c.findings}});
   }
   j["candidates"] = cands;
-  j["counts"] = counts;
+  nlohmann::json cj = counts;
+  cj["not_started"] = r.not_started;
+  j["counts"] = cj;
   j["stopped_by_deadline"] = r.stopped_by_deadline;
   j["best"] = r.best ? nlohmann::json(*r.best) : nlohmann::json(nullptr);
   j["pareto"] = r.pareto;
@@ -411,7 +413,10 @@ std::string summary_text(const Problem& base, const Result& r, const std::vector
   }
   s << fmt::format("Candidates: {} evaluated of a budget of {} (seed {}): {} accepted, {} rejected, {} invalid, {} errors, {} not run{}\n",
                    r.candidates.size(), o.budget, o.seed, counts["accepted"], counts["rejected"], counts["invalid"],
-                   counts["error"], counts["not_run"], r.stopped_by_deadline ? " (the time limit stopped the search)" : "");
+                   counts["error"], counts["not_run"],
+                   r.stopped_by_deadline
+                       ? fmt::format(" (the time limit stopped the search; {} more planned candidates did not start)", r.not_started)
+                       : "");
   if (!reasons.empty()) {
     std::vector<std::pair<int, std::string>> by;
     for (const auto& [k, n] : reasons) by.emplace_back(-n, k);
@@ -465,6 +470,8 @@ std::string summary_text(const Problem& base, const Result& r, const std::vector
     s << "Wrote:";
     for (const std::string& f : files) s << " " << f;
     s << "\n";
+  } else {
+    s << "(--out DIR writes the tuned problem file, its certify run, candidates.csv, tune.json and tune.svg)\n";
   }
   s << "The chosen design is certified by the run above; it is the best the search found, not a proven optimum.\n";
   return s.str();

@@ -154,6 +154,7 @@ certify::Options candidate_certify_options(const Options& o) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+const char* const kNotStarted = "the search's time limit was reached before this candidate started";
 using Values = std::vector<std::optional<Rational>>;
 
 std::string values_key(const Values& v) {
@@ -248,6 +249,7 @@ class Searcher {
     if (!pareto) local_stage();
     // Whatever budget the local stage left (it stops when its step is small): more global points.
     if (remaining() > 0 && !deadline_passed()) global_stage(remaining());
+    if (remaining() > 0 && deadline_passed()) res_.stopped_by_deadline = true;
     finish();
     res_.seconds = std::chrono::duration<double>(Clock::now() - start).count();
     return std::move(res_);
@@ -292,6 +294,24 @@ class Searcher {
     if (std::any_of(res_.candidates.begin() + static_cast<std::ptrdiff_t>(first), res_.candidates.end(),
                     [](const Candidate& c) { return c.status == Status::NotRun; }))
       res_.stopped_by_deadline = true;
+    // Those that never started are dropped from the list (and counted); the search ends here,
+    // so the others are renumbered in order.
+    if (res_.stopped_by_deadline) {
+      std::vector<Candidate> kept;
+      std::vector<int> new_index(res_.candidates.size(), -1);
+      for (Candidate& c : res_.candidates) {
+        if (c.status == Status::NotRun && c.reason == kNotStarted) {
+          ++res_.not_started;
+          continue;
+        }
+        new_index[static_cast<std::size_t>(c.index)] = static_cast<int>(kept.size());
+        c.index = static_cast<int>(kept.size());
+        kept.push_back(std::move(c));
+      }
+      res_.candidates = std::move(kept);
+      for (int& i : index) i = i < 0 ? -1 : new_index[static_cast<std::size_t>(i)];
+      seen_.clear();
+    }
     return index;
   }
 
@@ -315,7 +335,7 @@ class Searcher {
     c.objectives.assign(o_.objectives.size(), std::nullopt);
     if (deadline_passed()) {
       c.status = Status::NotRun;
-      c.reason = "the search's time limit was reached before this candidate started";
+      c.reason = kNotStarted;
       return c;
     }
     const auto t0 = Clock::now();

@@ -112,6 +112,9 @@ struct Result {
   std::optional<int> best;            ///< the single-objective optimum among the accepted (in the box)
   std::vector<int> pareto;            ///< two objectives: the non-dominated accepted, by the first objective
   bool stopped_by_deadline = false;
+  /// Candidates of the last batch that had not started when the deadline came: not evaluated and
+  /// not listed (a candidate that started and was stopped is listed, as not_run).
+  int not_started = 0;
   double seconds = 0;
   std::size_t accepted() const;
 };
