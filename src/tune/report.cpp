@@ -473,7 +473,10 @@ std::string summary_text(const Problem& base, const Result& r, const std::vector
   } else {
     s << "(--out DIR writes the tuned problem file, its certify run, candidates.csv, tune.json and tune.svg)\n";
   }
-  s << "The chosen design is certified by the run above; it is the best the search found, not a proven optimum.\n";
+  if (!finals.empty())
+    s << "The chosen design is certified by the run above; it is the best the search found, not a proven optimum.\n";
+  else
+    s << "Nothing was chosen: widen or move the ranges (the reasons above say which line failed), or raise --budget.\n";
   return s.str();
 }
 
