@@ -158,7 +158,7 @@ std::function<int(const GlobalOptions&)> setup_tune(CLI::App& app) {
       "certificate, the plant input in the tube; with the sweep its runs), and optimise vol K_H, the plant-feasible "
       "grid fraction, gamma0*, the (M18) bound or the W_l1 estimate (or the Pareto front of two). A Halton global "
       "stage and a compass refinement, parallel over candidates, the same result for any --threads. The chosen "
-      "design gets the full certify run. With --out DIR: tuned.yaml, certify.txt, certify.json, candidates.csv, "
+      "design gets the full certify run. The search uses at most 75 % of --time-limit, the full run the rest. With --out DIR: tuned.yaml, certify.txt, certify.json, candidates.csv, "
       "tune.json, tune.svg. Exit 0 when the chosen design passes the gate on its full run, 1 when no candidate is "
       "accepted or the full run fails the gate.");
   sub->add_option("file", a->file, "Problem file (YAML); its tune: section gives defaults")->required();

@@ -69,7 +69,8 @@ std::optional<TuneKey> parse_tune_key(std::string_view text) {
 
 std::string tune_key_list() {
   return "l1.filter.first_order.omega, l1.filter.poles[i], l1.lyapunov_R, l1.lyapunov_R.diag[i], l1.cbar[i], mpc.Q, "
-         "mpc.Q.diag[i], mpc.R, mpc.H, mpc.mrpi_epsilon (or without the section: omega, poles[i], …)";
+         "mpc.Q.diag[i], mpc.R, mpc.H, mpc.mrpi_epsilon (short forms: omega, poles[i], lyapunov_R, cbar[i], Q, "
+         "Q.diag[i], R, H, mrpi_epsilon)";
 }
 
 TuneScale TuneRange::effective_scale() const {
