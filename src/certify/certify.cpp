@@ -90,7 +90,7 @@ Report certify(const Problem& p, const Options& o) {
     const std::vector<control::ControllerKind> kinds =
         o.sweep_all_controllers
             ? suite.available_of({control::kAllControllers.begin(), control::kAllControllers.end()})
-            : suite.available_of({control::ControllerKind::Rmpc, control::ControllerKind::RmpcL1});
+            : suite.available_of(o.tube_controllers);
     bool any_tube = false;
     for (control::ControllerKind k : kinds) any_tube = any_tube || control::is_tube(k);
     if (any_tube || o.sweep_all_controllers) {

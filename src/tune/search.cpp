@@ -145,6 +145,8 @@ certify::Options candidate_certify_options(const Options& o) {
   bool sweep = o.sweep;
   for (Objective ob : o.objectives) sweep = sweep || needs_sweep(ob);
   co.sweep = sweep;
+  // The model gate reads only the chosen model's lines: its tube controller alone is swept.
+  if (o.gate == Gate::Model) co.tube_controllers = {controller_kind(o.model)};
   co.threads = o.threads == 1 ? o.sweep_threads : 1;
   return co;
 }

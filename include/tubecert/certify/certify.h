@@ -46,6 +46,10 @@ struct Options {
   /// Sweep all seven controllers (reproduce's comparison) instead of only the tube controllers
   /// (certify's checks). The check lines are the same: only tube controllers have certificates.
   bool sweep_all_controllers = false;
+  /// The tube controllers swept without sweep_all_controllers (those whose tube fits): both by
+  /// default; a caller that reads only one model's lines (tune's model gate) may name one.
+  std::vector<control::ControllerKind> tube_controllers{control::ControllerKind::Rmpc,
+                                                        control::ControllerKind::RmpcL1};
   /// The runs from evaluation.trajectory_x0 of every controller that can run, with one check
   /// line per tube controller (reproduce's trajectory table).
   bool trajectories = false;
