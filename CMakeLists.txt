@@ -27,15 +27,7 @@ pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
 # SuiteSparse (Debian libsuitesparse-dev 5.12 ships no CMake config and no .pc): LDL and AMD
 # factorise the KKT systems of the sparse MPC backend (mpc/sparse_qp.h). A hard requirement:
 # the backend is always built, so every build runs the same tests.
-find_path(TUBECERT_SUITESPARSE_INCLUDE_DIR ldl.h PATH_SUFFIXES suitesparse)
-find_library(TUBECERT_LDL_LIBRARY ldl)
-find_library(TUBECERT_AMD_LIBRARY amd)
-find_library(TUBECERT_SUITESPARSECONFIG_LIBRARY suitesparseconfig)
-if(NOT TUBECERT_SUITESPARSE_INCLUDE_DIR OR NOT TUBECERT_LDL_LIBRARY OR NOT TUBECERT_AMD_LIBRARY
-   OR NOT TUBECERT_SUITESPARSECONFIG_LIBRARY)
-  message(FATAL_ERROR "SuiteSparse LDL/AMD not found (ldl.h, amd.h, libldl, libamd, "
-                      "libsuitesparseconfig): install libsuitesparse-dev (scripts/setup.sh does)")
-endif()
+find_package(Tubecert_SuiteSparse REQUIRED)  # cmake/FindTubecert_SuiteSparse.cmake
 find_package(OpenMP COMPONENTS CXX)      # parallel sweeps (g++'s libgomp); optional
 option(TUBECERT_WITH_MPI "Run sweeps under mpirun when MPI is found" ON)
 if(TUBECERT_WITH_MPI)
@@ -69,11 +61,9 @@ target_include_directories(tubecert PUBLIC
 target_link_libraries(tubecert
   PUBLIC Eigen3::Eigen Tubecert::GMP
   PRIVATE Tubecert::cddgmp yaml-cpp nlohmann_json::nlohmann_json fmt::fmt)
-# SuiteSparse by absolute paths (no imported target to export): only src/mpc/sparse_qp.cpp
-# includes its headers.
-target_include_directories(tubecert SYSTEM PRIVATE ${TUBECERT_SUITESPARSE_INCLUDE_DIR})
-target_link_libraries(tubecert PRIVATE ${TUBECERT_LDL_LIBRARY} ${TUBECERT_AMD_LIBRARY}
-                      ${TUBECERT_SUITESPARSECONFIG_LIBRARY})
+# SuiteSparse through its imported target (found again by tubecertConfig.cmake): only
+# src/mpc/sparse_qp.cpp includes its headers.
+target_link_libraries(tubecert PRIVATE Tubecert::SuiteSparse)
 if(IPOPT_FOUND)
   target_link_libraries(tubecert PRIVATE PkgConfig::IPOPT)
   target_compile_definitions(tubecert PRIVATE TUBECERT_HAVE_IPOPT=1)
@@ -164,7 +154,7 @@ install(TARGETS tubecert_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/tubecert DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY proofs_check/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tubecert/proofs_check
         FILES_MATCHING PATTERN "*.h")
-install(FILES cmake/FindTubecert_GMP.cmake cmake/FindTubecert_cddgmp.cmake
+install(FILES cmake/FindTubecert_GMP.cmake cmake/FindTubecert_cddgmp.cmake cmake/FindTubecert_SuiteSparse.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tubecert)
 install(EXPORT tubecertTargets NAMESPACE tubecert::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tubecert)
