@@ -1,6 +1,7 @@
 // Closed-loop runs and the grid sweep for Python (sim/closed_loop.h, eval/sweep.h,
 // eval/metrics.h). Attribute names are the keys of `tubecert simulate --json` and
 // `tubecert sweep --json` (docs/json.md).
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -257,6 +258,17 @@ void init_sim(py::module_& m) {
         for (const sim::StepRecord& s : r.run.steps) rows.push_back(s.has_plan ? s.x0_star : Eigen::VectorXd());
         return stack(rows, r.n);
       }, "x̄0*(k) of the tube controllers' plans (and x(k) for the nominal MPCs); NaN where none.")
+      .def_property_readonly("theta_hat", [](const PyRun& r) {
+        std::vector<Eigen::VectorXd> rows;
+        for (const sim::StepRecord& s : r.run.steps)
+          rows.push_back(s.rho_hat.size() == r.n + 1 ? Eigen::VectorXd(s.rho_hat.head(r.n)) : Eigen::VectorXd());
+        return stack(rows, r.n);
+      }, "θ̂(k), the ℓ1 layer's estimate used at step k, as a (steps, n) array (NaN rows for controllers without the layer).")
+      .def_property_readonly("xi_hat", [](const PyRun& r) {
+        return per_step(r, [&r](const sim::StepRecord& s) {
+          return s.rho_hat.size() == r.n + 1 ? s.rho_hat(r.n) : std::numeric_limits<double>::quiet_NaN();
+        });
+      }, "ξ̂(k), the ℓ1 layer's estimate used at step k, as a (steps,) array (NaN for controllers without the layer).")
       .def_property_readonly("qp_status", [](const PyRun& r) {
         py::list l;
         for (const sim::StepRecord& s : r.run.steps) l.append(s.qp_status.empty() ? py::object(py::none()) : py::str(s.qp_status));

@@ -49,6 +49,20 @@ def test_run_arrays_have_the_documented_shapes_and_dtypes(reference, reference_s
     assert c.id == c.name and isinstance(c.holds, bool) and isinstance(c.margin, float) and isinstance(c.step, int)
 
 
+def test_the_l1_estimates_per_step(reference, reference_sets):
+    N, n = reference.N, reference.n
+    r = tubecert.simulate(reference_sets, "RMPC-L1")
+    assert r.theta_hat.shape == (N, n) and r.xi_hat.shape == (N,) and r.theta_hat.dtype == np.float64
+    # rho_hat0 = 0 on the reference: the estimate used at step 0 is exactly 0.
+    assert np.array_equal(r.theta_hat[0], np.zeros(n)) and r.xi_hat[0] == 0.0
+    # The projection keeps the estimate in Θ × Ξ (|θ_i| <= 0.05, |ξ| <= 0.2), and it moves.
+    assert np.all(np.abs(r.theta_hat) <= 0.05) and np.all(np.abs(r.xi_hat) <= 0.2)
+    assert np.any(r.theta_hat[1:] != 0.0) or np.any(r.xi_hat[1:] != 0.0)
+    # Controllers without the l1 layer have none.
+    rmpc = tubecert.simulate(reference_sets, "RMPC")
+    assert np.isnan(rmpc.theta_hat).all() and np.isnan(rmpc.xi_hat).all()
+
+
 def test_membership_and_support_are_exact(reference_sets):
     Z = reference_sets.rmpc.Z
     ex = Z.exact()
