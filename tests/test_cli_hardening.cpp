@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -139,17 +140,20 @@ BOOST_AUTO_TEST_CASE(the_problem_name_is_escaped_in_every_figure) {
 
 BOOST_AUTO_TEST_CASE(runaway_work_ends_at_the_time_limit_with_a_message) {
   // A slow pole (A_K's spectral radius near 0.97) needs s = 194 mRPI terms at the reference's
-  // ε, whose exact sum takes about 11 s and the set certificates minutes more: with a 2 s budget
-  // the run stops in the mRPI stage with exit 3, says where and what to change, and writes
-  // nothing. (This was ε = 1e-300 on the reference, which validation now refuses.)
+  // ε and set certificates over 776 vertices of K_H (more than 10 s in all): with a 2 s budget
+  // the run stops in one of the set stages with exit 3, says where and what to change, and
+  // writes nothing. Which stage depends on the machine and its load: the mRPI sum (before the 2-D
+  // partial sums kept only the polygon, always there), the terminal sets, the Pre recursion or
+  // the certificates. (This was
+  // ε = 1e-300 on the reference, which validation now refuses.)
   const std::string f = kSource + "/tests/data/probe2/limits_slow_pole.yaml";
   const auto out = temp_dir("slow_pole_out");
   const Outcome o = run_err("--time-limit 2 --out " + out.string() + " sets " + f);
   BOOST_TEST(o.status == 3);
   BOOST_TEST(o.err.find("time limit of 2 s") != std::string::npos, o.err);
-  // The mRPI generators or their sum, whichever the machine reaches in 2 s (a sanitized build is
-  // still in the generators): both are this stage.
-  BOOST_TEST(o.err.find("in model rmpc, the mRPI set Z (M20)") != std::string::npos, o.err);
+  // "reached in <what>, in model rmpc, <stage>; nothing was delivered": the step and the stage named.
+  BOOST_TEST(std::regex_search(o.err, std::regex("reached in [^,]+.*, in model rmpc, [^;]+; nothing was delivered")),
+             o.err);
   BOOST_TEST(o.err.find("mrpi_epsilon") != std::string::npos, o.err);
   BOOST_TEST(std::filesystem::is_empty(out));
   BOOST_TEST(run_cli("--time-limit nan sets " + kRef).status == 2);
