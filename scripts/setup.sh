@@ -40,5 +40,6 @@ fi
 
 gen=()
 command -v ninja >/dev/null 2>&1 && gen=(-G Ninja)
-cmake -S "$here" -B "$build" "${gen[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
+# TUBECERT_WERROR=ON (what .ci/run sets) makes every compiler warning an error.
+cmake -S "$here" -B "$build" "${gen[@]}" -DCMAKE_BUILD_TYPE=Release -DTUBECERT_WERROR="${TUBECERT_WERROR:-OFF}" >/dev/null
 cmake --build "$build" -j "$(nproc)"
