@@ -234,3 +234,13 @@ BOOST_AUTO_TEST_CASE(runs_with_and_without_the_facet_rows_agree) {
     }
   }
 }
+
+BOOST_AUTO_TEST_CASE(a_flat_zonotope_gets_no_facet_rows) {
+  // Generators in the plane x3 = 0: every cross product is ±e3, and rows of that normal alone
+  // would leave Z unbounded inside the plane; the facet table refuses (the λ form then decides).
+  Eigen::MatrixXd G(3, 4);
+  G << 1, 0, 1, 2, 0, 1, 1, -1, 0, 0, 0, 0;
+  BOOST_TEST(mpc::ZonotopeFacets::of(G) == nullptr);
+  G(2, 3) = 0.5;  // one generator out of the plane: full rank, facets exist
+  BOOST_TEST(mpc::ZonotopeFacets::of(G) != nullptr);
+}

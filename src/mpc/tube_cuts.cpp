@@ -2,6 +2,7 @@
 #include "tubecert/mpc/tube_cuts.h"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include <cmath>
 #include <limits>
@@ -15,6 +16,9 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 std::shared_ptr<const ZonotopeFacets> ZonotopeFacets::of(const Eigen::MatrixXd& G) {
   if (G.rows() != 3 || !G.allFinite()) return nullptr;
+  // A flat Z (G of rank < 3) has no bounded facet description by generator pairs: every cross
+  // product is the one plane normal, and the rows would leave Z unbounded inside that plane.
+  if (Eigen::FullPivLU<Eigen::MatrixXd>(G).rank() < 3) return nullptr;
   const Eigen::Index q = G.cols();
   // S_j = Σ_k |G_jk|: Σ_k Σ_j |G_jk||a_j| = Σ_j |a_j| S_j bounds the terms of the support.
   const Eigen::Vector3d S = G.cwiseAbs().rowwise().sum();
