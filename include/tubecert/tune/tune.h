@@ -17,10 +17,10 @@
 // Gate. A candidate is accepted when every check line that concerns the chosen model holds:
 // the premises of the ℓ1 theory (λθ < 1, A2), the chosen model's tube fits and every set
 // certificate of it holds (the plant input in the tube among them), its disturbance-set checks
-// (W_ℓ1 and E_u against the (M21b) experiment for rmpc_l1, a given W against (M21a) for rmpc),
-// proofs-check, and with the sweep the chosen tube controller's trajectory certificates (u(k) ∈
-// U at every step) and validation; with Gate::All every line of the certify run. Findings
-// (the random and adversarial estimators) never reject. A candidate that fails is kept with
+// (W_ℓ1 and E_u against the (M21b) experiment for rmpc_l1), proofs-check, and with the sweep
+// the chosen tube controller's trajectory certificates (u(k) ∈ U at every step) and validation;
+// with Gate::All every line of the certify run. Findings (the random and adversarial
+// estimators, a given W against the (M21a) box) never reject. A candidate that fails is kept with
 // the reason (its first failing line and detail, or the validation or limit message).
 //
 // What a result guarantees: the chosen design passed the gate (and the CLI re-runs the full
