@@ -556,3 +556,27 @@ BOOST_AUTO_TEST_CASE(metrics_geometry_in_three_dimensions) {
   BOOST_TEST((K.volume() == hull.minkowski_sum(B).volume()));
   BOOST_TEST((K.volume() > hull.volume()));
 }
+
+BOOST_AUTO_TEST_CASE(a_progress_callback_that_throws_stops_the_sweep_with_its_exception) {
+  // The exception leaves run_sweep (on 1 and on 2 threads) instead of ending the process inside
+  // the parallel region.
+  const Fixture& f = reference();
+  control::ControllerOptions fast;
+  fast.record = sim::RecordLevel::Summary;
+  fast.exact_margins = false;
+  const control::ControllerSuite suite(f.d, f.sets, fast);
+  const eval::Grid g = eval::make_grid(f.d.rmpc.X, Rational(1, 2));
+  for (int threads : {1, 2}) {
+    eval::SweepOptions o;
+    o.threads = threads;
+    o.controllers = {ControllerKind::Rmpc};
+    int calls = 0;
+    o.progress = [&calls](std::int64_t, std::int64_t) {
+      ++calls;
+      throw std::runtime_error("stop here");
+    };
+    BOOST_CHECK_EXCEPTION(eval::run_sweep(suite, g, o), std::runtime_error,
+                          [](const std::runtime_error& e) { return std::string(e.what()) == "stop here"; });
+    BOOST_TEST(calls >= 1);
+  }
+}

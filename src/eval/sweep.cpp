@@ -256,7 +256,17 @@ SweepResult run_sweep(const control::ControllerSuite& suite, const Grid& grid, c
         failed = true;
       }
       const std::int64_t d = ++done;
-      if (main_thread && options.progress) options.progress(d, m);
+      if (main_thread && options.progress) {
+        // A callback that throws (a Python callback's exception, an interrupt) stops the sweep
+        // like a run's failure: caught here, rethrown after the region.
+        try {
+          options.progress(d, m);
+        } catch (...) {
+          const std::lock_guard<std::mutex> lock(error_mutex);
+          if (!error || p < error_point) error = std::current_exception(), error_point = p;
+          failed = true;
+        }
+      }
     }
   }
   if (error) std::rethrow_exception(error);

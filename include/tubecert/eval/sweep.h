@@ -118,7 +118,8 @@ struct SweepOptions {
   std::vector<control::ControllerKind> controllers{control::kAllControllers.begin(), control::kAllControllers.end()};
   int threads = 0;  ///< 0: all hardware threads (OpenMP's default)
   Shard shard;
-  /// Called from the main thread with (points done, points of this shard) now and then.
+  /// Called from the main thread with (points done, points of this shard) now and then. An
+  /// exception it throws stops the sweep and is rethrown by run_sweep (as a run's failure is).
   std::function<void(std::int64_t, std::int64_t)> progress;
 };
 
