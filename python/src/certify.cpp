@@ -23,14 +23,19 @@ struct PyCertifyReport {
   py::object sets;     // a TubeSets, or None when the design has no tube models
 };
 
-/// The sweep's progress, forwarded to a Python callable. certify::certify calls it from the
-/// thread that runs the sweep's region (the calling thread, eval/sweep.h), without the GIL:
-/// it takes a mutex (one call at a time), then the GIL. It never throws into the library (an
-/// exception leaving the sweep's parallel region would end the process): a Python exception,
-/// KeyboardInterrupt among them, is kept, stops the forwarding and is raised when certify
-/// returns.
+/// The sweep's progress, forwarded to a Python callable (or none: then only Ctrl-C is looked
+/// for). certify::certify calls it from the thread that runs the sweep's region (the calling
+/// thread, eval/sweep.h), without the GIL: it takes a mutex (one call at a time), then the GIL.
+/// A Python exception of the callable, or a pending KeyboardInterrupt, is kept (it is a Python
+/// object: destroyed or rethrown with the GIL held) and the sweep is stopped by a plain C++
+/// exception, ProgressStopped, which run_sweep rethrows after its parallel region; run_certify
+/// then raises the kept Python exception.
+struct ProgressStopped : std::exception {
+  const char* what() const noexcept override { return "stopped by the progress callback or Ctrl-C"; }
+};
+
 struct ProgressForward {
-  py::object fn;  // touched only with the GIL held
+  py::object fn;  // touched only with the GIL held; None: only the signal check
   std::mutex mutex;
   std::chrono::steady_clock::time_point last{};
   bool stopped = false;
@@ -38,7 +43,7 @@ struct ProgressForward {
 
   void operator()(std::int64_t done, std::int64_t total) {
     const std::lock_guard<std::mutex> lock(mutex);
-    if (stopped) return;
+    if (stopped) throw ProgressStopped();
     const auto now = std::chrono::steady_clock::now();
     // At most ten calls a second (the sweep reports every point), and always the last one.
     if (done < total && now - last < std::chrono::milliseconds(100)) return;
@@ -46,11 +51,12 @@ struct ProgressForward {
     py::gil_scoped_acquire gil;
     try {
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-      fn(done, total);
+      if (!fn.is_none()) fn(done, total);
     } catch (...) {
       error = std::current_exception();
       stopped = true;
     }
+    if (stopped) throw ProgressStopped();
   }
 };
 
@@ -84,20 +90,21 @@ PyCertifyReport run_certify(std::shared_ptr<Problem> problem, py::object grid_st
   o.strict = strict;
   o.threads = threads;
   // `o` (and with it the forwarder, which holds a Python object) outlives the GIL's release.
-  std::shared_ptr<ProgressForward> forward;
-  if (!progress.is_none()) {
-    forward = std::make_shared<ProgressForward>();
-    forward->fn = progress;
-    o.progress = [forward](std::int64_t done, std::int64_t total) { (*forward)(done, total); };
-  }
+  // Always installed: without a callback it still looks for Ctrl-C during the sweep.
+  auto forward = std::make_shared<ProgressForward>();
+  forward->fn = progress;
+  o.progress = [forward](std::int64_t done, std::int64_t total) { (*forward)(done, total); };
   auto report = std::make_shared<certify::Report>();
-  {
+  try {
     py::gil_scoped_release release;
     *report = certify::certify(p, o);
+  } catch (const ProgressStopped&) {
+    // The sweep stopped at a progress report: the callback's exception or the KeyboardInterrupt.
   }
-  // The report is dropped for an exception of the callback or a Ctrl-C during the call: the
-  // library cannot be stopped midway, so both are raised here, when it returns.
-  if (forward && forward->error) std::rethrow_exception(forward->error);
+  // The report is dropped for an exception of the callback or a Ctrl-C: during the sweep they
+  // stop it at its next progress report; in the stages before it (which have no report) they
+  // are raised here, when certify returns.
+  if (forward->error) std::rethrow_exception(forward->error);
   if (PyErr_CheckSignals() != 0) throw py::error_already_set();
 
   PyCertifyReport r;
@@ -206,7 +213,8 @@ void init_certify(py::module_& m) {
         "grid_step: δ of the sweep's grid (default the problem's evaluation.grid_step); adversarial=False is "
         "--no-adversarial, sweep=False --no-sweep, strict=True --strict; threads: the sweep's (0: all cores). "
         "progress(done, total) in grid points, from the calling thread with the GIL, at most ten times a second. "
-        "The GIL is released during the call; Ctrl-C and an exception of progress are raised when it returns.");
+        "The GIL is released during the call; Ctrl-C or an exception of progress stops the sweep at its next progress "
+        "report (at most 0.1 s later) and is raised then; in the stages before the sweep it is raised when they end.");
 }
 
 }  // namespace tubecert::python

@@ -178,10 +178,26 @@ def test_an_exception_in_progress_is_raised_when_certify_returns(reference):
 
 
 def test_ctrl_c_during_certify_raises_keyboard_interrupt(reference):
-    # SIGINT while the main thread is in the library (GIL released): certify cannot be stopped
-    # midway, so the KeyboardInterrupt comes when it returns, and no report is returned.
+    # SIGINT while the main thread is in the library (GIL released), 0.2 s in: before the sweep
+    # (the stages without progress reports) it is raised when the stage ends, during the sweep at
+    # its next progress report; either way a KeyboardInterrupt and no report.
     timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     with pytest.raises(KeyboardInterrupt):
         tubecert.certify(reference, grid_step="0.5", adversarial=False)
     timer.join()
+
+
+def test_ctrl_c_during_the_sweep_of_certify_raises_keyboard_interrupt(reference):
+    # The signal arrives inside the sweep (sent from its first progress report): the sweep stops
+    # and certify raises KeyboardInterrupt without a report.
+    calls = []
+
+    def progress(d, t):
+        calls.append(d)
+        if len(calls) == 1:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        tubecert.certify(reference, grid_step="0.25", adversarial=False, progress=progress)
+    assert len(calls) == 1 and calls[0] < 1000  # it stopped at the first report, far from the end
