@@ -1,6 +1,7 @@
-// What the evaluation commands (sweep, merge, certify, reproduce) share: the problem with
-// its design, sets, controllers and grid, built once per run with the wall time of each
-// stage; the --grid-step / --threads options; the progress bar on stderr.
+// What the evaluation commands share: for sweep and merge, the problem with its design, sets,
+// controllers and grid, built once per run with the wall time of each stage (certify and
+// reproduce get theirs from certify::certify); for all four, the --grid-step / --threads options,
+// the progress bar on stderr and the JSON of check lines and timings.
 #pragma once
 
 #include <CLI/CLI.hpp>
