@@ -148,6 +148,37 @@ std::vector<tune::Objective> resolve_objectives(const TuneArgs& a, const io::Pro
   return out;
 }
 
+// The command line that reproduces this search (the tuned file's provenance comment).
+std::string command_line(const TuneArgs& a, const tune::Options& o) {
+  std::string cmd = "tubecert tune " + a.file;
+  for (const std::string& v : a.vary) cmd += " --vary " + v;
+  cmd += " --objective ";
+  for (std::size_t k = 0; k < o.objectives.size(); ++k) cmd += (k ? "," : "") + tune::objective_name(o.objectives[k]);
+  cmd += " --model " + o.model + " --budget " + std::to_string(o.budget) + " --seed " + std::to_string(o.seed);
+  if (o.gate == tune::Gate::All) cmd += " --gate all";
+  if (o.sweep) cmd += " --sweep";
+  if (o.adversarial) cmd += " --adversarial";
+  return cmd;
+}
+
+// The full certify run of candidate `idx` (problem `q`): the defaults of `tubecert certify`, the
+// gate read on its lines, the objectives on its report.
+tune::FinalRun full_certify(const Problem& q, const tune::Options& o, int idx) {
+  certify::Options co;
+  co.design = o.design;
+  co.sets = o.sets;
+  co.progress = progress_bar(fmt::format("tune: full certify of candidate {}: sweep", idx));
+  const auto t0 = std::chrono::steady_clock::now();
+  tune::FinalRun fr;
+  fr.candidate = idx;
+  fr.report = certify::certify(q, co);
+  fr.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (const eval::CheckLine* f = tune::first_gate_failure(fr.report.checks, o.gate, o.model)) fr.gate_failure = *f;
+  fr.gate_passed = !fr.gate_failure;
+  for (tune::Objective ob : o.objectives) fr.objectives.push_back(tune::objective_value(ob, fr.report, o.model));
+  return fr;
+}
+
 std::function<int(const GlobalOptions&)> setup_tune(CLI::App& app) {
   auto a = std::make_shared<TuneArgs>();
   CLI::App* sub = app.add_subcommand(
@@ -237,18 +268,7 @@ std::function<int(const GlobalOptions&)> setup_tune(CLI::App& app) {
     const auto out_path = [&](const std::string& name) {
       return (std::filesystem::path(out_dir) / name).string();
     };
-    tune::Provenance from{a->file, ""};
-    {
-      std::string cmd = "tubecert tune " + a->file;
-      for (const std::string& v : a->vary) cmd += " --vary " + v;
-      cmd += " --objective ";
-      for (std::size_t k = 0; k < o.objectives.size(); ++k) cmd += (k ? "," : "") + tune::objective_name(o.objectives[k]);
-      cmd += " --model " + o.model + " --budget " + std::to_string(o.budget) + " --seed " + std::to_string(o.seed);
-      if (o.gate == tune::Gate::All) cmd += " --gate all";
-      if (o.sweep) cmd += " --sweep";
-      if (o.adversarial) cmd += " --adversarial";
-      from.command_line = cmd;
-    }
+    const tune::Provenance from{a->file, command_line(*a, o)};
     const auto t_final = std::chrono::steady_clock::now();
     for (int idx : chosen) {
       const tune::Candidate& c = r.candidates[static_cast<std::size_t>(idx)];
@@ -256,18 +276,7 @@ std::function<int(const GlobalOptions&)> setup_tune(CLI::App& app) {
       const bool pareto = o.objectives.size() == 2;
       const std::string name = pareto ? fmt::format("pareto-{}.yaml", idx) : "tuned.yaml";
       q.source_file = out_dir.empty() ? name : out_path(name);
-      certify::Options co;
-      co.design = o.design;
-      co.sets = o.sets;
-      co.progress = progress_bar(fmt::format("tune: full certify of candidate {}: sweep", idx));
-      const auto t0 = std::chrono::steady_clock::now();
-      tune::FinalRun fr;
-      fr.candidate = idx;
-      fr.report = certify::certify(q, co);
-      fr.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (const eval::CheckLine* f = tune::first_gate_failure(fr.report.checks, o.gate, o.model)) fr.gate_failure = *f;
-      fr.gate_passed = !fr.gate_failure;
-      for (tune::Objective ob : o.objectives) fr.objectives.push_back(tune::objective_value(ob, fr.report, o.model));
+      tune::FinalRun fr = full_certify(q, o, idx);
       if (!out_dir.empty()) {
         write_result(g, name, tune::tuned_problem_file(p, r, idx, from));
         const std::string stem = pareto ? fmt::format("certify-{}", idx) : "certify";
