@@ -3,27 +3,19 @@
 
 #include <fmt/format.h>
 
-#include <chrono>
-
 #include "tubecert/control/controllers.h"
 
 namespace tubecert::certify {
+
+double StageTimer::mark(const std::string& stage) {
+  const auto now = std::chrono::steady_clock::now();
+  const double s = std::chrono::duration<double>(now - last_).count();
+  last_ = now;
+  stages_.emplace_back(stage, s);
+  return s;
+}
+
 namespace {
-
-// Wall time of named stages, in run order, into the report.
-class Stages {
- public:
-  explicit Stages(std::vector<std::pair<std::string, double>>& out) : out_(out) {}
-  void mark(const std::string& stage) {
-    const auto now = std::chrono::steady_clock::now();
-    out_.emplace_back(stage, std::chrono::duration<double>(now - last_).count());
-    last_ = now;
-  }
-
- private:
-  std::vector<std::pair<std::string, double>>& out_;
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
 
 void append(std::vector<eval::CheckLine>& to, std::vector<eval::CheckLine> lines) {
   for (eval::CheckLine& c : lines) to.push_back(std::move(c));
@@ -43,7 +35,7 @@ Report certify(const Problem& p, const Options& o) {
   Report r;
   r.problem = p;
   r.strict = o.strict;
-  Stages stages(r.timings);
+  StageTimer stages;
   // The grid first, before minutes of work: a step too fine for the grid limit is bad input.
   r.grid = eval::make_grid(design::to_polytope(p.X), o.grid_step ? *o.grid_step : p.grid_step, o.grid);
 
@@ -116,6 +108,7 @@ Report certify(const Problem& p, const Options& o) {
       if (control::is_tube(k)) r.checks.push_back(eval::trajectory_check(k, run));
     stages.mark("trajectories");
   }
+  r.timings = stages.stages();
   return r;
 }
 

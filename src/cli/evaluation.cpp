@@ -16,14 +16,6 @@
 
 namespace tubecert::cli {
 
-double StageTimer::mark(const std::string& stage) {
-  const auto now = std::chrono::steady_clock::now();
-  const double s = std::chrono::duration<double>(now - last_).count();
-  last_ = now;
-  stages_.emplace_back(stage, s);
-  return s;
-}
-
 void SweepArgs::add_to(CLI::App* sub) {
   sub->add_option("--grid-step", grid_step,
                   "Grid spacing delta of X_delta and of B(delta) (M22), e.g. 0.1 (default: the problem's "

@@ -6,7 +6,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
@@ -15,6 +14,7 @@
 
 #include "cli/command.h"
 #include "tubecert/adaptive/bounds.h"
+#include "tubecert/certify/certify.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/eval/disturbance.h"
@@ -24,18 +24,8 @@
 
 namespace tubecert::cli {
 
-/// Wall time of named stages, in run order.
-class StageTimer {
- public:
-  StageTimer() : last_(std::chrono::steady_clock::now()) {}
-  /// Records the time since the previous mark (or construction) under `stage`.
-  double mark(const std::string& stage);
-  const std::vector<std::pair<std::string, double>>& stages() const { return stages_; }
-
- private:
-  std::chrono::steady_clock::time_point last_;
-  std::vector<std::pair<std::string, double>> stages_;
-};
+/// The stage timer of certify::certify (certify/certify.h).
+using StageTimer = certify::StageTimer;
 
 /// --grid-step and --threads, shared by the evaluation commands.
 struct SweepArgs {

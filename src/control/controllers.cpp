@@ -207,16 +207,8 @@ class MpcOuter final : public sim::OuterController {
     sim::OuterDecision dec;
     dec.qp_iterations = iterations;
     if (r.status == mpc::QpStatus::Solved) {
-      problem_->decode(cuts_->full_z(), x, sol_);
       dec.qp_status = "solved";
-      dec.v = sol_.applied_input;
-      dec.has_plan = true;
-      dec.x0_star = sol_.xbar0;
-      dec.v0_star = sol_.v(0);
-      if (options_.record == sim::RecordLevel::Full) {
-        dec.predicted.reserve(sol_.trajectory.cols());
-        for (Eigen::Index i = 0; i < sol_.trajectory.cols(); ++i) dec.predicted.push_back(sol_.trajectory.col(i));
-      }
+      plan_from(cuts_->full_z(), x, dec);
       cut_warm_ = r.active_set;
       return dec;
     }
@@ -293,7 +285,15 @@ class MpcOuter final : public sim::OuterController {
       warm_.clear();
       return dec;
     }
-    problem_->decode(res.z, x, sol_);
+    plan_from(res.z, x, dec);
+    warm_ = res.active_set;
+    return dec;
+  }
+
+  // The plan of a solved QP (variables z at state x) into the decision: v, x̄0*, v̄0* and, with
+  // full records, the predicted nominal trajectory.
+  void plan_from(const Eigen::VectorXd& z, const Eigen::VectorXd& x, sim::OuterDecision& dec) {
+    problem_->decode(z, x, sol_);
     dec.v = sol_.applied_input;
     dec.has_plan = true;
     dec.x0_star = sol_.xbar0;
@@ -302,8 +302,6 @@ class MpcOuter final : public sim::OuterController {
       dec.predicted.reserve(sol_.trajectory.cols());
       for (Eigen::Index i = 0; i < sol_.trajectory.cols(); ++i) dec.predicted.push_back(sol_.trajectory.col(i));
     }
-    warm_ = res.active_set;
-    return dec;
   }
 
   mpc::QpResult solve(const Eigen::VectorXd& x, bool warm) {

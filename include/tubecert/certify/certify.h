@@ -10,6 +10,7 @@
 // of its lines).
 #pragma once
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -30,6 +31,19 @@
 #include "tubecert/proofs_check/engine.h"
 
 namespace tubecert::certify {
+
+/// Wall time of named stages, in run order: certify's timings, and those of the commands.
+class StageTimer {
+ public:
+  StageTimer() : last_(std::chrono::steady_clock::now()) {}
+  /// Records the time since the previous mark (or construction) under `stage`; returns it.
+  double mark(const std::string& stage);
+  const std::vector<std::pair<std::string, double>>& stages() const { return stages_; }
+
+ private:
+  std::chrono::steady_clock::time_point last_;
+  std::vector<std::pair<std::string, double>> stages_;
+};
 
 /// Which parts run and how. The defaults are `tubecert certify problem.yaml`.
 struct Options {
