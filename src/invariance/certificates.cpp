@@ -4,12 +4,14 @@
 #include "tubecert/geometry/polytope_text.h"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "invariance/elimination.h"
+#include "invariance/pre_margin.h"
 #include "tubecert/exact/affine_rows.h"
 #include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/geometry/lp.h"
@@ -255,11 +257,34 @@ Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Pol
   L.col(m).setConstant(Rational(1));
   QVector c_obj = QVector::Zero(m + 1);
   c_obj(m) = 1;
-  const exact::AffineRows slack_of_S(F * A, S.b());  // v ↦ g − F A v, in integers
+  const QMatrix FA = F * A;
+  const exact::AffineRows slack_of_S(FA, S.b());  // v ↦ g − F A v, in integers
+  // One input: the LP's closed form, proven exactly (invariance/pre_margin.h). It decides most
+  // vertices without the LP: those it proves cannot lower the margin (t* >= the margin so far)
+  // and those whose exact t* it proves and finds no lower. A vertex that lowers the margin is
+  // still solved by the LP, whose optimal input the `where` text quotes (the input need not be
+  // unique), and the two values must agree.
+  std::optional<invariance_detail::OneInputPreMargin> closed_form;
+  if (m == 1) {
+    QMatrix alpha = QMatrix::Zero(rs + ru + rm, A.cols());
+    alpha.topRows(rs) = FA;
+    if (rm > 0) alpha.bottomRows(rm) = mixed.Px;
+    QVector beta(rs + ru + rm);
+    beta.head(rs) = S.b();
+    beta.segment(rs, ru) = U.b();
+    if (rm > 0) beta.tail(rm) = mixed.p;
+    closed_form.emplace(alpha, QVector(L.col(0)), beta);
+  }
   const QMatrix& V = K.vertices();
   for (Eigen::Index k = 0; k < V.rows(); ++k) {
     check_clock(c.name, "vertex", k, V.rows());
     const QVector v = V.row(k).transpose();
+    using Kind = invariance_detail::OneInputPreMargin::Result::Kind;
+    invariance_detail::OneInputPreMargin::Result fast;
+    if (closed_form) {
+      fast = closed_form->evaluate(v, c.margin);
+      if (fast.kind == Kind::AtLeast || (fast.kind == Kind::Exact && !(fast.value < c.margin))) continue;
+    }
     QVector rhs(rs + ru + rm);
     rhs.head(rs) = slack_of_S.evaluate(v);
     rhs.segment(rs, ru) = U.b();
@@ -267,6 +292,8 @@ Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Pol
     LpResult r = lp_maximize(L, rhs, c_obj);
     if (r.status != LpResult::Status::Optimal)  // cannot happen for non-empty bounded S, U
       throw std::logic_error("certify_subset_of_pre: margin LP not optimal");
+    if (fast.kind == Kind::Exact && fast.value != r.value)
+      throw std::logic_error("certify_subset_of_pre: the closed form and the LP disagree");
     if (r.value < c.margin) {
       c.margin = r.value;
       c.where = "vertex " + vec_text(v) + " of the inner set: the best input " +
