@@ -14,6 +14,7 @@
 #include "invariance/pre_margin.h"
 #include "tubecert/geometry/lp.h"
 #include "tubecert/geometry/polytope.h"
+#include "tubecert/geometry/polytope_text.h"
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/invariance/pre.h"
 
@@ -288,4 +289,174 @@ BOOST_AUTO_TEST_CASE(certify_subset_of_pre_of_an_empty_set_is_vacuous) {
   const Certificate c = certify_subset_of_pre("K ⊆ Pre", Polytope::empty(2), S, A, B, U, S);
   BOOST_TEST(c.holds);
   BOOST_TEST(c.margin == 0);
+}
+
+// ---- Pre(S) ∩ within ⊆ K: many maxima over one lifted polytope (invariance/repeated_lp.h) ----
+
+#include "invariance/repeated_lp.h"
+
+namespace {
+
+/// Random objectives over {z : L z <= b}: every proven maximum must equal the exact LP's.
+/// Returns the number proven.
+int check_repeated(const QMatrix& L, const QVector& b, std::mt19937_64& rng, int objectives) {
+  std::uniform_int_distribution<long> num(-9, 9), den(1, 5);
+  invariance_detail::RepeatedLp fast(L, b);
+  int proven = 0;
+  for (int k = 0; k < objectives; ++k) {
+    QVector c(L.cols());
+    for (Eigen::Index j = 0; j < c.size(); ++j) c(j) = q(num(rng), den(rng));
+    if (k % 5 == 4) c.setZero();  // every point is optimal
+    if (k % 7 == 6) c = L.row(k % L.rows()).transpose();  // a facet normal: a whole optimal face
+    const std::optional<Rational> got = fast.maximize(c);
+    const LpResult lp = lp_maximize(L, b, c);
+    BOOST_REQUIRE(lp.optimal());
+    if (got) {
+      ++proven;
+      BOOST_TEST(*got == lp.value);
+    }
+    if (k % 3 == 0) fast.seed(lp.x);  // as the certificate does after an LP
+  }
+  return proven;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(repeated_maxima_agree_with_the_exact_lp) {
+  std::mt19937_64 rng(4242);
+  std::uniform_int_distribution<long> num(-20, 20), den(1, 9);
+  int proven = 0, asked = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Eigen::Index d = 2 + trial % 4;
+    // A random polytope in a box, with duplicated and scaled rows now and then.
+    const Eigen::Index r = 4 + trial % 9;
+    QMatrix L(r + 2 * d + 2, d);
+    QVector b(r + 2 * d + 2);
+    for (Eigen::Index i = 0; i < r; ++i) {
+      for (Eigen::Index j = 0; j < d; ++j) L(i, j) = q(num(rng), den(rng));
+      b(i) = q(std::abs(num(rng)) + 1, den(rng));
+    }
+    for (Eigen::Index j = 0; j < d; ++j) {
+      L.row(r + 2 * j).setZero();
+      L.row(r + 2 * j + 1).setZero();
+      L(r + 2 * j, j) = 1;
+      L(r + 2 * j + 1, j) = -1;
+      b(r + 2 * j) = b(r + 2 * j + 1) = 3;
+    }
+    L.row(r + 2 * d) = L.row(0);
+    b(r + 2 * d) = b(0);
+    L.row(r + 2 * d + 1) = L.row(1) * q(2);
+    b(r + 2 * d + 1) = b(1) * q(2);
+    invariance_detail::RepeatedLp unseeded(L, b);
+    BOOST_TEST(!unseeded.maximize(QVector::Ones(d)).has_value());  // no seed: nothing claimed
+    asked += 30;
+    proven += check_repeated(L, b, rng, 30);
+  }
+  BOOST_TEST_MESSAGE("proven " << proven << " of " << asked);
+  BOOST_TEST(proven * 10 > asked * 7);
+}
+
+BOOST_AUTO_TEST_CASE(repeated_maxima_on_degenerate_vertices) {
+  // The cross-polytope |z|_1 <= 1 (2^d rows, each vertex on 2^(d−1) of them) and a pyramid
+  // over a box whose apex lies on many facets.
+  std::mt19937_64 rng(99);
+  int proven = 0, asked = 0;
+  for (Eigen::Index d = 2; d <= 5; ++d) {
+    const Eigen::Index R = Eigen::Index(1) << d;
+    QMatrix L(R, d);
+    QVector b = QVector::Ones(R);
+    for (Eigen::Index i = 0; i < R; ++i)
+      for (Eigen::Index j = 0; j < d; ++j) L(i, j) = ((i >> j) & 1) ? q(1) : q(-1);
+    asked += 40;
+    proven += check_repeated(L, b, rng, 40);
+    // pyramid: z_d >= 0 and z_d + |z_j| ... rows ±z_j + z_d <= 1 for j < d, −z_d <= 0
+    QMatrix P = QMatrix::Zero(2 * (d - 1) + 1, d);
+    QVector pb = QVector::Ones(2 * (d - 1) + 1);
+    for (Eigen::Index j = 0; j + 1 < d; ++j) {
+      P(2 * j, j) = 1;
+      P(2 * j + 1, j) = -1;
+      P(2 * j, d - 1) = P(2 * j + 1, d - 1) = 1;
+    }
+    P(2 * (d - 1), d - 1) = -1;
+    pb(2 * (d - 1)) = 0;
+    asked += 40;
+    proven += check_repeated(P, pb, rng, 40);
+  }
+  BOOST_TEST_MESSAGE("proven " << proven << " of " << asked);
+  BOOST_TEST(proven * 2 > asked);
+}
+
+namespace {
+
+/// certify_pre_subset_of's loop before the warm-started path: one exact LP per row of K.
+Certificate reference_pre_subset_of(const std::string& name, const Polytope& S, const QMatrix& A, const QMatrix& B,
+                                    const Polytope& U, const Polytope& within, const Polytope& K) {
+  const Eigen::Index n = A.rows();
+  const Eigen::Index rs = S.A().rows(), ru = U.A().rows(), rw = within.A().rows();
+  QMatrix L = QMatrix::Zero(rs + ru + rw, n + 1);
+  QVector b(rs + ru + rw);
+  L.block(0, 0, rs, n) = S.A() * A;
+  L.block(0, n, rs, 1) = S.A() * B;
+  b.head(rs) = S.b();
+  L.block(rs, n, ru, 1) = U.A();
+  b.segment(rs, ru) = U.b();
+  L.block(rs + ru, 0, rw, n) = within.A();
+  b.tail(rw) = within.b();
+  Certificate c{name, true, Rational(0), ""};
+  Eigen::Index worst = -1;
+  for (Eigen::Index i = 0; i < K.A().rows(); ++i) {
+    QVector obj = QVector::Zero(n + 1);
+    obj.head(n) = K.A().row(i).transpose();
+    const LpResult r = lp_maximize(L, b, obj);
+    BOOST_REQUIRE(r.optimal());
+    const Rational slack = K.b()(i) - r.value;
+    if (worst < 0 || slack < c.margin) {
+      c.margin = slack;
+      worst = i;
+      c.where = "the claimed set: " + row_inequality_text(K, i, "x", 6) + "; worst point " + vec_text(QVector(r.x.head(n))) +
+                " with input " + vec_text(QVector(r.x.tail(1)));
+    }
+  }
+  c.holds = c.margin >= 0;
+  return c;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(certify_pre_subset_of_keeps_its_margin_and_point_on_random_sets) {
+  std::mt19937_64 rng(57);
+  std::uniform_int_distribution<long> num(-9, 9), den(1, 7);
+  int compared = 0, negative = 0, positive = 0;
+  for (int trial = 0; trial < 24; ++trial) {
+    const Eigen::Index n = 2 + trial % 2;
+    QMatrix A(n, n), B(n, 1);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index j = 0; j < n; ++j) A(i, j) = q(num(rng), 10 * den(rng)) + (i == j ? Rational(1) : Rational(0));
+      B(i, 0) = q(num(rng), den(rng));
+    }
+    if (B.isZero()) B(0, 0) = 1;
+    QMatrix P(4 + trial % 6, n);
+    for (Eigen::Index i = 0; i < P.rows(); ++i)
+      for (Eigen::Index j = 0; j < n; ++j) P(i, j) = q(num(rng), den(rng));
+    const Polytope S = Polytope::from_vertices(P).minkowski_sum(Polytope::box(QVector::Constant(n, q(-1)), QVector::Constant(n, q(1))));
+    const Polytope U = Polytope::box(QVector::Constant(1, q(-1, 2)), QVector::Constant(1, q(1)));
+    const Polytope X = Polytope::box(QVector::Constant(n, q(-3)), QVector::Constant(n, q(3)));
+    const Polytope pre = pre_set(S, A, B, U, X);
+    if (pre.is_empty()) continue;
+    const Polytope grown = pre.linear_map(QMatrix(QMatrix::Identity(n, n) * q(11, 10)));
+    const Polytope shrunk = pre.linear_map(QMatrix(QMatrix::Identity(n, n) * q(9, 10)));
+    for (const Polytope* K : {&pre, &grown, &shrunk}) {
+      const Certificate got = certify_pre_subset_of("Pre ⊆ K", S, A, B, U, X, *K);
+      const Certificate want = reference_pre_subset_of("Pre ⊆ K", S, A, B, U, X, *K);
+      BOOST_TEST(got.holds == want.holds);
+      BOOST_TEST(got.margin == want.margin);
+      BOOST_TEST(got.where == want.where);  // the same worst row, point and input
+      ++compared;
+      if (want.margin < 0) ++negative;
+      if (want.margin > 0) ++positive;
+    }
+  }
+  BOOST_TEST(compared > 30);
+  BOOST_TEST(negative > 0);
+  BOOST_TEST(positive > 0);
 }

@@ -12,6 +12,7 @@
 
 #include "invariance/elimination.h"
 #include "invariance/pre_margin.h"
+#include "invariance/repeated_lp.h"
 #include "tubecert/exact/affine_rows.h"
 #include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/geometry/lp.h"
@@ -318,13 +319,23 @@ Certificate certify_pre_subset_of(std::string name, const Polytope& S, const QMa
   if (K.is_empty()) return outer_empty(std::move(name), "the claimed set");
   Certificate c{std::move(name), true, Rational(0), ""};
   Eigen::Index worst = -1;
+  // All rows share the lifted polytope: a warm-started floating-point simplex whose basis is
+  // proven exactly gives most maxima (invariance/repeated_lp.h). A row that sets the margin is
+  // still solved by the exact LP, whose optimal point the `where` text quotes (it need not be
+  // unique), and the two values must agree; its point seeds the next walk.
+  invariance_detail::RepeatedLp fast(L.A, L.b);
   for (Eigen::Index i = 0; i < K.A().rows(); ++i) {
     check_clock(c.name, "row", i, K.A().rows());
     QVector obj = QVector::Zero(n + m);
     obj.head(n) = K.A().row(i).transpose();
+    const std::optional<Rational> proven = fast.maximize(obj);
+    if (proven && worst >= 0 && !(K.b()(i) - *proven < c.margin)) continue;
     LpResult r = lp_maximize(L.A, L.b, obj);
     if (r.status != LpResult::Status::Optimal)  // bounded because `within` is bounded
       throw std::logic_error("certify_pre_subset_of: LP over the lifted polytope not optimal");
+    if (proven && *proven != r.value)
+      throw std::logic_error("certify_pre_subset_of: the proven basis and the LP disagree");
+    fast.seed(r.x);
     const Rational slack = K.b()(i) - r.value;
     if (worst < 0 || slack < c.margin) {
       c.margin = slack;
