@@ -82,12 +82,19 @@ struct BitsHash {
 struct FaceChecker {
   const IntMatrix& P;
   std::unordered_map<Bits, std::vector<Bits>, BitsHash> verified;
+  // The affine dimension of a point set depends on the set only: a ridge is met from both of
+  // its facets and a lower face from every face above it, so each exact rank (Bareiss on the
+  // points' big homogeneous integers, most of the check's time) is computed once.
+  std::unordered_map<Bits, long, BitsHash> dims;
 
-  long affine_dim(const Bits& s) const {
+  long affine_dim(const Bits& s) {
+    if (auto it = dims.find(s); it != dims.end()) return it->second;
     IntMatrix M;
     for (std::size_t i = 0; i < P.size(); ++i)
       if (has_bit(s, i)) M.push_back(P[i]);
-    return bareiss_rank(std::move(M)) - 1;
+    const long d = bareiss_rank(std::move(M)) - 1;
+    dims.emplace(s, d);
+    return d;
   }
 
   bool complete(long d, const std::vector<Bits>& facets) {
@@ -239,7 +246,7 @@ std::optional<CertifiedHull> certify(const IntMatrix& P, const std::vector<IntRo
       if (sd == 0) set_bit(bits[f], i);
     }
   // Independent consistency check of the face structure (hull_nd.h).
-  FaceChecker checker{PU, {}};
+  FaceChecker checker{PU, {}, {}};
   if (!checker.complete(n, bits)) return std::nullopt;
   CertifiedHull H;
   const auto m = static_cast<Eigen::Index>(facets.size());
@@ -293,7 +300,7 @@ bool face_structure_closed(const QMatrix& V, const std::vector<std::vector<Eigen
     }
     bits.push_back(std::move(s));
   }
-  FaceChecker checker{P, {}};
+  FaceChecker checker{P, {}, {}};
   return checker.complete(d, bits);
 }
 
