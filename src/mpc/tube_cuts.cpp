@@ -3,7 +3,9 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <Eigen/QR>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -12,13 +14,18 @@ namespace tubecert::mpc {
 
 namespace {
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+constexpr int kExtraCuts = 3;  // n >= 4: rows added per round after the one that cuts e off
 }
 
 std::shared_ptr<const ZonotopeFacets> ZonotopeFacets::of(const Eigen::MatrixXd& G) {
-  if (G.rows() != 3 || !G.allFinite()) return nullptr;
-  // A flat Z (G of rank < 3) has no bounded facet description by generator pairs: every cross
-  // product is the one plane normal, and the rows would leave Z unbounded inside that plane.
-  if (Eigen::FullPivLU<Eigen::MatrixXd>(G).rank() < 3) return nullptr;
+  if (G.rows() < 3 || !G.allFinite()) return nullptr;
+  // A flat Z (G of rank < n) has no bounded facet description: for n = 3 every cross product is
+  // the one plane normal, and the rows would leave Z unbounded inside that plane.
+  if (Eigen::FullPivLU<Eigen::MatrixXd>(G).rank() < G.rows()) return nullptr;
+  auto out = std::make_shared<ZonotopeFacets>();
+  out->G_ = G;
+  out->S_ = G.cwiseAbs().rowwise().sum();
+  if (G.rows() != 3) return out;  // n >= 4: the oracle, no table
   const Eigen::Index q = G.cols();
   // S_j = Σ_k |G_jk|: Σ_k Σ_j |G_jk||a_j| = Σ_j |a_j| S_j bounds the terms of the support.
   const Eigen::Vector3d S = G.cwiseAbs().rowwise().sum();
@@ -35,7 +42,6 @@ std::shared_ptr<const ZonotopeFacets> ZonotopeFacets::of(const Eigen::MatrixXd& 
     }
   }
   if (normals.empty()) return nullptr;
-  auto out = std::make_shared<ZonotopeFacets>();
   const Eigen::Index F = static_cast<Eigen::Index>(normals.size());
   out->A_.resize(F, 3);
   for (Eigen::Index r = 0; r < F; ++r) out->A_.row(r) = normals[static_cast<std::size_t>(r)].transpose();
@@ -57,11 +63,297 @@ std::shared_ptr<const ZonotopeFacets> ZonotopeFacets::of(const Eigen::MatrixXd& 
   return out;
 }
 
+// The same bound as the table's, for any n: each g_kᵀa (n terms) has an error of at most
+// γ_n Σ_j |G_jk||a_j|, the sum of the q magnitudes γ_q times their sum, and both are at most
+// (n + q + 1)u (1 + O(u)) Σ_j |a_j| S_j; the computed S_j and Σ_j |a_j| S_j are low by at most a
+// relative γ_(q + n), and the final addition rounds by u: 2(q + n + 3)u Σ_j |a_j| Ŝ_j covers it
+// all for (q + n)u < 1/4. Each of the q·n products can also lose up to the smallest subnormal by
+// underflow, which the last term covers.
+double ZonotopeFacets::support_bound(const Eigen::Ref<const Eigen::VectorXd>& a) const {
+  const Eigen::Index q = G_.cols(), n = G_.rows();
+  const double h = (G_.transpose() * a).cwiseAbs().sum();
+  const double s = a.cwiseAbs().dot(S_);
+  return h + 2.0 * static_cast<double>(q + n + 3) * kEps * s +
+         static_cast<double>(q * n + 1) * std::numeric_limits<double>::denorm_min();
+}
+
+// The generalised cross product of the n − 1 generators: a_i = (−1)^i det(G_B without row i),
+// the cofactors of the first column of det[x, G_B], so that g_kᵀa = det[g_k, G_B] = 0 for
+// k ∈ B. In double, then scaled to unit 2-norm: the row's validity does not rest on this
+// (support_bound is an upper bound for the a actually computed).
+double ZonotopeFacets::facet(std::span<const Eigen::Index> span, Eigen::VectorXd& normal) const {
+  const Eigen::Index n = G_.rows();
+  if (static_cast<Eigen::Index>(span.size()) != n - 1) return -1;
+  Eigen::MatrixXd B(n, n - 1);
+  for (Eigen::Index t = 0; t < n - 1; ++t) B.col(t) = G_.col(span[static_cast<std::size_t>(t)]);
+  normal.resize(n);
+  Eigen::MatrixXd minor(n - 1, n - 1);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (i > 0) minor.topRows(i) = B.topRows(i);
+    if (i < n - 1) minor.bottomRows(n - 1 - i) = B.bottomRows(n - 1 - i);
+    const double det = n - 1 == 3 ? minor.topLeftCorner<3, 3>().determinant() : minor.determinant();
+    normal(i) = (i % 2 == 0 ? 1.0 : -1.0) * det;
+  }
+  const double na = normal.norm();
+  // Dependent generators: the cofactors vanish (up to rounding, relative to the generators).
+  double scale = 1;
+  for (Eigen::Index t = 0; t < n - 1; ++t) scale *= B.col(t).norm();
+  if (!(na > 1e-12 * scale) || !std::isfinite(na)) return -1;
+  normal /= na;
+  return support_bound(normal);
+}
+
+FacetSeparator::FacetSeparator(std::shared_ptr<const ZonotopeFacets> Z) : Z_(std::move(Z)) {
+  if (!Z_) throw std::invalid_argument("FacetSeparator: needs a zonotope's facets (ZonotopeFacets::of)");
+  n_ = Z_->dim();
+  q_ = Z_->generators().cols();
+  sign_.assign(static_cast<std::size_t>(q_), 1);
+  v_.setZero(q_);
+  w_.setZero(q_);
+  s_.setZero(q_);
+  lambda_.setZero(q_);
+  a_.setZero(n_);
+  u_.setZero(n_);
+  rhs_.setZero(n_);
+  M_.setZero(n_, n_);
+  col_abs_ = Z_->generators().cwiseAbs().colwise().sum().transpose();
+}
+
+// M = D [g_B1ᵀ; ...; g_B(n−1)ᵀ; eᵀ] with D scaling every row to unit 2-norm (so that rcond
+// measures the angles, not the lengths), factored once per vertex.
+bool FacetSeparator::factor() {
+  const Eigen::MatrixXd& G = Z_->generators();
+  if (static_cast<Eigen::Index>(basis_.size()) != n_ - 1) return false;
+  row_scale_.resize(n_);
+  for (Eigen::Index t = 0; t < n_; ++t) {
+    if (t < n_ - 1)
+      M_.row(t) = G.col(basis_[static_cast<std::size_t>(t)]).transpose();
+    else
+      M_.row(t) = e_.transpose();
+    const double r = M_.row(t).norm();
+    if (!(r > 0) || !std::isfinite(r)) return false;
+    row_scale_(t) = 1 / r;
+    M_.row(t) *= row_scale_(t);
+  }
+  lu_.compute(M_);
+  const double rc = lu_.rcond();
+  return rc > 1e-12 && std::isfinite(rc);
+}
+
+// n − 1 generators that are, with e, as independent as a greedy choice makes them: Gram–Schmidt
+// from e/‖e‖, each time the generator with the largest component outside the span so far.
+bool FacetSeparator::cold_basis() {
+  const Eigen::MatrixXd& G = Z_->generators();
+  Eigen::MatrixXd Q(n_, n_);
+  Q.col(0) = e_ / e_.norm();
+  basis_.clear();
+  std::vector<char> used(static_cast<std::size_t>(q_), 0);
+  Eigen::MatrixXd R = G - Q.col(0) * (Q.col(0).transpose() * G);
+  for (Eigen::Index t = 1; t < n_; ++t) {
+    Eigen::Index best = -1;
+    double bn = 0;
+    for (Eigen::Index k = 0; k < q_; ++k) {
+      if (used[static_cast<std::size_t>(k)]) continue;
+      const double r = R.col(k).norm();
+      if (r > bn) {
+        bn = r;
+        best = k;
+      }
+    }
+    if (best < 0 || !(bn > 0)) return false;
+    used[static_cast<std::size_t>(best)] = 1;
+    basis_.push_back(best);
+    Q.col(t) = R.col(best) / bn;
+    R -= Q.col(t) * (Q.col(t).transpose() * R);
+  }
+  std::fill(sign_.begin(), sign_.end(), static_cast<signed char>(1));
+  for (Eigen::Index b : basis_) sign_[static_cast<std::size_t>(b)] = 0;
+  return true;
+}
+
+// The simplex on min Σ_k |g_kᵀa| s.t. eᵀa = 1. At the vertex of the basis B (g_kᵀa = 0 for
+// k ∈ B, eᵀa = 1) the nonbasic generators have the signs s_k of g_kᵀa, and the multipliers
+// (μ, ρ) solve G_B μ − ρ e = −Σ_(k ∉ B) s_k g_k: that is G λ = ρ e with λ_k = s_k (k ∉ B) and
+// λ_B = μ, and ρ = Σ_k |g_kᵀa| (multiply by aᵀ). The vertex is optimal when ‖μ‖∞ <= 1 (a
+// subgradient of the objective is then a multiple of e). Otherwise the edge d that frees the
+// generator B_t with the largest |μ_t| (g_(B_t)ᵀd = sign μ_t, the other basic rows and eᵀd
+// zero) has the slope 1 − |μ_t| < 0; along it each nonbasic k whose g_kᵀa moves towards zero is
+// a kink at θ_k = |g_kᵀa| / |g_kᵀd| that adds 2 |g_kᵀd| to the slope. The step goes to the kink
+// where the slope turns non-negative (the exact minimum on the edge), the kinks before it flip
+// their signs, and that generator replaces B_t.
+bool FacetSeparator::optimise(int max_steps) {
+  const Eigen::MatrixXd& G = Z_->generators();
+  for (int step = 0;; ++step) {
+    rhs_.setZero();
+    rhs_(n_ - 1) = row_scale_(n_ - 1);
+    a_ = lu_.solve(rhs_);
+    v_.noalias() = G.transpose() * a_;
+    const double amax = a_.cwiseAbs().maxCoeff();
+    for (Eigen::Index k = 0; k < q_; ++k) {
+      signed char& sg = sign_[static_cast<std::size_t>(k)];
+      if (sg == 0) {
+        s_(k) = 0;
+        continue;
+      }
+      // A g_kᵀa at rounding level keeps the side the last step gave it (ties of a degenerate
+      // vertex).
+      if (std::abs(v_(k)) > 16 * kEps * col_abs_(k) * amax) sg = v_(k) > 0 ? 1 : -1;
+      s_(k) = sg;
+    }
+    u_.noalias() = G * s_;
+    // Mᵀ (μ; −ρ) = −u with M = D⁻¹ M̃:  M̃ᵀ z = −u, (μ; −ρ) = D z.
+    rhs_ = lu_.transpose().solve(-u_);
+    rhs_ = rhs_.cwiseProduct(row_scale_);
+    rho_ = -rhs_(n_ - 1);
+    Eigen::Index t = 0;
+    for (Eigen::Index i = 1; i < n_ - 1; ++i)
+      if (std::abs(rhs_(i)) > std::abs(rhs_(t))) t = i;
+    const double mu = rhs_(t);
+    for (Eigen::Index i = 0; i < n_ - 1; ++i) lambda_(basis_[static_cast<std::size_t>(i)]) = rhs_(i);
+    if (!std::isfinite(rho_) || !std::isfinite(mu)) return false;
+    if (std::abs(mu) <= 1 + 1e-12) return true;
+    if (step >= max_steps) return false;
+    const double sigma = mu > 0 ? 1 : -1;
+    rhs_.setZero();
+    rhs_(t) = sigma * row_scale_(t);
+    const Eigen::VectorXd d = lu_.solve(rhs_);
+    w_.noalias() = G.transpose() * d;
+    double slope = s_.dot(w_) + 1;
+    if (!(slope < 0)) return true;  // optimal to rounding: the certificate or the facet decides
+    kinks_.clear();
+    for (Eigen::Index k = 0; k < q_; ++k) {
+      const double sw = s_(k) * w_(k);
+      if (!(sw < 0)) continue;  // basic (s = 0), or moving away from its kink
+      kinks_.emplace_back(std::max(0.0, s_(k) * v_(k)) / -sw, k);
+    }
+    const auto later = [](const std::pair<double, Eigen::Index>& x, const std::pair<double, Eigen::Index>& y) {
+      return x.first > y.first || (x.first == y.first && x.second > y.second);
+    };
+    std::make_heap(kinks_.begin(), kinks_.end(), later);
+    Eigen::Index enter = -1;
+    while (!kinks_.empty()) {
+      std::pop_heap(kinks_.begin(), kinks_.end(), later);
+      const Eigen::Index k = kinks_.back().second;
+      kinks_.pop_back();
+      slope += 2 * std::abs(w_(k));
+      if (slope >= 0) {
+        enter = k;
+        break;
+      }
+      sign_[static_cast<std::size_t>(k)] = static_cast<signed char>(-sign_[static_cast<std::size_t>(k)]);
+    }
+    if (enter < 0) return false;  // unbounded below: not for G of rank n (rounding)
+    const Eigen::Index leave = basis_[static_cast<std::size_t>(t)];
+    sign_[static_cast<std::size_t>(leave)] = static_cast<signed char>(sigma);
+    sign_[static_cast<std::size_t>(enter)] = 0;
+    basis_[static_cast<std::size_t>(t)] = enter;
+    ++res_.steps;
+    if (!factor()) return false;
+  }
+}
+
+// dist(e, Z) <= ‖e − G λc‖₂ for any λc in [−1, 1]^q. The residual r̂ = fl(e − fl(G λc)) differs
+// from the exact one by at most γ_q Σ_k |G_ik||λc_k| + u(|e_i| + Σ_k |G_ik|(1 + γ_q)) <=
+// 2(q + 2)u (|e_i| + Ŝ_i) in each coordinate (Ŝ_i the computed Σ_k |G_ik|, low by at most γ_q),
+// plus the underflow of q + 1 operations; so ‖r‖₂ <= ‖|r̂| + δ‖₂, whose computed value is
+// inflated by 2(n + 3)u for the rounding of the n additions, squares and sums and the square
+// root. Returns that bound (+inf for a λc outside the cube).
+double FacetSeparator::distance_bound(const Eigen::VectorXd& lc) const {
+  if (!(lc.cwiseAbs().maxCoeff() <= 1)) return std::numeric_limits<double>::infinity();
+  const Eigen::MatrixXd& G = Z_->generators();
+  const Eigen::VectorXd r = e_ - G * lc;
+  const double qd = static_cast<double>(q_);
+  const Eigen::VectorXd delta =
+      (2 * (qd + 2) * kEps) * (e_.cwiseAbs() + Z_->row_abs_sums()) +
+      Eigen::VectorXd::Constant(n_, (qd + 2) * std::numeric_limits<double>::denorm_min());
+  const double bound = (r.cwiseAbs() + delta).norm() * (1 + 2.0 * static_cast<double>(n_ + 3) * kEps);
+  return std::isfinite(bound) ? bound : std::numeric_limits<double>::infinity();
+}
+
+// Two candidates λc from the optimal vertex: (1) the LP's own G λ = ρ e scaled, λ/ρ clipped to
+// the cube (e well inside Z: then λ/ρ is in the cube already); (2) the point of the optimal
+// facet, Σ_(k ∉ B) s_k g_k + G_B μ, nearest e (μ by least squares, clipped): e just outside or
+// inside that facet, as the QP's iterate is when it meets the pool's rows only to the tolerance
+// (the radial candidate's residual is then about (gauge − 1)‖e‖, the facet's the distance).
+bool FacetSeparator::certify_inside(double tol, double& bound) {
+  bound = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd lc(q_);
+  if (rho_ > 0) {
+    for (Eigen::Index k = 0; k < q_; ++k) {
+      const signed char sg = sign_[static_cast<std::size_t>(k)];
+      lc(k) = std::clamp((sg != 0 ? static_cast<double>(sg) : lambda_(k)) / rho_, -1.0, 1.0);
+    }
+    bound = distance_bound(lc);
+    if (bound <= tol) return true;
+  }
+  const Eigen::MatrixXd& G = Z_->generators();
+  Eigen::MatrixXd GB(n_, n_ - 1);
+  for (Eigen::Index k = 0; k < q_; ++k) lc(k) = sign_[static_cast<std::size_t>(k)];
+  for (Eigen::Index t = 0; t < n_ - 1; ++t) GB.col(t) = G.col(basis_[static_cast<std::size_t>(t)]);
+  const Eigen::VectorXd mu = GB.colPivHouseholderQr().solve(Eigen::VectorXd(e_ - G * lc));
+  for (Eigen::Index t = 0; t < n_ - 1; ++t)
+    lc(basis_[static_cast<std::size_t>(t)]) = std::isfinite(mu(t)) ? std::clamp(mu(t), -1.0, 1.0) : 0.0;
+  bound = std::min(bound, distance_bound(lc));
+  return bound <= tol;
+}
+
+const FacetSeparator::Result& FacetSeparator::separate(const Eigen::Ref<const Eigen::VectorXd>& e, double tol) {
+  res_ = Result{};
+  res_.violation = std::numeric_limits<double>::quiet_NaN();
+  if (e.size() != n_) throw std::invalid_argument("FacetSeparator::separate: e has the wrong size");
+  e_ = e;
+  const double en = e_.norm();
+  if (!std::isfinite(en)) return res_;
+  // c ∈ Z, so dist(e, Z) <= ‖e‖₂ (computed to a relative (n/2 + 1)u).
+  const double near = en * (1 + 2.0 * static_cast<double>(n_ + 3) * kEps);
+  if (near <= tol) {
+    res_.answer = Answer::Inside;
+    res_.violation = near;
+    return res_;
+  }
+  const int max_steps = 100 + static_cast<int>(q_);
+  bool ok = factor() && optimise(max_steps);  // warm: the last optimal vertex
+  if (!ok) {
+    res_.steps = 0;
+    ok = cold_basis() && factor() && optimise(max_steps);
+  }
+  total_steps_ += res_.steps;
+  if (!ok) return res_;
+  res_.gauge = 1 / rho_;
+  std::vector<Eigen::Index> span = basis_;
+  std::sort(span.begin(), span.end());
+  Eigen::VectorXd a;
+  const double h = Z_->facet(span, a);
+  if (h >= 0) {
+    double t = a.dot(e_);
+    res_.side = 1;
+    if (t < 0) {
+      a = -a;
+      t = -t;
+      res_.side = -1;
+    }
+    res_.violation = t - h;
+    if (res_.violation > tol) {
+      res_.answer = Answer::Violated;
+      res_.span = std::move(span);
+      res_.normal = std::move(a);
+      res_.support = h;
+      return res_;
+    }
+  }
+  double bound = 0;
+  if (certify_inside(tol, bound)) {
+    res_.answer = Answer::Inside;
+    res_.violation = bound;
+  }
+  return res_;
+}
+
 TubeCutSolver::TubeCutSolver(const MpcProblem& p, std::shared_ptr<const ZonotopeFacets> facets,
                              const ActiveSetOptions& options)
     : facets_(std::move(facets)), options_(options), solver_(options) {
-  if (p.kind() != MpcKind::Tube || p.tube_form() != TubeForm::Zonotope || p.state_dim() != 3 || !facets_)
-    throw std::invalid_argument("TubeCutSolver: needs a tube problem with Z in zonotope form, n = 3, and its facets");
+  if (p.kind() != MpcKind::Tube || p.tube_form() != TubeForm::Zonotope || !facets_ || facets_->dim() != p.state_dim())
+    throw std::invalid_argument("TubeCutSolver: needs a tube problem with Z in zonotope form and its facets");
   n_ = p.state_dim();
   ny_ = n_ + p.horizon();
   m0_ = p.num_rows();
@@ -82,10 +374,14 @@ TubeCutSolver::TubeCutSolver(const MpcProblem& p, std::shared_ptr<const Zonotope
   scan_.resize(facets_->size());
   z_full_.setZero(nz);
   in_pool_.assign(static_cast<std::size_t>(2 * facets_->size()), 0);
+  pool_A_.resize(0, n_);
+  pool_h_.resize(0);
+  if (!facets_->enumerated()) separator_ = std::make_unique<FacetSeparator>(facets_);
   solver_.setup(H_, C_, E_, lo_, hi_);
 }
 
 double TubeCutSolver::most_violated_facet(const Eigen::Ref<const Eigen::Vector3d>& e, Eigen::Index& id) {
+  if (!facets_->enumerated()) throw std::logic_error("TubeCutSolver::most_violated_facet: n = 3 only");
   scan_.noalias() = facets_->normals() * e;
   Eigen::Index best = 0;
   double worst = -std::numeric_limits<double>::infinity();
@@ -102,27 +398,53 @@ double TubeCutSolver::most_violated_facet(const Eigen::Ref<const Eigen::Vector3d
   return worst;
 }
 
-// The row s aᵀ(f − x̄0) <= h as −s aᵀ x̄0 <= h − s aᵀf, the offset rounded outwards: the
-// rounding of aᵀf (γ_3 Σ|a_j f_j|) and of the two subtractions is covered by 8u (h + Σ|a_j f_j|).
-double TubeCutSolver::facet_offset(Eigen::Index id, const Eigen::Ref<const Eigen::VectorXd>& f) const {
-  const Eigen::Index i = id / 2;
-  const double s = id % 2 == 0 ? 1.0 : -1.0;
-  const Eigen::Vector3d a = facets_->normal(i);
-  const double h = facets_->support(i);
-  const double t = s * a.dot(f.head<3>());
-  const double mag = h + a.cwiseAbs().dot(f.head<3>().cwiseAbs());
-  return (h - t) + 8 * kEps * mag;
+// The pool's row k, s aᵀ(f − x̄0) <= h, as −s aᵀ x̄0 <= h − s aᵀf, the offset rounded outwards:
+// the rounding of aᵀf (γ_n Σ|a_j f_j|) and of the two subtractions is covered by
+// (2n + 2)u (h + Σ|a_j f_j|) (8u for n = 3, where the table's normal is used as it is stored).
+double TubeCutSolver::facet_offset(Eigen::Index k, const Eigen::Ref<const Eigen::VectorXd>& f) const {
+  if (facets_->enumerated()) {
+    const Eigen::Index id = pool_[static_cast<std::size_t>(k)];
+    const Eigen::Index i = id / 2;
+    const double s = id % 2 == 0 ? 1.0 : -1.0;
+    const Eigen::Vector3d a = facets_->normal(i);
+    const double h = facets_->support(i);
+    const double t = s * a.dot(f.head<3>());
+    const double mag = h + a.cwiseAbs().dot(f.head<3>().cwiseAbs());
+    return (h - t) + 8 * kEps * mag;
+  }
+  const auto a = pool_A_.row(k);
+  const double h = pool_h_(k);
+  const double t = a.dot(f.head(n_).transpose());
+  const double mag = h + a.cwiseAbs().dot(f.head(n_).cwiseAbs().transpose());
+  return (h - t) + static_cast<double>(2 * n_ + 2) * kEps * mag;
 }
 
-void TubeCutSolver::add_facet(Eigen::Index id) {
+void TubeCutSolver::add_row(const Eigen::Ref<const Eigen::VectorXd>& a, double h) {
   const Eigen::Index r = C_.rows();
   C_.conservativeResize(r + 1, Eigen::NoChange);
   C_.row(r).setZero();
+  C_.row(r).head(n_) = -a.transpose();
+  const Eigen::Index k = pool_A_.rows();
+  pool_A_.conservativeResize(k + 1, Eigen::NoChange);
+  pool_A_.row(k) = a.transpose();
+  pool_h_.conservativeResize(k + 1);
+  pool_h_(k) = h;
+}
+
+void TubeCutSolver::add_facet(Eigen::Index id) {
   const double s = id % 2 == 0 ? 1.0 : -1.0;
-  C_.row(r).head<3>() = -s * facets_->normal(id / 2).transpose();
   pool_.push_back(id);
   in_pool_[static_cast<std::size_t>(id)] = 1;
+  add_row(s * facets_->normal(id / 2), facets_->support(id / 2));
   solver_.setup(H_, C_, E_, lo_, hi_);
+}
+
+bool TubeCutSolver::add_oracle_facet(const FacetSeparator::Result& s) {
+  std::vector<Eigen::Index> key = s.span;
+  key.push_back(s.side);
+  if (!pooled_spans_.emplace(std::move(key), 1).second) return false;
+  add_row(s.normal, s.support);
+  return true;
 }
 
 const QpResult& TubeCutSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::VectorXd>& d,
@@ -133,7 +455,7 @@ const QpResult& TubeCutSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& g,
   const auto fill_offsets = [&] {
     d_.resize(C_.rows());
     d_.head(m0_) = d;
-    for (std::size_t k = 0; k < pool_.size(); ++k) d_(m0_ + static_cast<Eigen::Index>(k)) = facet_offset(pool_[k], f);
+    for (Eigen::Index k = 0; k < pool_A_.rows(); ++k) d_(m0_ + k) = facet_offset(k, f);
   };
   fill_offsets();
   warm_.assign(warm.begin(), warm.end());
@@ -149,19 +471,50 @@ const QpResult& TubeCutSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& g,
     result_ = r;
     result_.iterations = iterations;
     if (r.status != QpStatus::Solved) return result_;
-    const Eigen::Vector3d e = f.head<3>() - r.z.head<3>();
-    Eigen::Index id = 0;
-    last_violation_ = most_violated_facet(e, id);
-    if (last_violation_ <= tol) break;
-    if (in_pool_[static_cast<std::size_t>(id)] || rounds_ > max_rounds) {
-      // A pooled row violated beyond the solver's tolerance (rounding of the offset only moves it
-      // outwards), or too many rounds: not an answer.
-      result_.status = in_pool_[static_cast<std::size_t>(id)] ? QpStatus::NumericalFailure : QpStatus::IterationLimit;
-      result_.detail = "Z's facet rows on demand: no convergence";
-      return result_;
+    if (!separator_) {
+      const Eigen::Vector3d e = f.head<3>() - r.z.head<3>();
+      Eigen::Index id = 0;
+      last_violation_ = most_violated_facet(e, id);
+      if (last_violation_ <= tol) break;
+      if (in_pool_[static_cast<std::size_t>(id)] || rounds_ > max_rounds) {
+        // A pooled row violated beyond the solver's tolerance (rounding of the offset only moves it
+        // outwards), or too many rounds: not an answer.
+        result_.status = in_pool_[static_cast<std::size_t>(id)] ? QpStatus::NumericalFailure : QpStatus::IterationLimit;
+        result_.detail = "Z's facet rows on demand: no convergence";
+        return result_;
+      }
+      warm_ = r.active_set;  // read before setup() invalidates the result
+      add_facet(id);
+    } else {
+      // The oracle at the computed e = fl(f − x̄0*), which is off the exact one by at most
+      // u‖e‖₂: the distance certificate is asked for with the tolerance less twice that.
+      const Eigen::VectorXd e = f.head(n_) - r.z.head(n_);
+      const FacetSeparator::Result& s = separator_->separate(e, tol - 2 * kEps * e.norm());
+      last_violation_ = s.violation;
+      if (s.answer == FacetSeparator::Answer::Inside) break;
+      const bool violated = s.answer == FacetSeparator::Answer::Violated;
+      if (!violated || rounds_ > max_rounds || !add_oracle_facet(s)) {
+        // The oracle could not decide, a pooled row violated beyond the solver's tolerance, or
+        // too many rounds: not an answer.
+        result_.status = violated && rounds_ > max_rounds ? QpStatus::IterationLimit : QpStatus::NumericalFailure;
+        result_.detail = violated ? "Z's facet rows on demand: no convergence"
+                                  : "Z's facet rows on demand: the facet oracle did not decide";
+        return result_;
+      }
+      // More rows in the same round: the next iterate lies about on the new row's hyperplane,
+      // near e moved onto it; where that point is outside Z the oracle's facet there is the
+      // likely next cut. Each is a valid row (pooled unless it is already); only the first had
+      // to be violated by e. One setup of the solver for all of them.
+      Eigen::VectorXd point = e - s.violation * s.normal;
+      for (int extra = 0; extra < kExtraCuts; ++extra) {
+        const FacetSeparator::Result& t = separator_->separate(point, tol);
+        if (t.answer != FacetSeparator::Answer::Violated) break;
+        point -= t.violation * t.normal;
+        add_oracle_facet(t);
+      }
+      warm_ = r.active_set;  // read before setup() invalidates the result
+      solver_.setup(H_, C_, E_, lo_, hi_);
     }
-    warm_ = r.active_set;  // read before setup() invalidates the result
-    add_facet(id);
     fill_offsets();
   }
   z_full_.setZero();

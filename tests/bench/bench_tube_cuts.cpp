@@ -1,12 +1,16 @@
-// The tube RMPC QP of a 3-D example in its two forms, per solve: one λ per generator
-// (MpcProblem's zonotope form, the active-set solver cold) against Z's facet rows on demand
-// (mpc/tube_cuts.h, the pool kept from solve to solve, cold active set). Random states in X's
-// bounding box; reports the status agreement and the time per QP.
+// The tube RMPC QP of an example with Z a zonotope (n >= 3) in its two forms, per solve: one λ
+// per generator (MpcProblem's zonotope form, the active-set solver cold) against Z's facet rows
+// on demand (mpc/tube_cuts.h: the enumerated table for n = 3, the facet oracle for n >= 4; the
+// pool kept from solve to solve, cold active set). Random states in X's bounding box; reports
+// the status agreement, the largest difference of the costs, and the time per QP.
 //
-//   build/tests/bench_tube_cuts [examples/three_state.yaml] [states per controller, 300]
+//   build/tests/bench_tube_cuts [examples/three_state.yaml] [states per controller, 300] [cuts]
+//
+// With "cuts" the λ form is not solved (for profiling the facet form alone; no agreement).
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdlib>
 #include <random>
@@ -36,16 +40,18 @@ double mean(const std::vector<double>& v) {
 int main(int argc, char** argv) {
   const std::string file = argc > 1 ? argv[1] : "examples/three_state.yaml";
   const int states = argc > 2 ? std::atoi(argv[2]) : 300;
+  const bool cuts_only = argc > 3 && std::string(argv[3]) == "cuts";
   const design::Design d = design::make_design(io::load_problem(file));
-  const std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
+  const design::ModelSets sets = design::compute_tube_sets(d);
   control::ControllerOptions o;
   o.record = sim::RecordLevel::Summary;
   const control::ControllerSuite suite(d, sets, o);
   using clk = std::chrono::steady_clock;
   for (control::ControllerKind k : {control::ControllerKind::Rmpc, control::ControllerKind::RmpcL1}) {
     const mpc::MpcProblem* p = suite.problem(k);
-    if (!p || p->tube_form() != mpc::TubeForm::Zonotope || p->state_dim() != 3) {
-      fmt::print("{}: not a 3-D tube QP with Z as a zonotope\n", control::name(k));
+    const Eigen::Index n = p ? p->state_dim() : 0;
+    if (!p || p->tube_form() != mpc::TubeForm::Zonotope || n < 3) {
+      fmt::print("{}: not a tube QP with Z as a zonotope and n >= 3\n", control::name(k));
       continue;
     }
     mpc::ActiveSetOptions ao;
@@ -59,18 +65,24 @@ int main(int argc, char** argv) {
     const auto [lo, hi] = suite.spec(k).X.bounding_box();
     std::mt19937 rng(1);
     std::vector<double> tl, tc, rounds;
-    int agree = 0, solved = 0;
+    int agree = 0, solved = 0, fallbacks = 0;
+    double dJ = 0;
     long it_l = 0, it_c = 0;
     for (int s = 0; s < states; ++s) {
-      Eigen::VectorXd x(3);
-      for (Eigen::Index j = 0; j < 3; ++j)
+      Eigen::VectorXd x(n);
+      for (Eigen::Index j = 0; j < n; ++j)
         x(j) = std::uniform_real_distribution<double>(to_double(lo(j)), to_double(hi(j)))(rng);
       p->fill(x, g, dv, f);
       auto a = clk::now();
-      const mpc::QpResult& rl = lambda.solve(g, dv, f);
+      mpc::QpStatus sl = mpc::QpStatus::NumericalFailure;
+      double Jl = 0;
+      if (!cuts_only) {
+        const mpc::QpResult& rl = lambda.solve(g, dv, f);
+        sl = rl.status;
+        Jl = sl == mpc::QpStatus::Solved ? p->cost(rl.z, x) : 0;
+        it_l += rl.iterations;
+      }
       auto b = clk::now();
-      const mpc::QpStatus sl = rl.status;
-      it_l += rl.iterations;
       const mpc::QpResult& rc = cut.solve(g, dv, f);
       auto c = clk::now();
       it_c += rc.iterations;
@@ -79,10 +91,22 @@ int main(int argc, char** argv) {
       rounds.push_back(cut.rounds());
       agree += sl == rc.status;
       solved += rc.status == mpc::QpStatus::Solved;
+      if (rc.status != mpc::QpStatus::Solved && rc.status != mpc::QpStatus::Infeasible) {
+        ++fallbacks;
+        if (fallbacks <= 5)
+          fmt::print("  to the lambda form: {} ({}), lambda form {}, last violation {:.3g}, rounds {}\n",
+                     mpc::to_string(rc.status), rc.detail, mpc::to_string(sl), cut.last_violation(), cut.rounds());
+      }
+      if (sl == mpc::QpStatus::Solved && rc.status == mpc::QpStatus::Solved)
+        dJ = std::max(dJ, std::abs(p->cost(cut.full_z(), x) - Jl) / std::max(1.0, std::abs(Jl)));
     }
-    fmt::print("{}: {} states ({} solved), status agreement {}/{}; facet table {} rows built in {:.1f} ms, pool {}\n",
-               control::name(k), states, solved, agree, states, p->num_lambda() * (p->num_lambda() - 1) / 2, build_ms,
-               cut.pool_size());
+    const std::string table = n == 3 ? fmt::format("facet table {} rows", p->num_lambda() * (p->num_lambda() - 1) / 2)
+                                     : fmt::format("facet oracle, {} simplex steps in all", cut.separator()->total_steps());
+    fmt::print(
+        "{}: n = {}, {} generators, {} states ({} solved), status agreement {}/{} ({} to the lambda form), "
+        "largest relative |J_cut - J_lambda| {:.2g}; {} built in {:.1f} ms, pool {}\n",
+        control::name(k), n, p->num_lambda(), states, solved, agree, states, fallbacks, dJ, table, build_ms,
+        cut.pool_size());
     fmt::print("  lambda form ({} variables): median {:.1f} us, mean {:.1f} us, {:.1f} steps/QP\n", p->num_variables(),
                median(tl), mean(tl), static_cast<double>(it_l) / states);
     fmt::print("  facet rows ({} variables):  median {:.1f} us, mean {:.1f} us, {:.1f} steps/QP, {:.2f} rounds/QP\n",
