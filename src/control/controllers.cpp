@@ -501,7 +501,8 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
         problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(
             mpc::MpcProblem::tube(pm, ms, Z, m.K_double, options_.problem));
         if (options_.tube_facet_cuts && options_.backend == mpc::Backend::ActiveSet &&
-            problems_[slot(k)]->tube_form() == mpc::TubeForm::Zonotope && problems_[slot(k)]->state_dim() == 3)
+            problems_[slot(k)]->tube_form() == mpc::TubeForm::Zonotope && problems_[slot(k)]->state_dim() >= 3 &&
+            problems_[slot(k)]->state_dim() <= 4)
           facets_[slot(k)] = mpc::ZonotopeFacets::of(problems_[slot(k)]->tube_zonotope().G);
         if (options_.backend == mpc::Backend::Sparse && unit_ != 1)
           unit_problems_[slot(k)] = std::make_shared<const mpc::MpcProblem>(mpc::MpcProblem::tube(
