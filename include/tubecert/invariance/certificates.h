@@ -84,14 +84,18 @@ Certificate certify_point(std::string name, const Eigen::VectorXd& x, const Poly
 /// (rows of U)  has t* >= 0. The margin is the minimum of the two parts (same units as
 /// above: how far the best input keeps A v + B u inside S and u inside U). With `mixed` rows
 /// the LP also has the rows P_u u + t <= p − P_x v (rows as given).
-/// Independent of the elimination used by pre_set().
+/// With one input the LP's value comes from its closed form, proven exactly
+/// (src/invariance/pre_margin.h); a vertex that sets the margin is still solved by the LP,
+/// whose optimal input `where` quotes. Independent of the elimination used by pre_set().
 Certificate certify_subset_of_pre(std::string name, const Polytope& K, const Polytope& S,
                                   const QMatrix& A, const QMatrix& B, const Polytope& U,
                                   const Polytope& within, const MixedRows& mixed = {});
 
 /// Pre(S) ∩ within ⊆ K: for every row (f, g) of K the exact LP max fᵀx over the lifted
 /// polytope {(x, u) : A x + B u ∈ S, u ∈ U, x ∈ within [, P_x x + P_u u <= p]} is at most g.
-/// Independent of pre_set().
+/// The maxima come from one warm-started simplex over that polytope whose bases are proven
+/// exactly (src/invariance/repeated_lp.h), the exact LP where that fails and for the row
+/// that sets the margin (its point is quoted). Independent of pre_set().
 Certificate certify_pre_subset_of(std::string name, const Polytope& S, const QMatrix& A,
                                   const QMatrix& B, const Polytope& U, const Polytope& within,
                                   const Polytope& K, const MixedRows& mixed = {});
