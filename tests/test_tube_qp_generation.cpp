@@ -1,11 +1,14 @@
 // The tube RMPC QP with Z's facet rows generated on demand (mpc/tube_cuts.h) against the QP
 // with one λ per generator (MpcProblem's zonotope form), on examples/three_state (n = 3, 333 and
-// 198 generators): the same feasibility and the same optimum (within the λ form's
+// 198 generators, the enumerated facet table) and examples/two_mass_drive (n = 4, 704 and 1144
+// generators, the facet oracle): the same feasibility and the same optimum (within the λ form's
 // regularisation bound) on random states, infeasibility proven over the facets used (a proof for
 // the λ form, whose exact LP agrees), the boundary of the QP's feasible region found at the same
-// place by both, and the controllers' runs with and without the facet rows.
+// place by both, and the controllers' runs with and without the facet rows. The oracle itself
+// against all C(q, 3) facets of random 4-D zonotopes (enumerated here in long double).
 #include <boost/test/unit_test.hpp>
 
+#include <algorithm>
 #include <random>
 
 #include "test_polytope_util.h"
@@ -21,7 +24,7 @@ namespace {
 
 struct Example {
   design::Design d;
-  std::vector<design::TubeSets> sets;
+  design::ModelSets sets;
 };
 
 const Example& three_state() {
@@ -243,4 +246,321 @@ BOOST_AUTO_TEST_CASE(a_flat_zonotope_gets_no_facet_rows) {
   BOOST_TEST(mpc::ZonotopeFacets::of(G) == nullptr);
   G(2, 3) = 0.5;  // one generator out of the plane: full rank, facets exist
   BOOST_TEST(mpc::ZonotopeFacets::of(G) != nullptr);
+}
+
+// ---------------------------------------------------------------------------------------------
+// n = 4: the facet oracle (FacetSeparator) and the QP in y on two_mass_drive.
+
+namespace {
+
+const Example& two_mass_drive() {
+  static const Example f = [] {
+    Example t{design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/two_mass_drive.yaml")),
+              {}};
+    t.sets = design::compute_tube_sets(t.d);
+    return t;
+  }();
+  return f;
+}
+
+const control::ControllerSuite& suite4() {
+  static const control::ControllerSuite s(two_mass_drive().d, two_mass_drive().sets, [] {
+    control::ControllerOptions o;
+    o.record = sim::RecordLevel::Summary;
+    return o;
+  }());
+  return s;
+}
+
+using LVec = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+
+// Σ_k |g_kᵀa| in long double (64-bit significand): an independent value of the support.
+long double support_ld(const Eigen::MatrixXd& G, const Eigen::VectorXd& a) {
+  long double h = 0;
+  for (Eigen::Index k = 0; k < G.cols(); ++k) {
+    long double t = 0;
+    for (Eigen::Index j = 0; j < G.rows(); ++j) t += static_cast<long double>(G(j, k)) * a(j);
+    h += t < 0 ? -t : t;
+  }
+  return h;
+}
+
+// Every facet of a 4-D zonotope by enumeration: for each triple of generators the normal of the
+// hyperplane they span (cofactors in long double) and its support, both signs in one row.
+struct AllFacets {
+  std::vector<LVec> normals;
+  std::vector<long double> supports;
+  explicit AllFacets(const Eigen::MatrixXd& G) {
+    const Eigen::Index q = G.cols();
+    for (Eigen::Index i = 0; i < q; ++i)
+      for (Eigen::Index j = i + 1; j < q; ++j)
+        for (Eigen::Index k = j + 1; k < q; ++k) {
+          Eigen::Matrix<long double, 4, 3> B;
+          B << G.col(i).cast<long double>(), G.col(j).cast<long double>(), G.col(k).cast<long double>();
+          LVec a(4);
+          for (int r = 0; r < 4; ++r) {
+            Eigen::Matrix<long double, 3, 3> m;
+            for (int rr = 0, o = 0; rr < 4; ++rr)
+              if (rr != r) m.row(o++) = B.row(rr);
+            a(r) = (r % 2 == 0 ? 1 : -1) * m.determinant();
+          }
+          const long double na = a.norm();
+          if (!(na > 1e-9L * B.col(0).norm() * B.col(1).norm() * B.col(2).norm())) continue;
+          a /= na;
+          long double h = 0;
+          for (Eigen::Index c = 0; c < q; ++c) h += std::abs(a.dot(G.col(c).cast<long double>()));
+          normals.push_back(a);
+          supports.push_back(h);
+        }
+  }
+  // The largest |aᵀe| − h (a distance) and the largest |aᵀe| / h (the gauge of e).
+  std::pair<long double, long double> at(const Eigen::VectorXd& e) const {
+    long double worst = -1e300L, gauge = 0;
+    const LVec el = e.cast<long double>();
+    for (std::size_t f = 0; f < normals.size(); ++f) {
+      const long double t = std::abs(normals[f].dot(el));
+      worst = std::max(worst, t - supports[f]);
+      gauge = std::max(gauge, t / supports[f]);
+    }
+    return {worst, gauge};
+  }
+};
+
+// What a Violated answer must be: n − 1 = 3 distinct generators that span the row's hyperplane,
+// a unit normal, a valid support bound, violated by more than tol, and (the LP's optimum) the
+// facet of the largest |aᵀe| / h.
+void check_violated(const mpc::FacetSeparator::Result& r, const Eigen::MatrixXd& G, const Eigen::VectorXd& e,
+                    double tol, long double gauge) {
+  BOOST_TEST(r.span.size() == 3u);
+  BOOST_TEST(std::is_sorted(r.span.begin(), r.span.end()));
+  BOOST_TEST((std::adjacent_find(r.span.begin(), r.span.end()) == r.span.end()));
+  BOOST_TEST(std::abs(r.normal.norm() - 1) <= 1e-14);
+  for (Eigen::Index k : r.span) BOOST_TEST(std::abs(G.col(k).dot(r.normal)) <= 1e-12 * G.col(k).norm());
+  BOOST_TEST(static_cast<long double>(r.support) >= support_ld(G, r.normal));
+  BOOST_TEST(r.normal.dot(e) - r.support > tol);
+  BOOST_TEST(r.violation > tol);
+  if (gauge > 0) BOOST_TEST(static_cast<long double>(r.normal.dot(e) / r.support) >= gauge * (1 - 1e-9L));
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(the_oracle_against_all_facets_of_random_4d_zonotopes) {
+  // Random 4-D generator sets (5 to 24 generators) and points: inside (c + 0.99 Gλ, a random
+  // λ in the cube or a support point), just outside (1.01 × a support point) and far away. The
+  // oracle warm-starts from call to call, as in the loop. Every answer is checked against the
+  // enumeration: Inside only where no facet is violated by more than tol, Violated with the
+  // facet of the largest gauge, never Undecided at these points.
+  std::mt19937 rng(41);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double tol = 1e-9;
+  int inside = 0, violated = 0;
+  for (int q : {5, 8, 13, 24}) {
+    for (int trial = 0; trial < 3; ++trial) {
+      Eigen::MatrixXd G(4, q);
+      for (Eigen::Index j = 0; j < 4; ++j)
+        for (Eigen::Index k = 0; k < q; ++k) G(j, k) = nd(rng) * (1 + j);  // unequal axis scales
+      const auto Z = mpc::ZonotopeFacets::of(G);
+      BOOST_REQUIRE(Z);
+      BOOST_TEST(!Z->enumerated());
+      const AllFacets all(G);
+      mpc::FacetSeparator sep(Z);
+      for (int t = 0; t < 40; ++t) {
+        Eigen::VectorXd lam(q), a(4);
+        for (Eigen::Index k = 0; k < q; ++k) lam(k) = u(rng);
+        for (Eigen::Index j = 0; j < 4; ++j) a(j) = nd(rng);
+        const Eigen::VectorXd support = G * (G.transpose() * a).cwiseSign();
+        const int kind = t % 4;
+        const Eigen::VectorXd e = kind == 0   ? Eigen::VectorXd(0.99 * G * lam)
+                                  : kind == 1 ? Eigen::VectorXd(0.99 * support)
+                                  : kind == 2 ? Eigen::VectorXd(1.01 * support)
+                                              : Eigen::VectorXd(3 * support + G * lam);
+        const auto [worst, gauge] = all.at(e);
+        const mpc::FacetSeparator::Result& r = sep.separate(e, tol);
+        BOOST_TEST_CONTEXT("q = " << q << " trial " << trial << " point " << t << " kind " << kind) {
+          BOOST_TEST((r.answer != mpc::FacetSeparator::Answer::Undecided));
+          if (kind <= 1) BOOST_TEST((r.answer == mpc::FacetSeparator::Answer::Inside));
+          if (kind >= 2) BOOST_TEST((r.answer == mpc::FacetSeparator::Answer::Violated));
+          if (r.answer == mpc::FacetSeparator::Answer::Inside) {
+            ++inside;
+            BOOST_TEST(worst <= static_cast<long double>(tol));
+            BOOST_TEST(r.violation <= tol);
+          }
+          if (r.answer == mpc::FacetSeparator::Answer::Violated) {
+            ++violated;
+            BOOST_TEST(worst > static_cast<long double>(tol));
+            check_violated(r, G, e, tol, gauge);
+            BOOST_TEST(std::abs(r.gauge - static_cast<double>(gauge)) <= 1e-9 * static_cast<double>(gauge));
+          }
+        }
+      }
+    }
+  }
+  BOOST_TEST(inside > 100);
+  BOOST_TEST(violated > 100);
+}
+
+BOOST_AUTO_TEST_CASE(the_oracle_on_two_mass_drives_z) {
+  // Z of both tube controllers (704 and 1144 generators): points c + Gλ are inside, 0.999 ×
+  // support points inside and 1.001 × support points cut off by a valid facet spanned by three
+  // generators, whose row holds at every sampled point of Z. Near a vertex of Z the LP is highly
+  // degenerate and the oracle may answer Undecided (the controller then solves the λ form): that
+  // is allowed at a few of these points, a wrong answer nowhere.
+  for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
+    const mpc::MpcProblem* p = suite4().problem(k);
+    BOOST_REQUIRE(p);
+    BOOST_REQUIRE((p->tube_form() == mpc::TubeForm::Zonotope));
+    const Eigen::MatrixXd& G = p->tube_zonotope().G;
+    BOOST_REQUIRE(G.rows() == 4);
+    const auto Z = mpc::ZonotopeFacets::of(G);
+    BOOST_REQUIRE(Z);
+    mpc::FacetSeparator sep(Z);
+    std::mt19937 rng(k == ControllerKind::Rmpc ? 51 : 52);
+    std::normal_distribution<double> nd;
+    std::uniform_real_distribution<double> u(-1, 1);
+    const double tol = 1e-9;
+    std::vector<Eigen::VectorXd> samples;
+    int undecided = 0;
+    for (int t = 0; t < 60; ++t) {
+      Eigen::VectorXd lam(G.cols()), a(4);
+      for (Eigen::Index i = 0; i < lam.size(); ++i) lam(i) = u(rng);
+      for (Eigen::Index j = 0; j < 4; ++j) a(j) = nd(rng);
+      const Eigen::VectorXd support = G * (G.transpose() * a).cwiseSign();
+      samples.push_back(G * lam);
+      samples.push_back(support);
+      BOOST_TEST_CONTEXT(control::name(k) << " point " << t) {
+        BOOST_TEST((sep.separate(G * lam, tol).answer == mpc::FacetSeparator::Answer::Inside));
+        const auto in = sep.separate(0.999 * support, tol).answer;
+        undecided += in == mpc::FacetSeparator::Answer::Undecided;
+        BOOST_TEST((in != mpc::FacetSeparator::Answer::Violated));
+        const Eigen::VectorXd out = 1.001 * support;
+        const mpc::FacetSeparator::Result& r = sep.separate(out, tol);
+        undecided += r.answer == mpc::FacetSeparator::Answer::Undecided;
+        BOOST_TEST((r.answer != mpc::FacetSeparator::Answer::Inside));
+        if (r.answer == mpc::FacetSeparator::Answer::Violated) {
+          check_violated(r, G, out, tol, 0);
+          for (const Eigen::VectorXd& s : samples) BOOST_TEST(r.normal.dot(s) <= r.support);
+        }
+      }
+    }
+    BOOST_TEST_MESSAGE(control::name(k) << ": " << sep.total_steps() << " simplex steps for 180 calls, " << undecided
+                                        << " undecided of the 120 near support points");
+    BOOST_TEST(undecided <= 3);
+  }
+}
+
+namespace {
+// Both forms on the 4-D problem, with the same checks as on three_state.
+void same_as_lambda_form(ControllerKind k, int states, unsigned seed, double spread) {
+  const mpc::MpcProblem* p = suite4().problem(k);
+  BOOST_REQUIRE(p);
+  Forms forms(*p);
+  BOOST_REQUIRE(forms.cut.separator());
+  const Polytope& X = suite4().spec(k).X;
+  std::mt19937 rng(seed);
+  int solved = 0, infeasible = 0;
+  const double bound = p->regularisation_bound();
+  const double J_slack = p->regularisation() * static_cast<double>(p->num_lambda()) / 2;
+  for (int t = 0; t < states; ++t) {
+    const Eigen::VectorXd x = random_state(rng, X, spread);
+    const Both b = forms.at(x);
+    BOOST_TEST_CONTEXT(control::name(k) << " at " << x.transpose()) {
+      BOOST_TEST((b.cut_status == b.lambda_status));
+      if (b.lambda_status == mpc::QpStatus::Solved && b.cut_status == mpc::QpStatus::Solved) {
+        ++solved;
+        BOOST_TEST((b.y_cut - b.y_lambda).norm() <= bound + 1e-7);
+        BOOST_TEST(b.J_cut <= b.J_lambda + 1e-7 * (1 + std::abs(b.J_lambda)));
+        BOOST_TEST(b.J_lambda - b.J_cut <= J_slack + 1e-7 * (1 + std::abs(b.J_lambda)));
+        // Every row of the pool is a valid inequality of Z and the solution meets all of them.
+        const Eigen::VectorXd e = forms.f.head(4) - b.y_cut.head(4);
+        for (Eigen::Index r = 0; r < forms.cut.pool_size(); ++r)
+          BOOST_TEST(forms.cut.pool_normal(r).dot(e) - forms.cut.pool_support(r) <= 1e-9);
+        BOOST_TEST(forms.cut.last_violation() <= 1e-9);
+      }
+      if (b.cut_status == mpc::QpStatus::Infeasible) {
+        ++infeasible;
+        BOOST_TEST(b.cut_infeasibility_proven);
+      }
+    }
+  }
+  for (Eigen::Index r = 0; r < forms.cut.pool_size(); ++r)
+    BOOST_TEST(static_cast<long double>(forms.cut.pool_support(r)) >=
+               support_ld(p->tube_zonotope().G, forms.cut.pool_normal(r)));
+  BOOST_TEST_MESSAGE(control::name(k) << " (n = 4): " << solved << " solved, " << infeasible << " infeasible, pool "
+                                      << forms.cut.pool_size() << " facets, "
+                                      << forms.cut.separator()->total_steps() << " oracle steps");
+  BOOST_TEST(solved > states / 5);
+  BOOST_TEST(infeasible > states / 5);
+}
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(n4_the_same_feasibility_and_optimum_as_the_lambda_form_on_random_states) {
+  same_as_lambda_form(ControllerKind::Rmpc, 30, 61, 1.1);
+  same_as_lambda_form(ControllerKind::RmpcL1, 30, 62, 1.1);
+}
+
+BOOST_AUTO_TEST_CASE(n4_a_planted_infeasible_point_is_proven_and_the_boundary_agrees) {
+  const mpc::MpcProblem* p = suite4().problem(ControllerKind::Rmpc);
+  Forms forms(*p);
+  const auto [lo, hi] = suite4().spec(ControllerKind::Rmpc).X.bounding_box();
+  const Both far = forms.at(3 * to_double(hi));
+  BOOST_TEST((far.cut_status == mpc::QpStatus::Infeasible));
+  BOOST_TEST(far.cut_infeasibility_proven);
+  BOOST_TEST((far.lambda_status == mpc::QpStatus::Infeasible));
+  // Along two rays, 1e-6 inside and outside the boundary found by bisection on the cut form.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> nd;
+  for (int t = 0; t < 2; ++t) {
+    Eigen::VectorXd dir(4);
+    for (Eigen::Index j = 0; j < 4; ++j) dir(j) = nd(rng) * to_double(hi(j));
+    double in = 0, out = 1;
+    while (forms.cut_at(out * dir) == mpc::QpStatus::Solved) out *= 2;
+    for (int i = 0; i < 40; ++i) {
+      const double mid = (in + out) / 2;
+      (forms.cut_at(mid * dir) == mpc::QpStatus::Solved ? in : out) = mid;
+    }
+    BOOST_TEST_CONTEXT("ray " << dir.transpose() << " boundary at " << in) {
+      const Both inside = forms.at(in * (1 - 1e-6) * dir), outside = forms.at(out * (1 + 1e-6) * dir);
+      BOOST_TEST((inside.cut_status == mpc::QpStatus::Solved));
+      BOOST_TEST((inside.lambda_status == mpc::QpStatus::Solved));
+      BOOST_TEST((outside.cut_status == mpc::QpStatus::Infeasible));
+      BOOST_TEST((outside.lambda_status == mpc::QpStatus::Infeasible));
+      BOOST_TEST(outside.cut_infeasibility_proven);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(n4_runs_with_and_without_the_facet_rows_agree) {
+  control::ControllerOptions off;
+  off.record = sim::RecordLevel::Summary;
+  off.tube_facet_cuts = false;
+  const control::ControllerSuite lambda_suite(two_mass_drive().d, two_mass_drive().sets, off);
+  for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
+    const Polytope& X = suite4().spec(k).X;
+    std::mt19937 rng(k == ControllerKind::Rmpc ? 71 : 72);
+    for (int t = 0; t < 2; ++t) {
+      const Eigen::VectorXd x0 = random_state(rng, X, 0.5);
+      const sim::ClosedLoopRun a = suite4().run(k, x0), b = lambda_suite.run(k, x0);
+      BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
+        BOOST_TEST(a.completed == b.completed);
+        BOOST_TEST(a.feasible == b.feasible);
+        BOOST_TEST(a.feasible_outer == b.feasible_outer);
+        BOOST_TEST(a.certificates.size() == b.certificates.size());
+        for (std::size_t i = 0; i < std::min(a.certificates.size(), b.certificates.size()); ++i)
+          BOOST_TEST(a.certificates[i].holds == b.certificates[i].holds, a.certificates[i].name);
+        if (a.completed && b.completed) BOOST_TEST(std::abs(a.cost - b.cost) <= 1e-6 * (1 + std::abs(b.cost)));
+      }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(a_flat_4d_zonotope_gets_no_oracle) {
+  Eigen::MatrixXd G(4, 5);
+  G << 1, 0, 0, 1, 2, 0, 1, 0, 1, -1, 0, 0, 1, 1, 0, 0, 0, 0, 0, 0;
+  BOOST_TEST(mpc::ZonotopeFacets::of(G) == nullptr);
+  G(3, 4) = 0.5;
+  const auto Z = mpc::ZonotopeFacets::of(G);
+  BOOST_REQUIRE(Z);
+  BOOST_TEST(!Z->enumerated());
+  BOOST_TEST(Z->size() == 0);
 }
