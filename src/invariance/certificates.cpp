@@ -114,11 +114,19 @@ Certificate certify_subset(std::string name, const Polytope& inner, const Polyto
 
 Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
                                const Polytope& outer, const std::string& outer_label) {
-  return certify_sum_subset(std::move(name), terms, {}, outer, outer_label);
+  return certify_sum_subset(std::move(name), terms, std::vector<MappedZonotope>{}, outer, outer_label);
 }
 
 Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
                                const std::vector<Zonotope>& zonotopes, const Polytope& outer,
+                               const std::string& outer_label) {
+  std::vector<MappedZonotope> mapped;
+  for (const Zonotope& z : zonotopes) mapped.push_back({QMatrix(), &z});
+  return certify_sum_subset(std::move(name), terms, mapped, outer, outer_label);
+}
+
+Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
+                               const std::vector<MappedZonotope>& zonotopes, const Polytope& outer,
                                const std::string& outer_label) {
   const Eigen::Index n = outer.dim();
   if (terms.empty() && zonotopes.empty()) throw std::invalid_argument("certify_sum_subset(" + name + "): no terms");
@@ -129,9 +137,12 @@ Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytop
       throw std::invalid_argument("certify_sum_subset(" + name + "): a term does not map into R^" +
                                   std::to_string(n));
   }
-  for (const Zonotope& z : zonotopes)
-    if (z.dim() != n)
+  for (const MappedZonotope& z : zonotopes) {
+    if (!z.Z) throw std::invalid_argument("certify_sum_subset(" + name + "): a zonotope term has no zonotope");
+    const bool identity = z.M.size() == 0;
+    if ((identity ? z.Z->dim() : z.M.rows()) != n || (!identity && z.M.cols() != z.Z->dim()))
       throw std::invalid_argument("certify_sum_subset(" + name + "): a zonotope term is not in R^" + std::to_string(n));
+  }
   for (const MappedPolytope& t : terms)
     if (t.P.is_empty()) return vacuous(std::move(name));
   if (outer.is_empty()) return outer_empty(std::move(name), outer_label);
@@ -152,10 +163,12 @@ Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytop
       slack -= dir.dot(v);
       point += identity ? v : QVector(t.M * v);
     }
-    for (const Zonotope& z : zonotopes) {
-      const QVector v = z.support_point(f);
-      slack -= f.dot(v);
-      point += v;
+    for (const MappedZonotope& z : zonotopes) {
+      const bool identity = z.M.size() == 0;
+      const QVector dir = identity ? f : QVector(z.M.transpose() * f);  // h_{MZ}(f) = h_Z(Mᵀf)
+      const QVector v = z.Z->support_point(dir);
+      slack -= dir.dot(v);
+      point += identity ? v : QVector(z.M * v);
     }
     if (worst < 0 || slack < c.margin) {
       c.margin = slack;

@@ -219,12 +219,14 @@ std::vector<Certificate> certify_set_bundle(const SetModel& model, const SetBund
     // Z is RPI, through the premise of its construction (M20).
     c.push_back(certify_mrpi_premise("A_K Z ⊕ W ⊆ Z", A_K, model.W, s.mrpi.s, s.mrpi.alpha, Z));
     c.push_back(certify_sum_subset("X̄ ⊕ Z ⊆ X", {{QMatrix(), s.X_bar}}, {Z}, model.X, "X"));
-    c.push_back(certify_sum_subset("V̄ ⊕ K Z ⊆ V", {{QMatrix(), s.U_bar}}, {Z.map(model.K)}, model.U, "V"));
+    // K Z and the plant gain's image are not formed: their supports are Z's (h_{KZ}(f) = h_Z(Kᵀf)).
+    c.push_back(certify_sum_subset("V̄ ⊕ K Z ⊆ V", {{QMatrix(), s.U_bar}}, std::vector<MappedZonotope>{{model.K, &Z}},
+                                   model.U, "V"));
     if (model.plant_input) {
       std::vector<MappedPolytope> terms{{QMatrix(), plant_set(s)}};
       if (model.plant_input->E) terms.push_back({QMatrix(), *model.plant_input->E});
-      c.push_back(certify_sum_subset(plant_tightening_name(*model.plant_input), terms, {Z.map(plant_gain(model))},
-                                     model.plant_input->U, "U"));
+      c.push_back(certify_sum_subset(plant_tightening_name(*model.plant_input), terms,
+                                     std::vector<MappedZonotope>{{plant_gain(model), &Z}}, model.plant_input->U, "U"));
     }
   }
   // Terminal set of the tube MPC.

@@ -47,7 +47,12 @@ Polytope tighten_input_constraints(const Polytope& U, const QMatrix& K, const Zo
     throw std::invalid_argument("tighten_input_constraints: K is " + std::to_string(K.rows()) + "x" +
                                 std::to_string(K.cols()) + ", expected " + std::to_string(U.dim()) +
                                 "x" + std::to_string(Z.dim()) + " (U in R^m, Z in R^n)");
-  return minus_zonotope(U, Z.map(K));
+  // U ⊖ K Z row by row, with h_{KZ}(a) = h_Z(Kᵀa) exactly: the same offsets as forming K Z
+  // (whose generators, products of big rationals, cost more than the supports themselves).
+  if (U.is_empty()) return U;
+  QVector b = U.b();
+  for (Eigen::Index i = 0; i < b.size(); ++i) b(i) -= Z.support(QVector(K.transpose() * U.A().row(i).transpose()));
+  return Polytope::from_halfspaces(U.A(), b).remove_redundancy();
 }
 
 Polytope round_offsets_inward(const Polytope& P, int bits) {

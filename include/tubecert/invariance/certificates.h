@@ -60,6 +60,20 @@ Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytop
 Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
                                const std::vector<Zonotope>& zonotopes, const Polytope& outer,
                                const std::string& outer_label);
+
+/// One zonotope term M·Z, with M·Z never formed: h_{MZ}(f) = h_Z(Mᵀf), and the support point
+/// of M Z in direction f is M times Z's in direction Mᵀf (the same generator signs). An empty
+/// M (0×0) means the identity. Z is referred to, not copied: it must outlive the call.
+struct MappedZonotope {
+  QMatrix M;
+  const Zonotope* Z = nullptr;
+};
+
+/// As above with mapped zonotope terms; the same margin and `where` as with the images M·Z
+/// formed as zonotopes.
+Certificate certify_sum_subset(std::string name, const std::vector<MappedPolytope>& terms,
+                               const std::vector<MappedZonotope>& zonotopes, const Polytope& outer,
+                               const std::string& outer_label);
 /// A_K Z ⊕ W ⊆ Z for the (M20) set in generator form, through the premise of its
 /// construction (docs/certificates.md gives the argument): Z must be exactly
 /// (1 − α)⁻¹ ⊕_{i<s} A_K^i W (its generators are recomputed and compared, so a dropped or
