@@ -460,3 +460,34 @@ BOOST_AUTO_TEST_CASE(certify_pre_subset_of_keeps_its_margin_and_point_on_random_
   BOOST_TEST(negative > 0);
   BOOST_TEST(positive > 0);
 }
+
+// ---- M·Z ⊆ outer without forming M·Z (certify_sum_subset with MappedZonotope terms) ----------
+
+#include "tubecert/geometry/zonotope.h"
+
+BOOST_AUTO_TEST_CASE(mapped_zonotope_terms_give_the_formed_images_certificate) {
+  std::mt19937_64 rng(8);
+  std::uniform_int_distribution<long> num(-9, 9), den(1, 7);
+  for (int trial = 0; trial < 30; ++trial) {
+    const Eigen::Index n = 2 + trial % 3, g = 3 + trial % 5, m = 1 + trial % 2;
+    QMatrix G(n, g), M(m, n);
+    QVector c(n);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      c(i) = q(num(rng), den(rng));
+      for (Eigen::Index j = 0; j < g; ++j) G(i, j) = q(num(rng), den(rng));
+    }
+    if (trial % 4 == 0) G.col(0).setZero();  // a generator that maps to 0
+    for (Eigen::Index i = 0; i < m; ++i)
+      for (Eigen::Index j = 0; j < n; ++j) M(i, j) = q(num(rng), den(rng));
+    const Zonotope Z(c, G);
+    const Rational w = q(std::abs(num(rng)) + 1, 2) * (trial % 3 == 0 ? q(1, 20) : q(8));  // too small or large
+    const Polytope outer = Polytope::box(QVector::Constant(m, Rational(-w)), QVector::Constant(m, w));
+    const Polytope inner = Polytope::box(QVector::Constant(m, q(-1, 10)), QVector::Constant(m, q(1, 10)));
+    const Certificate formed = certify_sum_subset("t", {{QMatrix(), inner}}, std::vector<Zonotope>{Z.map(M)}, outer, "V");
+    const Certificate mapped =
+        certify_sum_subset("t", {{QMatrix(), inner}}, std::vector<MappedZonotope>{{M, &Z}}, outer, "V");
+    BOOST_TEST(formed.holds == mapped.holds);
+    BOOST_TEST(formed.margin == mapped.margin);
+    BOOST_TEST(formed.where == mapped.where);
+  }
+}
