@@ -2,11 +2,16 @@
 #include "tubecert/limits.h"
 
 #include <atomic>
+#include <cmath>
+#include <stdexcept>
+#include <utility>
 #include <chrono>
 #include <limits>
 #include <vector>
 
 #include <fmt/format.h>
+
+#include "tubecert/budget.h"
 
 namespace tubecert {
 
@@ -14,6 +19,7 @@ namespace {
 std::atomic<std::int64_t> deadline_ns{0};  // steady_clock nanoseconds; 0: no limit
 std::atomic<double> budget_s{0};
 SizeLimits g_size_limits;
+std::atomic<bool> g_scope_alive{false};  // a BudgetScope lives
 thread_local std::vector<std::string> t_stages;
 
 std::int64_t now_ns() {
@@ -56,6 +62,32 @@ void check_time_limit(const std::string& where, const char* cheaper) {
 }
 
 void set_size_limits(const SizeLimits& limits) { g_size_limits = limits; }
+
+void Budget::validate() const {
+  if (std::isnan(seconds)) throw std::invalid_argument("Budget: seconds is NaN (<= 0 means no time limit)");
+  const std::pair<const char*, std::int64_t> fields[] = {
+      {"max_facets", sizes.max_facets}, {"max_vertices", sizes.max_vertices}, {"max_bits", sizes.max_bits}};
+  for (const auto& [name, value] : fields)
+    if (value < 0) throw std::invalid_argument(fmt::format("Budget: sizes.{} = {} is negative (0 means no limit)", name, value));
+}
+
+BudgetScope::BudgetScope(const Budget& budget) {
+  budget.validate();
+  if (g_scope_alive.exchange(true))
+    throw std::logic_error("BudgetScope: another computation's budget is in force in this process");
+  saved_deadline_ns_ = deadline_ns.load();
+  saved_seconds_ = budget_s.load();
+  saved_sizes_ = g_size_limits;
+  set_time_limit(budget.seconds);
+  g_size_limits = budget.sizes;
+}
+
+BudgetScope::~BudgetScope() {
+  deadline_ns = saved_deadline_ns_;
+  budget_s = saved_seconds_;
+  g_size_limits = saved_sizes_;
+  g_scope_alive = false;
+}
 const SizeLimits& size_limits() { return g_size_limits; }
 
 void check_facet_count(std::int64_t count, const std::string& what) {

@@ -13,7 +13,7 @@ namespace tubecert_test {
 struct ReferenceFixture {
   tubecert::Problem p = tubecert::io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml");
   tubecert::design::Design d = tubecert::design::make_design(p);
-  std::vector<tubecert::design::TubeSets> sets = tubecert::design::compute_tube_sets(d);
+  tubecert::design::ModelSets sets = tubecert::design::compute_tube_sets(d);
 };
 
 inline const ReferenceFixture& reference() {

@@ -7,11 +7,13 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 #include "cli_run.h"
 #include "tubecert/certify/certify.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/io/problem_file.h"
+#include "tubecert/limits.h"
 
 namespace tc = tubecert;
 using tc::eval::CheckLine;
@@ -146,6 +148,44 @@ BOOST_AUTO_TEST_CASE(the_cli_prints_the_librarys_lines) {
     BOOST_TEST(j["checks"][i]["finding_only"].get<bool>() == r.checks[i].finding_only);
     BOOST_TEST(j["checks"][i]["detail"].get<std::string>() == r.checks[i].detail);
   }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(budget)
+
+// A budget passed in the options is in force for the call only: a spent one stops certify with
+// a LimitError, and afterwards the process's own limits are what they were.
+BOOST_AUTO_TEST_CASE(a_spent_budget_stops_certify_and_the_limits_before_come_back) {
+  const tc::Problem p = tc::io::load_problem(kReference);
+  tc::set_time_limit(0);
+  tc::SizeLimits before;
+  before.max_facets = 123456;
+  tc::set_size_limits(before);
+  tc::certify::Options o = quick();
+  o.budget = tc::Budget{1e-9, tc::SizeLimits{}};  // spent by the first clock check
+  BOOST_CHECK_THROW(tc::certify::certify(p, o), tc::LimitError);
+  BOOST_TEST(!tc::time_limit_reached());
+  BOOST_TEST(tc::size_limits().max_facets == 123456);
+  // A size budget too small for the reference's sets stops it as well (its Z has more than 4 facets).
+  o.budget = tc::Budget{0, tc::SizeLimits{4, 0, 0}};
+  BOOST_CHECK_THROW(tc::certify::certify(p, o), tc::LimitError);
+  BOOST_TEST(tc::size_limits().max_facets == 123456);
+  // Without a budget the one in force applies: no limit on time, the 123456 facets, and it passes.
+  o.budget.reset();
+  BOOST_TEST(tc::certify::certify(p, o).passed());
+  tc::set_size_limits(tc::SizeLimits{});
+}
+
+BOOST_AUTO_TEST_CASE(one_budget_scope_at_a_time_and_invalid_budgets_are_refused) {
+  {
+    const tc::BudgetScope outer(tc::Budget{});
+    BOOST_CHECK_THROW(tc::BudgetScope(tc::Budget{}), std::logic_error);
+  }
+  BOOST_CHECK_NO_THROW(tc::BudgetScope(tc::Budget{}));  // the first one ended
+  BOOST_CHECK_THROW((tc::Budget{std::nan(""), tc::SizeLimits{}}.validate()), std::invalid_argument);
+  BOOST_CHECK_THROW((tc::Budget{0, tc::SizeLimits{-1, 0, 0}}.validate()), std::invalid_argument);
+  BOOST_CHECK_NO_THROW((tc::Budget{-5, tc::SizeLimits{0, 0, 0}}.validate()));  // <= 0 and 0: no limits
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -101,7 +101,7 @@ BOOST_AUTO_TEST_CASE(runs_from_K_H_stay_feasible_and_keep_their_tube) {
   opt.record = sim::RecordLevel::Summary;
   const control::ControllerSuite suite(f.d, f.sets, opt);
   for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
-    const Polytope& K_H = f.sets[control::has_l1_layer(k) ? 1 : 0].sets.K_H;
+    const Polytope& K_H = f.sets[control::model_of(k)].sets.K_H;
     int premise_failed = 0;
     for (const Eigen::VectorXd& x0 : sample(K_H, 60, 0.999, 7)) {
       const sim::ClosedLoopRun r = suite.run(k, x0);
@@ -124,13 +124,13 @@ BOOST_AUTO_TEST_CASE(runs_from_K_H_stay_feasible_and_keep_their_tube) {
 BOOST_AUTO_TEST_CASE(a_tube_smaller_than_the_rpi_set_is_caught) {
   Fixture f = reference();
   // Z shrunk tenfold: no longer robustly invariant (checked below); everything else as designed.
-  const Polytope small = f.sets[0].sets.Z.scale(Rational(1, 10));
+  const Polytope small = f.sets.rmpc.sets.Z.scale(Rational(1, 10));
   const QMatrix A_K = f.d.rmpc.A + f.d.rmpc.B * f.d.rmpc.K;
   BOOST_REQUIRE(!certify_sum_subset("A_K Z' ⊕ W ⊆ Z'", {{A_K, small}, {QMatrix(), f.d.rmpc.W}}, small, "Z'").holds);
-  f.sets[0].sets.Z = small;
+  f.sets.rmpc.sets.Z = small;
   const control::ControllerSuite suite(f.d, f.sets);
   // From a point of K̄_H the nominal plan x̄0 = x0 is admissible whatever Z is.
-  const Eigen::VectorXd x0 = sample(f.sets[0].sets.K_bar.back(), 1, 0.9, 3).front();
+  const Eigen::VectorXd x0 = sample(f.sets.rmpc.sets.K_bar.back(), 1, 0.9, 3).front();
   const sim::ClosedLoopRun r = suite.run(ControllerKind::Rmpc, x0);
   BOOST_REQUIRE(!r.steps.empty());
   BOOST_REQUIRE(r.steps.front().has_plan);
@@ -262,5 +262,5 @@ BOOST_AUTO_TEST_CASE(an_infeasible_start_ends_the_run_with_a_verified_verdict) {
   BOOST_TEST(r.violation->proven);
   // The start lies outside K_H: the exact fallback proves the tube QP itself infeasible.
   BOOST_TEST(r.violation->detail.find("(proven for the tube QP itself)") != std::string::npos, r.violation->detail);
-  BOOST_TEST(!f.sets[0].sets.K_H.contains(from_double(vec2(5, 2))));  // consistent with K_H
+  BOOST_TEST(!f.sets.rmpc.sets.K_H.contains(from_double(vec2(5, 2))));  // consistent with K_H
 }

@@ -18,7 +18,7 @@ namespace {
 
 struct Example {
   design::Design d;
-  std::vector<design::TubeSets> sets;
+  design::ModelSets sets;
 };
 
 Example load(const std::string& name) {
@@ -60,14 +60,14 @@ void check_runs_from_K_bar_H(const Example& f, ZonotopeMembership::Method method
     const mpc::MpcProblem* p = suite.problem(k);
     BOOST_REQUIRE(p);
     BOOST_TEST((p->tube_form() == mpc::TubeForm::Zonotope));
-    BOOST_TEST(p->num_lambda() == f.sets[control::has_l1_layer(k) ? 1 : 0].sets.Z_zonotope->num_generators());
+    BOOST_TEST(p->num_lambda() == f.sets[control::model_of(k)].sets.Z_zonotope->num_generators());
     BOOST_REQUIRE(suite.spec(k).tube.has_value());
     BOOST_REQUIRE(suite.spec(k).tube->Z_member != nullptr);
     BOOST_TEST((suite.spec(k).tube->Z_member->method() == method));
   }
   // From points of K̄_H ⊆ K_H every run is feasible and keeps its tube.
   for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
-    const Polytope& K_bar_H = f.sets[control::has_l1_layer(k) ? 1 : 0].sets.K_bar.back();
+    const Polytope& K_bar_H = f.sets[control::model_of(k)].sets.K_bar.back();
     for (const Eigen::VectorXd& x0 : sample_points(K_bar_H, 4, 0.95, 5)) {
       const sim::ClosedLoopRun r = suite.run(k, x0);
       BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
@@ -93,11 +93,11 @@ void check_shrunk_tube_is_caught(Example f) {
 
   // Z shrunk a thousandfold, in generator form: the QP uses it too, so the plans are admissible, but
   // the next state leaves the tube.
-  f.sets[0].sets.Z_zonotope = f.sets[0].sets.Z_zonotope->scale(Rational(1, 1000));
+  f.sets.rmpc.sets.Z_zonotope = f.sets.rmpc.sets.Z_zonotope->scale(Rational(1, 1000));
   control::ControllerOptions opt;
   opt.record = sim::RecordLevel::Summary;
   const control::ControllerSuite suite(f.d, f.sets, opt);
-  const Eigen::VectorXd x0 = sample_points(f.sets[0].sets.K_bar.back(), 1, 0.9, 3).front();
+  const Eigen::VectorXd x0 = sample_points(f.sets.rmpc.sets.K_bar.back(), 1, 0.9, 3).front();
   const sim::ClosedLoopRun r = suite.run(ControllerKind::Rmpc, x0);
   const sim::RunCertificate* claim = r.certificate(sim::RunCertificateId::TubeClaim);
   const sim::RunCertificate* w = r.certificate(sim::RunCertificateId::WinW);

@@ -44,7 +44,7 @@ constexpr double kShrink[7] = {0.7, 0.8, 0.85, 0.6, 0.75, 0.9, 0.98};
 
 struct Data {
   design::Design design;
-  std::vector<design::TubeSets> sets;
+  design::ModelSets sets;
   eval::Grid grid;
   eval::SweepResult sweep;
   eval::Metrics metrics;
@@ -73,7 +73,7 @@ Data make_data() {
   d.design = design::make_design(io::load_problem(kReference));
   d.sets = design::compute_tube_sets(d.design);
   const Polytope& X = d.design.rmpc.X;
-  const Polytope& KH = d.sets[1].sets.K_H;
+  const Polytope& KH = d.sets.rmpc_l1.sets.K_H;
   // The lattice X_δ, δ = 1/20, over X's bounding box (the reference X is a box: all of it).
   const Rational step(1, 20);
   const auto [lo, hi] = X.bounding_box();
@@ -101,7 +101,7 @@ Data make_data() {
   d.sweep.threads_used = 2;
   d.metrics.delta = step;
   d.metrics.area_X = to_double(X.volume());
-  d.metrics.area_K_H_rmpc = to_double(d.sets[0].sets.K_H.volume());
+  d.metrics.area_K_H_rmpc = to_double(d.sets.rmpc.sets.K_H.volume());
   d.metrics.area_K_H_rmpc_l1 = to_double(KH.volume());
   std::vector<std::int64_t> outside_rmpc_l1;
   for (std::size_t k = 0; k < control::kAllControllers.size(); ++k) {
@@ -138,7 +138,7 @@ Data make_data() {
     cm.area = cs.kind == ControllerKind::Mpc ? kPlantedArea : to_double(cm.approximation.volume());
     cm.area_pct_of_rmpc_l1 = 100 * cm.area / *d.metrics.area_K_H_rmpc_l1;
     if (cs.kind == ControllerKind::Rmpc || cs.kind == ControllerKind::RmpcL1) {
-      cm.area_K_H = to_double(d.sets[cs.kind == ControllerKind::Rmpc ? 0 : 1].sets.K_H.volume());
+      cm.area_K_H = to_double(d.sets[control::model_of(cs.kind)].sets.K_H.volume());
       cm.area_K_H_pct_of_rmpc_l1 = 100 * *cm.area_K_H / *d.metrics.area_K_H_rmpc_l1;
     }
     if (control::has_l1_layer(cs.kind)) cm.reference_outside_U = cs.kind == ControllerKind::LqrL1 ? 77 : 0;
@@ -654,8 +654,8 @@ BOOST_AUTO_TEST_CASE(the_problem_bounds_disturbance_and_sets_are_summarised) {
   BOOST_TEST(dist.find("| random estimate | 30 |") != std::string::npos);
   BOOST_TEST(dist.find("| adversarial search") == std::string::npos);  // not run
   const std::string sets = section(md, "## Tube sets", "\n## ");
-  for (std::size_t m = 0; m < 2; ++m) {
-    const std::size_t n = data().sets[m].sets.certificates.size();
+  for (const design::TubeSets& t : data().sets) {
+    const std::size_t n = t.sets.certificates.size();
     BOOST_TEST(sets.find(fmt::format("{0} of {0} hold", n)) != std::string::npos);
   }
 }

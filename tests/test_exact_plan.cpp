@@ -38,8 +38,7 @@ std::vector<QVector> boundary_points(const Polytope& K) {
 
 BOOST_AUTO_TEST_CASE(boundary_points_of_K_H_get_a_verified_plan) {
   const auto& f = reference();
-  for (std::size_t model = 0; model < 2; ++model) {
-    const design::TubeSets& t = f.sets[model];
+  for (const design::TubeSets& t : f.sets) {
     const control::ExactTubePlanner planner(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
     const std::vector<QVector> pts = boundary_points(t.sets.K_H);
     BOOST_REQUIRE(pts.size() >= 20);
@@ -58,7 +57,7 @@ BOOST_AUTO_TEST_CASE(boundary_points_of_K_H_get_a_verified_plan) {
 // 1e-9 outside K_H along a facet normal: refused, with the exact reason; on the facet: planned.
 BOOST_AUTO_TEST_CASE(a_point_just_outside_K_H_is_refused_exactly) {
   const auto& f = reference();
-  const design::TubeSets& t = f.sets[1];
+  const design::TubeSets& t = f.sets.rmpc_l1;
   const control::ExactTubePlanner planner(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
   const Polytope& K = t.sets.K_H;
   int checked = 0;
@@ -91,7 +90,7 @@ BOOST_AUTO_TEST_CASE(a_point_just_outside_K_H_is_refused_exactly) {
 BOOST_AUTO_TEST_CASE(runs_from_the_boundary_of_K_H_use_the_exact_plan_and_hold) {
   const auto& f = reference();
   const control::ControllerSuite suite(f.d, f.sets);
-  const Polytope& K = f.sets[1].sets.K_H;
+  const Polytope& K = f.sets.rmpc_l1.sets.K_H;
   int exact_first_steps = 0;
   for (Eigen::Index i = 0; i < K.vertices().rows(); ++i) {
     Eigen::VectorXd x0 = to_double(QVector(K.vertices().row(i).transpose()));
@@ -126,7 +125,7 @@ BOOST_AUTO_TEST_CASE(runs_from_the_boundary_of_K_H_use_the_exact_plan_and_hold) 
 // wrong set finds no admissible input at the first stage).
 BOOST_AUTO_TEST_CASE(a_planted_wrong_set_fails_the_verification) {
   const auto& f = reference();
-  const design::TubeSets& t = f.sets[0];
+  const design::TubeSets& t = f.sets.rmpc;
   const control::ExactTubePlanner good(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
   SetBundle wrong = t.sets;
   wrong.Xf_bar = wrong.Xf_bar.linear_map(QMatrix(QMatrix::Identity(2, 2) * Rational(1, 2)));

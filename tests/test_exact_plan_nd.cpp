@@ -22,7 +22,7 @@ namespace {
 
 struct Example {
   design::Design d;
-  std::vector<design::TubeSets> sets;
+  design::ModelSets sets;
 };
 
 // double_integrator4 with X̄, Ū exact (its offsets need 73 bits), and the tube covering v only
@@ -94,7 +94,7 @@ BOOST_AUTO_TEST_CASE(boundary_points_of_K_H_get_a_verified_plan_with_Z_a_zonotop
 
 BOOST_AUTO_TEST_CASE(a_point_just_outside_K_H_is_refused_exactly_with_Z_a_zonotope) {
   const Example& f = exact_four_state();
-  const design::TubeSets& t = f.sets[1];
+  const design::TubeSets& t = f.sets.rmpc_l1;
   const control::ExactTubePlanner planner(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
   for (const QVector& a : directions(4, 6)) {
     const QVector on = support_point(t.sets, a);
@@ -114,7 +114,7 @@ BOOST_AUTO_TEST_CASE(a_point_just_outside_K_H_is_refused_exactly_with_Z_a_zonoto
 // witness λ with one weight moved (fails "x − x̄0 ∈ Z").
 BOOST_AUTO_TEST_CASE(planted_wrong_sets_and_witnesses_fail_the_verification_with_Z_a_zonotope) {
   const Example& f = exact_four_state();
-  const design::TubeSets& t = f.sets[0];
+  const design::TubeSets& t = f.sets.rmpc;
   const control::ExactTubePlanner good(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
   SetBundle wrong = t.sets;
   wrong.X_bar = wrong.X_bar.linear_map(QMatrix(QMatrix::Identity(4, 4) * Rational(1, 2)));
@@ -168,8 +168,8 @@ BOOST_AUTO_TEST_CASE(runs_from_the_boundary_of_K_H_use_the_exact_plan_with_Z_a_z
   control::ControllerOptions off = opt;
   off.exact_fallback = false;
   const control::ControllerSuite plain(f.d, f.sets, off);
-  for (std::size_t m = 0; m < 2; ++m) {
-    const control::ControllerKind kind = m == 0 ? control::ControllerKind::Rmpc : control::ControllerKind::RmpcL1;
+  for (const design::ModelId m : design::kModelIds) {
+    const control::ControllerKind kind = control::tube_controller(m);
     const design::TubeSets& t = f.sets[m];
     const control::ExactTubePlanner planner(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
     int exact_first = 0, refused = 0;

@@ -276,9 +276,9 @@ BOOST_AUTO_TEST_CASE(runs_from_K_H_keep_the_plant_input_in_U_only_with_the_plant
     design::DesignOptions o;
     o.plant_input_in_tube = on;
     const design::Design d = design::make_design(p, o);
-    const std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
+    const design::ModelSets sets = design::compute_tube_sets(d);
     const control::ControllerSuite suite(d, sets);
-    const Polytope& K_H = sets[0].sets.K_H;
+    const Polytope& K_H = sets.rmpc.sets.K_H;
     // Points of K_H: its vertices pulled 1/10 of the way towards its vertex centroid.
     const QMatrix& V = K_H.vertices();
     const QVector c = V.colwise().sum().transpose() / Rational(static_cast<long>(V.rows()));
@@ -307,7 +307,7 @@ BOOST_AUTO_TEST_CASE(runs_from_K_H_keep_the_plant_input_in_U_only_with_the_plant
 BOOST_AUTO_TEST_CASE(the_backends_agree_with_the_mixed_rows) {
   const Problem p = io::load_problem(kPendulum);
   const design::Design d = design::make_design(p);
-  const std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
+  const design::ModelSets sets = design::compute_tube_sets(d);
   const control::ControllerSuite dense(d, sets);
   control::ControllerOptions so;
   so.backend = mpc::Backend::Sparse;
@@ -317,7 +317,7 @@ BOOST_AUTO_TEST_CASE(the_backends_agree_with_the_mixed_rows) {
   int mixed_rows = 0;
   for (const mpc::RowOrigin& o : prob.row_origins()) mixed_rows += o.kind == mpc::RowOrigin::Kind::Mixed;
   BOOST_TEST(mixed_rows == 2 * prob.horizon());  // Ū's two rows at every stage i < H
-  const Polytope& K_H = sets[0].sets.K_H;
+  const Polytope& K_H = sets.rmpc.sets.K_H;
   const QMatrix& V = K_H.vertices();
   const QVector c = V.colwise().sum().transpose() / Rational(static_cast<long>(V.rows()));
   int compared = 0, active = 0;
@@ -336,7 +336,7 @@ BOOST_AUTO_TEST_CASE(the_backends_agree_with_the_mixed_rows) {
     BOOST_TEST(std::abs(a.v - b.v) <= 1e-5, "x = " << x.transpose() << ": " << a.v << " vs " << b.v);
     // Is a plant-input row active at stage 0? ū0 = −k_mᵀx̄0 + v̄0 at an end of Ū.
     const double ubar = -to_double(p.k_m).dot(a.x0_star) + a.v0_star;
-    const auto [lo, hi] = sets[0].sets.U_plant_bar->bounding_box();
+    const auto [lo, hi] = sets.rmpc.sets.U_plant_bar->bounding_box();
     active += std::min(std::abs(ubar - to_double(lo(0))), std::abs(ubar - to_double(hi(0)))) < 1e-6;
     ++compared;
   }

@@ -34,8 +34,8 @@ QVector q2(const Rational& a, const Rational& b) {
 }
 
 // Synthetic tube sets for compute_metrics: X and both K_H given, nothing else used.
-std::vector<design::TubeSets> synthetic_sets(const Polytope& X, const Polytope& K_H) {
-  std::vector<design::TubeSets> s(2);
+design::ModelSets synthetic_sets(const Polytope& X, const Polytope& K_H) {
+  design::ModelSets s;
   for (design::TubeSets& t : s) {
     t.model.X = X;
     t.sets.K_H = K_H;
@@ -131,7 +131,7 @@ BOOST_AUTO_TEST_SUITE(filters)
 BOOST_AUTO_TEST_CASE(filtered_rows_never_contradict_exact_arithmetic) {
   // The reference Z: many rows with long rationals. Points near its boundary (scaled
   // vertices) and random ones; whenever the filter decides, the exact margin agrees.
-  const Polytope& Z = reference().sets[1].sets.Z;
+  const Polytope& Z = reference().sets.rmpc_l1.sets.Z;
   const FilteredRows F(Z);
   const Eigen::MatrixXd V = Z.vertices_double();
   std::mt19937_64 rng(3);
@@ -163,7 +163,7 @@ BOOST_AUTO_TEST_CASE(the_bounds_hold_an_ulp_from_the_facets_and_with_a_radius) {
   // must say "undecided" rather than guess), and points with a radius: for every point the
   // exact margin lies in [lo, hi], and for a radius the exact margin of every point of the
   // ball's corners does too.
-  const Polytope& Z = reference().sets[1].sets.Z;
+  const Polytope& Z = reference().sets.rmpc_l1.sets.Z;
   const FilteredRows F(Z);
   const Eigen::MatrixXd V = Z.vertices_double();
   std::mt19937_64 rng(5);
@@ -272,7 +272,7 @@ BOOST_AUTO_TEST_CASE(the_mpc_certificates_agree_with_the_exact_lp_and_never_prov
         proofs.push_back(r.farkas);
       }
     BOOST_TEST(proven > 5, control::name(k) << ": " << proven << " infeasible QPs proven in floating point");
-    const Polytope& K_H = f.sets[control::has_l1_layer(k) ? 1 : 0].sets.K_H;
+    const Polytope& K_H = f.sets[control::model_of(k)].sets.K_H;
     const Eigen::MatrixXd V = K_H.vertices_double();
     for (const mpc::Farkas& c : proofs)
       for (Eigen::Index i = 0; i < V.rows(); ++i) {

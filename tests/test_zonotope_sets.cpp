@@ -232,7 +232,7 @@ BOOST_AUTO_TEST_CASE(reference_sets_with_the_rounded_gain_match_the_full_double_
   BOOST_TEST(k27 != k53);  // the rounding did something
   BOOST_TEST(std::abs(k27 - k53) <= std::ldexp(std::abs(k53), -27));
   const auto s27 = design::compute_tube_sets(d27), s53 = design::compute_tube_sets(d53);
-  for (std::size_t m = 0; m < 2; ++m) {
+  for (const design::ModelId m : design::kModelIds) {
     const SetBundle &a = s27[m].sets, &b = s53[m].sets;
     BOOST_TEST(a.all_certificates_hold());
     BOOST_TEST(b.all_certificates_hold());
@@ -245,7 +245,7 @@ BOOST_AUTO_TEST_CASE(reference_sets_with_the_rounded_gain_match_the_full_double_
     for (std::size_t j = 0; j < a.K_bar.size(); ++j) BOOST_TEST(a.K_bar[j].num_facets() == b.K_bar[j].num_facets());
     BOOST_TEST(a.K_H.num_facets() == b.K_H.num_facets());
     const double va = to_double(a.K_H.volume()), vb = to_double(b.K_H.volume());
-    BOOST_TEST_MESSAGE("model " << m << ": K_H area " << std::setprecision(17) << va << " (27 bits) vs " << vb
+    BOOST_TEST_MESSAGE("model " << design::model_key(m) << ": K_H area " << std::setprecision(17) << va << " (27 bits) vs " << vb
                                 << " (53 bits), relative change " << std::abs(va - vb) / vb);
     BOOST_TEST(std::abs(va - vb) <= 1e-6 * vb);
   }

@@ -28,8 +28,8 @@ int main(int argc, char** argv) {
     const tc::Problem problem = tc::io::load_problem(argv[1]);
     // 2. The design: the ℓ1 loop, the two tube models (gains, W, W_ℓ1).
     const tc::design::Design design = tc::design::make_design(problem);
-    // 3. The exact sets of both models ([rmpc, rmpc_l1]; one whose tube does not fit is a stand-in).
-    const std::vector<tc::design::TubeSets> sets = tc::design::compute_tube_sets_all(design);
+    // 3. The exact sets of both models (sets.rmpc, sets.rmpc_l1; one whose tube does not fit is a stand-in).
+    const tc::design::ModelSets sets = tc::design::compute_tube_sets_all(design);
     // 4. One run of each tube controller, with the trajectory certificates decided exactly.
     const tc::control::ControllerSuite suite(design, sets);
     if (problem.trajectory_x0) {

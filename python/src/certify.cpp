@@ -78,9 +78,14 @@ py::dict timings_dict(const certify::Report& r) {
 }
 
 PyCertifyReport run_certify(std::shared_ptr<Problem> problem, py::object grid_step, bool adversarial, bool sweep,
-                            bool strict, int threads, py::object progress) {
+                            bool strict, int threads, py::object progress, py::object time_limit) {
   const Problem& p = *problem;
   certify::Options o;
+  if (!time_limit.is_none()) {
+    // This call's own budget (the size limits stay those in force); validated before any work.
+    o.budget = Budget{time_limit.cast<double>(), size_limits()};
+    o.budget->validate();
+  }
   if (!grid_step.is_none()) {
     o.grid_step = to_rational(grid_step, "grid_step");
     o.grid.step_key = "grid_step";
@@ -113,7 +118,7 @@ PyCertifyReport run_certify(std::shared_ptr<Problem> problem, py::object grid_st
   r.design = py::cast(std::const_pointer_cast<design::Design>(report->design));
   r.design.attr("_problem") = r.problem;
   r.sets = py::none();
-  if (report->design->has_tube_models && !report->sets.empty()) {
+  if (report->design->has_tube_models) {
     auto h = std::make_shared<SetsHolder>();
     h->design = report->design;
     h->sets = std::move(report->sets);
@@ -165,7 +170,7 @@ void init_certify(py::module_& m) {
       .def_readonly("problem", &PyCertifyReport::problem)
       .def_readonly("design", &PyCertifyReport::design)
       .def_readonly("sets", &PyCertifyReport::sets,
-                    "The TubeSets the certificates are of ([rmpc, rmpc_l1]; a model whose tube does not fit has fits "
+                    "The TubeSets the certificates are of (rmpc and rmpc_l1; a model whose tube does not fit has fits "
                     "False).")
       .def_property_readonly("unavailable",
                              [](const PyCertifyReport& r) {
@@ -209,12 +214,15 @@ void init_certify(py::module_& m) {
 
   m.def("certify", &run_certify, py::arg("problem"), py::arg("grid_step") = py::none(), py::arg("adversarial") = true,
         py::arg("sweep") = true, py::arg("strict") = false, py::arg("threads") = 0, py::arg("progress") = py::none(),
+        py::arg("time_limit") = py::none(),
         "The verdict of `tubecert certify` (certify::certify): every stage, its check lines and the one pass rule. "
         "grid_step: δ of the sweep's grid (default the problem's evaluation.grid_step); adversarial=False is "
         "--no-adversarial, sweep=False --no-sweep, strict=True --strict; threads: the sweep's (0: all cores). "
         "progress(done, total) in grid points, from the calling thread with the GIL, at most ten times a second. "
         "The GIL is released during the call; Ctrl-C or an exception of progress stops the sweep at its next progress "
-        "report (at most 0.1 s later) and is raised then; in the stages before the sweep it is raised when they end.");
+        "report (at most 0.1 s later) and is raised then; in the stages before the sweep it is raised when they end. "
+        "time_limit: seconds this call may take (LimitError when reached; <= 0: none), in force for this call only; "
+        "None: the budget of set_time_limit.");
 }
 
 }  // namespace tubecert::python

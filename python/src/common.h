@@ -82,15 +82,15 @@ struct PyZonotope {
 /// A design and its sets, shared by every Python object that views them.
 struct SetsHolder {
   std::shared_ptr<const design::Design> design;
-  std::vector<design::TubeSets> sets;  // [rmpc, rmpc_l1], compute_tube_sets_all
+  design::ModelSets sets;  // compute_tube_sets_all
   double seconds = 0;
   /// The seven controllers with the default options, built on first use (under `mutex`).
   const control::ControllerSuite& suite() const;
   mutable std::mutex mutex;
   mutable std::unique_ptr<control::ControllerSuite> suite_;
   /// Per model: membership in Z and in K_H = K̄_H ⊕ Z when they are kept implicit (n >= 3).
-  std::array<std::shared_ptr<MemberCache>, 2> Z_member{std::make_shared<MemberCache>(), std::make_shared<MemberCache>()};
-  std::array<std::shared_ptr<MemberCache>, 2> K_H_member{std::make_shared<MemberCache>(), std::make_shared<MemberCache>()};
+  design::PerModel<std::shared_ptr<MemberCache>> Z_member{std::make_shared<MemberCache>(), std::make_shared<MemberCache>()};
+  design::PerModel<std::shared_ptr<MemberCache>> K_H_member{std::make_shared<MemberCache>(), std::make_shared<MemberCache>()};
 };
 
 // ---- the sweep's results (sim.cpp; also certify.cpp) ------------------------------------------

@@ -129,7 +129,10 @@ PySet make_set(const Polytope& P, std::string name) {
 
 }  // namespace
 
-void init_problem(py::module_& m) {
+namespace {
+
+// Problem and the functions that load or check one, and the bounds and disturbance stages.
+void init_problem_stage(py::module_& m) {
   py::class_<Problem, ProblemPtr>(m, "Problem",
                                   "A validated problem (docs/problem-file.md), exact. tubecert.load(path) or "
                                   "Problem.from_dict(d) make one; to_dict() gives its keys back.",
@@ -228,8 +231,10 @@ void init_problem(py::module_& m) {
       py::arg("problem"), py::arg("random") = true, py::arg("adversarial") = true,
       py::arg("runs") = eval::RandomOptions{}.runs, py::arg("seed") = eval::RandomOptions{}.seed,
       py::arg("steps") = 0);
+}
 
-  // ---- the design stage ----------------------------------------------------------------------
+// TubeModel, Design and make_design() (the design stage).
+void init_design_stage(py::module_& m) {
   py::class_<design::TubeModel>(m, "TubeModel", "One prediction model of the design (design/design.h).")
       .def_readonly("key", &design::TubeModel::key)
       .def_readonly("title", &design::TubeModel::title)
@@ -307,6 +312,13 @@ void init_problem(py::module_& m) {
       py::arg("gain_significant_bits") = design::DesignOptions{}.gain_significant_bits,
       "The design stage (design::make_design): the l1 loop, both tube models with their gains, W and W_l1. "
       "plant_input_in_tube=False is the CLI's --no-plant-input-tube.");
+}
+
+}  // namespace
+
+void init_problem(py::module_& m) {
+  init_problem_stage(m);
+  init_design_stage(m);
 }
 
 }  // namespace tubecert::python

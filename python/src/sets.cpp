@@ -14,9 +14,9 @@ using HolderPtr = std::shared_ptr<SetsHolder>;
 /// One model of a SetsHolder (keeps the holder alive).
 struct ModelView {
   HolderPtr holder;
-  std::size_t index = 0;
-  const design::TubeSets& t() const { return holder->sets[index]; }
-  const SetBundle& s() const { return holder->sets[index].sets; }
+  design::ModelId model = design::ModelId::Rmpc;
+  const design::TubeSets& t() const { return holder->sets[model]; }
+  const SetBundle& s() const { return holder->sets[model].sets; }
 };
 
 PySet make_set(const Polytope& P, std::string name) {
@@ -45,7 +45,10 @@ py::object certificate_list(const std::vector<Certificate>& certs) {
 
 }  // namespace
 
-void init_sets(py::module_& m) {
+namespace {
+
+// SetCertificate and Set (an exact polytope).
+void init_set_types(py::module_& m) {
   py::class_<Certificate>(m, "SetCertificate", "A certificate of the sets (docs/certificates.md): exact.")
       .def_readonly("name", &Certificate::name)
       .def_readonly("holds", &Certificate::holds)
@@ -112,7 +115,10 @@ void init_sets(py::module_& m) {
         return "<tubecert.Set " + s.name + " in R^" + std::to_string(s.P.dim()) + ": " +
                std::to_string(s.P.num_facets()) + " facets, " + std::to_string(s.P.num_vertices()) + " vertices>";
       });
+}
 
+// Zonotope (Z in generator form, n >= 3).
+void init_zonotope(py::module_& m) {
   py::class_<PyZonotope>(m, "Zonotope", "c + G [-1, 1]^g, exact (geometry/zonotope.h): Z for n >= 3.")
       .def_readonly("name", &PyZonotope::name)
       .def_property_readonly("dim", [](const PyZonotope& z) { return z.Z.dim(); })
@@ -166,7 +172,10 @@ void init_sets(py::module_& m) {
         return "<tubecert.Zonotope " + z.name + " in R^" + std::to_string(z.Z.dim()) + ": " +
                std::to_string(z.Z.num_generators()) + " generators>";
       });
+}
 
+// ModelSets: the sets of one tube model, a view that keeps its holder alive.
+void init_model_sets(py::module_& m) {
   py::class_<ModelView>(m, "ModelSets",
                         "The exact sets of one tube model with their certificates (keys of `sets --json`).")
       .def_property_readonly("key", [](const ModelView& v) { return v.t().model.key; })
@@ -190,7 +199,7 @@ void init_sets(py::module_& m) {
                              [](const ModelView& v) -> py::object {
                                if (!v.t().fits()) return py::none();
                                if (v.s().explicit_sets) return py::cast(make_set(v.s().Z, "Z"));
-                               return py::cast(PyZonotope{*v.s().Z_zonotope, "Z", v.holder->Z_member[v.index]});
+                               return py::cast(PyZonotope{*v.s().Z_zonotope, "Z", v.holder->Z_member[v.model]});
                              },
                              "A Set (n <= 2) or a Zonotope (n >= 3).")
       .def_property_readonly("X_bar", [](const ModelView& v) -> py::object {
@@ -245,7 +254,7 @@ void init_sets(py::module_& m) {
             py::gil_scoped_release release;
             if (v.s().explicit_sets) return v.s().K_H.contains(q);
             if (v.s().K_bar.empty() || v.s().K_bar.back().is_empty()) return false;
-            return v.holder->K_H_member[v.index]->contains(*v.s().Z_zonotope, &v.s().K_bar.back(), q);
+            return v.holder->K_H_member[v.model]->contains(*v.s().Z_zonotope, &v.s().K_bar.back(), q);
           },
           py::arg("x"), "x ∈ K_H = K̄_H ⊕ Z, exact (in every dimension).")
       .def(
@@ -288,23 +297,26 @@ void init_sets(py::module_& m) {
       .def("__repr__", [](const ModelView& v) {
         return "<tubecert.ModelSets " + v.t().model.key + (v.t().fits() ? "" : " (tube does not fit)") + ">";
       });
+}
 
+// TubeSets (both models) and tube_sets(), which computes them.
+void init_tube_sets(py::module_& m) {
   py::class_<SetsHolder, HolderPtr>(m, "TubeSets",
-                                    "The sets of both models, [rmpc, rmpc_l1] (design::compute_tube_sets_all).")
+                                    "The sets of both models, rmpc and rmpc_l1 (design::compute_tube_sets_all).")
       .def_property_readonly("design", [](const SetsHolder& h) { return std::const_pointer_cast<design::Design>(h.design); })
-      .def_property_readonly("rmpc", [](const HolderPtr& h) { return ModelView{h, 0}; })
-      .def_property_readonly("rmpc_l1", [](const HolderPtr& h) { return ModelView{h, 1}; })
+      .def_property_readonly("rmpc", [](const HolderPtr& h) { return ModelView{h, design::ModelId::Rmpc}; })
+      .def_property_readonly("rmpc_l1", [](const HolderPtr& h) { return ModelView{h, design::ModelId::RmpcL1}; })
       .def("__getitem__",
            [](const HolderPtr& h, const std::string& key) {
-             for (std::size_t i = 0; i < h->sets.size(); ++i)
-               if (h->sets[i].model.key == key) return ModelView{h, i};
+             for (const design::ModelId id : design::kModelIds)
+               if (key == design::model_key(id)) return ModelView{h, id};
              throw py::key_error(key);
            })
-      .def("__len__", [](const SetsHolder& h) { return h.sets.size(); })
+      .def("__len__", [](const SetsHolder&) { return design::kModelIds.size(); })
       .def("__iter__",
            [](const HolderPtr& h) {
              py::list l;
-             for (std::size_t i = 0; i < h->sets.size(); ++i) l.append(ModelView{h, i});
+             for (const design::ModelId id : design::kModelIds) l.append(ModelView{h, id});
              return py::iter(l);
            })
       .def_property_readonly("all_certificates_hold",
@@ -348,6 +360,15 @@ void init_sets(py::module_& m) {
       py::keep_alive<0, 1>(),  // sets.design is the caller's Design (with its problem)
       "The exact sets of both models with their certificates (the CLI's `sets`). A model whose tube does not "
       "fit is a result (fits False, failure), not an exception.");
+}
+
+}  // namespace
+
+void init_sets(py::module_& m) {
+  init_set_types(m);
+  init_zonotope(m);
+  init_model_sets(m);
+  init_tube_sets(m);
 }
 
 }  // namespace tubecert::python

@@ -219,7 +219,10 @@ py::dict sweep_dict(const eval::SweepResult& r, const eval::Grid& grid, const ev
   return out;
 }
 
-void init_sim(py::module_& m) {
+namespace {
+
+// RunCertificate and Run (one closed-loop run with its certificates).
+void init_run_types(py::module_& m) {
   py::class_<sim::RunCertificate>(m, "RunCertificate",
                                   "A trajectory certificate of a tube run, aggregated over its steps (sim/closed_loop.h).")
       .def_readonly("name", &sim::RunCertificate::name)
@@ -305,7 +308,10 @@ void init_sim(py::module_& m) {
                (r.run.certificates.empty() ? std::string() : r.run.all_certificates_hold() ? ", certificates hold" : ", A CERTIFICATE FAILS") +
                ">";
       });
+}
 
+// simulate() and simulate_l1(): runs of the controllers and of the l1 loop alone.
+void init_simulate(py::module_& m) {
   m.def(
       "simulate",
       [](HolderPtr sets, py::object controller, py::object x0) -> py::object {
@@ -383,6 +389,13 @@ void init_sim(py::module_& m) {
       },
       py::arg("sets"), py::arg("grid_step") = py::none(), py::arg("controllers") = py::none(), py::arg("threads") = 0,
       py::arg("progress") = py::none(), py::arg("chunks") = 32);
+}
+
+}  // namespace
+
+void init_sim(py::module_& m) {
+  init_run_types(m);
+  init_simulate(m);
 }
 
 }  // namespace tubecert::python

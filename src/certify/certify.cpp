@@ -32,6 +32,8 @@ eval::CheckLine proofs_check_line(const proofs::ProofsCheckReport& rep) {
 }  // namespace
 
 Report certify(const Problem& p, const Options& o) {
+  std::optional<BudgetScope> budget;  // before any work: the budget counts from the call's start
+  if (o.budget) budget.emplace(*o.budget);
   Report r;
   r.problem = p;
   r.strict = o.strict;

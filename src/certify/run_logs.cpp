@@ -77,10 +77,10 @@ LoggedRun read_logged_run(const Problem& p, const std::string& log_path, const s
 }
 
 void certify_logged_run(LoggedRun& run, const Problem& p, const design::Design& d,
-                        const std::vector<design::TubeSets>& sets, const control::ControllerSuite& suite) {
+                        const design::ModelSets& sets, const control::ControllerSuite& suite) {
   const bool l1 = run.model == "rmpc_l1";
   const control::ControllerKind kind = l1 ? control::ControllerKind::RmpcL1 : control::ControllerKind::Rmpc;
-  const design::TubeSets& ts = sets[l1 ? 1 : 0];
+  const design::TubeSets& ts = sets[control::model_of(kind)];
   const design::TubeModel& tm = l1 ? d.rmpc_l1 : d.rmpc;
   run.plant_input_in_tube =
       tm.plant_input.has_value() || (!l1 && zero(p.k_m) && p.V.lo >= p.U.lo && p.V.hi <= p.U.hi);

@@ -81,7 +81,7 @@ std::function<int(const GlobalOptions&)> setup_check_run(CLI::App& app) {
     require_planar_for_svg(p, a->svg_dir);
     LoggedRun run = read_logged_run(p, a->log, a->model);  // a bad log fails before any set is computed
     const design::Design d = design::make_design(p, design_options(g));
-    const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
+    const design::ModelSets sets = design::compute_tube_sets_all(d, set_bundle_options(g));
     control::ControllerOptions copt;
     copt.exact_margins = !a->fast;  // by default exact margins at every step, as simulate
     const control::ControllerSuite suite(d, sets, copt);

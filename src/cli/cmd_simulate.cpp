@@ -66,7 +66,7 @@ std::function<int(const GlobalOptions&)> setup_simulate(CLI::App& app) {
 
     const design::Design d = design::make_design(p, design_options(g));
     // A model whose tube does not fit is a finding (exit 1); its tube controller does not run.
-    const std::vector<design::TubeSets> sets = design::compute_tube_sets_all(d, set_bundle_options(g));
+    const design::ModelSets sets = design::compute_tube_sets_all(d, set_bundle_options(g));
     bool all_hold = true;
     for (const design::TubeSets& t : sets)
       if (!t.fits()) {

@@ -247,15 +247,15 @@ std::function<int(const GlobalOptions&)> setup_tune(CLI::App& app) {
 
     // The search within kSearchShare of --time-limit: no candidate starts after it, and the
     // process-wide budget stops one that runs past it; the rest is for the full certify run.
-    if (g.time_limit > 0) {
+    if (g.budget.seconds > 0) {
       o.deadline = t_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                 std::chrono::duration<double>(kSearchShare * g.time_limit));
-      set_time_limit(kSearchShare * g.time_limit);
+                                 std::chrono::duration<double>(kSearchShare * g.budget.seconds));
+      set_time_limit(kSearchShare * g.budget.seconds);
     }
     const tune::Result r = tune::search(p, o);
-    if (g.time_limit > 0) {
+    if (g.budget.seconds > 0) {
       const double spent = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-      set_time_limit(std::max(1.0, g.time_limit - spent));
+      set_time_limit(std::max(1.0, g.budget.seconds - spent));
     }
 
     // The chosen design: its full certify run (the defaults of `tubecert certify`).

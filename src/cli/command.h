@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "tubecert/budget.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/error.h"
 #include "tubecert/io/output_files.h"
@@ -34,7 +35,9 @@ struct GlobalOptions {
   double memory_limit_gib = 0;                                         // --memory-limit (0: none)
   bool plant_input_tube = true;  // off with --no-plant-input-tube (DesignOptions::plant_input_in_tube)
   std::int64_t tightening_bit_budget = SetBundleOptions::kDefaultTighteningBitBudget;  // --tightening-bit-budget
-  double time_limit = 3600;  // --time-limit in seconds (0: none); main.cpp sets the process-wide budget from it
+  /// --time-limit (seconds, 0: none) and --max-facets, --max-vertices, --max-bits: main.cpp puts
+  /// this budget in force (BudgetScope) for the whole command.
+  Budget budget{3600, SizeLimits{}};
 };
 
 /// The design options of a command: the defaults with --no-plant-input-tube applied.

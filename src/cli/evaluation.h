@@ -47,7 +47,7 @@ struct Prepared {
   std::string file_bytes;  ///< for the fingerprint of partial results
   Problem problem;
   std::unique_ptr<design::Design> design;
-  std::vector<design::TubeSets> sets;
+  design::ModelSets sets;
   std::unique_ptr<control::ControllerSuite> suite;
   eval::Grid grid;
 };

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <optional>
 #include <exception>
 #include <filesystem>
 #include <iostream>
@@ -19,6 +20,7 @@
 #include "io/json_util.h"
 #include "tubecert/error.h"
 #include "tubecert/io/user_number.h"
+#include "tubecert/budget.h"
 #include "tubecert/limits.h"
 #include "tubecert/problem.h"
 
@@ -68,22 +70,9 @@ bool argv_has_json(int argc, char** argv) {
   return std::any_of(argv + 1, argv + argc, [](const char* w) { return std::strcmp(w, "--json") == 0; });
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The options before (or after) the command, into `global`; --no-plant-input-tube into its flag.
+void add_global_options(CLI::App& app, tubecert::cli::GlobalOptions& global, bool& no_plant_input_tube) {
   using namespace tubecert::cli;
-  CLI::App app{
-      "tubecert — offline bounds, sets and certificates for tube MPC over an l1 adaptive loop.\n"
-      "Each command reads a problem file (YAML, see docs/problem-file.md; the reference\n"
-      "example is examples/reference.yaml).\n"
-      "Exit status: 0 all certificates hold, 1 a certificate failed, 2 bad input or usage,\n"
-      "3 internal or numerical failure.",
-      "tubecert"};
-  app.require_subcommand(1);
-  app.fallthrough();  // global options may also follow the subcommand
-  GlobalOptions global;
-  tubecert::io::OutputFiles outputs;  // published only when the command finishes
-  global.outputs = &outputs;
   app.add_flag("--json", global.json, "Print one JSON object on stdout instead of the text report");
   app.add_option("--out", global.out_dir, "Also write the JSON result to DIR/<command>.json. Every file of a run appears only when the run finishes (exit 0 or 1); a failed run writes nothing");
   app.add_option("--tightening-bit-budget", global.tightening_bit_budget,
@@ -92,19 +81,16 @@ int main(int argc, char** argv) {
                  "sweep reports declare (0: always round)")
       ->check(at_least(0))
       ->capture_default_str();
-  bool no_plant_input_tube = false;
   app.add_flag("--no-plant-input-tube", no_plant_input_tube,
                "Leave the plant-input bound U out of the tube sets (docs/method.md \"The plant input in the tube\"): "
                "the tube then covers only the outer signal v in V, and the run certificate u(k) in U fails where "
                "the plant input leaves U");
   app.set_version_flag("--version", "tubecert " TUBECERT_VERSION);
-  double& memory_limit_gib = global.memory_limit_gib;
-  app.add_option("--memory-limit", memory_limit_gib,
+  app.add_option("--memory-limit", global.memory_limit_gib,
                  "Address-space limit in GiB (0: none); an allocation past it ends the run with exit status 3")
       ->check(at_least(0))
       ->capture_default_str();
-  double time_limit = 3600;
-  app.add_option("--time-limit", time_limit,
+  app.add_option("--time-limit", global.budget.seconds,
                  "Wall-clock budget in seconds; every long stage reads the clock (the problem check, the (M21b) "
                  "experiment, mRPI, terminal sets, Pre, exact n-D hulls, the W_l1 estimators, the sweep's runs, "
                  "proofs-check); when reached the run stops with exit status 3 and a message naming the stage and "
@@ -112,7 +98,7 @@ int main(int argc, char** argv) {
       ->check(at_least(0))
       ->capture_default_str();
 
-  tubecert::SizeLimits size_limits;  // defaults in limits.h; docs/reliability.md "Limits"
+  tubecert::SizeLimits& size_limits = global.budget.sizes;  // defaults in limits.h; docs/reliability.md "Limits"
   const auto size_option = [&app](const char* name, std::int64_t& value, const char* what) {
     app.add_option(name, value,
                    std::string("Limit on the ") + what +
@@ -134,20 +120,13 @@ int main(int argc, char** argv) {
                  "Limit on the Gilbert-Tan steps of each terminal set; past it the run stops with exit status 3")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
+}
 
-  auto& commands = registry();
-  std::sort(commands.begin(), commands.end(),
-            [](const Command& a, const Command& b) { return a.name < b.name; });
-  std::vector<std::pair<CLI::App*, std::function<int(const GlobalOptions&)>>> runners;
-  for (auto& c : commands) {
-    auto run = c.setup(app);
-    runners.emplace_back(app.get_subcommand(c.name), std::move(run));
-  }
-  // One policy for every option value of every command (cli/options.h): never empty, numbers
-  // by the problem file's rule, integers that fit.
-  apply_option_policy(app);
-
-  // An unknown command gets its own message (CLI11 would say "A subcommand is required").
+// An unknown command gets its own message (CLI11 would say "A subcommand is required"): its exit
+// status, or none when the first word that is not a global option names a command.
+std::optional<int> refuse_unknown_command(int argc, char** argv, const CLI::App& app,
+                                          const std::vector<tubecert::cli::Command>& commands) {
+  using namespace tubecert::cli;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg.rfind("-", 0) == 0) {
@@ -170,33 +149,73 @@ int main(int argc, char** argv) {
                             "; see --help)",
                         kBadInput);
   }
+  return std::nullopt;
+}
+
+// The exit status of a failed parse (or of --help and --version, which CLI11 prints).
+int parse_error_status(const CLI::App& app, const CLI::ParseError& e, int argc, char** argv) {
+  using namespace tubecert::cli;
+  // --help and --version print through CLI11; an error gets our prefix, its value shown safely.
+  const int rc = e.get_exit_code() == 0 ? app.exit(e) : 1;
+  if (rc != 0) {
+    report_error(argv_has_json(argc, argv), "usage", "error: ",
+                 tubecert::io::printable(e.what(), 300) + " (see tubecert --help)", kBadInput);
+  }
+  std::cout.flush();
+  if (!std::cout) {
+    std::cerr << "tubecert: error: cannot write to standard output\n";
+    return kBadInput;
+  }
+  return rc == 0 ? kOk : kBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace tubecert::cli;
+  CLI::App app{
+      "tubecert — offline bounds, sets and certificates for tube MPC over an l1 adaptive loop.\n"
+      "Each command reads a problem file (YAML, see docs/problem-file.md; the reference\n"
+      "example is examples/reference.yaml).\n"
+      "Exit status: 0 all certificates hold, 1 a certificate failed, 2 bad input or usage,\n"
+      "3 internal or numerical failure.",
+      "tubecert"};
+  app.require_subcommand(1);
+  app.fallthrough();  // global options may also follow the subcommand
+  GlobalOptions global;
+  tubecert::io::OutputFiles outputs;  // published only when the command finishes
+  global.outputs = &outputs;
+  bool no_plant_input_tube = false;
+  add_global_options(app, global, no_plant_input_tube);
+
+  auto& commands = registry();
+  std::sort(commands.begin(), commands.end(),
+            [](const Command& a, const Command& b) { return a.name < b.name; });
+  std::vector<std::pair<CLI::App*, std::function<int(const GlobalOptions&)>>> runners;
+  for (auto& c : commands) {
+    auto run = c.setup(app);
+    runners.emplace_back(app.get_subcommand(c.name), std::move(run));
+  }
+  // One policy for every option value of every command (cli/options.h): never empty, numbers
+  // by the problem file's rule, integers that fit.
+  apply_option_policy(app);
+
+  if (const std::optional<int> refused = refuse_unknown_command(argc, argv, app, commands)) return *refused;
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // --help and --version print through CLI11; an error gets our prefix, its value shown safely.
-    const int rc = e.get_exit_code() == 0 ? app.exit(e) : 1;
-    if (rc != 0) {
-      report_error(argv_has_json(argc, argv), "usage", "error: ",
-                   tubecert::io::printable(e.what(), 300) + " (see tubecert --help)", kBadInput);
-    }
-    std::cout.flush();
-    if (!std::cout) {
-      std::cerr << "tubecert: error: cannot write to standard output\n";
-      return kBadInput;
-    }
-    return rc == 0 ? kOk : kBadInput;
+    return parse_error_status(app, e, argc, argv);
   }
   global.plant_input_tube = !no_plant_input_tube;
 
-  if (memory_limit_gib > 0 && !install_memory_limit(memory_limit_gib * 1073741824.0, global.json)) {
+  if (global.memory_limit_gib > 0 && !install_memory_limit(global.memory_limit_gib * 1073741824.0, global.json)) {
     // Past the limit every allocation fails; the run ends with exit 3 (cli/memory_guard.h).
     return report_error(global.json, "usage", "error: ",
                         std::string("--memory-limit: cannot set the limit: ") + std::strerror(errno), kBadInput);
   }
-  global.time_limit = time_limit;
-  tubecert::set_time_limit(time_limit);
-  tubecert::set_size_limits(size_limits);
+  // The run's budget (--time-limit, --max-*), in force from here to the end of the command.
+  const tubecert::BudgetScope budget(global.budget);
   tubecert::io::install_signal_cleanup();  // SIGINT, SIGTERM, SIGHUP, SIGPIPE: no temporary left, exit 128 + signal
   try {
     for (auto& [sub, run] : runners)
@@ -224,7 +243,7 @@ int main(int argc, char** argv) {
     // (the memory limit among them), an output that cannot be written 2, internal 3.
     return report_error(global.json,
                         classify_exception(std::current_exception(),
-                                           memory_limit_gib > 0
+                                           global.memory_limit_gib > 0
                                                ? out_of_memory_message()
                                                : "out of memory; nothing was written (a coarser grid, fewer steps or "
                                                  "a larger mrpi_epsilon need less, or set --memory-limit)"));

@@ -42,6 +42,12 @@ bool has_l1_layer(ControllerKind k) {
          k == ControllerKind::RmpcL1;
 }
 
+design::ModelId model_of(ControllerKind k) { return has_l1_layer(k) ? design::ModelId::RmpcL1 : design::ModelId::Rmpc; }
+
+ControllerKind tube_controller(design::ModelId m) {
+  return m == design::ModelId::Rmpc ? ControllerKind::Rmpc : ControllerKind::RmpcL1;
+}
+
 bool is_tube(ControllerKind k) { return k == ControllerKind::Rmpc || k == ControllerKind::RmpcL1; }
 
 namespace {
@@ -391,24 +397,24 @@ void ControllerOptions::validate() const {
   qp.active_set.validate();
 }
 
-ControllerSuite::ControllerSuite(const design::Design& design, const std::vector<design::TubeSets>& sets,
+ControllerSuite::ControllerSuite(const design::Design& design, const design::ModelSets& sets,
                                  const ControllerOptions& options)
     : options_(options) {
   options_.validate();
-  if (!design.has_tube_models || sets.size() != 2)
-    throw std::invalid_argument("ControllerSuite: needs a design with its tube models and their two set bundles");
+  if (!design.has_tube_models)
+    throw std::invalid_argument("ControllerSuite: needs a design with its tube models");
   // Z kept as a zonotope (n >= 3): its exact membership test (rows or LP) decides the run
   // certificates, one per model, shared by the controllers that use it.
-  std::array<std::shared_ptr<const ZonotopeMembership>, 2> Z_member;
-  for (std::size_t i = 0; i < 2; ++i) {
-    const SetBundle& b = sets[i].sets;
-    if (b.explicit_sets || !sets[i].fits()) continue;
+  design::PerModel<std::shared_ptr<const ZonotopeMembership>> Z_member;
+  for (const design::ModelId id : design::kModelIds) {
+    const SetBundle& b = sets[id].sets;
+    failures_[id] = sets[id].failure;
+    if (b.explicit_sets || !sets[id].fits()) continue;
     if (!b.Z_zonotope)
-      throw std::invalid_argument("ControllerSuite: the " + sets[i].model.key + " sets have neither Z's H-form nor its generators");
-    const LimitStage stage("model " + sets[i].model.key + ", the membership test of Z for the run certificates");
-    Z_member[i] = std::make_shared<const ZonotopeMembership>(*b.Z_zonotope);
+      throw std::invalid_argument("ControllerSuite: the " + sets[id].model.key + " sets have neither Z's H-form nor its generators");
+    const LimitStage stage("model " + sets[id].model.key + ", the membership test of Z for the run certificates");
+    Z_member[id] = std::make_shared<const ZonotopeMembership>(*b.Z_zonotope);
   }
-  for (std::size_t i = 0; i < 2; ++i) failures_[i] = sets[i].failure;
   const Problem& p = design.problem;
   const sim::Plant plant = sim::Plant::from_problem(p);
   // The unit of the QPs' tolerances (unit()): the power of four L with s/8 < L <= s/2, s the
@@ -417,7 +423,7 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
   // back-off is a distance of constraint_backoff units; the feasibility tolerance too
   // (MpcOuter::sized).
   {
-    const auto [qlo, qhi] = sets[0].model.X.bounding_box();
+    const auto [qlo, qhi] = sets.rmpc.model.X.bounding_box();
     const Eigen::VectorXd xlo = to_double(qlo), xhi = to_double(qhi);
     double size = std::max(std::abs(to_double(p.V.lo)), std::abs(to_double(p.V.hi)));
     for (Eigen::Index j = 0; j < xlo.size(); ++j) size = std::max({size, std::abs(xlo(j)), std::abs(xhi(j))});
@@ -430,7 +436,7 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
   const double beta = options_.constraint_backoff;  // relative: the zonotope's shrink factor 1 − β
   const double bo = beta * unit_;                    // a distance: the rows' and intervals' back-off
   for (ControllerKind k : kAllControllers) {
-    const design::TubeSets& ts = has_l1_layer(k) ? sets[1] : sets[0];
+    const design::TubeSets& ts = sets[model_of(k)];
     const design::TubeModel& m = ts.model;
     // A model whose tube does not fit (a stand-in of compute_tube_sets_all) has no tube
     // controller, and no nominal MPC when it has no nominal terminal set either.
@@ -457,7 +463,7 @@ ControllerSuite::ControllerSuite(const design::Design& design, const std::vector
         .B = m.B,
         .W = with_tube ? std::optional<Polytope>(m.W) : std::nullopt,
         .tube = with_tube ? std::optional<sim::TubeSpec>(
-                                sim::TubeSpec{ts.sets.Z, ts.sets.X_bar, Z_member[has_l1_layer(k) ? 1 : 0]})
+                                sim::TubeSpec{ts.sets.Z, ts.sets.X_bar, Z_member[model_of(k)]})
                           : std::nullopt,
         .input_error = input_error,
         .record = options_.record,
@@ -552,8 +558,7 @@ std::unique_ptr<sim::OuterController> ControllerSuite::make_outer(ControllerKind
 
 std::string ControllerSuite::unavailable_reason(ControllerKind kind) const {
   if (available(kind)) return "";
-  const std::size_t i = has_l1_layer(kind) ? 1 : 0;
-  return is_tube(kind) ? failures_[i] : "no nominal terminal set: {x ∈ X : K x ∈ V} contains no invariant point";
+  return is_tube(kind) ? failures_[model_of(kind)] : "no nominal terminal set: {x ∈ X : K x ∈ V} contains no invariant point";
 }
 
 std::vector<ControllerKind> ControllerSuite::available_of(const std::vector<ControllerKind>& kinds) const {

@@ -10,12 +10,15 @@
 
 namespace tubecert::design {
 
-std::vector<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const SetBundleOptions& options) {
+const char* model_key(ModelId id) { return id == ModelId::Rmpc ? "rmpc" : "rmpc_l1"; }
+
+PerModel<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const SetBundleOptions& options) {
   if (!design.has_tube_models)
     throw std::invalid_argument("compute_tube_sets: the design was made without its tube models");
-  std::vector<TubeSetsOutcome> out;
-  for (const TubeModel* m : {&design.rmpc, &design.rmpc_l1}) {
-    TubeSetsOutcome o;
+  PerModel<TubeSetsOutcome> out;
+  for (const ModelId id : kModelIds) {
+    const TubeModel* m = id == ModelId::Rmpc ? &design.rmpc : &design.rmpc_l1;
+    TubeSetsOutcome& o = out[id];
     o.model = *m;
     const auto t0 = std::chrono::steady_clock::now();
     try {
@@ -30,19 +33,20 @@ std::vector<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const 
     } catch (const InvarianceError& e) {
       o.failure = m->key + ": " + e.what();
     }
-    out.push_back(std::move(o));
   }
   return out;
 }
 
-std::vector<TubeSets> compute_tube_sets_all(const Design& design, const SetBundleOptions& options) {
-  std::vector<TubeSets> out;
-  for (TubeSetsOutcome& o : compute_tube_sets_each(design, options)) {
+ModelSets compute_tube_sets_all(const Design& design, const SetBundleOptions& options) {
+  ModelSets out;
+  PerModel<TubeSetsOutcome> each = compute_tube_sets_each(design, options);
+  for (const ModelId id : kModelIds) {
+    TubeSetsOutcome& o = each[id];
     if (o.sets) {
-      out.push_back(std::move(*o.sets));
+      out[id] = std::move(*o.sets);
       continue;
     }
-    TubeSets t;
+    TubeSets& t = out[id];
     t.model = o.model;
     t.failure = o.failure;
     const Eigen::Index n = o.model.X.dim();
@@ -57,16 +61,16 @@ std::vector<TubeSets> compute_tube_sets_all(const Design& design, const SetBundl
     t.sets.Xf_nominal = xn.set;
     t.sets.Xf_nominal_iterations = xn.iterations;
     t.nominal_terminal_set = !xn.set.is_empty();
-    out.push_back(std::move(t));
   }
   return out;
 }
 
-std::vector<TubeSets> compute_tube_sets(const Design& design, const SetBundleOptions& options) {
-  std::vector<TubeSets> out;
-  for (TubeSetsOutcome& o : compute_tube_sets_each(design, options)) {
-    if (!o.sets) throw InvarianceError(o.failure);
-    out.push_back(std::move(*o.sets));
+ModelSets compute_tube_sets(const Design& design, const SetBundleOptions& options) {
+  ModelSets out;
+  PerModel<TubeSetsOutcome> each = compute_tube_sets_each(design, options);
+  for (const ModelId id : kModelIds) {
+    if (!each[id].sets) throw InvarianceError(each[id].failure);
+    out[id] = std::move(*each[id].sets);
   }
   return out;
 }

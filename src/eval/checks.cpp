@@ -68,7 +68,7 @@ std::vector<CheckLine> sweep_checks(const SweepResult& sweep, const Grid& grid,
   return out;
 }
 
-std::vector<CheckLine> tube_fit_checks(const std::vector<design::TubeSets>& sets) {
+std::vector<CheckLine> tube_fit_checks(const design::ModelSets& sets) {
   std::vector<CheckLine> out;
   for (const design::TubeSets& t : sets)
     if (!t.fits())
@@ -84,7 +84,7 @@ std::vector<CheckLine> bounds_checks(const TheoremBounds& bounds) {
            bounds.assumption2_holds ? "holds" : "fails: the bounds (M14)-(M18) are undefined"}};
 }
 
-std::vector<CheckLine> set_checks(const std::vector<design::TubeSets>& sets) {
+std::vector<CheckLine> set_checks(const design::ModelSets& sets) {
   std::vector<CheckLine> out = tube_fit_checks(sets);
   for (const design::TubeSets& t : sets)
     for (const Certificate& c : t.sets.certificates)

@@ -131,40 +131,39 @@ std::string zeta_key(const Rational& zeta) {
   return (N < 0 ? "-" : "") + digits;
 }
 
-Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::vector<design::TubeSets>& sets,
+Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const design::ModelSets& sets,
                         const Problem& problem) {
   if (grid.dim() != problem.n()) throw std::invalid_argument("compute_metrics: the grid's dimension is not the problem's");
   if (sweep.shard.count != 1 || static_cast<std::int64_t>(sweep.point_ids.size()) != grid.size())
     throw std::invalid_argument("compute_metrics: needs the complete sweep (merge the shards first)");
-  if (sets.size() != 2) throw std::invalid_argument("compute_metrics: needs the [rmpc, rmpc_l1] tube sets");
   if (sweep.grid_step != grid.step || sweep.n_grid != grid.size())
     throw std::invalid_argument("compute_metrics: the sweep was computed on another grid");
   Metrics m;
   m.planar = problem.n() == 2;
   m.ball_sides = problem.ball_sides;
   m.delta = sweep.grid_step;
-  const Polytope& X = sets[0].model.X;
+  const Polytope& X = sets.rmpc.model.X;
   m.area_X = to_double(X.volume());
   // K_H's volume: exact when K_H is a Polytope (n <= 2, or formed on request); when it is kept
   // as K̄_H ⊕ Z, a proven enclosure (sum_volume) whose midpoint stands for it in the percentages.
-  const bool explicit_K_H = sets[0].sets.explicit_sets && sets[1].sets.explicit_sets;
-  std::optional<Rational> area_K_H_rmpc, area_K_H_l1;
-  for (int which = 0; which < 2; ++which) {
-    if (!sets[static_cast<std::size_t>(which)].fits()) continue;  // no K_H: the tube does not fit
-    const SetBundle& b = sets[static_cast<std::size_t>(which)].sets;
-    std::optional<Rational>& area = which == 0 ? area_K_H_rmpc : area_K_H_l1;
+  const bool explicit_K_H = sets.rmpc.sets.explicit_sets && sets.rmpc_l1.sets.explicit_sets;
+  design::PerModel<std::optional<Rational>> area_K_H;
+  for (const design::ModelId which : design::kModelIds) {
+    if (!sets[which].fits()) continue;  // no K_H: the tube does not fit
+    const SetBundle& b = sets[which].sets;
+    std::optional<Rational>& area = area_K_H[which];
     if (explicit_K_H) {
       area = b.K_H.volume();
     } else if (b.Z_zonotope && !b.K_bar.empty()) {
       const SumVolume v = sum_volume(b.K_bar.back(), *b.Z_zonotope);
       area = v.exact ? *v.exact : from_double(v.estimate());
-      (which == 0 ? m.K_H_bounds_rmpc : m.K_H_bounds_rmpc_l1) = Metrics::VolumeEnclosure{v.lo, v.hi, v.method()};
+      (which == design::ModelId::Rmpc ? m.K_H_bounds_rmpc : m.K_H_bounds_rmpc_l1) = Metrics::VolumeEnclosure{v.lo, v.hi, v.method()};
     }
-    if (area) (which == 0 ? m.area_K_H_rmpc : m.area_K_H_rmpc_l1) = to_double(*area);
+    if (area) (which == design::ModelId::Rmpc ? m.area_K_H_rmpc : m.area_K_H_rmpc_l1) = to_double(*area);
   }
   auto pct = [&](const Rational& a) -> std::optional<double> {
-    if (!area_K_H_l1 || *area_K_H_l1 <= 0) return std::nullopt;
-    return to_double(100 * a / *area_K_H_l1);
+    if (!area_K_H.rmpc_l1 || *area_K_H.rmpc_l1 <= 0) return std::nullopt;
+    return to_double(100 * a / *area_K_H.rmpc_l1);
   };
 
   // Controllers often share a feasible set (in n >= 3 an exact hull of many points is costly):
@@ -214,7 +213,7 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
     c.area = to_double(area);
     c.area_pct_of_rmpc_l1 = pct(area);
     // Its own K_H's volume whenever that is known; the percentage only with RMPC-L1's too (pct).
-    const std::optional<Rational>& own = cs.kind == control::ControllerKind::Rmpc ? area_K_H_rmpc : area_K_H_l1;
+    const std::optional<Rational>& own = area_K_H[control::model_of(cs.kind)];
     if (control::is_tube(cs.kind) && own) {
       c.area_K_H = to_double(*own);
       c.area_K_H_pct_of_rmpc_l1 = pct(*own);
@@ -256,7 +255,7 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::v
   // Validation: feasible ⟹ in K_H, and in K_H ⟹ feasible (both listed when they fail).
   for (const ControllerSweep& cs : sweep.controllers) {
     if (!control::is_tube(cs.kind)) continue;
-    const design::TubeSets& ts = sets[cs.kind == control::ControllerKind::Rmpc ? 0 : 1];
+    const design::TubeSets& ts = sets[control::model_of(cs.kind)];
     if (!ts.fits()) throw std::invalid_argument("compute_metrics: the sweep ran a tube controller whose tube does not fit");
     Validation v;
     v.kind = cs.kind;

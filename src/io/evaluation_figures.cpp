@@ -120,13 +120,13 @@ svg::Style K_H_style(ControllerKind kind) { return style("none", 1, svg::control
 
 // ---- eval_sets_rmpc_l1.svg, eval_sets_rmpc.svg --------------------------------------------------
 
-Figure sets_figure(const Evaluation& ev, std::size_t model) {
+Figure sets_figure(const Evaluation& ev, design::ModelId model) {
   const design::TubeSets& ts = (*ev.sets)[model];
-  const ControllerKind kind = model == 0 ? ControllerKind::Rmpc : ControllerKind::RmpcL1;
+  const ControllerKind kind = control::tube_controller(model);
   const std::string cname = control::name(kind);
   const SetBundle& s = ts.sets;
   const svg::Frame f = plane_frame(75, 30, 600, box_of(ts.model.X));
-  svg::Document o(f.box.x + f.box.w + 330, 0, model == 0 ? "ev-sets-rmpc" : "ev-sets");
+  svg::Document o(f.box.x + f.box.w + 330, 0, model == design::ModelId::Rmpc ? "ev-sets-rmpc" : "ev-sets");
   o.set_title(figure_title(ev, fmt::format("{} sets and its feasible grid points", cname)));
   o.axes(f, state_axes(f, ""));
   o.begin_clip(f);
@@ -183,7 +183,7 @@ Figure sets_figure(const Evaluation& ev, std::size_t model) {
     o.crosses(f, inf, 7, sInf, "class=\"infeasible-in-K_H\"");
   }
   o.end_clip();
-  const auto area = model == 0 ? ev.metrics->area_K_H_rmpc : ev.metrics->area_K_H_rmpc_l1;
+  const auto area = model == design::ModelId::Rmpc ? ev.metrics->area_K_H_rmpc : ev.metrics->area_K_H_rmpc_l1;
   std::vector<svg::LegendEntry> legend{
       {"X (state constraints)", sX, svg::LegendEntry::Kind::Line},
       {"X̄ = X ⊖ Z (tightened)", sXbar, svg::LegendEntry::Kind::Line},
@@ -198,14 +198,14 @@ Figure sets_figure(const Evaluation& ev, std::size_t model) {
   const double ly = o.legend(f.box.x + f.box.w + 24, f.box.y, legend, 1, 0, "Legend");
   o.set_height(std::max(f.box.y + f.box.h + below(f), ly + 10));
   Figure fig;
-  fig.file_name = model == 0 ? "eval_sets_rmpc.svg" : "eval_sets_rmpc_l1.svg";
+  fig.file_name = model == design::ModelId::Rmpc ? "eval_sets_rmpc.svg" : "eval_sets_rmpc_l1.svg";
   fig.title = fmt::format("{}: sets and feasible grid points", cname);
   fig.caption = fmt::format(
       "The exact sets of the {} model ({}) as outlines, and the grid points x0 of X_δ (δ = {}) from which the {} run "
       "of N = {} steps is feasible (u(k) ∈ U, x(k+1) ∈ X, every QP feasible), as small squares; grid points not drawn "
       "are infeasible. The validation of docs/method.md §5: every feasible point should lie in K_H (circled points do "
       "not), and a point of K_H whose run was infeasible is crossed.",
-      cname, model == 0 ? "A_m, b, W" : "A_m, b_l1, W_l1", to_decimal_string(ev.grid->step, 6), cname, ev.design->problem.N);
+      cname, model == design::ModelId::Rmpc ? "A_m, b, W" : "A_m, b_l1, W_l1", to_decimal_string(ev.grid->step, 6), cname, ev.design->problem.N);
   fig.svg = o.str();
   return fig;
 }
@@ -229,10 +229,10 @@ Figure controllable_sets_figure(const Evaluation& ev) {
                : fmt::format("{} K_N,δ: area {}", control::name(c.kind), short_number(c.area));
   });
   const std::pair<ControllerKind, std::pair<const Polytope*, double>> kh[2] = {
-      {ControllerKind::Rmpc, {&(*ev.sets)[0].sets.K_H, m.area_K_H_rmpc.value_or(0)}},
-      {ControllerKind::RmpcL1, {&(*ev.sets)[1].sets.K_H, m.area_K_H_rmpc_l1.value_or(0)}}};
+      {ControllerKind::Rmpc, {&ev.sets->rmpc.sets.K_H, m.area_K_H_rmpc.value_or(0)}},
+      {ControllerKind::RmpcL1, {&ev.sets->rmpc_l1.sets.K_H, m.area_K_H_rmpc_l1.value_or(0)}}};
   for (const auto& [kind, set] : kh) {
-    if (!(*ev.sets)[kind == ControllerKind::Rmpc ? 0 : 1].fits()) continue;  // no K_H: the tube does not fit
+    if (!(*ev.sets)[control::model_of(kind)].fits()) continue;  // no K_H: the tube does not fit
     const svg::Style st = K_H_style(kind);
     draw_set(o, f, *set.first, st);
     legend.push_back({fmt::format("{} K_H: area {}", control::name(kind), short_number(set.second)), st,
@@ -313,8 +313,8 @@ Figure controllable_sets_slice_figure(const Evaluation& ev, int i, int j) {
         return fmt::format("{} K_N,δ (volume {})", control::name(cm.kind), short_number(cm.area));
       });
   bool K_H_drawn = false, K_bar_drawn = false;
-  for (std::size_t t = 0; t < 2; ++t) {
-    const ControllerKind kind = t == 0 ? ControllerKind::Rmpc : ControllerKind::RmpcL1;
+  for (const design::ModelId t : design::kModelIds) {
+    const ControllerKind kind = control::tube_controller(t);
     const std::string& col = svg::controller_colour(kind);
     if (!(*ev.sets)[t].fits()) continue;  // no K_H: the tube does not fit
     const SetBundle& sb = (*ev.sets)[t].sets;
@@ -612,7 +612,7 @@ Figure final_error_figure(const Evaluation& ev) {
 
 std::vector<Figure> evaluation_figures(const Evaluation& ev) {
   std::vector<Figure> figures;
-  if (!ev.design || !ev.sets || ev.sets->size() < 2 || !ev.grid || !ev.sweep || !ev.metrics) return figures;
+  if (!ev.design || !ev.sets || !ev.grid || !ev.sweep || !ev.metrics) return figures;
   auto append = [&](std::vector<Figure> more) {
     for (Figure& f : more) figures.push_back(std::move(f));
   };
@@ -625,8 +625,8 @@ std::vector<Figure> evaluation_figures(const Evaluation& ev) {
   // The sets and the grid.
   if (planar) {
     figures.push_back(controllable_sets_figure(ev));
-    if ((*ev.sets)[1].fits()) figures.push_back(sets_figure(ev, 1));
-    if ((*ev.sets)[0].fits()) figures.push_back(sets_figure(ev, 0));
+    if (ev.sets->rmpc_l1.fits()) figures.push_back(sets_figure(ev, design::ModelId::RmpcL1));
+    if (ev.sets->rmpc.fits()) figures.push_back(sets_figure(ev, design::ModelId::Rmpc));
     figures.push_back(sublevel_figure(ev));
   } else if (ev.grid->dim() >= 3 && ev.design->problem.n() == ev.grid->dim()) {
     std::vector<std::pair<int, int>> slices = ev.slices;

@@ -592,7 +592,7 @@ void write_disturbance(Writer& w, const Evaluation& ev) {
 }
 
 void write_sets(Writer& w, const Evaluation& ev) {
-  if (!ev.sets || ev.sets->size() < 2) return;
+  if (!ev.sets) return;
   w.section("sets");
   const bool planar = ev.design->problem.n() == 2;
   const std::string measure = planar ? "area" : "volume";
@@ -604,7 +604,7 @@ void write_sets(Writer& w, const Evaluation& ev) {
                                  "Ū (plant input)", "X̄f",       "K̄_H",        "K_H (M24)",
                                  "certificates", "seconds"};
   std::vector<std::vector<Cell>> cols;
-  for (std::size_t m = 0; m < 2; ++m) {
+  for (const design::ModelId m : design::kModelIds) {
     const design::TubeSets& ts = (*ev.sets)[m];
     std::vector<Cell> c;
     if (!ts.fits()) {
@@ -623,8 +623,8 @@ void write_sets(Writer& w, const Evaluation& ev) {
     c.push_back(s.U_plant_bar ? polytope_box_text(*s.U_plant_bar) : std::string("— (u = v ∈ V̄ ⊆ U)"));
     c.push_back(facets(s.Xf_bar) + fmt::format(" (index {})", s.Xf_bar_iterations));
     c.push_back(s.K_bar.empty() ? std::string("—") : facets(s.K_bar.back()));
-    const auto area = m == 0 ? ev.metrics->area_K_H_rmpc : ev.metrics->area_K_H_rmpc_l1;
-    const auto& bounds = m == 0 ? ev.metrics->K_H_bounds_rmpc : ev.metrics->K_H_bounds_rmpc_l1;
+    const auto area = m == design::ModelId::Rmpc ? ev.metrics->area_K_H_rmpc : ev.metrics->area_K_H_rmpc_l1;
+    const auto& bounds = m == design::ModelId::Rmpc ? ev.metrics->K_H_bounds_rmpc : ev.metrics->K_H_bounds_rmpc_l1;
     c.push_back(s.explicit_sets ? Cell(facets(s.K_H) + ", " + measure + " " + opt(area, 8))
                                 : Cell(fmt::format("K̄_H ⊕ Z (kept as a sum), {} {}{}", measure, opt(area, 8),
                                                    bounds ? " in " + bounds->text() : std::string())));
@@ -830,7 +830,7 @@ void write_page(Writer& w, const Evaluation& ev, const std::vector<Figure>& figu
     if (!have_design) return id == "timings" || id == "checks";
     if (id == "bounds") return ev.bounds != nullptr;
     if (id == "disturbance") return ev.disturbance != nullptr && ev.design->has_tube_models;
-    if (id == "sets") return ev.sets != nullptr && ev.sets->size() >= 2 && ev.metrics != nullptr;
+    if (id == "sets") return ev.sets != nullptr && ev.metrics != nullptr;
     if (id == "comparison" || id == "sublevel" || id == "validation") return ev.metrics != nullptr;
     if (id == "figures") return !figures.empty();
     return true;

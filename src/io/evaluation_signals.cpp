@@ -183,8 +183,8 @@ std::pair<double, double> axis_bounds(const Polytope& P, Eigen::Index i) {
 }
 
 const design::TubeSets* tube_of(const Evaluation& ev, ControllerKind k) {
-  if (!ev.sets || ev.sets->size() < 2 || !control::is_tube(k)) return nullptr;
-  const design::TubeSets& t = (*ev.sets)[control::has_l1_layer(k) ? 1 : 0];
+  if (!ev.sets || !control::is_tube(k)) return nullptr;
+  const design::TubeSets& t = (*ev.sets)[control::model_of(k)];
   return t.fits() ? &t : nullptr;
 }
 
@@ -576,7 +576,7 @@ Eigen::MatrixXd states_of(const sim::ClosedLoopRun& r) {
   return P;
 }
 
-void plane_panel(svg::Document& o, const svg::Frame& f, const design::Design& d, const std::vector<design::TubeSets>& sets,
+void plane_panel(svg::Document& o, const svg::Frame& f, const design::Design& d, const design::ModelSets& sets,
                  const std::vector<NamedRun>& runs, const std::string& title, const PlaneOptions& opt) {
   svg::AxisOptions axes;
   axes.title = title;
@@ -587,15 +587,15 @@ void plane_panel(svg::Document& o, const svg::Frame& f, const design::Design& d,
   o.axes(f, axes);
   o.begin_clip(f);
   o.polygon(f, d.rmpc.X.vertices_double(), style("none", 1, kXColour, 1.5));
-  for (std::size_t m = 0; m < 2 && m < sets.size(); ++m)
+  for (const design::ModelId m : design::kModelIds)
     if (sets[m].fits())
       o.polygon(f, sets[m].sets.X_bar.vertices_double(),
-                style("none", 1, svg::controller_colour(m == 0 ? ControllerKind::Rmpc : ControllerKind::RmpcL1), 1, "6 3"));
+                style("none", 1, svg::controller_colour(control::tube_controller(m)), 1, "6 3"));
   if (opt.tubes)
     for (const auto& [k, r] : runs) {
-      if (!control::is_tube(k) || sets.size() < 2 || !sets[control::has_l1_layer(k) ? 1 : 0].fits()) continue;
+      if (!control::is_tube(k) || !sets[control::model_of(k)].fits()) continue;
       const std::string& colour = svg::controller_colour(k);
-      const Eigen::MatrixXd Z = sets[control::has_l1_layer(k) ? 1 : 0].sets.Z.vertices_double();
+      const Eigen::MatrixXd Z = sets[control::model_of(k)].sets.Z.vertices_double();
       std::vector<const sim::StepRecord*> plans;
       for (const sim::StepRecord& s : r.steps)
         if (s.has_plan && s.x0_star.size() == 2) plans.push_back(&s);
@@ -646,7 +646,7 @@ std::string trajectory_plane_caption(const design::Design& d, const std::vector<
   return c;
 }
 
-std::string trajectory_plane_svg(const design::Design& d, const std::vector<design::TubeSets>& sets,
+std::string trajectory_plane_svg(const design::Design& d, const design::ModelSets& sets,
                                  const std::vector<NamedRun>& runs, const std::string& title, bool tubes,
                                  const std::string& caption) {
   const Eigen::MatrixXd XV = d.rmpc.X.vertices_double();
@@ -694,10 +694,10 @@ std::string trajectory_plane_svg(const design::Design& d, const std::vector<desi
     legend.push_back({fmt::format("{}{}", control::name(k), run.feasible ? "" : run.completed ? " (infeasible: u ∉ U)" : " (stopped)"),
                       style("none", 1, svg::controller_colour(k), 2.2, controller_dash(k)), svg::LegendEntry::Kind::Arrow});
   legend.push_back({"X (state constraints)", style("none", 1, kXColour, 1.5), svg::LegendEntry::Kind::Line});
-  if (sets.size() > 0 && sets[0].fits())
+  if (sets.rmpc.fits())
     legend.push_back({"X̄ of RMPC's model (b, W)", style("none", 1, svg::controller_colour(ControllerKind::Rmpc), 1, "6 3"),
                       svg::LegendEntry::Kind::Line});
-  if (sets.size() > 1 && sets[1].fits())
+  if (sets.rmpc_l1.fits())
     legend.push_back({"X̄ of RMPC-L1's model (b_l1, W_l1)",
                       style("none", 1, svg::controller_colour(ControllerKind::RmpcL1), 1, "6 3"), svg::LegendEntry::Kind::Line});
   legend.push_back({"x0, the start", style("none", 1, "#000000", 1.8), svg::LegendEntry::Kind::Marker});
@@ -735,7 +735,7 @@ std::vector<Figure> plane_trajectory_figures(const Evaluation& ev) {
   // The tubes: one panel per tube controller that ran.
   std::vector<NamedRun> tube_runs;
   for (const auto& nr : ev.trajectories)
-    if (control::is_tube(nr.first) && (*ev.sets)[control::has_l1_layer(nr.first) ? 1 : 0].fits()) tube_runs.push_back(nr);
+    if (control::is_tube(nr.first) && (*ev.sets)[control::model_of(nr.first)].fits()) tube_runs.push_back(nr);
   if (tube_runs.empty()) return out;
   const design::Design& d = *ev.design;
   const Eigen::MatrixXd XV = d.rmpc.X.vertices_double();
@@ -747,7 +747,7 @@ std::vector<Figure> plane_trajectory_figures(const Evaluation& ev) {
     if (std::isfinite(x) && std::isfinite(y)) dxlo = std::min(dxlo, x), dxhi = std::max(dxhi, x), dylo = std::min(dylo, y), dyhi = std::max(dyhi, y);
   };
   for (const auto& [k, run] : tube_runs) {
-    const Eigen::MatrixXd Z = (*ev.sets)[control::has_l1_layer(k) ? 1 : 0].sets.Z.vertices_double();
+    const Eigen::MatrixXd Z = (*ev.sets)[control::model_of(k)].sets.Z.vertices_double();
     for (const Eigen::VectorXd& x : run.x) take(x(0), x(1));
     for (const sim::StepRecord& s : run.steps)
       if (s.has_plan && s.x0_star.size() == 2)

@@ -41,7 +41,7 @@ std::vector<Figure> estimator_figures(const Evaluation& ev);
 /// With `tubes`, every k-th x̄0*(k) ⊕ Z of the tube runs as an outline (simulate --svg). A
 /// non-empty `caption` is drawn under the legend (a figure that stands alone: simulate --svg;
 /// the report page has its figcaption instead).
-std::string trajectory_plane_svg(const design::Design& d, const std::vector<design::TubeSets>& sets,
+std::string trajectory_plane_svg(const design::Design& d, const design::ModelSets& sets,
                                  const std::vector<NamedRun>& runs, const std::string& title, bool tubes,
                                  const std::string& caption = "");
 /// The caption of trajectory_plane_svg.

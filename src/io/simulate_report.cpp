@@ -160,7 +160,7 @@ std::string simulate_report_text(const design::Design& d, const std::vector<Name
 
 // ---- SVG ------------------------------------------------------------------------------------
 
-std::string simulate_figure_svg(const design::Design& d, const std::vector<design::TubeSets>& sets,
+std::string simulate_figure_svg(const design::Design& d, const design::ModelSets& sets,
                                 const std::vector<NamedRun>& runs) {
   return figures::trajectory_plane_svg(d, sets, runs, fmt::format("{}: closed-loop trajectories from x0", d.problem.name),
                                        true, figures::trajectory_plane_caption(d, runs, true));

@@ -103,12 +103,13 @@ const eval::CheckLine* first_gate_failure(const std::vector<eval::CheckLine>& li
 
 namespace {
 
-std::optional<double> kh_volume(const certify::Report& rep, std::size_t which, bool compute_enclosure) {
-  if (which >= rep.sets.size() || !rep.sets[which].fits()) return std::nullopt;
+std::optional<double> kh_volume(const certify::Report& rep, design::ModelId which, bool compute_enclosure) {
+  if (!rep.sets[which].fits()) return std::nullopt;
   if (rep.metrics) {
-    const auto& bounds = which == 0 ? rep.metrics->K_H_bounds_rmpc : rep.metrics->K_H_bounds_rmpc_l1;
+    const bool rmpc = which == design::ModelId::Rmpc;
+    const auto& bounds = rmpc ? rep.metrics->K_H_bounds_rmpc : rep.metrics->K_H_bounds_rmpc_l1;
     if (bounds) return bounds->lo;  // n >= 3: the proven lower end
-    const auto& area = which == 0 ? rep.metrics->area_K_H_rmpc : rep.metrics->area_K_H_rmpc_l1;
+    const auto& area = rmpc ? rep.metrics->area_K_H_rmpc : rep.metrics->area_K_H_rmpc_l1;
     if (area) return area;
   }
   const SetBundle& b = rep.sets[which].sets;
@@ -121,7 +122,7 @@ std::optional<double> kh_volume(const certify::Report& rep, std::size_t which, b
 
 std::optional<double> objective_value(Objective o, const certify::Report& rep, const std::string& model_key) {
   switch (o) {
-    case Objective::KhVolume: return kh_volume(rep, model_key == "rmpc" ? 0 : 1, true);
+    case Objective::KhVolume: return kh_volume(rep, model_key == "rmpc" ? design::ModelId::Rmpc : design::ModelId::RmpcL1, true);
     case Objective::FeasibleFraction: {
       if (!rep.sweep || rep.sweep->n_grid <= 0) return std::nullopt;
       const eval::ControllerSweep* s = rep.sweep->find(controller_kind(model_key));
@@ -348,8 +349,8 @@ class Searcher {
       const certify::Report rep = certify::certify(p, co_);
       c.lambda_theta = rep.bounds.lambda_theta;
       c.gamma0_star = rep.bounds.gamma0_star.value;
-      c.kh_rmpc = kh_volume(rep, 0, false);
-      c.kh_rmpc_l1 = kh_volume(rep, 1, false);
+      c.kh_rmpc = kh_volume(rep, design::ModelId::Rmpc, false);
+      c.kh_rmpc_l1 = kh_volume(rep, design::ModelId::RmpcL1, false);
       for (std::size_t k = 0; k < o_.objectives.size(); ++k)
         c.objectives[k] = objective_value(o_.objectives[k], rep, o_.model);
       c.checks = rep.checks.size();

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
   }
   auto t0 = Clock::now();
   const design::Design d = design::make_design(p);
-  const std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
+  const design::ModelSets sets = design::compute_tube_sets(d);
   const control::ControllerSuite suite(d, sets);
   const double prepare_s = seconds_since(t0);
 
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
 
   const bool l1 = *kind == control::ControllerKind::RmpcL1;
   sim::CheckRunOptions co;
-  co.sets = &sets[l1 ? 1 : 0].sets;
+  co.sets = &sets[control::model_of(*kind)].sets;
   co.k_m = p.k_m;
   t0 = Clock::now();
   const sim::CheckRunResult exact = sim::check_run_log(spec, f.log, co);

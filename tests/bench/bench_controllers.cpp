@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
   const std::string file = argc > 3 ? argv[3] : std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml";
   const Problem p = io::load_problem(file);
   const design::Design d = design::make_design(p);
-  const std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
+  const design::ModelSets sets = design::compute_tube_sets(d);
   // The lattice {lo + jδ} of X's bounding box, in every dimension.
   std::vector<Eigen::VectorXd> grid;
   const auto [lo, hi] = d.rmpc.X.bounding_box();

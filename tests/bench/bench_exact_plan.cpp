@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   SetBundleOptions so;
   so.tightening_bit_budget = budget;
   auto t0 = std::chrono::steady_clock::now();
-  const std::vector<design::TubeSets> all = design::compute_tube_sets(d, so);
+  const design::ModelSets all = design::compute_tube_sets(d, so);
   fmt::print("{}: sets {:.3f} s (bit budget {})\n", file, seconds_since(t0), budget);
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> pick(-3, 3);

@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   const design::Design d = design::make_design(p);
   const double t_design = since(t);
   t = std::chrono::steady_clock::now();
-  const std::vector<design::TubeSets> sets = design::compute_tube_sets(d);
+  const design::ModelSets sets = design::compute_tube_sets(d);
   const double t_sets = since(t);
   t = std::chrono::steady_clock::now();
   control::ControllerOptions opt;

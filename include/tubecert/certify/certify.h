@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "tubecert/adaptive/bounds.h"
+#include "tubecert/budget.h"
 #include "tubecert/certify/run_logs.h"
 #include "tubecert/design/design.h"
 #include "tubecert/design/tube_sets.h"
@@ -76,6 +77,10 @@ struct Options {
   std::vector<LoggedRun>* run_logs = nullptr;
   /// The sweep's progress (points done, total); may be empty.
   std::function<void(std::int64_t, std::int64_t)> progress;
+  /// What the call may spend (its time from the call's start, the size limits of the exact
+  /// sets), in force for the call only (BudgetScope); reaching it throws LimitError. None: the
+  /// budget already in force in the process (the CLI's --time-limit and --max-* options).
+  std::optional<Budget> budget;
 };
 
 /// Everything certify() computed, with its lines and verdict. Owned by the report.
@@ -83,8 +88,8 @@ struct Report {
   Problem problem;
   TheoremBounds bounds;
   std::shared_ptr<const design::Design> design;
-  /// [rmpc, rmpc_l1]; a model whose tube does not fit is a stand-in (TubeSets::fits() false).
-  std::vector<design::TubeSets> sets;
+  /// A model whose tube does not fit is a stand-in (TubeSets::fits() false).
+  design::ModelSets sets;
   eval::DisturbanceReport disturbance;
   proofs::ProofsCheckReport proofs;
   eval::Grid grid;

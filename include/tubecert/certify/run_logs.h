@@ -34,6 +34,6 @@ LoggedRun read_logged_run(const Problem& problem, const std::string& log_path, c
 /// Certifies a log read by read_logged_run against its model, with the suite's spec of that
 /// model's tube controller (a tube that does not fit leaves `result` empty with the finding).
 void certify_logged_run(LoggedRun& run, const Problem& problem, const design::Design& design,
-                        const std::vector<design::TubeSets>& sets, const control::ControllerSuite& suite);
+                        const design::ModelSets& sets, const control::ControllerSuite& suite);
 
 }  // namespace tubecert::certify

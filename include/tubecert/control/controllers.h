@@ -57,6 +57,11 @@ const char* name(ControllerKind kind);
 /// The kind of a name, case-insensitive, '_' read as '-' ("rmpc_l1", "RMPC-L1"); nullopt otherwise.
 std::optional<ControllerKind> parse_controller(std::string_view text);
 bool has_l1_layer(ControllerKind kind);
+/// The tube model whose data a controller uses: rmpc_l1 for the four with the ℓ1 layer, rmpc
+/// for LQR, MPC and RMPC.
+design::ModelId model_of(ControllerKind kind);
+/// The tube controller of a model: RMPC (rmpc) or RMPC-L1 (rmpc_l1).
+ControllerKind tube_controller(design::ModelId model);
 bool is_tube(ControllerKind kind);
 
 struct ControllerOptions {
@@ -104,8 +109,8 @@ struct ControllerOptions {
 /// parallel threads.
 class ControllerSuite {
  public:
-  /// `sets` are design::compute_tube_sets(design) or compute_tube_sets_all(design): [rmpc, rmpc_l1].
-  ControllerSuite(const design::Design& design, const std::vector<design::TubeSets>& sets,
+  /// `sets` are design::compute_tube_sets(design) or compute_tube_sets_all(design).
+  ControllerSuite(const design::Design& design, const design::ModelSets& sets,
                   const ControllerOptions& options = {});
 
   /// The closed-loop data of a controller (plant, constraints, model, W and tube sets).
@@ -145,7 +150,7 @@ class ControllerSuite {
   std::array<Eigen::MatrixXd, 7> gains_;
   void require_available(ControllerKind kind) const;  // std::invalid_argument unless available
   std::array<bool, 7> available_{};
-  std::array<std::string, 2> failures_;  // why each model's tube does not fit ("" when it does)
+  design::PerModel<std::string> failures_;  // why each model's tube does not fit ("" when it does)
 };
 
 }  // namespace tubecert::control

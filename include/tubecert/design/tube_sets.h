@@ -2,6 +2,8 @@
 // (invariance/set_bundle.h) with their certificates and timings.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -10,6 +12,45 @@
 #include "tubecert/invariance/set_bundle.h"
 
 namespace tubecert::design {
+
+/// The two tube models, by name: rmpc is the tube MPC of (A_m, b, W), rmpc_l1 that of
+/// (A_m, b_ℓ1, W_ℓ1) on the ℓ1 loop (design.h).
+enum class ModelId { Rmpc, RmpcL1 };
+inline constexpr std::array<ModelId, 2> kModelIds{ModelId::Rmpc, ModelId::RmpcL1};
+/// "rmpc" or "rmpc_l1": the key of the problem file and of every report.
+const char* model_key(ModelId id);
+
+/// One T for each tube model, by name (`rmpc`, `rmpc_l1`, or `[ModelId]`); a range over both
+/// in the order rmpc, rmpc_l1.
+template <class T>
+struct PerModel {
+  T rmpc{};
+  T rmpc_l1{};
+
+  T& operator[](ModelId id) { return id == ModelId::Rmpc ? rmpc : rmpc_l1; }
+  const T& operator[](ModelId id) const { return id == ModelId::Rmpc ? rmpc : rmpc_l1; }
+
+  template <class Owner, class Value>
+  class Iterator {
+   public:
+    Iterator(Owner* owner, std::size_t i) : owner_(owner), i_(i) {}
+    Value& operator*() const { return (*owner_)[kModelIds[i_]]; }
+    Value* operator->() const { return &**this; }
+    Iterator& operator++() {
+      ++i_;
+      return *this;
+    }
+    bool operator==(const Iterator& o) const { return i_ == o.i_; }
+
+   private:
+    Owner* owner_;
+    std::size_t i_;
+  };
+  Iterator<PerModel, T> begin() { return {this, 0}; }
+  Iterator<PerModel, T> end() { return {this, kModelIds.size()}; }
+  Iterator<const PerModel, const T> begin() const { return {this, 0}; }
+  Iterator<const PerModel, const T> end() const { return {this, kModelIds.size()}; }
+};
 
 /// A tube model with its sets. From compute_tube_sets_all it may also be a stand-in for a model
 /// whose tube does not fit (`failure` says why): then `sets` holds no tube sets (K̄ and the
@@ -33,19 +74,22 @@ struct TubeSetsOutcome {
   std::string failure;  ///< "" when sets is present
 };
 
+/// The sets of both tube models (design.rmpc and design.rmpc_l1).
+using ModelSets = PerModel<TubeSets>;
+
 /// Both models, each on its own: a model whose tube does not fit does not stop the other.
 /// Throws IterationLimitError (with the model key in front) and what compute_set_bundle
 /// throws for misuse.
-std::vector<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const SetBundleOptions& options = {});
+PerModel<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const SetBundleOptions& options = {});
 
-/// Both models, always [rmpc, rmpc_l1]: a model whose tube does not fit is a stand-in (see
-/// TubeSets) instead of stopping the other. Throws what compute_tube_sets_each throws.
-std::vector<TubeSets> compute_tube_sets_all(const Design& design, const SetBundleOptions& options = {});
+/// Both models: a model whose tube does not fit is a stand-in (see TubeSets) instead of
+/// stopping the other. Throws what compute_tube_sets_each throws.
+ModelSets compute_tube_sets_all(const Design& design, const SetBundleOptions& options = {});
 
-/// The sets of design.rmpc and design.rmpc_l1, in that order (the design must have its
-/// tube models). Throws what compute_set_bundle throws; an InvarianceError (the tube does not
-/// fit, no terminal set) is rethrown as InvarianceError with the model key in front, and an
-/// IterationLimitError likewise as IterationLimitError.
-std::vector<TubeSets> compute_tube_sets(const Design& design, const SetBundleOptions& options = {});
+/// The sets of design.rmpc and design.rmpc_l1 (the design must have its tube models). Throws
+/// what compute_set_bundle throws; an InvarianceError (the tube does not fit, no terminal set)
+/// is rethrown as InvarianceError with the model key in front, and an IterationLimitError
+/// likewise as IterationLimitError.
+ModelSets compute_tube_sets(const Design& design, const SetBundleOptions& options = {});
 
 }  // namespace tubecert::design

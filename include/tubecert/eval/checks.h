@@ -41,10 +41,10 @@ std::vector<CheckLine> bounds_checks(const TheoremBounds& bounds);
 
 /// A failing line per model whose tube does not fit ("sets rmpc_l1: the tube fits in the
 /// constraints and a terminal set exists"), with the numbers of its InvarianceError.
-std::vector<CheckLine> tube_fit_checks(const std::vector<design::TubeSets>& sets);
+std::vector<CheckLine> tube_fit_checks(const design::ModelSets& sets);
 
 /// tube_fit_checks, then one line per set certificate of docs/method.md §6 of each model.
-std::vector<CheckLine> set_checks(const std::vector<design::TubeSets>& sets);
+std::vector<CheckLine> set_checks(const design::ModelSets& sets);
 
 /// The disturbance sets against the estimates, decided exactly: W_ℓ1 contains the (M21b)
 /// experiment's box (a check); W (when given) the (M21a) box, W_ℓ1 the random and

@@ -101,10 +101,10 @@ struct Metrics {
 };
 
 /// The metrics of a complete (unsharded or merged) sweep of a planar problem. `sets` are
-/// the design's [rmpc, rmpc_l1] tube sets (for K_H). The sublevel ζ's and ball_sides come
+/// the design's tube sets of both models (for K_H). The sublevel ζ's and ball_sides come
 /// from the problem. Throws std::invalid_argument when the sweep is a single shard of
 /// several or the grid does not match the problem.
-Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const std::vector<design::TubeSets>& sets,
+Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const design::ModelSets& sets,
                         const Problem& problem);
 
 /// The decimal text of ζ used as its JSON key ("10", "12.5", or "p/q" when not a finite decimal).

@@ -26,7 +26,7 @@ using CheckLine = eval::CheckLine;
 /// Everything `tubecert reproduce` computed, by reference (the caller owns it).
 struct Evaluation {
   const design::Design* design = nullptr;
-  const std::vector<design::TubeSets>* sets = nullptr;  ///< [rmpc, rmpc_l1]
+  const design::ModelSets* sets = nullptr;
   const eval::Grid* grid = nullptr;
   const eval::SweepResult* sweep = nullptr;             ///< complete (not a shard)
   const eval::Metrics* metrics = nullptr;

@@ -32,7 +32,7 @@ std::string simulate_report_text(const design::Design& design, const std::vector
 
 /// The figure (2-D): X, X̄ of each tube model, the trajectories, and the tube x̄0*(k) ⊕ Z
 /// of the tube controllers, with a zoomed panel near the origin.
-std::string simulate_figure_svg(const design::Design& design, const std::vector<design::TubeSets>& sets,
+std::string simulate_figure_svg(const design::Design& design, const design::ModelSets& sets,
                                 const std::vector<NamedRun>& runs);
 
 }  // namespace tubecert::io
