@@ -328,15 +328,7 @@ void init_tube_sets(py::module_& m) {
       .def_readonly("seconds", &SetsHolder::seconds)
       .def(
           "to_json",
-          [](const SetsHolder& h, bool exact) {
-            std::vector<design::TubeSets> fitting;
-            std::vector<std::pair<std::string, std::string>> findings;
-            for (const design::TubeSets& t : h.sets) {
-              if (t.fits()) fitting.push_back(t);
-              else findings.emplace_back(t.model.key, t.failure);
-            }
-            return io::sets_report_json(*h.design, fitting, exact, h.seconds, findings, -1);
-          },
+          [](const SetsHolder& h, bool exact) { return io::sets_report_json(*h.design, h.sets, exact, h.seconds, -1); },
           py::arg("exact") = false, "The JSON text of `tubecert sets --json` (with exact: `--exact`).")
       .def("__repr__", [](const SetsHolder& h) { return "<tubecert.TubeSets of '" + h.design->problem.name + "'>"; });
 

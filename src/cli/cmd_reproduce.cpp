@@ -53,6 +53,44 @@ std::vector<std::pair<int, int>> parse_slices(const std::vector<std::string>& te
   return out;
 }
 
+// A figure or page that an earlier run left in the same directory and this run does not
+// write (another dimension, no metrics) would stand next to this report as if it were its
+// own: it goes when this run's files are published.
+void remove_stale_report_files(const GlobalOptions& g, const std::vector<io::Figure>& figures, bool pages) {
+  if (g.out_dir.empty()) return;
+  std::set<std::string> written = {"report.json"};
+  for (const io::Figure& f : figures) written.insert(f.file_name);
+  if (pages) written.insert({"report.md", "report.html"});
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(g.out_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const bool ours = (name.rfind("eval_", 0) == 0 && name.size() > 4 && name.ends_with(".svg")) ||
+                      name == "report.md" || name == "report.html";
+    if (ours && !written.count(name)) g.outputs->stage_removal(entry.path());
+  }
+}
+
+// The text summary: the comparison, the lines that do not hold, the counts and the stage times.
+void print_reproduce_text(const GlobalOptions& g, const io::Evaluation& e, const certify::Report& rep,
+                          std::size_t n_figures) {
+  const std::vector<io::CheckLine>& lines = rep.checks;
+  if (e.metrics) std::cout << io::comparison_text(e) << "\n";
+  for (const io::CheckLine& c : lines)
+    if (!c.holds) std::cout << (c.finding_only ? "FINDING  " : "FAIL     ") << c.name << ": " << c.detail << "\n";
+  std::cout << fmt::format("{} checks: {} failed, {} findings\n", lines.size(), eval::count_failed(lines),
+                           eval::count_findings(lines));
+  double total = 0;
+  std::cout << "wall time per stage:";
+  for (const auto& [stage, s] : e.timings) {
+    std::cout << fmt::format(" {} {:.2f} s;", stage, s);
+    total += s;
+  }
+  std::cout << fmt::format(" total {:.2f} s", total);
+  if (rep.sweep) std::cout << fmt::format(" ({} QPs, {} threads)", rep.sweep->qp_count, rep.sweep->threads_used);
+  std::cout << "\nwrote " << io::text_escape((std::filesystem::path(g.out_dir) / "report.html").string())
+            << ", report.md, report.json and " << n_figures << " figures\n";
+}
+
 std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
   auto a = std::make_shared<ReproduceArgs>();
   CLI::App* sub = app.add_subcommand(
@@ -93,16 +131,9 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     const design::Design& d = *rep.design;
     report["bounds"] = json::parse(io::bounds_report_json(p, rep.bounds));
     report["disturbance"] = json::parse(io::disturbance_report_json(p, d.loop, rep.disturbance));
-    {
-      // A model whose tube does not fit is a finding (a failing line with its numbers) and a
-      // stand-in: its tube controller did not run, everything else did.
-      std::vector<design::TubeSets> fitting;
-      std::vector<std::pair<std::string, std::string>> findings;
-      for (const design::TubeSets& t : rep.sets)
-        if (t.fits()) fitting.push_back(t);
-        else findings.emplace_back(t.model.key, t.failure);
-      report["sets"] = json::parse(io::sets_report_json(d, fitting, false, stage_seconds(rep.timings, "sets"), findings));
-    }
+    // A model whose tube does not fit is a finding (a failing line with its numbers) and a
+    // stand-in: its tube controller did not run, everything else did.
+    report["sets"] = json::parse(io::sets_report_json(d, rep.sets, false, stage_seconds(rep.timings, "sets")));
     report["proofs_check"] = json::parse(proofs::proofs_report_json(rep.proofs));
 
     io::Evaluation e;
@@ -140,42 +171,11 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
       write_result(g, "report.md", io::report_markdown(e, figures));
       write_result(g, "report.html", io::report_html(e, figures));
     }
-    // A figure or page that an earlier run left in the same directory and this run does not
-    // write (another dimension, no metrics) would stand next to this report as if it were its
-    // own: it goes when this run's files are published.
-    if (!g.out_dir.empty()) {
-      std::set<std::string> written = {"report.json"};
-      for (const io::Figure& f : figures) written.insert(f.file_name);
-      if (e.metrics) written.insert({"report.md", "report.html"});
-      std::error_code ec;
-      for (const auto& entry : std::filesystem::directory_iterator(g.out_dir, ec)) {
-        const std::string name = entry.path().filename().string();
-        const bool ours = (name.rfind("eval_", 0) == 0 && name.size() > 4 && name.ends_with(".svg")) ||
-                          name == "report.md" || name == "report.html";
-        if (ours && !written.count(name)) g.outputs->stage_removal(entry.path());
-      }
-    }
+    remove_stale_report_files(g, figures, e.metrics != nullptr);
 
     const bool pass = rep.passed();
-    const std::size_t failed = eval::count_failed(lines), findings = eval::count_findings(lines);
-    if (g.json) {
-      std::cout << io::dump_json(report, 2) << "\n";
-    } else {
-      if (e.metrics) std::cout << io::comparison_text(e) << "\n";
-      for (const io::CheckLine& c : lines)
-        if (!c.holds) std::cout << (c.finding_only ? "FINDING  " : "FAIL     ") << c.name << ": " << c.detail << "\n";
-      std::cout << fmt::format("{} checks: {} failed, {} findings\n", lines.size(), failed, findings);
-      double total = 0;
-      std::cout << "wall time per stage:";
-      for (const auto& [stage, s] : e.timings) {
-        std::cout << fmt::format(" {} {:.2f} s;", stage, s);
-        total += s;
-      }
-      std::cout << fmt::format(" total {:.2f} s", total);
-      if (rep.sweep) std::cout << fmt::format(" ({} QPs, {} threads)", rep.sweep->qp_count, rep.sweep->threads_used);
-      std::cout << "\nwrote " << io::text_escape((std::filesystem::path(g.out_dir) / "report.html").string())
-                << ", report.md, report.json and " << figures.size() << " figures\n";
-    }
+    if (g.json) std::cout << io::dump_json(report, 2) << "\n";
+    else print_reproduce_text(g, e, rep, figures.size());
     return pass ? int(kOk) : int(kCertificateFailed);
   };
 }

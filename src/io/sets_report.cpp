@@ -332,6 +332,16 @@ std::string sets_report_json(const design::Design& d, const std::vector<design::
   return dump_json(j, indent);
 }
 
+std::string sets_report_json(const design::Design& d, const design::ModelSets& sets, bool exact, double seconds,
+                             int indent) {
+  std::vector<design::TubeSets> fitting;
+  std::vector<std::pair<std::string, std::string>> findings;
+  for (const design::TubeSets& t : sets)
+    if (t.fits()) fitting.push_back(t);
+    else findings.emplace_back(t.model.key, t.failure);
+  return sets_report_json(d, fitting, exact, seconds, findings, indent);
+}
+
 std::string sets_report_text(const design::Design& d, const std::vector<design::TubeSets>& sets, double seconds,
                              const std::vector<std::pair<std::string, std::string>>& findings) {
   const Problem& p = d.problem;

@@ -18,6 +18,11 @@ std::string sets_report_json(const design::Design& design, const std::vector<des
                              double seconds, const std::vector<std::pair<std::string, std::string>>& findings = {},
                              int indent = 2);
 
+/// The same for both models of compute_tube_sets_all: a stand-in (a model whose tube does not
+/// fit) is one of the findings.
+std::string sets_report_json(const design::Design& design, const design::ModelSets& sets, bool exact, double seconds,
+                             int indent = 2);
+
 /// The text report.
 std::string sets_report_text(const design::Design& design, const std::vector<design::TubeSets>& sets,
                              double seconds,
