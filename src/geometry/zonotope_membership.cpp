@@ -29,10 +29,10 @@ void ZonotopeMembership::choose(const Polytope* P, const Zonotope& Z, std::optio
 
 ZonotopeMembership::Decision ZonotopeMembership::decide(const Eigen::VectorXd& y, const Eigen::VectorXd& r,
                                                         const std::function<QVector()>& exact_y, bool want_margin,
-                                                        bool exact_margin) const {
+                                                        bool exact_margin, double margin_cutoff) const {
   Decision d;
   if (rows_) {
-    const ZonotopeSumRows::Decision e = rows_->decide(y, r, exact_y, exact_margin);
+    const ZonotopeSumRows::Decision e = rows_->decide(y, r, exact_y, exact_margin, margin_cutoff);
     d.holds = e.holds;
     d.margin = e.margin;
     d.exact_margin = e.exact_margin;

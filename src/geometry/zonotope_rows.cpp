@@ -194,22 +194,70 @@ bool ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z, std::int64_t m
   check_facet_bound(bound, fmt::format("the rows of {}a zonotope with {} generators in R^{} (2·C({}, {}) candidate normals)",
                                        P ? "a polytope plus " : "", G_.cols(), n_, nd, n_ - 1));
 
-  // Exact normals, one per independent subset, rounded to scaled doubles.
-  std::vector<Eigen::VectorXd> normals;
+  // The normals, one per independent subset, each giving the rows +a and −a (rows 2t and
+  // 2t + 1). For n = 3 the pair's cross product is first formed in double from the directions
+  // rounded to doubles (x, y below, each scaled by a power of two, largest entry in [0.5, 1)):
+  // entry k is x_i y_j − x_j y_i. Each rounded direction entry is within 2u of the exact scaled
+  // one (relative, truncation) or below the floor, so each product is within (4u + 4u²) of the
+  // exact product plus 2 floors, the products and the difference round once more (u each): the
+  // entry is within 6.1u (|x_i y_j| + |x_j y_i|) + 4 floor of entry k of the exact cross product
+  // of the exactly scaled directions (a positive multiple of the integer normal). The bound δ
+  // below takes 8u and 8 floors. The double normal is kept when δ <= 2⁻⁴⁰ ‖ã‖∞ (then ã is
+  // certainly non-zero); otherwise (nearly parallel or parallel directions) the exact integer
+  // product decides: zero (no row) or its rounding (δ = 0).
+  std::vector<double> pair_normals;  // pairs × n, row-major
+  std::vector<double> pair_delta;    // δ per pair
+  std::vector<double> dird;          // n = 3: the directions as scaled doubles, nd × 3
+  if (n_ == 3) {
+    dird.resize(static_cast<std::size_t>(nd * 3));
+    for (std::int64_t j = 0; j < nd; ++j) {
+      const Eigen::VectorXd v = scaled_double(dir_[static_cast<std::size_t>(j)]);
+      for (int k = 0; k < 3; ++k) dird[static_cast<std::size_t>(j * 3 + k)] = v(k);
+    }
+  }
+  auto push_pair = [&](const std::vector<std::int32_t>& idx, const double* a, double delta) {
+    for (int s : {1, -1}) {
+      subset_.insert(subset_.end(), idx.begin(), idx.end());
+      sign_.push_back(static_cast<std::int8_t>(s));
+    }
+    pair_normals.insert(pair_normals.end(), a, a + n_);
+    pair_delta.push_back(delta);
+  };
   std::vector<std::int32_t> idx(static_cast<std::size_t>(n_ - 1));
   for (Eigen::Index i = 0; i < n_ - 1; ++i) idx[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(i);
   std::vector<const std::vector<mpz_class>*> cols(static_cast<std::size_t>(n_ - 1));
   std::int64_t visited = 0;
   for (;;) {
     if ((++visited & 4095) == 0) check_time_limit("the candidate normals of a zonotope sum");
-    for (std::size_t j = 0; j < idx.size(); ++j) cols[j] = &dir_[static_cast<std::size_t>(idx[j])];
-    const std::vector<mpz_class> a = cross(cols, n_);
-    if (std::any_of(a.begin(), a.end(), [](const mpz_class& x) { return sgn(x) != 0; })) {
-      const Eigen::VectorXd ad = scaled_double(a);
-      for (int s : {1, -1}) {
-        subset_.insert(subset_.end(), idx.begin(), idx.end());
-        sign_.push_back(static_cast<std::int8_t>(s));
-        normals.push_back(s * ad);
+    bool done = false;
+    if (n_ == 3) {
+      const double* x = &dird[static_cast<std::size_t>(idx[0]) * 3];
+      const double* y = &dird[static_cast<std::size_t>(idx[1]) * 3];
+      double a[3], amax = 0, emax = 0;
+      for (int k = 0; k < 3; ++k) {
+        const int i = (k + 1) % 3, j = (k + 2) % 3;
+        const double p = x[i] * y[j], q = x[j] * y[i];
+        a[k] = p - q;
+        amax = std::max(amax, std::abs(a[k]));
+        emax = std::max(emax, std::abs(p) + std::abs(q));
+      }
+      const double delta = 8 * kUnitRoundoff * emax + 8 * kUnderflowFloor;
+      if (amax > 0 && delta <= 0x1p-40 * amax) {
+        // Scaled by a power of two to a largest entry in [0.5, 1): exact (the entries are
+        // far above the underflow range, δ >= 8 floors covers any bit lost there anyway).
+        int e = 0;
+        std::frexp(amax, &e);
+        for (double& v : a) v = std::ldexp(v, -e);
+        push_pair(idx, a, std::ldexp(delta, -e) + kUnderflowFloor);
+        done = true;
+      }
+    }
+    if (!done) {
+      for (std::size_t j = 0; j < idx.size(); ++j) cols[j] = &dir_[static_cast<std::size_t>(idx[j])];
+      const std::vector<mpz_class> a = cross(cols, n_);
+      if (std::any_of(a.begin(), a.end(), [](const mpz_class& x) { return sgn(x) != 0; })) {
+        const Eigen::VectorXd ad = scaled_double(a);
+        push_pair(idx, ad.data(), 0.0);
       }
     }
     Eigen::Index i = n_ - 2;
@@ -218,46 +266,87 @@ bool ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z, std::int64_t m
     ++idx[static_cast<std::size_t>(i)];
     for (Eigen::Index j = i + 1; j < n_ - 1; ++j) idx[static_cast<std::size_t>(j)] = idx[static_cast<std::size_t>(j - 1)] + 1;
   }
-  const Eigen::Index R = static_cast<Eigen::Index>(normals.size());
+  const Eigen::Index pairs = static_cast<Eigen::Index>(pair_delta.size());
+  const Eigen::Index R = 2 * pairs;
   A_.resize(R, n_);
-  for (Eigen::Index r = 0; r < R; ++r) A_.row(r) = normals[static_cast<std::size_t>(r)].transpose();
-  absA_ = A_.cwiseAbs();
-  norm_ = absA_.rowwise().maxCoeff();
+  dA_.resize(R);
+  for (Eigen::Index t = 0; t < pairs; ++t) {
+    for (Eigen::Index k = 0; k < n_; ++k) {
+      A_(2 * t, k) = pair_normals[static_cast<std::size_t>(t * n_ + k)];
+      A_(2 * t + 1, k) = -pair_normals[static_cast<std::size_t>(t * n_ + k)];
+    }
+    dA_(2 * t) = dA_(2 * t + 1) = pair_delta[static_cast<std::size_t>(t)];
+  }
+  norm_ = A_.cwiseAbs().rowwise().maxCoeff();
 
   // h(a) in double with its bound: the terms |g_iᵀa|, cᵀa and max_j v_jᵀa, each a dot product
   // of n rounded factors (2u each) with n roundings, then g + 2 more sums:
   //   |h(a)·2^−e − h̃| <= 2 γ_{g+n+8} (Σ_i |g̃_i|ᵀ|ã| + |c̃|ᵀ|ã| + max_j |ṽ_j|ᵀ|ã|) + (g+n+8)·floor.
+  // The bracket S is evaluated as |ã|ᵀ(Σ_i |g̃_i|) + ...: in real arithmetic the same sum, and its
+  // own rounding (γ_{g+n+2} relative) is covered by the factor 1 + γ_{g+n+8}. A double normal
+  // within δ of the exact one (entrywise) moves h by at most δ (Σ_i ‖g_i‖₁ + ‖c‖₁ + max_j ‖v_j‖₁)
+  // for the exact g_i, c, v_j: Hs below bounds that bracket (each double within u of the exact
+  // entry, the sums rounded: the factor (1 + 2u)(1 + 2γ)), and δ·Hs is added, rounded up by 4u.
+  // Σ_i |g_iᵀa| and S do not depend on the sign of a: they are computed once per pair, by plain
+  // loops over blocks of pairs (Eigen's matrix product with an inner dimension of n = 3 spent
+  // most of its time starting OpenMP threads).
   const Eigen::MatrixXd Gd = to_double(G_), Vd = to_double(V_);
   const Eigen::VectorXd cd = to_double(c_);
-  const Eigen::MatrixXd absG = Gd.cwiseAbs(), absV = Vd.cwiseAbs();
+  const Eigen::VectorXd absGsum = Gd.cwiseAbs().rowwise().sum();
+  const Eigen::VectorXd absc = cd.cwiseAbs();
+  const Eigen::MatrixXd absV = Vd.cwiseAbs();
   const double g = static_cast<double>(G_.cols() + n_ + 8);
+  const Eigen::Index ng = Gd.cols(), nv = Vd.rows();
+  const double Hs = (absGsum.sum() + absc.sum() + (nv > 0 ? absV.rowwise().sum().maxCoeff() : 0.0)) * (1 + 2 * kUnitRoundoff) *
+                    (1 + 2 * gamma(static_cast<double>((ng + nv + 2) * n_)));
   h_.resize(R);
   eh_.resize(R);
-  // In blocks of rows, the products in buffers allocated once (a fresh block per step spent
-  // more time in page faults than in the products).
-  const Eigen::Index block = 1024;
-  Eigen::MatrixXd PG(block, Gd.cols()), PV(block, Vd.rows());
-  Eigen::VectorXd hz(block), S(block);
-  for (Eigen::Index r0 = 0; r0 < R; r0 += block) {
-    check_time_limit("the rows of a zonotope sum");
-    const Eigen::Index m = std::min(block, R - r0);
-    const auto Ab = A_.middleRows(r0, m);
-    const auto absAb = absA_.middleRows(r0, m);
-    PG.topRows(m).noalias() = Ab * Gd;
-    hz.head(m) = PG.topRows(m).cwiseAbs().rowwise().sum();
-    hz.head(m).noalias() += Ab * cd;
-    PG.topRows(m).noalias() = absAb * absG;
-    S.head(m) = PG.topRows(m).rowwise().sum();
-    S.head(m).noalias() += absAb * cd.cwiseAbs();
-    if (V_.rows() > 0) {
-      PV.topRows(m).noalias() = Ab * Vd.transpose();
-      hz.head(m) += PV.topRows(m).rowwise().maxCoeff();
-      PV.topRows(m).noalias() = absAb * absV.transpose();
-      S.head(m) += PV.topRows(m).rowwise().maxCoeff();
+  const Eigen::Index block = 256;
+  std::vector<double> zsum(static_cast<std::size_t>(block));
+  for (Eigen::Index t0 = 0; t0 < pairs; t0 += block) {
+    if ((t0 & 4095) == 0) check_time_limit("the rows of a zonotope sum");
+    const Eigen::Index m = std::min(block, pairs - t0);
+    const double* an = pair_normals.data() + t0 * n_;
+    std::fill(zsum.begin(), zsum.begin() + m, 0.0);
+    for (Eigen::Index i = 0; i < ng; ++i) {
+      const double* gi = Gd.col(i).data();
+      for (Eigen::Index t = 0; t < m; ++t) {
+        double s = 0;
+        for (Eigen::Index k = 0; k < n_; ++k) s += an[t * n_ + k] * gi[k];
+        zsum[static_cast<std::size_t>(t)] += std::abs(s);
+      }
     }
-    h_.segment(r0, m) = hz.head(m);
-    eh_.segment(r0, m) = (2 * gamma(g)) * S.head(m) * (1 + gamma(g)) + Eigen::VectorXd::Constant(m, g * kUnderflowFloor);
+    for (Eigen::Index t = 0; t < m; ++t) {
+      const double* a = an + t * n_;
+      double ca = 0, S = 0, Sc = 0;
+      for (Eigen::Index k = 0; k < n_; ++k) {
+        ca += a[k] * cd(k);
+        S += std::abs(a[k]) * absGsum(k);
+        Sc += std::abs(a[k]) * absc(k);
+      }
+      S += Sc;
+      double vplus = 0, vminus = 0, vS = 0;
+      for (Eigen::Index j = 0; j < nv; ++j) {
+        double va = 0, vs = 0;
+        for (Eigen::Index k = 0; k < n_; ++k) {
+          va += a[k] * Vd(j, k);
+          vs += std::abs(a[k]) * absV(j, k);
+        }
+        vplus = j == 0 ? va : std::max(vplus, va);
+        vminus = j == 0 ? -va : std::max(vminus, -va);
+        vS = j == 0 ? vs : std::max(vS, vs);
+      }
+      S += vS;
+      const Eigen::Index r = 2 * (t0 + t);
+      const double z = zsum[static_cast<std::size_t>(t)];
+      h_(r) = (z + ca) + vplus;
+      h_(r + 1) = (z - ca) + vminus;
+      const double dh = pair_delta[static_cast<std::size_t>(t0 + t)] * Hs * (1 + 4 * kUnitRoundoff);
+      const double e0 = (2 * gamma(g)) * S * (1 + gamma(g));
+      eh_(r) = eh_(r + 1) = (dh > 0 ? (e0 + dh) * (1 + 2 * kUnitRoundoff) : e0) + g * kUnderflowFloor;
+    }
   }
+  if (R >= kCellRows) build_cells(Gd, cd, Vd);
   return true;
 }
 
@@ -321,8 +410,189 @@ Rational ZonotopeSumRows::row_margin(std::int64_t row, const QVector& y) const {
   return (e.h - ay) / Rational(e.norm);
 }
 
+// The cell index (see the header). All of its data are doubles derived from the rows; the
+// bound of a cell is proven for the exact normalised margin of each of its rows:
+//
+// Row i: ã (double, w = ‖ã‖∞, |ã_k − α_k| <= 2.01u |ã_k| + δ for the exact scaled normal α),
+// h̃ within eh of h(α). With v = ã/w, η = h̃/w (exact quotients), N = ‖α‖∞ ∈ w [1 − τ, 1 + τ],
+// τ = 2.01u + δ/w, the exact margin μ = (h(α) − αᵀy)/N satisfies
+//     μ >= (η − vᵀy) − β − c_y ‖y‖₁,   β = eh/w + 2τ (|η| + eh/w),   c_y = 2.01u + δ/w + 4τ
+// (numerator h̃ − ãᵀy − eh − (2.01u w + δ)‖y‖₁ over N, and 1/(1 ± τ) within 1 ∓ 2τ of 1). For a
+// cell with direction d and point p,  η − vᵀy = [η − (v − d)ᵀp] − dᵀy − (v − d)ᵀ(y − p), so
+//     μ >= κ − dᵀy − ρ ‖y − p‖∞ − c_y ‖y‖₁,   κ <= min_i (η_i − (v_i − d)ᵀp − β_i),   ρ >= max_i ‖v_i − d‖₁.
+// κ and ρ are computed from û = fl(ã/w), η̂ = fl(h̃/w) (within u of v and η, relative), with the
+// rounding of the computation itself taken off (4 γ_{3n+6} of the magnitudes involved, and
+// u‖p‖₁ for û against v). At the point: y within r of ỹ, so vᵀy >= vᵀỹ − ‖r‖₁ (‖v‖∞ = 1) and
+// ‖y‖₁ <= s1; the filter's estimate m = fl(f̃/w) of a row is at least μ − τ|μ| − e/w − u|m|,
+// e the row's bound. decide() takes all of these, and the rounding of evaluating the cell's
+// bound (γ_{n+6} of its magnitudes), twice over as `slack`: a cell whose computed bound minus
+// the slack exceeds T >= 0 has μ > T and m > T for every row.
+struct ZonotopeSumRows::Cells {
+  // The nodes of a k-d tree over the normalised normals, in depth-first order: node i covers
+  // the packed rows [j0, j1); its subtree ends before node skip[i]; a leaf has skip = i + 1.
+  Eigen::Index nodes = 0, leaves = 0;
+  std::vector<Eigen::Index> j0, j1, skip;
+  std::vector<double> d, p;         // nodes × n, row-major: each node's direction and point
+  std::vector<double> kappa, rho;
+  std::vector<std::int64_t> id;     // packed position -> row
+  Eigen::MatrixXd A;                // packed rows (positions × n), the same doubles as A_
+  Eigen::VectorXd h, eh, norm, dA;  // packed, the same doubles as h_, eh_, norm_, dA_
+  // Maxima over the rows or nodes, for the slack of a point test.
+  double max_kp = 0;   // max over nodes of |κ| + ρ ‖p‖∞
+  double max_d = 0;    // max ‖d‖∞
+  double max_rho = 0;  // max ρ
+  double max_eta = 0;  // max |η|
+  double max_ehn = 0;  // max eh/w
+  double max_dn = 0;   // max δ/w
+  double max_tau = 0;  // max τ
+  double max_cy = 0;   // max c_y
+};
+
+void ZonotopeSumRows::build_cells(const Eigen::MatrixXd& Gd, const Eigen::VectorXd& cd, const Eigen::MatrixXd& Vd) {
+  const Eigen::Index R = static_cast<Eigen::Index>(h_.size()), n = n_;
+  const double u = kUnitRoundoff;
+  const Eigen::Index leaf_rows = 32;
+  // The normalised normals û = fl(ã / w), and the order of the rows: by the face of the cube
+  // (the entry of ‖·‖∞ and its sign), then as the tree splits them.
+  Eigen::MatrixXd U(R, n);
+  for (Eigen::Index i = 0; i < R; ++i)
+    for (Eigen::Index k = 0; k < n; ++k) U(i, k) = A_(i, k) / norm_(i);
+  std::vector<std::pair<std::int64_t, std::int64_t>> keyed(static_cast<std::size_t>(R));
+  for (Eigen::Index i = 0; i < R; ++i) {
+    Eigen::Index kmax = 0;
+    while (std::abs(A_(i, kmax)) != norm_(i)) ++kmax;  // w is one of the |entries|
+    keyed[static_cast<std::size_t>(i)] = {2 * static_cast<std::int64_t>(kmax) + (A_(i, kmax) > 0 ? 1 : 0), i};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::int64_t> ord(static_cast<std::size_t>(R));
+  for (Eigen::Index j = 0; j < R; ++j) ord[static_cast<std::size_t>(j)] = keyed[static_cast<std::size_t>(j)].second;
+
+  auto c = std::make_shared<Cells>();
+  const double g_kappa = 4 * gamma(static_cast<double>(3 * n + 6));
+  const double g_rho = (1 + 4 * gamma(static_cast<double>(2 * n + 2))) * (1 + 4 * u);
+  Eigen::VectorXd lo(n), hi(n), dir(n), pt(n);
+  // A node over ord[j0, j1): its direction (the midrange of û), point (the support point of
+  // the set in that direction, in double: any point keeps the bound proven) and κ, ρ.
+  auto add_node = [&](Eigen::Index j0, Eigen::Index j1) {
+    lo.setConstant(INFINITY), hi.setConstant(-INFINITY);
+    for (Eigen::Index j = j0; j < j1; ++j)
+      for (Eigen::Index k = 0; k < n; ++k) {
+        const double v = U(ord[static_cast<std::size_t>(j)], k);
+        lo(k) = std::min(lo(k), v), hi(k) = std::max(hi(k), v);
+      }
+    dir = (lo + hi) * 0.5;
+    pt = cd;
+    for (Eigen::Index i = 0; i < Gd.cols(); ++i) pt += (Gd.col(i).dot(dir) >= 0 ? 1.0 : -1.0) * Gd.col(i);
+    if (Vd.rows() > 0) {
+      Eigen::Index best = 0;
+      (Vd * dir).maxCoeff(&best);
+      pt += Vd.row(best).transpose();
+    }
+    if (!pt.allFinite()) pt.setZero();
+    const double p1 = pt.cwiseAbs().sum(), pinf = pt.cwiseAbs().maxCoeff();
+    double kappa = INFINITY, rho = 0;
+    for (Eigen::Index j = j0; j < j1; ++j) {
+      const std::int64_t i = ord[static_cast<std::size_t>(j)];
+      const double w = norm_(i);
+      const double eta = h_(i) / w;
+      const double ehn = eh_(i) / w * (1 + 2 * u);
+      const double dn = dA_(i) / w * (1 + 2 * u);
+      const double tau = (2.01 * u + dn) * (1 + 2 * u);
+      const double beta = (ehn + 2 * tau * (std::abs(eta) + ehn)) * (1 + 4 * u);
+      double sp = 0, l1 = 0;
+      for (Eigen::Index k = 0; k < n; ++k) {
+        sp += (U(i, k) - dir(k)) * pt(k);
+        l1 += std::abs(U(i, k) - dir(k));
+      }
+      const double corr = g_kappa * (std::abs(eta) + p1 + l1 * pinf + beta) + 2 * u * p1 + 4 * kUnderflowFloor;
+      kappa = std::min(kappa, eta - sp - beta - corr);
+      rho = std::max(rho, l1 * g_rho + static_cast<double>(n) * 1.01 * u + kUnderflowFloor);
+      c->max_eta = std::max(c->max_eta, std::abs(eta) * (1 + 2 * u));
+      c->max_ehn = std::max(c->max_ehn, ehn);
+      c->max_dn = std::max(c->max_dn, dn);
+      c->max_tau = std::max(c->max_tau, tau);
+      c->max_cy = std::max(c->max_cy, (2.01 * u + dn + 4 * tau) * (1 + 4 * u));
+    }
+    c->j0.push_back(j0), c->j1.push_back(j1), c->skip.push_back(0);
+    c->d.insert(c->d.end(), dir.data(), dir.data() + n);
+    c->p.insert(c->p.end(), pt.data(), pt.data() + n);
+    c->kappa.push_back(kappa), c->rho.push_back(rho);
+    c->max_kp = std::max(c->max_kp, std::abs(kappa) + rho * pinf);
+    c->max_d = std::max(c->max_d, dir.cwiseAbs().maxCoeff());
+    c->max_rho = std::max(c->max_rho, rho);
+    // The coordinate of the largest spread, to split at its median.
+    Eigen::Index split = 0;
+    (hi - lo).maxCoeff(&split);
+    return std::pair<Eigen::Index, double>(split, hi(split) - lo(split));
+  };
+  // Depth-first: a node, then its halves; the subtree's end is known when both are done.
+  std::function<void(Eigen::Index, Eigen::Index)> subtree = [&](Eigen::Index j0, Eigen::Index j1) {
+    const std::size_t node = c->j0.size();
+    const auto [k, spread] = add_node(j0, j1);
+    if (j1 - j0 > leaf_rows && spread > 0) {
+      const Eigen::Index mid = j0 + (j1 - j0) / 2;
+      std::nth_element(ord.begin() + j0, ord.begin() + mid, ord.begin() + j1,
+                       [&](std::int64_t a, std::int64_t b) { return U(a, k) < U(b, k); });
+      subtree(j0, mid);
+      subtree(mid, j1);
+    } else {
+      ++c->leaves;
+    }
+    c->skip[node] = static_cast<Eigen::Index>(c->j0.size());
+  };
+  for (Eigen::Index j = 0; j < R;) {
+    Eigen::Index e = j;
+    while (e < R && keyed[static_cast<std::size_t>(e)].first == keyed[static_cast<std::size_t>(j)].first) ++e;
+    subtree(j, e);
+    j = e;
+  }
+  c->nodes = static_cast<Eigen::Index>(c->j0.size());
+  // The rows packed in the tree's order.
+  c->id = ord;
+  c->A.resize(R, n);
+  c->h.resize(R), c->eh.resize(R), c->norm.resize(R), c->dA.resize(R);
+  for (Eigen::Index j = 0; j < R; ++j) {
+    const std::int64_t i = ord[static_cast<std::size_t>(j)];
+    c->A.row(j) = A_.row(i);
+    c->h(j) = h_(i), c->eh(j) = eh_(i), c->norm(j) = norm_(i), c->dA(j) = dA_(i);
+  }
+  cells_ = std::move(c);
+}
+
+std::int64_t ZonotopeSumRows::cells() const { return cells_ ? static_cast<std::int64_t>(cells_->leaves) : 0; }
+
+ZonotopeSumRows ZonotopeSumRows::without_cells() const {
+  ZonotopeSumRows copy = *this;
+  copy.cells_.reset();
+  return copy;
+}
+
+namespace {
+
+// Row i of (A, h, eh, dA) at ỹ: f̃ = h̃ − ãᵀỹ and its proven error bound e against the exact
+// row at the exact point (|y − ỹ| <= r, ‖y‖₁ <= s1): the rounded normal (2u relative, within
+// γ_{n+4} with the products and sums) or δ (δ ‖y‖₁), the radius |ã|ᵀr, h̃'s bound eh; the
+// same doubles in the same order for the full scan and the cells.
+inline void filter_row(const Eigen::MatrixXd& A, const Eigen::VectorXd& h, const Eigen::VectorXd& eh,
+                       const Eigen::VectorXd& dA, Eigen::Index i, const Eigen::VectorXd& y, const Eigen::VectorXd& r,
+                       bool has_r, double s1, double gam, double floor_n, double& f, double& e) {
+  double fy = 0, ay = 0, ar = 0;
+  for (Eigen::Index k = 0; k < y.size(); ++k) {
+    const double a = A(i, k), aa = std::abs(a);
+    fy += a * y(k);
+    ay += aa * std::abs(y(k));
+    if (has_r) ar += aa * r(k);
+  }
+  f = h(i) - fy;
+  e = (eh(i) + gam * ay + ar * (1 + gam) + dA(i) * s1 + floor_n) * (1 + 16 * kUnitRoundoff);
+}
+
+}  // namespace
+
 ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, const Eigen::VectorXd& r,
-                                                  const std::function<QVector()>& exact_y, bool exact_margin) const {
+                                                  const std::function<QVector()>& exact_y, bool exact_margin,
+                                                  double margin_cutoff) const {
+  if (exact_margin) margin_cutoff = INFINITY;
   if (y.size() != n_ || (r.size() != 0 && r.size() != n_))
     throw std::invalid_argument("ZonotopeSumRows::decide: the point has the wrong size");
   Decision d;
@@ -332,20 +602,11 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, cons
     d.margin = -INFINITY;
     return d;
   }
-  // Row i at ỹ: f̃ = h̃ − ãᵀỹ and its proven error bound e (one pass, no temporaries of the
-  // row count: a sweep calls this for every grid point).
+  const double u = kUnitRoundoff;
   const double gam = gamma(static_cast<double>(n_ + 4)), floor_n = static_cast<double>(n_ + 4) * kUnderflowFloor;
   const bool has_r = r.size() != 0;
-  auto row_fe = [&](Eigen::Index i, double& f, double& e) {
-    double fy = 0, ay = 0, ar = 0;
-    for (Eigen::Index k = 0; k < n_; ++k) {
-      fy += A_(i, k) * y(k);
-      ay += absA_(i, k) * std::abs(y(k));
-      if (has_r) ar += absA_(i, k) * r(k);
-    }
-    f = h_(i) - fy;
-    e = (eh_(i) + gam * ay + ar * (1 + gam) + floor_n) * (1 + 16 * kUnitRoundoff);
-  };
+  const double y1 = y.cwiseAbs().sum(), r1 = has_r ? r.sum() : 0.0;
+  const double s1 = (y1 + r1) * (1 + 2 * gamma(static_cast<double>(2 * n_)));  // >= ‖y‖₁
   std::optional<QVector> yq;
   auto point = [&]() -> const QVector& {
     if (!yq) yq = exact_y();
@@ -355,16 +616,83 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, cons
   double best = INFINITY;
   double min_hi = INFINITY;
   std::vector<std::int64_t> undecided;
-  for (Eigen::Index i = 0; i < rows(); ++i) {
-    double f, e;
-    row_fe(i, f, e);
+  // One row in double: its verdict if the bound decides it, the margin estimate f̃ / ‖ã‖∞ (the
+  // first row of the smallest, by row number), and the smallest upper end of the normalised
+  // interval (inflated by the quotient's rounding and, for a double normal, by δ/w twice).
+  auto visit = [&](double f, double e, double w, double dAi, std::int64_t id) {
+    ++d.rows_scanned;
     const double lo = f - e, hi = f + e;
     if (hi < 0) outside = true;
-    else if (lo < 0) undecided.push_back(i);
-    const double m = f / norm_(i);
-    if (m < best) best = m, d.row = i;
-    const double hin = hi / norm_(i);
-    min_hi = std::min(min_hi, hin + std::abs(hin) * 8 * kUnitRoundoff + kUnderflowFloor);
+    else if (lo < 0) undecided.push_back(id);
+    const double m = f / w;
+    if (m < best || (m == best && id < d.row)) best = m, d.row = id;
+    const double hin = hi / w;
+    min_hi = std::min(min_hi, hin + std::abs(hin) * (8 * u + 2 * dAi / w) + kUnderflowFloor);
+  };
+  std::vector<Eigen::Index> scanned_cells;
+  if (!cells_) {
+    for (Eigen::Index i = 0; i < rows(); ++i) {
+      double f, e;
+      filter_row(A_, h_, eh_, dA_, i, y, r, has_r, s1, gam, floor_n, f, e);
+      visit(f, e, norm_(i), dA_(i), i);
+    }
+  } else {
+    const Cells& c = *cells_;
+    const Eigen::Index n = n_;
+    auto scan_leaf = [&](Eigen::Index node) {
+      scanned_cells.push_back(node);
+      for (Eigen::Index j = c.j0[static_cast<std::size_t>(node)]; j < c.j1[static_cast<std::size_t>(node)]; ++j) {
+        double f, e;
+        filter_row(c.A, c.h, c.eh, c.dA, j, y, r, has_r, s1, gam, floor_n, f, e);
+        visit(f, e, c.norm(j), c.dA(j), c.id[static_cast<std::size_t>(j)]);
+      }
+    };
+    // The bound of a node: κ − dᵀỹ − ρ ‖ỹ − p‖∞.
+    auto bound = [&](Eigen::Index node) {
+      const double* dd = &c.d[static_cast<std::size_t>(node * n)];
+      const double* pp = &c.p[static_cast<std::size_t>(node * n)];
+      double dy = 0, dist = 0;
+      for (Eigen::Index k = 0; k < n; ++k) {
+        dy += dd[k] * y(k);
+        dist = std::max(dist, std::abs(y(k) - pp[k]));
+      }
+      return c.kappa[static_cast<std::size_t>(node)] - dy - c.rho[static_cast<std::size_t>(node)] * dist;
+    };
+    const double yinf = y.cwiseAbs().maxCoeff();
+    const double M = (c.max_eta + s1 + c.max_ehn) * 1.01;
+    const double E = (c.max_ehn + gam * y1 + (1 + gam) * r1 + c.max_dn * s1 + 2 * floor_n) * (1 + 32 * u);
+    const double round_lb = gamma(static_cast<double>(n_ + 6)) * (c.max_kp + c.max_d * y1 + c.max_rho * yinf);
+    const double slack = 2 * (c.max_cy * s1 + r1 + E + 2 * c.max_tau * M + u * M + round_lb) + 8 * kUnderflowFloor;
+    // Every row of a skipped node has μ and m above T: satisfied when T >= 0, and not the
+    // margin's row. Once a row is proven violated the verdict stands and T is the margin's
+    // alone; with a cutoff, rows at or above it are not looked for.
+    auto threshold = [&] {
+      const double t = std::min(min_hi, margin_cutoff);
+      return outside ? t : std::max(0.0, t);
+    };
+    // First the leaf reached by always taking the child of the smaller bound (from the root of
+    // the smaller bound), so that T is small early; then every other node whose bound can reach T.
+    Eigen::Index first = 0;
+    double first_lb = INFINITY;
+    for (Eigen::Index root = 0; root < c.nodes; root = c.skip[static_cast<std::size_t>(root)]) {
+      const double b0 = bound(root);
+      if (b0 < first_lb) first_lb = b0, first = root;
+    }
+    while (c.skip[static_cast<std::size_t>(first)] != first + 1) {
+      const Eigen::Index left = first + 1, right = c.skip[static_cast<std::size_t>(left)];
+      first = bound(left) <= bound(right) ? left : right;
+    }
+    scan_leaf(first);
+    for (Eigen::Index node = 0; node < c.nodes;) {
+      const Eigen::Index next = c.skip[static_cast<std::size_t>(node)];
+      const bool leaf = next == node + 1;
+      if (node == first || bound(node) - slack > threshold()) {
+        node = next;
+        continue;
+      }
+      if (leaf) scan_leaf(node);
+      node = node + 1;
+    }
   }
   d.margin = best;
   if (!outside) {
@@ -379,26 +707,41 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, cons
   d.holds = !outside;
   if (exact_margin) {
     std::optional<Rational> m;
-    for (Eigen::Index i = 0; i < rows(); ++i) {
-      double f, e;
-      row_fe(i, f, e);
-      const double lon = (f - e) / norm_(i);
-      if (lon - std::abs(lon) * 8 * kUnitRoundoff - kUnderflowFloor > min_hi) continue;
+    std::int64_t mrow = -1;
+    auto exact_pass = [&](double f, double e, double w, double dAi, std::int64_t id) {
+      const double lon = (f - e) / w;
+      if (lon - std::abs(lon) * (8 * u + 2 * dAi / w) - kUnderflowFloor > min_hi) return;
       ++d.exact_rows;
-      Rational q = row_margin(i, point());
-      if (!m || q < *m) m = q, d.row = i;
+      Rational q = row_margin(id, point());
+      if (!m || q < *m || (q == *m && id < mrow)) m = q, mrow = id;
+    };
+    if (!cells_) {
+      for (Eigen::Index i = 0; i < rows(); ++i) {
+        double f, e;
+        filter_row(A_, h_, eh_, dA_, i, y, r, has_r, s1, gam, floor_n, f, e);
+        exact_pass(f, e, norm_(i), dA_(i), i);
+      }
+    } else {
+      const Cells& c = *cells_;
+      for (Eigen::Index node : scanned_cells)
+        for (Eigen::Index j = c.j0[static_cast<std::size_t>(node)]; j < c.j1[static_cast<std::size_t>(node)]; ++j) {
+          double f, e;
+          filter_row(c.A, c.h, c.eh, c.dA, j, y, r, has_r, s1, gam, floor_n, f, e);
+          exact_pass(f, e, c.norm(j), c.dA(j), c.id[static_cast<std::size_t>(j)]);
+        }
     }
     d.exact_margin = m;
+    d.row = mrow;
     d.margin = to_double(*m);
     d.holds = *m >= 0;
   }
   return d;
 }
 
-ZonotopeSumRows::Decision ZonotopeSumRows::decide(const QVector& y, bool exact_margin) const {
+ZonotopeSumRows::Decision ZonotopeSumRows::decide(const QVector& y, bool exact_margin, double margin_cutoff) const {
   const Eigen::VectorXd yd = to_double(y);
   const Eigen::VectorXd r = yd.cwiseAbs() * (2 * kUnitRoundoff) + Eigen::VectorXd::Constant(yd.size(), kUnderflowFloor);
-  return decide(yd, r, [&] { return y; }, exact_margin);
+  return decide(yd, r, [&] { return y; }, exact_margin, margin_cutoff);
 }
 
 }  // namespace tubecert

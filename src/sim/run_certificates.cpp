@@ -57,6 +57,11 @@ class CertificateLog {
       if (s.first_failing_step < 0) s.first_failing_step = k;
     }
   }
+  // The margin a new evaluation must be below to become the worst (infinite before the first):
+  // a membership test need not find a margin that is not.
+  double margin_to_beat(std::size_t id) const {
+    return certs_[id].evaluations == 0 ? INFINITY : certs_[id].margin;
+  }
   std::vector<RunCertificate> take() { return std::move(certs_); }
   const std::vector<CertificateSteps>& steps() const { return steps_; }
 
@@ -98,14 +103,17 @@ Membership member(const Polytope& P, const FilteredRows& F, const char* label, b
 // The verdict is exact; the margin is an estimate even when exact margins are asked for: the
 // rows' exact minimum would evaluate every row the filter cannot separate from it, and near a
 // vertex of a zonotope with hundreds of generators those are many rows of thousand-bit
-// integers (seconds per step).
+// integers (seconds per step). `to_beat` is the certificate's worst margin so far: the rows
+// look for the margin only below it (a step at or above it does not become the worst, so the
+// log is the same as with every margin found).
 template <class ExactPoint>
 Membership member_Z(const TubeSpec& tube, const FilteredRows& F, bool exact_margins, const Eigen::VectorXd& y,
-                    const Eigen::VectorXd& r, ExactPoint exact_y) {
+                    const Eigen::VectorXd& r, ExactPoint exact_y, double to_beat) {
   if (!tube.Z_member) return member(tube.Z, F, "Z", exact_margins, y, r, exact_y);
   Membership e;
   e.label = "Z";
-  const ZonotopeMembership::Decision d = tube.Z_member->decide(y, r, [&] { return QVector(exact_y()); }, true);
+  const ZonotopeMembership::Decision d =
+      tube.Z_member->decide(y, r, [&] { return QVector(exact_y()); }, true, false, to_beat);
   e.holds = d.holds;
   e.margin = d.margin;
   e.exact = d.exact_margin;
@@ -269,7 +277,9 @@ StepVerdicts RunCertifier::step(const StepInput& in) {
     auto x0q = [&] { return exact_plan ? *plan.x0_star_exact : QVector(exact(x0s)); };
     y = x - x0s;  // one rounding per component
     r = y.cwiseAbs() * (2 * kUnitRoundoff) + Eigen::VectorXd::Constant(n, kUnderflowFloor);
-    m.log.add(cTube0, member_Z(*spec.tube, F.Z, ex_plan, y, r, [&] { return QVector(exact(x) - x0q()); }), k);
+    m.log.add(cTube0,
+              member_Z(*spec.tube, F.Z, ex_plan, y, r, [&] { return QVector(exact(x) - x0q()); }, m.log.margin_to_beat(cTube0)),
+              k);
     m.log.add(cNominal, member(spec.tube->X_bar, F.X_bar, "X̄", ex_plan, x0s, none, x0q), k);
     // x(k+1) − x̄1*(k), x̄1* = A x̄0* + B ū0*: the same form as w(k).
     if (plan.v0_star && has_next) {
@@ -277,9 +287,10 @@ StepVerdicts RunCertifier::step(const StepInput& in) {
       Membership claim = not_finite;
       if (finite_next) {
         model_step(F, *in.x_next, x0s, *plan.v0_star, y, r);
-        claim = member_Z(*spec.tube, F.Z, ex_plan, y, r, [&] {
-          return QVector(exact(*in.x_next) - (spec.A * x0q() + spec.B.col(0) * v0q));
-        });
+        claim = member_Z(
+            *spec.tube, F.Z, ex_plan, y, r,
+            [&] { return QVector(exact(*in.x_next) - (spec.A * x0q() + spec.B.col(0) * v0q)); },
+            m.log.margin_to_beat(cClaim));
       }
       m.log.add(cClaim, claim, k, w_in_W);
     }

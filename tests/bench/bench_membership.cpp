@@ -3,7 +3,11 @@
 // (the candidate-normal rows, when they fit in --max-rows, and the LP), at random points of Z's
 // bounding box and of X: the time to build each, per point, per point with the margin, and
 // whether the two engines' verdicts agree. (The general exact LP, Zonotope::contains, did not
-// finish one point of the 3-state example's Z, 333 generators, in 10 minutes.)
+// finish one point of the 3-state example's Z, 333 generators, in 10 minutes.) Then, for Z,
+// points near its boundary as the run certificates see them (on the ray from the centre
+// through a random support point, 10⁻⁷ of the way inside): the rows with and without their
+// cell index (geometry/zonotope_rows.h) and the LP, per point with the margin, the share of
+// rows the cells scan, and whether the verdicts, margins and rows agree.
 //
 //   bench_membership [problem.yaml] [--points N] [--max-rows R]
 #include <fmt/core.h>
@@ -14,6 +18,7 @@
 
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/geometry/zonotope_membership.h"
+#include "tubecert/geometry/zonotope_rows.h"
 #include "tubecert/io/problem_file.h"
 
 using namespace tubecert;
@@ -51,6 +56,51 @@ int main(int argc, char** argv) {
       }
       return x;
     };
+    if (ZonotopeSumRows::candidate_rows(Z.num_generators(), n) <= max_rows) {
+      std::vector<QVector> near;
+      for (int k = 0; k < points; ++k) {
+        QVector a(n);
+        for (Eigen::Index j = 0; j < n; ++j) a(j) = from_double(std::normal_distribution<double>(0, 1)(rng));
+        const QVector x = Z.support_point(a);
+        near.push_back(from_double(to_double(QVector(Z.centre() + (x - Z.centre()) * Rational(9999999, 10000000)))));
+      }
+      auto t0 = std::chrono::steady_clock::now();
+      const ZonotopeSumRows cells(Z);
+      const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const ZonotopeSumRows full = cells.without_cells();
+      const ZonotopeSumLp lp(Z);
+      std::vector<ZonotopeSumRows::Decision> dc, df;
+      std::vector<ZonotopeSumLp::Decision> dl;
+      double tc = 0, tf = 0, tl = 0;
+      std::int64_t scanned = 0;
+      for (const QVector& y : near) {
+        const Eigen::VectorXd yd = to_double(y);
+        auto s0 = std::chrono::steady_clock::now();
+        dc.push_back(cells.decide(yd, Eigen::VectorXd(), [&] { return y; }, false));
+        auto s1 = std::chrono::steady_clock::now();
+        df.push_back(full.decide(yd, Eigen::VectorXd(), [&] { return y; }, false));
+        auto s2 = std::chrono::steady_clock::now();
+        dl.push_back(lp.decide(yd, [&] { return y; }, true));
+        auto s3 = std::chrono::steady_clock::now();
+        tc += std::chrono::duration<double>(s1 - s0).count();
+        tf += std::chrono::duration<double>(s2 - s1).count();
+        tl += std::chrono::duration<double>(s3 - s2).count();
+        scanned += dc.back().rows_scanned;
+      }
+      int same = 0, in = 0;
+      double dmargin = 0;
+      for (std::size_t k = 0; k < near.size(); ++k) {
+        same += dc[k].holds == df[k].holds && dc[k].holds == dl[k].holds && dc[k].margin == df[k].margin && dc[k].row == df[k].row;
+        in += dc[k].holds;
+        dmargin = std::max(dmargin, std::abs(dc[k].margin - dl[k].margin));
+      }
+      fmt::print("{}: Z near its boundary: rows built in {:.3f} s ({} rows, {} cells); {} points, {} inside; per point with the "
+                 "margin: cells {:.2e} s (scanning {:.1f} % of the rows), all rows {:.2e} s, LP {:.2e} s; {} of {} agree "
+                 "(verdicts of all three, margin and row of both scans); rows' margin − LP's: at most {:.1e}\n",
+                 o.model.key, build, cells.rows(), cells.cells(), points, in, tc / points,
+                 100.0 * static_cast<double>(scanned) / static_cast<double>(points) / static_cast<double>(cells.rows()), tf / points,
+                 tl / points, same, points, dmargin);
+    }
     for (int which = 0; which < 2; ++which) {
       const Polytope* P = which == 0 ? nullptr : &s.K_bar.back();
       QVector l = lo, h = hi;

@@ -2,7 +2,9 @@
 // one interface over the two engines, chosen per set when it is built.
 //
 //   rows (geometry/zonotope_rows.h)  every candidate facet normal, 2·C(|D|, n−1) of them, each
-//                                    row filtered in double; a point costs one pass over the rows,
+//                                    row filtered in double; a point scans the rows of the cells
+//                                    of normal directions whose proven bound can reach its
+//                                    margin (every row below ZonotopeSumRows::kCellRows rows),
 //                                    and the margin is exact when asked for;
 //   LP   (geometry/zonotope_lp.h)    a ray shot by a double simplex, then an exact proof (a
 //                                    representation or a separating normal), the exact simplex when
@@ -10,14 +12,16 @@
 //                                    the facet count.
 //
 // The rows are taken when they number at most kMaxRows and the facet limit (--max-facets);
-// otherwise the LP. A row costs about 7 ns per point; an LP decision costs 12 µs – 7 ms without
-// the margin and 60 µs – 18 ms with it on the shipped examples, growing with the generators and
-// vertices (`bench_membership`, docs/sets.md). With the margin, the two cost about the same
-// between 10 000 and 40 000 rows. Both verdicts are exact, and both margins are, inside the set, the
-// ℓ1 distance to its boundary (the rows' filter estimate, or the LP's 2n ray shots in double).
+// otherwise the LP. The rows take about 0.1–0.2 s to build for 100 000–180 000 rows (three_state's
+// Z and K_H) and then 10–50 µs per point with the margin, where the LP takes 0.2–0.8 ms
+// (`bench_membership`, docs/sets.md). Both verdicts are exact, and both margins are, inside the
+// set, estimates of the ℓ1 distance to its boundary (the rows' filter value of the nearest row,
+// or the LP's 2n ray shots in double); outside, the rows give the largest normalised violation
+// of a row, the LP that of its separating normal.
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -34,7 +38,7 @@ class ZonotopeMembership {
  public:
   enum class Method { kRows, kLp };
   /// Above this many candidate rows the LP is used (see docs/sets.md for the measurements).
-  static constexpr std::int64_t kMaxRows = 20000;
+  static constexpr std::int64_t kMaxRows = 250000;
 
   /// Membership in Z; `force` picks the engine (tests, benchmarks), otherwise the rule above.
   explicit ZonotopeMembership(const Zonotope& Z, std::optional<Method> force = std::nullopt);
@@ -53,8 +57,10 @@ class ZonotopeMembership {
   };
   /// y ∈ set for y exactly exact_y() and approximately ỹ, |y − ỹ| <= r componentwise (r empty:
   /// ỹ is y). want_margin asks for the margin estimate, exact_margin (rows only) for the exact one.
+  /// margin_cutoff (rows only, ZonotopeSumRows::decide): the estimate is needed only below it; at
+  /// or above it `margin` is some row's value, also at or above it.
   Decision decide(const Eigen::VectorXd& y, const Eigen::VectorXd& r, const std::function<QVector()>& exact_y,
-                  bool want_margin, bool exact_margin = false) const;
+                  bool want_margin, bool exact_margin = false, double margin_cutoff = INFINITY) const;
   /// Whether y ∈ set lies on its boundary (exact; false outside).
   bool on_boundary(const Eigen::VectorXd& y, const Eigen::VectorXd& r, const std::function<QVector()>& exact_y) const;
 

@@ -10,15 +10,31 @@
 // taken with both signs, include every facet normal; each gives the valid inequality
 //     aᵀx <= h(a) = h_P(a) + cᵀa + Σ_i |g_iᵀa|
 // (the support function of the sum), and their intersection is exactly P ⊕ Z. Rows that are
-// not facets are redundant, never wrong. The normals are computed exactly, as integer cofactors
-// of the directions scaled to integers, and kept as the subset S.
+// not facets are redundant, never wrong. The exact normals are the integer cofactors of the
+// directions scaled to integers, kept as the subset S and computed when a row needs them.
 //
-// The filter. The constructor evaluates each row once in double together with a proven bound
-// on its rounding error (the normal is rounded once, the generators once, every product and sum
-// once: a γ_k bound of Higham, §3.1, with a factor 2 to spare). A point test computes
-// h̃ − ãᵀỹ for every row in double; a row whose value clears its bound is decided by it, and
-// only the rows it cannot decide are evaluated exactly (the exact normal from S, the exact
-// support, the exact point). The verdict is therefore exact: never decided by a tolerance.
+// The filter. Each row is evaluated once in double together with a proven bound on its
+// rounding error; a point test computes h̃ − ãᵀỹ for a row in double, a row whose value clears
+// its bound is decided by it, and only the rows it cannot decide are evaluated exactly (the
+// exact normal from S, the exact support, the exact point). The verdict is therefore exact:
+// never decided by a tolerance. The double normal ã of a row is either the exact normal
+// rounded (2u relative per entry) or, for n = 3, the cross product of the two directions in
+// double with a proven absolute bound δ on its error (no integer arithmetic; taken only when
+// δ <= 2⁻⁴⁰ ‖ã‖∞, otherwise, for nearly parallel pairs, the exact product is rounded). The
+// bounds of h̃ and of ãᵀỹ carry δ (docs/sets.md, "The rows of a large zonotope").
+//
+// The cells. Above kCellRows rows the rows are also grouped by the direction of their normal
+// (a cube map of the sphere of directions: the largest entry of ã/‖ã‖∞ and the bins of the
+// others). A cell C keeps a direction d, a point p (Z's, or the sum's, support point in
+// direction d), ρ >= ‖v_i − d‖₁ over its normalised normals v_i, and κ <= min over its rows
+// of η_i − (v_i − d)ᵀp minus the row's rounding terms (η_i = h̃_i / ‖ã_i‖∞). Then for every row
+// of C and every point y
+//     (h(a_i) − a_iᵀy) / ‖a_i‖∞  >=  κ − dᵀy − ρ ‖y − p‖∞ − (small rounding terms),
+// because η_i − v_iᵀy = η_i − (v_i − d)ᵀp − dᵀy − (v_i − d)ᵀ(y − p). A point test evaluates this
+// bound for every cell and scans only the rows of the cells whose bound does not exceed
+// max(0, the smallest row value found so far): the rows of a skipped cell are satisfied
+// exactly and none of them attains the margin, so the verdict, the margin and its row are
+// those of the full scan (tests/test_zonotope_facet_membership.cpp compares the two).
 //
 // Margins are normalised by the normal's ∞-norm: m(y) = min_rows (h(a) − aᵀy) / ‖a‖∞, the
 // smallest distance to a row measured along its normal in the dual norm (the same value for
@@ -26,11 +42,12 @@
 // whose filtered interval can reach the smallest upper bound (so the minimiser is among them).
 //
 // Cost: 2·C(|D|, n−1) rows, checked against --max-facets before anything is built (LimitError).
-// For the 3-state example's RMPC model Z has 333 generators (110 556 rows for Z, about 170 000
-// for K_H); a point test is then one pass over the rows in double (about 1 ms there).
+// For the 3-state example's RMPC model Z has 333 generators (110 556 rows for Z, about 180 000
+// for K_H); built in about 0.1 s, a point test then scans a few per cent of the rows.
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -62,6 +79,13 @@ class ZonotopeSumRows {
 
   Eigen::Index dim() const { return n_; }
   std::int64_t rows() const { return static_cast<std::int64_t>(h_.size()); }
+  /// From this many rows on, the cell index is built.
+  static constexpr std::int64_t kCellRows = 4096;
+  /// The number of cells (0: every point test scans every row).
+  std::int64_t cells() const;
+  /// The same rows without the cell index: every point test scans every row (for the tests and
+  /// benchmarks that compare the two scans).
+  ZonotopeSumRows without_cells() const;
 
   struct Decision {
     bool holds = false;
@@ -70,15 +94,20 @@ class ZonotopeSumRows {
     std::optional<Rational> exact_margin;
     std::int64_t row = -1;         ///< the row attaining `margin`
     std::int64_t exact_rows = 0;   ///< rows the filter could not decide (evaluated exactly)
+    std::int64_t rows_scanned = 0; ///< rows evaluated in double (all of them without cells)
   };
 
   /// y ∈ set for a point known as ỹ with |y − ỹ| <= r componentwise (r empty: ỹ is y), the
   /// exact y given by `exact_y` (called only when some row needs it). With `exact_margin` the
   /// exact margin is computed too. A non-finite ỹ is outside (the set is bounded).
+  /// `margin_cutoff`: the margin estimate is wanted only below this value (a caller that keeps
+  /// the smallest margin seen so far); when the margin is at least the cutoff, `margin` is the
+  /// value of some row, >= the cutoff, and `row` that row. The verdict is never affected;
+  /// ignored with exact_margin.
   Decision decide(const Eigen::VectorXd& y, const Eigen::VectorXd& r, const std::function<QVector()>& exact_y,
-                  bool exact_margin) const;
+                  bool exact_margin, double margin_cutoff = INFINITY) const;
   /// The same for an exact point.
-  Decision decide(const QVector& y, bool exact_margin) const;
+  Decision decide(const QVector& y, bool exact_margin, double margin_cutoff = INFINITY) const;
 
   /// The exact normalised margin (h(a) − aᵀy) / ‖a‖∞ of row `row` at y.
   Rational row_margin(std::int64_t row, const QVector& y) const;
@@ -88,6 +117,9 @@ class ZonotopeSumRows {
   // facet limit, which throws LimitError instead).
   bool build(const Polytope* P, const Zonotope& Z, std::int64_t max_rows = -1);
   std::vector<mpz_class> exact_normal(std::int64_t row) const;
+  // The cell index over the built rows (see the header comment and the .cpp).
+  void build_cells(const Eigen::MatrixXd& Gd, const Eigen::VectorXd& cd, const Eigen::MatrixXd& Vd);
+  struct Cells;
   // The exact data of one row: the normal a (integers), h(a) and ‖a‖∞.
   struct ExactRow {
     std::vector<mpz_class> a;
@@ -116,10 +148,11 @@ class ZonotopeSumRows {
   std::vector<std::int32_t> subset_;  // rows × (n−1)
   std::vector<std::int8_t> sign_;
   Eigen::MatrixXd A_;      // rows × n: the normal, rounded and scaled by a power of 2 per row
-  Eigen::MatrixXd absA_;   // |A_|
   Eigen::VectorXd h_;      // h(a), rounded, same scale
   Eigen::VectorXd eh_;     // proven bound on |h(a)·2^−e − h_|
   Eigen::VectorXd norm_;   // ‖A_ row‖∞
+  Eigen::VectorXd dA_;     // per row: δ, the absolute bound on ã's error from the double cross product (0: rounded exact)
+  std::shared_ptr<const Cells> cells_;  // immutable; shared by copies
 };
 
 }  // namespace tubecert
