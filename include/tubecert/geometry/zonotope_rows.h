@@ -21,20 +21,20 @@
 // rounded (2u relative per entry) or, for n = 3, the cross product of the two directions in
 // double with a proven absolute bound δ on its error (no integer arithmetic; taken only when
 // δ <= 2⁻⁴⁰ ‖ã‖∞, otherwise, for nearly parallel pairs, the exact product is rounded). The
-// bounds of h̃ and of ãᵀỹ carry δ (docs/sets.md, "The rows of a large zonotope").
+// bounds of h̃ and of ãᵀỹ carry δ (the derivations are in zonotope_rows.cpp).
 //
-// The cells. Above kCellRows rows the rows are also grouped by the direction of their normal
-// (a cube map of the sphere of directions: the largest entry of ã/‖ã‖∞ and the bins of the
-// others). A cell C keeps a direction d, a point p (Z's, or the sum's, support point in
-// direction d), ρ >= ‖v_i − d‖₁ over its normalised normals v_i, and κ <= min over its rows
-// of η_i − (v_i − d)ᵀp minus the row's rounding terms (η_i = h̃_i / ‖ã_i‖∞). Then for every row
-// of C and every point y
+// The cells. From kCellRows rows on, the rows are also kept in a k-d tree over the directions
+// of their normals (first by the entry of ‖ã‖∞ and its sign, then halved at the median of the
+// coordinate of largest spread, down to leaves of at most 32 rows). A node C keeps a direction
+// d, a point p (Z's, or the sum's, support point in direction d), ρ >= ‖v_i − d‖₁ over its
+// normalised normals v_i, and κ <= min over its rows of η_i − (v_i − d)ᵀp minus the row's
+// rounding terms (η_i = h̃_i / ‖ã_i‖∞). Then for every row of C and every point y
 //     (h(a_i) − a_iᵀy) / ‖a_i‖∞  >=  κ − dᵀy − ρ ‖y − p‖∞ − (small rounding terms),
-// because η_i − v_iᵀy = η_i − (v_i − d)ᵀp − dᵀy − (v_i − d)ᵀ(y − p). A point test evaluates this
-// bound for every cell and scans only the rows of the cells whose bound does not exceed
-// max(0, the smallest row value found so far): the rows of a skipped cell are satisfied
-// exactly and none of them attains the margin, so the verdict, the margin and its row are
-// those of the full scan (tests/test_zonotope_facet_membership.cpp compares the two).
+// because η_i − v_iᵀy = η_i − (v_i − d)ᵀp − dᵀy − (v_i − d)ᵀ(y − p). A point test walks the tree
+// and skips every subtree whose bound exceeds max(0, the smallest upper end of a row value
+// found so far): the rows of a skipped subtree are satisfied exactly and none of them attains
+// the margin, so the verdict, the margin and its row are those of the full scan
+// (tests/test_zonotope_facet_membership.cpp compares the two).
 //
 // Margins are normalised by the normal's ∞-norm: m(y) = min_rows (h(a) − aᵀy) / ‖a‖∞, the
 // smallest distance to a row measured along its normal in the dual norm (the same value for
@@ -81,7 +81,7 @@ class ZonotopeSumRows {
   std::int64_t rows() const { return static_cast<std::int64_t>(h_.size()); }
   /// From this many rows on, the cell index is built.
   static constexpr std::int64_t kCellRows = 4096;
-  /// The number of cells (0: every point test scans every row).
+  /// The number of leaves of the tree (0: every point test scans every row).
   std::int64_t cells() const;
   /// The same rows without the cell index: every point test scans every row (for the tests and
   /// benchmarks that compare the two scans).
