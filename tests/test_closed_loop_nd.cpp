@@ -1,7 +1,7 @@
 // Closed-loop runs in three to six dimensions with Z kept as a zonotope (examples/three_state,
 // double_integrator4, six_state): the RMPC QPs take Z in generator form, the trajectory
 // certificates decide x ∈ Z exactly by Z's candidate-normal rows (double_integrator4: 112 and
-// 440 rows) or by LP (three_state: 110 556 rows would be needed, six_state: 27 983 088).
+// 440 rows, three_state: 110 556) or by LP (six_state: 27 983 088 rows would be needed).
 // Runs from K̄_H must be feasible with every certificate holding (recursive feasibility,
 // docs/method.md §3), and a tube that is too small must be caught by either engine.
 #include <boost/test/unit_test.hpp>
@@ -42,7 +42,7 @@ struct Case {
   const char* name;
   ZonotopeMembership::Method method;
 };
-const Case kCases[] = {{"three_state", ZonotopeMembership::Method::kLp},
+const Case kCases[] = {{"three_state", ZonotopeMembership::Method::kRows},
                        {"double_integrator4", ZonotopeMembership::Method::kRows},
                        {"six_state", ZonotopeMembership::Method::kLp}};
 
