@@ -156,6 +156,167 @@ std::int64_t ZonotopeSumRows::candidate_rows(std::int64_t directions, Eigen::Ind
   return subsets > std::numeric_limits<std::int64_t>::max() / 2 ? std::numeric_limits<std::int64_t>::max() : 2 * subsets;
 }
 
+namespace {
+
+// The candidate normals of build(), one per independent (n − 1)-subset of the directions `dir`,
+// each giving the rows +a and −a (rows 2t and 2t + 1; its indices appended twice to `subset`,
+// the signs to `sign`). For n = 3 the pair's cross product is first formed in double from the directions
+// rounded to doubles (x, y below, each scaled by a power of two, largest entry in [0.5, 1)):
+// entry k is x_i y_j − x_j y_i. Each rounded direction entry is within 2u of the exact scaled
+// one (relative, truncation) or below the floor, so each product is within (4u + 4u²) of the
+// exact product plus 2 floors, the products and the difference round once more (u each): the
+// entry is within 6.1u (|x_i y_j| + |x_j y_i|) + 4 floor of entry k of the exact cross product
+// of the exactly scaled directions (a positive multiple of the integer normal). The bound δ
+// below takes 8u and 8 floors. The double normal is kept when δ <= 2⁻⁴⁰ ‖ã‖∞ (then ã is
+// certainly non-zero); otherwise (nearly parallel or parallel directions) the exact integer
+// product decides: zero (no row) or its rounding (δ = 0).
+struct PairNormals {
+  std::vector<double> normals;  // pairs × n, row-major
+  std::vector<double> delta;    // δ per pair
+};
+
+PairNormals candidate_normals(const std::vector<std::vector<mpz_class>>& dir, Eigen::Index n,
+                              std::vector<std::int32_t>& subset, std::vector<std::int8_t>& sign) {
+  PairNormals out;
+  std::vector<double>& pair_normals = out.normals;
+  std::vector<double>& pair_delta = out.delta;
+  const std::int64_t nd = static_cast<std::int64_t>(dir.size());
+  std::vector<double> dird;          // n = 3: the directions as scaled doubles, nd × 3
+  if (n == 3) {
+    dird.resize(static_cast<std::size_t>(nd * 3));
+    for (std::int64_t j = 0; j < nd; ++j) {
+      const Eigen::VectorXd v = scaled_double(dir[static_cast<std::size_t>(j)]);
+      for (int k = 0; k < 3; ++k) dird[static_cast<std::size_t>(j * 3 + k)] = v(k);
+    }
+  }
+  auto push_pair = [&](const std::vector<std::int32_t>& idx, const double* a, double delta) {
+    for (int s : {1, -1}) {
+      subset.insert(subset.end(), idx.begin(), idx.end());
+      sign.push_back(static_cast<std::int8_t>(s));
+    }
+    pair_normals.insert(pair_normals.end(), a, a + n);
+    pair_delta.push_back(delta);
+  };
+  std::vector<std::int32_t> idx(static_cast<std::size_t>(n - 1));
+  for (Eigen::Index i = 0; i < n - 1; ++i) idx[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(i);
+  std::vector<const std::vector<mpz_class>*> cols(static_cast<std::size_t>(n - 1));
+  std::int64_t visited = 0;
+  for (;;) {
+    if ((++visited & 4095) == 0) check_time_limit("the candidate normals of a zonotope sum");
+    bool done = false;
+    if (n == 3) {
+      const double* x = &dird[static_cast<std::size_t>(idx[0]) * 3];
+      const double* y = &dird[static_cast<std::size_t>(idx[1]) * 3];
+      double a[3], amax = 0, emax = 0;
+      for (int k = 0; k < 3; ++k) {
+        const int i = (k + 1) % 3, j = (k + 2) % 3;
+        const double p = x[i] * y[j], q = x[j] * y[i];
+        a[k] = p - q;
+        amax = std::max(amax, std::abs(a[k]));
+        emax = std::max(emax, std::abs(p) + std::abs(q));
+      }
+      const double delta = 8 * kUnitRoundoff * emax + 8 * kUnderflowFloor;
+      if (amax > 0 && delta <= 0x1p-40 * amax) {
+        // Scaled by a power of two to a largest entry in [0.5, 1): exact (the entries are
+        // far above the underflow range, δ >= 8 floors covers any bit lost there anyway).
+        int e = 0;
+        std::frexp(amax, &e);
+        for (double& v : a) v = std::ldexp(v, -e);
+        push_pair(idx, a, std::ldexp(delta, -e) + kUnderflowFloor);
+        done = true;
+      }
+    }
+    if (!done) {
+      for (std::size_t j = 0; j < idx.size(); ++j) cols[j] = &dir[static_cast<std::size_t>(idx[j])];
+      const std::vector<mpz_class> a = cross(cols, n);
+      if (std::any_of(a.begin(), a.end(), [](const mpz_class& x) { return sgn(x) != 0; })) {
+        const Eigen::VectorXd ad = scaled_double(a);
+        push_pair(idx, ad.data(), 0.0);
+      }
+    }
+    Eigen::Index i = n - 2;
+    while (i >= 0 && idx[static_cast<std::size_t>(i)] == nd - (n - 1) + i) --i;
+    if (i < 0) break;
+    ++idx[static_cast<std::size_t>(i)];
+    for (Eigen::Index j = i + 1; j < n - 1; ++j) idx[static_cast<std::size_t>(j)] = idx[static_cast<std::size_t>(j - 1)] + 1;
+  }
+  return out;
+}
+
+// The supports of build(): row r of A (rows 2t, 2t + 1 = ±normal t of `pn`) gets h(r), the
+// support of the sum in that direction in double, and eh(r), a bound on its error.
+// h(a) in double with its bound: the terms |g_iᵀa|, cᵀa and max_j v_jᵀa, each a dot product
+// of n rounded factors (2u each) with n roundings, then g + 2 more sums:
+//   |h(a)·2^−e − h̃| <= 2 γ_{g+n+8} (Σ_i |g̃_i|ᵀ|ã| + |c̃|ᵀ|ã| + max_j |ṽ_j|ᵀ|ã|) + (g+n+8)·floor.
+// The bracket S is evaluated as |ã|ᵀ(Σ_i |g̃_i|) + ...: in real arithmetic the same sum, and its
+// own rounding (γ_{g+n+2} relative) is covered by the factor 1 + γ_{g+n+8}. A double normal
+// within δ of the exact one (entrywise) moves h by at most δ (Σ_i ‖g_i‖₁ + ‖c‖₁ + max_j ‖v_j‖₁)
+// for the exact g_i, c, v_j: Hs below bounds that bracket (each double within u of the exact
+// entry, the sums rounded: the factor (1 + 2u)(1 + 2γ)), and δ·Hs is added, rounded up by 4u.
+// Σ_i |g_iᵀa| and S do not depend on the sign of a: they are computed once per pair, by plain
+// loops over blocks of pairs (Eigen's matrix product with an inner dimension of n = 3 spent
+// most of its time starting OpenMP threads).
+void support_bounds(const PairNormals& pn, Eigen::Index n, const Eigen::MatrixXd& Gd, const Eigen::VectorXd& cd,
+                    const Eigen::MatrixXd& Vd, Eigen::VectorXd& h, Eigen::VectorXd& eh) {
+  const Eigen::VectorXd absGsum = Gd.cwiseAbs().rowwise().sum();
+  const Eigen::VectorXd absc = cd.cwiseAbs();
+  const Eigen::MatrixXd absV = Vd.cwiseAbs();
+  const double g = static_cast<double>(Gd.cols() + n + 8);
+  const Eigen::Index ng = Gd.cols(), nv = Vd.rows();
+  const double Hs = (absGsum.sum() + absc.sum() + (nv > 0 ? absV.rowwise().sum().maxCoeff() : 0.0)) * (1 + 2 * kUnitRoundoff) *
+                    (1 + 2 * gamma(static_cast<double>((ng + nv + 2) * n)));
+  const Eigen::Index pairs = static_cast<Eigen::Index>(pn.delta.size());
+  h.resize(2 * pairs);
+  eh.resize(2 * pairs);
+  const Eigen::Index block = 256;
+  std::vector<double> zsum(static_cast<std::size_t>(block));
+  for (Eigen::Index t0 = 0; t0 < pairs; t0 += block) {
+    if ((t0 & 4095) == 0) check_time_limit("the rows of a zonotope sum");
+    const Eigen::Index m = std::min(block, pairs - t0);
+    const double* an = pn.normals.data() + t0 * n;
+    std::fill(zsum.begin(), zsum.begin() + m, 0.0);
+    for (Eigen::Index i = 0; i < ng; ++i) {
+      const double* gi = Gd.col(i).data();
+      for (Eigen::Index t = 0; t < m; ++t) {
+        double s = 0;
+        for (Eigen::Index k = 0; k < n; ++k) s += an[t * n + k] * gi[k];
+        zsum[static_cast<std::size_t>(t)] += std::abs(s);
+      }
+    }
+    for (Eigen::Index t = 0; t < m; ++t) {
+      const double* a = an + t * n;
+      double ca = 0, S = 0, Sc = 0;
+      for (Eigen::Index k = 0; k < n; ++k) {
+        ca += a[k] * cd(k);
+        S += std::abs(a[k]) * absGsum(k);
+        Sc += std::abs(a[k]) * absc(k);
+      }
+      S += Sc;
+      double vplus = 0, vminus = 0, vS = 0;
+      for (Eigen::Index j = 0; j < nv; ++j) {
+        double va = 0, vs = 0;
+        for (Eigen::Index k = 0; k < n; ++k) {
+          va += a[k] * Vd(j, k);
+          vs += std::abs(a[k]) * absV(j, k);
+        }
+        vplus = j == 0 ? va : std::max(vplus, va);
+        vminus = j == 0 ? -va : std::max(vminus, -va);
+        vS = j == 0 ? vs : std::max(vS, vs);
+      }
+      S += vS;
+      const Eigen::Index r = 2 * (t0 + t);
+      const double z = zsum[static_cast<std::size_t>(t)];
+      h(r) = (z + ca) + vplus;
+      h(r + 1) = (z - ca) + vminus;
+      const double dh = pn.delta[static_cast<std::size_t>(t0 + t)] * Hs * (1 + 4 * kUnitRoundoff);
+      const double e0 = (2 * gamma(g)) * S * (1 + gamma(g));
+      eh(r) = eh(r + 1) = (dh > 0 ? (e0 + dh) * (1 + 2 * kUnitRoundoff) : e0) + g * kUnderflowFloor;
+    }
+  }
+}
+
+}  // namespace
+
 bool ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z, std::int64_t max_rows) {
   // Zero and parallel generators are kept: they give zero normals (skipped) or repeated rows.
   n_ = Z.dim();
@@ -194,158 +355,23 @@ bool ZonotopeSumRows::build(const Polytope* P, const Zonotope& Z, std::int64_t m
   check_facet_bound(bound, fmt::format("the rows of {}a zonotope with {} generators in R^{} (2·C({}, {}) candidate normals)",
                                        P ? "a polytope plus " : "", G_.cols(), n_, nd, n_ - 1));
 
-  // The normals, one per independent subset, each giving the rows +a and −a (rows 2t and
-  // 2t + 1). For n = 3 the pair's cross product is first formed in double from the directions
-  // rounded to doubles (x, y below, each scaled by a power of two, largest entry in [0.5, 1)):
-  // entry k is x_i y_j − x_j y_i. Each rounded direction entry is within 2u of the exact scaled
-  // one (relative, truncation) or below the floor, so each product is within (4u + 4u²) of the
-  // exact product plus 2 floors, the products and the difference round once more (u each): the
-  // entry is within 6.1u (|x_i y_j| + |x_j y_i|) + 4 floor of entry k of the exact cross product
-  // of the exactly scaled directions (a positive multiple of the integer normal). The bound δ
-  // below takes 8u and 8 floors. The double normal is kept when δ <= 2⁻⁴⁰ ‖ã‖∞ (then ã is
-  // certainly non-zero); otherwise (nearly parallel or parallel directions) the exact integer
-  // product decides: zero (no row) or its rounding (δ = 0).
-  std::vector<double> pair_normals;  // pairs × n, row-major
-  std::vector<double> pair_delta;    // δ per pair
-  std::vector<double> dird;          // n = 3: the directions as scaled doubles, nd × 3
-  if (n_ == 3) {
-    dird.resize(static_cast<std::size_t>(nd * 3));
-    for (std::int64_t j = 0; j < nd; ++j) {
-      const Eigen::VectorXd v = scaled_double(dir_[static_cast<std::size_t>(j)]);
-      for (int k = 0; k < 3; ++k) dird[static_cast<std::size_t>(j * 3 + k)] = v(k);
-    }
-  }
-  auto push_pair = [&](const std::vector<std::int32_t>& idx, const double* a, double delta) {
-    for (int s : {1, -1}) {
-      subset_.insert(subset_.end(), idx.begin(), idx.end());
-      sign_.push_back(static_cast<std::int8_t>(s));
-    }
-    pair_normals.insert(pair_normals.end(), a, a + n_);
-    pair_delta.push_back(delta);
-  };
-  std::vector<std::int32_t> idx(static_cast<std::size_t>(n_ - 1));
-  for (Eigen::Index i = 0; i < n_ - 1; ++i) idx[static_cast<std::size_t>(i)] = static_cast<std::int32_t>(i);
-  std::vector<const std::vector<mpz_class>*> cols(static_cast<std::size_t>(n_ - 1));
-  std::int64_t visited = 0;
-  for (;;) {
-    if ((++visited & 4095) == 0) check_time_limit("the candidate normals of a zonotope sum");
-    bool done = false;
-    if (n_ == 3) {
-      const double* x = &dird[static_cast<std::size_t>(idx[0]) * 3];
-      const double* y = &dird[static_cast<std::size_t>(idx[1]) * 3];
-      double a[3], amax = 0, emax = 0;
-      for (int k = 0; k < 3; ++k) {
-        const int i = (k + 1) % 3, j = (k + 2) % 3;
-        const double p = x[i] * y[j], q = x[j] * y[i];
-        a[k] = p - q;
-        amax = std::max(amax, std::abs(a[k]));
-        emax = std::max(emax, std::abs(p) + std::abs(q));
-      }
-      const double delta = 8 * kUnitRoundoff * emax + 8 * kUnderflowFloor;
-      if (amax > 0 && delta <= 0x1p-40 * amax) {
-        // Scaled by a power of two to a largest entry in [0.5, 1): exact (the entries are
-        // far above the underflow range, δ >= 8 floors covers any bit lost there anyway).
-        int e = 0;
-        std::frexp(amax, &e);
-        for (double& v : a) v = std::ldexp(v, -e);
-        push_pair(idx, a, std::ldexp(delta, -e) + kUnderflowFloor);
-        done = true;
-      }
-    }
-    if (!done) {
-      for (std::size_t j = 0; j < idx.size(); ++j) cols[j] = &dir_[static_cast<std::size_t>(idx[j])];
-      const std::vector<mpz_class> a = cross(cols, n_);
-      if (std::any_of(a.begin(), a.end(), [](const mpz_class& x) { return sgn(x) != 0; })) {
-        const Eigen::VectorXd ad = scaled_double(a);
-        push_pair(idx, ad.data(), 0.0);
-      }
-    }
-    Eigen::Index i = n_ - 2;
-    while (i >= 0 && idx[static_cast<std::size_t>(i)] == nd - (n_ - 1) + i) --i;
-    if (i < 0) break;
-    ++idx[static_cast<std::size_t>(i)];
-    for (Eigen::Index j = i + 1; j < n_ - 1; ++j) idx[static_cast<std::size_t>(j)] = idx[static_cast<std::size_t>(j - 1)] + 1;
-  }
-  const Eigen::Index pairs = static_cast<Eigen::Index>(pair_delta.size());
+  const PairNormals pn = candidate_normals(dir_, n_, subset_, sign_);
+  const Eigen::Index pairs = static_cast<Eigen::Index>(pn.delta.size());
   const Eigen::Index R = 2 * pairs;
   A_.resize(R, n_);
   dA_.resize(R);
   for (Eigen::Index t = 0; t < pairs; ++t) {
     for (Eigen::Index k = 0; k < n_; ++k) {
-      A_(2 * t, k) = pair_normals[static_cast<std::size_t>(t * n_ + k)];
-      A_(2 * t + 1, k) = -pair_normals[static_cast<std::size_t>(t * n_ + k)];
+      A_(2 * t, k) = pn.normals[static_cast<std::size_t>(t * n_ + k)];
+      A_(2 * t + 1, k) = -pn.normals[static_cast<std::size_t>(t * n_ + k)];
     }
-    dA_(2 * t) = dA_(2 * t + 1) = pair_delta[static_cast<std::size_t>(t)];
+    dA_(2 * t) = dA_(2 * t + 1) = pn.delta[static_cast<std::size_t>(t)];
   }
   norm_ = A_.cwiseAbs().rowwise().maxCoeff();
 
-  // h(a) in double with its bound: the terms |g_iᵀa|, cᵀa and max_j v_jᵀa, each a dot product
-  // of n rounded factors (2u each) with n roundings, then g + 2 more sums:
-  //   |h(a)·2^−e − h̃| <= 2 γ_{g+n+8} (Σ_i |g̃_i|ᵀ|ã| + |c̃|ᵀ|ã| + max_j |ṽ_j|ᵀ|ã|) + (g+n+8)·floor.
-  // The bracket S is evaluated as |ã|ᵀ(Σ_i |g̃_i|) + ...: in real arithmetic the same sum, and its
-  // own rounding (γ_{g+n+2} relative) is covered by the factor 1 + γ_{g+n+8}. A double normal
-  // within δ of the exact one (entrywise) moves h by at most δ (Σ_i ‖g_i‖₁ + ‖c‖₁ + max_j ‖v_j‖₁)
-  // for the exact g_i, c, v_j: Hs below bounds that bracket (each double within u of the exact
-  // entry, the sums rounded: the factor (1 + 2u)(1 + 2γ)), and δ·Hs is added, rounded up by 4u.
-  // Σ_i |g_iᵀa| and S do not depend on the sign of a: they are computed once per pair, by plain
-  // loops over blocks of pairs (Eigen's matrix product with an inner dimension of n = 3 spent
-  // most of its time starting OpenMP threads).
   const Eigen::MatrixXd Gd = to_double(G_), Vd = to_double(V_);
   const Eigen::VectorXd cd = to_double(c_);
-  const Eigen::VectorXd absGsum = Gd.cwiseAbs().rowwise().sum();
-  const Eigen::VectorXd absc = cd.cwiseAbs();
-  const Eigen::MatrixXd absV = Vd.cwiseAbs();
-  const double g = static_cast<double>(G_.cols() + n_ + 8);
-  const Eigen::Index ng = Gd.cols(), nv = Vd.rows();
-  const double Hs = (absGsum.sum() + absc.sum() + (nv > 0 ? absV.rowwise().sum().maxCoeff() : 0.0)) * (1 + 2 * kUnitRoundoff) *
-                    (1 + 2 * gamma(static_cast<double>((ng + nv + 2) * n_)));
-  h_.resize(R);
-  eh_.resize(R);
-  const Eigen::Index block = 256;
-  std::vector<double> zsum(static_cast<std::size_t>(block));
-  for (Eigen::Index t0 = 0; t0 < pairs; t0 += block) {
-    if ((t0 & 4095) == 0) check_time_limit("the rows of a zonotope sum");
-    const Eigen::Index m = std::min(block, pairs - t0);
-    const double* an = pair_normals.data() + t0 * n_;
-    std::fill(zsum.begin(), zsum.begin() + m, 0.0);
-    for (Eigen::Index i = 0; i < ng; ++i) {
-      const double* gi = Gd.col(i).data();
-      for (Eigen::Index t = 0; t < m; ++t) {
-        double s = 0;
-        for (Eigen::Index k = 0; k < n_; ++k) s += an[t * n_ + k] * gi[k];
-        zsum[static_cast<std::size_t>(t)] += std::abs(s);
-      }
-    }
-    for (Eigen::Index t = 0; t < m; ++t) {
-      const double* a = an + t * n_;
-      double ca = 0, S = 0, Sc = 0;
-      for (Eigen::Index k = 0; k < n_; ++k) {
-        ca += a[k] * cd(k);
-        S += std::abs(a[k]) * absGsum(k);
-        Sc += std::abs(a[k]) * absc(k);
-      }
-      S += Sc;
-      double vplus = 0, vminus = 0, vS = 0;
-      for (Eigen::Index j = 0; j < nv; ++j) {
-        double va = 0, vs = 0;
-        for (Eigen::Index k = 0; k < n_; ++k) {
-          va += a[k] * Vd(j, k);
-          vs += std::abs(a[k]) * absV(j, k);
-        }
-        vplus = j == 0 ? va : std::max(vplus, va);
-        vminus = j == 0 ? -va : std::max(vminus, -va);
-        vS = j == 0 ? vs : std::max(vS, vs);
-      }
-      S += vS;
-      const Eigen::Index r = 2 * (t0 + t);
-      const double z = zsum[static_cast<std::size_t>(t)];
-      h_(r) = (z + ca) + vplus;
-      h_(r + 1) = (z - ca) + vminus;
-      const double dh = pair_delta[static_cast<std::size_t>(t0 + t)] * Hs * (1 + 4 * kUnitRoundoff);
-      const double e0 = (2 * gamma(g)) * S * (1 + gamma(g));
-      eh_(r) = eh_(r + 1) = (dh > 0 ? (e0 + dh) * (1 + 2 * kUnitRoundoff) : e0) + g * kUnderflowFloor;
-    }
-  }
+  support_bounds(pn, n_, Gd, cd, Vd, h_, eh_);
   if (R >= kCellRows) build_cells(Gd, cd, Vd);
   return true;
 }

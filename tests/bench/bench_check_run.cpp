@@ -65,7 +65,6 @@ int main(int argc, char** argv) {
   const io::RunLogFile f = io::parse_run_log(csv, "bench.csv", ro);
   const double parse_s = seconds_since(t0);
 
-  const bool l1 = *kind == control::ControllerKind::RmpcL1;
   sim::CheckRunOptions co;
   co.sets = &sets[control::model_of(*kind)].sets;
   co.k_m = p.k_m;
