@@ -170,6 +170,9 @@ namespace {
 // below takes 8u and 8 floors. The double normal is kept when δ <= 2⁻⁴⁰ ‖ã‖∞ (then ã is
 // certainly non-zero); otherwise (nearly parallel or parallel directions) the exact integer
 // product decides: zero (no row) or its rounding (δ = 0).
+// The double normal is kept when its error bound δ is at most this fraction of ‖ã‖∞.
+constexpr double kDoubleNormalRelTol = 0x1p-40;
+
 struct PairNormals {
   std::vector<double> normals;  // pairs × n, row-major
   std::vector<double> delta;    // δ per pair
@@ -216,7 +219,7 @@ PairNormals candidate_normals(const std::vector<std::vector<mpz_class>>& dir, Ei
         emax = std::max(emax, std::abs(p) + std::abs(q));
       }
       const double delta = 8 * kUnitRoundoff * emax + 8 * kUnderflowFloor;
-      if (amax > 0 && delta <= 0x1p-40 * amax) {
+      if (amax > 0 && delta <= kDoubleNormalRelTol * amax) {
         // Scaled by a power of two to a largest entry in [0.5, 1): exact (the entries are
         // far above the underflow range, δ >= 8 floors covers any bit lost there anyway).
         int e = 0;

@@ -15,6 +15,18 @@ namespace tubecert::mpc {
 namespace {
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 constexpr int kExtraCuts = 3;  // n >= 4: rows added per round after the one that cuts e off
+// Generators whose cross product (or cofactor normal) is below this fraction of the product of
+// their norms are taken as dependent: no row from them. Only a choice of candidates; every row
+// kept has its own support bound, so soundness does not rest on it.
+constexpr double kDependentRelTol = 1e-12;
+// A basis of the oracle whose LU has a reciprocal condition below this is refused: the search
+// restarts from a cold basis, and if that fails too the answer is Undecided (the λ form decides).
+constexpr double kMinRcond = 1e-12;
+// The oracle's optimality test on the dual multipliers: |μ| <= 1 + this (a tolerance of the
+// floating-point search only; "inside" is decided by the certified distance bound).
+constexpr double kMultiplierSlack = 1e-12;
+// TubeCutSolver::solve: at most this many rounds (QP solves) before IterationLimit.
+constexpr int kMaxRounds = 200;
 }
 
 std::shared_ptr<const ZonotopeFacets> ZonotopeFacets::of(const Eigen::MatrixXd& G) {
@@ -37,7 +49,7 @@ std::shared_ptr<const ZonotopeFacets> ZonotopeFacets::of(const Eigen::MatrixXd& 
       const Eigen::Vector3d gj = G.col(j);
       const Eigen::Vector3d a = gi.cross(gj);
       const double na = a.norm();
-      if (!(na > 1e-12 * gi.norm() * gj.norm()) || !(na > 0)) continue;  // parallel (or zero) generators
+      if (!(na > kDependentRelTol * gi.norm() * gj.norm()) || !(na > 0)) continue;  // parallel (or zero) generators
       normals.push_back(a / na);
     }
   }
@@ -98,7 +110,7 @@ double ZonotopeFacets::facet(std::span<const Eigen::Index> span, Eigen::VectorXd
   // Dependent generators: the cofactors vanish (up to rounding, relative to the generators).
   double scale = 1;
   for (Eigen::Index t = 0; t < n - 1; ++t) scale *= B.col(t).norm();
-  if (!(na > 1e-12 * scale) || !std::isfinite(na)) return -1;
+  if (!(na > kDependentRelTol * scale) || !std::isfinite(na)) return -1;
   normal /= na;
   return support_bound(normal);
 }
@@ -137,7 +149,7 @@ bool FacetSeparator::factor() {
   }
   lu_.compute(M_);
   const double rc = lu_.rcond();
-  return rc > 1e-12 && std::isfinite(rc);
+  return rc > kMinRcond && std::isfinite(rc);
 }
 
 // n − 1 generators that are, with e, as independent as a greedy choice makes them: Gram–Schmidt
@@ -211,7 +223,7 @@ bool FacetSeparator::optimise(int max_steps) {
     const double mu = rhs_(t);
     for (Eigen::Index i = 0; i < n_ - 1; ++i) lambda_(basis_[static_cast<std::size_t>(i)]) = rhs_(i);
     if (!std::isfinite(rho_) || !std::isfinite(mu)) return false;
-    if (std::abs(mu) <= 1 + 1e-12) return true;
+    if (std::abs(mu) <= 1 + kMultiplierSlack) return true;
     if (step >= max_steps) return false;
     const double sigma = mu > 0 ? 1 : -1;
     rhs_.setZero();
@@ -460,7 +472,6 @@ const QpResult& TubeCutSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& g,
   fill_offsets();
   warm_.assign(warm.begin(), warm.end());
   const double tol = options_.feasibility_tolerance;
-  const int max_rounds = 200;
   int iterations = 0;
   rounds_ = 0;
   last_violation_ = 0;
@@ -476,7 +487,7 @@ const QpResult& TubeCutSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& g,
       Eigen::Index id = 0;
       last_violation_ = most_violated_facet(e, id);
       if (last_violation_ <= tol) break;
-      if (in_pool_[static_cast<std::size_t>(id)] || rounds_ > max_rounds) {
+      if (in_pool_[static_cast<std::size_t>(id)] || rounds_ > kMaxRounds) {
         // A pooled row violated beyond the solver's tolerance (rounding of the offset only moves it
         // outwards), or too many rounds: not an answer.
         result_.status = in_pool_[static_cast<std::size_t>(id)] ? QpStatus::NumericalFailure : QpStatus::IterationLimit;
@@ -493,10 +504,10 @@ const QpResult& TubeCutSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& g,
       last_violation_ = s.violation;
       if (s.answer == FacetSeparator::Answer::Inside) break;
       const bool violated = s.answer == FacetSeparator::Answer::Violated;
-      if (!violated || rounds_ > max_rounds || !add_oracle_facet(s)) {
+      if (!violated || rounds_ > kMaxRounds || !add_oracle_facet(s)) {
         // The oracle could not decide, a pooled row violated beyond the solver's tolerance, or
         // too many rounds: not an answer.
-        result_.status = violated && rounds_ > max_rounds ? QpStatus::IterationLimit : QpStatus::NumericalFailure;
+        result_.status = violated && rounds_ > kMaxRounds ? QpStatus::IterationLimit : QpStatus::NumericalFailure;
         result_.detail = violated ? "Z's facet rows on demand: no convergence"
                                   : "Z's facet rows on demand: the facet oracle did not decide";
         return result_;
