@@ -10,6 +10,7 @@
 #include "test_polytope_util.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
+#include "tubecert/eval/checks.h"
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/io/problem_file.h"
 #include "tubecert/mpc/ipopt_qp.h"
@@ -263,4 +264,30 @@ BOOST_AUTO_TEST_CASE(an_infeasible_start_ends_the_run_with_a_verified_verdict) {
   // The start lies outside K_H: the exact fallback proves the tube QP itself infeasible.
   BOOST_TEST(r.violation->detail.find("(proven for the tube QP itself)") != std::string::npos, r.violation->detail);
   BOOST_TEST(!f.sets.rmpc.sets.K_H.contains(from_double(vec2(5, 2))));  // consistent with K_H
+}
+
+BOOST_AUTO_TEST_CASE(nothing_holds_by_default_and_an_unevaluated_run_certificate_says_so) {
+  // tubecert/verdict.h: a verdict that nobody evaluated does not hold.
+  BOOST_TEST(!Certificate{}.holds);
+  BOOST_TEST(!sim::RunCertificate{}.holds);
+  BOOST_TEST(!eval::CheckLine{}.holds);
+  std::vector<Certificate> two(2);
+  BOOST_TEST(all_hold(std::vector<Certificate>{}));
+  two[0].holds = true;
+  BOOST_TEST(!all_hold(two));
+  two[1].holds = true;
+  BOOST_TEST(all_hold(two));
+  // A run whose first QP is infeasible evaluates no tube claim (there is no plan): that
+  // certificate holds only vacuously, and says so by evaluations == 0; x(0) ∈ X was evaluated.
+  const Fixture& f = reference();
+  const control::ControllerSuite suite(f.d, f.sets);
+  const sim::ClosedLoopRun r = suite.run(ControllerKind::Rmpc, vec2(5, 2));
+  BOOST_REQUIRE(!r.feasible);
+  const sim::RunCertificate* claim = r.certificate(sim::RunCertificateId::TubeClaim);
+  BOOST_REQUIRE(claim != nullptr);
+  BOOST_TEST(claim->evaluations == 0);
+  BOOST_TEST(claim->holds);
+  const sim::RunCertificate* in_X = r.certificate(sim::RunCertificateId::XinX);
+  BOOST_REQUIRE(in_X != nullptr);
+  BOOST_TEST(in_X->evaluations >= 1);
 }

@@ -93,12 +93,6 @@ class TightRows {
 
 }  // namespace
 
-bool all_hold(const std::vector<Certificate>& certificates) {
-  for (const Certificate& c : certificates)
-    if (!c.holds) return false;
-  return true;
-}
-
 Certificate certify_subset(std::string name, const Polytope& inner, const Polytope& outer,
                            const std::string& outer_label) {
   if (inner.dim() != outer.dim())

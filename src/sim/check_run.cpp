@@ -10,11 +10,7 @@
 
 namespace tubecert::sim {
 
-bool CheckRunResult::all_certificates_hold() const {
-  for (const RunCertificate& c : certificates)
-    if (!c.holds) return false;
-  return true;
-}
+bool CheckRunResult::all_certificates_hold() const { return all_hold(certificates); }
 
 namespace {
 

@@ -10,11 +10,7 @@
 
 namespace tubecert::sim {
 
-bool ClosedLoopRun::all_certificates_hold() const {
-  for (const RunCertificate& c : certificates)
-    if (!c.holds) return false;
-  return true;
-}
+bool ClosedLoopRun::all_certificates_hold() const { return all_hold(certificates); }
 
 const RunCertificate* ClosedLoopRun::certificate(const std::string& name) const {
   for (const RunCertificate& c : certificates)

@@ -27,6 +27,7 @@ class CertificateLog {
   void declare(const char* name) {
     RunCertificate c;
     c.name = name;
+    c.holds = true;  // until a step fails (evaluations == 0: vacuous)
     certs_.push_back(std::move(c)), worst_.emplace_back(), steps_.emplace_back();
   }
   // Records one evaluation at step k; a failing step counts only when `premise` holds

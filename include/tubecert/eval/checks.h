@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tubecert/adaptive/bounds.h"
@@ -15,18 +16,22 @@
 #include "tubecert/eval/disturbance.h"
 #include "tubecert/eval/metrics.h"
 #include "tubecert/eval/sweep.h"
+#include "tubecert/verdict.h"
 
 namespace tubecert::eval {
 
-/// One verdict: what is checked (`name`, e.g. "sets rmpc_l1: A_K Z ⊕ W ⊆ Z"), whether it
-/// holds, and the margin, counts or place of failure (`detail`).
-struct CheckLine {
-  std::string name;
-  bool holds = true;
+/// One line of the verdict (a Verdict: tubecert/verdict.h): what is checked (`name`, e.g.
+/// "sets rmpc_l1: A_K Z ⊕ W ⊆ Z"), whether it holds, and the margin, counts or place of failure
+/// (`detail`).
+struct CheckLine : Verdict {
   /// A finding (a stronger estimator found an error outside W_ℓ1, a given W misses the (M21a)
   /// box): it fails the verdict only when strict.
   bool finding_only = false;
   std::string detail;
+
+  CheckLine() = default;
+  CheckLine(std::string name_, bool holds_, bool finding_only_, std::string detail_)
+      : Verdict{std::move(name_), holds_}, finding_only(finding_only_), detail(std::move(detail_)) {}
 };
 
 /// The pass rule of certify and reproduce: every line holds, or is a finding and !strict.

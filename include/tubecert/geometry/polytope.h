@@ -22,7 +22,7 @@ struct PolytopeAccess;  // internal (src/geometry)
 /// attaining h_inner(a_row). If inner is empty: holds = true, margin = 0, row = −1,
 /// witness empty.
 struct ContainmentMargin {
-  bool holds = true;
+  bool holds = false;
   Rational margin;
   Eigen::Index row = -1;
   QVector witness;

@@ -22,24 +22,27 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/rational.h"
 #include "tubecert/geometry/zonotope.h"
 #include "tubecert/invariance/mixed_rows.h"
+#include "tubecert/verdict.h"
 
 namespace tubecert {
 
-struct Certificate {
-  std::string name;   // what is claimed, e.g. "A_K Z ⊕ W ⊆ Z"
-  bool holds = false;
+/// A claim about sets (name, e.g. "A_K Z ⊕ W ⊆ Z", and holds: see tubecert/verdict.h) with its
+/// exact margin.
+struct Certificate : Verdict {
   Rational margin;    // worst slack (see file comment); >= 0 iff holds
   std::string where;  // where the worst slack occurs
-};
 
-/// True iff every certificate holds (true for an empty list).
-bool all_hold(const std::vector<Certificate>& certificates);
+  Certificate() = default;
+  Certificate(std::string name_, bool holds_, Rational margin_, std::string where_)
+      : Verdict{std::move(name_), holds_}, margin(std::move(margin_)), where(std::move(where_)) {}
+};
 
 /// One term M·P of a Minkowski sum; an empty M (0×0) means the identity.
 struct MappedPolytope {

@@ -58,6 +58,7 @@
 #include "tubecert/geometry/zonotope_membership.h"
 #include "tubecert/problem.h"
 #include "tubecert/sim/plant.h"
+#include "tubecert/verdict.h"
 
 namespace tubecert::sim {
 
@@ -194,10 +195,10 @@ constexpr const char* certificate_name(RunCertificateId id) noexcept {
   return "";
 }
 
-/// One certificate aggregated over the steps of a run.
-struct RunCertificate {
-  std::string name;
-  bool holds = true;
+/// One certificate (a Verdict: tubecert/verdict.h) aggregated over the steps of a run. It is
+/// declared holding and set false at the first step that fails; evaluations == 0 means no step
+/// evaluated it (it holds vacuously: the sweep's vacuity rule counts such runs).
+struct RunCertificate : Verdict {
   double margin = 0;   ///< worst margin over the steps (exact value rounded, or the filter's estimate; >= 0 iff holds)
   bool margin_exact = true;  ///< margin is the exact value rounded (false: a floating-point estimate)
   int step = -1;       ///< where the worst margin was attained

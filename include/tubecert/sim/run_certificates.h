@@ -40,7 +40,7 @@ inline constexpr const char* kCertEinE = certificate_name(RunCertificateId::EinE
 /// One membership decided: the verdict, the margin (exact, or the filter's estimate) and where
 /// the margin is attained.
 struct Membership {
-  bool holds = true;
+  bool holds = false;
   double margin = 0;
   std::optional<Rational> exact;  ///< the exact margin when it was computed
   const char* label = "";
