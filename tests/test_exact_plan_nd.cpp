@@ -206,14 +206,14 @@ BOOST_AUTO_TEST_CASE(exact_representations_in_K_H_are_valid_and_exist_exactly_in
     for (const design::TubeSets& t : f->sets) {
       const Polytope& K = t.sets.K_bar.back();
       const Zonotope& Z = *t.sets.Z_zonotope;
-      const ZonotopeSumLp sum(K, Z);
+      const geometry_detail::ZonotopeSumLp sum(K, Z);
       const Eigen::Index n = Z.dim();
       int inside = 0, outside = 0;
       for (const QVector& a : directions(n, 6)) {
         const QVector on = support_point(t.sets, a);
         for (const QVector& x : {on, QVector(on + a * (Rational(1, 1000000000) / a.squaredNorm())),
                                  QVector(on * Rational(999, 1000))}) {
-          const std::optional<ZonotopeSumLp::Representation> rep = sum.represent(x);
+          const std::optional<geometry_detail::ZonotopeSumLp::Representation> rep = sum.represent(x);
           const bool holds = sum.decide(x, false).holds;
           BOOST_TEST_CONTEXT(t.model.key << " n = " << n << " x = " << to_double(x).transpose()) {
             BOOST_TEST(rep.has_value() == holds);

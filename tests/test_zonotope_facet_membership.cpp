@@ -143,11 +143,11 @@ struct Checked {
 // falls to its exact simplex (minutes there).
 Checked check_zonotope(const Zonotope& Z, std::mt19937& rng, int boundary_count, int other_count, bool huge = false) {
   const bool lp_near_boundary = !huge;
-  const ZonotopeSumRows rows(Z);
+  const geometry_detail::ZonotopeSumRows rows(Z);
   BOOST_REQUIRE(rows.cells() > 0);
-  const ZonotopeSumRows full = rows.without_cells();
+  const geometry_detail::ZonotopeSumRows full = rows.without_cells();
   BOOST_REQUIRE(full.cells() == 0);
-  const ZonotopeSumLp lp(Z);
+  const geometry_detail::ZonotopeSumLp lp(Z);
   const ZonotopeMembership chosen(Z);
   BOOST_TEST((chosen.method() == ZonotopeMembership::Method::kRows));
   std::vector<QVector> pts = huge ? boundary_points_in_double(rng, Z, boundary_count) : boundary_points(rng, Z, boundary_count);
@@ -160,12 +160,12 @@ Checked check_zonotope(const Zonotope& Z, std::mt19937& rng, int boundary_count,
   Checked out;
   for (const QVector& y : pts) {
     BOOST_TEST_CONTEXT("y = " << to_double(y).transpose()) {
-      const ZonotopeSumRows::Decision ae = rows.decide(y, true), be = full.decide(y, true);
+      const geometry_detail::ZonotopeSumRows::Decision ae = rows.decide(y, true), be = full.decide(y, true);
       BOOST_REQUIRE(ae.exact_margin.has_value());
       BOOST_REQUIRE(be.exact_margin.has_value());
       const bool use_lp = lp_near_boundary || std::abs(to_double(*ae.exact_margin)) > 1e-10 * scale;
       const bool in = use_lp ? lp.decide(y, false).holds : *be.exact_margin >= 0;
-      const ZonotopeSumRows::Decision a = rows.decide(y, false), b = full.decide(y, false);
+      const geometry_detail::ZonotopeSumRows::Decision a = rows.decide(y, false), b = full.decide(y, false);
       BOOST_TEST(a.holds == in);
       BOOST_TEST(b.holds == in);
       BOOST_TEST(a.margin == b.margin);
@@ -178,15 +178,15 @@ Checked check_zonotope(const Zonotope& Z, std::mt19937& rng, int boundary_count,
       // The estimate is the exact margin of its own row up to rounding, and no row is smaller.
       BOOST_TEST(std::abs(a.margin - to_double(*ae.exact_margin)) <= 1e-12 * scale);
       if (in && use_lp) {
-        const ZonotopeSumLp::Decision l = lp.decide(to_double(y), [&] { return y; }, true);
+        const geometry_detail::ZonotopeSumLp::Decision l = lp.decide(to_double(y), [&] { return y; }, true);
         BOOST_TEST(std::abs(l.margin - a.margin) <= 1e-7 * scale);
       }
       // The same point as a double with a radius (how the run certificates ask).
       const Eigen::VectorXd yd = to_double(y);
       const Eigen::VectorXd r = yd.cwiseAbs() * 0x1p-52 + Eigen::VectorXd::Constant(3, 0x1p-1022);
       const QVector yq = from_double(yd);
-      const ZonotopeSumRows::Decision ad = rows.decide(yd, r, [&] { return yq; }, false);
-      const ZonotopeSumRows::Decision bd = full.decide(yd, r, [&] { return yq; }, false);
+      const geometry_detail::ZonotopeSumRows::Decision ad = rows.decide(yd, r, [&] { return yq; }, false);
+      const geometry_detail::ZonotopeSumRows::Decision bd = full.decide(yd, r, [&] { return yq; }, false);
       if (use_lp) BOOST_TEST(ad.holds == lp.decide(yq, false).holds);
       else BOOST_TEST(ad.holds == full.decide(yq, true).holds);
       BOOST_TEST(ad.holds == bd.holds);
@@ -195,7 +195,7 @@ Checked check_zonotope(const Zonotope& Z, std::mt19937& rng, int boundary_count,
       BOOST_TEST(chosen.decide(yd, r, [&] { return yq; }, true).holds == ad.holds);
       // A cutoff: below it the same margin and row, otherwise a value at or above it.
       for (double cut : {a.margin / 2, a.margin, a.margin * 2 + 1e-9 * scale, -1e-9 * scale}) {
-        const ZonotopeSumRows::Decision c = rows.decide(y, false, cut);
+        const geometry_detail::ZonotopeSumRows::Decision c = rows.decide(y, false, cut);
         BOOST_TEST(c.holds == in);
         if (a.margin < cut) {
           BOOST_TEST(c.margin == a.margin);
@@ -290,7 +290,7 @@ BOOST_AUTO_TEST_CASE(coplanar_parallel_and_nearly_parallel_generators) {
   for (Eigen::Index i = 0; i < Z.num_generators(); ++i)
     for (Eigen::Index j = i + 1; j < Z.num_generators(); ++j)
       pairs += inf_norm(cross(Z.generators().col(i), Z.generators().col(j))) != 0;
-  BOOST_TEST(ZonotopeSumRows(Z).rows() == 2 * pairs);
+  BOOST_TEST(geometry_detail::ZonotopeSumRows(Z).rows() == 2 * pairs);
   const Checked c = check_zonotope(Z, rng, 120, 30);
   BOOST_TEST(c.inside > 0);
   BOOST_TEST(c.inside < c.points);

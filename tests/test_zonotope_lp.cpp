@@ -1,8 +1,9 @@
 // ZonotopeSumLp (geometry/zonotope_lp.h) against two independent answers: the exact H-form of the
 // same set built by hulls (Zonotope::to_polytope, Polytope::minkowski_sum) on small random
 // cases, and the candidate-normal rows (ZonotopeSumRows) on zonotopes with many generators.
-// The verdicts must agree on every probe point, including points 2^−80 off the boundary (which
-// only the exact simplex can decide: the test asserts that it ran); on_boundary must agree
+// The verdicts must agree on every probe point, including points 2^−80 off the boundary (in a
+// zonotope alone, only the exact simplex decides those: the test asserts that it ran; in a sum,
+// P's rows moved out by Z and the crossover take some of them); on_boundary must agree
 // with the H-form's exact ℓ1 margin being 0; the margin estimate must be the ℓ1 distance to
 // the boundary up to rounding.
 #include <boost/test/unit_test.hpp>
@@ -21,18 +22,19 @@ using tubecert::test::random_zonotope;
 namespace {
 
 struct PathCount {
-  int representation = 0, separation = 0, exact = 0;
-  void add(ZonotopeSumLp::Path p) {
-    representation += p == ZonotopeSumLp::Path::kRepresentation;
-    separation += p == ZonotopeSumLp::Path::kSeparation;
-    exact += p == ZonotopeSumLp::Path::kExactSimplex;
+  int representation = 0, separation = 0, crossover = 0, exact = 0;
+  void add(geometry_detail::ZonotopeSumLp::Path p) {
+    representation += p == geometry_detail::ZonotopeSumLp::Path::kRepresentation;
+    separation += p == geometry_detail::ZonotopeSumLp::Path::kSeparation;
+    crossover += p == geometry_detail::ZonotopeSumLp::Path::kCrossover;
+    exact += p == geometry_detail::ZonotopeSumLp::Path::kExactSimplex;
   }
 };
 
-void check_against(const ZonotopeSumLp& lp, const Polytope& K, const std::vector<QVector>& pts, PathCount* paths) {
+void check_against(const geometry_detail::ZonotopeSumLp& lp, const Polytope& K, const std::vector<QVector>& pts, PathCount* paths) {
   for (const QVector& y : pts) {
     const bool in = K.contains(y);
-    const ZonotopeSumLp::Decision d = lp.decide(y, true);
+    const geometry_detail::ZonotopeSumLp::Decision d = lp.decide(y, true);
     BOOST_TEST(d.holds == in);
     paths->add(d.path);
     if (in) {
@@ -55,7 +57,7 @@ BOOST_AUTO_TEST_CASE(lp_membership_in_a_zonotope_matches_the_h_form) {
   for (int n : {2, 3}) {
     for (int trial = 0; trial < 6; ++trial) {
       const Zonotope z = random_zonotope(rng, n, n + 1 + trial % 3);
-      const ZonotopeSumLp lp(z);
+      const geometry_detail::ZonotopeSumLp lp(z);
       const Polytope K = z.to_polytope();
       BOOST_TEST_CONTEXT("n = " << n << ", trial " << trial) { check_against(lp, K, probe_points(rng, K, z.centre()), &paths); }
     }
@@ -73,11 +75,14 @@ BOOST_AUTO_TEST_CASE(lp_membership_in_a_sum_matches_the_minkowski_sum) {
     for (int trial = 0; trial < 4; ++trial) {
       const Zonotope z = random_zonotope(rng, n, n + trial % 2);
       const Polytope P = random_full_polytope(rng, n, n + 3 + trial);
-      const ZonotopeSumLp lp(P, z);
+      const geometry_detail::ZonotopeSumLp lp(P, z);
       const Polytope K = P.minkowski_sum(z.to_polytope());
       BOOST_TEST_CONTEXT("n = " << n << ", trial " << trial) { check_against(lp, K, probe_points(rng, K, K.interior_point()), &paths); }
     }
   }
+  // The vertices of the sum lie on its boundary: the ray shot alone leaves them to the steps after
+  // it, and the crossover settles some of them (each verdict checked against K above).
+  BOOST_TEST(paths.crossover > 0);
   BOOST_TEST(paths.exact > 0);
 }
 
@@ -92,8 +97,8 @@ BOOST_AUTO_TEST_CASE(many_generators_agree_with_the_rows) {
   for (const Case c : {Case{3, 40, false}, Case{4, 14, false}, Case{3, 12, true}}) {
     const Zonotope z = random_zonotope(rng, c.n, c.m);
     const Polytope P = random_full_polytope(rng, c.n, c.n + 4);
-    const ZonotopeSumLp lp = c.sum ? ZonotopeSumLp(P, z) : ZonotopeSumLp(z);
-    const ZonotopeSumRows rows = c.sum ? ZonotopeSumRows(P, z) : ZonotopeSumRows(z);
+    const geometry_detail::ZonotopeSumLp lp = c.sum ? geometry_detail::ZonotopeSumLp(P, z) : geometry_detail::ZonotopeSumLp(z);
+    const geometry_detail::ZonotopeSumRows rows = c.sum ? geometry_detail::ZonotopeSumRows(P, z) : geometry_detail::ZonotopeSumRows(z);
     // Support points (vertices of the set: on the boundary), nudged by ±2^−80, and random points.
     const Rational tiny = Rational(1) / Rational(mpz_class(1) << 80);
     std::vector<QVector> pts;
@@ -115,7 +120,7 @@ BOOST_AUTO_TEST_CASE(many_generators_agree_with_the_rows) {
     for (int k = 0; k < 60; ++k) pts.push_back(tubecert::test::random_vec(rng, c.n, 2 * c.m, 3));
     BOOST_TEST_CONTEXT("n = " << c.n << ", m = " << c.m << (c.sum ? " (sum)" : "")) {
       for (const QVector& y : pts) {
-        const ZonotopeSumRows::Decision r = rows.decide(y, true);
+        const geometry_detail::ZonotopeSumRows::Decision r = rows.decide(y, true);
         BOOST_TEST(lp.decide(y, false).holds == r.holds);
         if (r.holds) BOOST_TEST(lp.on_boundary(y) == (*r.exact_margin == 0));
       }
@@ -128,12 +133,12 @@ BOOST_AUTO_TEST_CASE(the_exact_proofs_never_claim_wrongly) {
   // point 2^−80 inside or outside the boundary, random normals. A proof that claims "inside"
   // for a point outside the H-form (or "outside" for a point inside) is a bug.
   std::mt19937 rng(25);
-  int inside_proofs = 0, outside_proofs = 0;
+  int inside_proofs = 0, outside_proofs = 0, row_proofs = 0;
   for (int n : {2, 3}) {
     for (int trial = 0; trial < 4; ++trial) {
       const Zonotope z = random_zonotope(rng, n, n + 2);
       const Polytope P = random_full_polytope(rng, n, n + 2);
-      const ZonotopeSumLp lp(P, z);
+      const geometry_detail::ZonotopeSumLp lp(P, z);
       const Polytope K = P.minkowski_sum(z.to_polytope());
       const Eigen::Index p = P.num_vertices(), g = z.num_generators();
       std::uniform_real_distribution<double> u(-1, 1);
@@ -154,11 +159,17 @@ BOOST_AUTO_TEST_CASE(the_exact_proofs_never_claim_wrongly) {
           BOOST_TEST((!claims_out || !in));
           outside_proofs += claims_out;
         }
+        // P's rows moved out by Z: each is a supporting hyperplane of P ⊕ Z (P's facet normals are
+        // facet normals of the sum), so points 2^−80 beyond a facet of the sum are proven outside.
+        const bool by_rows = lp.prove_outside_by_rows(to_double(y), y);
+        BOOST_TEST((!by_rows || !in));
+        row_proofs += by_rows;
       }
     }
   }
   BOOST_TEST(inside_proofs > 0);
   BOOST_TEST(outside_proofs > 0);
+  BOOST_TEST(row_proofs > 0);
 }
 
 BOOST_AUTO_TEST_CASE(the_exact_proofs_succeed_on_planted_answers) {
@@ -170,7 +181,7 @@ BOOST_AUTO_TEST_CASE(the_exact_proofs_succeed_on_planted_answers) {
   for (int n : {2, 3, 4}) {
     const Zonotope z = random_zonotope(rng, n, n + 3);
     const Polytope P = random_full_polytope(rng, n, n + 2);
-    const ZonotopeSumLp lp(P, z);
+    const geometry_detail::ZonotopeSumLp lp(P, z);
     const Eigen::Index p = P.num_vertices(), g = z.num_generators();
     for (int k = 0; k < 20; ++k) {
       Eigen::VectorXd w(p + g);
@@ -204,13 +215,13 @@ BOOST_AUTO_TEST_CASE(four_dimensional_box_sum_in_closed_form) {
   // an inside point to its boundary is its smallest distance to a side.
   const Zonotope z = Zonotope::box(QVector::Constant(4, Rational(-1)), QVector::Constant(4, Rational(1)));
   const Polytope P = Polytope::box(QVector::Constant(4, Rational(0)), QVector::Constant(4, Rational(1)));
-  const ZonotopeSumLp lp(P, z);
+  const geometry_detail::ZonotopeSumLp lp(P, z);
   QVector y = QVector::Constant(4, Rational(1, 2));
   y(3) = Rational(1, 4);
-  ZonotopeSumLp::Decision d = lp.decide(y, true);
+  geometry_detail::ZonotopeSumLp::Decision d = lp.decide(y, true);
   BOOST_TEST(d.holds);
   BOOST_TEST(d.margin == 1.25, boost::test_tools::tolerance(1e-12));
-  BOOST_TEST((d.path == ZonotopeSumLp::Path::kRepresentation));
+  BOOST_TEST((d.path == geometry_detail::ZonotopeSumLp::Path::kRepresentation));
   BOOST_TEST(!lp.on_boundary(y));
   // Ray shots from y: 3/2 to the side x1 = 2, 5/4 back to the side x4 = −1; from outside, none.
   Eigen::VectorXd e = Eigen::VectorXd::Zero(4);
@@ -235,27 +246,45 @@ BOOST_AUTO_TEST_CASE(four_dimensional_box_sum_in_closed_form) {
     y_in(1) = Rational(3, 2);
     BOOST_TEST(lp.prove_inside(w, y_in, /*strict=*/true));
   }
+  // 2^−90 beyond the side x2 = 2, the row x2 <= 1 of P moved out by h_Z(e2) = 1: in double the ray
+  // shot ends at y (t = 1), and the row proves y outside exactly, by its excess 2^−90. Without P
+  // (Z alone, the side x2 = 1) the same kind of point goes to the exact simplex.
   y(1) = Rational(2) + Rational(1) / Rational(mpz_class(1) << 90);
-  d = lp.decide(y, false);
+  d = lp.decide(y, true);
   BOOST_TEST(!d.holds);
-  BOOST_TEST((d.path == ZonotopeSumLp::Path::kExactSimplex));
+  BOOST_TEST((d.path == geometry_detail::ZonotopeSumLp::Path::kSeparation));
+  BOOST_TEST(d.margin == -std::ldexp(1.0, -90), boost::test_tools::tolerance(1e-9));
+  double excess = 0;
+  BOOST_TEST(lp.prove_outside_by_rows(to_double(y), y, &excess));
+  BOOST_TEST(excess == std::ldexp(1.0, -90), boost::test_tools::tolerance(1e-9));
+  y(1) = Rational(2);
+  BOOST_TEST(!lp.prove_outside_by_rows(to_double(y), y));  // on the side: not outside
+  {
+    const geometry_detail::ZonotopeSumLp lz(z);
+    QVector yz = QVector::Zero(4);
+    yz(1) = Rational(1) + Rational(1) / Rational(mpz_class(1) << 90);
+    const geometry_detail::ZonotopeSumLp::Decision dz = lz.decide(yz, false);
+    BOOST_TEST(!dz.holds);
+    BOOST_TEST((dz.path == geometry_detail::ZonotopeSumLp::Path::kExactSimplex));
+    BOOST_TEST(!lz.prove_outside_by_rows(to_double(yz), yz));  // no P, no rows
+  }
   y(1) = Rational(5);
   d = lp.decide(y, true);
   BOOST_TEST(!d.holds);
-  BOOST_TEST((d.path == ZonotopeSumLp::Path::kSeparation));
+  BOOST_TEST((d.path == geometry_detail::ZonotopeSumLp::Path::kSeparation));
   BOOST_TEST(d.margin == -3.0, boost::test_tools::tolerance(1e-9));  // 3 beyond the side x2 = 2
 }
 
 BOOST_AUTO_TEST_CASE(non_finite_points_flat_zonotopes_and_sizes) {
   std::mt19937 rng(24);
   const Zonotope z = random_zonotope(rng, 3, 5);
-  const ZonotopeSumLp lp(z);
+  const geometry_detail::ZonotopeSumLp lp(z);
   const QVector v = z.support_point(QVector::Ones(3));
   BOOST_TEST(!lp.decide(Eigen::VectorXd::Constant(3, NAN), [&] { return v; }, false).holds);
   BOOST_TEST(!lp.decide(Eigen::VectorXd::Constant(3, INFINITY), [&] { return v; }, false).holds);
   BOOST_CHECK_THROW(lp.decide(Eigen::VectorXd::Zero(2), [&] { return v; }, false), std::invalid_argument);
   QMatrix G(3, 2);
   G << 1, 0, 0, 1, 0, 0;
-  BOOST_CHECK_THROW(ZonotopeSumLp(Zonotope(QVector::Zero(3), G)), std::invalid_argument);
-  BOOST_CHECK_THROW(ZonotopeSumLp(random_full_polytope(rng, 2, 4), z), std::invalid_argument);
+  BOOST_CHECK_THROW(geometry_detail::ZonotopeSumLp(Zonotope(QVector::Zero(3), G)), std::invalid_argument);
+  BOOST_CHECK_THROW(geometry_detail::ZonotopeSumLp(random_full_polytope(rng, 2, 4), z), std::invalid_argument);
 }

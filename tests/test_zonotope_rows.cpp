@@ -19,13 +19,13 @@ using tubecert::test::random_zonotope;
 
 namespace {
 
-void check_against(const ZonotopeSumRows& rows, const Polytope& K, const std::vector<QVector>& pts,
+void check_against(const geometry_detail::ZonotopeSumRows& rows, const Polytope& K, const std::vector<QVector>& pts,
                    std::int64_t* exact_rows_used) {
   for (const QVector& y : pts) {
     const bool in = K.contains(y);
-    const ZonotopeSumRows::Decision fast = rows.decide(y, false);
+    const geometry_detail::ZonotopeSumRows::Decision fast = rows.decide(y, false);
     BOOST_TEST(fast.holds == in);
-    const ZonotopeSumRows::Decision ex = rows.decide(y, true);
+    const geometry_detail::ZonotopeSumRows::Decision ex = rows.decide(y, true);
     BOOST_TEST(ex.holds == in);
     BOOST_REQUIRE(ex.exact_margin.has_value());
     if (in) BOOST_TEST((*ex.exact_margin == tubecert::test::l1_margin(K, y)));  // the ℓ1 distance to the boundary
@@ -42,7 +42,7 @@ BOOST_AUTO_TEST_CASE(zonotope_membership_matches_the_h_form) {
   for (int n : {2, 3}) {
     for (int trial = 0; trial < 6; ++trial) {
       const Zonotope z = random_zonotope(rng, n, n + 1 + trial % 3);
-      const ZonotopeSumRows rows(z);
+      const geometry_detail::ZonotopeSumRows rows(z);
       const Polytope K = z.to_polytope();
       BOOST_TEST_CONTEXT("n = " << n << ", trial " << trial) { check_against(rows, K, probe_points(rng, K, z.centre()), &exact_rows); }
     }
@@ -58,7 +58,7 @@ BOOST_AUTO_TEST_CASE(sum_membership_matches_the_minkowski_sum) {
     for (int trial = 0; trial < 4; ++trial) {
       const Zonotope z = random_zonotope(rng, n, n + trial % 2);
       const Polytope P = random_full_polytope(rng, n, n + 3 + trial);
-      const ZonotopeSumRows rows(P, z);
+      const geometry_detail::ZonotopeSumRows rows(P, z);
       const Polytope K = P.minkowski_sum(z.to_polytope());
       BOOST_TEST_CONTEXT("n = " << n << ", trial " << trial) {
         check_against(rows, K, probe_points(rng, K, K.interior_point()), &exact_rows);
@@ -73,7 +73,7 @@ BOOST_AUTO_TEST_CASE(four_dimensional_box_sum) {
   QVector lo = QVector::Constant(4, Rational(-1)), hi = QVector::Constant(4, Rational(1));
   const Zonotope z = Zonotope::box(lo, hi);
   const Polytope P = Polytope::box(QVector::Constant(4, Rational(0)), QVector::Constant(4, Rational(1)));
-  const ZonotopeSumRows rows(P, z);
+  const geometry_detail::ZonotopeSumRows rows(P, z);
   QVector y = QVector::Constant(4, Rational(2));
   BOOST_TEST(rows.decide(y, true).holds);
   BOOST_TEST((*rows.decide(y, true).exact_margin == 0));
@@ -88,7 +88,7 @@ BOOST_AUTO_TEST_CASE(four_dimensional_box_sum) {
 BOOST_AUTO_TEST_CASE(a_double_point_with_its_radius) {
   std::mt19937 rng(13);
   const Zonotope z = random_zonotope(rng, 3, 5);
-  const ZonotopeSumRows rows(z);
+  const geometry_detail::ZonotopeSumRows rows(z);
   const QVector v = z.support_point(QVector::Ones(3));  // a vertex: margin 0
   const Eigen::VectorXd vd = to_double(v);
   // With a radius that covers the point's own rounding, the verdict is that of the exact point.
@@ -103,16 +103,16 @@ BOOST_AUTO_TEST_CASE(a_double_point_with_its_radius) {
 BOOST_AUTO_TEST_CASE(flat_zonotopes_and_the_facet_limit) {
   QMatrix G(3, 2);
   G << 1, 0, 0, 1, 0, 0;
-  BOOST_CHECK_THROW(ZonotopeSumRows(Zonotope(QVector::Zero(3), G)), std::invalid_argument);
+  BOOST_CHECK_THROW(geometry_detail::ZonotopeSumRows(Zonotope(QVector::Zero(3), G)), std::invalid_argument);
   std::mt19937 rng(14);
   const Zonotope z = random_zonotope(rng, 3, 12);  // 2·C(12, 2) = 132 candidate rows
   SizeLimits l;
   l.max_facets = 131;
   set_size_limits(l);
-  BOOST_CHECK_THROW(ZonotopeSumRows{z}, LimitError);
+  BOOST_CHECK_THROW(geometry_detail::ZonotopeSumRows{z}, LimitError);
   l.max_facets = 132;
   set_size_limits(l);
-  BOOST_CHECK_NO_THROW(ZonotopeSumRows{z});
+  BOOST_CHECK_NO_THROW(geometry_detail::ZonotopeSumRows{z});
   set_size_limits(SizeLimits{});
 }
 
@@ -123,14 +123,14 @@ BOOST_AUTO_TEST_CASE(the_cached_exact_rows_give_the_same_verdicts_in_copies_and_
   std::mt19937 rng(15);
   const Zonotope z = random_zonotope(rng, 4, 6);
   const Polytope P = random_full_polytope(rng, 4, 8);
-  const ZonotopeSumRows rows(P, z);
+  const geometry_detail::ZonotopeSumRows rows(P, z);
   const Polytope K = P.minkowski_sum(z.to_polytope());
   std::vector<QVector> pts;
   for (Eigen::Index i = 0; i < K.vertices().rows() && pts.size() < 12; ++i) pts.push_back(K.vertices().row(i).transpose());
   for (const QVector& p : probe_points(rng, K, K.interior_point())) pts.push_back(p);
   std::vector<Rational> fresh;
-  for (const QVector& y : pts) fresh.push_back(*ZonotopeSumRows(P, z).decide(y, true).exact_margin);
-  const ZonotopeSumRows copy = rows;
+  for (const QVector& y : pts) fresh.push_back(*geometry_detail::ZonotopeSumRows(P, z).decide(y, true).exact_margin);
+  const geometry_detail::ZonotopeSumRows copy = rows;
   std::vector<Rational> a(pts.size()), b(pts.size());
   std::thread t1([&] {
     for (std::size_t i = 0; i < pts.size(); ++i) a[i] = *rows.decide(pts[i], true).exact_margin;

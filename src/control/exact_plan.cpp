@@ -44,8 +44,8 @@ ExactTubePlanner::ExactTubePlanner(const SetBundle& sets, const QMatrix& A, cons
 
 ExactPlanOutcome ExactTubePlanner::plan(const Eigen::VectorXd& x) const { return plan(QVector(from_double(x))); }
 
-const ZonotopeSumLp& ExactTubePlanner::sum_lp() const {
-  std::call_once(sum_lp_once_, [&] { sum_lp_ = std::make_unique<ZonotopeSumLp>(s_.K_bar.back(), *s_.Z_zonotope); });
+const geometry_detail::ZonotopeSumLp& ExactTubePlanner::sum_lp() const {
+  std::call_once(sum_lp_once_, [&] { sum_lp_ = std::make_unique<geometry_detail::ZonotopeSumLp>(s_.K_bar.back(), *s_.Z_zonotope); });
   return *sum_lp_;
 }
 
@@ -68,7 +68,7 @@ ExactPlanOutcome ExactTubePlanner::plan(const QVector& x) const {
     p.xbar0 = *xbar0;
   } else {
     // x = x̄0 + c + G λ with x̄0 ∈ K̄_H and ‖λ‖∞ <= 1 exists iff x ∈ K̄_H ⊕ Z = K_H.
-    std::optional<ZonotopeSumLp::Representation> rep = sum_lp().represent(x);
+    std::optional<geometry_detail::ZonotopeSumLp::Representation> rep = sum_lp().represent(x);
     out.in_K_H = rep.has_value();
     if (!rep) {
       out.detail =
@@ -138,7 +138,7 @@ std::optional<QVector> ExactTubePlanner::largest_slack_start(const QVector& x) c
 bool ExactTubePlanner::in_Z(const QVector& d, const QVector& weights) const {
   if (s_.explicit_sets) return s_.Z.contains(d);
   const Zonotope& Z = *s_.Z_zonotope;
-  if (weights.size() == 0) return ZonotopeSumLp(Z).represent(d).has_value();  // a plan without its witness
+  if (weights.size() == 0) return geometry_detail::ZonotopeSumLp(Z).represent(d).has_value();  // a plan without its witness
   if (weights.size() != Z.num_generators()) return false;
   for (Eigen::Index j = 0; j < weights.size(); ++j)
     if (weights(j) > 1 || weights(j) < -1) return false;

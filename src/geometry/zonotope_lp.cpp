@@ -14,7 +14,9 @@
 #include "tubecert/exact/linear_algebra.h"
 #include "tubecert/limits.h"
 
-namespace tubecert {
+// The engines behind ZonotopeMembership (geometry/zonotope_membership.h), the public interface:
+// namespace geometry_detail, for the library and its tests.
+namespace tubecert::geometry_detail {
 
 namespace {
 
@@ -319,6 +321,24 @@ void ZonotopeSumLp::build(const Polytope* P, const Zonotope& Z) {
   rep_adj_.resize(static_cast<std::size_t>(n_ * n_));
   for (Eigen::Index r = 0; r < n_; ++r)
     for (Eigen::Index k = 0; k < n_; ++k) rep_adj_[static_cast<std::size_t>(r * n_ + k)] = adj(r, k).get_num();
+  if (P) build_rows(*P, Gd);
+}
+
+void ZonotopeSumLp::build_rows(const Polytope& P, const Eigen::MatrixXd& Gd) {
+  PA_ = P.A();
+  Pb_ = P.b();
+  const Eigen::Index rows = PA_.rows();
+  PF_.assign(static_cast<std::size_t>(rows * n_), mpz_class(0));
+  PL_.assign(static_cast<std::size_t>(rows), mpz_class(1));
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    mpz_class& L = PL_[static_cast<std::size_t>(i)];
+    for (Eigen::Index k = 0; k < n_; ++k) mpz_lcm(L.get_mpz_t(), L.get_mpz_t(), PA_(i, k).get_den_mpz_t());
+    for (Eigen::Index k = 0; k < n_; ++k)
+      PF_[static_cast<std::size_t>(i * n_ + k)] = PA_(i, k).get_num() * (L / PA_(i, k).get_den());
+  }
+  // Estimates only (they choose which rows are evaluated exactly): k + cᵀf + Σ|gᵀf| in double.
+  PAd_ = to_double(PA_);
+  Poff_d_ = to_double(Pb_) + PAd_ * cd_ + (PAd_ * Gd).cwiseAbs().rowwise().sum();
 }
 
 namespace {
@@ -401,9 +421,11 @@ ShotProof prove_from_shot(const ZonotopeSumLp& lp, const RayShot& shot, Eigen::I
   if (p > 0) zq.head(p).setConstant(1.0 / static_cast<double>(p));
   const double t = std::max(shot.t, 1.0);
   r.weights = (1 - 1 / t) * zq + shot.z / t;
-  if (shot.t > 1 + 1e-9) {
+  // Near t = 1 a proof may still succeed (each is exact whatever the doubles); when it does not,
+  // decide() goes on to the steps after 3.
+  if (shot.t >= 1) {
     if (lp.prove_inside(r.weights, y, strict)) r.verdict = ShotProof::Verdict::kInside;
-  } else if (shot.t < 1 - 1e-9) {
+  } else {
     Eigen::VectorXd a = shot.pi.head(n);
     if (a.dot(d) < 0) a = -a;
     if (lp.prove_outside(a, y, &r.violation)) r.verdict = ShotProof::Verdict::kOutside;
@@ -510,6 +532,47 @@ bool ZonotopeSumLp::prove_outside(const Eigen::VectorXd& a, const QVector& y, do
   if (sgn(excess) <= 0) return false;
   if (violation) *violation = to_double(excess / (Rational(D_) * Rational(mpz_class(static_cast<long>(Amax)))));
   return true;
+}
+
+bool ZonotopeSumLp::prove_outside_by_rows(const Eigen::VectorXd& y_approx, const QVector& y, double* violation) const {
+  if (PA_.rows() == 0 || y_approx.size() != n_ || y.size() != n_ || !y_approx.allFinite()) return false;
+  const Eigen::VectorXd s = PAd_ * y_approx - Poff_d_;  // > 0: the row looks violated
+  std::vector<Eigen::Index> near;
+  for (Eigen::Index i = 0; i < s.size(); ++i)
+    if (s(i) > -kRowScreen * (1 + std::abs(Poff_d_(i)))) near.push_back(i);
+  const std::size_t tries = std::min<std::size_t>(near.size(), kRowTries);
+  std::partial_sort(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(tries), near.end(),
+                    [&](Eigen::Index a, Eigen::Index b) { return s(a) > s(b); });
+  const Eigen::Index m = n_ + (p_ > 0 ? 1 : 0);
+  mpz_class dot, sum;
+  for (std::size_t t = 0; t < tries; ++t) {
+    const Eigen::Index i = near[t];
+    const mpz_class* F = &PF_[static_cast<std::size_t>(i * n_)];
+    const mpz_class& L = PL_[static_cast<std::size_t>(i)];
+    // D·L·h_Z(f) − D·L·cᵀf = Σ_g |(D g)ᵀF|, an integer; y is outside iff
+    // excess = D (Fᵀ(y − c) − L k) − Σ_g |(D g)ᵀF| > 0.
+    sum = 0;
+    for (Eigen::Index g = 0; g < g_; ++g) {
+      dot = 0;
+      for (Eigen::Index k = 0; k < n_; ++k) {
+        const mpz_class& M = Mi_[static_cast<std::size_t>((p_ + g) * m + k)];
+        if (sgn(M) != 0) mpz_addmul(dot.get_mpz_t(), M.get_mpz_t(), F[k].get_mpz_t());
+      }
+      mpz_abs(dot.get_mpz_t(), dot.get_mpz_t());
+      sum += dot;
+    }
+    Rational lhs = -Rational(L) * Pb_(i);
+    for (Eigen::Index k = 0; k < n_; ++k) lhs += Rational(F[k]) * (y(k) - c_(k));
+    const Rational excess = Rational(D_) * lhs - Rational(sum);
+    if (sgn(excess) <= 0) continue;
+    if (violation) {
+      Rational fmax = 0;
+      for (Eigen::Index k = 0; k < n_; ++k) fmax = std::max(fmax, Rational(abs(PA_(i, k))));
+      *violation = to_double(excess / (Rational(D_) * Rational(L) * fmax));
+    }
+    return true;
+  }
+  return false;
 }
 
 bool ZonotopeSumLp::exact_contains(const QVector& y, const Eigen::VectorXd& hint) const {
@@ -665,8 +728,15 @@ ZonotopeSumLp::Decision ZonotopeSumLp::decide(const Eigen::VectorXd& y, const st
     dec.holds = false;
     dec.path = Path::kSeparation;
     outside_margin = -proof.violation;
+  } else if (double excess = 0; prove_outside_by_rows(y, yq, &excess)) {
+    dec.holds = false;
+    dec.path = Path::kSeparation;
+    outside_margin = -excess;
+  } else if (Eigen::VectorXd vertex; crossover_weights(yq, y, vertex)) {
+    dec.holds = true;
+    dec.path = Path::kCrossover;
   } else {
-    dec.holds = exact_contains(yq, proof.weights);
+    dec.holds = exact_contains(yq, vertex.size() > 0 ? vertex : proof.weights);
     dec.path = Path::kExactSimplex;
     if (std::isfinite(proof.t)) outside_margin = -(1 - std::min(proof.t, 1.0)) * d.lpNorm<1>();
   }
@@ -740,4 +810,4 @@ bool ZonotopeSumLp::on_boundary(const QVector& y) const {
   return r.z(N) == 1;
 }
 
-}  // namespace tubecert
+}  // namespace tubecert::geometry_detail

@@ -7,6 +7,9 @@
 
 namespace tubecert {
 
+using geometry_detail::ZonotopeSumLp;
+using geometry_detail::ZonotopeSumRows;
+
 ZonotopeMembership::ZonotopeMembership(const Zonotope& Z, std::optional<Method> force) { choose(nullptr, Z, force); }
 
 ZonotopeMembership::ZonotopeMembership(const Polytope& P, const Zonotope& Z, std::optional<Method> force) {

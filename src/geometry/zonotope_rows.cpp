@@ -13,7 +13,9 @@
 #include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/limits.h"
 
-namespace tubecert {
+// The engines behind ZonotopeMembership (geometry/zonotope_membership.h), the public interface:
+// namespace geometry_detail, for the library and its tests.
+namespace tubecert::geometry_detail {
 
 namespace {
 
@@ -598,22 +600,95 @@ ZonotopeSumRows ZonotopeSumRows::without_cells() const {
 
 namespace {
 
-// Row i of (A, h, eh, dA) at ỹ: f̃ = h̃ − ãᵀỹ and its proven error bound e against the exact
-// row at the exact point (|y − ỹ| <= r, ‖y‖₁ <= s1): the rounded normal (2u relative, within
-// γ_{n+4} with the products and sums) or δ (δ ‖y‖₁), the radius |ã|ᵀr, h̃'s bound eh; the
-// same doubles in the same order for the full scan and the cells.
-inline void filter_row(const Eigen::MatrixXd& A, const Eigen::VectorXd& h, const Eigen::VectorXd& eh,
-                       const Eigen::VectorXd& dA, Eigen::Index i, const Eigen::VectorXd& y, const Eigen::VectorXd& r,
-                       bool has_r, double s1, double gam, double floor_n, double& f, double& e) {
-  double fy = 0, ay = 0, ar = 0;
-  for (Eigen::Index k = 0; k < y.size(); ++k) {
-    const double a = A(i, k), aa = std::abs(a);
-    fy += a * y(k);
-    ay += aa * std::abs(y(k));
-    if (has_r) ar += aa * r(k);
+// A table of filter rows: the rows themselves (A_, h_, …, id = the position) or the cells'
+// packed copy (the same doubles, id = the row the position holds).
+struct RowTable {
+  const Eigen::MatrixXd& A;
+  const Eigen::VectorXd &h, &eh, &norm, &dA;
+  const std::vector<std::int64_t>* id;  // null: the position is the row
+};
+
+// The filter of one point ỹ (|y − ỹ| <= r, ‖y‖₁ <= s1) over rows of a table.
+struct PointFilter {
+  const Eigen::VectorXd& y;
+  const Eigen::VectorXd& r;
+  bool has_r;
+  double s1, gam, floor_n;
+  // Row j of the table at ỹ: f̃ = h̃ − ãᵀỹ and its proven error bound e against the exact row at
+  // the exact point: the rounded normal (2u relative, within γ_{n+4} with the products and sums)
+  // or δ (δ ‖y‖₁), the radius |ã|ᵀr, h̃'s bound eh; the same doubles in the same order for the
+  // full scan and the cells. Calls visit(f̃, e, ‖ã‖∞, δ, row) for the rows [j0, j1).
+  template <class Visit>
+  void scan(const RowTable& t, Eigen::Index j0, Eigen::Index j1, Visit&& visit) const {
+    for (Eigen::Index j = j0; j < j1; ++j) {
+      double fy = 0, ay = 0, ar = 0;
+      for (Eigen::Index k = 0; k < y.size(); ++k) {
+        const double a = t.A(j, k), aa = std::abs(a);
+        fy += a * y(k);
+        ay += aa * std::abs(y(k));
+        if (has_r) ar += aa * r(k);
+      }
+      const double f = t.h(j) - fy;
+      const double e = (t.eh(j) + gam * ay + ar * (1 + gam) + t.dA(j) * s1 + floor_n) * (1 + 16 * kUnitRoundoff);
+      visit(f, e, t.norm(j), t.dA(j), t.id ? (*t.id)[static_cast<std::size_t>(j)] : static_cast<std::int64_t>(j));
+    }
   }
-  f = h(i) - fy;
-  e = (eh(i) + gam * ay + ar * (1 + gam) + dA(i) * s1 + floor_n) * (1 + 16 * kUnitRoundoff);
+};
+
+// The walk of the k-d tree for one point: first the leaf reached by always taking the child of
+// the smaller bound (from the root of the smaller bound), so that the threshold T is small early;
+// then every other node whose proven bound κ − dᵀỹ − ρ ‖ỹ − p‖∞, less the slack of its rounding,
+// can reach T (threshold(), which falls as rows are visited). Every row of a skipped node has μ
+// and m above T. Returns the leaves scanned, in order.
+template <class CellsT, class Visit, class Threshold>
+std::vector<Eigen::Index> walk_cells(const CellsT& c, const PointFilter& pf, double y1, double r1, Visit&& visit,
+                                     Threshold&& threshold) {
+  const Eigen::VectorXd& y = pf.y;
+  const Eigen::Index n = y.size();
+  const double u = kUnitRoundoff;
+  const RowTable packed{c.A, c.h, c.eh, c.norm, c.dA, &c.id};
+  std::vector<Eigen::Index> scanned;
+  auto scan_leaf = [&](Eigen::Index node) {
+    scanned.push_back(node);
+    pf.scan(packed, c.j0[static_cast<std::size_t>(node)], c.j1[static_cast<std::size_t>(node)], visit);
+  };
+  auto bound = [&](Eigen::Index node) {
+    const double* dd = &c.d[static_cast<std::size_t>(node * n)];
+    const double* pp = &c.p[static_cast<std::size_t>(node * n)];
+    double dy = 0, dist = 0;
+    for (Eigen::Index k = 0; k < n; ++k) {
+      dy += dd[k] * y(k);
+      dist = std::max(dist, std::abs(y(k) - pp[k]));
+    }
+    return c.kappa[static_cast<std::size_t>(node)] - dy - c.rho[static_cast<std::size_t>(node)] * dist;
+  };
+  const double yinf = y.cwiseAbs().maxCoeff();
+  const double M = (c.max_eta + pf.s1 + c.max_ehn) * 1.01;
+  const double E = (c.max_ehn + pf.gam * y1 + (1 + pf.gam) * r1 + c.max_dn * pf.s1 + 2 * pf.floor_n) * (1 + 32 * u);
+  const double round_lb = gamma(static_cast<double>(n + 6)) * (c.max_kp + c.max_d * y1 + c.max_rho * yinf);
+  const double slack = 2 * (c.max_cy * pf.s1 + r1 + E + 2 * c.max_tau * M + u * M + round_lb) + 8 * kUnderflowFloor;
+  Eigen::Index first = 0;
+  double first_lb = INFINITY;
+  for (Eigen::Index root = 0; root < c.nodes; root = c.skip[static_cast<std::size_t>(root)]) {
+    const double b0 = bound(root);
+    if (b0 < first_lb) first_lb = b0, first = root;
+  }
+  while (c.skip[static_cast<std::size_t>(first)] != first + 1) {
+    const Eigen::Index left = first + 1, right = c.skip[static_cast<std::size_t>(left)];
+    first = bound(left) <= bound(right) ? left : right;
+  }
+  scan_leaf(first);
+  for (Eigen::Index node = 0; node < c.nodes;) {
+    const Eigen::Index next = c.skip[static_cast<std::size_t>(node)];
+    const bool leaf = next == node + 1;
+    if (node == first || bound(node) - slack > threshold()) {
+      node = next;
+      continue;
+    }
+    if (leaf) scan_leaf(node);
+    node = node + 1;
+  }
+  return scanned;
 }
 
 }  // namespace
@@ -632,10 +707,11 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, cons
     return d;
   }
   const double u = kUnitRoundoff;
-  const double gam = gamma(static_cast<double>(n_ + 4)), floor_n = static_cast<double>(n_ + 4) * kUnderflowFloor;
   const bool has_r = r.size() != 0;
   const double y1 = y.cwiseAbs().sum(), r1 = has_r ? r.sum() : 0.0;
-  const double s1 = (y1 + r1) * (1 + 2 * gamma(static_cast<double>(2 * n_)));  // >= ‖y‖₁
+  const PointFilter pf{y, r, has_r, (y1 + r1) * (1 + 2 * gamma(static_cast<double>(2 * n_))),  // s1 >= ‖y‖₁
+                       gamma(static_cast<double>(n_ + 4)), static_cast<double>(n_ + 4) * kUnderflowFloor};
+  const RowTable all{A_, h_, eh_, norm_, dA_, nullptr};
   std::optional<QVector> yq;
   auto point = [&]() -> const QVector& {
     if (!yq) yq = exact_y();
@@ -658,71 +734,15 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, cons
     const double hin = hi / w;
     min_hi = std::min(min_hi, hin + std::abs(hin) * (8 * u + 2 * dAi / w) + kUnderflowFloor);
   };
+  // The threshold of the tree walk: once a row is proven violated the verdict stands and T is the
+  // margin's alone; with a cutoff, rows at or above it are not looked for.
+  auto threshold = [&] {
+    const double t = std::min(min_hi, margin_cutoff);
+    return outside ? t : std::max(0.0, t);
+  };
   std::vector<Eigen::Index> scanned_cells;
-  if (!cells_) {
-    for (Eigen::Index i = 0; i < rows(); ++i) {
-      double f, e;
-      filter_row(A_, h_, eh_, dA_, i, y, r, has_r, s1, gam, floor_n, f, e);
-      visit(f, e, norm_(i), dA_(i), i);
-    }
-  } else {
-    const Cells& c = *cells_;
-    const Eigen::Index n = n_;
-    auto scan_leaf = [&](Eigen::Index node) {
-      scanned_cells.push_back(node);
-      for (Eigen::Index j = c.j0[static_cast<std::size_t>(node)]; j < c.j1[static_cast<std::size_t>(node)]; ++j) {
-        double f, e;
-        filter_row(c.A, c.h, c.eh, c.dA, j, y, r, has_r, s1, gam, floor_n, f, e);
-        visit(f, e, c.norm(j), c.dA(j), c.id[static_cast<std::size_t>(j)]);
-      }
-    };
-    // The bound of a node: κ − dᵀỹ − ρ ‖ỹ − p‖∞.
-    auto bound = [&](Eigen::Index node) {
-      const double* dd = &c.d[static_cast<std::size_t>(node * n)];
-      const double* pp = &c.p[static_cast<std::size_t>(node * n)];
-      double dy = 0, dist = 0;
-      for (Eigen::Index k = 0; k < n; ++k) {
-        dy += dd[k] * y(k);
-        dist = std::max(dist, std::abs(y(k) - pp[k]));
-      }
-      return c.kappa[static_cast<std::size_t>(node)] - dy - c.rho[static_cast<std::size_t>(node)] * dist;
-    };
-    const double yinf = y.cwiseAbs().maxCoeff();
-    const double M = (c.max_eta + s1 + c.max_ehn) * 1.01;
-    const double E = (c.max_ehn + gam * y1 + (1 + gam) * r1 + c.max_dn * s1 + 2 * floor_n) * (1 + 32 * u);
-    const double round_lb = gamma(static_cast<double>(n_ + 6)) * (c.max_kp + c.max_d * y1 + c.max_rho * yinf);
-    const double slack = 2 * (c.max_cy * s1 + r1 + E + 2 * c.max_tau * M + u * M + round_lb) + 8 * kUnderflowFloor;
-    // Every row of a skipped node has μ and m above T: satisfied when T >= 0, and not the
-    // margin's row. Once a row is proven violated the verdict stands and T is the margin's
-    // alone; with a cutoff, rows at or above it are not looked for.
-    auto threshold = [&] {
-      const double t = std::min(min_hi, margin_cutoff);
-      return outside ? t : std::max(0.0, t);
-    };
-    // First the leaf reached by always taking the child of the smaller bound (from the root of
-    // the smaller bound), so that T is small early; then every other node whose bound can reach T.
-    Eigen::Index first = 0;
-    double first_lb = INFINITY;
-    for (Eigen::Index root = 0; root < c.nodes; root = c.skip[static_cast<std::size_t>(root)]) {
-      const double b0 = bound(root);
-      if (b0 < first_lb) first_lb = b0, first = root;
-    }
-    while (c.skip[static_cast<std::size_t>(first)] != first + 1) {
-      const Eigen::Index left = first + 1, right = c.skip[static_cast<std::size_t>(left)];
-      first = bound(left) <= bound(right) ? left : right;
-    }
-    scan_leaf(first);
-    for (Eigen::Index node = 0; node < c.nodes;) {
-      const Eigen::Index next = c.skip[static_cast<std::size_t>(node)];
-      const bool leaf = next == node + 1;
-      if (node == first || bound(node) - slack > threshold()) {
-        node = next;
-        continue;
-      }
-      if (leaf) scan_leaf(node);
-      node = node + 1;
-    }
-  }
+  if (!cells_) pf.scan(all, 0, rows(), visit);
+  else scanned_cells = walk_cells(*cells_, pf, y1, r1, visit, threshold);
   d.margin = best;
   if (!outside) {
     for (std::int64_t i : undecided) {
@@ -734,36 +754,28 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const Eigen::VectorXd& y, cons
     }
   }
   d.holds = !outside;
-  if (exact_margin) {
-    std::optional<Rational> m;
-    std::int64_t mrow = -1;
-    auto exact_pass = [&](double f, double e, double w, double dAi, std::int64_t id) {
-      const double lon = (f - e) / w;
-      if (lon - std::abs(lon) * (8 * u + 2 * dAi / w) - kUnderflowFloor > min_hi) return;
-      ++d.exact_rows;
-      Rational q = row_margin(id, point());
-      if (!m || q < *m || (q == *m && id < mrow)) m = q, mrow = id;
-    };
-    if (!cells_) {
-      for (Eigen::Index i = 0; i < rows(); ++i) {
-        double f, e;
-        filter_row(A_, h_, eh_, dA_, i, y, r, has_r, s1, gam, floor_n, f, e);
-        exact_pass(f, e, norm_(i), dA_(i), i);
-      }
-    } else {
-      const Cells& c = *cells_;
-      for (Eigen::Index node : scanned_cells)
-        for (Eigen::Index j = c.j0[static_cast<std::size_t>(node)]; j < c.j1[static_cast<std::size_t>(node)]; ++j) {
-          double f, e;
-          filter_row(c.A, c.h, c.eh, c.dA, j, y, r, has_r, s1, gam, floor_n, f, e);
-          exact_pass(f, e, c.norm(j), c.dA(j), c.id[static_cast<std::size_t>(j)]);
-        }
-    }
-    d.exact_margin = m;
-    d.row = mrow;
-    d.margin = to_double(*m);
-    d.holds = *m >= 0;
+  if (!exact_margin) return d;
+  // The exact margin: every row visited whose interval can reach below min_hi, exactly.
+  std::optional<Rational> m;
+  std::int64_t mrow = -1;
+  auto exact_pass = [&](double f, double e, double w, double dAi, std::int64_t id) {
+    const double lon = (f - e) / w;
+    if (lon - std::abs(lon) * (8 * u + 2 * dAi / w) - kUnderflowFloor > min_hi) return;
+    ++d.exact_rows;
+    Rational q = row_margin(id, point());
+    if (!m || q < *m || (q == *m && id < mrow)) m = q, mrow = id;
+  };
+  if (!cells_) pf.scan(all, 0, rows(), exact_pass);
+  else {
+    const Cells& c = *cells_;
+    const RowTable packed{c.A, c.h, c.eh, c.norm, c.dA, &c.id};
+    for (Eigen::Index node : scanned_cells)
+      pf.scan(packed, c.j0[static_cast<std::size_t>(node)], c.j1[static_cast<std::size_t>(node)], exact_pass);
   }
+  d.exact_margin = m;
+  d.row = mrow;
+  d.margin = to_double(*m);
+  d.holds = *m >= 0;
   return d;
 }
 
@@ -773,4 +785,4 @@ ZonotopeSumRows::Decision ZonotopeSumRows::decide(const QVector& y, bool exact_m
   return decide(yd, r, [&] { return y; }, exact_margin, margin_cutoff);
 }
 
-}  // namespace tubecert
+}  // namespace tubecert::geometry_detail

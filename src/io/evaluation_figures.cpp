@@ -329,7 +329,7 @@ Figure controllable_sets_slice_figure(const Evaluation& ev, int i, int j) {
     // (inside K_H since 0 ∈ Z); K̄_H's own slice is drawn too.
     const Polytope Kb = slice_2d(sb.K_bar.back(), c, i, j);
     if (!Kb.is_empty() && sb.Z_zonotope) {
-      const ZonotopeSumLp lp(sb.K_bar.back(), *sb.Z_zonotope);
+      const geometry_detail::ZonotopeSumLp lp(sb.K_bar.back(), *sb.Z_zonotope);
       Eigen::VectorXd from = to_double(c);
       const Eigen::VectorXd inner = to_double(QVector(Kb.interior_point()));
       from(i) = inner(0), from(j) = inner(1);

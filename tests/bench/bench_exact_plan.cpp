@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
     const Eigen::Index n = s.Z_zonotope->dim();
     const Polytope& K = s.K_bar.back();
     t0 = std::chrono::steady_clock::now();
-    const ZonotopeSumLp sum(K, *s.Z_zonotope);
+    const geometry_detail::ZonotopeSumLp sum(K, *s.Z_zonotope);
     const double setup = seconds_since(t0);
     const control::ExactTubePlanner planner(s, t.model.A, t.model.B, t.model.K, t.model.plant_input);
     double rep = 0, plan = 0;

@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
       }
       return x;
     };
-    if (ZonotopeSumRows::candidate_rows(Z.num_generators(), n) <= max_rows) {
+    if (geometry_detail::ZonotopeSumRows::candidate_rows(Z.num_generators(), n) <= max_rows) {
       std::vector<QVector> near;
       for (int k = 0; k < points; ++k) {
         QVector a(n);
@@ -65,12 +65,12 @@ int main(int argc, char** argv) {
         near.push_back(from_double(to_double(QVector(Z.centre() + (x - Z.centre()) * Rational(9999999, 10000000)))));
       }
       auto t0 = std::chrono::steady_clock::now();
-      const ZonotopeSumRows cells(Z);
+      const geometry_detail::ZonotopeSumRows cells(Z);
       const double build = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const ZonotopeSumRows full = cells.without_cells();
-      const ZonotopeSumLp lp(Z);
-      std::vector<ZonotopeSumRows::Decision> dc, df;
-      std::vector<ZonotopeSumLp::Decision> dl;
+      const geometry_detail::ZonotopeSumRows full = cells.without_cells();
+      const geometry_detail::ZonotopeSumLp lp(Z);
+      std::vector<geometry_detail::ZonotopeSumRows::Decision> dc, df;
+      std::vector<geometry_detail::ZonotopeSumLp::Decision> dl;
       double tc = 0, tf = 0, tl = 0;
       std::int64_t scanned = 0;
       for (const QVector& y : near) {
@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
       std::vector<bool> verdict_rows;
       for (ZonotopeMembership::Method m : {ZonotopeMembership::Method::kRows, ZonotopeMembership::Method::kLp}) {
         const bool rows = m == ZonotopeMembership::Method::kRows;
-        if (rows && ZonotopeSumRows::candidate_rows(Z.num_generators(), n) > max_rows) {
+        if (rows && geometry_detail::ZonotopeSumRows::candidate_rows(Z.num_generators(), n) > max_rows) {
           fmt::print("{}: {} ({} generators): rows: over {} candidate rows, skipped\n", o.model.key,
                      which == 0 ? "Z" : "K_H = K_bar_H + Z", Z.num_generators(), max_rows);
           continue;

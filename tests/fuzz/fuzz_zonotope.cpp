@@ -99,16 +99,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_REQUIRE(Rational(red.lo) <= v && v <= Rational(red.hi), ctx + ": sum_volume's reduction misses vol(P ⊕ Z)");
     }
     const bool flat = exact::rank(G) < n;
-    std::optional<ZonotopeSumRows> rows;
+    std::optional<geometry_detail::ZonotopeSumRows> rows;
     try {
-      rows.emplace(with_P ? ZonotopeSumRows(P, Z) : ZonotopeSumRows(Z));
+      rows.emplace(with_P ? geometry_detail::ZonotopeSumRows(P, Z) : geometry_detail::ZonotopeSumRows(Z));
       FUZZ_REQUIRE(!flat, ctx + ": rows built for a flat zonotope");
     } catch (const std::invalid_argument&) {
       FUZZ_REQUIRE(flat, ctx + ": rows refused for a full-dimensional zonotope");
     }
-    std::optional<ZonotopeSumLp> lp;
+    std::optional<geometry_detail::ZonotopeSumLp> lp;
     try {
-      lp.emplace(with_P ? ZonotopeSumLp(P, Z) : ZonotopeSumLp(Z));
+      lp.emplace(with_P ? geometry_detail::ZonotopeSumLp(P, Z) : geometry_detail::ZonotopeSumLp(Z));
       FUZZ_REQUIRE(!flat, ctx + ": an LP test built for a flat zonotope");
     } catch (const std::invalid_argument&) {
       FUZZ_REQUIRE(flat, ctx + ": the LP test refused a full-dimensional zonotope");
@@ -125,7 +125,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (const QVector& y : probes) {
       const bool in_K = K.contains(y);
       FUZZ_REQUIRE(rows->decide(y, false).holds == in_K, ctx + ": the filtered verdict differs from the H-form's");
-      const ZonotopeSumRows::Decision d = rows->decide(y, true);
+      const geometry_detail::ZonotopeSumRows::Decision d = rows->decide(y, true);
       FUZZ_REQUIRE(d.holds == in_K && d.exact_margin.has_value(),
                    ctx + ": the exact verdict differs from the H-form's");
       if (in_K)

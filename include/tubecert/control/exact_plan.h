@@ -64,7 +64,7 @@ class ExactTubePlanner {
  private:
   // Z as a zonotope: x ∈ K̄_H ⊕ Z with its representation. Built at the first call (it needs
   // K̄_H's vertices, which a run that never falls back should not pay for), once, thread-safe.
-  const ZonotopeSumLp& sum_lp() const;
+  const geometry_detail::ZonotopeSumLp& sum_lp() const;
   // Z and K_H as polytopes: the x̄0 of largest common slack in K̄_H ∩ (x − Z) (an exact LP).
   std::optional<QVector> largest_slack_start(const QVector& x) const;
   // d ∈ Z, exactly: Z's rows, or the weights λ (d = c + G λ, ‖λ‖∞ <= 1; none given: an exact
@@ -73,7 +73,7 @@ class ExactTubePlanner {
 
   SetBundle s_;  // a copy: the planner outlives the caller's sets
   mutable std::once_flag sum_lp_once_;
-  mutable std::unique_ptr<ZonotopeSumLp> sum_lp_;
+  mutable std::unique_ptr<geometry_detail::ZonotopeSumLp> sum_lp_;
   QMatrix A_, B_, K_;
   QVector plant_px_;  // P_x as a vector (empty without a plant input)
   Rational plant_pv_;

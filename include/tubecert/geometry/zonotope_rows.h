@@ -59,7 +59,9 @@
 #include "tubecert/geometry/rational.h"
 #include "tubecert/geometry/zonotope.h"
 
-namespace tubecert {
+// The engines behind ZonotopeMembership (geometry/zonotope_membership.h), the public interface:
+// namespace geometry_detail, for the library and its tests.
+namespace tubecert::geometry_detail {
 
 class ZonotopeSumRows {
  public:
@@ -155,4 +157,4 @@ class ZonotopeSumRows {
   std::shared_ptr<const Cells> cells_;  // immutable; shared by copies
 };
 
-}  // namespace tubecert
+}  // namespace tubecert::geometry_detail
