@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <stdexcept>
@@ -131,21 +132,12 @@ std::string zeta_key(const Rational& zeta) {
   return (N < 0 ? "-" : "") + digits;
 }
 
-Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const design::ModelSets& sets,
-                        const Problem& problem) {
-  if (grid.dim() != problem.n()) throw std::invalid_argument("compute_metrics: the grid's dimension is not the problem's");
-  if (sweep.shard.count != 1 || static_cast<std::int64_t>(sweep.point_ids.size()) != grid.size())
-    throw std::invalid_argument("compute_metrics: needs the complete sweep (merge the shards first)");
-  if (sweep.grid_step != grid.step || sweep.n_grid != grid.size())
-    throw std::invalid_argument("compute_metrics: the sweep was computed on another grid");
-  Metrics m;
-  m.planar = problem.n() == 2;
-  m.ball_sides = problem.ball_sides;
-  m.delta = sweep.grid_step;
-  const Polytope& X = sets.rmpc.model.X;
-  m.area_X = to_double(X.volume());
-  // K_H's volume: exact when K_H is a Polytope (n <= 2, or formed on request); when it is kept
-  // as K̄_H ⊕ Z, a proven enclosure (sum_volume) whose midpoint stands for it in the percentages.
+namespace {
+
+// The volumes of K_H of both models (those whose tube fits), and for K_H kept as K̄_H ⊕ Z their
+// proven enclosures in m. Exact when K_H is a Polytope (n <= 2, or formed on request); when it is
+// kept as K̄_H ⊕ Z, the midpoint of a proven enclosure (sum_volume) stands for it.
+design::PerModel<std::optional<Rational>> K_H_volumes(const design::ModelSets& sets, Metrics& m) {
   const bool explicit_K_H = sets.rmpc.sets.explicit_sets && sets.rmpc_l1.sets.explicit_sets;
   design::PerModel<std::optional<Rational>> area_K_H;
   for (const design::ModelId which : design::kModelIds) {
@@ -161,157 +153,195 @@ Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const design
     }
     if (area) (which == design::ModelId::Rmpc ? m.area_K_H_rmpc : m.area_K_H_rmpc_l1) = to_double(*area);
   }
-  auto pct = [&](const Rational& a) -> std::optional<double> {
-    if (!area_K_H.rmpc_l1 || *area_K_H.rmpc_l1 <= 0) return std::nullopt;
-    return to_double(100 * a / *area_K_H.rmpc_l1);
-  };
+  return area_K_H;
+}
 
-  // Controllers often share a feasible set (in n >= 3 an exact hull of many points is costly):
-  // each distinct point set is hulled, summed and measured once.
+// Controllers often share a feasible set (in n >= 3 an exact hull of many points is costly): each
+// distinct point set is hulled (and summed with the ball) and measured once.
+class HullCache {
+ public:
   struct Measured {
     Polytope set;
     Rational volume;
   };
-  std::map<std::vector<std::int64_t>, Measured> hulls, approximations;
-  auto hull_of = [&](const std::vector<std::int64_t>& ids) -> const Measured& {
-    auto it = hulls.find(ids);
-    if (it == hulls.end()) {
-      Polytope h = hull_of_points(grid, ids);
+  explicit HullCache(const Grid& grid) : grid_(grid) {}
+  const Measured& hull(const std::vector<std::int64_t>& ids) {
+    auto it = hulls_.find(ids);
+    if (it == hulls_.end()) {
+      Polytope h = hull_of_points(grid_, ids);
       Rational v = h.volume();
-      it = hulls.emplace(ids, Measured{std::move(h), std::move(v)}).first;
+      it = hulls_.emplace(ids, Measured{std::move(h), std::move(v)}).first;
     }
     return it->second;
-  };
-
-  for (const ControllerSweep& cs : sweep.controllers) {
-    ControllerMetrics c;
-    c.kind = cs.kind;
-    std::vector<std::int64_t> ids;
-    for (std::size_t p = 0; p < cs.points.size(); ++p) {
-      const PointOutcome& o = cs.points[p];
-      if (!o.certificates_hold) ++c.certificate_failures;
-      c.n_feasible_outer += o.feasible_outer;
-      if (!o.feasible) continue;
-      ++c.n_feasible;
-      ids.push_back(sweep.point_ids[p]);
-      c.final_error_min = std::min(c.final_error_min.value_or(o.final_error), o.final_error);
-      c.final_error_max = std::max(c.final_error_max.value_or(o.final_error), o.final_error);
-      c.cost_max = std::max(c.cost_max.value_or(o.cost), o.cost);
-      c.reference_outside_U += o.reference_outside_U > 0;
-    }
-    const LimitStage stage("the metrics (M22) of " + std::string(control::name(cs.kind)) + ": the hull of its " +
-                           std::to_string(ids.size()) + " feasible grid points and its approximation");
-    c.hull = hull_of(ids).set;
-    auto ap = approximations.find(ids);
-    if (ap == approximations.end()) {
-      Polytope a = controllable_set_approximation(c.hull, sweep.grid_step, problem.ball_sides, X);
+  }
+  // The (M22) approximation of the hull of ids: hull ⊕ B(δ), intersected with X.
+  const Measured& approximation(const std::vector<std::int64_t>& ids, const Rational& delta, int sides, const Polytope& X) {
+    auto it = approximations_.find(ids);
+    if (it == approximations_.end()) {
+      Polytope a = controllable_set_approximation(hull(ids).set, delta, sides, X);
       Rational v = a.volume();
-      ap = approximations.emplace(ids, Measured{std::move(a), std::move(v)}).first;
+      it = approximations_.emplace(ids, Measured{std::move(a), std::move(v)}).first;
     }
-    c.approximation = ap->second.set;
-    const Rational& area = ap->second.volume;
-    c.area = to_double(area);
-    c.area_pct_of_rmpc_l1 = pct(area);
-    // Its own K_H's volume whenever that is known; the percentage only with RMPC-L1's too (pct).
-    const std::optional<Rational>& own = area_K_H[control::model_of(cs.kind)];
-    if (control::is_tube(cs.kind) && own) {
-      c.area_K_H = to_double(*own);
-      c.area_K_H_pct_of_rmpc_l1 = pct(*own);
-    }
-    m.controllers.push_back(std::move(c));
+    return it->second;
   }
 
-  // (M23) sublevel sets, compared with RMPC-L1's at the same ζ.
-  const ControllerSweep* ref = sweep.find(control::ControllerKind::RmpcL1);
-  for (const Rational& zeta : problem.sublevels) {
-    std::vector<SublevelMetrics> row;
-    std::vector<Rational> areas;
-    for (const ControllerSweep& cs : sweep.controllers) {
-      std::vector<std::int64_t> ids;
-      for (std::size_t p = 0; p < cs.points.size(); ++p)
-        if (cs.points[p].feasible && from_double(cs.points[p].cost) <= zeta) ids.push_back(sweep.point_ids[p]);
-      SublevelMetrics s;
-      s.n_points = static_cast<std::int64_t>(ids.size());
-      const LimitStage stage("the sublevel set (M23) at zeta = " + zeta_key(zeta) + " of " +
-                             std::string(control::name(cs.kind)) + ": the hull of its " + std::to_string(ids.size()) +
-                             " grid points");
-      const Measured& h = hull_of(ids);
-      s.set = h.set;
-      areas.push_back(h.volume);
-      s.area = to_double(areas.back());
-      row.push_back(std::move(s));
-    }
-    if (ref) {
-      const std::size_t r = static_cast<std::size_t>(ref - sweep.controllers.data());
-      for (std::size_t c = 0; c < row.size(); ++c) {
-        if (areas[r] > 0) row[c].pct = to_double(100 * areas[c] / areas[r]);
-        row[c].subset_of_rmpc_l1 = row[r].set.contains(row[c].set);
-        row[c].superset_of_rmpc_l1 = row[c].set.contains(row[r].set);
-      }
-    }
-    m.sublevel.emplace_back(zeta_key(zeta), std::move(row));
-  }
+ private:
+  const Grid& grid_;
+  std::map<std::vector<std::int64_t>, Measured> hulls_, approximations_;
+};
 
-  // Validation: feasible ⟹ in K_H, and in K_H ⟹ feasible (both listed when they fail).
+// One controller's counts, extremes, hull, (M22) approximation and volumes.
+ControllerMetrics controller_metrics(const ControllerSweep& cs, const SweepResult& sweep, const Problem& problem,
+                                     const Polytope& X, HullCache& cache,
+                                     const design::PerModel<std::optional<Rational>>& area_K_H,
+                                     const std::function<std::optional<double>(const Rational&)>& pct) {
+  ControllerMetrics c;
+  c.kind = cs.kind;
+  std::vector<std::int64_t> ids;
+  for (std::size_t p = 0; p < cs.points.size(); ++p) {
+    const PointOutcome& o = cs.points[p];
+    if (!o.certificates_hold) ++c.certificate_failures;
+    c.n_feasible_outer += o.feasible_outer;
+    if (!o.feasible) continue;
+    ++c.n_feasible;
+    ids.push_back(sweep.point_ids[p]);
+    c.final_error_min = std::min(c.final_error_min.value_or(o.final_error), o.final_error);
+    c.final_error_max = std::max(c.final_error_max.value_or(o.final_error), o.final_error);
+    c.cost_max = std::max(c.cost_max.value_or(o.cost), o.cost);
+    c.reference_outside_U += o.reference_outside_U > 0;
+  }
+  const LimitStage stage("the metrics (M22) of " + std::string(control::name(cs.kind)) + ": the hull of its " +
+                         std::to_string(ids.size()) + " feasible grid points and its approximation");
+  c.hull = cache.hull(ids).set;
+  const HullCache::Measured& ap = cache.approximation(ids, sweep.grid_step, problem.ball_sides, X);
+  c.approximation = ap.set;
+  c.area = to_double(ap.volume);
+  c.area_pct_of_rmpc_l1 = pct(ap.volume);
+  // Its own K_H's volume whenever that is known; the percentage only with RMPC-L1's too (pct).
+  const std::optional<Rational>& own = area_K_H[control::model_of(cs.kind)];
+  if (control::is_tube(cs.kind) && own) {
+    c.area_K_H = to_double(*own);
+    c.area_K_H_pct_of_rmpc_l1 = pct(*own);
+  }
+  return c;
+}
+
+// (M23) the sublevel sets at zeta of every controller, compared with RMPC-L1's.
+std::vector<SublevelMetrics> sublevel_metrics(const Rational& zeta, const SweepResult& sweep, HullCache& cache) {
+  std::vector<SublevelMetrics> row;
+  std::vector<Rational> areas;
   for (const ControllerSweep& cs : sweep.controllers) {
-    if (!control::is_tube(cs.kind)) continue;
-    const design::TubeSets& ts = sets[control::model_of(cs.kind)];
-    if (!ts.fits()) throw std::invalid_argument("compute_metrics: the sweep ran a tube controller whose tube does not fit");
-    Validation v;
-    v.kind = cs.kind;
-    // Membership of the rational grid point, exact in both forms: K_H as a Polytope by the
-    // certified filter on its nearest double (|y − ỹ| <= u|ỹ| per coordinate) and exactly when
-    // the filter cannot decide; K_H = K̄_H ⊕ Z (n >= 3) by its candidate-normal rows or by LP
-    // (geometry/zonotope_membership.h), and for the infeasible points inside, exactly whether
-    // they lie on the boundary.
-    std::optional<FilteredRows> filter;
-    std::optional<ZonotopeMembership> sum_member;
-    if (ts.sets.explicit_sets) filter.emplace(ts.sets.K_H);
-    else {
-      const LimitStage stage("model " + ts.model.key + ", the membership test of K_H = K_bar_H + Z for the validation");
-      sum_member.emplace(ts.sets.K_bar.back(), *ts.sets.Z_zonotope);
-    }
-    std::int64_t on_boundary = 0;
-    const int round_bits = ts.sets.tightening_round_bits;
-    v.round_bits = round_bits;
-    if (round_bits > 0) v.rounding_exposed_outside_K_H = 0;
-    const Rational exposed_width(mpz_class(1), mpz_class(1) << round_bits);
-    const Polytope& X = ts.model.X;
-    for (std::size_t p = 0; p < cs.points.size(); ++p) {
-      const std::int64_t id = sweep.point_ids[p];
-      const Eigen::VectorXd y = grid.points.row(id).transpose();
-      const Eigen::VectorXd r = y.cwiseAbs() * (2 * kUnitRoundoff);
-      bool in = false;
-      std::optional<Rational> exact;
-      if (filter) {
-        const FilteredRows::Margin fm = filter->margin(y, r);
-        // Exact only when the filter cannot decide (then also whether the point is on the boundary).
-        if (!fm.decided() || (fm.lo <= 0 && fm.proves_inside())) exact = point_margin(ts.sets.K_H, grid.exact_point(id));
-        in = exact ? *exact >= 0 : fm.proves_inside();
-      } else {
-        auto point = [&] { return grid.exact_point(id); };
-        in = sum_member->decide(y, r, point, false).holds;
-        if (in && !cs.points[p].feasible) on_boundary += sum_member->on_boundary(y, r, point);
-      }
-      v.n_in_K_H += in;
-      if (!in && round_bits > 0) {
-        const QVector x = grid.exact_point(id);
-        bool exposed = false;
-        for (Eigen::Index i = 0; i < X.A().rows() && !exposed; ++i) {
-          const Rational slack = X.b()(i) - X.A().row(i).dot(x);
-          exposed = slack >= 0 && slack < exposed_width;
-        }
-        v.rounding_exposed_outside_K_H += exposed;
-      }
-      if (cs.points[p].feasible && !in) v.feasible_outside_K_H.push_back(id);
-      if (!cs.points[p].feasible && in) {
-        v.in_K_H_infeasible.push_back(id);
-        v.in_K_H_infeasible_on_boundary += exact && *exact == 0;
-      }
-    }
-    v.in_K_H_infeasible_on_boundary += on_boundary;
-    m.validation.push_back(std::move(v));
+    std::vector<std::int64_t> ids;
+    for (std::size_t p = 0; p < cs.points.size(); ++p)
+      if (cs.points[p].feasible && from_double(cs.points[p].cost) <= zeta) ids.push_back(sweep.point_ids[p]);
+    SublevelMetrics s;
+    s.n_points = static_cast<std::int64_t>(ids.size());
+    const LimitStage stage("the sublevel set (M23) at zeta = " + zeta_key(zeta) + " of " +
+                           std::string(control::name(cs.kind)) + ": the hull of its " + std::to_string(ids.size()) +
+                           " grid points");
+    const HullCache::Measured& h = cache.hull(ids);
+    s.set = h.set;
+    areas.push_back(h.volume);
+    s.area = to_double(areas.back());
+    row.push_back(std::move(s));
   }
+  if (const ControllerSweep* ref = sweep.find(control::ControllerKind::RmpcL1)) {
+    const std::size_t r = static_cast<std::size_t>(ref - sweep.controllers.data());
+    for (std::size_t c = 0; c < row.size(); ++c) {
+      if (areas[r] > 0) row[c].pct = to_double(100 * areas[c] / areas[r]);
+      row[c].subset_of_rmpc_l1 = row[r].set.contains(row[c].set);
+      row[c].superset_of_rmpc_l1 = row[c].set.contains(row[r].set);
+    }
+  }
+  return row;
+}
+
+// Validation of tube controller cs on its model ts: feasible ⟹ in K_H, and in K_H ⟹ feasible
+// (both listed when they fail).
+Validation validate(const ControllerSweep& cs, const design::TubeSets& ts, const SweepResult& sweep, const Grid& grid) {
+  if (!ts.fits()) throw std::invalid_argument("compute_metrics: the sweep ran a tube controller whose tube does not fit");
+  Validation v;
+  v.kind = cs.kind;
+  // Membership of the rational grid point, exact in both forms: K_H as a Polytope by the
+  // certified filter on its nearest double (|y − ỹ| <= u|ỹ| per coordinate) and exactly when
+  // the filter cannot decide; K_H = K̄_H ⊕ Z (n >= 3) by its candidate-normal rows or by LP
+  // (geometry/zonotope_membership.h), and for the infeasible points inside, exactly whether
+  // they lie on the boundary.
+  std::optional<FilteredRows> filter;
+  std::optional<ZonotopeMembership> sum_member;
+  if (ts.sets.explicit_sets) filter.emplace(ts.sets.K_H);
+  else {
+    const LimitStage stage("model " + ts.model.key + ", the membership test of K_H = K_bar_H + Z for the validation");
+    sum_member.emplace(ts.sets.K_bar.back(), *ts.sets.Z_zonotope);
+  }
+  std::int64_t on_boundary = 0;
+  const int round_bits = ts.sets.tightening_round_bits;
+  v.round_bits = round_bits;
+  if (round_bits > 0) v.rounding_exposed_outside_K_H = 0;
+  const Rational exposed_width(mpz_class(1), mpz_class(1) << round_bits);
+  const Polytope& X = ts.model.X;
+  for (std::size_t p = 0; p < cs.points.size(); ++p) {
+    const std::int64_t id = sweep.point_ids[p];
+    const Eigen::VectorXd y = grid.points.row(id).transpose();
+    const Eigen::VectorXd r = y.cwiseAbs() * (2 * kUnitRoundoff);
+    bool in = false;
+    std::optional<Rational> exact;
+    if (filter) {
+      const FilteredRows::Margin fm = filter->margin(y, r);
+      // Exact only when the filter cannot decide (then also whether the point is on the boundary).
+      if (!fm.decided() || (fm.lo <= 0 && fm.proves_inside())) exact = point_margin(ts.sets.K_H, grid.exact_point(id));
+      in = exact ? *exact >= 0 : fm.proves_inside();
+    } else {
+      auto point = [&] { return grid.exact_point(id); };
+      in = sum_member->decide(y, r, point, false).holds;
+      if (in && !cs.points[p].feasible) on_boundary += sum_member->on_boundary(y, r, point);
+    }
+    v.n_in_K_H += in;
+    if (!in && round_bits > 0) {
+      const QVector x = grid.exact_point(id);
+      bool exposed = false;
+      for (Eigen::Index i = 0; i < X.A().rows() && !exposed; ++i) {
+        const Rational slack = X.b()(i) - X.A().row(i).dot(x);
+        exposed = slack >= 0 && slack < exposed_width;
+      }
+      v.rounding_exposed_outside_K_H += exposed;
+    }
+    if (cs.points[p].feasible && !in) v.feasible_outside_K_H.push_back(id);
+    if (!cs.points[p].feasible && in) {
+      v.in_K_H_infeasible.push_back(id);
+      v.in_K_H_infeasible_on_boundary += exact && *exact == 0;
+    }
+  }
+  v.in_K_H_infeasible_on_boundary += on_boundary;
+  return v;
+}
+
+}  // namespace
+
+Metrics compute_metrics(const SweepResult& sweep, const Grid& grid, const design::ModelSets& sets,
+                        const Problem& problem) {
+  if (grid.dim() != problem.n()) throw std::invalid_argument("compute_metrics: the grid's dimension is not the problem's");
+  if (sweep.shard.count != 1 || static_cast<std::int64_t>(sweep.point_ids.size()) != grid.size())
+    throw std::invalid_argument("compute_metrics: needs the complete sweep (merge the shards first)");
+  if (sweep.grid_step != grid.step || sweep.n_grid != grid.size())
+    throw std::invalid_argument("compute_metrics: the sweep was computed on another grid");
+  Metrics m;
+  m.planar = problem.n() == 2;
+  m.ball_sides = problem.ball_sides;
+  m.delta = sweep.grid_step;
+  const Polytope& X = sets.rmpc.model.X;
+  m.area_X = to_double(X.volume());
+  const design::PerModel<std::optional<Rational>> area_K_H = K_H_volumes(sets, m);
+  auto pct = [&](const Rational& a) -> std::optional<double> {
+    if (!area_K_H.rmpc_l1 || *area_K_H.rmpc_l1 <= 0) return std::nullopt;
+    return to_double(100 * a / *area_K_H.rmpc_l1);
+  };
+  HullCache cache(grid);
+  for (const ControllerSweep& cs : sweep.controllers)
+    m.controllers.push_back(controller_metrics(cs, sweep, problem, X, cache, area_K_H, pct));
+  for (const Rational& zeta : problem.sublevels) m.sublevel.emplace_back(zeta_key(zeta), sublevel_metrics(zeta, sweep, cache));
+  for (const ControllerSweep& cs : sweep.controllers)
+    if (control::is_tube(cs.kind)) m.validation.push_back(validate(cs, sets[control::model_of(cs.kind)], sweep, grid));
   return m;
 }
 

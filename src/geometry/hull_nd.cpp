@@ -4,10 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <string>
-#include <unordered_map>
+#include <limits>
 #include <map>
 #include <stdexcept>
+#include <string>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "polytope_nd.h"
@@ -304,13 +305,12 @@ bool face_structure_closed(const QMatrix& V, const std::vector<std::vector<Eigen
   return checker.complete(d, bits);
 }
 
-std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
-  const Eigen::Index k = V.rows(), n = V.cols();
-  if (n < 2 || k < n + 1) return std::nullopt;
-  const IntMatrix P = homogeneous_points(V);
-  const std::size_t N = static_cast<std::size_t>(n), K = static_cast<std::size_t>(k);
-  // Initial simplex: n + 1 affinely independent points, taken greedily (lexicographic extremes
-  // first, so that the simplex is not tiny).
+namespace {
+
+// n + 1 affinely independent points of V, taken greedily (lexicographic extremes first, so that
+// the simplex is not tiny); nullopt when V is not full-dimensional.
+std::optional<std::vector<std::size_t>> initial_simplex(const QMatrix& V, const IntMatrix& P) {
+  const std::size_t N = static_cast<std::size_t>(V.cols()), K = static_cast<std::size_t>(V.rows());
   std::vector<std::size_t> order(K);
   for (std::size_t i = 0; i < K; ++i) order[i] = i;
   {
@@ -333,65 +333,110 @@ std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
       B.pop_back();
     if (simplex.size() == N + 1) break;
   }
-  if (simplex.size() != N + 1) return std::nullopt;  // not full-dimensional
-  // Interior point q: the centroid of the initial simplex.
-  IntRow q(N + 1, mpz_class(0));
-  {
-    mpz_class L = 1;
-    for (std::size_t i : simplex) mpz_lcm(L.get_mpz_t(), L.get_mpz_t(), P[i][N].get_mpz_t());
-    for (std::size_t i : simplex) {
-      const mpz_class f = L / P[i][N];
-      for (std::size_t j = 0; j < N; ++j) q[j] += P[i][j] * f;
+  if (simplex.size() != N + 1) return std::nullopt;
+  return simplex;
+}
+
+// Quickhull over the homogeneous points P: the boundary as simplices (a triangulation of the
+// facets) with their neighbours across each ridge, and the points still outside each.
+class Quickhull {
+ public:
+  Quickhull(const IntMatrix& P, std::size_t N) : P_(P), N_(N) {}
+
+  // The boundary of the initial simplex, its interior point q (the centroid) and the points
+  // outside it; false when a hyperplane cannot be formed.
+  bool start(const std::vector<std::size_t>& simplex) {
+    const std::size_t N = N_;
+    q_.assign(N + 1, mpz_class(0));
+    {
+      mpz_class L = 1;
+      for (std::size_t i : simplex) mpz_lcm(L.get_mpz_t(), L.get_mpz_t(), P_[i][N].get_mpz_t());
+      for (std::size_t i : simplex) {
+        const mpz_class f = L / P_[i][N];
+        for (std::size_t j = 0; j < N; ++j) q_[j] += P_[i][j] * f;
+      }
+      q_[N] = L * static_cast<unsigned long>(N + 1);
     }
-    q[N] = L * static_cast<unsigned long>(N + 1);
-  }
-  std::vector<Simplex> F;
-  for (std::size_t i = 0; i <= N; ++i) {
-    Simplex s;
-    for (std::size_t j = 0; j <= N; ++j)
-      if (j != i) s.v.push_back(simplex[j]);
-    s.h = hyperplane(P, s.v, q);
-    if (s.h.empty()) return std::nullopt;
-    s.nb.resize(N);
-    F.push_back(std::move(s));
-  }
-  // F[i] omits simplex[i]; its ridge without simplex[j] is shared with F[j].
-  for (std::size_t i = 0; i <= N; ++i)
-    for (std::size_t t = 0; t < N; ++t) {
-      const std::size_t vj = F[i].v[t];
-      const std::size_t j = static_cast<std::size_t>(std::find(simplex.begin(), simplex.end(), vj) - simplex.begin());
-      F[i].nb[t] = j;
+    for (std::size_t i = 0; i <= N; ++i) {
+      Simplex s;
+      for (std::size_t j = 0; j <= N; ++j)
+        if (j != i) s.v.push_back(simplex[j]);
+      s.h = hyperplane(P_, s.v, q_);
+      if (s.h.empty()) return false;
+      s.nb.resize(N);
+      F_.push_back(std::move(s));
     }
-  mpz_class t1, t2;
-  {
-    std::vector<char> in_simplex(K, 0);
+    // F[i] omits simplex[i]; its ridge without simplex[j] is shared with F[j].
+    for (std::size_t i = 0; i <= N; ++i)
+      for (std::size_t t = 0; t < N; ++t) {
+        const std::size_t vj = F_[i].v[t];
+        F_[i].nb[t] = static_cast<std::size_t>(std::find(simplex.begin(), simplex.end(), vj) - simplex.begin());
+      }
+    std::vector<char> in_simplex(P_.size(), 0);
     for (std::size_t i : simplex) in_simplex[i] = 1;
-    for (std::size_t i = 0; i < K; ++i) {
+    for (std::size_t i = 0; i < P_.size(); ++i) {
       if (in_simplex[i]) continue;
-      for (auto& s : F)
-        if (side(s.h, P[i], t1, t2) > 0) {
+      for (auto& s : F_)
+        if (side(s.h, P_[i], t1_, t2_) > 0) {
           s.outside.push_back(i);
           break;
         }
     }
+    return true;
   }
-  std::vector<std::size_t> work;
-  for (std::size_t f = 0; f < F.size(); ++f)
-    if (!F[f].outside.empty()) work.push_back(f);
-  std::vector<int> mark;  // 1 visible, 2 not visible (for the current point)
-  // The boundary can grow far beyond the facets the caller's limits allow (an n-D hull of many
-  // grid points): its simplices are counted against --max-facets (each facet is one or more of
-  // them), and the clock is read, as the hull grows, not only when it is done.
-  std::int64_t live = static_cast<std::int64_t>(F.size());
-  const std::string what = "the triangulated boundary of a convex hull in R^" + std::to_string(n) +
-                           " being built (quickhull; each boundary simplex counted as a facet)";
-  while (!work.empty()) {
-    if (time_limit_reached())
-      check_time_limit("an exact convex hull in R^" + std::to_string(n) + " of " + std::to_string(k) + " points");
-    check_facet_count(live, what);
-    const std::size_t f0 = work.back();
-    work.pop_back();
-    if (!F[f0].alive || F[f0].outside.empty()) continue;
+
+  // Adds points until none is outside; false on an inconsistent horizon (cannot happen). The
+  // boundary can grow far beyond the facets the caller's limits allow (an n-D hull of many grid
+  // points): its simplices are counted against --max-facets (each facet is one or more of them),
+  // and the clock is read as the hull grows, not only when it is done.
+  bool grow(Eigen::Index n, Eigen::Index k) {
+    std::vector<std::size_t> work;
+    for (std::size_t f = 0; f < F_.size(); ++f)
+      if (!F_[f].outside.empty()) work.push_back(f);
+    std::int64_t live = static_cast<std::int64_t>(F_.size());
+    const std::string what = "the triangulated boundary of a convex hull in R^" + std::to_string(n) +
+                             " being built (quickhull; each boundary simplex counted as a facet)";
+    while (!work.empty()) {
+      if (time_limit_reached())
+        check_time_limit("an exact convex hull in R^" + std::to_string(n) + " of " + std::to_string(k) + " points");
+      check_facet_count(live, what);
+      const std::size_t f0 = work.back();
+      work.pop_back();
+      if (!F_[f0].alive || F_[f0].outside.empty()) continue;
+      const std::int64_t added = add_farthest(f0, work);
+      if (added == kInconsistent) return false;
+      live += added;
+    }
+    return true;
+  }
+
+  // The distinct hyperplanes of the boundary simplices, and the points they use (sorted).
+  void facets(std::vector<IntRow>& facets, std::vector<std::size_t>& used) const {
+    std::vector<char> u(P_.size(), 0);
+    for (const auto& s : F_)
+      if (s.alive) {
+        facets.push_back(s.h);
+        for (std::size_t i : s.v) u[i] = 1;
+      }
+    std::sort(facets.begin(), facets.end());
+    facets.erase(std::unique(facets.begin(), facets.end()), facets.end());
+    for (std::size_t i = 0; i < P_.size(); ++i)
+      if (u[i]) used.push_back(i);
+  }
+
+ private:
+  static constexpr std::int64_t kInconsistent = std::numeric_limits<std::int64_t>::min();
+
+  // The farthest point outside simplex f0 replaces the simplices it sees by the cone from it over
+  // their horizon; the new simplices with outside points go on `work`. Returns the change in the
+  // number of live simplices.
+  std::int64_t add_farthest(std::size_t f0, std::vector<std::size_t>& work) {
+    const std::size_t N = N_;
+    std::vector<Simplex>& F = F_;
+    const IntMatrix& P = P_;
+    mpz_class& t1 = t1_;
+    mpz_class& t2 = t2_;
+    std::vector<int>& mark = mark_;
     // The farthest outside point.
     std::size_t p = F[f0].outside[0];
     for (std::size_t c : F[f0].outside)
@@ -462,7 +507,7 @@ std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
       mark.push_back(0);
       created.push_back(id);
     }
-    if (!open_ridges.empty()) return std::nullopt;  // inconsistent horizon (cannot happen)
+    if (!open_ridges.empty()) return kInconsistent;
     // Hand the outside points of the removed simplices to the new ones.
     for (std::size_t g : visible) {
       F[g].alive = false;
@@ -479,23 +524,31 @@ std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
     }
     for (std::size_t id : created)
       if (!F[id].outside.empty()) work.push_back(id);
-    live += static_cast<std::int64_t>(created.size()) - static_cast<std::int64_t>(visible.size());
+    return static_cast<std::int64_t>(created.size()) - static_cast<std::int64_t>(visible.size());
   }
-  // Facets: the distinct hyperplanes of the boundary simplices.
+
+  const IntMatrix& P_;
+  const std::size_t N_;
+  IntRow q_;
+  std::vector<Simplex> F_;
+  std::vector<int> mark_;  // 1 visible, 2 not visible (for the current point)
+  mpz_class t1_, t2_;
+};
+
+}  // namespace
+
+std::optional<CertifiedHull> certified_hull(const QMatrix& V) {
+  const Eigen::Index k = V.rows(), n = V.cols();
+  if (n < 2 || k < n + 1) return std::nullopt;
+  const IntMatrix P = homogeneous_points(V);
+  const std::size_t N = static_cast<std::size_t>(n);
+  const std::optional<std::vector<std::size_t>> simplex = initial_simplex(V, P);
+  if (!simplex) return std::nullopt;  // not full-dimensional
+  Quickhull hull(P, N);
+  if (!hull.start(*simplex) || !hull.grow(n, k)) return std::nullopt;
   std::vector<IntRow> facets;
   std::vector<std::size_t> used;
-  {
-    std::vector<char> u(K, 0);
-    for (const auto& s : F)
-      if (s.alive) {
-        facets.push_back(s.h);
-        for (std::size_t i : s.v) u[i] = 1;
-      }
-    std::sort(facets.begin(), facets.end());
-    facets.erase(std::unique(facets.begin(), facets.end()), facets.end());
-    for (std::size_t i = 0; i < K; ++i)
-      if (u[i]) used.push_back(i);
-  }
+  hull.facets(facets, used);
   // The independent check, over the points used by the triangulation (every extreme point is
   // among them).
   return certify(P, facets, used, N);

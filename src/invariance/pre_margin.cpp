@@ -55,37 +55,45 @@ Rational OneInputPreMargin::exact_r(Eigen::Index k, const QVector& v) const {
   return s;
 }
 
-OneInputPreMargin::Result OneInputPreMargin::evaluate(const QVector& v, const Rational& threshold) const {
-  const Eigen::Index R = rows(), n = alpha_.cols();
-  if (v.size() != n) throw std::invalid_argument("OneInputPreMargin::evaluate: the point has the wrong dimension");
-  Result undecided;
-  if (!float_ok_ || R == 0) return undecided;
+struct OneInputPreMargin::FloatRows {
+  Eigen::VectorXd vd, rv;                 // ṽ and the radii of v around it
+  Eigen::VectorXd rd, abs_part, rad_part; // r̃_k; Σ|β̃_k| + |α̃_k|ᵀ|ṽ| and |α̃_k|ᵀ r_v, for the error bounds
+};
 
-  // ---- the point and the right-hand sides in floating point -----------------------------
-  Eigen::VectorXd vd(n), rv(n);
+// ---- the point and the right-hand sides in floating point -----------------------------------
+bool OneInputPreMargin::float_rows(const QVector& v, FloatRows& f) const {
+  const Eigen::Index R = rows(), n = alpha_.cols();
+  f.vd.resize(n);
+  f.rv.resize(n);
   for (Eigen::Index j = 0; j < n; ++j) {
-    vd(j) = to_double(v(j));
-    if (!std::isfinite(vd(j))) return undecided;
-    rv(j) = radius_of(vd(j));
+    f.vd(j) = to_double(v(j));
+    if (!std::isfinite(f.vd(j))) return false;
+    f.rv(j) = radius_of(f.vd(j));
   }
   // r̃_k = fl(β̃_k − Σ_j α̃_kj ṽ_j), summed left to right (the order the bounds below assume).
-  Eigen::VectorXd rd(R), abs_part(R), rad_part(R);
+  f.rd.resize(R);
+  f.abs_part.resize(R);
+  f.rad_part.resize(R);
   for (Eigen::Index k = 0; k < R; ++k) {
     double s = beta_d_(k), S = std::abs(beta_d_(k)), T = 0;
     for (Eigen::Index j = 0; j < n; ++j) {
-      s -= alpha_d_(k, j) * vd(j);
-      S += abs_alpha_d_(k, j) * std::abs(vd(j));
-      T += abs_alpha_d_(k, j) * rv(j);
+      s -= alpha_d_(k, j) * f.vd(j);
+      S += abs_alpha_d_(k, j) * std::abs(f.vd(j));
+      T += abs_alpha_d_(k, j) * f.rv(j);
     }
-    rd(k) = s;
-    abs_part(k) = S;
-    rad_part(k) = T;
+    f.rd(k) = s;
+    f.abs_part(k) = S;
+    f.rad_part(k) = T;
   }
-  if (!rd.allFinite() || !abs_part.allFinite() || !rad_part.allFinite()) return undecided;
+  return f.rd.allFinite() && f.abs_part.allFinite() && f.rad_part.allFinite();
+}
 
-  // ---- the peak of φ̃(u) = min_k (r̃_k − ã_k u), in floating point ------------------------
-  // φ̃₊ (rows with ã > 0) decreases and φ̃₋ (ã < 0) increases strictly, so h = φ̃₊ − φ̃₋ has a
-  // single sign change, at the peak of min(φ̃₊, φ̃₋); rows with ã = 0 cap it by z̃.
+// ---- the peak of φ̃(u) = min_k (r̃_k − ã_k u), in floating point --------------------------------
+// φ̃₊ (rows with ã > 0) decreases and φ̃₋ (ã < 0) increases strictly, so h = φ̃₊ − φ̃₋ has a
+// single sign change, at the peak of min(φ̃₊, φ̃₋); rows with ã = 0 cap it by z̃.
+std::optional<OneInputPreMargin::FloatPeak> OneInputPreMargin::float_peak(const FloatRows& f) const {
+  const Eigen::Index R = rows();
+  const Eigen::VectorXd& rd = f.rd;
   double zmin = kInf;
   bool has_pos = false, has_neg = false;
   for (Eigen::Index k = 0; k < R; ++k) {
@@ -93,7 +101,7 @@ OneInputPreMargin::Result OneInputPreMargin::evaluate(const QVector& v, const Ra
     has_pos = has_pos || a_d_(k) > 0;
     has_neg = has_neg || a_d_(k) < 0;
   }
-  if (!has_pos || !has_neg) return undecided;  // not for a bounded U; the LP decides
+  if (!has_pos || !has_neg) return std::nullopt;  // not for a bounded U; the LP decides
   struct Probe {
     double h = 0, value = 0;
     Eigen::Index i = -1, j = -1;  // the active rows of φ̃₊ and φ̃₋
@@ -123,17 +131,17 @@ OneInputPreMargin::Result OneInputPreMargin::evaluate(const QVector& v, const Ra
     hi = lo;
     phi = plo;
     lo -= step;
-    if (!std::isfinite(lo)) return undecided;
+    if (!std::isfinite(lo)) return std::nullopt;
     plo = probe(lo);
   }
   for (double step = 2; phi.h > 0; step *= 2) {
     lo = hi;
     plo = phi;
     hi += step;
-    if (!std::isfinite(hi)) return undecided;
+    if (!std::isfinite(hi)) return std::nullopt;
     phi = probe(hi);
   }
-  if (!std::isfinite(plo.h) || !std::isfinite(phi.h)) return undecided;
+  if (!std::isfinite(plo.h) || !std::isfinite(phi.h)) return std::nullopt;
   double best_u = plo.value >= phi.value ? lo : hi;
   double best_value = std::max(plo.value, phi.value);
   // Safeguarded Newton steps: the crossing of the two rows active at the last probe (exact at
@@ -148,7 +156,7 @@ OneInputPreMargin::Result OneInputPreMargin::evaluate(const QVector& v, const Ra
     }
     if (!(u > lo && u < hi)) break;  // the bracket holds no double strictly inside
     last = probe(u);
-    if (!std::isfinite(last.h)) return undecided;
+    if (!std::isfinite(last.h)) return std::nullopt;
     if (last.value > best_value) {
       best_value = last.value;
       best_u = u;
@@ -156,37 +164,36 @@ OneInputPreMargin::Result OneInputPreMargin::evaluate(const QVector& v, const Ra
     if (last.h > 0) lo = u;
     else if (last.h < 0) hi = u;
   }
-  const double ut = best_u;
-  const double tt = std::min(best_value, zmin);
+  return FloatPeak{best_u, std::min(best_value, zmin)};
+}
 
-  // ---- a proven lower bound: t* >= min_k (r_k − a_k ũ) ---------------------------------------
-  // s_k = fl(r̃_k − ã_k ũ) evaluates b̃ − ãᵀỹ for the row [α̃_k, ã_k] at ỹ = (ṽ, ũ) (ũ exact,
-  // radius 0) by recursive summation; E_k is the bound of geometry/filtered_rows.h for
-  // dimension d = n + 1: c·(|b̃| + |ã|ᵀ|ỹ|) + (1 + c)·|α̃_k|ᵀ r_v + (d + 1)·2⁻¹⁰²², c = 2(d + 4)u.
-  {
-    const double md = to_double(threshold);
-    const double d = static_cast<double>(n + 1);
-    const double c = 2.0 * (d + 4) * kUnitRoundoff;
-    if (std::isfinite(md)) {
-      const double mup = std::nextafter(md, kInf);  // >= threshold (md is the nearest double)
-      bool at_least = true;
-      for (Eigen::Index k = 0; k < R && at_least; ++k) {
-        const double s = rd(k) - a_d_(k) * ut;
-        const double e = c * (abs_part(k) + std::abs(a_d_(k)) * std::abs(ut)) + (1 + c) * rad_part(k) +
-                         (d + 1) * kUnderflowFloor;
-        // s − e > mup as doubles implies the real s − e > mup (rounding is monotone), and
-        // mup > threshold: so the slack exceeds the threshold.
-        at_least = std::isfinite(s) && std::isfinite(e) && s - e > mup;
-      }
-      if (at_least) {
-        Result r;
-        r.kind = Result::Kind::AtLeast;
-        return r;
-      }
-    }
+// ---- a proven lower bound: t* >= min_k (r_k − a_k ũ) ---------------------------------------------
+// s_k = fl(r̃_k − ã_k ũ) evaluates b̃ − ãᵀỹ for the row [α̃_k, ã_k] at ỹ = (ṽ, ũ) (ũ exact,
+// radius 0) by recursive summation; E_k is the bound of geometry/filtered_rows.h for
+// dimension d = n + 1: c·(|b̃| + |ã|ᵀ|ỹ|) + (1 + c)·|α̃_k|ᵀ r_v + (d + 1)·2⁻¹⁰²², c = 2(d + 4)u.
+bool OneInputPreMargin::proves_at_least(const FloatRows& f, double ut, const Rational& threshold) const {
+  const Eigen::Index R = rows(), n = alpha_.cols();
+  const double md = to_double(threshold);
+  const double d = static_cast<double>(n + 1);
+  const double c = 2.0 * (d + 4) * kUnitRoundoff;
+  if (!std::isfinite(md)) return false;
+  const double mup = std::nextafter(md, kInf);  // >= threshold (md is the nearest double)
+  for (Eigen::Index k = 0; k < R; ++k) {
+    const double s = f.rd(k) - a_d_(k) * ut;
+    const double e = c * (f.abs_part(k) + std::abs(a_d_(k)) * std::abs(ut)) + (1 + c) * f.rad_part(k) +
+                     (d + 1) * kUnderflowFloor;
+    // s − e > mup as doubles implies the real s − e > mup (rounding is monotone), and
+    // mup > threshold: so the slack exceeds the threshold.
+    if (!(std::isfinite(s) && std::isfinite(e) && s - e > mup)) return false;
   }
+  return true;
+}
 
-  // ---- the exact value: a dual bound from the (possibly) active rows, then a primal point ----
+// ---- the exact value: a dual bound from the (possibly) active rows, then a primal point ----------
+std::optional<Rational> OneInputPreMargin::exact_peak(const QVector& v, const FloatRows& f, const FloatPeak& peak) const {
+  const Eigen::Index R = rows(), n = alpha_.cols();
+  const Eigen::VectorXd& rd = f.rd;
+  const double ut = peak.u, tt = peak.t;
   double scale = 1;
   for (Eigen::Index k = 0; k < R; ++k) scale = std::max(scale, 1 + std::abs(rd(k)) + std::abs(a_d_(k) * ut));
   const double tau = kActiveFraction * scale;
@@ -194,7 +201,7 @@ OneInputPreMargin::Result OneInputPreMargin::evaluate(const QVector& v, const Ra
   for (Eigen::Index k = 0; k < R; ++k)
     if (rd(k) - a_d_(k) * ut - tt <= tau) {
       active.push_back(k);
-      if (active.size() > kMaxActive) return undecided;
+      if (active.size() > kMaxActive) return std::nullopt;
     }
   std::vector<Rational> r_active(active.size());
   for (std::size_t q = 0; q < active.size(); ++q) r_active[q] = exact_r(active[q], v);
@@ -224,7 +231,7 @@ OneInputPreMargin::Result OneInputPreMargin::evaluate(const QVector& v, const Ra
       }
     }
   }
-  if (!have) return undecided;
+  if (!have) return std::nullopt;
   if (!by_pair) uc = Rational(ut);  // a zero row binds: φ >= t_c on the plateau around ũ
 
   // Primal feasibility of (u_c, t_c): r_k − a_k u_c − t_c >= 0 for every row, so t* >= t_c.
@@ -232,26 +239,42 @@ OneInputPreMargin::Result OneInputPreMargin::evaluate(const QVector& v, const Ra
   // [α̃_k, ã_k, 1] at ỹ = (ṽ, ũ_c, t̃_c) with radii (r_v, r(ũ_c), r(t̃_c)), d = n + 2, and exactly
   // where that bound does not separate the slack from 0.
   const double ud = to_double(uc), td = to_double(tc);
-  if (!std::isfinite(ud) || !std::isfinite(td)) return undecided;
+  if (!std::isfinite(ud) || !std::isfinite(td)) return std::nullopt;
   const double ru = radius_of(ud), rt = radius_of(td);
   const double d = static_cast<double>(n + 2);
   const double c = 2.0 * (d + 4) * kUnitRoundoff;
   std::vector<char> is_active(static_cast<std::size_t>(R), 0);
   for (std::size_t q = 0; q < active.size(); ++q) {
     is_active[static_cast<std::size_t>(active[q])] = 1;
-    if (r_active[q] - a_(active[q]) * uc - tc < 0) return undecided;
+    if (r_active[q] - a_(active[q]) * uc - tc < 0) return std::nullopt;
   }
   for (Eigen::Index k = 0; k < R; ++k) {
     if (is_active[static_cast<std::size_t>(k)]) continue;
     const double s = rd(k) - a_d_(k) * ud - td;
-    const double e = c * (abs_part(k) + std::abs(a_d_(k)) * std::abs(ud) + std::abs(td)) +
-                     (1 + c) * (rad_part(k) + std::abs(a_d_(k)) * ru + rt) + (d + 1) * kUnderflowFloor;
+    const double e = c * (f.abs_part(k) + std::abs(a_d_(k)) * std::abs(ud) + std::abs(td)) +
+                     (1 + c) * (f.rad_part(k) + std::abs(a_d_(k)) * ru + rt) + (d + 1) * kUnderflowFloor;
     if (std::isfinite(s) && std::isfinite(e) && s >= e) continue;  // compared exactly
-    if (exact_r(k, v) - a_(k) * uc - tc < 0) return undecided;
+    if (exact_r(k, v) - a_(k) * uc - tc < 0) return std::nullopt;
   }
-  Result r;
-  r.kind = Result::Kind::Exact;
-  r.value = std::move(tc);
+  return tc;
+}
+
+OneInputPreMargin::Result OneInputPreMargin::evaluate(const QVector& v, const Rational& threshold) const {
+  if (v.size() != alpha_.cols()) throw std::invalid_argument("OneInputPreMargin::evaluate: the point has the wrong dimension");
+  Result r;  // Undecided
+  if (!float_ok_ || rows() == 0) return r;
+  FloatRows f;
+  if (!float_rows(v, f)) return r;
+  const std::optional<FloatPeak> peak = float_peak(f);
+  if (!peak) return r;
+  if (proves_at_least(f, peak->u, threshold)) {
+    r.kind = Result::Kind::AtLeast;
+    return r;
+  }
+  if (std::optional<Rational> t = exact_peak(v, f, *peak)) {
+    r.kind = Result::Kind::Exact;
+    r.value = std::move(*t);
+  }
   return r;
 }
 

@@ -25,6 +25,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "tubecert/geometry/rational.h"
 
@@ -53,6 +54,16 @@ class OneInputPreMargin {
 
  private:
   Rational exact_r(Eigen::Index k, const QVector& v) const;  // β_k − α_kᵀ v
+
+  // The steps of evaluate() (pre_margin.cpp says what each proves).
+  struct FloatRows;  // ṽ, its radii, r̃ and the parts of their error bounds
+  struct FloatPeak {
+    double u = 0, t = 0;  // ũ and t̃ = φ̃(ũ) capped by the zero rows
+  };
+  bool float_rows(const QVector& v, FloatRows& f) const;
+  std::optional<FloatPeak> float_peak(const FloatRows& f) const;
+  bool proves_at_least(const FloatRows& f, double u, const Rational& threshold) const;
+  std::optional<Rational> exact_peak(const QVector& v, const FloatRows& f, const FloatPeak& peak) const;
 
   QMatrix alpha_;
   QVector a_, beta_;

@@ -156,7 +156,8 @@ class TubeCutSolver {
   /// Solves for the λ problem's vectors g, d, f (MpcProblem::fill) from the warm start `warm`
   /// (an active set of an earlier result of this solver, or empty). `result().z` is then
   /// y = (x̄0, v); `full_z()` the same in the λ problem's layout (λ = 0: λ carries no cost, and
-  /// decode()/applied_input() do not read it). At most `max_rounds` facet additions.
+  /// decode()/applied_input() do not read it). At most 200 rounds of facet additions (kMaxRounds in the
+  /// .cpp): past them the status is IterationLimit.
   const QpResult& solve(const Eigen::Ref<const Eigen::VectorXd>& g, const Eigen::Ref<const Eigen::VectorXd>& d,
                         const Eigen::Ref<const Eigen::VectorXd>& f, std::span<const ActiveConstraint> warm = {});
   const QpResult& result() const { return result_; }
