@@ -6,6 +6,7 @@
 // docs/method.md §3), and a tube that is too small must be caught by either engine.
 #include <boost/test/unit_test.hpp>
 
+#include "reference_fixture.h"
 #include "test_polytope_util.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
@@ -16,10 +17,8 @@ using control::ControllerKind;
 
 namespace {
 
-struct Example {
-  design::Design d;
-  design::ModelSets sets;
-};
+using Example = tubecert_test::ExampleFixture;
+using tubecert_test::three_state;
 
 Example load(const std::string& name) {
   // double_integrator4's RMPC-l1 tube cannot carry the plant input ((k_g K) Z and E_u need more
@@ -27,15 +26,7 @@ Example load(const std::string& name) {
   // the tube covering v only (the plant input is tested in test_plant_input.cpp).
   design::DesignOptions o;
   o.plant_input_in_tube = name != "double_integrator4";
-  Example t{design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/" + name + ".yaml"), o),
-            {}};
-  t.sets = design::compute_tube_sets(t.d);
-  return t;
-}
-
-const Example& three_state() {
-  static const Example f = load("three_state");
-  return f;
+  return tubecert_test::load_example(name, o);
 }
 
 struct Case {

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <random>
 
+#include "reference_fixture.h"
 #include "test_polytope_util.h"
 #include "tubecert/control/controllers.h"
 #include "tubecert/design/tube_sets.h"
@@ -22,19 +23,7 @@ using control::ControllerKind;
 
 namespace {
 
-struct Example {
-  design::Design d;
-  design::ModelSets sets;
-};
-
-const Example& three_state() {
-  static const Example f = [] {
-    Example t{design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/three_state.yaml")), {}};
-    t.sets = design::compute_tube_sets(t.d);
-    return t;
-  }();
-  return f;
-}
+using tubecert_test::three_state;
 
 const control::ControllerSuite& suite() {
   static const control::ControllerSuite s(three_state().d, three_state().sets, [] {
@@ -253,13 +242,8 @@ BOOST_AUTO_TEST_CASE(a_flat_zonotope_gets_no_facet_rows) {
 
 namespace {
 
-const Example& two_mass_drive() {
-  static const Example f = [] {
-    Example t{design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/two_mass_drive.yaml")),
-              {}};
-    t.sets = design::compute_tube_sets(t.d);
-    return t;
-  }();
+const tubecert_test::ExampleFixture& two_mass_drive() {
+  static const tubecert_test::ExampleFixture f = tubecert_test::load_example("two_mass_drive");
   return f;
 }
 

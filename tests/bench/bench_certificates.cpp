@@ -9,26 +9,21 @@
 //   bench_certificates [--no-reference] [problem.yaml ...]   (default: examples/two_mass_drive.yaml)
 #include <fmt/core.h>
 
-#include <chrono>
 #include <string>
 #include <vector>
 
 #include "invariance/pre_margin.h"
+#include "bench_util.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/geometry/lp.h"
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/io/problem_file.h"
 
 using namespace tubecert;
+using tubecert_bench::seconds;
 
 namespace {
 
-template <class F>
-double seconds(F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 /// The margin min over the vertices of K of the LP  max t s.t. F B u + t <= g − F A v,
 /// G u + t <= h, P_u u + t <= p − P_x v  (certify_subset_of_pre's loop before the closed form,
@@ -105,41 +100,37 @@ int main(int argc, char** argv) {
     if (a == "--no-reference") reference = false;
     else files.push_back(a);
   }
-  if (files.empty()) files.push_back(std::string(TUBECERT_SOURCE_DIR) + "/examples/two_mass_drive.yaml");
   int status = 0;
   SetBundleOptions opt;
   opt.certify = true;
-  for (const std::string& f : files) {
-    const design::Design d = design::make_design(io::load_problem(f));
-    for (const design::TubeSetsOutcome& o : design::compute_tube_sets_each(d, opt)) {
-      if (!o.sets) continue;
-      const SetModel m = o.model.set_model();
-      const SetBundle& s = o.sets->sets;
-      const SetBundleTimings& t = s.timings;
-      fmt::print("{} / {} (n = {}, m = {}): stages mrpi {:.3f}, tightening {:.3f}, terminal {:.3f}, Pre recursion {:.3f}, "
-                 "K_H {:.3f}, certificates {:.3f} s\n",
-                 d.problem.name, o.model.key, m.A.rows(), m.B.cols(), t.mrpi, t.tightening, t.terminal_sets,
-                 t.controllable_sets, t.K_H, t.certificates);
-      fmt::print("  j: K̄_j ⊆ Pre: certificate / closed form [exact, at least, undecided] / LP loop;  Pre ⊆ K̄_j (s)\n");
-      for (std::size_t j = 1; j < s.K_bar.size(); ++j) {
-        const Polytope& K = s.K_bar[j];
-        const Polytope& S = s.K_bar[j - 1];
-        K.vertices();
-        Certificate sub, sup;
-        const double t_sub = seconds([&] { sub = certify_subset_of_pre("sub", K, S, m.A, m.B, s.U_bar, s.X_bar, s.plant_rows); });
-        const double t_sup = seconds([&] { sup = certify_pre_subset_of("sup", S, m.A, m.B, s.U_bar, s.X_bar, K, s.plant_rows); });
-        int tally[3] = {0, 0, 0};
-        Rational closed, lp;
-        double t_closed = -1, t_lp = -1;
-        if (m.B.cols() == 1) t_closed = seconds([&] { closed = closed_form_loop(K, S, m.A, m.B, s.U_bar, s.plant_rows, tally); });
-        if (reference) t_lp = seconds([&] { lp = lp_loop(K, S, m.A, m.B, s.U_bar, s.plant_rows); });
-        const bool same = !reference || m.B.cols() != 1 || closed == lp;
-        if (!same) status = 1;
-        fmt::print("  {}: {:7.3f} / {:7.3f} [{}, {}, {}] / {:7.3f};  {:7.3f}   ({} vertices, {} facets of K̄_{}){}\n", j,
-                   t_sub, t_closed, tally[1], tally[0], tally[2], t_lp, t_sup, K.num_vertices(), S.num_facets(), j - 1,
-                   same ? "" : "   DISAGREE");
-      }
+  tubecert_bench::for_each_model(tubecert_bench::problem_files(files, "two_mass_drive"), opt,
+                                 [&](const design::Design& d, const design::TubeSetsOutcome& o) {
+    const SetModel m = o.model.set_model();
+    const SetBundle& s = o.sets->sets;
+    const SetBundleTimings& t = s.timings;
+    fmt::print("{} / {} (n = {}, m = {}): stages mrpi {:.3f}, tightening {:.3f}, terminal {:.3f}, Pre recursion {:.3f}, "
+               "K_H {:.3f}, certificates {:.3f} s\n",
+               d.problem.name, o.model.key, m.A.rows(), m.B.cols(), t.mrpi, t.tightening, t.terminal_sets,
+               t.controllable_sets, t.K_H, t.certificates);
+    fmt::print("  j: K̄_j ⊆ Pre: certificate / closed form [exact, at least, undecided] / LP loop;  Pre ⊆ K̄_j (s)\n");
+    for (std::size_t j = 1; j < s.K_bar.size(); ++j) {
+      const Polytope& K = s.K_bar[j];
+      const Polytope& S = s.K_bar[j - 1];
+      K.vertices();
+      Certificate sub, sup;
+      const double t_sub = seconds([&] { sub = certify_subset_of_pre("sub", K, S, m.A, m.B, s.U_bar, s.X_bar, s.plant_rows); });
+      const double t_sup = seconds([&] { sup = certify_pre_subset_of("sup", S, m.A, m.B, s.U_bar, s.X_bar, K, s.plant_rows); });
+      int tally[3] = {0, 0, 0};
+      Rational closed, lp;
+      double t_closed = -1, t_lp = -1;
+      if (m.B.cols() == 1) t_closed = seconds([&] { closed = closed_form_loop(K, S, m.A, m.B, s.U_bar, s.plant_rows, tally); });
+      if (reference) t_lp = seconds([&] { lp = lp_loop(K, S, m.A, m.B, s.U_bar, s.plant_rows); });
+      const bool same = !reference || m.B.cols() != 1 || closed == lp;
+      if (!same) status = 1;
+      fmt::print("  {}: {:7.3f} / {:7.3f} [{}, {}, {}] / {:7.3f};  {:7.3f}   ({} vertices, {} facets of K̄_{}){}\n", j,
+                 t_sub, t_closed, tally[1], tally[0], tally[2], t_lp, t_sup, K.num_vertices(), S.num_facets(), j - 1,
+                 same ? "" : "   DISAGREE");
     }
-  }
+  });
   return status;
 }

@@ -11,55 +11,41 @@
 
 #include <Eigen/LU>
 
-#include <chrono>
 #include <string>
 #include <vector>
 
+#include "bench_util.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/invariance/pre.h"
 #include "tubecert/io/problem_file.h"
 
 using namespace tubecert;
-
-namespace {
-
-template <class F>
-double seconds(F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
+using tubecert_bench::seconds;
 
 int main(int argc, char** argv) {
-  std::vector<std::string> files(argv + 1, argv + argc);
-  if (files.empty()) files.push_back(std::string(TUBECERT_SOURCE_DIR) + "/examples/two_mass_drive.yaml");
   int status = 0;
   SetBundleOptions opt;
   opt.certify = false;
-  for (const std::string& f : files) {
-    const design::Design d = design::make_design(io::load_problem(f));
-    for (const design::TubeSetsOutcome& o : design::compute_tube_sets_each(d, opt)) {
-      if (!o.sets) continue;
-      const SetModel m = o.model.set_model();
-      const SetBundle& s = o.sets->sets;
-      const bool invertible = Eigen::FullPivLU<QMatrix>(m.A).isInvertible();
-      fmt::print("{} / {} (n = {}): seconds per step, elimination / vertices / inverse\n", d.problem.name, o.model.key,
-                 m.A.rows());
-      for (std::size_t j = 1; j < s.K_bar.size(); ++j) {
-        const Polytope& S = s.K_bar[j - 1];
-        Polytope e, v, i;
-        const double te = seconds([&] { e = pre_set(S, m.A, m.B, s.U_bar, s.X_bar); e.vertices(); });
-        const double tv = seconds([&] { v = pre_set_by_vertices(S, m.A, m.B, s.U_bar, s.X_bar); v.A(); });
-        double ti = -1;
-        if (invertible) ti = seconds([&] { i = pre_set_by_inverse(S, m.A, m.B, s.U_bar).intersect(s.X_bar); i.A(); i.vertices(); });
-        const bool same = e == v && (!invertible || e == i);
-        if (!same) status = 1;
-        fmt::print("  j = {}: {:8.3f} / {:8.3f} / {:8.3f}   K̄_j {} facets, {} vertices{}\n", j, te, tv, ti,
-                   e.num_facets(), e.num_vertices(), same ? "" : "   DISAGREE");
-      }
-    }
-  }
+  tubecert_bench::for_each_model(
+      tubecert_bench::problem_files({argv + 1, argv + argc}, "two_mass_drive"), opt,
+      [&](const design::Design& d, const design::TubeSetsOutcome& o) {
+        const SetModel m = o.model.set_model();
+        const SetBundle& s = o.sets->sets;
+        const bool invertible = Eigen::FullPivLU<QMatrix>(m.A).isInvertible();
+        fmt::print("{} / {} (n = {}): seconds per step, elimination / vertices / inverse\n", d.problem.name, o.model.key,
+                   m.A.rows());
+        for (std::size_t j = 1; j < s.K_bar.size(); ++j) {
+          const Polytope& S = s.K_bar[j - 1];
+          Polytope e, v, i;
+          const double te = seconds([&] { e = pre_set(S, m.A, m.B, s.U_bar, s.X_bar); e.vertices(); });
+          const double tv = seconds([&] { v = pre_set_by_vertices(S, m.A, m.B, s.U_bar, s.X_bar); v.A(); });
+          double ti = -1;
+          if (invertible) ti = seconds([&] { i = pre_set_by_inverse(S, m.A, m.B, s.U_bar).intersect(s.X_bar); i.A(); i.vertices(); });
+          const bool same = e == v && (!invertible || e == i);
+          if (!same) status = 1;
+          fmt::print("  j = {}: {:8.3f} / {:8.3f} / {:8.3f}   K̄_j {} facets, {} vertices{}\n", j, te, tv, ti,
+                     e.num_facets(), e.num_vertices(), same ? "" : "   DISAGREE");
+        }
+      });
   return status;
 }
