@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 
@@ -87,21 +88,34 @@ Rational from_double(double x) {
 }
 
 double to_double(const Rational& q) {
-  // mpq_get_d truncates; correct to nearest by comparing with the neighbours.
-  double d = q.get_d();
+  // mpq_get_d truncates towards zero, so the nearest double is d or its neighbour away from
+  // zero, a: compare |q| with their midpoint, in integers (no gcd). d = m·2^e with an integer
+  // m < 2^53 and 2^e the spacing at d, so the midpoint is (2m + 1)·2^(e−1). On a tie d is
+  // kept (the nearer-or-equal candidate first, as the comparison of the two errors did before).
+  const double d = q.get_d();
   if (!std::isfinite(d)) return d;
-  double lo = std::nextafter(d, -INFINITY), hi = std::nextafter(d, INFINITY);
-  Rational best = abs(Rational(d) - q);
-  double out = d;
-  for (double c : {lo, hi}) {
-    if (!std::isfinite(c)) continue;
-    Rational err = abs(Rational(c) - q);
-    if (err < best) {
-      best = err;
-      out = c;
-    }
+  const int s = sgn(q);
+  if (s == 0) return 0.0;
+  const double a = std::nextafter(d, s > 0 ? INFINITY : -INFINITY);
+  if (!std::isfinite(a)) return d;
+  // The spacing of the doubles at d is 2^e: e = E − 53 for |d| = f·2^E, f in [0.5, 1), and
+  // 2^−1074 for the subnormals (and 0).
+  int e = -1074;
+  if (d != 0) {
+    int E = 0;
+    (void)std::frexp(d, &E);
+    e = std::max(E - 53, -1074);
   }
-  return out;
+  const auto m = static_cast<std::uint64_t>(std::ldexp(std::abs(d), -e));  // exact: |d| = m·2^e
+  // |q| = |N| / D against (2m + 1)·2^(e−1): compare |N|·2^(1−e) with (2m + 1)·D (e <= 1), or
+  // |N| with (2m + 1)·D·2^(e−1) (e > 1).
+  mpz_class lhs = abs(q.get_num()), rhs;
+  const mpz_class M(static_cast<unsigned long>(2 * m + 1));
+  rhs = M * q.get_den();
+  const int shift = 1 - e;
+  if (shift >= 0) mpz_mul_2exp(lhs.get_mpz_t(), lhs.get_mpz_t(), static_cast<mp_bitcnt_t>(shift));
+  else mpz_mul_2exp(rhs.get_mpz_t(), rhs.get_mpz_t(), static_cast<mp_bitcnt_t>(-shift));
+  return cmp(lhs, rhs) > 0 ? a : d;
 }
 
 std::string to_decimal_string(const Rational& q, int digits) {

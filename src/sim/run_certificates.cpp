@@ -28,7 +28,7 @@ class CertificateLog {
     RunCertificate c;
     c.name = name;
     c.holds = true;  // until a step fails (evaluations == 0: vacuous)
-    certs_.push_back(std::move(c)), worst_.emplace_back(), steps_.emplace_back();
+    certs_.push_back(std::move(c)), worst_.emplace_back(), worst_at_.emplace_back(), steps_.emplace_back();
   }
   // Records one evaluation at step k; a failing step counts only when `premise` holds
   // (otherwise it is recorded in premise_failed_steps).
@@ -50,7 +50,10 @@ class CertificateLog {
       c.margin = e.margin;
       c.margin_exact = e.exact.has_value();
       c.step = k;
-      c.where = e.where();
+      // Where the worst margin is, as text only at the end (take): a row's inequality in decimals
+      // costs more than the step's tests.
+      Membership& at = worst_at_[id];
+      at.label = e.label, at.row = e.row, at.side = e.side, at.set = e.set;
     }
     if (!e.holds) {
       c.holds = false;
@@ -63,12 +66,17 @@ class CertificateLog {
   double margin_to_beat(std::size_t id) const {
     return certs_[id].evaluations == 0 ? INFINITY : certs_[id].margin;
   }
-  std::vector<RunCertificate> take() { return std::move(certs_); }
+  std::vector<RunCertificate> take() {
+    for (std::size_t id = 0; id < certs_.size(); ++id)
+      if (certs_[id].evaluations > 0) certs_[id].where = worst_at_[id].where();
+    return std::move(certs_);
+  }
   const std::vector<CertificateSteps>& steps() const { return steps_; }
 
  private:
   std::vector<RunCertificate> certs_;
   std::vector<std::optional<Rational>> worst_;
+  std::vector<Membership> worst_at_;  // label, row, side and set of the worst margin (no margin)
   std::vector<CertificateSteps> steps_;
 };
 
