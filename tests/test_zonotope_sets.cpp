@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <random>
 
+#include "tubecert/budget.h"
 #include "tubecert/design/tube_sets.h"
 #include "tubecert/invariance/certificates.h"
 #include "tubecert/invariance/mrpi.h"
@@ -248,5 +249,60 @@ BOOST_AUTO_TEST_CASE(reference_sets_with_the_rounded_gain_match_the_full_double_
     BOOST_TEST_MESSAGE("model " << design::model_key(m) << ": K_H area " << std::setprecision(17) << va << " (27 bits) vs " << vb
                                 << " (53 bits), relative change " << std::abs(va - vb) / vb);
     BOOST_TEST(std::abs(va - vb) <= 1e-6 * vb);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(the_two_models_on_two_threads_give_the_sets_of_one_thread) {
+  // compute_tube_sets_each with threads = 2 computes rmpc_l1 on a second thread: the sets, the
+  // certificates and the failures must be those of the one-thread computation, and an error must
+  // be rmpc's first, as when the models run one after the other.
+  for (const char* name : {"reference", "three_state"}) {
+    const design::Design d =
+        design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/" + name + ".yaml"));
+    SetBundleOptions one, two;
+    one.threads = 1;
+    two.threads = 2;
+    const design::PerModel<design::TubeSetsOutcome> a = design::compute_tube_sets_each(d, one);
+    const design::PerModel<design::TubeSetsOutcome> b = design::compute_tube_sets_each(d, two);
+    for (const design::ModelId id : design::kModelIds) {
+      BOOST_TEST_CONTEXT(name << " / " << design::model_key(id)) {
+        BOOST_REQUIRE(a[id].sets.has_value() == b[id].sets.has_value());
+        BOOST_TEST(a[id].failure == b[id].failure);
+        if (!a[id].sets) continue;
+        const SetBundle& x = a[id].sets->sets;
+        const SetBundle& y = b[id].sets->sets;
+        BOOST_TEST((x.X_bar == y.X_bar));
+        BOOST_TEST((x.U_bar == y.U_bar));
+        BOOST_REQUIRE(x.K_bar.size() == y.K_bar.size());
+        for (std::size_t j = 0; j < x.K_bar.size(); ++j) BOOST_TEST((x.K_bar[j] == y.K_bar[j]));
+        BOOST_TEST(x.explicit_sets == y.explicit_sets);
+        if (x.explicit_sets) BOOST_TEST((x.K_H == y.K_H));
+        BOOST_TEST(x.mrpi.s == y.mrpi.s);
+        BOOST_REQUIRE(x.certificates.size() == y.certificates.size());
+        BOOST_TEST(!x.certificates.empty());
+        for (std::size_t c = 0; c < x.certificates.size(); ++c) {
+          BOOST_TEST(x.certificates[c].name == y.certificates[c].name);
+          BOOST_TEST(x.certificates[c].holds == y.certificates[c].holds);
+          BOOST_TEST((x.certificates[c].margin == y.certificates[c].margin));
+          BOOST_TEST(x.certificates[c].where == y.certificates[c].where);
+        }
+      }
+    }
+  }
+  // A size budget that both models exceed: the error is rmpc's with either count of threads.
+  const design::Design d = design::make_design(io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/three_state.yaml"));
+  for (int threads : {1, 2}) {
+    Budget budget;
+    budget.sizes.max_facets = 4;
+    const BudgetScope scope(budget);
+    SetBundleOptions o;
+    o.threads = threads;
+    std::string message;
+    try {
+      (void)design::compute_tube_sets_each(d, o);
+    } catch (const LimitError& e) {
+      message = e.what();
+    }
+    BOOST_TEST(message.find("model rmpc,") != std::string::npos, threads << " thread(s): " << message);
   }
 }

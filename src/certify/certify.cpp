@@ -49,7 +49,9 @@ Report certify(const Problem& p, const Options& o) {
   const design::Design& d = *r.design;
   stages.mark("design");
   // Both models; one whose tube does not fit is a failing line and its tube controller does not run.
-  r.sets = design::compute_tube_sets_all(d, o.sets);
+  SetBundleOptions set_options = o.sets;
+  if (o.threads == 1) set_options.threads = 1;  // one thread asked for: the two models one after the other
+  r.sets = design::compute_tube_sets_all(d, set_options);
   append(r.checks, eval::set_checks(r.sets));
   stages.mark("sets");
 

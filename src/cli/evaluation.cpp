@@ -21,7 +21,7 @@ void SweepArgs::add_to(CLI::App* sub) {
                   "Grid spacing delta of X_delta and of B(delta) (M22), e.g. 0.1 (default: the problem's "
                   "evaluation.grid_step)");
   // Each thread holds its own QP solvers; more threads than this only cost memory.
-  sub->add_option("--threads", threads, "Threads of the sweep (0: all cores; at most 1024)")
+  sub->add_option("--threads", threads, "Threads of the sweep (0: all cores; at most 1024); 1 also computes the two models' sets one after the other")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
 }
@@ -71,7 +71,9 @@ Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& tim
   timer.mark("problem");
   r.design = std::make_unique<design::Design>(design::make_design(r.problem, design_opts));
   timer.mark("design");
-  r.sets = design::compute_tube_sets_all(*r.design, set_options);
+  SetBundleOptions so = set_options;
+  if (args.threads == 1) so.threads = 1;  // --threads 1: the two models one after the other too
+  r.sets = design::compute_tube_sets_all(*r.design, so);
   timer.mark("sets");
   controller_options.record = sim::RecordLevel::Summary;
   controller_options.exact_margins = false;  // the sweep needs verdicts; the filter decides them (certified)

@@ -2,7 +2,12 @@
 #include "tubecert/design/tube_sets.h"
 
 #include <chrono>
+#include <exception>
+#include <optional>
 #include <stdexcept>
+#include <string>
+#include <system_error>
+#include <thread>
 
 #include "tubecert/invariance/max_invariant.h"
 #include "tubecert/invariance/tightening.h"
@@ -12,28 +17,65 @@ namespace tubecert::design {
 
 const char* model_key(ModelId id) { return id == ModelId::Rmpc ? "rmpc" : "rmpc_l1"; }
 
+namespace {
+
+// One model's sets, or its finding (the tube does not fit) in o.failure.
+void compute_model(const TubeModel& m, const SetBundleOptions& options, TubeSetsOutcome& o) {
+  o.model = m;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const LimitStage stage("model " + m.key);  // limit messages name the model
+    TubeSets t;
+    t.model = m;
+    t.sets = compute_set_bundle(m.set_model(), options);
+    t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    o.sets = std::move(t);
+  } catch (const IterationLimitError& e) {
+    throw IterationLimitError(m.key + ": " + e.what());
+  } catch (const InvarianceError& e) {
+    o.failure = m.key + ": " + e.what();
+  }
+}
+
+}  // namespace
+
 PerModel<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const SetBundleOptions& options) {
   if (!design.has_tube_models)
     throw std::invalid_argument("compute_tube_sets: the design was made without its tube models");
   PerModel<TubeSetsOutcome> out;
-  for (const ModelId id : kModelIds) {
-    const TubeModel* m = id == ModelId::Rmpc ? &design.rmpc : &design.rmpc_l1;
-    TubeSetsOutcome& o = out[id];
-    o.model = *m;
-    const auto t0 = std::chrono::steady_clock::now();
+  PerModel<std::exception_ptr> error;
+  auto run = [&](ModelId id) {
     try {
-      const LimitStage stage("model " + m->key);  // limit messages name the model
-      TubeSets t;
-      t.model = *m;
-      t.sets = compute_set_bundle(m->set_model(), options);
-      t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      o.sets = std::move(t);
-    } catch (const IterationLimitError& e) {
-      throw IterationLimitError(m->key + ": " + e.what());
-    } catch (const InvarianceError& e) {
-      o.failure = m->key + ": " + e.what();
+      compute_model(id == ModelId::Rmpc ? design.rmpc : design.rmpc_l1, options, out[id]);
+    } catch (...) {
+      error[id] = std::current_exception();
+    }
+  };
+  const bool parallel = options.threads >= 2 || (options.threads == 0 && std::thread::hardware_concurrency() >= 2);
+  bool ran = false;
+  if (parallel) {
+    // rmpc_l1 on a second thread, with the caller's open stages (LimitStage is per thread).
+    const std::string outer = LimitStage::current();
+    try {
+      std::thread worker([&] {
+        std::optional<LimitStage> stage;
+        if (!outer.empty()) stage.emplace(outer);
+        run(ModelId::RmpcL1);
+      });
+      run(ModelId::Rmpc);
+      worker.join();
+      ran = true;
+    } catch (const std::system_error&) {  // no thread to be had: one after the other below
+      ran = false;
     }
   }
+  if (!ran)
+    for (const ModelId id : kModelIds) {
+      run(id);
+      if (error[id]) break;  // as before: the first model's error stops the computation
+    }
+  for (const ModelId id : kModelIds)
+    if (error[id]) std::rethrow_exception(error[id]);
   return out;
 }
 

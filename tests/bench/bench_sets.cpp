@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   int repeat = 1;
   SetBundleOptions opt;
+  opt.threads = 1;  // one model after the other: the wall time per model is its own
   std::optional<Rational> epsilon;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

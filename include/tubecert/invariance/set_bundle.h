@@ -88,6 +88,10 @@ struct SetBundleOptions {
   MaxInvariantOptions max_invariant;  // for both terminal sets
   /// Evaluate the certificates of §6 at the end (certify_set_bundle).
   bool certify = true;
+  /// design::compute_tube_sets_each: the two tube models' sets at once on two threads (0: when
+  /// the machine has two cores or more; 1: one after the other, for callers that already run
+  /// in parallel). The sets are the same either way.
+  int threads = 0;
 };
 
 /// Wall-clock seconds of each stage of compute_set_bundle (reports and benchmarks).
