@@ -1,5 +1,6 @@
 // Text and JSON output of the proof checker; see proofs_check/report.h.
 #include "proofs_check/report.h"
+#include "proofs_check/report_value.h"
 
 #include <fmt/core.h>
 
@@ -115,7 +116,7 @@ std::string proofs_report_text(const ProofsCheckReport& r) {
   return s;
 }
 
-std::string proofs_report_json(const ProofsCheckReport& r) {
+nlohmann::json proofs_report_value(const ProofsCheckReport& r) {
   const AnalysisQuantities& q = r.quantities;
   json j;
   io::put_envelope(j, "proofs-check", r.problem_name, r.problem_file);
@@ -199,7 +200,9 @@ std::string proofs_report_json(const ProofsCheckReport& r) {
     checks.push_back(o);
   }
   j["checks"] = checks;
-  return tubecert::io::dump_json(j, 2);
+  return j;
 }
+
+std::string proofs_report_json(const ProofsCheckReport& r) { return tubecert::io::dump_json(proofs_report_value(r), 2); }
 
 }  // namespace tubecert::proofs

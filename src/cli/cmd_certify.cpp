@@ -77,8 +77,8 @@ std::function<int(const GlobalOptions&)> setup_certify(CLI::App& app) {
     io::put_envelope(j, "certify", p);
     j["strict"] = a->strict;
     j["passed"] = pass;
-    j["checks"] = nlohmann::json::parse(checks_json_text(lines));
-    j["timings"] = nlohmann::json::parse(timings_json_text(rep.timings));
+    j["checks"] = checks_json(lines);
+    j["timings"] = timings_json(rep.timings);
     const std::string json = io::dump_json(j, 2) + "\n";
     write_result(g, "certify.json", json);
     if (g.json) {

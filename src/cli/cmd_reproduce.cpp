@@ -24,6 +24,8 @@
 #include "tubecert/proofs_check/engine.h"
 #include "tubecert/proofs_check/report.h"
 #include "io/json_envelope.h"
+#include "io/report_values.h"
+#include "proofs_check/report_value.h"
 #include "io/json_util.h"
 
 namespace tubecert::cli {
@@ -129,12 +131,12 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     const certify::Report rep = certify::certify(p, o);
     const std::vector<io::CheckLine>& lines = rep.checks;
     const design::Design& d = *rep.design;
-    report["bounds"] = json::parse(io::bounds_report_json(p, rep.bounds));
-    report["disturbance"] = json::parse(io::disturbance_report_json(p, d.loop, rep.disturbance));
+    report["bounds"] = io::bounds_report_value(p, rep.bounds);
+    report["disturbance"] = io::disturbance_report_value(p, d.loop, rep.disturbance);
     // A model whose tube does not fit is a finding (a failing line with its numbers) and a
     // stand-in: its tube controller did not run, everything else did.
-    report["sets"] = json::parse(io::sets_report_json(d, rep.sets, false, stage_seconds(rep.timings, "sets")));
-    report["proofs_check"] = json::parse(proofs::proofs_report_json(rep.proofs));
+    report["sets"] = io::sets_report_value(d, rep.sets, false, stage_seconds(rep.timings, "sets"));
+    report["proofs_check"] = proofs::proofs_report_value(rep.proofs);
 
     io::Evaluation e;
     e.design = &d;
@@ -145,7 +147,7 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     e.version = TUBECERT_VERSION;
     e.unavailable = rep.unavailable;
     e.trajectories = rep.trajectories;
-    if (p.trajectory_x0) report["trajectories"] = json::parse(io::simulate_report_json(p, e.trajectories, rep.unavailable));
+    if (p.trajectory_x0) report["trajectories"] = io::simulate_report_value(p, e.trajectories, rep.unavailable);
     if (rep.metrics) {
       e.sets = &rep.sets;
       e.grid = &rep.grid;
@@ -160,10 +162,10 @@ std::function<int(const GlobalOptions&)> setup_reproduce(CLI::App& app) {
     e.timings = rep.timings;
     e.timings.insert(e.timings.begin(), problem_stage);
     e.timings.push_back(timer.stages().back());
-    report["comparison"] = e.metrics ? json::parse(io::comparison_json(e, true)) : json(nullptr);
+    report["comparison"] = e.metrics ? io::comparison_value(e, true) : json(nullptr);
     if (!report.contains("trajectories")) report["trajectories"] = nullptr;  // no evaluation.trajectory_x0
-    report["checks"] = json::parse(checks_json_text(lines));
-    report["timings"] = json::parse(timings_json_text(e.timings));
+    report["checks"] = checks_json(lines);
+    report["timings"] = timings_json(e.timings);
 
     for (const io::Figure& f : figures) write_result(g, f.file_name, f.svg);
     write_result(g, "report.json", io::dump_json(report, 2) + "\n");

@@ -99,17 +99,17 @@ std::function<void(std::int64_t, std::int64_t)> progress_bar(const std::string& 
   };
 }
 
-std::string checks_json_text(const std::vector<io::CheckLine>& lines) {
+nlohmann::json checks_json(const std::vector<io::CheckLine>& lines) {
   nlohmann::json arr = nlohmann::json::array();
   for (const io::CheckLine& c : lines)
     arr.push_back({{"name", c.name}, {"holds", c.holds}, {"finding_only", c.finding_only}, {"detail", c.detail}});
-  return io::dump_json(arr);
+  return arr;
 }
 
-std::string timings_json_text(const std::vector<std::pair<std::string, double>>& stages) {
+nlohmann::json timings_json(const std::vector<std::pair<std::string, double>>& stages) {
   nlohmann::json t = nlohmann::json::object();
   for (const auto& [stage, s] : stages) t[stage] = s;
-  return io::dump_json(t);
+  return t;
 }
 
 double stage_seconds(const std::vector<std::pair<std::string, double>>& stages, const std::string& stage) {

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
@@ -63,9 +64,9 @@ Prepared prepare(const std::string& file, const SweepArgs& args, StageTimer& tim
 std::function<void(std::int64_t, std::int64_t)> progress_bar(const std::string& label);
 
 /// The check lines as the JSON array of certify and report.json ([{name, holds, finding_only,
-/// detail}]) and the stage timings as an object {stage: seconds}, both as JSON text.
-std::string checks_json_text(const std::vector<io::CheckLine>& lines);
-std::string timings_json_text(const std::vector<std::pair<std::string, double>>& stages);
+/// detail}]) and the stage timings as an object {stage: seconds}.
+nlohmann::json checks_json(const std::vector<io::CheckLine>& lines);
+nlohmann::json timings_json(const std::vector<std::pair<std::string, double>>& stages);
 
 /// The seconds of `stage` in `stages` (0 when it did not run).
 double stage_seconds(const std::vector<std::pair<std::string, double>>& stages, const std::string& stage);

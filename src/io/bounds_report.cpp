@@ -6,6 +6,7 @@
 
 #include "io/json_envelope.h"
 #include "io/json_util.h"
+#include "io/report_values.h"
 #include "io/text_escape.h"
 
 namespace tubecert::io {
@@ -133,7 +134,7 @@ std::string bounds_report_text(const Problem& p, const TheoremBounds& B) {
   return o;
 }
 
-std::string bounds_report_json(const Problem& p, const TheoremBounds& B, int indent) {
+nlohmann::json bounds_report_value(const Problem& p, const TheoremBounds& B) {
   using nlohmann::json;
   json j;
   put_envelope(j, "bounds", p);
@@ -201,7 +202,11 @@ std::string bounds_report_json(const Problem& p, const TheoremBounds& B, int ind
     sens.push_back(row);
   }
   j["lyapunov_sensitivity"] = sens;
-  return dump_json(j, indent);
+  return j;
+}
+
+std::string bounds_report_json(const Problem& p, const TheoremBounds& B, int indent) {
+  return dump_json(bounds_report_value(p, B), indent);
 }
 
 }  // namespace tubecert::io

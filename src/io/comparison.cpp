@@ -3,6 +3,7 @@
 
 #include "io/json_envelope.h"
 #include "io/json_util.h"
+#include "io/report_values.h"
 #include "tubecert/io/evaluation_report.h"
 
 namespace tubecert::io {
@@ -20,7 +21,7 @@ json point_json(const eval::Grid& grid, std::int64_t id) {
 
 }  // namespace
 
-std::string comparison_json(const Evaluation& e, bool with_timings, int indent) {
+nlohmann::json comparison_value(const Evaluation& e, bool with_timings) {
   const eval::SweepResult& s = *e.sweep;
   const eval::Metrics& m = *e.metrics;
   json j;
@@ -97,7 +98,11 @@ std::string comparison_json(const Evaluation& e, bool with_timings, int indent) 
     for (const auto& [stage, seconds] : e.timings) t[stage] = seconds;
     j["timings"] = std::move(t);
   }
-  return dump_json(j, indent);
+  return j;
+}
+
+std::string comparison_json(const Evaluation& e, bool with_timings, int indent) {
+  return dump_json(comparison_value(e, with_timings), indent);
 }
 
 }  // namespace tubecert::io

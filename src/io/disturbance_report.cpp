@@ -11,6 +11,7 @@
 
 #include "io/json_envelope.h"
 #include "io/json_util.h"
+#include "io/report_values.h"
 #include "io/text_escape.h"
 
 namespace tubecert::io {
@@ -300,7 +301,12 @@ std::string report_text_impl(const Problem& p, const eval::DisturbanceSetup& s, 
 
 std::string disturbance_report_json(const Problem& p, const eval::DisturbanceSetup& setup,
                                     const eval::DisturbanceReport& report, int indent) {
-  return dump_json(report_json_impl(p, setup, report), indent);
+  return dump_json(disturbance_report_value(p, setup, report), indent);
+}
+
+nlohmann::json disturbance_report_value(const Problem& p, const eval::DisturbanceSetup& setup,
+                                        const eval::DisturbanceReport& report) {
+  return report_json_impl(p, setup, report);
 }
 
 std::string disturbance_report_text(const Problem& p, const eval::DisturbanceSetup& setup,

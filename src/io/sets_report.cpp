@@ -8,6 +8,7 @@
 
 #include "io/json_envelope.h"
 #include "io/json_util.h"
+#include "io/report_values.h"
 #include "io/svg_plot.h"
 #include "io/text_escape.h"
 #include "tubecert/geometry/polytope_text.h"
@@ -312,9 +313,10 @@ std::string svg_figure_impl(const Problem& p, const design::TubeSets& r) {
 
 }  // namespace
 
-std::string sets_report_json(const design::Design& d, const std::vector<design::TubeSets>& sets, bool exact,
-                             double seconds, const std::vector<std::pair<std::string, std::string>>& findings,
-                             int indent) {
+namespace {
+
+nlohmann::json sets_value(const design::Design& d, const std::vector<design::TubeSets>& sets, bool exact, double seconds,
+                          const std::vector<std::pair<std::string, std::string>>& findings) {
   const Problem& p = d.problem;
   bool all = findings.empty();
   for (const design::TubeSets& t : sets) all = all && t.sets.all_certificates_hold();
@@ -329,17 +331,29 @@ std::string sets_report_json(const design::Design& d, const std::vector<design::
   for (const auto& [key, reason] : findings) j[key] = {{"sets", nullptr}, {"finding", reason}};
   j["all_certificates_hold"] = all;
   j["seconds"] = seconds;
-  return dump_json(j, indent);
+  return j;
 }
 
-std::string sets_report_json(const design::Design& d, const design::ModelSets& sets, bool exact, double seconds,
+}  // namespace
+
+std::string sets_report_json(const design::Design& d, const std::vector<design::TubeSets>& sets, bool exact,
+                             double seconds, const std::vector<std::pair<std::string, std::string>>& findings,
                              int indent) {
+  return dump_json(sets_value(d, sets, exact, seconds, findings), indent);
+}
+
+nlohmann::json sets_report_value(const design::Design& d, const design::ModelSets& sets, bool exact, double seconds) {
   std::vector<design::TubeSets> fitting;
   std::vector<std::pair<std::string, std::string>> findings;
   for (const design::TubeSets& t : sets)
     if (t.fits()) fitting.push_back(t);
     else findings.emplace_back(t.model.key, t.failure);
-  return sets_report_json(d, fitting, exact, seconds, findings, indent);
+  return sets_value(d, fitting, exact, seconds, findings);
+}
+
+std::string sets_report_json(const design::Design& d, const design::ModelSets& sets, bool exact, double seconds,
+                             int indent) {
+  return dump_json(sets_report_value(d, sets, exact, seconds), indent);
 }
 
 std::string sets_report_text(const design::Design& d, const std::vector<design::TubeSets>& sets, double seconds,

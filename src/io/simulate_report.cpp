@@ -9,6 +9,7 @@
 
 #include "io/json_envelope.h"
 #include "io/json_util.h"
+#include "io/report_values.h"
 #include "io/report_figures.h"
 #include "io/svg_plot.h"
 #include "io/text_escape.h"
@@ -83,8 +84,8 @@ std::string simulate_run_json(control::ControllerKind kind, const sim::ClosedLoo
   return dump_json(j, indent);
 }
 
-std::string simulate_report_json(const Problem& problem, const std::vector<NamedRun>& runs,
-                                 const std::vector<UnavailableController>& unavailable, int indent) {
+nlohmann::json simulate_report_value(const Problem& problem, const std::vector<NamedRun>& runs,
+                                     const std::vector<UnavailableController>& unavailable) {
   json j;
   put_envelope(j, "simulate", problem);
   json all = json::object();
@@ -97,7 +98,12 @@ std::string simulate_report_json(const Problem& problem, const std::vector<Named
   json why = json::object();
   for (const auto& [k, reason] : unavailable) why[control::name(k)] = reason;
   j["unavailable"] = std::move(why);
-  return dump_json(j, indent);
+  return j;
+}
+
+std::string simulate_report_json(const Problem& problem, const std::vector<NamedRun>& runs,
+                                 const std::vector<UnavailableController>& unavailable, int indent) {
+  return dump_json(simulate_report_value(problem, runs, unavailable), indent);
 }
 
 std::vector<UnavailableController> unavailable_controllers(const control::ControllerSuite& suite) {
