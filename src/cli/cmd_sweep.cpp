@@ -72,8 +72,7 @@ int report_complete(const GlobalOptions& g, const Prepared& P, const eval::Sweep
   write_result(g, "sweep.json", json);
   if (points)
     write_result(g, "sweep-points.json", io::sweep_points_json(r, io::file_fingerprint(P.file_bytes), P.problem) + "\n");
-  bool all = true;
-  for (const io::CheckLine& c : e.checks) all = all && c.holds;
+  const bool all = eval::passes(e.checks, /*strict=*/true);  // the one pass rule; a sweep's lines are no findings
   if (g.json) {
     std::cout << json;
   } else {
@@ -137,8 +136,8 @@ std::function<int(const GlobalOptions&)> setup_sweep(CLI::App& app) {
       else
         std::cout << fmt::format("shard {}/{}: {} of {} grid points, {} QPs, {:.3f} s\n", shard->index + 1, shard->count,
                                  r->point_ids.size(), r->n_grid, r->qp_count, r->seconds);
-      bool all = eval::tube_fit_checks(P.sets).empty();
-      for (const io::CheckLine& c : eval::sweep_checks(*r, P.grid, std::nullopt, so.controllers)) all = all && c.holds;
+      const bool all = eval::tube_fit_checks(P.sets).empty() &&
+                       eval::passes(eval::sweep_checks(*r, P.grid, std::nullopt, so.controllers), /*strict=*/true);
       return all ? int(kOk) : int(kCertificateFailed);
     }
     return report_complete(g, P, *r, a->points, timer);
