@@ -58,51 +58,29 @@ const Polytope& plant_set(const SetBundle& s) {
   return *s.U_plant_bar;
 }
 
-}  // namespace
-
-SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt) {
-  check_model(model);
-  SetBundle s;
-  auto t0 = std::chrono::steady_clock::now();
-  // Seconds since the previous lap.
-  auto lap = [&t0] {
-    const auto t = std::chrono::steady_clock::now();
-    const double d = std::chrono::duration<double>(t - t0).count();
-    t0 = t;
-    return d;
-  };
-  s.A_K = model.A + model.B * model.K;
-  if (model.plant_input) {
-    // Before any set: Z ⊇ W (the i = 0 term of (M20), scaled by (1 − α)⁻¹ >= 1, and 0 ∈ A_K^i W),
-    // and U ⊖ T for an interval T is empty iff T is wider than U. So when (P_x + P_v K) W ⊕ E is
-    // already wider than U, no Z can fit: the finding comes with these numbers, without the
-    // mRPI search.
-    const PlantInputModel& pi = *model.plant_input;
-    const QVector g = plant_gain(model).row(0).transpose();
-    const QVector one = QVector::Constant(1, Rational(1));
-    Rational hi = model.W.support(g), lo = -model.W.support(QVector(-g));
-    if (pi.E) {
-      hi += pi.E->support(one);
-      lo -= pi.E->support(QVector(-one));
-    }
-    if (hi - lo > pi.U.support(one) + pi.U.support(QVector(-one)))
-      throw InvarianceError("U ⊖ ((" + pi.gain_text + ") Z" + (pi.E ? " ⊕ " + pi.error_text : std::string()) +
-                            ") is empty before any set is computed: already (" + pi.gain_text + ") W" +
-                            (pi.E ? " ⊕ " + pi.error_text : std::string()) + " spans [" + to_decimal_string(lo, 6) +
-                            ", " + to_decimal_string(hi, 6) + "], wider than U = " + box_text(pi.U) +
-                            ", and Z contains W");
+// Before any set: Z ⊇ W (the i = 0 term of (M20), scaled by (1 − α)⁻¹ >= 1, and 0 ∈ A_K^i W),
+// and U ⊖ T for an interval T is empty iff T is wider than U. So when (P_x + P_v K) W ⊕ E is
+// already wider than U, no Z can fit: the finding comes with these numbers, without the mRPI
+// search.
+void check_plant_input_fits_before_Z(const SetModel& model) {
+  const PlantInputModel& pi = *model.plant_input;
+  const QVector g = plant_gain(model).row(0).transpose();
+  const QVector one = QVector::Constant(1, Rational(1));
+  Rational hi = model.W.support(g), lo = -model.W.support(QVector(-g));
+  if (pi.E) {
+    hi += pi.E->support(one);
+    lo -= pi.E->support(QVector(-one));
   }
-  MrpiOptions mo = opt.mrpi;
-  mo.explicit_form = opt.explicit_sets == ExplicitSets::Always ||
-                     (opt.explicit_sets == ExplicitSets::Auto && model.A.rows() <= 2);
-  std::optional<LimitStage> stage;  // names the running stage in limit messages (limits.h)
-  stage.emplace("the mRPI set Z (M20)");
-  s.mrpi = mrpi_outer_approximation(s.A_K, model.W, model.epsilon, mo);  // (M20)
-  s.timings.mrpi = lap();
-  s.explicit_sets = s.mrpi.has_explicit;
-  s.Z_zonotope = s.mrpi.Z_zonotope;
-  stage.reset();
-  stage.emplace("the tightened constraints X ⊖ Z, U ⊖ K Z");
+  if (hi - lo > pi.U.support(one) + pi.U.support(QVector(-one)))
+    throw InvarianceError("U ⊖ ((" + pi.gain_text + ") Z" + (pi.E ? " ⊕ " + pi.error_text : std::string()) +
+                          ") is empty before any set is computed: already (" + pi.gain_text + ") W" +
+                          (pi.E ? " ⊕ " + pi.error_text : std::string()) + " spans [" + to_decimal_string(lo, 6) +
+                          ", " + to_decimal_string(hi, 6) + "], wider than U = " + box_text(pi.U) +
+                          ", and Z contains W");
+}
+
+// X̄ = X ⊖ Z, V̄ = V ⊖ K Z (and Ū_plant), rounded inwards when their offsets outgrow the budget.
+void tighten(const SetModel& model, const SetBundleOptions& opt, SetBundle& s) {
   if (s.explicit_sets) {
     s.Z = s.mrpi.Z;
     s.X_bar = tighten_state_constraints(model.X, s.Z);
@@ -127,7 +105,11 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
     s.U_bar = round_offsets_inward(s.U_bar, s.tightening_round_bits);
     if (s.U_plant_bar) s.U_plant_bar = round_offsets_inward(*s.U_plant_bar, s.tightening_round_bits);
   }
-  s.timings.tightening = lap();
+}
+
+// The tightened sets must not be empty (each emptiness is a finding with its numbers); then the
+// plant input's rows.
+void check_tightened_sets(const SetModel& model, SetBundle& s) {
   if (s.X_bar.is_empty()) {
     // The numbers behind the verdict: per row a_iᵀx <= b_i of X (named by its inequality), the support h_Z(a_i) that the
     // tightening subtracts; X̄ is empty when the tightened rows b_i − h_Z(a_i) have no common point.
@@ -163,9 +145,10 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
     }
     s.plant_rows = plant_input_rows(*s.U_plant_bar, *model.plant_input);
   }
+}
 
-  stage.reset();
-  stage.emplace("the terminal sets (Gilbert–Tan)");
+// X̄f and the nominal Xf, maximal invariant (Gilbert–Tan).
+void terminal_sets(const SetModel& model, const SetBundleOptions& opt, SetBundle& s) {
   Polytope admissible = admissible_set(s.X_bar, model.K, s.U_bar);
   if (s.U_plant_bar) admissible = admissible_set(admissible, plant_gain(model), *s.U_plant_bar);
   MaxInvariantResult xf = max_invariant_set(s.A_K, admissible, opt.max_invariant);
@@ -181,8 +164,42 @@ SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt)
     throw InvarianceError("the nominal terminal set Xf is empty: {x ∈ X : K x ∈ V} contains no invariant point");
   s.Xf_nominal = xn.set;
   s.Xf_nominal_iterations = xn.iterations;
-  s.timings.terminal_sets = lap();
+}
 
+}  // namespace
+
+SetBundle compute_set_bundle(const SetModel& model, const SetBundleOptions& opt) {
+  check_model(model);
+  SetBundle s;
+  auto t0 = std::chrono::steady_clock::now();
+  // Seconds since the previous lap.
+  auto lap = [&t0] {
+    const auto t = std::chrono::steady_clock::now();
+    const double d = std::chrono::duration<double>(t - t0).count();
+    t0 = t;
+    return d;
+  };
+  s.A_K = model.A + model.B * model.K;
+  if (model.plant_input) check_plant_input_fits_before_Z(model);
+  MrpiOptions mo = opt.mrpi;
+  mo.explicit_form = opt.explicit_sets == ExplicitSets::Always ||
+                     (opt.explicit_sets == ExplicitSets::Auto && model.A.rows() <= 2);
+  std::optional<LimitStage> stage;  // names the running stage in limit messages (limits.h)
+  stage.emplace("the mRPI set Z (M20)");
+  s.mrpi = mrpi_outer_approximation(s.A_K, model.W, model.epsilon, mo);  // (M20)
+  s.timings.mrpi = lap();
+  s.explicit_sets = s.mrpi.has_explicit;
+  s.Z_zonotope = s.mrpi.Z_zonotope;
+  stage.reset();
+  stage.emplace("the tightened constraints X ⊖ Z, U ⊖ K Z");
+  tighten(model, opt, s);
+  s.timings.tightening = lap();
+  check_tightened_sets(model, s);
+
+  stage.reset();
+  stage.emplace("the terminal sets (Gilbert–Tan)");
+  terminal_sets(model, opt, s);
+  s.timings.terminal_sets = lap();
   stage.reset();
   stage.emplace("the Pre recursion (M24)");
   s.K_bar = robust_controllable_sets(s.Xf_bar, model.A, model.B, s.U_bar, s.X_bar, model.H, s.plant_rows);  // (M24)
