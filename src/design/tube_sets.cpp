@@ -44,8 +44,11 @@ PerModel<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const Set
     throw std::invalid_argument("compute_tube_sets: the design was made without its tube models");
   PerModel<TubeSetsOutcome> out;
   PerModel<std::exception_ptr> error;
-  auto run = [&](ModelId id) {
+  // `outer`: the caller's open stages, replayed on the second thread (LimitStage is per thread).
+  auto run = [&](ModelId id, const std::string* outer = nullptr) {
     try {
+      std::optional<LimitStage> stage;
+      if (outer && !outer->empty()) stage.emplace(*outer);
       compute_model(id == ModelId::Rmpc ? design.rmpc : design.rmpc_l1, options, out[id]);
     } catch (...) {
       error[id] = std::current_exception();
@@ -54,14 +57,10 @@ PerModel<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const Set
   const bool parallel = options.threads >= 2 || (options.threads == 0 && std::thread::hardware_concurrency() >= 2);
   bool ran = false;
   if (parallel) {
-    // rmpc_l1 on a second thread, with the caller's open stages (LimitStage is per thread).
+    // rmpc_l1 on a second thread; an error of rmpc is raised when both have ended.
     const std::string outer = LimitStage::current();
     try {
-      std::thread worker([&] {
-        std::optional<LimitStage> stage;
-        if (!outer.empty()) stage.emplace(outer);
-        run(ModelId::RmpcL1);
-      });
+      std::thread worker([&] { run(ModelId::RmpcL1, &outer); });
       run(ModelId::Rmpc);
       worker.join();
       ran = true;

@@ -110,7 +110,8 @@ double to_double(const Rational& q) {
   // |q| = |N| / D against (2m + 1)·2^(e−1): compare |N|·2^(1−e) with (2m + 1)·D (e <= 1), or
   // |N| with (2m + 1)·D·2^(e−1) (e > 1).
   mpz_class lhs = abs(q.get_num()), rhs;
-  const mpz_class M(static_cast<unsigned long>(2 * m + 1));
+  mpz_class M(static_cast<double>(m));  // m < 2^53: exact as a double (unsigned long may be 32 bits)
+  M = 2 * M + 1;
   rhs = M * q.get_den();
   const int shift = 1 - e;
   if (shift >= 0) mpz_mul_2exp(lhs.get_mpz_t(), lhs.get_mpz_t(), static_cast<mp_bitcnt_t>(shift));

@@ -80,7 +80,8 @@ using ModelSets = PerModel<TubeSets>;
 /// Both models, each on its own: a model whose tube does not fit does not stop the other.
 /// Throws IterationLimitError (with the model key in front) and what compute_set_bundle
 /// throws for misuse (rmpc's first when both throw). With options.threads != 1 the models are
-/// computed on two threads at once (the limit messages keep the caller's stages).
+/// computed on two threads at once (the limit messages keep the caller's stages; an error is
+/// raised when both have ended, and the memory of both is held at once).
 PerModel<TubeSetsOutcome> compute_tube_sets_each(const Design& design, const SetBundleOptions& options = {});
 
 /// Both models: a model whose tube does not fit is a stand-in (see TubeSets) instead of
