@@ -56,6 +56,9 @@ inline SetBundleOptions set_bundle_options(const GlobalOptions& g) {
   o.mrpi.max_terms = g.max_mrpi_terms;
   o.max_invariant.max_iterations = g.max_invariant_steps;
   o.tightening_bit_budget = g.tightening_bit_budget;
+  // Under --memory-limit one model at a time (SetBundleOptions::threads): the peak is then one
+  // model's sets, and an allocation that fails does so on the one thread that computes.
+  if (g.memory_limit_gib > 0) o.threads = 1;
   return o;
 }
 
