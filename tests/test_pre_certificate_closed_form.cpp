@@ -7,6 +7,7 @@
 // certificate must be the same.
 #include <boost/test/unit_test.hpp>
 
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -243,6 +244,36 @@ Certificate reference_subset_of_pre(const std::string& name, const Polytope& K, 
   return c;
 }
 
+// A random one-input instance of the Pre tests: x+ = A x + B u (A near I), S a hull of random
+// points plus the unit box, U = [−1/2, 1], X = [−3, 3]ⁿ, pre = Pre(S) ∩ X and it scaled by 11/10
+// and 9/10; nullopt when pre is empty. Draws from rng in a fixed order.
+struct PreCase {
+  QMatrix A, B;
+  Polytope S, U, X, pre, grown, shrunk;
+};
+
+std::optional<PreCase> random_pre_case(std::mt19937_64& rng, std::uniform_int_distribution<long>& num,
+                                       std::uniform_int_distribution<long>& den, int trial) {
+  const Eigen::Index n = 2 + trial % 2;
+  QMatrix A(n, n), B(n, 1);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) A(i, j) = q(num(rng), 10 * den(rng)) + (i == j ? Rational(1) : Rational(0));
+    B(i, 0) = q(num(rng), den(rng));
+  }
+  if (B.isZero()) B(0, 0) = 1;
+  QMatrix P(4 + trial % 6, n);
+  for (Eigen::Index i = 0; i < P.rows(); ++i)
+    for (Eigen::Index j = 0; j < n; ++j) P(i, j) = q(num(rng), den(rng));
+  const Polytope S = Polytope::from_vertices(P).minkowski_sum(Polytope::box(QVector::Constant(n, q(-1)), QVector::Constant(n, q(1))));
+  const Polytope U = Polytope::box(QVector::Constant(1, q(-1, 2)), QVector::Constant(1, q(1)));
+  const Polytope X = Polytope::box(QVector::Constant(n, q(-3)), QVector::Constant(n, q(3)));
+  const Polytope pre = pre_set(S, A, B, U, X);
+  if (pre.is_empty()) return std::nullopt;
+  const Polytope grown = pre.linear_map(QMatrix(QMatrix::Identity(n, n) * q(11, 10)));
+  const Polytope shrunk = pre.linear_map(QMatrix(QMatrix::Identity(n, n) * q(9, 10)));
+  return PreCase{A, B, S, U, X, pre, grown, shrunk};
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(certify_subset_of_pre_keeps_its_margin_on_random_sets) {
@@ -251,23 +282,10 @@ BOOST_AUTO_TEST_CASE(certify_subset_of_pre_keeps_its_margin_on_random_sets) {
   std::uniform_int_distribution<long> num(-9, 9), den(1, 7);
   int compared = 0, negative = 0;
   for (int trial = 0; trial < 24; ++trial) {
-    const Eigen::Index n = 2 + trial % 2;
-    QMatrix A(n, n), B(n, 1);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      for (Eigen::Index j = 0; j < n; ++j) A(i, j) = q(num(rng), 10 * den(rng)) + (i == j ? Rational(1) : Rational(0));
-      B(i, 0) = q(num(rng), den(rng));
-    }
-    if (B.isZero()) B(0, 0) = 1;
-    QMatrix P(4 + trial % 6, n);
-    for (Eigen::Index i = 0; i < P.rows(); ++i)
-      for (Eigen::Index j = 0; j < n; ++j) P(i, j) = q(num(rng), den(rng));
-    const Polytope S = Polytope::from_vertices(P).minkowski_sum(Polytope::box(QVector::Constant(n, q(-1)), QVector::Constant(n, q(1))));
-    const Polytope U = Polytope::box(QVector::Constant(1, q(-1, 2)), QVector::Constant(1, q(1)));
-    const Polytope X = Polytope::box(QVector::Constant(n, q(-3)), QVector::Constant(n, q(3)));
-    const Polytope pre = pre_set(S, A, B, U, X);
-    if (pre.is_empty()) continue;
-    const Polytope grown = pre.linear_map(QMatrix(QMatrix::Identity(n, n) * q(11, 10)));
-    const Polytope shrunk = pre.linear_map(QMatrix(QMatrix::Identity(n, n) * q(9, 10)));
+    const std::optional<PreCase> c = random_pre_case(rng, num, den, trial);
+    if (!c) continue;
+    const QMatrix &A = c->A, &B = c->B;
+    const Polytope &S = c->S, &U = c->U, &X = c->X, &pre = c->pre, &grown = c->grown, &shrunk = c->shrunk;
     for (const Polytope* K : {&pre, &grown, &shrunk}) {
       const Certificate got = certify_subset_of_pre("K ⊆ Pre", *K, S, A, B, U, X);
       const Certificate want = reference_subset_of_pre("K ⊆ Pre", *K, S, A, B, U, X);
@@ -428,23 +446,10 @@ BOOST_AUTO_TEST_CASE(certify_pre_subset_of_keeps_its_margin_and_point_on_random_
   std::uniform_int_distribution<long> num(-9, 9), den(1, 7);
   int compared = 0, negative = 0, positive = 0;
   for (int trial = 0; trial < 24; ++trial) {
-    const Eigen::Index n = 2 + trial % 2;
-    QMatrix A(n, n), B(n, 1);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      for (Eigen::Index j = 0; j < n; ++j) A(i, j) = q(num(rng), 10 * den(rng)) + (i == j ? Rational(1) : Rational(0));
-      B(i, 0) = q(num(rng), den(rng));
-    }
-    if (B.isZero()) B(0, 0) = 1;
-    QMatrix P(4 + trial % 6, n);
-    for (Eigen::Index i = 0; i < P.rows(); ++i)
-      for (Eigen::Index j = 0; j < n; ++j) P(i, j) = q(num(rng), den(rng));
-    const Polytope S = Polytope::from_vertices(P).minkowski_sum(Polytope::box(QVector::Constant(n, q(-1)), QVector::Constant(n, q(1))));
-    const Polytope U = Polytope::box(QVector::Constant(1, q(-1, 2)), QVector::Constant(1, q(1)));
-    const Polytope X = Polytope::box(QVector::Constant(n, q(-3)), QVector::Constant(n, q(3)));
-    const Polytope pre = pre_set(S, A, B, U, X);
-    if (pre.is_empty()) continue;
-    const Polytope grown = pre.linear_map(QMatrix(QMatrix::Identity(n, n) * q(11, 10)));
-    const Polytope shrunk = pre.linear_map(QMatrix(QMatrix::Identity(n, n) * q(9, 10)));
+    const std::optional<PreCase> c = random_pre_case(rng, num, den, trial);
+    if (!c) continue;
+    const QMatrix &A = c->A, &B = c->B;
+    const Polytope &S = c->S, &U = c->U, &X = c->X, &pre = c->pre, &grown = c->grown, &shrunk = c->shrunk;
     for (const Polytope* K : {&pre, &grown, &shrunk}) {
       const Certificate got = certify_pre_subset_of("Pre ⊆ K", S, A, B, U, X, *K);
       const Certificate want = reference_pre_subset_of("Pre ⊆ K", S, A, B, U, X, *K);

@@ -98,6 +98,47 @@ Eigen::VectorXd random_state(std::mt19937& rng, const Polytope& X, double spread
   return x;
 }
 
+// Along the ray t·dir from the origin, the boundary of the QP's feasible region by bisection on
+// the cut form; 1e-6 inside both forms solve, 1e-6 outside both are infeasible (the cut form's
+// verdict proven).
+void check_boundary_along(Forms& forms, const Eigen::VectorXd& dir) {
+  double in = 0, out = 1;
+  while (forms.cut_at(out * dir) == mpc::QpStatus::Solved) out *= 2;
+  for (int i = 0; i < 40; ++i) {
+    const double mid = (in + out) / 2;
+    (forms.cut_at(mid * dir) == mpc::QpStatus::Solved ? in : out) = mid;
+  }
+  BOOST_TEST_CONTEXT("ray " << dir.transpose() << " boundary at " << in) {
+    const Both inside = forms.at(in * (1 - 1e-6) * dir), outside = forms.at(out * (1 + 1e-6) * dir);
+    BOOST_TEST((inside.cut_status == mpc::QpStatus::Solved));
+    BOOST_TEST((inside.lambda_status == mpc::QpStatus::Solved));
+    BOOST_TEST((outside.cut_status == mpc::QpStatus::Infeasible));
+    BOOST_TEST((outside.lambda_status == mpc::QpStatus::Infeasible));
+    BOOST_TEST(outside.cut_infeasibility_proven);
+  }
+}
+
+// Runs of controller k from `runs` random states (spread of X's box) with the facet rows (`with`)
+// and with the λ form (`without`): the same verdicts, certificates and costs.
+void check_runs_agree(const control::ControllerSuite& with, const control::ControllerSuite& without, ControllerKind k,
+                      unsigned seed, int runs, double spread) {
+  const Polytope& X = with.spec(k).X;
+  std::mt19937 rng(seed);
+  for (int t = 0; t < runs; ++t) {
+    const Eigen::VectorXd x0 = random_state(rng, X, spread);
+    const sim::ClosedLoopRun a = with.run(k, x0), b = without.run(k, x0);
+    BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
+      BOOST_TEST(a.completed == b.completed);
+      BOOST_TEST(a.feasible == b.feasible);
+      BOOST_TEST(a.feasible_outer == b.feasible_outer);
+      BOOST_TEST(a.certificates.size() == b.certificates.size());
+      for (std::size_t i = 0; i < std::min(a.certificates.size(), b.certificates.size()); ++i)
+        BOOST_TEST(a.certificates[i].holds == b.certificates[i].holds, a.certificates[i].name);
+      if (a.completed && b.completed) BOOST_TEST(std::abs(a.cost - b.cost) <= 1e-6 * (1 + std::abs(b.cost)));
+    }
+  }
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(the_facet_rows_are_the_zonotope) {
@@ -185,20 +226,7 @@ BOOST_AUTO_TEST_CASE(just_inside_and_just_outside_the_feasible_region) {
     for (int t = 0; t < 3; ++t) {
       Eigen::VectorXd dir(3);
       for (Eigen::Index j = 0; j < 3; ++j) dir(j) = nd(rng);
-      double in = 0, out = 1;
-      while (forms.cut_at(out * dir) == mpc::QpStatus::Solved) out *= 2;
-      for (int i = 0; i < 40; ++i) {
-        const double mid = (in + out) / 2;
-        (forms.cut_at(mid * dir) == mpc::QpStatus::Solved ? in : out) = mid;
-      }
-      BOOST_TEST_CONTEXT(control::name(k) << " ray " << dir.transpose() << " boundary at " << in) {
-        const Both inside = forms.at(in * (1 - 1e-6) * dir), outside = forms.at(out * (1 + 1e-6) * dir);
-        BOOST_TEST((inside.cut_status == mpc::QpStatus::Solved));
-        BOOST_TEST((inside.lambda_status == mpc::QpStatus::Solved));
-        BOOST_TEST((outside.cut_status == mpc::QpStatus::Infeasible));
-        BOOST_TEST((outside.lambda_status == mpc::QpStatus::Infeasible));
-        BOOST_TEST(outside.cut_infeasibility_proven);
-      }
+      BOOST_TEST_CONTEXT(control::name(k)) { check_boundary_along(forms, dir); }
     }
   }
 }
@@ -208,23 +236,8 @@ BOOST_AUTO_TEST_CASE(runs_with_and_without_the_facet_rows_agree) {
   off.record = sim::RecordLevel::Summary;
   off.tube_facet_cuts = false;
   const control::ControllerSuite lambda_suite(three_state().d, three_state().sets, off);
-  for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
-    const Polytope& X = suite().spec(k).X;
-    std::mt19937 rng(k == ControllerKind::Rmpc ? 21 : 22);
-    for (int t = 0; t < 3; ++t) {
-      const Eigen::VectorXd x0 = random_state(rng, X, 0.8);
-      const sim::ClosedLoopRun a = suite().run(k, x0), b = lambda_suite.run(k, x0);
-      BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
-        BOOST_TEST(a.completed == b.completed);
-        BOOST_TEST(a.feasible == b.feasible);
-        BOOST_TEST(a.feasible_outer == b.feasible_outer);
-        BOOST_TEST(a.certificates.size() == b.certificates.size());
-        for (std::size_t i = 0; i < std::min(a.certificates.size(), b.certificates.size()); ++i)
-          BOOST_TEST(a.certificates[i].holds == b.certificates[i].holds, a.certificates[i].name);
-        if (a.completed && b.completed) BOOST_TEST(std::abs(a.cost - b.cost) <= 1e-6 * (1 + std::abs(b.cost)));
-      }
-    }
-  }
+  check_runs_agree(suite(), lambda_suite, ControllerKind::Rmpc, 21, 3, 0.8);
+  check_runs_agree(suite(), lambda_suite, ControllerKind::RmpcL1, 22, 3, 0.8);
 }
 
 BOOST_AUTO_TEST_CASE(a_flat_zonotope_gets_no_facet_rows) {
@@ -497,20 +510,7 @@ BOOST_AUTO_TEST_CASE(n4_a_planted_infeasible_point_is_proven_and_the_boundary_ag
   for (int t = 0; t < 2; ++t) {
     Eigen::VectorXd dir(4);
     for (Eigen::Index j = 0; j < 4; ++j) dir(j) = nd(rng) * to_double(hi(j));
-    double in = 0, out = 1;
-    while (forms.cut_at(out * dir) == mpc::QpStatus::Solved) out *= 2;
-    for (int i = 0; i < 40; ++i) {
-      const double mid = (in + out) / 2;
-      (forms.cut_at(mid * dir) == mpc::QpStatus::Solved ? in : out) = mid;
-    }
-    BOOST_TEST_CONTEXT("ray " << dir.transpose() << " boundary at " << in) {
-      const Both inside = forms.at(in * (1 - 1e-6) * dir), outside = forms.at(out * (1 + 1e-6) * dir);
-      BOOST_TEST((inside.cut_status == mpc::QpStatus::Solved));
-      BOOST_TEST((inside.lambda_status == mpc::QpStatus::Solved));
-      BOOST_TEST((outside.cut_status == mpc::QpStatus::Infeasible));
-      BOOST_TEST((outside.lambda_status == mpc::QpStatus::Infeasible));
-      BOOST_TEST(outside.cut_infeasibility_proven);
-    }
+    check_boundary_along(forms, dir);
   }
 }
 
@@ -519,23 +519,8 @@ BOOST_AUTO_TEST_CASE(n4_runs_with_and_without_the_facet_rows_agree) {
   off.record = sim::RecordLevel::Summary;
   off.tube_facet_cuts = false;
   const control::ControllerSuite lambda_suite(two_mass_drive().d, two_mass_drive().sets, off);
-  for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
-    const Polytope& X = suite4().spec(k).X;
-    std::mt19937 rng(k == ControllerKind::Rmpc ? 71 : 72);
-    for (int t = 0; t < 2; ++t) {
-      const Eigen::VectorXd x0 = random_state(rng, X, 0.5);
-      const sim::ClosedLoopRun a = suite4().run(k, x0), b = lambda_suite.run(k, x0);
-      BOOST_TEST_CONTEXT(control::name(k) << " from " << x0.transpose()) {
-        BOOST_TEST(a.completed == b.completed);
-        BOOST_TEST(a.feasible == b.feasible);
-        BOOST_TEST(a.feasible_outer == b.feasible_outer);
-        BOOST_TEST(a.certificates.size() == b.certificates.size());
-        for (std::size_t i = 0; i < std::min(a.certificates.size(), b.certificates.size()); ++i)
-          BOOST_TEST(a.certificates[i].holds == b.certificates[i].holds, a.certificates[i].name);
-        if (a.completed && b.completed) BOOST_TEST(std::abs(a.cost - b.cost) <= 1e-6 * (1 + std::abs(b.cost)));
-      }
-    }
-  }
+  check_runs_agree(suite4(), lambda_suite, ControllerKind::Rmpc, 71, 2, 0.5);
+  check_runs_agree(suite4(), lambda_suite, ControllerKind::RmpcL1, 72, 2, 0.5);
 }
 
 BOOST_AUTO_TEST_CASE(a_flat_4d_zonotope_gets_no_oracle) {

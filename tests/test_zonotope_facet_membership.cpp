@@ -14,19 +14,15 @@
 #include <Eigen/Geometry>
 #include <random>
 
+#include "test_polytope_util.h"
 #include "tubecert/geometry/zonotope_lp.h"
 #include "tubecert/geometry/zonotope_membership.h"
 #include "tubecert/geometry/zonotope_rows.h"
 
 using namespace tubecert;
+using tubecert::test::qq;
 
 namespace {
-
-Rational qq(long p, long q) {
-  Rational r(p, q);
-  r.canonicalize();
-  return r;
-}
 
 QVector cross(const QVector& u, const QVector& v) {
   QVector a(3);

@@ -4,12 +4,14 @@
 //   rows (geometry/zonotope_rows.h)  every candidate facet normal, 2·C(|D|, n−1) of them, each
 //                                    row filtered in double; a point scans the rows of the cells
 //                                    of normal directions whose proven bound can reach its
-//                                    margin (every row below geometry_detail::ZonotopeSumRows::kCellRows rows),
+//                                    margin (every row below ZonotopeSumRows::kCellRows rows),
 //                                    and the margin is exact when asked for;
 //   LP   (geometry/zonotope_lp.h)    a ray shot by a double simplex, then an exact proof (a
-//                                    representation or a separating normal), the exact simplex when
-//                                    neither is conclusive; a point costs a few small LPs whatever
-//                                    the facet count.
+//                                    representation or a separating normal; near the boundary
+//                                    also P's rows moved out by Z and a crossover), the exact
+//                                    simplex when none is conclusive; a point costs a few small
+//                                    LPs whatever the facet count.
+// Both engines are in namespace geometry_detail.
 //
 // The rows are taken when they number at most kMaxRows and the facet limit (--max-facets);
 // otherwise the LP. The rows take about 0.1–0.2 s to build for 100 000–180 000 rows (three_state's
@@ -57,7 +59,7 @@ class ZonotopeMembership {
   };
   /// y ∈ set for y exactly exact_y() and approximately ỹ, |y − ỹ| <= r componentwise (r empty:
   /// ỹ is y). want_margin asks for the margin estimate, exact_margin (rows only) for the exact one.
-  /// margin_cutoff (rows only, geometry_detail::ZonotopeSumRows::decide): the estimate is needed only below it; at
+  /// margin_cutoff (rows only, ZonotopeSumRows::decide): the estimate is needed only below it; at
   /// or above it `margin` is some row's value, also at or above it.
   Decision decide(const Eigen::VectorXd& y, const Eigen::VectorXd& r, const std::function<QVector()>& exact_y,
                   bool want_margin, bool exact_margin = false, double margin_cutoff = INFINITY) const;
