@@ -11,6 +11,7 @@
 #include "tubecert/problem.h"
 #include "tubecert/sim/plant.h"
 #include "tubecert/limits.h"
+#include "parallel_for.h"
 
 namespace tubecert::proofs {
 
@@ -28,6 +29,28 @@ VectorXd phi_of(const VectorXd& x) {
 template <class T>
 void keep(std::vector<T>& v, std::size_t n) {
   if (v.size() > n) v.resize(n);
+}
+
+// Scenarios [begin, end) evaluated together on one thread.
+struct Block {
+  std::size_t begin = 0, end = 0;
+};
+
+// Consecutive blocks of kBlock scenarios (the last shorter): enough blocks to keep the threads
+// busy, few enough that their results cost nothing to merge.
+std::vector<Block> scenario_blocks(std::size_t count) {
+  constexpr std::size_t kBlock = 16;
+  std::vector<Block> out;
+  for (std::size_t b = 0; b < count; b += kBlock) out.push_back({b, std::min(count, b + kBlock)});
+  return out;
+}
+
+// The threads for the scenarios: ProofsCheckOptions::threads, but one when a scenario has a
+// closed-loop reference policy (a caller's function, which may keep state between calls).
+int scenario_threads(const std::vector<Scenario>& scenarios, const ProofsCheckOptions& opt) {
+  for (const Scenario& sc : scenarios)
+    if (sc.policy) return 1;
+  return opt.threads;
 }
 
 }  // namespace
@@ -175,12 +198,19 @@ ProofsCheckReport run_proofs_check(const Problem& p, const ProofsCheckOptions& o
   std::vector<Scenario> scenarios = make_scenarios(p, opt.scenarios);
   if (!q.gamma0 && q.c1 && q.c2 && opt.observed_gamma0_fallback) {
     // No γ0* exists: evaluate the rest of the chain at the smallest γ0 the runs allow.
+    const std::vector<Block> blocks = scenario_blocks(scenarios.size());
+    std::vector<double> block_sup(blocks.size(), 0.0);
+    detail::parallel_for(static_cast<int>(blocks.size()), scenario_threads(scenarios, opt), [&](int b) {
+      const Block& bl = blocks[static_cast<std::size_t>(b)];
+      double& sup = block_sup[static_cast<std::size_t>(b)];
+      for (std::size_t i = bl.begin; i < bl.end; ++i) {
+        const RunRecord run = simulate_scenario(p, scenarios[i], opt.scenarios.steps);
+        for (std::size_t k = 0; k < run.x_hat.size(); ++k)
+          sup = std::max(sup, (run.x_hat[k] - run.x[k]).cwiseAbs().maxCoeff());
+      }
+    });
     double sup = 0.0;
-    for (const Scenario& sc : scenarios) {
-      const RunRecord run = simulate_scenario(p, sc, opt.scenarios.steps);
-      for (std::size_t k = 0; k < run.x_hat.size(); ++k)
-        sup = std::max(sup, (run.x_hat[k] - run.x[k]).cwiseAbs().maxCoeff());
-    }
+    for (const double s : block_sup) sup = std::max(sup, s);
     if (sup > 0.0 && std::isfinite(sup)) {
       const std::string why = q.gamma0_source;
       set_gamma0(q, sup);
@@ -209,16 +239,37 @@ ProofsCheckReport run_proofs_check(const Problem& p, const AnalysisQuantities& q
   // Constants: the Lyapunov equation (M11), once.
   rep.checks[static_cast<int>(CheckId::kLyapunovEquation)].add(lyapunov_equation(q), -1, -1,
                                                                opt.checks.max_recorded_violations);
-  for (const Scenario& sc : scenarios) {
-    rep.scenario_labels.push_back(sc.label());
-    if (opt.only_scenario && sc.id != *opt.only_scenario) continue;
-    if (time_limit_reached())
-      check_time_limit("proofs-check at scenario " + std::to_string(sc.id) + " of " +
-                       std::to_string(rep.scenarios_total));
-    const RunRecord run = simulate_scenario(p, sc, opt.scenarios.steps);
-    if (!run.finite) ++rep.nonfinite_runs;
-    check_run(run, q, opt.checks, sc.id, rep.checks);
-    ++rep.scenarios_run;
+  for (const Scenario& sc : scenarios) rep.scenario_labels.push_back(sc.label());
+  // Blocks of scenarios in parallel, each into results of its own, merged in scenario order:
+  // the same report as one loop over the scenarios (CheckResult::merge of consecutive runs is
+  // their sequential accounting), for any number of threads.
+  const std::vector<Block> blocks = scenario_blocks(scenarios.size());
+  struct BlockResult {
+    std::vector<CheckResult> checks;
+    int run = 0, nonfinite = 0;
+  };
+  std::vector<BlockResult> results(blocks.size());
+  detail::parallel_for(static_cast<int>(blocks.size()), scenario_threads(scenarios, opt), [&](int b) {
+    const Block& bl = blocks[static_cast<std::size_t>(b)];
+    BlockResult& out = results[static_cast<std::size_t>(b)];
+    out.checks = make_check_results(q, opt.checks);
+    for (std::size_t i = bl.begin; i < bl.end; ++i) {
+      const Scenario& sc = scenarios[i];
+      if (opt.only_scenario && sc.id != *opt.only_scenario) continue;
+      if (time_limit_reached())
+        check_time_limit("proofs-check at scenario " + std::to_string(sc.id) + " of " +
+                         std::to_string(rep.scenarios_total));
+      const RunRecord run = simulate_scenario(p, sc, opt.scenarios.steps);
+      if (!run.finite) ++out.nonfinite;
+      check_run(run, q, opt.checks, sc.id, out.checks);
+      ++out.run;
+    }
+  });
+  for (const BlockResult& br : results) {
+    for (std::size_t c = 0; c < rep.checks.size(); ++c)
+      rep.checks[c].merge(br.checks[c], opt.checks.max_recorded_violations);
+    rep.scenarios_run += br.run;
+    rep.nonfinite_runs += br.nonfinite;
   }
   for (const CheckResult& c : rep.checks) {
     rep.violations_total += c.violations;

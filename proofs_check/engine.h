@@ -67,6 +67,10 @@ struct ProofsCheckOptions {
   bool observed_gamma0_fallback = true;
   /// Run only this scenario id (reproduces a reported violation with the same seed).
   std::optional<int> only_scenario;
+  /// Threads the scenarios run on (0: the hardware's threads; 1: the calling thread only). The
+  /// report is the same for any number. Scenarios with a closed-loop reference policy always
+  /// run on one thread (a policy is a function of the caller's and may keep state).
+  int threads = 0;
 };
 
 struct ProofsCheckReport {

@@ -569,6 +569,58 @@ BOOST_AUTO_TEST_CASE(cli_prints_the_table_and_json_and_sets_the_exit_status) {
   BOOST_TEST(run_cli("proofs-check " + file + small + " --scenario 100000", out) == 2);
 }
 
+// The scenarios run in blocks on several threads and their results are merged: the report must
+// be the one loop over the scenarios in order (check_records, one results vector) gives, down to
+// which violations are recorded under the cap, where the worst slack and the tightness are, and
+// the same for 1, 2 and 3 threads. γ0 a tenth of the observed sup makes violations in many
+// scenarios, so the recorded list is cut by the cap after several blocks.
+BOOST_AUTO_TEST_CASE(threaded_report_is_the_sequential_accounting) {
+  const Fixture& f = reference();
+  const CheckResult& base = check(f.baseline, CheckId::kPredictorErrorBound);
+  BOOST_REQUIRE(base.tightness && *base.tightness > 0);
+  AnalysisQuantities q = f.q;
+  q.gamma0 = *base.tightness * *f.q.gamma0 / 10.0;
+  ProofsCheckOptions o = f.opt;
+  o.checks.max_recorded_violations = 600;
+  const std::vector<RunRecord> recs = f.records();
+  std::vector<CheckResult> seq = make_check_results(q, o.checks);
+  seq[static_cast<int>(CheckId::kLyapunovEquation)].add(lyapunov_equation(q), -1, -1, o.checks.max_recorded_violations);
+  for (std::size_t i = 0; i < recs.size(); ++i) check_run(recs[i], q, o.checks, static_cast<int>(i), seq);
+  BOOST_REQUIRE(f.scenarios.size() > 40);  // more than two blocks of 16
+  const CheckResult& m14 = seq[static_cast<int>(CheckId::kPredictorErrorBound)];
+  BOOST_REQUIRE(m14.violations > o.checks.max_recorded_violations);
+  BOOST_REQUIRE(m14.recorded.back().scenario > 32);  // the cap is reached past the first two blocks
+  for (const int threads : {1, 2, 3}) {
+    o.threads = threads;
+    const ProofsCheckReport r = run_proofs_check(f.p, q, f.scenarios, o);
+    BOOST_TEST_INFO("threads " << threads);
+    BOOST_TEST(r.scenarios_run == static_cast<int>(f.scenarios.size()));
+    BOOST_REQUIRE(r.checks.size() == seq.size());
+    for (std::size_t c = 0; c < seq.size(); ++c) {
+      const CheckResult &a = r.checks[c], &b = seq[c];
+      BOOST_TEST_INFO("check " << b.name);
+      BOOST_TEST(a.evaluations == b.evaluations);
+      BOOST_TEST(a.violations == b.violations);
+      BOOST_TEST(a.min_slack == b.min_slack);
+      BOOST_TEST(a.min_rel_slack == b.min_rel_slack);
+      BOOST_TEST(a.min_rel_slack_scenario == b.min_rel_slack_scenario);
+      BOOST_TEST(a.min_rel_slack_step == b.min_rel_slack_step);
+      BOOST_TEST(a.tightness.has_value() == b.tightness.has_value());
+      if (a.tightness && b.tightness) BOOST_TEST(*a.tightness == *b.tightness);
+      BOOST_TEST(a.tightness_scenario == b.tightness_scenario);
+      BOOST_TEST(a.tightness_step == b.tightness_step);
+      BOOST_TEST(a.max_residual == b.max_residual);
+      BOOST_TEST(a.max_rel_residual == b.max_rel_residual);
+      BOOST_REQUIRE(a.recorded.size() == b.recorded.size());
+      for (std::size_t v = 0; v < a.recorded.size(); ++v) {
+        BOOST_TEST(a.recorded[v].scenario == b.recorded[v].scenario);
+        BOOST_TEST(a.recorded[v].step == b.recorded[v].step);
+        BOOST_TEST(a.recorded[v].value == b.recorded[v].value);
+      }
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(single_scenario_rerun_reproduces_the_same_evaluations) {
   const Fixture& f = reference();
   ProofsCheckOptions o = f.opt;

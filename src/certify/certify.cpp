@@ -61,7 +61,9 @@ Report certify(const Problem& p, const Options& o) {
   append(r.checks, eval::disturbance_checks(d, r.disturbance));
   stages.mark("disturbance");
 
-  r.proofs = proofs::run_proofs_check(p);
+  proofs::ProofsCheckOptions popt;
+  popt.threads = o.threads;
+  r.proofs = proofs::run_proofs_check(p, popt);
   r.checks.push_back(proofs_check_line(r.proofs));
   stages.mark("proofs-check");
 

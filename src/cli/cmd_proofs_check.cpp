@@ -50,6 +50,9 @@ std::function<int(const GlobalOptions&)> setup_proofs_check(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--gamma0", a->gamma0, "gamma0 for the gamma0-dependent checks (default: gamma0*)")
       ->check(greater_than(0));
+  sub->add_option("--threads", a->opt.threads, "Threads the scenarios run on (0: all cores; at most 1024); the report is the same for any number")
+      ->check(CLI::Range(0, 1024))
+      ->capture_default_str();
   sub->add_option("--scenario", a->scenario, "Run only this scenario id (reproduces a reported violation)")
       ->check(at_least(0));
   sub->add_option("--identity-rel-tol", co.identity_rel_tol,

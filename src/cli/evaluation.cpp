@@ -21,7 +21,8 @@ void SweepArgs::add_to(CLI::App* sub) {
                   "Grid spacing delta of X_delta and of B(delta) (M22), e.g. 0.1 (default: the problem's "
                   "evaluation.grid_step)");
   // Each thread holds its own QP solvers; more threads than this only cost memory.
-  sub->add_option("--threads", threads, "Threads of the sweep (0: all cores; at most 1024); 1 also computes the two models' sets one after the other")
+  sub->add_option("--threads", threads, "Threads of the sweep and of proofs-check's scenarios (0: all cores; at most 1024); 1 also computes the two "
+                  "models' sets one after the other")
       ->check(CLI::Range(0, 1024))
       ->capture_default_str();
 }

@@ -1,18 +1,16 @@
 // The design search of tubecert::tune (tune/tune.h): candidates, the gate, the global and the
 // local stage.
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <map>
 #include <mutex>
 #include <new>
-#include <thread>
 
 #include "tubecert/control/controllers.h"
 #include "tubecert/geometry/sum_volume.h"
 #include "tubecert/limits.h"
 #include "tubecert/tune/tune.h"
+#include "parallel_for.h"
 #include "tune/space_internal.h"
 
 namespace tubecert::tune {
@@ -190,37 +188,6 @@ double radical_inverse(std::uint64_t i, int base) {
   return r;
 }
 
-// Runs f(0) … f(count − 1) on up to `threads` threads; the first exception that is not a
-// candidate's own (those are caught inside f) is rethrown after all have finished.
-template <class F>
-void parallel_for(int count, int threads, F f) {
-  std::atomic<int> next{0};
-  std::exception_ptr fatal;
-  std::mutex m;
-  auto work = [&] {
-    for (;;) {
-      const int i = next.fetch_add(1);
-      if (i >= count) return;
-      try {
-        f(i);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(m);
-        if (!fatal) fatal = std::current_exception();
-      }
-    }
-  };
-  const int t = std::min(threads, count);
-  if (t <= 1) {
-    work();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(t));
-    for (int k = 0; k < t; ++k) pool.emplace_back(work);
-    for (std::thread& th : pool) th.join();
-  }
-  if (fatal) std::rethrow_exception(fatal);
-}
-
 // Whether a is better than b for objective o (both present).
 bool better(Objective o, double a, double b) { return maximised(o) ? a > b : a < b; }
 
@@ -228,7 +195,7 @@ class Searcher {
  public:
   Searcher(const Problem& base, const Options& o) : base_(base), o_(o), co_(candidate_certify_options(o)) {
     res_.options = o;
-    threads_ = o.threads > 0 ? o.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    threads_ = tubecert::detail::resolve_threads(o.threads);
   }
 
   Result run() {
@@ -287,7 +254,7 @@ class Searcher {
     }
     const std::size_t first = res_.candidates.size();
     res_.candidates.resize(first + fresh.size());
-    parallel_for(static_cast<int>(fresh.size()), threads_, [&](int j) {
+    tubecert::detail::parallel_for(static_cast<int>(fresh.size()), threads_, [&](int j) {
       const Request& rq = requests[fresh[static_cast<std::size_t>(j)]];
       Candidate c = evaluate(static_cast<int>(first) + j, rq);
       const std::lock_guard<std::mutex> lock(progress_mutex_);

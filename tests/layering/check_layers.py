@@ -60,6 +60,8 @@ def module_of(path):
         return "error.h"
     if path in ("include/tubecert/limits.h", "src/limits.cpp"):
         return "limits.h"
+    if path == "src/parallel_for.h":
+        return "parallel_for.h"
     if p[:2] == ["include", "tubecert"] and len(p) > 3:
         m = p[2]
     elif p[0] == "src" and len(p) > 2:

@@ -70,7 +70,8 @@ struct Options {
   bool trajectories = false;
   /// Findings (the random and adversarial estimators, W given against (M21a)) fail too.
   bool strict = false;
-  /// Sweep threads (0: all cores); 1 also computes the two models' sets one after the other.
+  /// Threads of the sweep and of proofs-check's scenarios (0: all cores); 1 also computes the two
+  /// models' sets one after the other.
   int threads = 0;
   /// Run logs certified as check-run certifies them, one line each (read_logged_run first: a
   /// bad log is bad input before any work). Certified in place.
