@@ -297,17 +297,22 @@ class MpcOuter final : public sim::OuterController {
   }
 
   // The plan of a solved QP (variables z at state x) into the decision: v, x̄0*, v̄0* and, with
-  // full records, the predicted nominal trajectory.
+  // full records, the predicted nominal trajectory (decode's; a summary takes the same entries
+  // of z without forming it).
   void plan_from(const Eigen::VectorXd& z, const Eigen::VectorXd& x, sim::OuterDecision& dec) {
+    dec.has_plan = true;
+    if (options_.record != sim::RecordLevel::Full) {
+      dec.v = problem_->applied_input(z, x);
+      dec.x0_star = problem_->kind() == mpc::MpcKind::Tube ? Eigen::VectorXd(z.head(x.size())) : x;
+      dec.v0_star = z(problem_->input_offset());
+      return;
+    }
     problem_->decode(z, x, sol_);
     dec.v = sol_.applied_input;
-    dec.has_plan = true;
     dec.x0_star = sol_.xbar0;
     dec.v0_star = sol_.v(0);
-    if (options_.record == sim::RecordLevel::Full) {
-      dec.predicted.reserve(sol_.trajectory.cols());
-      for (Eigen::Index i = 0; i < sol_.trajectory.cols(); ++i) dec.predicted.push_back(sol_.trajectory.col(i));
-    }
+    dec.predicted.reserve(sol_.trajectory.cols());
+    for (Eigen::Index i = 0; i < sol_.trajectory.cols(); ++i) dec.predicted.push_back(sol_.trajectory.col(i));
   }
 
   mpc::QpResult solve(const Eigen::VectorXd& x, bool warm) {

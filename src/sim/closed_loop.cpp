@@ -18,8 +18,18 @@ const RunCertificate* ClosedLoopRun::certificate(const std::string& name) const 
   return nullptr;
 }
 
+IntervalEnds::IntervalEnds(const Interval& I) : of(I), lo(to_double(I.lo)), hi(to_double(I.hi)) {
+  exact = from_double(lo) == I.lo && from_double(hi) == I.hi;
+}
+
 std::shared_ptr<const RunFilters> prepare_filters(const ClosedLoopSpec& spec) {
   auto f = std::make_shared<RunFilters>();
+  f->U = IntervalEnds(spec.U);
+  f->V = IntervalEnds(spec.V);
+  if (spec.input_error) {
+    f->E = IntervalEnds(spec.input_error->E);
+    f->k_g = to_double(spec.input_error->k_g);
+  }
   f->X = FilteredRows(spec.X);
   if (spec.W) f->W = FilteredRows(*spec.W);
   if (spec.tube) {

@@ -66,9 +66,10 @@ class CertificateLog {
   double margin_to_beat(std::size_t id) const {
     return certs_[id].evaluations == 0 ? INFINITY : certs_[id].margin;
   }
-  std::vector<RunCertificate> take() {
+  // `texts`: the where-text of every evaluated certificate; otherwise of those that fail only.
+  std::vector<RunCertificate> take(bool texts) {
     for (std::size_t id = 0; id < certs_.size(); ++id)
-      if (certs_[id].evaluations > 0) certs_[id].where = worst_at_[id].where();
+      if (certs_[id].evaluations > 0 && (texts || !certs_[id].holds)) certs_[id].where = worst_at_[id].where();
     return std::move(certs_);
   }
   const std::vector<CertificateSteps>& steps() const { return steps_; }
@@ -142,34 +143,60 @@ Membership interval_margin(const Interval& I, const Rational& t) {
   return e;
 }
 
-// An interval with its ends as doubles when they are exactly doubles (then a double t is
-// compared exactly in double); exact rational comparison otherwise.
+// An interval with its ends as doubles (IntervalEnds). When they are the ends exactly, a double t
+// is compared exactly in double; otherwise in double with the ends' rounding as a radius, and in
+// rationals when that cannot decide (or exact margins are asked for).
 struct FastInterval {
   const Interval* I;
-  double lo, hi;
-  bool exact_ends;
-  explicit FastInterval(const Interval& i) : I(&i), lo(to_double(i.lo)), hi(to_double(i.hi)) {
-    exact_ends = from_double(lo) == i.lo && from_double(hi) == i.hi;
+  IntervalEnds ends;  // a copy only when the filters' ends are not this interval's
+  const IntervalEnds* e;
+  FastInterval(const Interval& i, const IntervalEnds& prepared)
+      : I(&i), e(prepared.of.lo == i.lo && prepared.of.hi == i.hi ? &prepared : nullptr) {
+    if (!e) ends = IntervalEnds(i), e = &ends;
   }
+  FastInterval(const FastInterval&) = delete;
+  FastInterval& operator=(const FastInterval&) = delete;
   // Margin of t in [lo, hi]: the distance to the nearer end (negative outside). The double
   // differences below are rounded, their signs are exact (Sterbenz / monotonic rounding).
   Membership margin(double t, bool exact_margins) const {
-    Membership e;
+    Membership m;
     if (!std::isfinite(t)) {  // a blown-up signal is in no bounded interval
-      e.holds = false;
-      e.margin = -INFINITY;
-      e.side = "a non-finite value";
-      return e;
+      m.holds = false;
+      m.margin = -INFINITY;
+      m.side = "a non-finite value";
+      return m;
     }
-    if (exact_ends && !exact_margins) {
-      const double to_hi = hi - t, to_lo = t - lo;
-      e.side = to_hi <= to_lo ? "upper bound" : "lower bound";
-      e.margin = std::min(to_hi, to_lo);
-      e.holds = t <= hi && t >= lo;
-      return e;
+    if (e->exact && !exact_margins) {
+      const double to_hi = e->hi - t, to_lo = t - e->lo;
+      m.side = to_hi <= to_lo ? "upper bound" : "lower bound";
+      m.margin = std::min(to_hi, to_lo);
+      m.holds = t <= e->hi && t >= e->lo;
+      return m;
     }
+    if (std::optional<Membership> f = margin(t, 0, exact_margins)) return *f;
     return interval_margin(*I, from_double(t));
   }
+  // The same for a t known as t̃ ± r (r >= 0) when exact margins are not asked for: decided in
+  // double when it can be, nullopt otherwise (the caller decides exactly). An end known as the
+  // double ẽ within ρ (0 when exact, else u|ẽ| + 2⁻¹⁰²²: ẽ is the nearest double) and t̃ within r
+  // put the exact distance d within r' = r + ρ of d̃ = ẽ − t̃; the rounded fl(d̃) = d̃(1 + δ),
+  // |δ| <= u, with |fl(d̃)| >= 2r' then has the sign of d, since |d̃| >= 2r'/(1 + u) > r' (r' > 0),
+  // or r' = 0 and the sign of fl(d̃) is d̃'s.
+  std::optional<Membership> margin(double t, double r, bool exact_margins) const {
+    if (exact_margins || !std::isfinite(t) || !std::isfinite(r) || !std::isfinite(e->lo) || !std::isfinite(e->hi))
+      return std::nullopt;
+    const double to_hi = e->hi - t, to_lo = t - e->lo;
+    const double r_hi = 2 * (r + end_radius(e->hi)), r_lo = 2 * (r + end_radius(e->lo));
+    const bool inside = to_hi >= r_hi && to_lo >= r_lo;
+    const bool outside = (to_hi < 0 && -to_hi >= r_hi) || (to_lo < 0 && -to_lo >= r_lo);
+    if (!inside && !outside) return std::nullopt;
+    Membership m;
+    m.side = to_hi <= to_lo ? "upper bound" : "lower bound";
+    m.margin = std::min(to_hi, to_lo);
+    m.holds = inside;
+    return m;
+  }
+  double end_radius(double end) const { return e->exact ? 0.0 : kUnitRoundoff * std::abs(end) + kUnderflowFloor; }
 };
 
 enum CertId : std::size_t { cX, cV, cW, cTube0, cNominal, cClaim, cU, cE };
@@ -193,10 +220,16 @@ struct RunCertifier::Impl {
   const RunFilters& F;
   bool certify, check_e;
   FastInterval U, V;
+  std::optional<FastInterval> E;  // with check_e
+  double k_g = 0;                 // input_error's k_g, nearest double (with check_e)
   CertificateLog log;
   Eigen::VectorXd y, r;
   Impl(const ClosedLoopSpec& s, const RunFilters& f, bool c)
-      : spec(s), F(f), certify(c), check_e(c && s.input_error && s.l1), U(s.U), V(s.V) {}
+      : spec(s), F(f), certify(c), check_e(c && s.input_error && s.l1), U(s.U, f.U), V(s.V, f.V) {
+    if (!check_e) return;
+    E.emplace(s.input_error->E, f.E);
+    k_g = E->e == &f.E ? f.k_g : to_double(s.input_error->k_g);
+  }
 };
 
 RunCertifier::RunCertifier(const ClosedLoopSpec& spec, const RunFilters& filters, bool certify)
@@ -244,10 +277,19 @@ StepVerdicts RunCertifier::step(const StepInput& in) {
   if (m.check_e) {
     // e_u(k) = u_a(k) − k_g v(k), exact from the doubles, in E_u = [lo, hi].
     if (!in.u_a && !in.u_a_exact) throw std::invalid_argument("RunCertifier: e_u(k) needs u_a(k)");
-    const Rational ua = in.u_a ? from_double(*in.u_a) : *in.u_a_exact;
-    const Membership me = interval_margin(spec.input_error->E, ua - spec.input_error->k_g * from_double(v));
-    m.log.add(cE, me, k);
-    e_in_E = me.holds;
+    std::optional<Membership> me;
+    if (in.u_a) {
+      // ẽ = fl(u_a − fl(k̃_g v)) is within 4u(|u_a| + |k̃_g v|) + 4·2⁻¹⁰²² of the exact e_u: k_g's
+      // rounding, the product's and the difference's (u|k̃_g v| each, the last also u|u_a|).
+      const double ua = *in.u_a, kv = m.k_g * v;
+      me = m.E->margin(ua - kv, 4 * kUnitRoundoff * (std::abs(ua) + std::abs(kv)) + 4 * kUnderflowFloor, ex);
+    }
+    if (!me) {
+      const Rational ua = in.u_a ? from_double(*in.u_a) : *in.u_a_exact;
+      me = interval_margin(spec.input_error->E, ua - spec.input_error->k_g * from_double(v));
+    }
+    m.log.add(cE, *me, k);
+    e_in_E = me->holds;
   }
   if (m.certify) m.log.add(cU, out.u, k, e_in_E);
   out.v = m.V.margin(v, ex);
@@ -313,7 +355,7 @@ StepVerdicts RunCertifier::step(const StepInput& in) {
   return out;
 }
 
-std::vector<RunCertificate> RunCertifier::take() { return impl_->log.take(); }
+std::vector<RunCertificate> RunCertifier::take() { return impl_->log.take(impl_->spec.record == RecordLevel::Full); }
 
 const std::vector<CertificateSteps>& RunCertifier::steps() const { return impl_->log.steps(); }
 

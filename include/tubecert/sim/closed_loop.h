@@ -107,14 +107,28 @@ struct TubeSpec {
 
 /// How much of a run is kept.
 enum class RecordLevel {
-  Summary,  ///< verdicts, costs, certificates, the state sequence; no per-step plans
+  /// verdicts, costs, certificates, the state sequence; no per-step plans, and the where-text
+  /// of a certificate only when it fails (what a sweep keeps)
+  Summary,
   Full      ///< also every step's plan, QP status and w(k)
+};
+
+/// An interval's ends as their nearest doubles, whether those are the ends exactly, and the
+/// interval they were taken from (a run compares it with its own before using them).
+struct IntervalEnds {
+  Interval of;
+  double lo = 0, hi = 0;
+  bool exact = false;
+  IntervalEnds() = default;
+  explicit IntervalEnds(const Interval& I);
 };
 
 /// The sets of a spec prepared for the certified floating-point filter (prepare_filters).
 struct RunFilters {
   FilteredRows X, W, Z, X_bar;
   Eigen::MatrixXd A, B;  ///< the prediction model, nearest doubles
+  IntervalEnds U, V, E;  ///< E: the input-error set E_u, with `input_error`
+  double k_g = 0;        ///< input_error's k_g, nearest double
 };
 
 struct ClosedLoopSpec {
