@@ -4,6 +4,7 @@
 // the plan's own verification fail.
 #include <boost/test/unit_test.hpp>
 
+#include <cmath>
 #include <string>
 
 #include "reference_fixture.h"
@@ -137,6 +138,53 @@ BOOST_AUTO_TEST_CASE(a_planted_wrong_set_fails_the_verification) {
     ++planned;
     const std::string why = bad.verify(x, *o.plan);
     failed += why == "x̄_H ∈ X̄f";
+    // The filtered test of the planted set against its rows in rationals.
+    BOOST_TEST((why == "x̄_H ∈ X̄f") == !wrong.Xf_bar.contains(o.plan->xbar.back()));
   }
   BOOST_TEST(failed > 0, failed << " of " << planned);
+}
+
+// The double overload decides x ∈ K_H by the certified filter of K_H's rows first, and verify()
+// decides x̄_i ∈ X̄, x̄_H ∈ X̄f by the filter on the rationals' nearest doubles: the outcome must
+// be the exact overload's at points clear of K_H's boundary, a few ulps from it on either side,
+// and on it (K_H's vertices and edge midpoints as doubles), for both models.
+BOOST_AUTO_TEST_CASE(the_filtered_decisions_are_the_exact_ones) {
+  const auto& f = reference();
+  int inside = 0, outside = 0;
+  for (const design::TubeSets& t : f.sets) {
+    const control::ExactTubePlanner planner(t.sets, t.model.A, t.model.B, t.model.K, t.model.plant_input);
+    std::vector<Eigen::VectorXd> probes;
+    const Eigen::VectorXd c = to_double(QVector(t.sets.K_H.vertices().colwise().sum().transpose() /
+                                                Rational(static_cast<long>(t.sets.K_H.vertices().rows()))));
+    for (const QVector& b : boundary_points(t.sets.K_H)) {
+      const Eigen::VectorXd x = to_double(b);
+      for (const double s : {0.5, 0.999, 1.0, 1.001, 1.5}) probes.push_back(c + (x - c) * s);
+      for (int ulps = 1; ulps <= 2; ++ulps) {  // each coordinate moved ulps outwards and inwards
+        Eigen::VectorXd up = x, down = x;
+        for (Eigen::Index j = 0; j < x.size(); ++j)
+          for (int k = 0; k < ulps; ++k) up(j) = std::nextafter(up(j), INFINITY), down(j) = std::nextafter(down(j), -INFINITY);
+        probes.push_back(up), probes.push_back(down);
+      }
+    }
+    for (const Eigen::VectorXd& x : probes) {
+      const QVector q = from_double(x);
+      const control::ExactPlanOutcome a = planner.plan(x), b = planner.plan(q);
+      BOOST_TEST_CONTEXT(t.model.key << " x = " << x.transpose()) {
+        BOOST_TEST(a.in_K_H == t.sets.K_H.contains(q));
+        BOOST_TEST(a.in_K_H == b.in_K_H);
+        BOOST_TEST(a.plan.has_value() == b.plan.has_value());
+        BOOST_TEST(a.detail == b.detail);
+        if (a.plan && b.plan) {
+          BOOST_TEST(a.plan->applied == b.plan->applied);
+          BOOST_TEST((a.plan->xbar0 == b.plan->xbar0));
+          // What verify() accepted through the filter, in rationals.
+          for (const QVector& xb : a.plan->xbar) BOOST_TEST(t.sets.X_bar.contains(xb));
+          BOOST_TEST(t.sets.Xf_bar.contains(a.plan->xbar.back()));
+        }
+        (a.in_K_H ? inside : outside) += 1;
+      }
+    }
+  }
+  BOOST_TEST(inside > 50);
+  BOOST_TEST(outside > 50);
 }

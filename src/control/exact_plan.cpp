@@ -40,22 +40,45 @@ ExactTubePlanner::ExactTubePlanner(const SetBundle& sets, const QMatrix& A, cons
   if (sets.K_bar.size() < 2) throw std::invalid_argument("ExactTubePlanner: needs K̄_0..K̄_H with H >= 1");
   if (B.cols() != 1 || K.rows() != 1 || A.rows() != B.rows() || K.cols() != A.cols())
     throw std::invalid_argument("ExactTubePlanner: A n×n, B n×1 and K 1×n expected");
+  if (sets.explicit_sets) K_H_rows_ = FilteredRows(sets.K_H);
+  X_bar_rows_ = FilteredRows(sets.X_bar);
+  Xf_bar_rows_ = FilteredRows(sets.Xf_bar);
 }
 
-ExactPlanOutcome ExactTubePlanner::plan(const Eigen::VectorXd& x) const { return plan(QVector(from_double(x))); }
+ExactPlanOutcome ExactTubePlanner::plan(const Eigen::VectorXd& x) const {
+  std::optional<bool> in_K_H;
+  if (s_.explicit_sets && x.allFinite()) {
+    const FilteredRows::Margin m = K_H_rows_.margin(x);
+    if (m.decided()) in_K_H = m.proves_inside();
+  }
+  return plan(QVector(from_double(x)), in_K_H);
+}
+
+ExactPlanOutcome ExactTubePlanner::plan(const QVector& x) const { return plan(x, std::nullopt); }
+
+bool ExactTubePlanner::contains(const Polytope& P, const FilteredRows& F, const QVector& q) {
+  // The nearest double y_j of q_j is within u|y_j| of it (2⁻¹⁰⁷⁵ below the normal range).
+  const Eigen::VectorXd y = to_double(q);
+  if (y.allFinite()) {
+    const Eigen::VectorXd r = y.cwiseAbs() * kUnitRoundoff + Eigen::VectorXd::Constant(y.size(), kUnderflowFloor);
+    const FilteredRows::Margin m = F.margin(y, r);
+    if (m.decided()) return m.proves_inside();
+  }
+  return P.contains(q);
+}
 
 const geometry_detail::ZonotopeSumLp& ExactTubePlanner::sum_lp() const {
   std::call_once(sum_lp_once_, [&] { sum_lp_ = std::make_unique<geometry_detail::ZonotopeSumLp>(s_.K_bar.back(), *s_.Z_zonotope); });
   return *sum_lp_;
 }
 
-ExactPlanOutcome ExactTubePlanner::plan(const QVector& x) const {
+ExactPlanOutcome ExactTubePlanner::plan(const QVector& x, std::optional<bool> in_K_H) const {
   const SetBundle& s = s_;
   ExactPlanOutcome out;
   const int H = static_cast<int>(s.K_bar.size()) - 1;
   ExactPlan p;
   if (s.explicit_sets) {
-    out.in_K_H = s.K_H.contains(x);
+    out.in_K_H = in_K_H ? *in_K_H : s.K_H.contains(x);
     if (!out.in_K_H) {
       out.detail = "x ∉ K_H (exact membership): the tube QP itself is infeasible, K_H being its feasible set (M24)";
       return out;
@@ -151,8 +174,8 @@ std::string ExactTubePlanner::verify(const QVector& x, const ExactPlan& p) const
   if (p.xbar.size() != H + 1 || p.v.size() != H) return "its length (H + 1 states, H inputs)";
   if (p.xbar[0] != p.xbar0 || !in_Z(QVector(x - p.xbar0), p.z_weights)) return "x − x̄0 ∈ Z";
   for (std::size_t i = 0; i <= H; ++i)
-    if (!s.X_bar.contains(p.xbar[i])) return "x̄_" + std::to_string(i) + " ∈ X̄";
-  if (!s.Xf_bar.contains(p.xbar[H])) return "x̄_H ∈ X̄f";
+    if (!contains(s.X_bar, X_bar_rows_, p.xbar[i])) return "x̄_" + std::to_string(i) + " ∈ X̄";
+  if (!contains(s.Xf_bar, Xf_bar_rows_, p.xbar[H])) return "x̄_H ∈ X̄f";
   for (std::size_t i = 0; i < H; ++i) {
     if (p.xbar[i + 1] != QVector(A_ * p.xbar[i] + B_.col(0) * p.v[i])) return "the dynamics at stage " + std::to_string(i);
     if (!s.U_bar.contains(QVector::Constant(1, p.v[i]))) return "v̄_" + std::to_string(i) + " ∈ V̄";

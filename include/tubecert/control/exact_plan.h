@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "tubecert/geometry/filtered_rows.h"
 #include "tubecert/geometry/polytope.h"
 #include "tubecert/geometry/zonotope_lp.h"
 #include "tubecert/invariance/set_bundle.h"
@@ -52,7 +53,9 @@ class ExactTubePlanner {
   /// (SetBundle::U_plant_bar), its map (SetModel::plant_input, required then), exactly.
   ExactTubePlanner(const SetBundle& sets, const QMatrix& A, const QMatrix& B, const QMatrix& K,
                    const std::optional<PlantInputModel>& plant_input = std::nullopt);
-  /// x taken exactly (from_double of each entry).
+  /// x taken exactly (from_double of each entry). With Z and K_H as polytopes, x ∈ K_H is
+  /// decided by the certified floating-point filter of K_H's rows first (geometry/filtered_rows.h:
+  /// the same verdict, no rationals for a state clearly inside or outside).
   ExactPlanOutcome plan(const Eigen::VectorXd& x) const;
   /// The same for an exact x.
   ExactPlanOutcome plan(const QVector& x) const;
@@ -70,6 +73,11 @@ class ExactTubePlanner {
   // d ∈ Z, exactly: Z's rows, or the weights λ (d = c + G λ, ‖λ‖∞ <= 1; none given: an exact
   // representation is searched).
   bool in_Z(const QVector& d, const QVector& weights) const;
+  // The plan for an exact x; `in_K_H` when x ∈ K_H is already decided (explicit sets).
+  ExactPlanOutcome plan(const QVector& x, std::optional<bool> in_K_H) const;
+  // q ∈ P for an exact q: by F (P's rows in double) on q's nearest doubles with their rounding
+  // as the radius, exactly when the filter cannot decide. The same verdict as P.contains(q).
+  static bool contains(const Polytope& P, const FilteredRows& F, const QVector& q);
 
   SetBundle s_;  // a copy: the planner outlives the caller's sets
   mutable std::once_flag sum_lp_once_;
@@ -77,6 +85,8 @@ class ExactTubePlanner {
   QMatrix A_, B_, K_;
   QVector plant_px_;  // P_x as a vector (empty without a plant input)
   Rational plant_pv_;
+  FilteredRows K_H_rows_;  // explicit sets only
+  FilteredRows X_bar_rows_, Xf_bar_rows_;
 };
 
 }  // namespace tubecert::control
