@@ -51,8 +51,9 @@ const Eigen::VectorXd& Estimator::update(const Eigen::VectorXd& x, double u_a,
   if (x.size() != n || x_next.size() != n)
     throw std::invalid_argument("Estimator::update: states must have size " + std::to_string(n));
   // (M5)
-  const Eigen::VectorXd d = x_next - A_m_ * x - b_ * u_a;
-  const double e = b0_.dot(d) - eta(x);
+  d_.noalias() = A_m_ * x;
+  d_ = x_next - d_ - b_ * u_a;
+  const double e = b0_.dot(d_) - eta(x);
   const double g = e / (1.0 + x.squaredNorm());
   for (Eigen::Index i = 0; i < n; ++i) rho_hat_(i) = std::clamp(rho_hat_(i) + x(i) * g, rho_lo_(i), rho_hi_(i));
   rho_hat_(n) = std::clamp(rho_hat_(n) + g, rho_lo_(n), rho_hi_(n));

@@ -115,9 +115,11 @@ double L1Controller::step(const Eigen::VectorXd& x, double r) {
   } else {
     // (M8) with ρ̂(k−1), φ(k−1) = [x(k−1); 1] — before the estimator moves to ρ̂(k).
     const double eta_prev = estimator_.eta(x_prev_);
-    x_hat_ = design_.A_m * x_hat_ + design_.b * (u_a_ + eta_prev);
+    scratch_.noalias() = design_.A_m * x_hat_;
+    x_hat_ = scratch_ + design_.b * (u_a_ + eta_prev);
     // (M9)
-    x_id_ = design_.A_m * x_id_ + design_.b_l1 * r_prev_;
+    scratch_.noalias() = design_.A_m * x_id_;
+    x_id_ = scratch_ + design_.b_l1 * r_prev_;
     // (M5): ρ̂(k) from ρ̂(k−1), x(k−1), u_a(k−1), x(k)
     estimator_.update(x_prev_, u_a_, x);
   }

@@ -141,8 +141,10 @@ const ControllerSweep* SweepResult::find(control::ControllerKind kind) const {
 
 namespace {
 
-bool outside(const Interval& I, double t) {
+// t ∉ I, in double when `ends` are I's ends exactly (nullptr: in rationals).
+bool outside(const Interval& I, const sim::IntervalEnds* ends, double t) {
   if (!std::isfinite(t)) return true;
+  if (ends) return t < ends->lo || t > ends->hi;
   const Rational q = from_double(t);
   return q < I.lo || q > I.hi;
 }
@@ -167,7 +169,9 @@ PointOutcome summarise_run(const sim::ClosedLoopRun& run, const sim::ClosedLoopS
     o.cost_outer = run.cost_outer;
     o.final_error = run.final_error;
   }
-  for (double v : run.v) o.reference_outside_U += outside(spec.U, v);
+  const sim::IntervalEnds* U =
+      spec.filters && spec.filters->U.exact && spec.filters->U.of_interval(spec.U) ? &spec.filters->U : nullptr;
+  for (double v : run.v) o.reference_outside_U += outside(spec.U, U, v);
   o.steps = static_cast<int>(run.u.size());
   for (const sim::RunCertificate& c : run.certificates)
     if (!c.holds) {

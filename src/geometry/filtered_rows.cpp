@@ -15,7 +15,6 @@ FilteredRows::Margin FilteredRows::margin(const Eigen::VectorXd& y, const Eigen:
     throw std::invalid_argument("FilteredRows::margin: the point's size is not the set's dimension");
   const double c = 2.0 * static_cast<double>(n + 4) * kUnitRoundoff;
   const double floor = static_cast<double>(n + 1) * kUnderflowFloor;
-  const Eigen::VectorXd ay = y.cwiseAbs();
   Margin m;
   if (A_.rows() == 0) {  // R^n
     m.lo = m.hi = m.estimate = INFINITY;
@@ -24,7 +23,7 @@ FilteredRows::Margin FilteredRows::margin(const Eigen::VectorXd& y, const Eigen:
   m.lo = m.hi = m.estimate = INFINITY;
   for (Eigen::Index i = 0; i < A_.rows(); ++i) {
     const double s = b_(i) - A_.row(i).dot(y);
-    double e = c * (std::abs(b_(i)) + absA_.row(i).dot(ay)) + floor;
+    double e = c * (std::abs(b_(i)) + absA_.row(i).dot(y.cwiseAbs())) + floor;
     // The point's radius enters through |a|ᵀr, itself computed in floating point: (1 + c)
     // covers that computation's own rounding on top of the (1 + u) of rounding a to ã.
     if (r.size() != 0) e += (1 + c) * absA_.row(i).dot(r);

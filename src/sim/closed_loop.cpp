@@ -38,6 +38,8 @@ std::shared_ptr<const RunFilters> prepare_filters(const ClosedLoopSpec& spec) {
   }
   f->A = to_double(spec.A);
   f->B = to_double(spec.B);
+  f->absA = f->A.cwiseAbs();
+  f->absB = f->B.col(0).cwiseAbs();
   return f;
 }
 
@@ -127,6 +129,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
 
   ClosedLoopRun run;
   run.x0 = x0;
+  run.x.reserve(static_cast<std::size_t>(spec.N) + 1);  // no reallocation: x below refers into it
   run.x.push_back(x0);
   // Certificates are the tube's claims (docs/method.md §6): only tube runs have them. The other
   // controllers promise nothing, so a violation there is a verdict (infeasible), not a finding.
@@ -147,8 +150,9 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
   bool u_ok = true, v_ok = true;
 
   certifier.initial_state(x0);
+  Eigen::VectorXd Qx(n);
   for (int k = 0; k < spec.N; ++k) {
-    const Eigen::VectorXd x = run.x.back();
+    const Eigen::VectorXd& x = run.x.back();
     OuterDecision dec;
     if (outer) {
       dec = outer->decide(x);
@@ -159,11 +163,13 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
     }
     const double v = dec.v;
     const double u = inner ? inner->step(x, v) : -spec.k_m.dot(x) + v;
-    const Eigen::VectorXd x_next = spec.plant.next(x, u);
+    Eigen::VectorXd x_next = spec.plant.next(x, u);
     run.u.push_back(u);
     run.v.push_back(v);
-    run.cost += x.dot(spec.Q * x) + spec.R * u * u;
-    run.cost_outer += x.dot(spec.Q * x) + spec.R * v * v;
+    Qx.noalias() = spec.Q * x;
+    const double xQx = x.dot(Qx);
+    run.cost += xQx + spec.R * u * u;
+    run.cost_outer += xQx + spec.R * v * v;
 
     std::optional<NominalPlan> plan;
     if (certify && dec.has_plan)
@@ -199,7 +205,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
       if (inner) s.rho_hat = inner->rho_hat();
       run.steps.push_back(std::move(s));
     }
-    run.x.push_back(x_next);
+    run.x.push_back(std::move(x_next));  // x stays valid (reserved)
     if (!sv.finite_next) {
       end_with(run, Violation{k, "x(k+1) ∈ X", INFINITY, "a non-finite state"});
       break;

@@ -28,7 +28,10 @@ Eigen::VectorXd Plant::next(const Eigen::VectorXd& x, double u) const {
     throw std::invalid_argument("Plant::next: x must have size " + std::to_string(n()));
   // (M1)
   const double m = u + theta_.dot(x) + xi_;
-  return A_ * x + b_ * m;
+  Eigen::VectorXd next(x.size());
+  next.noalias() = A_ * x;
+  next += b_ * m;
+  return next;
 }
 
 }  // namespace tubecert::sim

@@ -151,7 +151,7 @@ struct FastInterval {
   IntervalEnds ends;  // a copy only when the filters' ends are not this interval's
   const IntervalEnds* e;
   FastInterval(const Interval& i, const IntervalEnds& prepared)
-      : I(&i), e(prepared.of.lo == i.lo && prepared.of.hi == i.hi ? &prepared : nullptr) {
+      : I(&i), e(prepared.of_interval(i) ? &prepared : nullptr) {
     if (!e) ends = IntervalEnds(i), e = &ends;
   }
   FastInterval(const FastInterval&) = delete;
@@ -204,11 +204,18 @@ enum CertId : std::size_t { cX, cV, cW, cTube0, cNominal, cClaim, cU, cE };
 // y = x_next − (Ã x + B̃ v) in double with the radius of its rounding: per component j,
 // the n+2 terms |x_next_j|, |Ã_jk x_k|, |B̃_j v| summed (S_j) and r_j = 2(n+4)u S_j + floor
 // (n+1 products and sums, γ_{n+2}, plus u for rounding the exact A, B to double).
+// `t` is scratch (the products go there first, as a temporary would).
 void model_step(const RunFilters& f, const Eigen::VectorXd& x_next, const Eigen::VectorXd& x, double v,
-                Eigen::VectorXd& y, Eigen::VectorXd& r) {
+                Eigen::VectorXd& y, Eigen::VectorXd& r, Eigen::VectorXd& t) {
   const Eigen::Index n = x.size();
-  y = x_next - (f.A * x + f.B.col(0) * v);
-  r = x_next.cwiseAbs() + f.A.cwiseAbs() * x.cwiseAbs() + f.B.col(0).cwiseAbs() * std::abs(v);
+  t.noalias() = f.A * x;
+  y = x_next - (t + f.B.col(0) * v);
+  if (f.absA.rows() == n && f.absA.cols() == n && f.absB.size() == n) {
+    t.noalias() = f.absA * x.cwiseAbs();
+    r = x_next.cwiseAbs() + t + f.absB * std::abs(v);
+  } else {  // filters not from prepare_filters
+    r = x_next.cwiseAbs() + f.A.cwiseAbs() * x.cwiseAbs() + f.B.col(0).cwiseAbs() * std::abs(v);
+  }
   r = r * (2.0 * static_cast<double>(n + 4) * kUnitRoundoff) +
       Eigen::VectorXd::Constant(n, static_cast<double>(n + 2) * kUnderflowFloor);
 }
@@ -223,7 +230,7 @@ struct RunCertifier::Impl {
   std::optional<FastInterval> E;  // with check_e
   double k_g = 0;                 // input_error's k_g, nearest double (with check_e)
   CertificateLog log;
-  Eigen::VectorXd y, r;
+  Eigen::VectorXd y, r, t;
   Impl(const ClosedLoopSpec& s, const RunFilters& f, bool c)
       : spec(s), F(f), certify(c), check_e(c && s.input_error && s.l1), U(s.U, f.U), V(s.V, f.V) {
     if (!check_e) return;
@@ -312,7 +319,7 @@ StepVerdicts RunCertifier::step(const StepInput& in) {
   if (spec.W && has_next) {
     Membership mw = not_finite;
     if (finite_next) {
-      model_step(F, *in.x_next, x, v, y, r);
+      model_step(F, *in.x_next, x, v, y, r, m.t);
       mw = member(*spec.W, F.W, "W", ex, y, r, w_exact);
     }
     if (m.certify) m.log.add(cW, mw, k);
@@ -337,7 +344,7 @@ StepVerdicts RunCertifier::step(const StepInput& in) {
       const Rational v0q = exact_plan && plan.v0_star_exact ? *plan.v0_star_exact : from_double(*plan.v0_star);
       Membership claim = not_finite;
       if (finite_next) {
-        model_step(F, *in.x_next, x0s, *plan.v0_star, y, r);
+        model_step(F, *in.x_next, x0s, *plan.v0_star, y, r, m.t);
         claim = member_Z(
             *spec.tube, F.Z, ex_plan, y, r,
             [&] { return QVector(exact(*in.x_next) - (spec.A * x0q() + spec.B.col(0) * v0q)); },

@@ -49,6 +49,7 @@ class Estimator {
   Eigen::MatrixXd A_m_;
   Eigen::VectorXd b_, b0_, rho_lo_, rho_hi_, rho_hat0_, rho_hat_;
   double last_error_ = 0.0;
+  Eigen::VectorXd d_;  // x(k+1) − A_m x(k) − b u_a(k) of the last update (no allocation per step)
 };
 
 }  // namespace tubecert::adaptive

@@ -78,6 +78,7 @@ class L1Controller {
   Filter filter_;
   int k_ = 0;
   Eigen::VectorXd x_prev_, x_hat_, x_id_;
+  Eigen::VectorXd scratch_;  // A_m x̂ and A_m x_id before the update (no allocation per step)
   double u_a_ = 0.0, r_prev_ = 0.0, eta_hat_ = 0.0, v_ = 0.0;
 };
 

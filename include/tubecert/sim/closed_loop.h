@@ -121,12 +121,16 @@ struct IntervalEnds {
   bool exact = false;
   IntervalEnds() = default;
   explicit IntervalEnds(const Interval& I);
+  /// Whether these are I's ends (taken from an interval equal to I).
+  bool of_interval(const Interval& I) const { return of.lo == I.lo && of.hi == I.hi; }
 };
 
 /// The sets of a spec prepared for the certified floating-point filter (prepare_filters).
 struct RunFilters {
   FilteredRows X, W, Z, X_bar;
   Eigen::MatrixXd A, B;  ///< the prediction model, nearest doubles
+  Eigen::MatrixXd absA;  ///< |A| entrywise
+  Eigen::VectorXd absB;  ///< |B| (its one column) entrywise
   IntervalEnds U, V, E;  ///< E: the input-error set E_u, with `input_error`
   double k_g = 0;        ///< input_error's k_g, nearest double
 };
