@@ -1,12 +1,14 @@
 // Benchmark of the evaluation of docs/method.md §5 on the reference example: each stage's wall time
 // (design, sets, controllers, grid, sweep with 1 and 2 threads, metrics), the QP count and
-// the time per QP, at δ = 0.1 and δ = 0.05 (or the steps given on the command line).
+// the time per QP, at δ = 0.1 and δ = 0.05 (or the steps given on the command line); then, at
+// the last δ, each controller's sweep alone on one thread (runs, steps, QPs, time per step).
 //
 //   build/tests/bench_sweep [problem.yaml] [delta...]
 //
 // The numbers are reported in docs/evaluation.md. Not a test: nothing is asserted.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <string>
 #include <vector>
@@ -68,6 +70,22 @@ int main(int argc, char** argv) {
     fmt::print("{:>7} {:>8} {:>9} {:>9.3f} {:>12.3f} {:>12.3f} {:>10.3f} {:>9.2f}\n", to_decimal_string(step, 4), g.size(),
                r.qp_count, t_grid, t_sweep[0], t_sweep[1], t_metrics, 1e6 * t_sweep[0] / static_cast<double>(r.qp_count));
     (void)m;
+  }
+  // Each controller alone at the last δ, one thread: where the sweep's time goes.
+  const eval::Grid g = eval::make_grid(d.rmpc.X, steps.back());
+  fmt::print("\nat delta {}, one thread:\n{:>8} {:>8} {:>9} {:>9} {:>9} {:>10}\n", to_decimal_string(steps.back(), 4),
+             "ctrl", "runs", "steps", "QPs", "sweep s", "us/step");
+  for (const control::ControllerKind k : suite.available_of({control::kAllControllers.begin(), control::kAllControllers.end()})) {
+    eval::SweepOptions so;
+    so.threads = 1;
+    so.controllers = {k};
+    t = std::chrono::steady_clock::now();
+    const eval::SweepResult r = eval::run_sweep(suite, g, so);
+    const double s = since(t);
+    long steps_taken = 0;
+    for (const eval::PointOutcome& o : r.controllers.front().points) steps_taken += o.steps;
+    fmt::print("{:>8} {:>8} {:>9} {:>9} {:>9.3f} {:>10.2f}\n", control::name(k), g.size(), steps_taken, r.qp_count, s,
+               1e6 * s / static_cast<double>(std::max(1L, steps_taken)));
   }
   return 0;
 }
