@@ -8,18 +8,13 @@
 #include <random>
 
 #include "tubecert/adaptive/bounds.h"
+#include "test_polytope_util.h"
 #include "tubecert/io/problem_file.h"
 
 using namespace tubecert;
+using tubecert::test::qq;
 
 namespace {
-
-// p/q reduced: mpq_class(p, q) does not canonicalise, and GMP's equality needs canonical operands.
-Rational frac(long p, long q) {
-  Rational r(p, q);
-  r.canonicalize();
-  return r;
-}
 
 Problem reference() { return io::load_problem(std::string(TUBECERT_SOURCE_DIR) + "/examples/reference.yaml"); }
 
@@ -87,8 +82,8 @@ BOOST_AUTO_TEST_CASE(c0_puts_the_zeros_of_c0H_where_cbar_puts_them) {
     QMatrix A(n, n);
     QVector b(n);
     for (int i = 0; i < n; ++i) {
-      b(i) = frac(d(rng), 4);
-      for (int j = 0; j < n; ++j) A(i, j) = frac(d(rng), 10);
+      b(i) = qq(d(rng), 4);
+      for (int j = 0; j < n; ++j) A(i, j) = qq(d(rng), 10);
     }
     // c̄ with roots 1/2, −1/3, 1/5 (first n−1 of them): monic, highest degree first.
     const Rational roots[] = {Rational(1, 2), Rational(-1, 3), Rational(1, 5)};
