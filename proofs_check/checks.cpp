@@ -332,8 +332,10 @@ void CheckResult::add(const Evaluation& e, int scenario, int step, int max_recor
     else if (e.value > 0) max_rel_residual = std::numeric_limits<double>::infinity();
   }
   if (has_tightness && e.bound > 0) {
+    // A NaN ratio (inf/inf, a NaN value) is no tightness: its evaluation counts as a violation
+    // below; taken as the first maximum it would hide every later ratio.
     const double t = e.value / e.bound;
-    if (!tightness || t > *tightness) {
+    if (!std::isnan(t) && (!tightness || t > *tightness)) {
       tightness = t;
       tightness_scenario = scenario;
       tightness_step = step;

@@ -239,7 +239,7 @@ struct CheckResult {
   double min_slack = std::numeric_limits<double>::infinity();
   double min_rel_slack = std::numeric_limits<double>::infinity();
   int min_rel_slack_scenario = -1, min_rel_slack_step = -1;
-  std::optional<double> tightness;  // max value/bound (bounds only)
+  std::optional<double> tightness;  // max value/bound (bounds only; a NaN ratio is skipped)
   int tightness_scenario = -1, tightness_step = -1;
   double max_residual = 0, max_rel_residual = 0;  // identities: max |residual|, max |residual|/scale
   long violations = 0;

@@ -8,7 +8,8 @@
 //     index known to have thrown are not started.
 //   * Limits: the caller's open LimitStage names are opened on each worker thread too, so a
 //     limit reached there names the same stage as on the calling thread.
-//   * No thread to be had (std::system_error): the remaining indices run on the calling thread.
+//   * No more threads to be had (std::system_error, std::bad_alloc): the threads started and the
+//     calling thread share the indices.
 // f must be safe to call concurrently for different indices.
 #pragma once
 
@@ -18,7 +19,6 @@
 #include <mutex>
 #include <optional>
 #include <string>
-#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -68,7 +68,7 @@ void parallel_for(int count, int threads, F f) {
           }
           work();
         });
-    } catch (const std::system_error&) {  // fewer threads than asked: the calling thread helps anyway
+    } catch (...) {  // no more threads (std::system_error, std::bad_alloc): those started and this one do the rest
     }
     work();
     for (std::thread& th : pool) th.join();

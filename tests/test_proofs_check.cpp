@@ -621,6 +621,35 @@ BOOST_AUTO_TEST_CASE(threaded_report_is_the_sequential_accounting) {
   }
 }
 
+// A NaN ratio (value = bound = inf gives inf/inf) is a violation and no tightness: the maximum is
+// that of the other ratios whether the NaN comes first in one result or first in a merged block.
+BOOST_AUTO_TEST_CASE(a_nan_ratio_does_not_hide_the_tightness_in_one_loop_or_merged) {
+  CheckResult proto;
+  proto.has_tightness = true;
+  const Evaluation half{1, 2, 1}, nan_ratio{INFINITY, INFINITY, 1}, three_quarters{1.5, 2, 1};
+  CheckResult seq = proto;
+  seq.add(half, 0, 0, 10);
+  seq.add(nan_ratio, 16, 0, 10);
+  seq.add(three_quarters, 16, 1, 10);
+  CheckResult a = proto, b = proto;
+  a.add(half, 0, 0, 10);
+  b.add(nan_ratio, 16, 0, 10);
+  b.add(three_quarters, 16, 1, 10);
+  a.merge(b, 10);
+  for (const CheckResult* r : {&seq, &a}) {
+    BOOST_REQUIRE(r->tightness.has_value());
+    BOOST_TEST(*r->tightness == 0.75);
+    BOOST_TEST(r->tightness_scenario == 16);
+    BOOST_TEST(r->tightness_step == 1);
+    BOOST_TEST(r->violations == 1);  // the NaN evaluation
+    BOOST_TEST(r->evaluations == 3);
+  }
+  CheckResult only_nan = proto;
+  only_nan.add(nan_ratio, 0, 0, 10);
+  BOOST_TEST(!only_nan.tightness.has_value());
+  BOOST_TEST(only_nan.violations == 1);
+}
+
 BOOST_AUTO_TEST_CASE(single_scenario_rerun_reproduces_the_same_evaluations) {
   const Fixture& f = reference();
   ProofsCheckOptions o = f.opt;

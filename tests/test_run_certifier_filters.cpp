@@ -4,8 +4,10 @@
 //    few ulps from either end, and must decide the clear cases itself;
 //  - the interval ends prepared once per spec (RunFilters) are used only for the interval they
 //    were taken from: filters of another spec do not change a verdict;
-//  - RecordLevel::Summary keeps the where-text of failing certificates only, Full of all; and a
-//    summary run (which skips the predicted trajectory) applies the same inputs as a full one.
+//  - a summary run keeps the where-text of failing certificates only, a full one of all (and
+//    RunCertifier::take(false) / take(true) likewise); a summary run (which skips the predicted
+//    trajectory) applies the same inputs as a full one;
+//  - the edges of the double range (a subnormal k_g, an end beyond the doubles, NaN inputs).
 #include <boost/test/unit_test.hpp>
 
 #include <algorithm>
@@ -40,9 +42,9 @@ const PendulumEu& pendulum() {
 }
 
 // The E-certificate of one step with u_a, v at state x (next state x, no plan), from a fresh
-// certifier on `spec` with `filters`.
+// certifier on `spec` with `filters`; `texts` as RunCertifier::take's.
 sim::RunCertificate e_certificate(const sim::ClosedLoopSpec& spec, const sim::RunFilters& filters, double u_a,
-                                  double v, const Eigen::VectorXd& x) {
+                                  double v, const Eigen::VectorXd& x, bool texts = true) {
   sim::RunCertifier c(spec, filters, true);
   sim::StepInput in;
   in.k = 0;
@@ -52,7 +54,7 @@ sim::RunCertificate e_certificate(const sim::ClosedLoopSpec& spec, const sim::Ru
   in.x_next = &x;
   in.u_a = &u_a;
   c.step(in);
-  for (sim::RunCertificate& r : c.take())
+  for (sim::RunCertificate& r : c.take(texts))
     if (r.name == sim::kCertEinE) return r;
   BOOST_FAIL("no e_u certificate");
   return {};
@@ -145,18 +147,69 @@ BOOST_AUTO_TEST_CASE(prepared_ends_of_another_interval_are_not_used) {
   BOOST_TEST(sv.v.holds);
 }
 
+// Cases at the edges of the double range, each against the exact verdict: a k_g below the normal
+// range (its rounding is absolute there, and |v| multiplies it), filters of a spec with another
+// k_g, an end of E_u beyond the doubles, and a non-finite u_a (no exception: outside E_u).
+BOOST_AUTO_TEST_CASE(edge_cases_of_the_double_range_keep_the_exact_verdict) {
+  const PendulumEu& P = pendulum();
+  const Eigen::VectorXd x = Eigen::VectorXd::Zero(P.suite->spec(control::ControllerKind::RmpcL1).plant.n());
+  {  // k_g = 2^-1080 rounds to 0; v = 2^1000: e_u = −2^-80, outside [−2^-100, 1]
+    sim::ClosedLoopSpec spec = P.suite->spec(control::ControllerKind::RmpcL1);
+    spec.exact_margins = false;
+    Rational kg(1);
+    mpq_div_2exp(kg.get_mpq_t(), kg.get_mpq_t(), 1080);
+    spec.input_error->k_g = kg;
+    Rational lo(-1);
+    mpq_div_2exp(lo.get_mpq_t(), lo.get_mpq_t(), 100);
+    spec.input_error->E = Interval{lo, Rational(1)};
+    const double v = std::ldexp(1.0, 1000);
+    BOOST_REQUIRE(!exact_in_E(spec, 0.0, v));
+    BOOST_TEST(!e_certificate(spec, *sim::prepare_filters(spec), 0.0, v, x).holds);
+  }
+  {  // filters prepared with k_g, used for a spec with 2 k_g and the same E_u
+    sim::ClosedLoopSpec spec = P.suite->spec(control::ControllerKind::RmpcL1);
+    spec.exact_margins = false;
+    const std::shared_ptr<const sim::RunFilters> other = sim::prepare_filters(spec);
+    spec.input_error->k_g *= 2;
+    const double v = 0.5, u_a = to_double(spec.input_error->k_g) * v;  // e_u ≈ 0
+    BOOST_REQUIRE(exact_in_E(spec, u_a, v));
+    BOOST_TEST(e_certificate(spec, *other, u_a, v, x).holds);
+  }
+  {  // E_u = [−2^1100, 1]: its lower end is no double
+    sim::ClosedLoopSpec spec = P.suite->spec(control::ControllerKind::RmpcL1);
+    spec.exact_margins = false;
+    Rational lo(-1);
+    mpq_mul_2exp(lo.get_mpq_t(), lo.get_mpq_t(), 1100);
+    spec.input_error->E = Interval{lo, Rational(1)};
+    std::shared_ptr<const sim::RunFilters> f;
+    BOOST_REQUIRE_NO_THROW(f = sim::prepare_filters(spec));
+    BOOST_TEST(e_certificate(spec, *f, 0.5, 0, x).holds);
+    BOOST_TEST(!e_certificate(spec, *f, 1.5, 0, x).holds);
+  }
+  {  // a non-finite u_a
+    sim::ClosedLoopSpec spec = P.suite->spec(control::ControllerKind::RmpcL1);
+    for (const bool ex : {false, true}) {
+      spec.exact_margins = ex;
+      const std::shared_ptr<const sim::RunFilters> f = sim::prepare_filters(spec);
+      sim::RunCertificate c;
+      BOOST_REQUIRE_NO_THROW(c = e_certificate(spec, *f, NAN, 0, x));
+      BOOST_TEST(!c.holds);
+      BOOST_REQUIRE_NO_THROW(c = e_certificate(spec, *f, INFINITY, 0, x));
+      BOOST_TEST(!c.holds);
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(summary_runs_keep_the_texts_of_failures_and_the_inputs_of_full_runs) {
   const PendulumEu& P = pendulum();
   const sim::ClosedLoopSpec& full = P.suite->spec(control::ControllerKind::RmpcL1);
   BOOST_REQUIRE(full.record == sim::RecordLevel::Full);
-  sim::ClosedLoopSpec summary = full;
-  summary.record = sim::RecordLevel::Summary;
   const std::shared_ptr<const sim::RunFilters> filters = sim::prepare_filters(full);
   const Eigen::VectorXd x = Eigen::VectorXd::Zero(full.plant.n());
   const double hi = to_double(full.input_error->E.hi);
   for (const double u_a : {0.5 * hi, 2 * hi + 1}) {  // e_u in E_u, then outside
     const sim::RunCertificate f = e_certificate(full, *filters, u_a, 0, x);
-    const sim::RunCertificate s = e_certificate(summary, *filters, u_a, 0, x);
+    const sim::RunCertificate s = e_certificate(full, *filters, u_a, 0, x, false);
     BOOST_TEST(f.holds == s.holds);
     BOOST_TEST(!f.where.empty());
     BOOST_TEST(s.where.empty() == s.holds);
@@ -184,6 +237,11 @@ BOOST_AUTO_TEST_CASE(summary_runs_keep_the_texts_of_failures_and_the_inputs_of_f
       BOOST_TEST(a.feasible == b.feasible);
       BOOST_TEST(a.all_certificates_hold() == b.all_certificates_hold());
       BOOST_TEST(b.steps.empty());
+      for (std::size_t j = 0; j < a.certificates.size(); ++j) {  // texts: all in full runs, failures' in summaries
+        if (a.certificates[j].evaluations == 0) continue;
+        BOOST_TEST(!a.certificates[j].where.empty());
+        BOOST_TEST(b.certificates[j].where.empty() == b.certificates[j].holds);
+      }
       compared += a.u.empty() ? 0 : 1;
     }
   }

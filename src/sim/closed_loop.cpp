@@ -18,8 +18,8 @@ const RunCertificate* ClosedLoopRun::certificate(const std::string& name) const 
   return nullptr;
 }
 
-IntervalEnds::IntervalEnds(const Interval& I) : of(I), lo(to_double(I.lo)), hi(to_double(I.hi)) {
-  exact = from_double(lo) == I.lo && from_double(hi) == I.hi;
+IntervalEnds::IntervalEnds(const Interval& I) : of(I), lo(to_double(I.lo)), hi(to_double(I.hi)), prepared(true) {
+  exact = std::isfinite(lo) && std::isfinite(hi) && from_double(lo) == I.lo && from_double(hi) == I.hi;
 }
 
 std::shared_ptr<const RunFilters> prepare_filters(const ClosedLoopSpec& spec) {
@@ -28,6 +28,7 @@ std::shared_ptr<const RunFilters> prepare_filters(const ClosedLoopSpec& spec) {
   f->V = IntervalEnds(spec.V);
   if (spec.input_error) {
     f->E = IntervalEnds(spec.input_error->E);
+    f->k_g_of = spec.input_error->k_g;
     f->k_g = to_double(spec.input_error->k_g);
   }
   f->X = FilteredRows(spec.X);
@@ -129,7 +130,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
 
   ClosedLoopRun run;
   run.x0 = x0;
-  run.x.reserve(static_cast<std::size_t>(spec.N) + 1);  // no reallocation: x below refers into it
+  run.x.reserve(std::min<std::size_t>(static_cast<std::size_t>(spec.N) + 1, 1024));  // no regrowth for usual N
   run.x.push_back(x0);
   // Certificates are the tube's claims (docs/method.md §6): only tube runs have them. The other
   // controllers promise nothing, so a violation there is a verdict (infeasible), not a finding.
@@ -150,9 +151,9 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
   bool u_ok = true, v_ok = true;
 
   certifier.initial_state(x0);
-  Eigen::VectorXd Qx(n);
+  Eigen::VectorXd x(n), Qx(n);  // x(k), copied into the same storage at every step
   for (int k = 0; k < spec.N; ++k) {
-    const Eigen::VectorXd& x = run.x.back();
+    x = run.x.back();
     OuterDecision dec;
     if (outer) {
       dec = outer->decide(x);
@@ -205,7 +206,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
       if (inner) s.rho_hat = inner->rho_hat();
       run.steps.push_back(std::move(s));
     }
-    run.x.push_back(std::move(x_next));  // x stays valid (reserved)
+    run.x.push_back(std::move(x_next));
     if (!sv.finite_next) {
       end_with(run, Violation{k, "x(k+1) ∈ X", INFINITY, "a non-finite state"});
       break;
@@ -220,7 +221,7 @@ ClosedLoopRun run_closed_loop(const ClosedLoopSpec& spec, OuterController* outer
   run.feasible = run.completed && !run.violation;
   run.feasible_outer = run.completed && !run.violation_outer;
   if (run.completed) run.final_error = run.x.back().norm();
-  run.certificates = certifier.take();
+  run.certificates = certifier.take(spec.record == RecordLevel::Full);
   if (log) finish_log(*log);
   return run;
 }

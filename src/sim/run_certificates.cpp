@@ -235,7 +235,7 @@ struct RunCertifier::Impl {
       : spec(s), F(f), certify(c), check_e(c && s.input_error && s.l1), U(s.U, f.U), V(s.V, f.V) {
     if (!check_e) return;
     E.emplace(s.input_error->E, f.E);
-    k_g = E->e == &f.E ? f.k_g : to_double(s.input_error->k_g);
+    k_g = E->e == &f.E && f.k_g_of == s.input_error->k_g ? f.k_g : to_double(s.input_error->k_g);
   }
 };
 
@@ -285,11 +285,19 @@ StepVerdicts RunCertifier::step(const StepInput& in) {
     // e_u(k) = u_a(k) − k_g v(k), exact from the doubles, in E_u = [lo, hi].
     if (!in.u_a && !in.u_a_exact) throw std::invalid_argument("RunCertifier: e_u(k) needs u_a(k)");
     std::optional<Membership> me;
-    if (in.u_a) {
-      // ẽ = fl(u_a − fl(k̃_g v)) is within 4u(|u_a| + |k̃_g v|) + 4·2⁻¹⁰²² of the exact e_u: k_g's
-      // rounding, the product's and the difference's (u|k̃_g v| each, the last also u|u_a|).
+    if ((in.u_a && !std::isfinite(*in.u_a)) || !std::isfinite(v)) {  // a blown-up signal: in no bounded E_u
+      me.emplace();
+      me->holds = false;
+      me->margin = -INFINITY;
+      me->side = "a non-finite value";
+    } else if (in.u_a) {
+      // ẽ = fl(u_a − fl(k̃_g v)) is within 4u(|u_a| + |k̃_g v|) + (4 + |v|)·2⁻¹⁰²² of the exact
+      // e_u: k_g's rounding (u|k̃_g| relative, or 2⁻¹⁰⁷⁵ absolute below the normal range, times
+      // |v|), the product's and the difference's (u|k̃_g v| each, the last also u|u_a|, and the
+      // product's underflow).
       const double ua = *in.u_a, kv = m.k_g * v;
-      me = m.E->margin(ua - kv, 4 * kUnitRoundoff * (std::abs(ua) + std::abs(kv)) + 4 * kUnderflowFloor, ex);
+      me = m.E->margin(ua - kv,
+                       4 * kUnitRoundoff * (std::abs(ua) + std::abs(kv)) + (4 + std::abs(v)) * kUnderflowFloor, ex);
     }
     if (!me) {
       const Rational ua = in.u_a ? from_double(*in.u_a) : *in.u_a_exact;
@@ -362,7 +370,7 @@ StepVerdicts RunCertifier::step(const StepInput& in) {
   return out;
 }
 
-std::vector<RunCertificate> RunCertifier::take() { return impl_->log.take(impl_->spec.record == RecordLevel::Full); }
+std::vector<RunCertificate> RunCertifier::take(bool texts) { return impl_->log.take(texts); }
 
 const std::vector<CertificateSteps>& RunCertifier::steps() const { return impl_->log.steps(); }
 

@@ -113,16 +113,18 @@ enum class RecordLevel {
   Full      ///< also every step's plan, QP status and w(k)
 };
 
-/// An interval's ends as their nearest doubles, whether those are the ends exactly, and the
-/// interval they were taken from (a run compares it with its own before using them).
+/// An interval's ends as their nearest doubles (±inf beyond the double range), whether those
+/// are the ends exactly, and the interval they were taken from (a run compares it with its own
+/// before using them).
 struct IntervalEnds {
   Interval of;
   double lo = 0, hi = 0;
   bool exact = false;
+  bool prepared = false;  ///< made from an interval (a default IntervalEnds describes none)
   IntervalEnds() = default;
   explicit IntervalEnds(const Interval& I);
   /// Whether these are I's ends (taken from an interval equal to I).
-  bool of_interval(const Interval& I) const { return of.lo == I.lo && of.hi == I.hi; }
+  bool of_interval(const Interval& I) const { return prepared && of.lo == I.lo && of.hi == I.hi; }
 };
 
 /// The sets of a spec prepared for the certified floating-point filter (prepare_filters).
@@ -132,7 +134,8 @@ struct RunFilters {
   Eigen::MatrixXd absA;  ///< |A| entrywise
   Eigen::VectorXd absB;  ///< |B| (its one column) entrywise
   IntervalEnds U, V, E;  ///< E: the input-error set E_u, with `input_error`
-  double k_g = 0;        ///< input_error's k_g, nearest double
+  Rational k_g_of;       ///< input_error's k_g (a run compares it with its own) …
+  double k_g = 0;        ///< … and its nearest double
 };
 
 struct ClosedLoopSpec {

@@ -108,7 +108,8 @@ class RunCertifier {
   Eigen::VectorXd model_error(const Eigen::VectorXd& x, double v, const Eigen::VectorXd& x_next) const;
 
   /// The certificates in their fixed order (empty when not certifying); call once, at the end.
-  std::vector<RunCertificate> take();
+  /// `texts`: every evaluated certificate's where-text; false: only those of failing ones.
+  std::vector<RunCertificate> take(bool texts = true);
   /// Parallel to take()'s list (call before take()).
   const std::vector<CertificateSteps>& steps() const;
 
