@@ -148,11 +148,11 @@ Membership interval_margin(const Interval& I, const Rational& t) {
 // rationals when that cannot decide (or exact margins are asked for).
 struct FastInterval {
   const Interval* I;
-  IntervalEnds ends;  // a copy only when the filters' ends are not this interval's
+  std::optional<IntervalEnds> own;  // only when the filters' ends are not this interval's
   const IntervalEnds* e;
   FastInterval(const Interval& i, const IntervalEnds& prepared)
       : I(&i), e(prepared.of_interval(i) ? &prepared : nullptr) {
-    if (!e) ends = IntervalEnds(i), e = &ends;
+    if (!e) e = &own.emplace(i);
   }
   FastInterval(const FastInterval&) = delete;
   FastInterval& operator=(const FastInterval&) = delete;
