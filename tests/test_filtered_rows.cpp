@@ -37,21 +37,27 @@ Polytope halfspace_in_box(const QVector& a, const Rational& beta) {
   return Polytope::from_halfspaces(A, b);
 }
 
+/// A normal of n entries p/q (|p| < 1000, 1 <= q < 1000: not doubles, mostly), none zero.
+QVector random_normal(std::mt19937_64& rng, Eigen::Index n) {
+  std::uniform_int_distribution<long> num(-999, 999), den(1, 997);
+  QVector a(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    a(j) = Rational(num(rng), den(rng));
+    a(j).canonicalize();
+    if (sgn(a(j)) == 0) a(j) = Rational(1, 3);
+  }
+  return a;
+}
+
 }  // namespace
 
 BOOST_AUTO_TEST_CASE(planted_margins_above_and_below_zero_are_never_decided_wrongly) {
   std::mt19937_64 rng(1215);
-  std::uniform_int_distribution<long> num(-999, 999), den(1, 997);
   std::uniform_real_distribution<double> coord(-2, 2);
   int by_filter_far = 0, far = 0;
   for (int trial = 0; trial < 60; ++trial) {
     const Eigen::Index n = 2 + trial % 3;
-    QVector a(n);
-    for (Eigen::Index j = 0; j < n; ++j) {
-      a(j) = Rational(num(rng), den(rng));  // not representable in double, mostly
-      a(j).canonicalize();
-      if (sgn(a(j)) == 0) a(j) = Rational(1, 3);
-    }
+    const QVector a = random_normal(rng, n);
     Eigen::VectorXd y(n);
     for (Eigen::Index j = 0; j < n; ++j) y(j) = coord(rng);
     const QVector yq = from_double(y);
@@ -84,6 +90,34 @@ BOOST_AUTO_TEST_CASE(planted_margins_above_and_below_zero_are_never_decided_wron
     BOOST_TEST(!d0.by_filter);
   }
   BOOST_TEST(by_filter_far == far);  // the fast path is useful where it can be: margins of 2^-4
+}
+
+// An exact point that is no double (y + 2^-70 (1/3, …), between the doubles): the filter on its
+// nearest doubles must give the exact verdict, deciding the far cases itself.
+BOOST_AUTO_TEST_CASE(an_exact_point_between_the_doubles_is_decided_exactly) {
+  std::mt19937_64 rng(1225);
+  std::uniform_real_distribution<double> coord(-2, 2);
+  int by_filter_far = 0, far = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Eigen::Index n = 2 + trial % 3;
+    const QVector a = random_normal(rng, n);
+    QVector q(n);
+    for (Eigen::Index j = 0; j < n; ++j) q(j) = from_double(coord(rng)) + pow2(-70) / Rational(3);
+    const Rational aq = a.dot(q);
+    for (int e : {-4, -40, -60, -120}) {
+      for (int side : {+1, -1}) {
+        const Polytope P = halfspace_in_box(a, aq + side * pow2(e));
+        const FilteredDecision d = filtered_contains_exact(P, FilteredRows(P), q);
+        BOOST_TEST_CONTEXT("trial " << trial << ", delta = " << side << "·2^" << e) {
+          BOOST_TEST(d.holds == (side > 0));
+          BOOST_TEST(d.holds == P.contains(q));
+          if (e <= -60) BOOST_TEST(!d.by_filter);
+        }
+        if (e == -4) ++far, by_filter_far += d.by_filter ? 1 : 0;
+      }
+    }
+  }
+  BOOST_TEST(by_filter_far == far);
 }
 
 BOOST_AUTO_TEST_CASE(a_non_finite_point_is_outside) {

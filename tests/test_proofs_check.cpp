@@ -70,9 +70,23 @@ struct Fixture {
     return out;
   }
   std::vector<CheckResult> check_records(const std::vector<RunRecord>& recs) const {
-    std::vector<CheckResult> res = make_check_results(q, opt.checks);
-    for (std::size_t i = 0; i < recs.size(); ++i) check_run(recs[i], q, opt.checks, static_cast<int>(i), res);
+    return check_records(recs, q, opt.checks);
+  }
+  // One loop over the records with quantities `qs` and options `co`.
+  static std::vector<CheckResult> check_records(const std::vector<RunRecord>& recs, const AnalysisQuantities& qs,
+                                                const CheckOptions& co) {
+    std::vector<CheckResult> res = make_check_results(qs, co);
+    for (std::size_t i = 0; i < recs.size(); ++i) check_run(recs[i], qs, co, static_cast<int>(i), res);
     return res;
+  }
+  // The quantities with γ0 a tenth of the smallest one these runs are consistent with
+  // (tightness · γ0): (M14) is violated.
+  AnalysisQuantities gamma0_ten_times_too_small() const {
+    const CheckResult& base = baseline.checks[static_cast<int>(CheckId::kPredictorErrorBound)];
+    BOOST_REQUIRE(base.tightness && *base.tightness > 0);
+    AnalysisQuantities wrong = q;
+    wrong.gamma0 = *base.tightness * *q.gamma0 / 10.0;
+    return wrong;
   }
 };
 
@@ -222,12 +236,7 @@ BOOST_AUTO_TEST_CASE(baseline_is_clean) { BOOST_TEST(reference().baseline.violat
 
 BOOST_AUTO_TEST_CASE(gamma0_ten_times_too_small_violates_m14) {
   const Fixture& f = reference();
-  const CheckResult& base = check(f.baseline, CheckId::kPredictorErrorBound);
-  BOOST_REQUIRE(base.tightness && *base.tightness > 0);
-  // The smallest γ0 consistent with these runs is tightness · γ0; a tenth of it is wrong.
-  AnalysisQuantities q = f.q;
-  q.gamma0 = *base.tightness * *f.q.gamma0 / 10.0;
-  const ProofsCheckReport r = f.with(q);
+  const ProofsCheckReport r = f.with(f.gamma0_ten_times_too_small());
   BOOST_TEST(check(r, CheckId::kPredictorErrorBound).violations > 0);
   BOOST_TEST(r.violations_premise_holds > 0);
   // The violation is reported with the scenario and step where ‖x̃‖ exceeds it.
@@ -576,16 +585,11 @@ BOOST_AUTO_TEST_CASE(cli_prints_the_table_and_json_and_sets_the_exit_status) {
 // scenarios, so the recorded list is cut by the cap after several blocks.
 BOOST_AUTO_TEST_CASE(threaded_report_is_the_sequential_accounting) {
   const Fixture& f = reference();
-  const CheckResult& base = check(f.baseline, CheckId::kPredictorErrorBound);
-  BOOST_REQUIRE(base.tightness && *base.tightness > 0);
-  AnalysisQuantities q = f.q;
-  q.gamma0 = *base.tightness * *f.q.gamma0 / 10.0;
+  const AnalysisQuantities q = f.gamma0_ten_times_too_small();
   ProofsCheckOptions o = f.opt;
   o.checks.max_recorded_violations = 600;
-  const std::vector<RunRecord> recs = f.records();
-  std::vector<CheckResult> seq = make_check_results(q, o.checks);
+  std::vector<CheckResult> seq = Fixture::check_records(f.records(), q, o.checks);
   seq[static_cast<int>(CheckId::kLyapunovEquation)].add(lyapunov_equation(q), -1, -1, o.checks.max_recorded_violations);
-  for (std::size_t i = 0; i < recs.size(); ++i) check_run(recs[i], q, o.checks, static_cast<int>(i), seq);
   BOOST_REQUIRE(f.scenarios.size() > 40);  // more than two blocks of 16
   const CheckResult& m14 = seq[static_cast<int>(CheckId::kPredictorErrorBound)];
   BOOST_REQUIRE(m14.violations > o.checks.max_recorded_violations);

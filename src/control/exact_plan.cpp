@@ -56,17 +56,6 @@ ExactPlanOutcome ExactTubePlanner::plan(const Eigen::VectorXd& x) const {
 
 ExactPlanOutcome ExactTubePlanner::plan(const QVector& x) const { return plan(x, std::nullopt); }
 
-bool ExactTubePlanner::contains(const Polytope& P, const FilteredRows& F, const QVector& q) {
-  // The nearest double y_j of q_j is within u|y_j| of it (2⁻¹⁰⁷⁵ below the normal range).
-  const Eigen::VectorXd y = to_double(q);
-  if (y.allFinite()) {
-    const Eigen::VectorXd r = y.cwiseAbs() * kUnitRoundoff + Eigen::VectorXd::Constant(y.size(), kUnderflowFloor);
-    const FilteredRows::Margin m = F.margin(y, r);
-    if (m.decided()) return m.proves_inside();
-  }
-  return P.contains(q);
-}
-
 const geometry_detail::ZonotopeSumLp& ExactTubePlanner::sum_lp() const {
   std::call_once(sum_lp_once_, [&] { sum_lp_ = std::make_unique<geometry_detail::ZonotopeSumLp>(s_.K_bar.back(), *s_.Z_zonotope); });
   return *sum_lp_;
@@ -174,8 +163,8 @@ std::string ExactTubePlanner::verify(const QVector& x, const ExactPlan& p) const
   if (p.xbar.size() != H + 1 || p.v.size() != H) return "its length (H + 1 states, H inputs)";
   if (p.xbar[0] != p.xbar0 || !in_Z(QVector(x - p.xbar0), p.z_weights)) return "x − x̄0 ∈ Z";
   for (std::size_t i = 0; i <= H; ++i)
-    if (!contains(s.X_bar, X_bar_rows_, p.xbar[i])) return "x̄_" + std::to_string(i) + " ∈ X̄";
-  if (!contains(s.Xf_bar, Xf_bar_rows_, p.xbar[H])) return "x̄_H ∈ X̄f";
+    if (!filtered_contains_exact(s.X_bar, X_bar_rows_, p.xbar[i]).holds) return "x̄_" + std::to_string(i) + " ∈ X̄";
+  if (!filtered_contains_exact(s.Xf_bar, Xf_bar_rows_, p.xbar[H]).holds) return "x̄_H ∈ X̄f";
   for (std::size_t i = 0; i < H; ++i) {
     if (p.xbar[i + 1] != QVector(A_ * p.xbar[i] + B_.col(0) * p.v[i])) return "the dynamics at stage " + std::to_string(i);
     if (!s.U_bar.contains(QVector::Constant(1, p.v[i]))) return "v̄_" + std::to_string(i) + " ∈ V̄";

@@ -53,4 +53,14 @@ FilteredDecision filtered_contains(const Polytope& P, const FilteredRows& F, con
   return {P.contains(from_double(y)), false};
 }
 
+FilteredDecision filtered_contains_exact(const Polytope& P, const FilteredRows& F, const QVector& q) {
+  const Eigen::VectorXd y = to_double(q);
+  if (y.allFinite()) {
+    const Eigen::VectorXd r = y.cwiseAbs() * kUnitRoundoff + Eigen::VectorXd::Constant(y.size(), kUnderflowFloor);
+    const FilteredRows::Margin m = F.margin(y, r);
+    if (m.decided()) return {m.proves_inside(), true};
+  }
+  return {P.contains(q), false};
+}
+
 }  // namespace tubecert

@@ -75,9 +75,6 @@ class ExactTubePlanner {
   bool in_Z(const QVector& d, const QVector& weights) const;
   // The plan for an exact x; `in_K_H` when x ∈ K_H is already decided (explicit sets).
   ExactPlanOutcome plan(const QVector& x, std::optional<bool> in_K_H) const;
-  // q ∈ P for an exact q: by F (P's rows in double) on q's nearest doubles with their rounding
-  // as the radius, exactly when the filter cannot decide. The same verdict as P.contains(q).
-  static bool contains(const Polytope& P, const FilteredRows& F, const QVector& q);
 
   SetBundle s_;  // a copy: the planner outlives the caller's sets
   mutable std::once_flag sum_lp_once_;

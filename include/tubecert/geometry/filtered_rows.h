@@ -60,6 +60,11 @@ struct FilteredDecision {
   bool by_filter = false;
 };
 FilteredDecision filtered_contains(const Polytope& P, const FilteredRows& F, const Eigen::VectorXd& y);
+/// The same for an exact point q (a name of its own: an Eigen expression would convert to
+/// either argument type): the filter on q's nearest doubles with their rounding as the
+/// radius (u|ỹ_j| + 2⁻¹⁰²²: to_double rounds to nearest), P's rows in rationals when it cannot
+/// decide.
+FilteredDecision filtered_contains_exact(const Polytope& P, const FilteredRows& F, const QVector& q);
 
 /// u = 2⁻⁵³, the unit roundoff of double (round to nearest).
 inline constexpr double kUnitRoundoff = 0x1p-53;
