@@ -1,9 +1,12 @@
 """Shared fixtures of the Python tests (run by CTest as python_pytest, or by hand:
 PYTHONPATH=build/python /usr/bin/python3 -m pytest python/tests from the source directory)."""
+import contextlib
 import copy
 import json
 import os
+import signal
 import subprocess
+import threading
 
 import pytest
 
@@ -14,6 +17,42 @@ CLI = os.environ.get("TUBECERT_CLI", os.path.join(SOURCE_DIR, "build", "tubecert
 REFERENCE = "examples/reference.yaml"  # relative: the envelope's problem_file is the path as given
 THREE_STATE = "examples/three_state.yaml"          # n = 3: Z a zonotope, K_H implicit
 FOUR_STATE = "examples/double_integrator4.yaml"    # n = 4: RMPC-L1's tube does not fit (a finding)
+
+
+@contextlib.contextmanager
+def sigint_every(period=0.01):
+    """Send SIGINT to this process from another thread every `period` seconds until the block ends.
+
+    The first signal becomes a KeyboardInterrupt wherever the main thread handles it (inside the
+    library at its next check, or in Python); the later ones, and any still pending when the block
+    ends, are swallowed, so no signal outlives the test (a stray KeyboardInterrupt would stop the
+    whole pytest session). Sending until the block ends, instead of once after a delay, keeps the
+    test independent of how long the call takes on a given machine."""
+    state = {"armed": True, "raised": False}
+
+    def handler(signum, frame):
+        if state["armed"] and not state["raised"]:
+            state["raised"] = True
+            raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, handler)
+    stop = threading.Event()
+
+    def send():
+        while not stop.wait(period):
+            os.kill(os.getpid(), signal.SIGINT)
+
+    sender = threading.Thread(target=send)
+    sender.start()
+    try:
+        yield state
+    finally:
+        state["armed"] = False
+        stop.set()
+        sender.join()
+        for _ in range(3):  # the main thread runs the handlers of signals still pending (swallowed)
+            pass
+        signal.signal(signal.SIGINT, previous)
 
 
 @pytest.fixture(autouse=True)

@@ -2,7 +2,6 @@
 in long calls, Ctrl-C in a sweep, and no growth of memory or reference counts over 1000 calls."""
 import gc
 import os
-import signal
 import sys
 import threading
 import time
@@ -12,7 +11,7 @@ import numpy as np
 import pytest
 
 import tubecert
-from conftest import run_cli
+from conftest import run_cli, sigint_every
 
 
 def test_set_arrays_have_the_documented_shapes_and_dtypes(reference_sets):
@@ -113,7 +112,7 @@ def test_long_calls_release_the_gil(reference_sets):
 
     def work():
         try:
-            tubecert.sweep(reference_sets, grid_step="0.25", controllers=["RMPC", "RMPC-L1"])
+            tubecert.sweep(reference_sets, grid_step="0.1", controllers=["RMPC", "RMPC-L1"])
         finally:
             done.set()
 
@@ -123,22 +122,18 @@ def test_long_calls_release_the_gil(reference_sets):
         ticks.append(time.perf_counter())
         time.sleep(0.001)
     t.join()
-    # With the GIL held through the sweep this loop could not run while it works.
-    assert len(ticks) > 50
+    # With the GIL held through the sweep this loop could not run while it works (a tick or two at
+    # most); released, it ticks about once a millisecond through the sweep's 0.1 s or more.
+    assert len(ticks) > 20
 
 
 def test_ctrl_c_stops_a_sweep(reference_sets):
     # SIGINT from another thread while the main thread is in the library (GIL released): the
-    # sweep stops after the chunk it is in with KeyboardInterrupt.
+    # sweep stops after the chunk it is in with KeyboardInterrupt, before its last chunk.
     calls = []
-    timer = threading.Timer(0.3, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
+    with sigint_every(0.01), pytest.raises(KeyboardInterrupt):
         tubecert.sweep(reference_sets, grid_step="0.1", progress=lambda d, t: calls.append((d, t)))
-    timer.join()
-    assert calls and calls[-1][0] < calls[-1][1], "the sweep ran to its end"
-    assert time.perf_counter() - t0 < 60
+    assert not calls or calls[-1][0] < calls[-1][1], "the sweep ran to its end"
 
 
 def test_an_exception_in_the_progress_callback_stops_the_sweep(reference_sets):

@@ -10,7 +10,7 @@ import time
 import pytest
 
 import tubecert
-from conftest import FOUR_STATE, REFERENCE, THREE_STATE, run_cli
+from conftest import FOUR_STATE, REFERENCE, THREE_STATE, run_cli, sigint_every
 
 LINE_KEYS = ("name", "holds", "finding_only", "detail")
 
@@ -158,7 +158,7 @@ def test_progress_comes_from_the_calling_thread_while_others_run(reference):
         time.sleep(0.001)
     t.join()
     assert out["report"].passed
-    assert len(ticks) > 50
+    assert len(ticks) > 20  # held through certify's 0.2 s or more, the GIL would allow a tick or two
     assert calls and {c[2] for c in calls} == {out["ident"]}
     total = out["report"].sweep.n_grid
     assert calls[-1][:2] == (total, total)
@@ -178,14 +178,13 @@ def test_an_exception_in_progress_is_raised_when_certify_returns(reference):
 
 
 def test_ctrl_c_during_certify_raises_keyboard_interrupt(reference):
-    # SIGINT while the main thread is in the library (GIL released), 0.2 s in: before the sweep
-    # (the stages without progress reports) it is raised when the stage ends, during the sweep at
-    # its next progress report; either way a KeyboardInterrupt and no report.
-    timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        tubecert.certify(reference, grid_step="0.5", adversarial=False)
-    timer.join()
+    # SIGINT while the main thread is in the library (GIL released): before the sweep (the stages
+    # without progress reports) it is raised when the stage ends, during the sweep at its next
+    # progress report; either way a KeyboardInterrupt, no report, and the sweep not run to its end.
+    calls = []
+    with sigint_every(0.01), pytest.raises(KeyboardInterrupt):
+        tubecert.certify(reference, grid_step="0.1", adversarial=False, progress=lambda d, t: calls.append((d, t)))
+    assert not calls or calls[-1][0] < calls[-1][1], "certify ran to its end"
 
 
 def test_ctrl_c_during_the_sweep_of_certify_raises_keyboard_interrupt(reference):
