@@ -117,6 +117,51 @@ BOOST_AUTO_TEST_CASE(degenerate_point_sets) {
   BOOST_TEST(!gd::certified_hull(mat({{q(0), q(0), q(0)}, {q(1), q(0), q(0)}, {q(0), q(1), q(0)}, {q(1), q(1), q(0)}})).has_value());
 }
 
+// Integer points of 2^10 to 2^40 make the hyperplanes' entries (n×n minors, about 2^(n·b)) and
+// the side values of the quickhull's pencils range from one machine word to several; rational
+// points with large denominators do the same through the homogeneous coordinate W. The hull must
+// equal cddlib's in every case.
+BOOST_AUTO_TEST_CASE(coordinates_from_small_to_large_integers) {
+  std::mt19937_64 g(58);
+  for (Eigen::Index n : {3, 4})
+    for (int bits : {10, 14, 19, 20, 21, 28, 29, 30, 40})
+      for (int t = 0; t < 2; ++t) {
+        const int k = 3 * static_cast<int>(n) + 6;
+        QMatrix V(k, n);
+        std::uniform_int_distribution<long> d(-(1L << bits), 1L << bits);
+        for (int i = 0; i < k; ++i)
+          for (Eigen::Index j = 0; j < n; ++j) V(i, j) = Rational(d(g));
+        BOOST_TEST_CONTEXT("n=" << n << " 2^" << bits << " trial " << t) { check_hull(gd::sorted_unique_rows(V)); }
+      }
+  for (int bits : {12, 20, 28}) {
+    QMatrix V(14, 3);
+    std::uniform_int_distribution<long> num(-(1L << bits), 1L << bits), den(1, 1L << bits);
+    for (int i = 0; i < V.rows(); ++i)
+      for (int j = 0; j < 3; ++j) {
+        Rational x(num(g), den(g));
+        x.canonicalize();
+        V(i, j) = x;
+      }
+    BOOST_TEST_CONTEXT("rational, denominators up to 2^" << bits) { check_hull(gd::sorted_unique_rows(V)); }
+  }
+  // A lattice cube's points times 2^56, a few moved off their facets: the 3×3 minors reach 2^112
+  // before they are made primitive.
+  {
+    QMatrix V(27, 3);
+    int r = 0;
+    const Rational big = Rational(mpz_class(1) << 56);
+    for (int x = -1; x <= 1; ++x)
+      for (int y = -1; y <= 1; ++y)
+        for (int z = -1; z <= 1; ++z) {
+          V(r, 0) = big * x + (x * y == 1 ? 1 : 0);
+          V(r, 1) = big * y;
+          V(r, 2) = big * z + (z == 1 && x == 1 ? 3 : 0);
+          ++r;
+        }
+    check_hull(gd::sorted_unique_rows(V));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(polar_vertex_enumeration) {
   std::mt19937 g(2024);
   for (Eigen::Index n : {3, 4})
