@@ -59,6 +59,35 @@ BOOST_AUTO_TEST_CASE(three_state_sweep_validates_with_the_implicit_K_H) {
   }
 }
 
+// The n = 3 RMPC controllers solve their QPs over a pool of Z's facet rows; a pool kept from one
+// run to the next made a run's last bits depend on the runs its thread had done before (three_state
+// at this grid: RMPC's cost_max differed between --threads 1 and 2). Every run now starts from an
+// empty pool: the JSON is the same for one thread, two threads and two shards merged.
+BOOST_AUTO_TEST_CASE(three_state_sweep_is_the_same_for_any_threads_and_shards) {
+  const std::string file = std::string(TUBECERT_SOURCE_DIR) + "/examples/three_state.yaml";
+  const std::string args = "sweep " + file + " --grid-step 1 --controllers RMPC,RMPC-L1 --json";
+  const auto comparable = [](const std::string& out) {
+    nlohmann::json j = nlohmann::json::parse(out);
+    for (const char* k : {"seconds", "timings", "command", "tubecert_version"}) j.erase(k);
+    return j.dump();
+  };
+  const tubecert_test::CliRun one = run_cli(args + " --threads 1");
+  BOOST_TEST_REQUIRE(one.status == 0);
+  const std::string ref = comparable(one.out);
+  const tubecert_test::CliRun two = run_cli(args + " --threads 2");
+  BOOST_TEST_REQUIRE(two.status == 0);
+  BOOST_TEST(comparable(two.out) == ref);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tubecert_three_state_shards";
+  std::filesystem::remove_all(dir);
+  for (const char* s : {"1/2", "2/2"})
+    BOOST_TEST_REQUIRE(run_cli("--out " + dir.string() + " " + args + " --threads 2 --shard " + s).status == 0);
+  const tubecert_test::CliRun merged = run_cli("merge " + file + " " + (dir / "sweep-shard-1-of-2.json").string() + " " +
+                                               (dir / "sweep-shard-2-of-2.json").string() + " --json");
+  BOOST_TEST_REQUIRE(merged.status == 0);
+  BOOST_TEST(comparable(merged.out) == ref);
+  std::filesystem::remove_all(dir);
+}
+
 // With the sets exact (--tightening-bit-budget above their 3285 bits) the lattice points of X's
 // faces that the exact K_H contains are feasible (the exact fallback plans them), nothing is
 // declared rounded, and K_H holds more grid points than the rounded one.

@@ -496,6 +496,41 @@ BOOST_AUTO_TEST_CASE(n4_the_same_feasibility_and_optimum_as_the_lambda_form_on_r
   same_as_lambda_form(ControllerKind::RmpcL1, 30, 62, 1.1);
 }
 
+// reset() returns the solver to its state after construction: after solves at other states have
+// filled the pool, a solve equals a fresh solver's bit for bit (a sweep's runs rely on it to be
+// the same whatever ran before them on the thread), for the table (n = 3) and the oracle (n = 4).
+BOOST_AUTO_TEST_CASE(after_reset_a_solve_is_that_of_a_fresh_solver) {
+  for (const control::ControllerSuite* s : {&suite(), &suite4()}) {
+    const mpc::MpcProblem* p = s->problem(ControllerKind::Rmpc);
+    BOOST_REQUIRE(p);
+    const Polytope& X = s->spec(ControllerKind::Rmpc).X;
+    std::mt19937 rng(static_cast<unsigned>(p->state_dim()));
+    Forms used(*p);
+    for (int t = 0; t < 12; ++t) used.cut_at(random_state(rng, X, 1.0));
+    BOOST_TEST_REQUIRE(used.cut.pool_size() > 0);
+    used.cut.reset();
+    BOOST_TEST(used.cut.pool_size() == 0);
+    int compared = 0;
+    for (int t = 0; t < 6; ++t) {
+      const Eigen::VectorXd x = random_state(rng, X, 0.9);
+      Forms fresh(*p);
+      const mpc::QpStatus a = fresh.cut_at(x);
+      used.cut.reset();
+      const mpc::QpStatus b = used.cut_at(x);
+      BOOST_TEST_CONTEXT("n = " << p->state_dim() << " at " << x.transpose()) {
+        BOOST_TEST((a == b));
+        BOOST_TEST(fresh.cut.pool_size() == used.cut.pool_size());
+        BOOST_TEST(fresh.cut.rounds() == used.cut.rounds());
+        if (a == mpc::QpStatus::Solved && b == mpc::QpStatus::Solved) {
+          ++compared;
+          BOOST_TEST((fresh.cut.result().z.array() == used.cut.result().z.array()).all());
+        }
+      }
+    }
+    BOOST_TEST(compared > 0);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(n4_a_planted_infeasible_point_is_proven_and_the_boundary_agrees) {
   const mpc::MpcProblem* p = suite4().problem(ControllerKind::Rmpc);
   Forms forms(*p);

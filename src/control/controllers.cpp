@@ -154,7 +154,8 @@ class MpcOuter final : public sim::OuterController {
 
   void reset() override {
     warm_.clear();
-    cut_warm_.clear();  // the facet pool is kept
+    cut_warm_.clear();
+    if (cuts_) cuts_->reset();  // the facet pool too: a run must not depend on the runs before it
   }
 
   sim::OuterDecision decide(const Eigen::VectorXd& x) override {

@@ -431,6 +431,17 @@ double TubeCutSolver::facet_offset(Eigen::Index k, const Eigen::Ref<const Eigen:
   return (h - t) + static_cast<double>(2 * n_ + 2) * kEps * mag;
 }
 
+void TubeCutSolver::reset() {
+  C_.conservativeResize(m0_, Eigen::NoChange);
+  for (Eigen::Index id : pool_) in_pool_[static_cast<std::size_t>(id)] = 0;
+  pool_.clear();
+  pooled_spans_.clear();
+  pool_A_.resize(0, n_);
+  pool_h_.resize(0);
+  if (separator_) separator_ = std::make_unique<FacetSeparator>(facets_);  // its basis too
+  solver_.setup(H_, C_, E_, lo_, hi_);
+}
+
 void TubeCutSolver::add_row(const Eigen::Ref<const Eigen::VectorXd>& a, double h) {
   const Eigen::Index r = C_.rows();
   C_.conservativeResize(r + 1, Eigen::NoChange);

@@ -162,6 +162,11 @@ class TubeCutSolver {
                         const Eigen::Ref<const Eigen::VectorXd>& f, std::span<const ActiveConstraint> warm = {});
   const QpResult& result() const { return result_; }
   const Eigen::VectorXd& full_z() const { return z_full_; }
+  /// Back to the state after construction: the pool emptied (the λ problem's rows only) and the
+  /// oracle's basis forgotten. A solve's floating-point result depends on the rows pooled
+  /// before it, so a caller whose results must not depend on earlier solves (a sweep's cold
+  /// start of every run) resets first.
+  void reset();
   /// The QP of the last solve: y, the λ problem's other rows, the pool's facet rows (offsets
   /// rounded outwards: valid inequalities of Z), the bounds on y, no equalities. A relaxation of
   /// the λ problem; with every facet of Z, the same feasible set.
