@@ -163,6 +163,86 @@ BOOST_AUTO_TEST_CASE(the_facet_rows_are_the_zonotope) {
   }
 }
 
+namespace {
+
+// Every row of the table in order: the largest |a_iᵀe| − h_i (a_iᵀe as (a_0 e_0 + a_1 e_1) + a_2 e_2),
+// the first i among equal values, and its signed id.
+std::pair<double, Eigen::Index> scan_every_row(const mpc::ZonotopeFacets& Z, const Eigen::Vector3d& e) {
+  double worst = -std::numeric_limits<double>::infinity();
+  Eigen::Index best = 0;
+  double v_best = 0;
+  for (Eigen::Index i = 0; i < Z.size(); ++i) {
+    const Eigen::Vector3d a = Z.normal(i);
+    const double v = (a(0) * e(0) + a(1) * e(1)) + a(2) * e(2);
+    if (std::abs(v) - Z.support(i) > worst) {
+      worst = std::abs(v) - Z.support(i);
+      best = i;
+      v_best = v;
+    }
+  }
+  return {worst, 2 * best + (v_best < 0 ? 1 : 0)};
+}
+
+void check_against_every_row(const mpc::ZonotopeFacets& Z, const Eigen::Vector3d& e) {
+  Eigen::Index id = -1;
+  const double v = Z.most_violated(e, id);
+  const auto [v_all, id_all] = scan_every_row(Z, e);
+  BOOST_TEST_CONTEXT("e = " << e.transpose()) {
+    BOOST_TEST(v == v_all);  // bit for bit
+    BOOST_TEST(id == id_all);
+  }
+}
+
+}  // namespace
+
+// The table's most violated row is found by scanning only the cells of normals whose bound can
+// reach the best value: it must be the scan of every row, value, row and sign, at points deep
+// inside, on and just outside Z, far outside, and on rows that tie.
+BOOST_AUTO_TEST_CASE(the_cells_find_the_most_violated_row_of_the_full_scan) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Eigen::MatrixXd> Gs{suite().problem(ControllerKind::Rmpc)->tube_zonotope().G};
+  Eigen::MatrixXd R(3, 40);
+  for (Eigen::Index k = 0; k < R.cols(); ++k) R.col(k) = Eigen::Vector3d(u(rng), u(rng), 0.01 * u(rng));  // a flat Z
+  Gs.push_back(R);
+  // Small integer generators, many of them coplanar: equal normals and supports, so rows tie.
+  Eigen::MatrixXd T(3, 9);
+  T << 1, 0, 1, 1, 0, 2, 1, 0, 1,
+       0, 1, 1, -1, 1, 0, 0, 2, 1,
+       0, 0, 0, 0, 1, 1, 1, 1, 2;
+  Gs.push_back(T);
+  int compared = 0;
+  for (const Eigen::MatrixXd& G : Gs) {
+    const auto Z = mpc::ZonotopeFacets::of(G);
+    BOOST_REQUIRE(Z);
+    for (int t = 0; t < 300; ++t) {
+      Eigen::Vector3d a(u(rng), u(rng), u(rng));
+      const Eigen::Vector3d support_point = G * (G.transpose() * a).cwiseSign();
+      for (double scale : {0.0, 0.3, 0.999, 1.0, 1.001, 1.5, 1e6}) {
+        check_against_every_row(*Z, scale * support_point);
+        ++compared;
+      }
+      check_against_every_row(*Z, Eigen::Vector3d(u(rng), u(rng), u(rng)) * std::pow(10.0, 4 * u(rng)));
+    }
+    // Far out along a row's own normal: that row (or one as far) wins, wherever it lies in its
+    // cell, also when another cell's centre is closer to e (a bound without the cell's radius
+    // would skip the row's cell then).
+    for (Eigen::Index i = 0; i < Z->size(); i += 1 + Z->size() / 400)
+      for (double scale : {1e2, 1e6}) check_against_every_row(*Z, scale * Z->normal(i));
+    // Along the coordinate axes and diagonals (ties between rows of equal normals).
+    for (const Eigen::Vector3d& d : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 1, 1),
+                                     Eigen::Vector3d(-1, 1, 0), Eigen::Vector3d(0, -2, 1)})
+      for (double scale : {0.5, 1.0, 2.0, 10.0}) check_against_every_row(*Z, scale * d);
+  }
+  BOOST_TEST(compared == 3 * 300 * 7);
+  // Equal rows tie: the first of them is reported (g_1 × g_2 and g_1 × g_3 of T are both e_3).
+  Eigen::Index id = -1;
+  const auto Z = mpc::ZonotopeFacets::of(T);
+  Z->most_violated(Eigen::Vector3d(0, 0, 100), id);
+  BOOST_TEST(id == scan_every_row(*Z, Eigen::Vector3d(0, 0, 100)).second);
+  BOOST_TEST(id / 2 == 0);  // the table's first row is g_1 × g_2 = e_3
+}
+
 BOOST_AUTO_TEST_CASE(the_same_feasibility_and_optimum_as_the_lambda_form_on_random_states) {
   for (ControllerKind k : {ControllerKind::Rmpc, ControllerKind::RmpcL1}) {
     const mpc::MpcProblem* p = suite().problem(k);

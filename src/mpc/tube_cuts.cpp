@@ -72,7 +72,113 @@ std::shared_ptr<const ZonotopeFacets> ZonotopeFacets::of(const Eigen::MatrixXd& 
       out->h_(r0 + r) = h + 2.0 * static_cast<double>(q + 6) * kEps * s + std::numeric_limits<double>::denorm_min();
     }
   }
+  out->build_cells();
   return out;
+}
+
+namespace {
+
+constexpr int kCellsPerSide = 12;  // cells per face of the cube map: 3 · 12² = 432 cells
+
+// a·e as the table's scan evaluates it (one expression, so every caller rounds the same way).
+inline double row_dot(double a0, double a1, double a2, const Eigen::Vector3d& e) {
+  return (a0 * e(0) + a1 * e(1)) + a2 * e(2);
+}
+
+}  // namespace
+
+// A normal a and −a give the same |aᵀe|, so each is folded to u = ±a with its largest entry
+// (in magnitude, the first of equal ones) positive, and u is placed on the face of the cube map
+// of that entry, in a cell of the grid over the other two entries divided by it (both in
+// [−1, 1]). The cell's centre is its folded normals' normalised mean.
+void ZonotopeFacets::build_cells() {
+  const Eigen::Index F = A_.rows();
+  const int side = kCellsPerSide, nc = 3 * side * side;
+  std::vector<int> cell_of(static_cast<std::size_t>(F));
+  std::vector<Eigen::Vector3d> folded(static_cast<std::size_t>(F));
+  std::vector<Eigen::Index> count(static_cast<std::size_t>(nc), 0);
+  for (Eigen::Index i = 0; i < F; ++i) {
+    Eigen::Vector3d u = A_.row(i).transpose();
+    int k = 0;
+    for (int j = 1; j < 3; ++j)
+      if (std::abs(u(j)) > std::abs(u(k))) k = j;
+    if (u(k) < 0) u = -u;
+    const auto bin = [&](double t) { return std::clamp(static_cast<int>((t + 1) / 2 * side), 0, side - 1); };
+    const int c = (k * side + bin(u((k + 1) % 3) / u(k))) * side + bin(u((k + 2) % 3) / u(k));
+    cell_of[static_cast<std::size_t>(i)] = c;
+    folded[static_cast<std::size_t>(i)] = u;
+    ++count[static_cast<std::size_t>(c)];
+  }
+  Cells& C = cells_;
+  C.begin.assign(static_cast<std::size_t>(nc) + 1, 0);
+  for (int c = 0; c < nc; ++c) C.begin[static_cast<std::size_t>(c) + 1] = C.begin[static_cast<std::size_t>(c)] + count[static_cast<std::size_t>(c)];
+  std::vector<Eigen::Index> at(C.begin.begin(), C.begin.end() - 1);
+  C.a0.resize(static_cast<std::size_t>(F));
+  C.a1.resize(static_cast<std::size_t>(F));
+  C.a2.resize(static_cast<std::size_t>(F));
+  C.h.resize(static_cast<std::size_t>(F));
+  C.row.resize(static_cast<std::size_t>(F));
+  C.centre.assign(static_cast<std::size_t>(nc), Eigen::Vector3d::Zero());
+  for (Eigen::Index i = 0; i < F; ++i) {  // rows in table order within each cell
+    const auto c = static_cast<std::size_t>(cell_of[static_cast<std::size_t>(i)]);
+    const auto r = static_cast<std::size_t>(at[c]++);
+    C.a0[r] = A_(i, 0);
+    C.a1[r] = A_(i, 1);
+    C.a2[r] = A_(i, 2);
+    C.h[r] = h_(i);
+    C.row[r] = i;
+    C.centre[c] += folded[static_cast<std::size_t>(i)];
+  }
+  C.radius.assign(static_cast<std::size_t>(nc), 0);
+  C.h_min.assign(static_cast<std::size_t>(nc), std::numeric_limits<double>::infinity());
+  for (std::size_t c = 0; c < static_cast<std::size_t>(nc); ++c) {
+    if (C.begin[c] == C.begin[c + 1]) continue;
+    C.centre[c].normalize();
+    for (auto r = static_cast<std::size_t>(C.begin[c]); r < static_cast<std::size_t>(C.begin[c + 1]); ++r) {
+      const Eigen::Vector3d u = folded[static_cast<std::size_t>(C.row[r])];
+      C.radius[c] = std::max(C.radius[c], (u - C.centre[c]).norm());
+      C.h_min[c] = std::min(C.h_min[c], C.h[r]);
+    }
+  }
+}
+
+// For a row a = ±u of cell k, |aᵀe| = |uᵀe| <= |cᵀe| + ‖u − c‖₂‖e‖₂ <= |cᵀe| + ρ‖e‖₂, so its
+// violation is at most |cᵀe| + ρ‖e‖₂ − min h. The computed values differ from the exact ones by
+// a few units of rounding of M = (1 + ρ)‖e‖₂ + |h|; a cell is skipped only when its bound plus
+// 10⁻¹² M (thousands of those units) is below the best computed violation already found, so no
+// row it holds could have reached that value: the answer is the full scan's, ties included.
+double ZonotopeFacets::most_violated(const Eigen::Vector3d& e, Eigen::Index& id) const {
+  if (dim() != 3) throw std::logic_error("ZonotopeFacets::most_violated: n = 3 only");
+  const Cells& C = cells_;
+  const std::size_t nc = C.centre.size();
+  const double norm_e = e.norm();
+  std::vector<double> bound(nc, -std::numeric_limits<double>::infinity());
+  std::size_t first = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (C.begin[c] == C.begin[c + 1]) continue;
+    const double ce = std::abs(C.centre[c].dot(e)), reach = C.radius[c] * norm_e;
+    bound[c] = ce + reach - C.h_min[c] + 1e-12 * (ce + reach + norm_e + std::abs(C.h_min[c]));
+    if (!(bound[c] <= bound[first])) first = c;  // the largest bound (a NaN one: scanned first)
+  }
+  double worst = -std::numeric_limits<double>::infinity(), v_best = 0;
+  Eigen::Index best = std::numeric_limits<Eigen::Index>::max();
+  const auto scan = [&](std::size_t c) {
+    for (auto r = static_cast<std::size_t>(C.begin[c]); r < static_cast<std::size_t>(C.begin[c + 1]); ++r) {
+      const double v = row_dot(C.a0[r], C.a1[r], C.a2[r], e);
+      const double viol = std::abs(v) - C.h[r];
+      if (viol > worst || (viol == worst && C.row[r] < best)) {
+        worst = viol;
+        best = C.row[r];
+        v_best = v;
+      }
+    }
+  };
+  scan(first);
+  for (std::size_t c = 0; c < nc; ++c)
+    if (c != first && C.begin[c] != C.begin[c + 1] && !(bound[c] < worst)) scan(c);
+  if (best == std::numeric_limits<Eigen::Index>::max()) best = 0;  // e not finite: no row compares
+  id = 2 * best + (v_best < 0 ? 1 : 0);
+  return worst;
 }
 
 // The same bound as the table's, for any n: each g_kᵀa (n terms) has an error of at most
@@ -383,7 +489,6 @@ TubeCutSolver::TubeCutSolver(const MpcProblem& p, std::shared_ptr<const Zonotope
   g_.setZero(ny_);
   d_.setZero(m0_);
   f_.resize(0);
-  scan_.resize(facets_->size());
   z_full_.setZero(nz);
   in_pool_.assign(static_cast<std::size_t>(2 * facets_->size()), 0);
   pool_A_.resize(0, n_);
@@ -394,20 +499,7 @@ TubeCutSolver::TubeCutSolver(const MpcProblem& p, std::shared_ptr<const Zonotope
 
 double TubeCutSolver::most_violated_facet(const Eigen::Ref<const Eigen::Vector3d>& e, Eigen::Index& id) {
   if (!facets_->enumerated()) throw std::logic_error("TubeCutSolver::most_violated_facet: n = 3 only");
-  scan_.noalias() = facets_->normals() * e;
-  Eigen::Index best = 0;
-  double worst = -std::numeric_limits<double>::infinity();
-  const double* v = scan_.data();
-  const double* h = facets_->supports().data();
-  for (Eigen::Index i = 0, F = facets_->size(); i < F; ++i) {
-    const double viol = std::abs(v[i]) - h[i];
-    if (viol > worst) {
-      worst = viol;
-      best = i;
-    }
-  }
-  id = 2 * best + (scan_(best) < 0 ? 1 : 0);
-  return worst;
+  return facets_->most_violated(e, id);
 }
 
 // The pool's row k, s aᵀ(f − x̄0) <= h, as −s aᵀ x̄0 <= h − s aᵀf, the offset rounded outwards:

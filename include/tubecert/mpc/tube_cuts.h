@@ -70,6 +70,12 @@ class ZonotopeFacets {
   double support(Eigen::Index i) const { return h_(i); }
   const Eigen::Matrix<double, Eigen::Dynamic, 3>& normals() const { return A_; }
   const Eigen::VectorXd& supports() const { return h_; }
+  /// The table's largest violation at the point e (n = 3): max_i |a_iᵀe| − h_i, each a_iᵀe
+  /// evaluated as (a_i0 e_0 + a_i1 e_1) + a_i2 e_2, the lowest i among equal maxima; writes the
+  /// signed id (2i, or 2i + 1 when a_iᵀe < 0, the row −a_i). The same answer as the scan of every
+  /// row, found by scanning only the cells of normals (directions grouped on the unit sphere)
+  /// whose bound |cᵀe| + ρ‖e‖₂ − min h, with a margin for rounding, reaches the best value seen.
+  double most_violated(const Eigen::Vector3d& e, Eigen::Index& id) const;
 
   /// The row spanned by the generators `span` (n − 1 indices, any n): `normal` the unit
   /// generalised cross product (in double; its sign is that of the cofactor expansion) and the
@@ -86,6 +92,18 @@ class ZonotopeFacets {
   Eigen::VectorXd S_;
   Eigen::Matrix<double, Eigen::Dynamic, 3> A_;
   Eigen::VectorXd h_;
+  // The table's rows grouped by direction (n = 3): cell k holds rows [begin[k], begin[k + 1])
+  // of the arrays below (a row's normal, support and index in the table), with a unit centre c
+  // of the cell's normals folded to one side (a or −a), their largest distance ρ from it and
+  // their smallest support.
+  struct Cells {
+    std::vector<Eigen::Index> begin;
+    std::vector<Eigen::Vector3d> centre;
+    std::vector<double> radius, h_min;
+    std::vector<double> a0, a1, a2, h;
+    std::vector<Eigen::Index> row;
+  } cells_;
+  void build_cells();
 };
 
 /// The separation oracle of Z's facets (n >= 4; any n >= 2 with G of rank n works): for a point
@@ -197,7 +215,7 @@ class TubeCutSolver {
   ActiveSetOptions options_;
   Eigen::Index n_ = 0, ny_ = 0, m0_ = 0;
   Eigen::MatrixXd H_, C_, E_;
-  Eigen::VectorXd lo_, hi_, g_, d_, f_, scan_, z_full_;
+  Eigen::VectorXd lo_, hi_, g_, d_, f_, z_full_;
   std::vector<Eigen::Index> pool_;        // n = 3: signed facet ids, in row order after the m0_ rows
   std::vector<int> in_pool_;              // n = 3: signed id -> 1 when pooled
   std::map<std::vector<Eigen::Index>, int> pooled_spans_;  // n >= 4: span + sign -> 1 when pooled
