@@ -7,6 +7,7 @@ import os
 import signal
 import subprocess
 import threading
+import time
 
 import pytest
 
@@ -50,6 +51,7 @@ def sigint_every(period=0.01):
         state["armed"] = False
         stop.set()
         sender.join()
+        time.sleep(0.05)  # a signal sent last may reach the process a moment after os.kill returns
         for _ in range(3):  # the main thread runs the handlers of signals still pending (swallowed)
             pass
         signal.signal(signal.SIGINT, previous)
