@@ -77,8 +77,7 @@ BOOST_AUTO_TEST_CASE(three_state_sweep_is_the_same_for_any_threads_and_shards) {
   const tubecert_test::CliRun two = run_cli(args + " --threads 2");
   BOOST_TEST_REQUIRE(two.status == 0);
   BOOST_TEST(comparable(two.out) == ref);
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tubecert_three_state_shards";
-  std::filesystem::remove_all(dir);
+  const std::filesystem::path dir = tubecert_test::fresh_temp_dir("sweep_nd_cli", "three_state_shards");
   for (const char* s : {"1/2", "2/2"})
     BOOST_TEST_REQUIRE(run_cli("--out " + dir.string() + " " + args + " --threads 2 --shard " + s).status == 0);
   const tubecert_test::CliRun merged = run_cli("merge " + file + " " + (dir / "sweep-shard-1-of-2.json").string() + " " +

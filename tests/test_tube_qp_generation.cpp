@@ -165,15 +165,14 @@ BOOST_AUTO_TEST_CASE(the_facet_rows_are_the_zonotope) {
 
 namespace {
 
-// Every row of the table in order: the largest |a_iᵀe| − h_i (a_iᵀe as (a_0 e_0 + a_1 e_1) + a_2 e_2),
-// the first i among equal values, and its signed id.
+// Every row of the table in order: the largest |a_iᵀe| − h_i (a_iᵀe by row_value, the expression
+// most_violated uses), the first i among equal values, and its signed id.
 std::pair<double, Eigen::Index> scan_every_row(const mpc::ZonotopeFacets& Z, const Eigen::Vector3d& e) {
   double worst = -std::numeric_limits<double>::infinity();
   Eigen::Index best = 0;
   double v_best = 0;
   for (Eigen::Index i = 0; i < Z.size(); ++i) {
-    const Eigen::Vector3d a = Z.normal(i);
-    const double v = (a(0) * e(0) + a(1) * e(1)) + a(2) * e(2);
+    const double v = Z.row_value(i, e);
     if (std::abs(v) - Z.support(i) > worst) {
       worst = std::abs(v) - Z.support(i);
       best = i;
@@ -188,7 +187,7 @@ void check_against_every_row(const mpc::ZonotopeFacets& Z, const Eigen::Vector3d
   const double v = Z.most_violated(e, id);
   const auto [v_all, id_all] = scan_every_row(Z, e);
   BOOST_TEST_CONTEXT("e = " << e.transpose()) {
-    BOOST_TEST(v == v_all);  // bit for bit
+    BOOST_TEST((v == v_all || (std::isnan(v) && std::isnan(v_all))));  // bit for bit
     BOOST_TEST(id == id_all);
   }
 }
@@ -211,7 +210,6 @@ BOOST_AUTO_TEST_CASE(the_cells_find_the_most_violated_row_of_the_full_scan) {
        0, 1, 1, -1, 1, 0, 0, 2, 1,
        0, 0, 0, 0, 1, 1, 1, 1, 2;
   Gs.push_back(T);
-  int compared = 0;
   for (const Eigen::MatrixXd& G : Gs) {
     const auto Z = mpc::ZonotopeFacets::of(G);
     BOOST_REQUIRE(Z);
@@ -220,7 +218,6 @@ BOOST_AUTO_TEST_CASE(the_cells_find_the_most_violated_row_of_the_full_scan) {
       const Eigen::Vector3d support_point = G * (G.transpose() * a).cwiseSign();
       for (double scale : {0.0, 0.3, 0.999, 1.0, 1.001, 1.5, 1e6}) {
         check_against_every_row(*Z, scale * support_point);
-        ++compared;
       }
       check_against_every_row(*Z, Eigen::Vector3d(u(rng), u(rng), u(rng)) * std::pow(10.0, 4 * u(rng)));
     }
@@ -233,8 +230,27 @@ BOOST_AUTO_TEST_CASE(the_cells_find_the_most_violated_row_of_the_full_scan) {
     for (const Eigen::Vector3d& d : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 0, 1), Eigen::Vector3d(1, 1, 1),
                                      Eigen::Vector3d(-1, 1, 0), Eigen::Vector3d(0, -2, 1)})
       for (double scale : {0.5, 1.0, 2.0, 10.0}) check_against_every_row(*Z, scale * d);
+    // Points that are not finite, tiny and huge ones.
+    const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+    for (const Eigen::Vector3d& e : {Eigen::Vector3d(inf, 0, 0), Eigen::Vector3d(-inf, inf, 1), Eigen::Vector3d(nan, 0, 0),
+                                     Eigen::Vector3d(nan, nan, nan), Eigen::Vector3d(1e-200, -3e-200, 2e-200),
+                                     Eigen::Vector3d(5e-324, 0, 0), Eigen::Vector3d(1e300, -1e300, 1e300)})
+      check_against_every_row(*Z, e);
   }
-  BOOST_TEST(compared == 3 * 300 * 7);
+  // Rows of different cells tie: the unit cube's rows e_3, −e_2, e_1 (g_1 × g_2, g_1 × g_3,
+  // g_2 × g_3), each with the same h (1 and its rounding allowance); at (2, 0, 2) rows 0 and 2
+  // violate by the same amount, and the first is reported.
+  {
+    const auto cube = mpc::ZonotopeFacets::of(Eigen::Matrix3d::Identity());
+    BOOST_REQUIRE(cube);
+    BOOST_TEST_REQUIRE(cube->support(0) == cube->support(2));
+    Eigen::Index id = -1;
+    BOOST_TEST(cube->most_violated(Eigen::Vector3d(2, 0, 2), id) == 2 - cube->support(0));
+    BOOST_TEST(id == 0);
+    BOOST_TEST(cube->most_violated(Eigen::Vector3d(-2, 0, -2), id) == 2 - cube->support(0));
+    BOOST_TEST(id == 1);  // row 0 again, with the sign −e_3
+    check_against_every_row(*cube, Eigen::Vector3d(2, 0, 2));
+  }
   // Equal rows tie: the first of them is reported (g_1 × g_2 and g_1 × g_3 of T are both e_3).
   Eigen::Index id = -1;
   const auto Z = mpc::ZonotopeFacets::of(T);

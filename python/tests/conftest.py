@@ -28,7 +28,9 @@ def sigint_every(period=0.01):
     library at its next check, or in Python); the later ones, and any still pending when the block
     ends, are swallowed, so no signal outlives the test (a stray KeyboardInterrupt would stop the
     whole pytest session). Sending until the block ends, instead of once after a delay, keeps the
-    test independent of how long the call takes on a given machine."""
+    test independent of how long the call takes on a given machine. Use it inside
+    `pytest.raises(KeyboardInterrupt)`, so that an interrupt raised as the block is left is caught
+    there too."""
     state = {"armed": True, "raised": False}
 
     def handler(signum, frame):
@@ -43,18 +45,28 @@ def sigint_every(period=0.01):
         while not stop.wait(period):
             os.kill(os.getpid(), signal.SIGINT)
 
-    sender = threading.Thread(target=send)
+    sender = threading.Thread(target=send, daemon=True)
     sender.start()
+    interrupted = None
     try:
         yield state
     finally:
-        state["armed"] = False
-        stop.set()
-        sender.join()
-        time.sleep(0.05)  # a signal sent last may reach the process a moment after os.kill returns
-        for _ in range(3):  # the main thread runs the handlers of signals still pending (swallowed)
-            pass
-        signal.signal(signal.SIGINT, previous)
+        # The first interrupt may be raised in here, once; the clean-up is then done again (the
+        # handler is disarmed by then) and the interrupt raised after it.
+        while True:
+            try:
+                state["armed"] = False
+                stop.set()
+                sender.join()
+                time.sleep(0.05)  # a signal sent last may reach the process a moment after os.kill returns
+                for _ in range(3):  # the main thread runs the handlers of signals still pending (swallowed)
+                    pass
+                signal.signal(signal.SIGINT, previous)
+                break
+            except KeyboardInterrupt as e:
+                interrupted = e
+        if interrupted is not None:
+            raise interrupted
 
 
 @pytest.fixture(autouse=True)

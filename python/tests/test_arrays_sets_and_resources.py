@@ -130,10 +130,12 @@ def test_long_calls_release_the_gil(reference_sets):
 def test_ctrl_c_stops_a_sweep(reference_sets):
     # SIGINT from another thread while the main thread is in the library (GIL released): the
     # sweep stops after the chunk it is in with KeyboardInterrupt, before its last chunk.
-    calls = []
-    with sigint_every(0.01), pytest.raises(KeyboardInterrupt):
-        tubecert.sweep(reference_sets, grid_step="0.1", progress=lambda d, t: calls.append((d, t)))
-    assert not calls or calls[-1][0] < calls[-1][1], "the sweep ran to its end"
+    # A built-in callback (dict.__setitem__: done -> total) runs no Python code, so the pending
+    # signal cannot be raised inside it: only the library's own check stops the sweep.
+    seen = {}
+    with pytest.raises(KeyboardInterrupt), sigint_every(0.01):
+        tubecert.sweep(reference_sets, grid_step="0.1", progress=seen.__setitem__)
+    assert not seen or max(seen) < seen[max(seen)], "the sweep ran to its end"
 
 
 def test_an_exception_in_the_progress_callback_stops_the_sweep(reference_sets):

@@ -181,10 +181,12 @@ def test_ctrl_c_during_certify_raises_keyboard_interrupt(reference):
     # SIGINT while the main thread is in the library (GIL released): before the sweep (the stages
     # without progress reports) it is raised when the stage ends, during the sweep at its next
     # progress report; either way a KeyboardInterrupt, no report, and the sweep not run to its end.
-    calls = []
-    with sigint_every(0.01), pytest.raises(KeyboardInterrupt):
-        tubecert.certify(reference, grid_step="0.1", adversarial=False, progress=lambda d, t: calls.append((d, t)))
-    assert not calls or calls[-1][0] < calls[-1][1], "certify ran to its end"
+    # The callback is a built-in (dict.__setitem__: done -> total) that runs no Python code, so the
+    # pending signal cannot be raised inside it: only the library's own check stops the call.
+    seen = {}
+    with pytest.raises(KeyboardInterrupt), sigint_every(0.01):
+        tubecert.certify(reference, grid_step="0.1", adversarial=False, progress=seen.__setitem__)
+    assert not seen or max(seen) < seen[max(seen)], "certify ran to its end"
 
 
 def test_ctrl_c_during_the_sweep_of_certify_raises_keyboard_interrupt(reference):

@@ -6,6 +6,7 @@
 #include <Eigen/QR>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -80,6 +81,8 @@ namespace {
 
 constexpr int kCellsPerSide = 12;  // cells per face of the cube map: 3 · 12² = 432 cells
 
+constexpr int kCells = 3 * kCellsPerSide * kCellsPerSide;
+
 // a·e as the table's scan evaluates it (one expression, so every caller rounds the same way).
 inline double row_dot(double a0, double a1, double a2, const Eigen::Vector3d& e) {
   return (a0 * e(0) + a1 * e(1)) + a2 * e(2);
@@ -87,13 +90,17 @@ inline double row_dot(double a0, double a1, double a2, const Eigen::Vector3d& e)
 
 }  // namespace
 
+double ZonotopeFacets::row_value(Eigen::Index i, const Eigen::Vector3d& e) const {
+  return row_dot(A_(i, 0), A_(i, 1), A_(i, 2), e);
+}
+
 // A normal a and −a give the same |aᵀe|, so each is folded to u = ±a with its largest entry
 // (in magnitude, the first of equal ones) positive, and u is placed on the face of the cube map
 // of that entry, in a cell of the grid over the other two entries divided by it (both in
 // [−1, 1]). The cell's centre is its folded normals' normalised mean.
 void ZonotopeFacets::build_cells() {
   const Eigen::Index F = A_.rows();
-  const int side = kCellsPerSide, nc = 3 * side * side;
+  const int side = kCellsPerSide, nc = kCells;
   std::vector<int> cell_of(static_cast<std::size_t>(F));
   std::vector<Eigen::Vector3d> folded(static_cast<std::size_t>(F));
   std::vector<Eigen::Index> count(static_cast<std::size_t>(nc), 0);
@@ -147,18 +154,21 @@ void ZonotopeFacets::build_cells() {
 // a few units of rounding of M = (1 + ρ)‖e‖₂ + |h|; a cell is skipped only when its bound plus
 // 10⁻¹² M (thousands of those units) is below the best computed violation already found, so no
 // row it holds could have reached that value: the answer is the full scan's, ties included.
+// (‖e‖₂ is taken as ‖e‖₁ where its square would underflow.)
 double ZonotopeFacets::most_violated(const Eigen::Vector3d& e, Eigen::Index& id) const {
   if (dim() != 3) throw std::logic_error("ZonotopeFacets::most_violated: n = 3 only");
   const Cells& C = cells_;
   const std::size_t nc = C.centre.size();
-  const double norm_e = e.norm();
-  std::vector<double> bound(nc, -std::numeric_limits<double>::infinity());
+  double norm_e = e.norm();
+  if (norm_e < 1e-150) norm_e = e.lpNorm<1>();
+  std::array<double, kCells> bound;
+  bound.fill(-std::numeric_limits<double>::infinity());
   std::size_t first = 0;
   for (std::size_t c = 0; c < nc; ++c) {
     if (C.begin[c] == C.begin[c + 1]) continue;
     const double ce = std::abs(C.centre[c].dot(e)), reach = C.radius[c] * norm_e;
     bound[c] = ce + reach - C.h_min[c] + 1e-12 * (ce + reach + norm_e + std::abs(C.h_min[c]));
-    if (!(bound[c] <= bound[first])) first = c;  // the largest bound (a NaN one: scanned first)
+    if (!(bound[c] <= bound[first])) first = c;  // the largest bound (NaN bounds: every cell is scanned)
   }
   double worst = -std::numeric_limits<double>::infinity(), v_best = 0;
   Eigen::Index best = std::numeric_limits<Eigen::Index>::max();
@@ -525,6 +535,7 @@ double TubeCutSolver::facet_offset(Eigen::Index k, const Eigen::Ref<const Eigen:
 
 void TubeCutSolver::reset() {
   C_.conservativeResize(m0_, Eigen::NoChange);
+  d_.conservativeResize(m0_);
   for (Eigen::Index id : pool_) in_pool_[static_cast<std::size_t>(id)] = 0;
   pool_.clear();
   pooled_spans_.clear();

@@ -28,9 +28,9 @@
 // that it is infeasible (a Farkas certificate or the exact LP over make_qp(), whose rows are the
 // pool's valid facet rows with offsets rounded outwards) proves the λ problem infeasible.
 //
-// The pool only grows (row indices stay valid, so a previous active set remains a warm start)
-// and is kept for the life of the solver: between the steps and the runs of one controller in
-// one thread. Not thread-safe; ZonotopeFacets is immutable and may be shared.
+// The pool only grows until reset() (row indices stay valid, so a previous active set remains a
+// warm start): a controller keeps it between the steps of one run and resets it before the next
+// run. Not thread-safe; ZonotopeFacets is immutable and may be shared.
 #pragma once
 
 #include <Eigen/Core>
@@ -70,11 +70,13 @@ class ZonotopeFacets {
   double support(Eigen::Index i) const { return h_(i); }
   const Eigen::Matrix<double, Eigen::Dynamic, 3>& normals() const { return A_; }
   const Eigen::VectorXd& supports() const { return h_; }
-  /// The table's largest violation at the point e (n = 3): max_i |a_iᵀe| − h_i, each a_iᵀe
-  /// evaluated as (a_i0 e_0 + a_i1 e_1) + a_i2 e_2, the lowest i among equal maxima; writes the
-  /// signed id (2i, or 2i + 1 when a_iᵀe < 0, the row −a_i). The same answer as the scan of every
-  /// row, found by scanning only the cells of normals (directions grouped on the unit sphere)
-  /// whose bound |cᵀe| + ρ‖e‖₂ − min h, with a margin for rounding, reaches the best value seen.
+  /// a_iᵀe as most_violated() evaluates it (one expression for every row and caller).
+  double row_value(Eigen::Index i, const Eigen::Vector3d& e) const;
+  /// The table's largest violation at the point e (n = 3): max_i |a_iᵀe| − h_i with a_iᵀe by
+  /// row_value(), the lowest i among equal maxima; writes the signed id (2i, or 2i + 1 when
+  /// a_iᵀe < 0, the row −a_i). The same answer as the scan of every row, found by scanning only
+  /// the cells of normals (directions grouped on the unit sphere) whose bound
+  /// |cᵀe| + ρ‖e‖₂ − min h, with a margin for rounding, reaches the best value seen.
   double most_violated(const Eigen::Vector3d& e, Eigen::Index& id) const;
 
   /// The row spanned by the generators `span` (n − 1 indices, any n): `normal` the unit
@@ -180,10 +182,11 @@ class TubeCutSolver {
                         const Eigen::Ref<const Eigen::VectorXd>& f, std::span<const ActiveConstraint> warm = {});
   const QpResult& result() const { return result_; }
   const Eigen::VectorXd& full_z() const { return z_full_; }
-  /// Back to the state after construction: the pool emptied (the λ problem's rows only) and the
-  /// oracle's basis forgotten. A solve's floating-point result depends on the rows pooled
-  /// before it, so a caller whose results must not depend on earlier solves (a sweep's cold
-  /// start of every run) resets first.
+  /// Back to the state after construction for the next solve: the pool emptied (the λ problem's
+  /// rows only) and the oracle made anew (separator() then points to a new one, its
+  /// total_steps() from zero); result() and full_z() still hold the last solve's. A solve's
+  /// floating-point result depends on the rows pooled before it, so a caller whose results must
+  /// not depend on earlier solves (a sweep's cold start of every run) resets first.
   void reset();
   /// The QP of the last solve: y, the λ problem's other rows, the pool's facet rows (offsets
   /// rounded outwards: valid inequalities of Z), the bounds on y, no equalities. A relaxation of
