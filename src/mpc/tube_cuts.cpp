@@ -82,6 +82,11 @@ namespace {
 constexpr int kCellsPerSide = 12;  // cells per face of the cube map: 3 · 12² = 432 cells
 
 constexpr int kCells = 3 * kCellsPerSide * kCellsPerSide;
+// A cell's bound is raised by this fraction of its terms' magnitudes to cover the rounding of the
+// bound and of its rows' values (a few units of 2^−53 of them: most_violated).
+constexpr double kBoundRoundingMargin = 1e-12;
+// Below this ‖e‖₂, its square may underflow: ‖e‖₁ (>= ‖e‖₂) stands for it.
+constexpr double kNormUnderflow = 1e-150;
 
 // a·e as the table's scan evaluates it (one expression, so every caller rounds the same way).
 inline double row_dot(double a0, double a1, double a2, const Eigen::Vector3d& e) {
@@ -152,7 +157,7 @@ void ZonotopeFacets::build_cells() {
 // For a row a = ±u of cell k, |aᵀe| = |uᵀe| <= |cᵀe| + ‖u − c‖₂‖e‖₂ <= |cᵀe| + ρ‖e‖₂, so its
 // violation is at most |cᵀe| + ρ‖e‖₂ − min h. The computed values differ from the exact ones by
 // a few units of rounding of M = (1 + ρ)‖e‖₂ + |h|; a cell is skipped only when its bound plus
-// 10⁻¹² M (thousands of those units) is below the best computed violation already found, so no
+// kBoundRoundingMargin·M (10⁻¹² M: thousands of those units) is below the best computed violation already found, so no
 // row it holds could have reached that value: the answer is the full scan's, ties included.
 // (‖e‖₂ is taken as ‖e‖₁ where its square would underflow.)
 double ZonotopeFacets::most_violated(const Eigen::Vector3d& e, Eigen::Index& id) const {
@@ -160,14 +165,14 @@ double ZonotopeFacets::most_violated(const Eigen::Vector3d& e, Eigen::Index& id)
   const Cells& C = cells_;
   const std::size_t nc = C.centre.size();
   double norm_e = e.norm();
-  if (norm_e < 1e-150) norm_e = e.lpNorm<1>();
+  if (norm_e < kNormUnderflow) norm_e = e.lpNorm<1>();
   std::array<double, kCells> bound;
   bound.fill(-std::numeric_limits<double>::infinity());
   std::size_t first = 0;
   for (std::size_t c = 0; c < nc; ++c) {
     if (C.begin[c] == C.begin[c + 1]) continue;
     const double ce = std::abs(C.centre[c].dot(e)), reach = C.radius[c] * norm_e;
-    bound[c] = ce + reach - C.h_min[c] + 1e-12 * (ce + reach + norm_e + std::abs(C.h_min[c]));
+    bound[c] = ce + reach - C.h_min[c] + kBoundRoundingMargin * (ce + reach + norm_e + std::abs(C.h_min[c]));
     if (!(bound[c] <= bound[first])) first = c;  // the largest bound (NaN bounds: every cell is scanned)
   }
   double worst = -std::numeric_limits<double>::infinity(), v_best = 0;

@@ -4,7 +4,7 @@
 //   build/tests/bench_hull_nd [repeats]
 // Cases: lattice points of {−k..k}ⁿ inside an ellipsoid or a cut cube (the hull of a sweep's
 // feasible grid points: many coplanar points), and each hull's vertices plus each vertex of the
-// cross-polytope and the cube of the metrics' B(δ) (the candidate points of (M22)'s sum).
+// metrics' B(δ) (eval::ball_polytope; the candidate points of (M22)'s sum).
 // Prints, per case, the points, the facets and vertices found and the mean wall time.
 #include <cmath>
 #include <cstdio>
@@ -13,24 +13,20 @@
 #include <vector>
 
 #include "bench_util.h"
+#include "tubecert/eval/metrics.h"
 #include "tubecert/geometry/polytope.h"
 
 using namespace tubecert;
 
 namespace {
 
-/// The points of {−k..k}ⁿ with Σ (x_i / a_i)² <= 1, a_i = k (1 + i / (2n)) (an ellipsoid, not a
-/// ball, so that the hull has few symmetries).
-QMatrix lattice_ellipsoid(int n, int k) {
+/// The points x of {−k..k}ⁿ with keep(x).
+template <class Keep>
+QMatrix lattice_points(int n, int k, Keep keep) {
   std::vector<std::vector<long>> pts;
   std::vector<long> x(static_cast<std::size_t>(n), -k);
   for (;;) {
-    double s = 0;
-    for (int i = 0; i < n; ++i) {
-      const double a = k * (1.0 + i / (2.0 * n));
-      s += (x[static_cast<std::size_t>(i)] / a) * (x[static_cast<std::size_t>(i)] / a);
-    }
-    if (s <= 1) pts.push_back(x);
+    if (keep(x)) pts.push_back(x);
     int i = 0;
     while (i < n && x[static_cast<std::size_t>(i)] == k) x[static_cast<std::size_t>(i++)] = -k;
     if (i == n) break;
@@ -42,48 +38,38 @@ QMatrix lattice_ellipsoid(int n, int k) {
   return V;
 }
 
+/// The points of {−k..k}ⁿ with Σ (x_i / a_i)² <= 1, a_i = k (1 + i / (2n)) (an ellipsoid, not a
+/// ball, so that the hull has few symmetries).
+QMatrix lattice_ellipsoid(int n, int k) {
+  return lattice_points(n, k, [&](const std::vector<long>& x) {
+    double s = 0;
+    for (int i = 0; i < n; ++i) {
+      const double a = k * (1.0 + i / (2.0 * n));
+      s += (x[static_cast<std::size_t>(i)] / a) * (x[static_cast<std::size_t>(i)] / a);
+    }
+    return s <= 1;
+  });
+}
+
 /// The points of {−1, 0, 1}ⁿ with Σ w_i |x_i| <= n / 2, w_i = 1 + i / (2n): a lattice cube's
 /// corner cut off by a slanted plane (like a 6-D sweep's feasible points at a coarse grid step).
 QMatrix lattice_cut_cube(int n) {
-  std::vector<std::vector<long>> pts;
-  std::vector<long> x(static_cast<std::size_t>(n), -1);
-  for (;;) {
+  return lattice_points(n, 1, [&](const std::vector<long>& x) {
     double s = 0;
     for (int i = 0; i < n; ++i) s += (1.0 + i / (2.0 * n)) * std::abs(x[static_cast<std::size_t>(i)]);
-    if (s <= n / 2.0) pts.push_back(x);
-    int i = 0;
-    while (i < n && x[static_cast<std::size_t>(i)] == 1) x[static_cast<std::size_t>(i++)] = -1;
-    if (i == n) break;
-    ++x[static_cast<std::size_t>(i)];
-  }
-  QMatrix V(static_cast<Eigen::Index>(pts.size()), n);
-  for (std::size_t r = 0; r < pts.size(); ++r)
-    for (int j = 0; j < n; ++j) V(static_cast<Eigen::Index>(r), j) = pts[r][static_cast<std::size_t>(j)];
-  return V;
+    return s <= n / 2.0;
+  });
 }
 
-/// Every vertex of P plus each point of {±δ e_i} and δ q {±1}ⁿ (q = 1/2 for n <= 4, 2/5 else,
-/// below 1/√n): the candidate points of P ⊕ B(δ).
+/// Every vertex of P plus each vertex of the metrics' B(δ) (eval::ball_polytope: the
+/// cross-polytope and the inscribed cube for n >= 3): the candidate points of P ⊕ B(δ).
 QMatrix sum_candidates(const Polytope& P, const Rational& delta) {
-  const Eigen::Index n = P.dim();
-  const Rational q = n <= 4 ? Rational(1, 2) : Rational(2, 5);
-  std::vector<QVector> ball;
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (int s : {-1, 1}) {
-      QVector e = QVector::Zero(n);
-      e(i) = delta * s;
-      ball.push_back(e);
-    }
-  for (long m = 0; m < (1L << n); ++m) {
-    QVector c(n);
-    for (Eigen::Index i = 0; i < n; ++i) c(i) = ((m >> i) & 1) ? Rational(delta * q) : Rational(-delta * q);
-    ball.push_back(c);
-  }
   const QMatrix& V = P.vertices();
-  QMatrix S(V.rows() * static_cast<Eigen::Index>(ball.size()), n);
+  const QMatrix B = eval::ball_polytope(delta, P.dim(), 32).vertices();
+  QMatrix S(V.rows() * B.rows(), P.dim());
   Eigen::Index r = 0;
   for (Eigen::Index i = 0; i < V.rows(); ++i)
-    for (const QVector& b : ball) S.row(r++) = V.row(i) + b.transpose();
+    for (Eigen::Index b = 0; b < B.rows(); ++b) S.row(r++) = V.row(i) + B.row(b);
   return S;
 }
 
